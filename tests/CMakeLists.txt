@@ -1,0 +1,35 @@
+# One test executable per folder (tests/<folder>/*_test.cc), each linking that folder's target.
+include(GoogleTest)
+
+add_library(mocapdb_testing INTERFACE)
+target_include_directories(mocapdb_testing INTERFACE ${MOCAPDB_ROOT_INCLUDE})
+target_link_libraries(mocapdb_testing INTERFACE GTest::gtest_main GTest::gmock)
+target_compile_definitions(mocapdb_testing INTERFACE
+  MOCAPDB_SHARED_DATA="${MOCAPDB_SHARED_DATA}"
+  MOCAPDB_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
+  MOCAPDB_BINARY_DIR="${CMAKE_BINARY_DIR}")
+
+# folder -> the targets its tests link
+set(MOCAPDB_TEST_LINKS_importers mocapdb_motion)
+if(TARGET mocapdb_importers)
+  list(APPEND MOCAPDB_TEST_LINKS_importers mocapdb_importers)
+endif()
+set(MOCAPDB_TEST_LINKS_engine mocapdb_engine mocapdb_importers)
+set(MOCAPDB_TEST_LINKS_storage mocapdb_storage mocapdb_importers)
+set(MOCAPDB_TEST_LINKS_sql mocapdb_sql)
+set(MOCAPDB_TEST_LINKS_cli mocapdb_cli_lib)
+
+foreach(part importers engine storage sql cli)
+  file(GLOB part_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${part}/*_test.cc)
+  set(links_ok TRUE)
+  foreach(t ${MOCAPDB_TEST_LINKS_${part}})
+    if(NOT TARGET ${t})
+      set(links_ok FALSE)
+    endif()
+  endforeach()
+  if(part_tests AND links_ok)
+    add_executable(${part}_tests ${part_tests})
+    target_link_libraries(${part}_tests PRIVATE mocapdb_testing ${MOCAPDB_TEST_LINKS_${part}})
+    gtest_discover_tests(${part}_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+  endif()
+endforeach()
