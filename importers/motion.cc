@@ -1,6 +1,10 @@
 // The motion model: see motion.h.
 #include "importers/motion.h"
 
+#include <string>
+
+#include "importers/status.h"
+
 namespace mocapdb {
 
 std::string_view ChannelTypeName(ChannelType type) {
@@ -38,6 +42,31 @@ int Skeleton::FindJoint(std::string_view name) const {
     if (joints[i].name == name) return i;
   }
   return -1;
+}
+
+Result<Motion> SliceFrames(const Motion& motion, int first, int last) {
+  if (first < 0 || last < first || last >= motion.frame_count) {
+    return Status::InvalidArgument(
+        motion.name, "frame range " + std::to_string(first) + ":" + std::to_string(last) +
+                         " is outside 0:" + std::to_string(motion.frame_count - 1));
+  }
+  Motion out;
+  out.name = motion.name;
+  out.source = motion.source;
+  out.format = motion.format;
+  out.skeleton = motion.skeleton;
+  out.frame_rate_hz = motion.frame_rate_hz;
+  out.labels = motion.labels;
+  out.frame_count = last - first + 1;
+  const size_t per_frame = static_cast<size_t>(motion.skeleton.channel_count());
+  if (motion.channels.size() == per_frame * motion.frame_count) {
+    out.channels.assign(motion.channels.begin() + first * per_frame,
+                        motion.channels.begin() + (last + 1) * per_frame);
+  }
+  if (motion.positions.rows() == motion.frame_count) {
+    out.positions = motion.positions.middleRows(first, out.frame_count);
+  }
+  return out;
 }
 
 }  // namespace mocapdb

@@ -84,6 +84,13 @@ struct Motion {
   double duration_s() const { return frame_rate_hz > 0 ? frame_count / frame_rate_hz : 0.0; }
 };
 
+// Returns frames [first, last] (0-based, inclusive) of `motion` as a motion of its own (channels,
+// positions and metadata copied). InvalidArgument when the range is empty or out of bounds.
+class Status;
+template <typename T>
+class Result;
+Result<Motion> SliceFrames(const Motion& motion, int first, int last);
+
 }  // namespace mocapdb
 
 #endif  // MOCAPDB_IMPORTERS_MOTION_H_
