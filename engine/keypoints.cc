@@ -1,0 +1,86 @@
+// Keypoint thinning, A-LTK rules 1-2: see keypoints.h for the rules and the fraction mode.
+#include "engine/keypoints.h"
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+#include <string>
+
+namespace mocapdb::engine {
+namespace {
+
+constexpr char kPlace[] = "keypoints";
+
+bool NonNegativeFinite(double v) { return std::isfinite(v) && v >= 0; }
+
+}  // namespace
+
+Status ValidateKeypointOptions(const KeypointOptions& options) {
+  if (!NonNegativeFinite(options.delta)) {
+    return Status::InvalidArgument(kPlace,
+                                   "delta must be >= 0, not " + std::to_string(options.delta));
+  }
+  if (!NonNegativeFinite(options.epsilon)) {
+    return Status::InvalidArgument(kPlace,
+                                   "epsilon must be >= 0, not " + std::to_string(options.epsilon));
+  }
+  if (!(options.keep_fraction >= 0 && options.keep_fraction <= 1)) {
+    return Status::InvalidArgument(
+        kPlace, "keep_fraction must be in [0, 1], not " + std::to_string(options.keep_fraction));
+  }
+  return Status::Ok();
+}
+
+std::vector<int> SelectKeypoints(const Eigen::Ref<const PoseMatrix>& poses,
+                                 const KeypointOptions& options) {
+  const int n = static_cast<int>(poses.rows());
+  std::vector<int> kept;
+  if (n == 0) return kept;
+  const double fraction =
+      std::clamp(std::isnan(options.keep_fraction) ? 0.0 : options.keep_fraction, 0.0, 1.0);
+  if (n <= 2 || fraction >= 1) {
+    kept.resize(n);
+    std::iota(kept.begin(), kept.end(), 0);
+    return kept;
+  }
+
+  if (fraction > 0) {
+    // Rank interior frames by ||u_i - v_i|| = ||v_{i-1} - 2 v_i + v_{i+1}|| / 3 (the factor 1/3
+    // does not change the order, so it is left out).
+    const int target = std::max(2, static_cast<int>(std::lround(fraction * n)));
+    std::vector<float> deviation(n, 0.0f);
+    for (int i = 1; i + 1 < n; ++i) {
+      deviation[i] = (poses.row(i - 1) - 2.0f * poses.row(i) + poses.row(i + 1)).squaredNorm();
+    }
+    std::vector<int> interior(n - 2);
+    std::iota(interior.begin(), interior.end(), 1);
+    const auto by_rank = [&deviation](int a, int b) {
+      return deviation[a] > deviation[b] || (deviation[a] == deviation[b] && a < b);
+    };
+    const int take = target - 2;
+    std::nth_element(interior.begin(), interior.begin() + take, interior.end(), by_rank);
+    kept.assign(interior.begin(), interior.begin() + take);
+    kept.push_back(0);
+    kept.push_back(n - 1);
+    std::sort(kept.begin(), kept.end());
+    return kept;
+  }
+
+  // Threshold mode: the union of rules 1 and 2 (compared squared, to skip the square roots).
+  const double delta_sq = options.delta * options.delta;
+  const double epsilon_sq = options.epsilon * options.epsilon;
+  kept.push_back(0);
+  for (int i = 1; i + 1 < n; ++i) {
+    const auto second = poses.row(i - 1) - 2.0f * poses.row(i) + poses.row(i + 1);
+    const double second_sq = second.squaredNorm();
+    const bool rule1 = second_sq / 9.0 > delta_sq;  // u_i - v_i = (v_{i-1} - 2v_i + v_{i+1}) / 3
+    const double rule2_sq =
+        options.literal_rule2 ? (poses.row(i + 1) - poses.row(i)).squaredNorm() : second_sq;
+    const bool rule2 = rule2_sq < epsilon_sq;
+    if (rule1 || rule2) kept.push_back(i);
+  }
+  kept.push_back(n - 1);
+  return kept;
+}
+
+}  // namespace mocapdb::engine

@@ -1,0 +1,60 @@
+// File: engine/keypoints.h
+//
+// Keypoint thinning, A-LTK rules 1-2 (Fang et al. 2015, section 3.1; DESIGN.md "Keypoints"). A
+// motion V = v_1..v_n keeps the frames that the rules select, first and last always:
+//   rule 1: u_i = (v_{i-1} + v_i + v_{i+1}) / 3, keep v_i when ||u_i - v_i|| > delta;
+//   rule 2: Δv_i = v_i - v_{i-1}, Δ²v_i = Δv_{i+1} - Δv_i, keep v_i when ||Δ²v_i|| < epsilon.
+// Rule 2 follows the paper's sentence, not its misprinted formula Δ²v_i = v_{i+1} - v_i, which is
+// KeypointOptions::literal_rule2. Both rules need both neighbours, so they judge interior frames.
+//
+// Note: in the sentence form u_i - v_i = Δ²v_i / 3, so rule 1 keeps frames of large curvature and
+// rule 2 frames of small curvature: the union drops the frames in between.
+//
+// Target fraction (keep_fraction > 0, the default): the thresholds are ignored and the interior
+// frames are ranked by rule 1's deviation ||u_i - v_i||, largest first (ties: earlier frame
+// first); the top round(keep_fraction * n) - 2 are kept with the first and last frame, so exactly
+// max(min(n, 2), round(keep_fraction * n)) frames remain. Rule 1 is the thinning rule: a dropped
+// frame is the one its neighbours predict best. Rule 2's "small curvature" would pull the other
+// way, so it takes no part in the fraction mode.
+//
+// Stateless, thread-safe.
+#ifndef MOCAPDB_ENGINE_KEYPOINTS_H_
+#define MOCAPDB_ENGINE_KEYPOINTS_H_
+
+#include <Eigen/Core>
+#include <vector>
+
+#include "importers/motion.h"
+#include "importers/status.h"
+
+namespace mocapdb::engine {
+
+struct KeypointOptions {
+  // Rule 1 threshold on ||u_i - v_i||, in pose units (paper: 1.0, its data's units). Used only
+  // when keep_fraction is 0.
+  double delta = 1.0;
+  // Rule 2 threshold on ||Δ²v_i|| (paper: 0.1). Used only when keep_fraction is 0.
+  double epsilon = 0.1;
+  // In (0, 1]: ignore delta and epsilon and keep about this fraction of the frames (see the file
+  // comment); 1 keeps every frame; 0 uses the thresholds. Cost of the later A-LTK comparison
+  // grows with the square of the kept fraction; accuracy measured no better for fewer frames.
+  double keep_fraction = 0.5;
+  // Rule 2 with the paper's printed Δ²v_i = v_{i+1} - v_i instead of its sentence.
+  bool literal_rule2 = false;
+
+  bool operator==(const KeypointOptions&) const = default;
+};
+
+// InvalidArgument "keypoints: ..." for delta or epsilon negative or not finite, or keep_fraction
+// outside [0, 1].
+Status ValidateKeypointOptions(const KeypointOptions& options);
+
+// Frame indices kept, ascending, the first (0) and the last (n - 1) always included.
+// 0 frames -> {}; 1 frame -> {0}; 2 frames -> {0, 1}. REQUIRES valid options (out-of-range
+// keep_fraction is clamped to [0, 1]). Cost: O(n * cols) time, O(n) memory. Thread-safe.
+std::vector<int> SelectKeypoints(const Eigen::Ref<const PoseMatrix>& poses,
+                                 const KeypointOptions& options);
+
+}  // namespace mocapdb::engine
+
+#endif  // MOCAPDB_ENGINE_KEYPOINTS_H_
