@@ -1,0 +1,182 @@
+// File: storage/archive.h
+//
+// The archive: one SQLite file holding motions (skeleton, raw channels, joint world positions),
+// their labels and, later, their stored features and index. Archive is the only way in: it owns
+// one connection, creates and migrates the schema (internal/schema.h), and makes every write one
+// transaction, so a failed or interrupted write leaves the archive as it was.
+//
+// Concurrency: an Archive is move-only and NOT thread-safe (one per thread). Many Archives, in
+// one process or many, may open the same file: the file is in WAL mode, readers never block and
+// see a consistent snapshot (a List or Load sees either none or all of a concurrent Put), and a
+// writer waits up to OpenOptions::busy_timeout_ms for another writer before failing with Busy.
+//
+// Usage:
+//   MOCAPDB_ASSIGN_OR_RETURN(Archive archive, Archive::Open("dance.mocapdb", {.create_if_missing =
+//   true})); MOCAPDB_ASSIGN_OR_RETURN(PutResult put, archive.Put(motion, ContentHash(file_bytes)));
+//   MOCAPDB_ASSIGN_OR_RETURN(auto walks, archive.List("content = 'walk' AND frames > 100"));
+#ifndef MOCAPDB_STORAGE_ARCHIVE_H_
+#define MOCAPDB_STORAGE_ARCHIVE_H_
+
+#include <cstdint>
+#include <filesystem>
+#include <memory>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "importers/motion.h"
+#include "importers/status.h"
+
+struct sqlite3;  // SQLite's connection type; sqlite3.h stays out of headers (house rule 2)
+
+namespace mocapdb::storage {
+
+// How to open an archive. Behaviour first, then performance.
+struct OpenOptions {
+  // Create the file (and an empty archive in it) when it does not exist, or initialise an empty
+  // (zero-byte) file. Default false: a missing file is NotFound "<path>: no such archive".
+  bool create_if_missing = false;
+  // Open with SQLITE_OPEN_READONLY: Put, Remove and SetLabel fail with NotSupported, and an
+  // archive of an older schema is refused (it cannot be migrated). Default false.
+  bool read_only = false;
+  // How long a write waits for another connection's write lock, in milliseconds, before
+  // failing with Busy. Readers never wait (WAL). Default 5000; 0 fails at once.
+  int busy_timeout_ms = 5000;
+};
+
+// A motion's row without its frames: what List, Info and Resolve return. Plain data.
+struct MotionInfo {
+  int64_t id = 0;            // stable: never reused, kept by an update in place
+  std::string name;          // display name; not unique
+  std::string source;        // where it came from (a path)
+  std::string format;        // "bvh", ...
+  std::string content_hash;  // ContentHash of the source bytes
+  double frame_rate_hz = 0;
+  int frame_count = 0;
+  int joint_count = 0;
+  double duration_s = 0;
+  int64_t skeleton_id = 0;  // motions with equal skeletons share one id
+  std::string imported_at;  // when the row was last written, ISO 8601 UTC "2024-05-01T12:00:00Z"
+  Labels labels;
+};
+
+// What Put did. Persistent in no way; values may be printed.
+enum class PutKind { kInserted, kUpdated, kSkipped };
+
+struct PutResult {
+  int64_t id = 0;  // the stored motion (for kSkipped: the one already there)
+  PutKind kind = PutKind::kInserted;
+  std::string note;  // for kSkipped: "same content as motion 12 (name)"
+};
+
+// "inserted", "updated", "skipped".
+std::string_view PutKindName(PutKind kind);
+
+// A handle on one archive file. Move-only RAII: the connection closes with the handle.
+class Archive {
+ public:
+  // Opens (and with create_if_missing, creates) the archive at `path`, migrating an older
+  // schema to the current one (each step one transaction). Errors:
+  //   NotFound "<path>: no such archive" when missing and !create_if_missing;
+  //   Corruption "<path>: not a mocapdb archive: file is not a database" for a non-SQLite file;
+  //   InvalidArgument "<path>: not a mocapdb archive (...)" for a SQLite file of another program
+  //     (or an empty file opened without create_if_missing); such files are never modified;
+  //   NotSupported "<path>: archive schema v9 is newer than v2 ..." for a newer schema;
+  //   NotSupported "<path>: archive schema v1 is older than v2: open it writable once to
+  //     migrate" for a read-only open of an older schema;
+  //   Busy / IOError from SQLite, with its message and the path.
+  // Cost: a few small queries; a migration may rewrite tables. Thread-safe (distinct handles).
+  static Result<Archive> Open(const std::filesystem::path& path, const OpenOptions& options);
+
+  Archive(Archive&& other) noexcept;
+  Archive& operator=(Archive&& other) noexcept;
+  Archive(const Archive&) = delete;
+  Archive& operator=(const Archive&) = delete;
+  ~Archive();
+
+  // Stores `motion` (skeleton, channels, positions, labels) under `content_hash` in ONE write
+  // transaction:
+  //   - a motion with the same content_hash is already stored -> kSkipped, nothing written,
+  //     id = that motion, note "same content as motion 12 (name)";
+  //   - else a motion with the same non-empty source is stored -> kUpdated in place: the id is
+  //     kept; name, format, frames, labels, skeleton, hash, counts and imported_at are replaced
+  //     (the oldest such motion when several share the source);
+  //   - else kInserted with a new id.
+  // The motion is validated before anything is written: InvalidArgument "<name>: ..." when the
+  // hash is empty, the frame rate is not finite and positive, there are no joints, a parent
+  // does not precede its child, an offset is not finite, positions are not frame_count x 3J,
+  // or channels are not frame_count x channel_count values. Positions and channels are stored
+  // as float32 (BVH prints 6 significant digits). Any failure rolls back: the archive is as
+  // before. NotSupported when read-only; Busy when another writer holds the lock too long.
+  // Cost: O(frames x values) to encode, one transaction (one fsync of the WAL at checkpoints).
+  Result<PutResult> Put(const Motion& motion, std::string_view content_hash);
+
+  // Motions passing `where_sql`, ordered by id, with their labels. The filter is an SQL
+  // expression over a view with one column per motion field:
+  //   id, name, source, format, frames, fps, duration, joints, imported_at
+  // and one TEXT column per label key present in the archive (NULL where a motion lacks the
+  // label); a key that collides (case-insensitively) with a field or an earlier key is named
+  // label_<key>. Example: "content = 'walk' AND frames > 100". Empty (or blank) = all motions.
+  // The filter is compiled as exactly one read-only statement: an authorizer allows only reads
+  // and function calls, and text after a ';' ending the statement is refused. Errors:
+  // InvalidArgument "--where: <SQLite's text>" ("--where: no such column: contnt",
+  // "--where: not authorized"), InvalidArgument "--where: only one statement is allowed".
+  // All reads happen in one snapshot. Cost: O(motions x label keys) plus the filter's own cost.
+  Result<std::vector<MotionInfo>> List(std::string_view where_sql = {}) const;
+  // The ids List would return, without reading the rows. Same filter and errors.
+  Result<std::vector<int64_t>> ListIds(std::string_view where_sql = {}) const;
+
+  // One motion's row. NotFound "<path>: motion 99". Cost: two indexed lookups.
+  Result<MotionInfo> Info(int64_t id) const;
+  // `id_or_name` as a decimal id when it is one and such a motion exists, else as an exact
+  // (case-sensitive) name. NotFound "<path>: no motion with id or name \"x\""; InvalidArgument
+  // "<path>: name \"x\" is ambiguous: motions 3, 7" when several motions have that name.
+  Result<MotionInfo> Resolve(std::string_view id_or_name) const;
+
+  // The full motion as stored: skeleton, channels and positions (float32 values widened back),
+  // labels, name, source, format, frame rate. NotFound "<path>: motion 99"; Corruption
+  // "<path>: motion 12: positions blob has 1000 bytes, expected 1024" (or a bad skeleton) when
+  // the stored data fails its checks. One read snapshot. Cost: O(frames x values).
+  Result<Motion> Load(int64_t id) const;
+
+  // Removes the motions (frames and labels with them) and skeletons no longer used, in one
+  // transaction. Duplicate ids count once; an empty list does nothing. NotFound
+  // "<path>: motion 99" when any id is unknown, and then nothing is removed. NotSupported when
+  // read-only.
+  Status Remove(const std::vector<int64_t>& ids);
+
+  // Sets label `key` of motion `id` to `value`, replacing any previous value. InvalidArgument
+  // when key is empty; NotFound "<path>: motion 99"; NotSupported when read-only.
+  Status SetLabel(int64_t id, std::string_view key, std::string_view value);
+
+  // PRAGMA user_version: after a successful Open always the current schema version.
+  int schema_version() const { return schema_version_; }
+  // The path given to Open.
+  const std::filesystem::path& path() const { return path_; }
+  // Number of stored motions; -1 if the count query fails (only on I/O errors). O(motions).
+  int64_t motion_count() const;
+  // The connection, for the sql/ layer (registering functions, running user SQL). Owned by the
+  // Archive: never close it. Same thread rules as the Archive.
+  struct sqlite3* raw_handle() const {
+    return db_.get();
+  }
+
+ private:
+  struct Closer {
+    void operator()(sqlite3* db) const;
+  };
+  Archive(std::filesystem::path path, std::unique_ptr<sqlite3, Closer> db, bool read_only,
+          int schema_version);
+
+  Status CheckWritable() const;
+  std::string Place() const;
+
+  std::filesystem::path path_;
+  std::unique_ptr<sqlite3, Closer> db_;
+  bool read_only_ = false;
+  int schema_version_ = 0;
+};
+
+}  // namespace mocapdb::storage
+
+#endif  // MOCAPDB_STORAGE_ARCHIVE_H_

@@ -1,0 +1,138 @@
+// The --where filter of Archive::List: see internal/motion_filter.h.
+#include "storage/internal/motion_filter.h"
+
+#include <sqlite3.h>
+
+#include <algorithm>
+#include <cctype>
+#include <set>
+#include <utility>
+
+namespace mocapdb::storage::internal {
+namespace {
+
+constexpr std::string_view kFilterPlace = "--where";
+
+// The fields of the view, in column order, as `name AS alias` pairs over motions AS m.
+constexpr std::pair<std::string_view, std::string_view> kFieldColumns[] = {
+    {"m.id", "id"},
+    {"m.name", "name"},
+    {"m.source", "source"},
+    {"m.format", "format"},
+    {"m.frame_count", "frames"},
+    {"m.frame_rate_hz", "fps"},
+    {"m.duration_s", "duration"},
+    {"m.joint_count", "joints"},
+    {"m.imported_at", "imported_at"},
+};
+
+std::string AsciiLower(std::string_view text) {
+  std::string out(text);
+  std::transform(out.begin(), out.end(), out.begin(), [](unsigned char c) {
+    return static_cast<char>(c >= 'A' && c <= 'Z' ? c - 'A' + 'a' : c);
+  });
+  return out;
+}
+
+// `text` quoted with `quote` doubled inside: 'it''s' or "a""b".
+std::string Quoted(std::string_view text, char quote) {
+  std::string out(1, quote);
+  for (char c : text) {
+    out.push_back(c);
+    if (c == quote) out.push_back(quote);
+  }
+  out.push_back(quote);
+  return out;
+}
+
+bool IsBlank(std::string_view text) {
+  return std::all_of(text.begin(), text.end(), [](unsigned char c) { return std::isspace(c); });
+}
+
+// Permits reading and calling functions, nothing else. A C callback: must not throw.
+int ReadOnlyAuthorizer(void* /*unused*/, int action, const char* /*arg1*/, const char* /*arg2*/,
+                       const char* /*database*/, const char* /*trigger*/) noexcept {
+  switch (action) {
+    case SQLITE_SELECT:
+    case SQLITE_READ:
+    case SQLITE_FUNCTION:
+    case SQLITE_RECURSIVE:
+      return SQLITE_OK;
+    default:
+      return SQLITE_DENY;
+  }
+}
+
+Result<std::vector<std::string>> ReadLabelKeys(sqlite3* db, std::string_view place) {
+  MOCAPDB_ASSIGN_OR_RETURN(
+      Statement stmt,
+      Statement::Prepare(db, "SELECT DISTINCT key FROM labels ORDER BY key", place));
+  std::vector<std::string> keys;
+  while (true) {
+    MOCAPDB_ASSIGN_OR_RETURN(const bool row, stmt.Step());
+    if (!row) break;
+    keys.push_back(stmt.ColumnText(0));
+  }
+  return keys;
+}
+
+}  // namespace
+
+std::vector<std::string> LabelColumnNames(const std::vector<std::string>& keys) {
+  std::set<std::string> taken;
+  for (const auto& field : kFieldColumns) taken.insert(std::string(field.second));
+  std::vector<std::string> names;
+  names.reserve(keys.size());
+  for (const std::string& key : keys) {
+    std::string name = key;
+    if (taken.count(AsciiLower(name)) != 0) name = "label_" + key;
+    const std::string base = name;
+    for (int n = 2; taken.count(AsciiLower(name)) != 0; ++n) name = base + "_" + std::to_string(n);
+    taken.insert(AsciiLower(name));
+    names.push_back(std::move(name));
+  }
+  return names;
+}
+
+Result<Statement> CompileMotionFilter(sqlite3* db, std::string_view where_sql,
+                                      std::string_view place) {
+  if (IsBlank(where_sql)) {
+    return Statement::Prepare(db, "SELECT id FROM motions ORDER BY id", place);
+  }
+  MOCAPDB_ASSIGN_OR_RETURN(const std::vector<std::string> keys, ReadLabelKeys(db, place));
+  const std::vector<std::string> columns = LabelColumnNames(keys);
+  std::string sql = "WITH motion_fields AS (SELECT ";
+  for (const auto& [expr, alias] : kFieldColumns) {
+    sql.append(expr).append(" AS ").append(alias).append(", ");
+  }
+  for (size_t i = 0; i < keys.size(); ++i) {
+    sql.append("(SELECT value FROM labels WHERE motion_id = m.id AND key = ")
+        .append(Quoted(keys[i], '\''))
+        .append(") AS ")
+        .append(Quoted(columns[i], '"'))
+        .append(", ");
+  }
+  sql.resize(sql.size() - 2);  // the last ", "
+  // The user text sits on lines of its own, so a trailing "-- comment" ends at its newline.
+  sql.append(" FROM motions AS m)\nSELECT id FROM motion_fields WHERE (\n")
+      .append(where_sql)
+      .append("\n) ORDER BY id");
+
+  sqlite3_set_authorizer(db, ReadOnlyAuthorizer, nullptr);
+  sqlite3_stmt* raw = nullptr;
+  const char* tail = nullptr;
+  const int rc = sqlite3_prepare_v2(db, sql.c_str(), static_cast<int>(sql.size()), &raw, &tail);
+  sqlite3_set_authorizer(db, nullptr, nullptr);
+  Statement stmt(db, raw, std::string(place));
+  if (rc != SQLITE_OK) return Status::InvalidArgument(kFilterPlace, sqlite3_errmsg(db));
+  // Our own text ends the statement, so any tail means the user's text closed it with ';'.
+  if (tail != nullptr && !IsBlank(std::string_view(tail))) {
+    return Status::InvalidArgument(kFilterPlace, "only one statement is allowed");
+  }
+  if (raw == nullptr || !sqlite3_stmt_readonly(raw)) {
+    return Status::InvalidArgument(kFilterPlace, "the filter must be a read-only expression");
+  }
+  return stmt;
+}
+
+}  // namespace mocapdb::storage::internal
