@@ -1,0 +1,330 @@
+// engine::Prepare and the options key: see prepare.h.
+#include "engine/prepare.h"
+
+#include <algorithm>
+#include <charconv>
+#include <cmath>
+#include <map>
+#include <string>
+#include <system_error>
+
+namespace mocapdb::engine {
+namespace {
+
+constexpr char kPlace[] = "prepare";
+constexpr char kKeyPlace[] = "prepare options key";
+constexpr int kKeyVersion = 1;
+
+// ----- key text -----
+
+std::string FormatDouble(double v) {
+  char buf[64];
+  const auto [end, ec] = std::to_chars(buf, buf + sizeof(buf), v);
+  return ec == std::errc() ? std::string(buf, end) : std::string("nan");
+}
+
+bool IsEscaped(char c) {
+  return c == '%' || c == ',' || c == ';' || c == '=' || static_cast<unsigned char>(c) < 0x20;
+}
+
+std::string EscapeName(std::string_view name) {
+  static constexpr char kHex[] = "0123456789ABCDEF";
+  std::string out;
+  for (char c : name) {
+    if (IsEscaped(c)) {
+      const auto u = static_cast<unsigned char>(c);
+      out += '%';
+      out += kHex[u >> 4];
+      out += kHex[u & 0xF];
+    } else {
+      out += c;
+    }
+  }
+  return out;
+}
+
+int HexValue(char c) {
+  if (c >= '0' && c <= '9') return c - '0';
+  if (c >= 'A' && c <= 'F') return c - 'A' + 10;
+  if (c >= 'a' && c <= 'f') return c - 'a' + 10;
+  return -1;
+}
+
+Result<std::string> UnescapeName(std::string_view text) {
+  std::string out;
+  for (size_t i = 0; i < text.size(); ++i) {
+    if (text[i] != '%') {
+      out += text[i];
+      continue;
+    }
+    const bool room = i + 2 < text.size();
+    const int hi = room ? HexValue(text[i + 1]) : -1;
+    const int lo = room ? HexValue(text[i + 2]) : -1;
+    if (hi < 0 || lo < 0) {
+      return Status::InvalidArgument(kKeyPlace,
+                                     "bad escape in joint names '" + std::string(text) + "'");
+    }
+    out += static_cast<char>(hi * 16 + lo);
+    i += 2;
+  }
+  return out;
+}
+
+Status BadValue(std::string_view field, std::string_view value) {
+  return Status::InvalidArgument(
+      kKeyPlace, "bad value '" + std::string(value) + "' for field '" + std::string(field) + "'");
+}
+
+Result<double> ParseDouble(std::string_view field, std::string_view value) {
+  double v = 0;
+  const auto [end, ec] = std::from_chars(value.data(), value.data() + value.size(), v);
+  if (ec != std::errc() || end != value.data() + value.size() || value.empty()) {
+    return BadValue(field, value);
+  }
+  return v;
+}
+
+Result<int> ParseInt(std::string_view field, std::string_view value) {
+  int v = 0;
+  const auto [end, ec] = std::from_chars(value.data(), value.data() + value.size(), v);
+  if (ec != std::errc() || end != value.data() + value.size() || value.empty()) {
+    return BadValue(field, value);
+  }
+  return v;
+}
+
+Result<bool> ParseBool(std::string_view field, std::string_view value) {
+  if (value == "1") return true;
+  if (value == "0") return false;
+  return BadValue(field, value);
+}
+
+// ----- validation -----
+
+Status CheckFinite(const Skeleton& skeleton, const PoseMatrix& positions,
+                   const std::vector<int>& joints) {
+  for (Eigen::Index f = 0; f < positions.rows(); ++f) {
+    for (int j : joints) {
+      for (int a = 0; a < 3; ++a) {
+        const float v = positions(f, 3 * j + a);
+        if (std::isfinite(v)) continue;
+        return Status::InvalidArgument(kPlace, "frame " + std::to_string(f) + ", joint " +
+                                                   skeleton.joints[j].name + ": " +
+                                                   (std::isnan(v) ? "NaN" : "inf"));
+      }
+    }
+  }
+  return Status::Ok();
+}
+
+FeatureSequence SequenceAt(FeatureMatrix rows, std::vector<int> frames, int source_frames,
+                           double frame_rate_hz) {
+  FeatureSequence seq;
+  seq.features = std::move(rows);
+  seq.frames = std::move(frames);
+  seq.source_frames = source_frames;
+  seq.frame_rate_hz = frame_rate_hz;
+  ComputeNorms(&seq);
+  return seq;
+}
+
+}  // namespace
+
+PrepareOptions PaperPreset() {
+  PrepareOptions o;
+  o.joints = JointSelection{};
+  o.normalize.root_relative = false;
+  o.normalize.face_forward = false;
+  o.normalize.body_scale = false;
+  o.normalize.resample_hz = 0;
+  o.keypoints.delta = 1.0;
+  o.keypoints.epsilon = 0.1;
+  o.keypoints.keep_fraction = 0;
+  o.keypoints.literal_rule2 = false;
+  o.feature = FeatureKind::kPositions;
+  o.width = 0;
+  return o;
+}
+
+std::string PrepareOptionsKey(const PrepareOptions& o) {
+  std::string names;
+  for (size_t i = 0; i < o.joints.names.size(); ++i) {
+    if (i > 0) names += ',';
+    names += EscapeName(o.joints.names[i]);
+  }
+  const auto flag = [](bool b) { return b ? "1" : "0"; };
+  std::string key;
+  key += "version=" + std::to_string(kKeyVersion);
+  key += ";joints=" + std::string(JointGroupName(o.joints.group));
+  key += ";names=" + names;
+  key += std::string(";root_relative=") + flag(o.normalize.root_relative);
+  key += std::string(";face_forward=") + flag(o.normalize.face_forward);
+  key += std::string(";body_scale=") + flag(o.normalize.body_scale);
+  key += ";resample_hz=" + FormatDouble(o.normalize.resample_hz);
+  key += ";up_axis=" + std::to_string(o.normalize.up_axis);
+  key += ";delta=" + FormatDouble(o.keypoints.delta);
+  key += ";epsilon=" + FormatDouble(o.keypoints.epsilon);
+  key += ";keep_fraction=" + FormatDouble(o.keypoints.keep_fraction);
+  key += std::string(";literal_rule2=") + flag(o.keypoints.literal_rule2);
+  key += ";feature=" + std::to_string(static_cast<int>(o.feature));
+  key += ";width=" + std::to_string(o.width);
+  return key;
+}
+
+Result<PrepareOptions> ParsePrepareOptionsKey(std::string_view key) {
+  std::map<std::string, std::string, std::less<>> fields;
+  size_t pos = 0;
+  while (pos <= key.size()) {
+    size_t end = key.find(';', pos);
+    if (end == std::string_view::npos) end = key.size();
+    const std::string_view item = key.substr(pos, end - pos);
+    const size_t eq = item.find('=');
+    if (eq == std::string_view::npos) {
+      return Status::InvalidArgument(kKeyPlace,
+                                     "expected field=value, found '" + std::string(item) + "'");
+    }
+    const std::string name(item.substr(0, eq));
+    if (!fields.emplace(name, std::string(item.substr(eq + 1))).second) {
+      return Status::InvalidArgument(kKeyPlace, "repeated field '" + name + "'");
+    }
+    pos = end + 1;
+  }
+  static constexpr std::string_view kFields[] = {
+      "version", "joints", "names",   "root_relative", "face_forward",  "body_scale", "resample_hz",
+      "up_axis", "delta",  "epsilon", "keep_fraction", "literal_rule2", "feature",    "width"};
+  for (const auto& [name, value] : fields) {
+    if (std::find(std::begin(kFields), std::end(kFields), name) == std::end(kFields)) {
+      return Status::InvalidArgument(kKeyPlace, "unknown field '" + name + "'");
+    }
+  }
+  for (std::string_view name : kFields) {
+    if (fields.find(name) == fields.end()) {
+      return Status::InvalidArgument(kKeyPlace, "missing field '" + std::string(name) + "'");
+    }
+  }
+  const auto get = [&fields](std::string_view name) -> const std::string& {
+    return fields.find(name)->second;
+  };
+  MOCAPDB_ASSIGN_OR_RETURN(const int version, ParseInt("version", get("version")));
+  if (version != kKeyVersion) {
+    return Status::InvalidArgument(kKeyPlace, "unsupported version " + std::to_string(version) +
+                                                  " (this build reads " +
+                                                  std::to_string(kKeyVersion) + ")");
+  }
+  PrepareOptions o;
+  Result<JointGroup> group = ParseJointGroup(get("joints"));
+  if (!group.ok()) return BadValue("joints", get("joints"));
+  o.joints.group = *group;
+  const std::string& names = get("names");
+  if (!names.empty()) {
+    size_t p = 0;
+    while (p <= names.size()) {
+      size_t e = names.find(',', p);
+      if (e == std::string::npos) e = names.size();
+      MOCAPDB_ASSIGN_OR_RETURN(std::string name,
+                               UnescapeName(std::string_view(names).substr(p, e - p)));
+      o.joints.names.push_back(std::move(name));
+      p = e + 1;
+    }
+  }
+  MOCAPDB_ASSIGN_OR_RETURN(o.normalize.root_relative,
+                           ParseBool("root_relative", get("root_relative")));
+  MOCAPDB_ASSIGN_OR_RETURN(o.normalize.face_forward,
+                           ParseBool("face_forward", get("face_forward")));
+  MOCAPDB_ASSIGN_OR_RETURN(o.normalize.body_scale, ParseBool("body_scale", get("body_scale")));
+  MOCAPDB_ASSIGN_OR_RETURN(o.normalize.resample_hz, ParseDouble("resample_hz", get("resample_hz")));
+  MOCAPDB_ASSIGN_OR_RETURN(o.normalize.up_axis, ParseInt("up_axis", get("up_axis")));
+  MOCAPDB_ASSIGN_OR_RETURN(o.keypoints.delta, ParseDouble("delta", get("delta")));
+  MOCAPDB_ASSIGN_OR_RETURN(o.keypoints.epsilon, ParseDouble("epsilon", get("epsilon")));
+  MOCAPDB_ASSIGN_OR_RETURN(o.keypoints.keep_fraction,
+                           ParseDouble("keep_fraction", get("keep_fraction")));
+  MOCAPDB_ASSIGN_OR_RETURN(o.keypoints.literal_rule2,
+                           ParseBool("literal_rule2", get("literal_rule2")));
+  Result<FeatureKind> feature = ParseFeatureKind(get("feature"));
+  if (!feature.ok() || get("feature").size() != 1) return BadValue("feature", get("feature"));
+  o.feature = *feature;
+  MOCAPDB_ASSIGN_OR_RETURN(o.width, ParseInt("width", get("width")));
+  Status valid = ValidatePrepareOptions(o);
+  if (!valid.ok()) return valid.WithContext(kKeyPlace);
+  return o;
+}
+
+Status ValidatePrepareOptions(const PrepareOptions& options) {
+  MOCAPDB_RETURN_IF_ERROR(ValidateNormalizeOptions(options.normalize));
+  MOCAPDB_RETURN_IF_ERROR(ValidateKeypointOptions(options.keypoints));
+  const int kind = static_cast<int>(options.feature);
+  if (kind < static_cast<int>(FeatureKind::kPositions) ||
+      kind > static_cast<int>(FeatureKind::kBoth)) {
+    return Status::InvalidArgument(kPlace, "unknown feature kind " + std::to_string(kind));
+  }
+  if (options.width < 0 || options.width > kMaxFeatureWidth) {
+    return Status::InvalidArgument(kPlace, "width must be in 0.." +
+                                               std::to_string(kMaxFeatureWidth) + ", not " +
+                                               std::to_string(options.width));
+  }
+  return Status::Ok();
+}
+
+const FeatureSequence& SequenceFor(const Prepared& prepared, Measure measure) {
+  return measure == Measure::kAltk ? prepared.features : prepared.poses;
+}
+
+Result<Prepared> Prepare(const Motion& motion, const PrepareOptions& options) {
+  if (motion.positions.rows() != motion.frame_count) {
+    return Status::InvalidArgument(
+               kPlace, "positions have " + std::to_string(motion.positions.rows()) + " rows for " +
+                           std::to_string(motion.frame_count) + " frames")
+        .WithContext(motion.name);
+  }
+  Result<Prepared> out = Prepare(motion.skeleton, motion.positions, motion.frame_rate_hz, options);
+  if (!out.ok() && !motion.name.empty()) return out.status().WithContext(motion.name);
+  return out;
+}
+
+Result<Prepared> Prepare(const Skeleton& skeleton, const PoseMatrix& positions,
+                         double frame_rate_hz, const PrepareOptions& options) {
+  MOCAPDB_RETURN_IF_ERROR(ValidatePrepareOptions(options));
+  const int joint_count = skeleton.joint_count();
+  if (positions.rows() == 0) return Status::InvalidArgument(kPlace, "the motion has 0 frames");
+  if (!std::isfinite(frame_rate_hz) || frame_rate_hz <= 0) {
+    return Status::InvalidArgument(
+        kPlace, "frame rate must be positive, not " + std::to_string(frame_rate_hz) + " Hz");
+  }
+  if (positions.cols() != 3 * joint_count) {
+    return Status::InvalidArgument(kPlace, "positions have " + std::to_string(positions.cols()) +
+                                               " columns, the skeleton's " +
+                                               std::to_string(joint_count) + " joints need " +
+                                               std::to_string(3 * joint_count));
+  }
+  Prepared out;
+  MOCAPDB_ASSIGN_OR_RETURN(out.joints, ResolveJoints(skeleton, options.joints));
+
+  // Every joint whose values reach the output: the selected ones and those normalisation uses.
+  std::vector<int> used = out.joints;
+  if (options.normalize.root_relative) used.push_back(FindPelvis(skeleton, positions));
+  if (options.normalize.face_forward) {
+    for (const auto& [l, r] : {FindHipPair(skeleton), FindShoulderPair(skeleton)}) {
+      if (l >= 0) used.push_back(l);
+      if (r >= 0) used.push_back(r);
+    }
+  }
+  std::sort(used.begin(), used.end());
+  used.erase(std::unique(used.begin(), used.end()), used.end());
+  MOCAPDB_RETURN_IF_ERROR(CheckFinite(skeleton, positions, used));
+
+  Result<PoseMatrix> normalized =
+      Normalize(skeleton, positions, frame_rate_hz, out.joints, options.normalize);
+  if (!normalized.ok()) return normalized.status().WithContext(kPlace);
+  PoseMatrix poses = std::move(normalized).value();
+
+  const int frames = static_cast<int>(poses.rows());
+  const double rate_hz =
+      options.normalize.resample_hz > 0 ? options.normalize.resample_hz : frame_rate_hz;
+  std::vector<int> keypoints = SelectKeypoints(poses, options.keypoints);
+  FeatureMatrix features = LocalFeatures(poses, keypoints, options.feature, options.width);
+  out.features = SequenceAt(std::move(features), std::move(keypoints), frames, rate_hz);
+  out.poses = MakeSequence(std::move(poses), rate_hz);
+  return out;
+}
+
+}  // namespace mocapdb::engine
