@@ -96,8 +96,11 @@ class Tokenizer {
   Token Next() {
     SkipSpace();
     Token t;
-    t.line = line_;
-    if (p_ == end_) return t;
+    if (p_ == end_) {
+      t.line = last_token_line_;  // report the end of a file at its last line with content
+      return t;
+    }
+    t.line = last_token_line_ = line_;
     const char* begin = p_;
     if (*p_ == '{' || *p_ == '}') {
       ++p_;
@@ -111,9 +114,11 @@ class Tokenizer {
   Token Peek() {
     const char* saved_p = p_;
     const int saved_line = line_;
+    const int saved_last = last_token_line_;
     Token t = Next();
     p_ = saved_p;
     line_ = saved_line;
+    last_token_line_ = saved_last;
     return t;
   }
 
@@ -139,6 +144,7 @@ class Tokenizer {
   const char* p_;
   const char* end_;
   int line_ = 1;
+  int last_token_line_ = 1;
 };
 
 class BvhParser {
