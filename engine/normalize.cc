@@ -1,6 +1,7 @@
 // Pose normalisation: see normalize.h for the steps and their order.
 #include "engine/normalize.h"
 
+#include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
 #include <string>
