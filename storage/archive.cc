@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <charconv>
 #include <cmath>
+#include <cstdio>
 #include <utility>
 
 #include "storage/content_hash.h"
@@ -15,11 +16,11 @@
 #include "storage/internal/schema.h"
 #include "storage/internal/statement.h"
 
-namespace mocapdb::storage {
+namespace mocapdb {
 namespace {
 
-using internal::Statement;
-using internal::Transaction;
+using storage::internal::Statement;
+using storage::internal::Transaction;
 
 constexpr std::string_view kNowUtc = "strftime('%Y-%m-%dT%H:%M:%SZ', 'now')";
 
@@ -33,7 +34,9 @@ Status ValidateForPut(const Motion& motion, std::string_view content_hash) {
   const auto bad = [&](const std::string& fault) { return Status::InvalidArgument(place, fault); };
   if (content_hash.empty()) return bad("empty content hash");
   if (!std::isfinite(motion.frame_rate_hz) || motion.frame_rate_hz <= 0) {
-    return bad("frame rate " + std::to_string(motion.frame_rate_hz) + " Hz is not positive");
+    char rate[32];
+    std::snprintf(rate, sizeof(rate), "%g", motion.frame_rate_hz);
+    return bad("frame rate " + std::string(rate) + " Hz is not positive");
   }
   if (motion.frame_count < 0) return bad("negative frame count");
   const Skeleton& skeleton = motion.skeleton;
@@ -125,7 +128,8 @@ class InfoReader {
 
 Result<std::vector<int64_t>> RunFilter(sqlite3* db, std::string_view where_sql,
                                        std::string_view place) {
-  MOCAPDB_ASSIGN_OR_RETURN(Statement stmt, internal::CompileMotionFilter(db, where_sql, place));
+  MOCAPDB_ASSIGN_OR_RETURN(Statement stmt,
+                           storage::internal::CompileMotionFilter(db, where_sql, place));
   std::vector<int64_t> ids;
   while (true) {
     Result<bool> row = stmt.Step();
@@ -140,15 +144,15 @@ Result<std::vector<int64_t>> RunFilter(sqlite3* db, std::string_view where_sql,
 
 // Deletes skeletons that no motion uses any more. Uses motions_by_skeleton.
 Status DeleteOrphanSkeletons(sqlite3* db, std::string_view place) {
-  return internal::Exec(db,
-                        "DELETE FROM skeletons WHERE NOT EXISTS "
-                        "(SELECT 1 FROM motions WHERE motions.skeleton_id = skeletons.id)",
-                        place);
+  return storage::internal::Exec(db,
+                                 "DELETE FROM skeletons WHERE NOT EXISTS "
+                                 "(SELECT 1 FROM motions WHERE motions.skeleton_id = skeletons.id)",
+                                 place);
 }
 
 // Stores the skeleton row if new; returns its id.
 Result<int64_t> UpsertSkeleton(sqlite3* db, const Skeleton& skeleton, std::string_view place) {
-  const std::string text = internal::EncodeSkeleton(skeleton);
+  const std::string text = storage::internal::EncodeSkeleton(skeleton);
   const std::string hash = ContentHash(text);
   MOCAPDB_ASSIGN_OR_RETURN(Statement insert,
                            Statement::Prepare(db,
@@ -174,18 +178,6 @@ Result<int64_t> UpsertSkeleton(sqlite3* db, const Skeleton& skeleton, std::strin
 }
 
 }  // namespace
-
-std::string_view PutKindName(PutKind kind) {
-  switch (kind) {
-    case PutKind::kInserted:
-      return "inserted";
-    case PutKind::kUpdated:
-      return "updated";
-    case PutKind::kSkipped:
-      return "skipped";
-  }
-  return "?";
-}
 
 void Archive::Closer::operator()(sqlite3* db) const { sqlite3_close_v2(db); }
 
@@ -221,10 +213,10 @@ Result<Archive> Archive::Open(const std::filesystem::path& path, const OpenOptio
   sqlite3* raw = nullptr;
   const int rc = sqlite3_open_v2(place.c_str(), &raw, flags, nullptr);
   std::unique_ptr<sqlite3, Closer> db(raw);  // closes even a failed open
-  if (rc != SQLITE_OK) return internal::SqliteStatus(raw, rc, place);
+  if (rc != SQLITE_OK) return storage::internal::SqliteStatus(raw, rc, place);
   sqlite3_busy_timeout(raw, std::max(0, options.busy_timeout_ms));
   // Connection settings only: nothing below writes to the file until it is recognised.
-  MOCAPDB_RETURN_IF_ERROR(internal::Exec(raw, "PRAGMA foreign_keys = ON", place));
+  MOCAPDB_RETURN_IF_ERROR(storage::internal::Exec(raw, "PRAGMA foreign_keys = ON", place));
 
   // Recognise the file. The first read fails with NOTADB on a file that is not SQLite.
   int64_t objects = 0;
@@ -239,8 +231,8 @@ Result<Archive> Archive::Open(const std::filesystem::path& path, const OpenOptio
     }
     objects = count->ColumnInt64(0);
   }
-  MOCAPDB_ASSIGN_OR_RETURN(int version, internal::ReadSchemaVersion(raw, place));
-  const std::string current = "v" + std::to_string(internal::kCurrentSchemaVersion);
+  MOCAPDB_ASSIGN_OR_RETURN(int version, storage::internal::ReadSchemaVersion(raw, place));
+  const std::string current = "v" + std::to_string(storage::internal::kCurrentSchemaVersion);
   if (objects == 0 && version == 0) {
     // A new (or zero-byte) database: ours to initialise, but only when asked to create.
     if (!options.create_if_missing) {
@@ -261,20 +253,20 @@ Result<Archive> Archive::Open(const std::filesystem::path& path, const OpenOptio
       Result<Statement> format =
           Statement::Prepare(raw, "SELECT value FROM meta WHERE key = 'format'", place);
       Result<bool> format_row = format.ok() ? format->Step() : Result<bool>(false);
-      ours =
-          format_row.ok() && *format_row && format->ColumnText(0) == internal::kArchiveFormatName;
+      ours = format_row.ok() && *format_row &&
+             format->ColumnText(0) == storage::internal::kArchiveFormatName;
     }
     if (!ours) {
       return Status::InvalidArgument(
           place, "not a mocapdb archive (a SQLite database without meta.format = '" +
-                     std::string(internal::kArchiveFormatName) + "')");
+                     std::string(storage::internal::kArchiveFormatName) + "')");
     }
-    if (version > internal::kCurrentSchemaVersion) {
+    if (version > storage::internal::kCurrentSchemaVersion) {
       return Status::NotSupported(
           place, "archive schema v" + std::to_string(version) + " is newer than " + current +
                      ", the newest this program knows: use a newer mocapdb");
     }
-    if (version < internal::kCurrentSchemaVersion && options.read_only) {
+    if (version < storage::internal::kCurrentSchemaVersion && options.read_only) {
       return Status::NotSupported(place, "archive schema v" + std::to_string(version) +
                                              " is older than " + current +
                                              ": open it writable once to migrate");
@@ -290,9 +282,9 @@ Result<Archive> Archive::Open(const std::filesystem::path& path, const OpenOptio
     MOCAPDB_ASSIGN_OR_RETURN(Statement wal,
                              Statement::Prepare(raw, "PRAGMA journal_mode = WAL", place));
     MOCAPDB_RETURN_IF_ERROR(wal.Run());
-    MOCAPDB_RETURN_IF_ERROR(internal::Exec(raw, "PRAGMA synchronous = NORMAL", place));
-    MOCAPDB_RETURN_IF_ERROR(internal::MigrateToCurrent(raw, place));
-    MOCAPDB_ASSIGN_OR_RETURN(version, internal::ReadSchemaVersion(raw, place));
+    MOCAPDB_RETURN_IF_ERROR(storage::internal::Exec(raw, "PRAGMA synchronous = NORMAL", place));
+    MOCAPDB_RETURN_IF_ERROR(storage::internal::MigrateToCurrent(raw, place));
+    MOCAPDB_ASSIGN_OR_RETURN(version, storage::internal::ReadSchemaVersion(raw, place));
   }
   return Archive(path, std::move(db), options.read_only, version);
 }
@@ -303,8 +295,8 @@ Result<PutResult> Archive::Put(const Motion& motion, std::string_view content_ha
   sqlite3* db = db_.get();
   const std::string place = Place() + ": put " + motion.name;
   // Encode before taking the write lock: the lock is held only for SQLite's work.
-  const std::string positions = internal::EncodePositions(motion.positions);
-  const std::string channels = internal::EncodeChannels(motion.channels);
+  const std::string positions = storage::internal::EncodePositions(motion.positions);
+  const std::string channels = storage::internal::EncodeChannels(motion.channels);
 
   MOCAPDB_ASSIGN_OR_RETURN(Transaction txn,
                            Transaction::Begin(db, Transaction::Kind::kWrite, place));
@@ -490,7 +482,8 @@ Result<Motion> Archive::Load(int64_t id) const {
   const int64_t frames = stmt.ColumnInt64(4);
   const int64_t joints = stmt.ColumnInt64(5);
   const int64_t channel_count = stmt.ColumnInt64(6);
-  MOCAPDB_ASSIGN_OR_RETURN(motion.skeleton, internal::DecodeSkeleton(stmt.ColumnText(7), where));
+  MOCAPDB_ASSIGN_OR_RETURN(motion.skeleton,
+                           storage::internal::DecodeSkeleton(stmt.ColumnText(7), where));
   if (motion.skeleton.joint_count() != joints || motion.skeleton.channel_count() != channel_count) {
     return Status::Corruption(where,
                               "the skeleton has " + std::to_string(motion.skeleton.joint_count()) +
@@ -500,11 +493,11 @@ Result<Motion> Archive::Load(int64_t id) const {
   }
   if (stmt.ColumnIsNull(8) || frames < 0) return Status::Corruption(where, "no frames row");
   motion.frame_count = static_cast<int>(frames);
-  MOCAPDB_ASSIGN_OR_RETURN(motion.positions,
-                           internal::DecodePositions(stmt.ColumnBlob(8), motion.frame_count,
-                                                     static_cast<int>(3 * joints), where));
   MOCAPDB_ASSIGN_OR_RETURN(
-      motion.channels, internal::DecodeChannels(
+      motion.positions, storage::internal::DecodePositions(stmt.ColumnBlob(8), motion.frame_count,
+                                                           static_cast<int>(3 * joints), where));
+  MOCAPDB_ASSIGN_OR_RETURN(
+      motion.channels, storage::internal::DecodeChannels(
                            stmt.ColumnBlob(9), static_cast<size_t>(frames * channel_count), where));
   MOCAPDB_ASSIGN_OR_RETURN(InfoReader reader, InfoReader::Create(db, place));
   MOCAPDB_ASSIGN_OR_RETURN(MotionInfo info, reader.Read(id));
@@ -569,4 +562,4 @@ int64_t Archive::motion_count() const {
   return stmt->ColumnInt64(0);
 }
 
-}  // namespace mocapdb::storage
+}  // namespace mocapdb

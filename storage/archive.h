@@ -29,7 +29,7 @@
 
 struct sqlite3;  // SQLite's connection type; sqlite3.h stays out of headers (house rule 2)
 
-namespace mocapdb::storage {
+namespace mocapdb {
 
 // How to open an archive. Behaviour first, then performance.
 struct OpenOptions {
@@ -68,9 +68,6 @@ struct PutResult {
   PutKind kind = PutKind::kInserted;
   std::string note;  // for kSkipped: "same content as motion 12 (name)"
 };
-
-// "inserted", "updated", "skipped".
-std::string_view PutKindName(PutKind kind);
 
 // A handle on one archive file. Move-only RAII: the connection closes with the handle.
 class Archive {
@@ -177,6 +174,6 @@ class Archive {
   int schema_version_ = 0;
 };
 
-}  // namespace mocapdb::storage
+}  // namespace mocapdb
 
 #endif  // MOCAPDB_STORAGE_ARCHIVE_H_

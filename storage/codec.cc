@@ -17,6 +17,7 @@ constexpr ChannelType kAllChannelTypes[] = {ChannelType::kXPosition, ChannelType
 
 // Appends `count` floats as little-endian float32.
 void AppendFloats(const float* values, size_t count, std::string* out) {
+  if (count == 0) return;  // `values` may then be null, which memcpy must not see
   const size_t start = out->size();
   out->resize(start + count * sizeof(float));
   char* dst = out->data() + start;

@@ -3,7 +3,7 @@
 
 #include <xxhash.h>
 
-namespace mocapdb::storage {
+namespace mocapdb {
 
 std::string ContentHash(std::string_view bytes) {
   constexpr char kHexDigits[] = "0123456789abcdef";
@@ -18,4 +18,4 @@ std::string ContentHash(std::string_view bytes) {
   return hex;
 }
 
-}  // namespace mocapdb::storage
+}  // namespace mocapdb

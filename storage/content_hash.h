@@ -10,7 +10,7 @@
 #include <string>
 #include <string_view>
 
-namespace mocapdb::storage {
+namespace mocapdb {
 
 // Returns the XXH3-128 hash (seed 0) of `bytes` as 32 lowercase hex characters, in xxHash's
 // canonical (big-endian) byte order, so the text is the same on every machine and run and equals
@@ -18,6 +18,6 @@ namespace mocapdb::storage {
 // Cost: O(n), a few GB/s. Thread-safe.
 std::string ContentHash(std::string_view bytes);
 
-}  // namespace mocapdb::storage
+}  // namespace mocapdb
 
 #endif  // MOCAPDB_STORAGE_CONTENT_HASH_H_
