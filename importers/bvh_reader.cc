@@ -149,7 +149,8 @@ class Tokenizer {
 
 class BvhParser {
  public:
-  BvhParser(std::string_view text, std::string_view source) : tok_(text), source_(source) {}
+  BvhParser(std::string_view text, std::string_view source, const BvhParseOptions& options)
+      : tok_(text), source_(source), options_(options) {}
 
   Result<Motion> Parse() {
     MOCAPDB_RETURN_IF_ERROR(ParseHierarchy());
@@ -159,8 +160,10 @@ class BvhParser {
     motion_.source = std::string(source_);
     motion_.name = std::filesystem::path(std::string(source_)).stem().string();
     motion_.format = "bvh";
-    motion_.positions =
-        ComputeWorldPositions(motion_.skeleton, motion_.channels, motion_.frame_count);
+    if (options_.compute_positions) {
+      motion_.positions =
+          ComputeWorldPositions(motion_.skeleton, motion_.channels, motion_.frame_count);
+    }
     return std::move(motion_);
   }
 
@@ -464,6 +467,7 @@ class BvhParser {
 
   Tokenizer tok_;
   std::string_view source_;
+  BvhParseOptions options_;
   Motion motion_;
   std::vector<OpenJoint> open_;
   std::unordered_set<std::string_view> names_;  // views into the text, which outlives parsing
@@ -474,7 +478,12 @@ class BvhParser {
 }  // namespace
 
 Result<Motion> ParseBvh(std::string_view text, std::string_view source_name) {
-  BvhParser parser(text, source_name);
+  return ParseBvh(text, source_name, BvhParseOptions{});
+}
+
+Result<Motion> ParseBvh(std::string_view text, std::string_view source_name,
+                        const BvhParseOptions& options) {
+  BvhParser parser(text, source_name, options);
   return parser.Parse();
 }
 

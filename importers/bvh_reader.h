@@ -41,6 +41,17 @@ namespace mocapdb {
 // Cost: one pass over the text, O(bytes + frames * channels); memory O(frames * channels).
 Result<Motion> ParseBvh(std::string_view text, std::string_view source_name);
 
+// Tunables of ParseBvh.
+struct BvhParseOptions {
+  // Compute `positions` by forward kinematics (default true). false leaves positions empty
+  // (0 x 0) and skips the FK cost, for callers that only need the skeleton and channels.
+  bool compute_positions = true;
+};
+
+// ParseBvh with options; ParseBvh(text, source_name) equals ParseBvh(text, source_name, {}).
+Result<Motion> ParseBvh(std::string_view text, std::string_view source_name,
+                        const BvhParseOptions& options);
+
 }  // namespace mocapdb
 
 #endif  // MOCAPDB_IMPORTERS_BVH_READER_H_

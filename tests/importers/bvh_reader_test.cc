@@ -99,6 +99,13 @@ TEST(BvhReaderTest, ParsesSmallRig) {
   ExpectPosition(m, 1, 2, 4, 20, 6);
 }
 
+TEST(BvhReaderTest, PositionsCanBeSkipped) {
+  MOCAPDB_ASSERT_OK_AND_ASSIGN(Motion m, ParseBvh(Rig(), "t.bvh", BvhParseOptions{false}));
+  EXPECT_EQ(m.positions.size(), 0);
+  EXPECT_EQ(m.channels.size(), 18u);
+  EXPECT_EQ(m.joint_count(), 3);
+}
+
 TEST(BvhReaderTest, AcceptsTabsCrlfBlankLinesExponentsPlusSignAndBom) {
   std::string text = "\xEF\xBB\xBF" + Rig();
   text = Replace(text, "1 2 3 0 0 0 0 0 0\n", "\n\n1e0\t+2 0.3E1 -0 0 0 0 0 0\n\n");
