@@ -141,6 +141,8 @@ TEST(ArchiveTransactionTest, ConcurrentReaderSeesNoneOrAllOfEachPut) {
     }
   }
   writer_thread.join();
+  RecordProperty("snapshots", snapshots);
+  RecordProperty("motions_seen", static_cast<int>(motions_seen));
   EXPECT_EQ(failures, 0);
   EXPECT_GT(motions_seen, 0);
   MOCAPDB_ASSERT_OK_AND_ASSIGN(std::vector<MotionInfo> final_infos, reader.List());
