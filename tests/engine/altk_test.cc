@@ -93,13 +93,19 @@ TEST(AltkTest, MatchesReferenceOnRandomInputs) {
     MatchScore s = AltkScore(a, b, WithPath());
     ref::RefScore r = ref::Altk(a, b);
     ASSERT_TRUE(ref::Close(s.raw_score, r.raw)) << t << ": " << s.raw_score << " vs " << r.raw;
-    ASSERT_TRUE(ref::Close(s.score, r.score)) << t;
+    const std::vector<std::pair<int, int>> rows = ref::RowPath(s.path, a, b);
+    ASSERT_TRUE(ref::IsStepPath(rows)) << t;
+    ASSERT_EQ(static_cast<int>(rows.size()), s.path_cells) << t;
+    ASSERT_EQ(rows.front(), std::make_pair(0, 0)) << t;
+    ASSERT_TRUE(ref::Close(ref::PathValue(ref::LocalKind::kCosine, a, b, rows), r.raw)) << t;
+    ASSERT_TRUE(ref::Close(s.score, s.raw_score / s.path_cells)) << t;
     if (r.near_tie) continue;
     ++compared_paths;
+    ASSERT_TRUE(ref::Close(s.score, r.score)) << t;
     ASSERT_EQ(s.path_cells, r.cells) << t;
     ASSERT_EQ(s.path, ref::FramePath(r, a, b)) << t;
   }
-  EXPECT_GT(compared_paths, kCases * 9 / 10);
+  EXPECT_GT(compared_paths, kCases / 3);  // zero rows make many exact ties
 }
 
 TEST(AltkTest, PositiveScalingChangesNothing) {

@@ -3,8 +3,9 @@
 // for every pair, no Eigen products. They share only the documented tie-breaking rules with the
 // engine (diagonal first, then the second named predecessor, then the third; a later candidate
 // must be strictly better). Each result also says whether a decision on its best path was a near
-// tie (two candidates closer than kNearTie but not equal), where float rounding in the engine
-// may legitimately pick the other path; tests compare paths only when there was none.
+// tie (two candidates closer than kNearTie, or equal), where float rounding in the engine may
+// legitimately pick the other path; tests compare paths only when there was none, and otherwise
+// check that the engine's path is optimal too (PathValue equals the reference's best value).
 // Also used by bench/engine/scorers_bench.cc as the naive baseline.
 #ifndef MOCAPDB_TESTS_ENGINE_REFERENCE_SCORERS_H_
 #define MOCAPDB_TESTS_ENGINE_REFERENCE_SCORERS_H_
@@ -88,7 +89,7 @@ inline Pick Choose(const std::vector<double>& values, bool maximize) {
   for (size_t k = 0; k < values.size(); ++k) {
     if (static_cast<int>(k) == p.index || std::isinf(values[k])) continue;
     const double gap = std::abs(values[k] - p.value);
-    if (gap > 0 && gap < kNearTie) p.near_tie = true;
+    if (gap < kNearTie) p.near_tie = true;
   }
   return p;
 }
@@ -111,7 +112,11 @@ inline RefScore Altk(const FeatureSequence& sa, const FeatureSequence& sb) {
   int i = 0, j = 0;
   while (i < n && j < m) {
     r.path.emplace_back(i, j);
-    const Pick p = Choose({sim(i + 1, j + 1), sim(i + 1, j), sim(i, j + 1)}, true);
+    // Empty rests are all 0 and the first one listed wins: later ones are not real ties.
+    const bool diag_empty = i + 1 >= n || j + 1 >= m;
+    const double down = i + 1 >= n && diag_empty ? -kInf : sim(i + 1, j);
+    const double right = j + 1 >= m && (diag_empty || i + 1 >= n) ? -kInf : sim(i, j + 1);
+    const Pick p = Choose({sim(i + 1, j + 1), down, right}, true);
     r.near_tie = r.near_tie || p.near_tie;
     if (p.index == 0) ++i, ++j;
     if (p.index == 1) ++i;
@@ -197,7 +202,8 @@ inline RefScore AmssSlopeLimited(const FeatureSequence& sa, const FeatureSequenc
   const int n = static_cast<int>(q.size()), m = static_cast<int>(c.size());
   RefScore r;
   if (n == 0 || m == 0) return r;
-  auto s = [&](int i, int j) { return AmssSim(q[i - 1], c[j - 1]); };
+  // Out-of-range terms only ever pair with an unreachable A (-inf); give them 0.
+  auto s = [&](int i, int j) { return i < 1 || j < 1 ? 0.0 : AmssSim(q[i - 1], c[j - 1]); };
   std::vector<double> memo((n + 1) * (m + 1), std::numeric_limits<double>::quiet_NaN());
   std::function<double(int, int)> A = [&](int i, int j) -> double {
     if (i == 0 && j == 0) return 0.0;
@@ -272,6 +278,46 @@ inline std::vector<std::pair<int, int>> FramePath(const RefScore& r, const Featu
   std::vector<std::pair<int, int>> out;
   for (const auto& [i, j] : r.path) out.emplace_back(a.frames[i], b.frames[j]);
   return out;
+}
+
+// The engine's path (original frames) as row indices of a and b.
+inline std::vector<std::pair<int, int>> RowPath(const std::vector<std::pair<int, int>>& path,
+                                                const FeatureSequence& a,
+                                                const FeatureSequence& b) {
+  std::vector<std::pair<int, int>> out;
+  for (const auto& [fa, fb] : path) {
+    const int i =
+        static_cast<int>(std::lower_bound(a.frames.begin(), a.frames.end(), fa) - a.frames.begin());
+    const int j =
+        static_cast<int>(std::lower_bound(b.frames.begin(), b.frames.end(), fb) - b.frames.begin());
+    out.emplace_back(i, j);
+  }
+  return out;
+}
+
+// Whether a row-index path is a legal three-step path (each step (1,0), (0,1) or (1,1)).
+inline bool IsStepPath(const std::vector<std::pair<int, int>>& path) {
+  for (size_t k = 1; k < path.size(); ++k) {
+    const int di = path[k].first - path[k - 1].first, dj = path[k].second - path[k - 1].second;
+    if (di < 0 || dj < 0 || di > 1 || dj > 1 || di + dj == 0) return false;
+  }
+  return true;
+}
+
+enum class LocalKind { kCosine, kDistance, kAmssSim };
+
+// Sum of the local values over the cells of a row-index path, in double, from the definitions.
+inline double PathValue(LocalKind kind, const FeatureSequence& sa, const FeatureSequence& sb,
+                        const std::vector<std::pair<int, int>>& path) {
+  Rows a = ToRows(sa), b = ToRows(sb);
+  if (kind == LocalKind::kAmssSim) a = Differences(a), b = Differences(b);
+  double sum = 0;
+  for (const auto& [i, j] : path) {
+    if (kind == LocalKind::kCosine) sum += Cosine(a[i], b[j]);
+    if (kind == LocalKind::kDistance) sum += Distance(a[i], b[j]);
+    if (kind == LocalKind::kAmssSim) sum += AmssSim(a[i], b[j]);
+  }
+  return sum;
 }
 
 inline bool Close(double x, double y, double rel = 1e-5) {
