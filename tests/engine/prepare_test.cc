@@ -1,0 +1,273 @@
+// Tests for engine/prepare.h: the presets, the options key and its inverse, validation errors
+// with their text, edge cases (1 frame, resampling) and end-to-end runs on a Bandai walk.
+#include "engine/prepare.h"
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <random>
+#include <sstream>
+#include <string>
+
+#include "importers/bvh_reader.h"
+#include "tests/testing/status_matchers.h"
+
+namespace mocapdb::engine {
+namespace {
+
+using ::mocapdb::testing::IsOk;
+using ::mocapdb::testing::StatusIs;
+using ::testing::ElementsAre;
+
+const std::string kData = MOCAPDB_SHARED_DATA;
+
+Skeleton TestSkeleton() {
+  Skeleton s;
+  const std::vector<std::pair<std::string, int>> joints = {
+      {"Hips", -1}, {"UpperLeg_L", 0}, {"UpperLeg_R", 0}, {"Spine", 0}, {"Head", 3}};
+  for (const auto& [name, parent] : joints) {
+    s.joints.push_back(Joint{name, parent, {1, 1, 1}, {}, false});
+  }
+  return s;
+}
+
+PoseMatrix RandomPoses(int frames, int joints, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<float> u(-2.0f, 2.0f);
+  PoseMatrix p(frames, 3 * joints);
+  for (Eigen::Index i = 0; i < p.size(); ++i) p.data()[i] = u(rng);
+  return p;
+}
+
+TEST(PrepareTest, DefaultsAndPaperPreset) {
+  const PrepareOptions d;
+  EXPECT_TRUE(d.normalize.root_relative);
+  EXPECT_FALSE(d.normalize.face_forward);
+  EXPECT_EQ(d.keypoints.keep_fraction, 0.5);
+  const PrepareOptions p = PaperPreset();
+  EXPECT_FALSE(p.normalize.root_relative);
+  EXPECT_EQ(p.keypoints.delta, 1.0);
+  EXPECT_EQ(p.keypoints.epsilon, 0.1);
+  EXPECT_EQ(p.keypoints.keep_fraction, 0);
+  EXPECT_EQ(p.feature, FeatureKind::kPositions);
+  EXPECT_EQ(p.width, 0);
+  EXPECT_EQ(p.joints.group, JointGroup::kAll);
+}
+
+TEST(PrepareTest, KeyIsCanonicalText) {
+  EXPECT_EQ(PrepareOptionsKey(PrepareOptions{}),
+            "version=1;joints=all;names=;root_relative=1;face_forward=0;body_scale=0;"
+            "resample_hz=0;up_axis=1;delta=1;epsilon=0.1;keep_fraction=0.5;literal_rule2=0;"
+            "feature=7;width=0");
+  EXPECT_EQ(PrepareOptionsKey(PaperPreset()),
+            "version=1;joints=all;names=;root_relative=0;face_forward=0;body_scale=0;"
+            "resample_hz=0;up_axis=1;delta=1;epsilon=0.1;keep_fraction=0;literal_rule2=0;"
+            "feature=7;width=0");
+  PrepareOptions a;
+  PrepareOptions b;
+  EXPECT_EQ(PrepareOptionsKey(a), PrepareOptionsKey(b));
+  b.keypoints.epsilon = 0.2;
+  EXPECT_NE(PrepareOptionsKey(a), PrepareOptionsKey(b));
+}
+
+TEST(PrepareTest, KeyRoundTrips) {
+  PrepareOptions o;
+  o.joints.group = JointGroup::kLegs;
+  o.joints.names = {"Head", "a,b;c=d%e", ""};
+  o.normalize.face_forward = true;
+  o.normalize.body_scale = true;
+  o.normalize.resample_hz = 29.97;
+  o.normalize.up_axis = 2;
+  o.keypoints.delta = 1.0 / 3.0;
+  o.keypoints.epsilon = 1e-7;
+  o.keypoints.keep_fraction = 0.123456789012345;
+  o.keypoints.literal_rule2 = true;
+  o.feature = FeatureKind::kBoth;
+  o.width = 3;
+  for (const PrepareOptions& options : {PrepareOptions{}, PaperPreset(), o}) {
+    const std::string key = PrepareOptionsKey(options);
+    MOCAPDB_ASSERT_OK_AND_ASSIGN(PrepareOptions back, ParsePrepareOptionsKey(key));
+    EXPECT_EQ(back, options) << key;
+    EXPECT_EQ(PrepareOptionsKey(back), key);
+  }
+  EXPECT_NE(PrepareOptionsKey(o).find("names=Head,a%2Cb%3Bc%3Dd%25e,;"), std::string::npos);
+}
+
+TEST(PrepareTest, KeyErrors) {
+  const std::string good = PrepareOptionsKey(PrepareOptions{});
+  const auto with = [&good](const std::string& from, const std::string& to) {
+    std::string k = good;
+    k.replace(k.find(from), from.size(), to);
+    return k;
+  };
+  EXPECT_THAT(ParsePrepareOptionsKey(with(";width=0", "")),
+              StatusIs(StatusCode::kInvalidArgument, "prepare options key: missing field 'width'"));
+  EXPECT_THAT(ParsePrepareOptionsKey(good + ";width=1"),
+              StatusIs(StatusCode::kInvalidArgument, "repeated field 'width'"));
+  EXPECT_THAT(ParsePrepareOptionsKey(good + ";speed=2"),
+              StatusIs(StatusCode::kInvalidArgument, "unknown field 'speed'"));
+  EXPECT_THAT(ParsePrepareOptionsKey(with("version=1", "version=2")),
+              StatusIs(StatusCode::kInvalidArgument, "unsupported version 2"));
+  EXPECT_THAT(ParsePrepareOptionsKey(with("delta=1", "delta=x")),
+              StatusIs(StatusCode::kInvalidArgument, "bad value 'x' for field 'delta'"));
+  EXPECT_THAT(ParsePrepareOptionsKey(with("feature=7", "feature=positions")),
+              StatusIs(StatusCode::kInvalidArgument, "bad value 'positions' for field 'feature'"));
+  EXPECT_THAT(ParsePrepareOptionsKey(with("root_relative=1", "root_relative=yes")),
+              StatusIs(StatusCode::kInvalidArgument, "field 'root_relative'"));
+  EXPECT_THAT(ParsePrepareOptionsKey(with("width=0", "width=-1")),
+              StatusIs(StatusCode::kInvalidArgument, "width must be in 0..1000, not -1"));
+  EXPECT_THAT(ParsePrepareOptionsKey(with("names=", "names=%4")),
+              StatusIs(StatusCode::kInvalidArgument, "bad escape"));
+  EXPECT_THAT(ParsePrepareOptionsKey(""),
+              StatusIs(StatusCode::kInvalidArgument, "expected field=value"));
+}
+
+TEST(PrepareTest, SequencesOnASmallMotion) {
+  const Skeleton s = TestSkeleton();
+  const PoseMatrix p = RandomPoses(20, 5, 1);
+  PrepareOptions o;
+  o.keypoints.keep_fraction = 0.5;
+  MOCAPDB_ASSERT_OK_AND_ASSIGN(Prepared prepared, Prepare(s, p, 30, o));
+  EXPECT_THAT(prepared.joints, ElementsAre(0, 1, 2, 3, 4));
+  EXPECT_EQ(prepared.poses.length(), 20);
+  EXPECT_EQ(prepared.poses.dims(), 15);
+  EXPECT_EQ(prepared.poses.source_frames, 20);
+  EXPECT_EQ(prepared.poses.frame_rate_hz, 30);
+  EXPECT_EQ(prepared.poses.frames.front(), 0);
+  EXPECT_EQ(prepared.poses.frames.back(), 19);
+  EXPECT_EQ(prepared.features.length(), 10);
+  EXPECT_EQ(prepared.features.frames.front(), 0);
+  EXPECT_EQ(prepared.features.frames.back(), 19);
+  EXPECT_EQ(prepared.features.source_frames, 20);
+  for (int r = 0; r < prepared.features.length(); ++r) {
+    const int f = prepared.features.frames[r];
+    EXPECT_EQ(prepared.features.features.row(r), prepared.poses.features.row(f));  // (7), t = 0
+    EXPECT_FLOAT_EQ(prepared.features.norms[r], prepared.features.features.row(r).norm());
+  }
+  EXPECT_EQ(&SequenceFor(prepared, Measure::kAltk), &prepared.features);
+  EXPECT_EQ(&SequenceFor(prepared, Measure::kDtw), &prepared.poses);
+  EXPECT_EQ(&SequenceFor(prepared, Measure::kAmss), &prepared.poses);
+}
+
+TEST(PrepareTest, OneFrameIsValid) {
+  MOCAPDB_ASSERT_OK_AND_ASSIGN(Prepared prepared,
+                               Prepare(TestSkeleton(), RandomPoses(1, 5, 2), 30, PrepareOptions{}));
+  EXPECT_EQ(prepared.poses.length(), 1);
+  EXPECT_EQ(prepared.features.length(), 1);
+  EXPECT_THAT(prepared.features.frames, ElementsAre(0));
+}
+
+TEST(PrepareTest, ResampledFramesAreAtTheNewRate) {
+  PrepareOptions o;
+  o.normalize.resample_hz = 30;
+  o.keypoints.keep_fraction = 1;
+  MOCAPDB_ASSERT_OK_AND_ASSIGN(Prepared prepared,
+                               Prepare(TestSkeleton(), RandomPoses(121, 5, 3), 120, o));
+  EXPECT_EQ(prepared.poses.length(), 31);
+  EXPECT_EQ(prepared.poses.source_frames, 31);
+  EXPECT_EQ(prepared.poses.frame_rate_hz, 30);
+  EXPECT_EQ(prepared.features.frames.back(), 30);
+  EXPECT_EQ(prepared.features.frame_rate_hz, 30);
+}
+
+TEST(PrepareTest, Errors) {
+  const Skeleton s = TestSkeleton();
+  PrepareOptions o;
+  EXPECT_THAT(Prepare(s, PoseMatrix(0, 15), 30, o),
+              StatusIs(StatusCode::kInvalidArgument, "prepare: the motion has 0 frames"));
+  EXPECT_THAT(Prepare(s, RandomPoses(3, 5, 4), 0, o),
+              StatusIs(StatusCode::kInvalidArgument, "prepare: frame rate must be positive"));
+  EXPECT_THAT(Prepare(s, RandomPoses(3, 4, 4), 30, o),
+              StatusIs(StatusCode::kInvalidArgument,
+                       "prepare: positions have 12 columns, the skeleton's 5 joints need 15"));
+  PoseMatrix nan = RandomPoses(20, 5, 5);
+  nan(12, 3 * 4 + 1) = NAN;
+  EXPECT_THAT(Prepare(s, nan, 30, o),
+              StatusIs(StatusCode::kInvalidArgument, "prepare: frame 12, joint Head: NaN"));
+  PoseMatrix inf = RandomPoses(20, 5, 5);
+  inf(3, 0) = INFINITY;  // the pelvis, not selected but subtracted
+  o.joints.names = {"Head"};
+  EXPECT_THAT(Prepare(s, inf, 30, o),
+              StatusIs(StatusCode::kInvalidArgument, "prepare: frame 3, joint Hips: inf"));
+  o.normalize.root_relative = false;  // then the pelvis does not matter
+  EXPECT_THAT(Prepare(s, inf, 30, o), IsOk());
+  o.joints.names = {"Tail"};
+  EXPECT_THAT(Prepare(s, inf, 30, o), StatusIs(StatusCode::kNotFound, "no joint named 'Tail'"));
+  PrepareOptions wide;
+  wide.width = 1001;
+  EXPECT_THAT(Prepare(s, RandomPoses(3, 5, 4), 30, wide),
+              StatusIs(StatusCode::kInvalidArgument, "width must be in 0..1000"));
+  PrepareOptions kind;
+  kind.feature = static_cast<FeatureKind>(3);
+  EXPECT_THAT(Prepare(s, RandomPoses(3, 5, 4), 30, kind),
+              StatusIs(StatusCode::kInvalidArgument, "unknown feature kind 3"));
+
+  Motion m;
+  m.name = "walk";
+  m.skeleton = s;
+  m.frame_rate_hz = 30;
+  m.frame_count = 4;
+  m.positions = RandomPoses(3, 5, 6);
+  EXPECT_THAT(Prepare(m, PrepareOptions{}),
+              StatusIs(StatusCode::kInvalidArgument, "walk: prepare: positions have 3 rows for 4"));
+  m.frame_count = 3;
+  m.frame_rate_hz = -1;
+  EXPECT_THAT(Prepare(m, PrepareOptions{}),
+              StatusIs(StatusCode::kInvalidArgument, "walk: prepare: frame rate must be positive"));
+}
+
+class PrepareRealDataTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    const std::string path = kData + "/bandai-namco-1/data/dataset-1_walk_normal_001.bvh";
+    if (!std::filesystem::exists(path)) GTEST_SKIP() << "shared data not found: " << path;
+    std::ifstream in(path, std::ios::binary);
+    std::stringstream text;
+    text << in.rdbuf();
+    Result<Motion> m = ParseBvh(text.str(), path);
+    ASSERT_THAT(m, IsOk());
+    motion_ = std::move(m).value();
+  }
+  Motion motion_;
+};
+
+TEST_F(PrepareRealDataTest, WalkRootRelativeHalfTheFrames) {
+  MOCAPDB_ASSERT_OK_AND_ASSIGN(Prepared p, Prepare(motion_, PrepareOptions{}));
+  ASSERT_EQ(motion_.frame_count, 195);
+  EXPECT_EQ(p.joints.size(), 22u);
+  EXPECT_EQ(p.poses.length(), 195);
+  EXPECT_EQ(p.poses.dims(), 66);
+  const int hips = motion_.skeleton.FindJoint("Hips");
+  ASSERT_EQ(hips, 1);
+  EXPECT_EQ(p.poses.features.middleCols<3>(3 * hips).cwiseAbs().maxCoeff(), 0.0f);
+  // The static joint_Root becomes minus the pelvis: the Hips are 88-92 cm high.
+  EXPECT_LT(p.poses.features.col(1).maxCoeff(), -85.0f);
+  EXPECT_NEAR(p.features.length(), 195 * 0.5, 1.0);
+  EXPECT_EQ(p.features.dims(), 66);
+  EXPECT_TRUE(p.features.features.allFinite());
+}
+
+TEST_F(PrepareRealDataTest, WalkPaperPresetAndGroups) {
+  MOCAPDB_ASSERT_OK_AND_ASSIGN(Prepared paper, Prepare(motion_, PaperPreset()));
+  ASSERT_EQ(paper.poses.dims(), 66);  // world coordinates of the 22 joints (no End Sites)
+  for (size_t k = 0; k < paper.joints.size(); ++k) {
+    EXPECT_EQ(paper.poses.features.middleCols<3>(3 * k),
+              motion_.positions.middleCols<3>(3 * paper.joints[k]));
+  }
+  EXPECT_GE(paper.features.length(), 2);
+  EXPECT_LE(paper.features.length(), 195);
+  PrepareOptions upper;
+  upper.joints.group = JointGroup::kUpperBody;
+  upper.normalize.face_forward = true;
+  upper.normalize.body_scale = true;
+  MOCAPDB_ASSERT_OK_AND_ASSIGN(Prepared u, Prepare(motion_, upper));
+  EXPECT_EQ(u.poses.dims(), 36);
+  // Unit-free: the head is less than one body height from the pelvis.
+  EXPECT_LT(u.poses.features.cwiseAbs().maxCoeff(), 1.0f);
+}
+
+}  // namespace
+}  // namespace mocapdb::engine
