@@ -49,15 +49,19 @@ bool IsBlank(std::string_view text) {
   return std::all_of(text.begin(), text.end(), [](unsigned char c) { return std::isspace(c); });
 }
 
-// Permits reading and calling functions, nothing else. A C callback: must not throw.
-int ReadOnlyAuthorizer(void* /*unused*/, int action, const char* /*arg1*/, const char* /*arg2*/,
+// Permits reading and calling functions, nothing else; load_extension is refused even when the
+// connection allows extensions (the sql/ layer may enable them), since loading code is not a
+// read. A C callback: must not throw.
+int ReadOnlyAuthorizer(void* /*unused*/, int action, const char* /*arg1*/, const char* arg2,
                        const char* /*database*/, const char* /*trigger*/) noexcept {
   switch (action) {
     case SQLITE_SELECT:
     case SQLITE_READ:
-    case SQLITE_FUNCTION:
     case SQLITE_RECURSIVE:
       return SQLITE_OK;
+    case SQLITE_FUNCTION:
+      return arg2 != nullptr && sqlite3_stricmp(arg2, "load_extension") == 0 ? SQLITE_DENY
+                                                                             : SQLITE_OK;
     default:
       return SQLITE_DENY;
   }

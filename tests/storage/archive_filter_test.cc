@@ -122,6 +122,8 @@ TEST_F(ArchiveFilterTest, WritesAndSecondStatementsAreRefused) {
   // What parses but is not a read is stopped by the authorizer.
   EXPECT_THAT(archive_->List("1 = (SELECT count(*) FROM pragma_table_info('motions'))"),
               StatusIs(StatusCode::kInvalidArgument, "--where: not authorized"));
+  EXPECT_THAT(archive_->List("load_extension('x') IS NULL"),
+              StatusIs(StatusCode::kInvalidArgument, "--where: not authorized"));
   EXPECT_THAT(archive_->List("1) ORDER BY id; ATTACH 'x.db' AS x; SELECT (1"),
               StatusIs(StatusCode::kInvalidArgument, "--where: only one statement is allowed"));
   EXPECT_EQ(testing::DumpArchive(archive_->raw_handle()), before);
