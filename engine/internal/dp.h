@@ -108,6 +108,7 @@ DpResult RunDp(int n, int m, const DpSpec& spec, CostRows& cost) {
   DpResult result;
   int end = m - 1;
   if (spec.end == End::kBestLastRow) {
+    end = 0;
     for (int j = 1; j < m; ++j) {
       if (spec.maximize ? prev[j + 1] > prev[end + 1] : prev[j + 1] < prev[end + 1]) end = j;
     }
