@@ -11,8 +11,10 @@
 // writer waits up to OpenOptions::busy_timeout_ms for another writer before failing with Busy.
 //
 // Usage:
-//   MOCAPDB_ASSIGN_OR_RETURN(Archive archive, Archive::Open("dance.mocapdb", {.create_if_missing =
-//   true})); MOCAPDB_ASSIGN_OR_RETURN(PutResult put, archive.Put(motion, ContentHash(file_bytes)));
+//   OpenOptions options;
+//   options.create_if_missing = true;
+//   MOCAPDB_ASSIGN_OR_RETURN(Archive archive, Archive::Open("dance.mocapdb", options));
+//   MOCAPDB_ASSIGN_OR_RETURN(PutResult put, archive.Put(motion, ContentHash(file_bytes)));
 //   MOCAPDB_ASSIGN_OR_RETURN(auto walks, archive.List("content = 'walk' AND frames > 100"));
 #ifndef MOCAPDB_STORAGE_ARCHIVE_H_
 #define MOCAPDB_STORAGE_ARCHIVE_H_
