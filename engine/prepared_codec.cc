@@ -38,6 +38,7 @@ void Put(std::string* out, T v) {
 // Appends `count` values of T from `data` in little-endian order.
 template <typename T>
 void PutArray(std::string* out, const T* data, size_t count) {
+  if (count == 0) return;  // data may be null
   if constexpr (std::endian::native == std::endian::little) {
     out->append(reinterpret_cast<const char*>(data), count * sizeof(T));
   } else {
@@ -82,6 +83,7 @@ class Reader {
   }
   template <typename T>
   void GetArray(T* data, size_t count) {  // REQUIRES Need(count * sizeof(T)) checked
+    if (count == 0) return;               // data may be null
     if constexpr (std::endian::native == std::endian::little) {
       std::memcpy(data, bytes_.data() + pos_, count * sizeof(T));
       pos_ += count * sizeof(T);
