@@ -83,7 +83,7 @@ uint64_t Checksum(std::string_view bytes) {
     h ^= h >> 29;
   }
   uint64_t tail = 0;
-  std::memcpy(&tail, bytes.data() + i, bytes.size() - i);
+  if (i < bytes.size()) std::memcpy(&tail, bytes.data() + i, bytes.size() - i);
   return Mix(h ^ tail);
 }
 
@@ -114,6 +114,16 @@ T Get(const char* p) {
   T v;
   std::memcpy(&v, p, sizeof(T));
   return v;
+}
+
+// memcpy that allows empty vectors (whose data() may be null).
+void CopyBytes(void* dst, const char* src, size_t bytes) {
+  if (bytes > 0) std::memcpy(dst, src, bytes);
+}
+
+// FLANN searches only the first tree when exact (and complains on stderr about the others).
+int ForestTrees(const CoarseIndexOptions& options) {
+  return options.checks == kExactChecks ? 1 : options.trees;
 }
 
 float SquaredDistance(const float* a, const float* b, int d) {
@@ -165,7 +175,7 @@ struct CoarseIndex::State {
       try {
         std::srand(options.seed);
         flann::Matrix<float> data(new_base.data(), new_ids.size(), static_cast<size_t>(dims));
-        new_forest = std::make_unique<Forest>(data, flann::KDTreeIndexParams(options.trees));
+        new_forest = std::make_unique<Forest>(data, flann::KDTreeIndexParams(ForestTrees(options)));
         new_forest->buildIndex();
       } catch (const std::exception& e) {
         return Status::Internal(kPlace, std::string("FLANN build failed: ") + e.what());
@@ -460,7 +470,7 @@ std::string CoarseIndex::Serialize() const {
   Put<uint32_t>(&out, kVersion);
   Put<uint32_t>(&out, with_trees ? kFlagTrees : 0);
   Put<uint32_t>(&out, static_cast<uint32_t>(st.dims));
-  Put<uint32_t>(&out, with_trees ? static_cast<uint32_t>(st.options.trees) : 0);
+  Put<uint32_t>(&out, with_trees ? static_cast<uint32_t>(ForestTrees(st.options)) : 0);
   Put<uint64_t>(&out, slots.size());
   Put<uint64_t>(&out, with_trees ? st.built_slots : slots.size());
   Put<uint64_t>(&out, tree.size());
@@ -523,11 +533,11 @@ Result<CoarseIndex> CoarseIndex::Deserialize(std::string_view bytes,
   std::vector<uint8_t> live(n);
   std::vector<float> points(n * d);
   const char* q = p + kHeaderBytes;
-  std::memcpy(ids.data(), q, 8 * n);
+  CopyBytes(ids.data(), q, 8 * n);
   q += 8 * n;
-  std::memcpy(live.data(), q, n);
+  CopyBytes(live.data(), q, n);
   q += n;
-  std::memcpy(points.data(), q, 4 * n * d);
+  CopyBytes(points.data(), q, 4 * n * d);
   q += 4 * n * d;
   const std::string_view tree(q, tree_bytes);
   std::unordered_map<int64_t, size_t> seen;
@@ -550,7 +560,7 @@ Result<CoarseIndex> CoarseIndex::Deserialize(std::string_view bytes,
   auto state = std::make_unique<State>();
   state->options = options;
   state->dims = static_cast<int>(dims);
-  if (!with_trees || static_cast<int>(stored_trees) != options.trees || seen.empty()) {
+  if (!with_trees || static_cast<int>(stored_trees) != ForestTrees(options) || seen.empty()) {
     state->Adopt(std::move(points), std::move(ids), std::move(live), nullptr);
     state->fingerprint_sum = state->RecomputeFingerprintSum();
     MOCAPDB_RETURN_IF_ERROR(state->Rebuild());
@@ -571,7 +581,7 @@ Result<CoarseIndex> CoarseIndex::Deserialize(std::string_view bytes,
   std::unique_ptr<Forest> forest;
   try {
     flann::Matrix<float> data(points.data(), n, d);
-    forest = std::make_unique<Forest>(data, flann::KDTreeIndexParams(options.trees));
+    forest = std::make_unique<Forest>(data, flann::KDTreeIndexParams(ForestTrees(options)));
     FILE* stream = fmemopen(const_cast<char*>(tree.data()), tree.size(), "rb");
     if (stream == nullptr) return Status::Internal(kPlace, "fmemopen failed");
     try {

@@ -59,6 +59,8 @@ struct CoarseIndexOptions {
 
   // Performance (measured in bench/engine/coarse_index_bench.cc).
   // Randomised kd-trees, 1..64. More trees: higher recall per check, build time and memory x trees.
+  // With checks == kExactChecks one tree is built whatever this says (FLANN's exact search reads
+  // only the first).
   int trees = 4;
   // Leaves examined per query, >= 1, or kExactChecks for an exact answer (a full kd-tree search).
   // Recall and query time both grow with it.
@@ -136,7 +138,7 @@ class CoarseIndex {
   std::string Serialize() const;
 
   // The inverse of Serialize, with `options` for searching and future rebuilds (stored trees are
-  // used only when options.trees equals their count; else the forest is rebuilt).
+  // used only when their count is the one `options` would build; else the forest is rebuilt).
   // Corruption "coarse index: ..." for a wrong magic, an unsupported version, a length or
   // checksum mismatch, inconsistent content (duplicate id, non-finite value, FLANN header that
   // does not match the points); InvalidArgument for invalid options. Never crashes and never
