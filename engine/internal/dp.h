@@ -42,6 +42,9 @@ struct DpSpec {
   int band = -1;        // |i - j| <= band when >= 0; cells outside are unreachable
   double offset = 0.0;  // subtracted from every local cost (Dinkelbach iterations in partial.cc)
   bool want_path = false;
+  // Minimising only: stop as soon as every cell of a row exceeds this (early abandoning; the
+  // costs are >= 0, so the end cannot be cheaper). +inf = never.
+  double abandon_above = std::numeric_limits<double>::infinity();
 };
 
 struct DpResult {
@@ -49,6 +52,7 @@ struct DpResult {
   int cells = 0;     // cells on the best path
   int end_col = -1;  // column of the end cell
   bool reachable = false;
+  bool abandoned = false;                 // stopped by DpSpec::abandon_above
   std::vector<std::pair<int, int>> path;  // (i, j) in path order from its start; on request
 };
 
@@ -101,6 +105,16 @@ DpResult RunDp(int n, int m, const DpSpec& spec, CostRows& cost) {
       cur[j + 1] = best + static_cast<double>(row[j] - offset);
       cur_cells[j + 1] = cells + 1;
       if (step_row != nullptr) step_row[j] = step;
+    }
+    if (!spec.maximize && spec.abandon_above < kInf) {
+      double row_min = kInf;
+      for (int j = lo; j <= hi; ++j) row_min = std::min(row_min, cur[j + 1]);
+      if (row_min > spec.abandon_above) {
+        DpResult abandoned;
+        abandoned.value = worst;
+        abandoned.abandoned = true;
+        return abandoned;
+      }
     }
     std::swap(prev, cur);
     std::swap(prev_cells, cur_cells);
