@@ -125,7 +125,8 @@ int RunRemove(const RemoveOptions& options) {
     written = WriteJson({{"removed", out}}, options.output.out);
   } else {
     std::string text;
-    for (const MotionInfo& m : infos) text += "removed " + std::to_string(m.id) + " " + m.name + "\n";
+    for (const MotionInfo& m : infos)
+      text += "removed " + std::to_string(m.id) + " " + m.name + "\n";
     written = WriteOutput(text, options.output.out);
   }
   return written.ok() ? kExitOk : Fail(written);
@@ -147,8 +148,9 @@ int RunExport(const ExportOptions& options) {
   std::string text;
   if (options.format == "bvh") {
     if (motion->channels.empty() || motion->skeleton.channel_count() == 0) {
-      return Fail(Status::NotSupported(motion->name, "has no channels to export as BVH (a marker "
-                                                     "set); use --format csv or json"));
+      return Fail(Status::NotSupported(motion->name,
+                                       "has no channels to export as BVH (a marker "
+                                       "set); use --format csv or json"));
     }
     text = WriteBvh(*motion, first, last);
   } else if (options.format == "csv") {

@@ -15,8 +15,8 @@ namespace mocapdb::cli {
 int RunDemoData(const DemoDataOptions& options) {
   namespace fs = std::filesystem;
   if (options.takes < 1 || options.takes > 100) {
-    Status s = Status::InvalidArgument("--takes " + std::to_string(options.takes),
-                                       "expected 1 to 100");
+    Status s =
+        Status::InvalidArgument("--takes " + std::to_string(options.takes), "expected 1 to 100");
     PrintError(std::string(s.message()));
     return ExitCodeFor(s);
   }

@@ -16,11 +16,32 @@ constexpr double kFps = 30.0;
 
 // Joint indices of the rig below.
 enum J : int {
-  kHips, kSpine, kChest, kNeck, kHead, kHeadEnd,
-  kLShoulder, kLArm, kLForeArm, kLHand, kLHandEnd,
-  kRShoulder, kRArm, kRForeArm, kRHand, kRHandEnd,
-  kLUpLeg, kLLeg, kLFoot, kLToe, kLToeEnd,
-  kRUpLeg, kRLeg, kRFoot, kRToe, kRToeEnd,
+  kHips,
+  kSpine,
+  kChest,
+  kNeck,
+  kHead,
+  kHeadEnd,
+  kLShoulder,
+  kLArm,
+  kLForeArm,
+  kLHand,
+  kLHandEnd,
+  kRShoulder,
+  kRArm,
+  kRForeArm,
+  kRHand,
+  kRHandEnd,
+  kLUpLeg,
+  kLLeg,
+  kLFoot,
+  kLToe,
+  kLToeEnd,
+  kRUpLeg,
+  kRLeg,
+  kRFoot,
+  kRToe,
+  kRToeEnd,
   kJointCount
 };
 
@@ -32,19 +53,32 @@ Skeleton DemoSkeleton() {
     bool end;
   };
   static const Def kDefs[kJointCount] = {
-      {"Hips", -1, 0, 95, 0, false},          {"Spine", kHips, 0, 10, 0, false},
-      {"Chest", kSpine, 0, 15, 0, false},     {"Neck", kChest, 0, 22, 0, false},
-      {"Head", kNeck, 0, 8, 0, false},        {"Head_End", kHead, 0, 16, 0, true},
-      {"LeftShoulder", kChest, 4, 18, 0, false}, {"LeftArm", kLShoulder, 14, 0, 0, false},
-      {"LeftForeArm", kLArm, 28, 0, 0, false}, {"LeftHand", kLForeArm, 25, 0, 0, false},
-      {"LeftHand_End", kLHand, 10, 0, 0, true}, {"RightShoulder", kChest, -4, 18, 0, false},
-      {"RightArm", kRShoulder, -14, 0, 0, false}, {"RightForeArm", kRArm, -28, 0, 0, false},
-      {"RightHand", kRForeArm, -25, 0, 0, false}, {"RightHand_End", kRHand, -10, 0, 0, true},
-      {"LeftUpLeg", kHips, 9, 0, 0, false},   {"LeftLeg", kLUpLeg, 0, -45, 0, false},
-      {"LeftFoot", kLLeg, 0, -43, 0, false},  {"LeftToe", kLFoot, 0, -5, 12, false},
-      {"LeftToe_End", kLToe, 0, 0, 5, true},  {"RightUpLeg", kHips, -9, 0, 0, false},
-      {"RightLeg", kRUpLeg, 0, -45, 0, false}, {"RightFoot", kRLeg, 0, -43, 0, false},
-      {"RightToe", kRFoot, 0, -5, 12, false}, {"RightToe_End", kRToe, 0, 0, 5, true},
+      {"Hips", -1, 0, 95, 0, false},
+      {"Spine", kHips, 0, 10, 0, false},
+      {"Chest", kSpine, 0, 15, 0, false},
+      {"Neck", kChest, 0, 22, 0, false},
+      {"Head", kNeck, 0, 8, 0, false},
+      {"Head_End", kHead, 0, 16, 0, true},
+      {"LeftShoulder", kChest, 4, 18, 0, false},
+      {"LeftArm", kLShoulder, 14, 0, 0, false},
+      {"LeftForeArm", kLArm, 28, 0, 0, false},
+      {"LeftHand", kLForeArm, 25, 0, 0, false},
+      {"LeftHand_End", kLHand, 10, 0, 0, true},
+      {"RightShoulder", kChest, -4, 18, 0, false},
+      {"RightArm", kRShoulder, -14, 0, 0, false},
+      {"RightForeArm", kRArm, -28, 0, 0, false},
+      {"RightHand", kRForeArm, -25, 0, 0, false},
+      {"RightHand_End", kRHand, -10, 0, 0, true},
+      {"LeftUpLeg", kHips, 9, 0, 0, false},
+      {"LeftLeg", kLUpLeg, 0, -45, 0, false},
+      {"LeftFoot", kLLeg, 0, -43, 0, false},
+      {"LeftToe", kLFoot, 0, -5, 12, false},
+      {"LeftToe_End", kLToe, 0, 0, 5, true},
+      {"RightUpLeg", kHips, -9, 0, 0, false},
+      {"RightLeg", kRUpLeg, 0, -45, 0, false},
+      {"RightFoot", kRLeg, 0, -43, 0, false},
+      {"RightToe", kRFoot, 0, -5, 12, false},
+      {"RightToe_End", kRToe, 0, 0, 5, true},
   };
   Skeleton s;
   for (const Def& d : kDefs) {
@@ -57,8 +91,8 @@ Skeleton DemoSkeleton() {
       if (d.parent < 0) {
         j.channels = {ChannelType::kXPosition, ChannelType::kYPosition, ChannelType::kZPosition};
       }
-      j.channels.insert(j.channels.end(),
-                        {ChannelType::kZRotation, ChannelType::kXRotation, ChannelType::kYRotation});
+      j.channels.insert(j.channels.end(), {ChannelType::kZRotation, ChannelType::kXRotation,
+                                           ChannelType::kYRotation});
     }
     s.joints.push_back(std::move(j));
   }
@@ -102,8 +136,8 @@ Pose Walk(double ph, double amp, double forward) {
 Pose Wave(double ph, double amp) {
   Pose p;
   RelaxedArms(&p);
-  p.Set(kRArm, -55, 0, -10);                                // right arm raised
-  p.Set(kRForeArm, -40 + 35 * amp * std::sin(ph), 0, 0);   // forearm waves
+  p.Set(kRArm, -55, 0, -10);                              // right arm raised
+  p.Set(kRForeArm, -40 + 35 * amp * std::sin(ph), 0, 0);  // forearm waves
   p.Set(kRHand, 15 * amp * std::sin(ph + 0.8), 0, 0);
   p.Set(kHead, 5 * amp * std::sin(ph), 0, 0);
   return p;
@@ -175,8 +209,7 @@ std::vector<DemoMotion> MakeDemoMotions(unsigned seed, int takes) {
 
         Motion m;
         char name[96];
-        std::snprintf(name, sizeof(name), "demo_%s_%s_%03d", content.c_str(), style.c_str(),
-                      take);
+        std::snprintf(name, sizeof(name), "demo_%s_%s_%03d", content.c_str(), style.c_str(), take);
         m.name = name;
         m.source = std::string(name) + ".bvh";
         m.format = "bvh";

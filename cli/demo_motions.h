@@ -20,7 +20,7 @@ struct DemoMotion {
   std::string content;  // walk | wave | squat | punch
   std::string style;    // normal | fast | big | noisy
   int take = 1;
-  Motion motion;        // name "demo_<content>_<style>_<take 3 digits>", 30 fps, 3-4 s
+  Motion motion;  // name "demo_<content>_<style>_<take 3 digits>", 30 fps, 3-4 s
 };
 
 // The contents and styles generated, in order.

@@ -37,8 +37,8 @@ Result<std::pair<int, int>> ParseFrameRange(std::string_view spec, int frame_cou
   }
   if (last < first) return Status::InvalidArgument(where, "the range is empty (B < A)");
   if (last >= frame_count) {
-    return Status::InvalidArgument(
-        where, "the motion has frames 0:" + std::to_string(frame_count - 1));
+    return Status::InvalidArgument(where,
+                                   "the motion has frames 0:" + std::to_string(frame_count - 1));
   }
   return std::make_pair(first, last);
 }

@@ -64,8 +64,7 @@ ParsedFile ParseOne(const fs::path& path, const ImportOptions& options, const La
 
   Labels labels;
   if (!options.labels_pattern.empty()) {
-    Result<Labels> from_name =
-        LabelsFromPattern(options.labels_pattern, path.stem().string());
+    Result<Labels> from_name = LabelsFromPattern(options.labels_pattern, path.stem().string());
     if (!from_name.ok()) {
       out.status = from_name.status().WithContext(path.string());
       return out;

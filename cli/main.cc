@@ -19,6 +19,37 @@ void AddOutputFlags(CLI::App* cmd, OutputOptions* out) {
   cmd->add_flag("-q,--quiet", out->quiet, "No progress bar or warnings on standard error");
 }
 
+void AddPrepareFlags(CLI::App* cmd, mocapdb::cli::PrepareFlags* f) {
+  const char* group = "Preparation";
+  cmd->add_option("--preset", f->preset, "default or paper (the source paper's configuration)")
+      ->group(group);
+  cmd->add_option("--joints", f->joints,
+                  "all, full, upper, lower, arms, legs, or a comma-separated list of joints")
+      ->group(group);
+  cmd->add_flag("--world", f->world, "Raw world coordinates instead of root-relative")
+      ->group(group);
+  cmd->add_flag("--face-forward", f->face_forward, "Turn every frame to face one way")
+      ->group(group);
+  cmd->add_flag("--body-scale", f->body_scale, "Divide by body height")->group(group);
+  cmd->add_option("--resample", f->resample_hz, "Resample to this frame rate (Hz); 0 = keep")
+      ->group(group);
+  cmd->add_option("--keep-fraction", f->keep_fraction,
+                  "Keep about this fraction of frames as "
+                  "A-LTK keypoints (0, 1]")
+      ->group(group);
+  cmd->add_option("--delta", f->delta, "Absolute rule-1 keypoint threshold (paper: 1.0)")
+      ->group(group);
+  cmd->add_option("--epsilon", f->epsilon, "Absolute rule-2 keypoint threshold (paper: 0.1)")
+      ->group(group);
+  cmd->add_flag("--literal-rule2", f->literal_rule2, "Use the paper's printed rule-2 formula")
+      ->group(group);
+  cmd->add_option("--feature", f->feature,
+                  "Local feature: 7 (positions), 8 (differences), 9 (both)")
+      ->group(group);
+  cmd->add_option("--width", f->width, "Local feature half-width t in frames (paper: 0)")
+      ->group(group);
+}
+
 int Main(int argc, char** argv) {
   CLI::App app{"mocapdb: a motion capture archive with similarity search"};
   app.require_subcommand(1);
@@ -74,6 +105,26 @@ int Main(int argc, char** argv) {
       ->check(CLI::Range(1, 100));
   AddOutputFlags(demo, &demo_opts.output);
 
+  mocapdb::cli::CompareOptions compare_opts;
+  CLI::App* compare = app.add_subcommand("compare", "Score two clips with A-LTK, DTW and AMSS");
+  compare->add_option("A", compare_opts.a, "BVH file, or a stored motion with --db")->required();
+  compare->add_option("B", compare_opts.b, "BVH file, or a stored motion with --db")->required();
+  compare->add_option("--db", compare_opts.archive,
+                      "Archive holding stored motions named by id or name");
+  compare->add_option("--measure", compare_opts.measure, "altk, dtw, amss or all")
+      ->check(CLI::IsMember({"altk", "dtw", "amss", "all"}));
+  compare->add_flag("--partial", compare_opts.partial,
+                    "Find the best segment of the longer clip (subsequence alignment)");
+  compare
+      ->add_option("--slide", compare_opts.slide,
+                   "With --partial: the paper's sliding window with this slide (frames)")
+      ->check(CLI::PositiveNumber);
+  compare->add_flag("--path", compare_opts.path, "Include the alignment path");
+  compare->add_option("--frames", compare_opts.frames_a, "Frames A:B of clip A");
+  compare->add_option("--frames-b", compare_opts.frames_b, "Frames A:B of clip B");
+  AddPrepareFlags(compare, &compare_opts.prepare);
+  AddOutputFlags(compare, &compare_opts.output);
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -87,6 +138,13 @@ int Main(int argc, char** argv) {
   if (info->parsed()) return mocapdb::cli::RunInfo(info_opts);
   if (rm->parsed()) return mocapdb::cli::RunRemove(rm_opts);
   if (exp->parsed()) return mocapdb::cli::RunExport(export_opts);
+  if (compare->parsed()) {
+    if (compare_opts.slide > 0 && !compare_opts.partial) {
+      std::fprintf(stderr, "mocapdb: --slide needs --partial\n");
+      return mocapdb::cli::kExitUsage;
+    }
+    return mocapdb::cli::RunCompare(compare_opts);
+  }
   if (demo->parsed()) return mocapdb::cli::RunDemoData(demo_opts);
   return mocapdb::cli::kExitUsage;
 }

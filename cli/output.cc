@@ -31,9 +31,8 @@ std::string Table::Render() const {
   auto emit = [&](const std::vector<std::string>& row) {
     std::string line;
     for (size_t c = 0; c < row.size(); ++c) {
-      const bool right =
-          std::find(right_aligned_.begin(), right_aligned_.end(), static_cast<int>(c)) !=
-          right_aligned_.end();
+      const bool right = std::find(right_aligned_.begin(), right_aligned_.end(),
+                                   static_cast<int>(c)) != right_aligned_.end();
       const std::string pad(width[c] - row[c].size(), ' ');
       if (c > 0) line += "  ";
       line += right ? pad + row[c] : row[c] + (c + 1 < row.size() ? pad : "");

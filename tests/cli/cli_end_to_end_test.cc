@@ -22,7 +22,12 @@ const std::string kMocapdb = std::string(MOCAPDB_BINARY_DIR) + "/cli/mocapdb";
 const std::string kBandai = std::string(MOCAPDB_SHARED_DATA) + "/bandai-namco-1/data";
 const std::string kPattern = "'{dataset}_{content}_{style}_{take}'";
 
-std::string Q(const std::string& s) { return "'" + s + "'"; }
+// Single-quotes `s` for /bin/sh.
+std::string Q(const std::string& s) {
+  std::string out = "'";
+  for (char c : s) out += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return out + "'";
+}
 
 nlohmann::json ListJson(const std::string& db, const std::string& where = "") {
   auto r = RunCommand(kMocapdb + " list " + Q(db) + " --json" +
@@ -55,7 +60,8 @@ TEST_F(DemoArchiveTest, ImportsAndListsWithLabels) {
   const nlohmann::json all = ListJson(db_);
   ASSERT_EQ(all.size(), 16u);
   for (const auto& m : all) {
-    for (const char* key : {"id", "name", "format", "frames", "fps", "duration", "joints", "labels"}) {
+    for (const char* key :
+         {"id", "name", "format", "frames", "fps", "duration", "joints", "labels"}) {
       EXPECT_TRUE(m.contains(key)) << key;
     }
     EXPECT_EQ(m["format"], "bvh");
@@ -227,7 +233,7 @@ TEST(BandaiArchiveTest, ImportsAllWithLabelCounts) {
   EXPECT_EQ(contents["punch"], 2);
   EXPECT_EQ(styles["normal"], 20);
   EXPECT_EQ(styles["sad"], 11);
-  EXPECT_GT(frames, 34000);
+  EXPECT_EQ(frames, 31914);  // the sum of the files' Frames: lines
   EXPECT_EQ(ListJson(db, "content = 'walk' AND style = 'sad'").size(), 2u);
 }
 

@@ -43,8 +43,7 @@ TEST(DemoMotionsTest, RoundTripsThroughBvh) {
     MOCAPDB_ASSERT_OK_AND_ASSIGN(Motion back, ParseBvh(text, d.motion.name + ".bvh"));
     ASSERT_EQ(back.frame_count, d.motion.frame_count);
     ASSERT_EQ(back.positions.cols(), d.motion.positions.cols());
-    EXPECT_LT((back.positions - d.motion.positions).cwiseAbs().maxCoeff(), 1e-2)
-        << d.motion.name;
+    EXPECT_LT((back.positions - d.motion.positions).cwiseAbs().maxCoeff(), 1e-2) << d.motion.name;
   }
 }
 
@@ -57,12 +56,13 @@ TEST(DemoMotionsTest, PlausibleBodies) {
     const int hips = m.skeleton.FindJoint("Hips");
     ASSERT_GE(head, 0);
     ASSERT_GE(toe, 0);
-    const float head_y = m.positions(0, 3 * head + 1);
+    const float head_y = m.positions.col(3 * head + 1).maxCoeff();
     EXPECT_GT(head_y, 120.f) << m.name;
     EXPECT_LT(head_y, 175.f) << m.name;
     EXPECT_LT(m.positions.col(3 * toe + 1).minCoeff(), 15.f) << m.name;
     EXPECT_GT(m.positions.col(3 * toe + 1).minCoeff(), -10.f) << m.name;
-    const float travel = m.positions(m.frame_count - 1, 3 * hips + 2) - m.positions(0, 3 * hips + 2);
+    const float travel =
+        m.positions(m.frame_count - 1, 3 * hips + 2) - m.positions(0, 3 * hips + 2);
     if (d.content == "walk") {
       EXPECT_GT(travel, 150.f) << m.name;
     } else {

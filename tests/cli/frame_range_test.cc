@@ -26,8 +26,7 @@ TEST(FrameRangeTest, Errors) {
               StatusIs(StatusCode::kInvalidArgument, "--frames 0:10: the motion has frames 0:9"));
   EXPECT_THAT(ParseFrameRange("a:3", 10),
               StatusIs(StatusCode::kInvalidArgument, "expected A:B with 0-based frame numbers"));
-  EXPECT_THAT(ParseFrameRange("-1:3", 10),
-              StatusIs(StatusCode::kInvalidArgument, "expected A:B"));
+  EXPECT_THAT(ParseFrameRange("-1:3", 10), StatusIs(StatusCode::kInvalidArgument, "expected A:B"));
   EXPECT_THAT(ParseFrameRange("1:2", 0),
               StatusIs(StatusCode::kInvalidArgument, "the motion has no frames"));
 }

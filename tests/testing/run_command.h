@@ -31,8 +31,8 @@ inline std::string ReadWholeFile(const std::filesystem::path& path) {
 inline CommandResult RunCommand(const std::string& command) {
   static int counter = 0;
   const auto dir = std::filesystem::temp_directory_path();
-  const std::string stem = "mocapdb_cmd_" + std::to_string(::getpid()) + "_" +
-                           std::to_string(counter++);
+  const std::string stem =
+      "mocapdb_cmd_" + std::to_string(::getpid()) + "_" + std::to_string(counter++);
   const auto out_path = dir / (stem + ".out");
   const auto err_path = dir / (stem + ".err");
   const std::string full =

@@ -34,11 +34,11 @@ MATCHER_P2(StatusIs, code, substring,
 
 }  // namespace mocapdb::testing
 
-#define MOCAPDB_ASSERT_OK_AND_ASSIGN(lhs, rexpr)                             \
+#define MOCAPDB_ASSERT_OK_AND_ASSIGN(lhs, rexpr) \
   MOCAPDB_ASSERT_OK_AND_ASSIGN_IMPL_(MOCAPDB_CONCAT_(assert_result_, __LINE__), lhs, rexpr)
-#define MOCAPDB_ASSERT_OK_AND_ASSIGN_IMPL_(result, lhs, rexpr)                  \
-  auto result = (rexpr);                                                        \
-  ASSERT_TRUE(result.ok()) << result.status().ToString();                       \
+#define MOCAPDB_ASSERT_OK_AND_ASSIGN_IMPL_(result, lhs, rexpr) \
+  auto result = (rexpr);                                       \
+  ASSERT_TRUE(result.ok()) << result.status().ToString();      \
   lhs = std::move(result).value()
 
 #endif  // MOCAPDB_TESTS_TESTING_STATUS_MATCHERS_H_

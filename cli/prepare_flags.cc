@@ -1,0 +1,67 @@
+// Preparation flags -> engine::PrepareOptions: see prepare_flags.h.
+#include "cli/prepare_flags.h"
+
+#include <sstream>
+
+namespace mocapdb::cli {
+
+Result<engine::PrepareOptions> ToPrepareOptions(const PrepareFlags& flags) {
+  engine::PrepareOptions options;
+  if (flags.preset == "paper") {
+    options = engine::PaperPreset();
+  } else if (!flags.preset.empty() && flags.preset != "default") {
+    return Status::InvalidArgument("--preset " + flags.preset, "expected default or paper");
+  }
+  if (!flags.joints.empty()) {
+    Result<engine::JointGroup> group = engine::ParseJointGroup(flags.joints);
+    if (group.ok()) {
+      options.joints.group = *group;
+      options.joints.names.clear();
+    } else {
+      std::stringstream names(flags.joints);
+      std::string name;
+      options.joints.names.clear();
+      while (std::getline(names, name, ',')) {
+        if (!name.empty()) options.joints.names.push_back(name);
+      }
+      if (options.joints.names.empty()) {
+        return Status::InvalidArgument("--joints " + flags.joints,
+                                       "expected a group or a comma-separated list of joints");
+      }
+    }
+  }
+  if (flags.world) options.normalize.root_relative = false;
+  if (flags.face_forward) options.normalize.face_forward = true;
+  if (flags.body_scale) options.normalize.body_scale = true;
+  if (flags.resample_hz >= 0) options.normalize.resample_hz = flags.resample_hz;
+  if (flags.keep_fraction >= 0) {
+    if (flags.keep_fraction == 0 || flags.keep_fraction > 1) {
+      return Status::InvalidArgument("--keep-fraction " + std::to_string(flags.keep_fraction),
+                                     "expected a fraction in (0, 1]");
+    }
+    options.keypoints.keep_fraction = flags.keep_fraction;
+  }
+  if (flags.delta >= 0 || flags.epsilon >= 0) {
+    if (flags.keep_fraction >= 0) {
+      return Status::InvalidArgument("--keep-fraction",
+                                     "give either a kept fraction or --delta/--epsilon, not both");
+    }
+    options.keypoints.keep_fraction = 0;
+    if (flags.delta >= 0) options.keypoints.delta = flags.delta;
+    if (flags.epsilon >= 0) options.keypoints.epsilon = flags.epsilon;
+  }
+  if (flags.literal_rule2) options.keypoints.literal_rule2 = true;
+  if (!flags.feature.empty()) {
+    MOCAPDB_ASSIGN_OR_RETURN(options.feature, engine::ParseFeatureKind(flags.feature));
+  }
+  if (flags.width >= 0) {
+    if (flags.width > 30) {
+      return Status::InvalidArgument("--width " + std::to_string(flags.width),
+                                     "expected 0 to 30 frames");
+    }
+    options.width = flags.width;
+  }
+  return options;
+}
+
+}  // namespace mocapdb::cli
