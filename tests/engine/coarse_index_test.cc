@@ -9,11 +9,16 @@
 
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
 #include <numeric>
 #include <random>
 #include <set>
 #include <thread>
 
+#include "engine/pca.h"
+#include "engine/prepare.h"
+#include "engine/summary.h"
+#include "importers/motion_files.h"
 #include "tests/testing/status_matchers.h"
 
 namespace mocapdb::engine {
@@ -404,6 +409,50 @@ TEST(CoarseIndexTest, ConcurrentKnnAgreesWithSerialKnn) {
   }
   for (auto& th : threads) th.join();
   EXPECT_EQ(parallel, serial);
+}
+
+TEST(CoarseIndexTest, RealBandaiSummariesFindThemselvesAndSurviveARoundTrip) {
+  const std::filesystem::path dir =
+      std::filesystem::path(MOCAPDB_SHARED_DATA) / "bandai-namco-1" / "data";
+  if (!std::filesystem::is_directory(dir)) {
+    GTEST_SKIP() << "reference data not found at " << dir.string();
+  }
+  std::vector<std::filesystem::path> files;
+  for (const auto& entry : std::filesystem::directory_iterator(dir)) {
+    if (entry.path().extension() == ".bvh") files.push_back(entry.path());
+  }
+  std::sort(files.begin(), files.end());
+  ASSERT_EQ(files.size(), 174u);
+  const SummaryOptions summary;  // PAA, 8 segments
+  Eigen::MatrixXf summaries;
+  std::vector<int64_t> ids;
+  for (size_t i = 0; i < files.size(); ++i) {
+    MOCAPDB_ASSERT_OK_AND_ASSIGN(Motion motion, ReadMotionFile(files[i]));
+    MOCAPDB_ASSERT_OK_AND_ASSIGN(Prepared prepared, Prepare(motion, PrepareOptions{}));
+    const Eigen::VectorXf v = SummaryVector(prepared.poses, summary);
+    ASSERT_EQ(v.size(), SummaryLength(summary, prepared.poses.dims()));
+    if (summaries.size() == 0) summaries.resize(static_cast<Eigen::Index>(files.size()), v.size());
+    summaries.row(static_cast<Eigen::Index>(i)) = v.transpose();
+    ids.push_back(static_cast<int64_t>(i));
+  }
+  // Reduced by PCA to 32 dimensions, as the search layer may do.
+  const PcaModel pca = FitPca(summaries, 32);
+  Eigen::MatrixXf reduced(summaries.rows(), 32);
+  for (Eigen::Index i = 0; i < summaries.rows(); ++i) {
+    reduced.row(i) = Project(pca, summaries.row(i).transpose()).transpose();
+  }
+  for (const Eigen::MatrixXf* points : {&summaries, &reduced}) {
+    MOCAPDB_ASSERT_OK_AND_ASSIGN(CoarseIndex index, CoarseIndex::Build(ids, *points, {}));
+    MOCAPDB_ASSERT_OK_AND_ASSIGN(CoarseIndex back, CoarseIndex::Deserialize(index.Serialize(), {}));
+    for (Eigen::Index i = 0; i < points->rows(); ++i) {
+      const Eigen::VectorXf q = points->row(i).transpose();
+      const Neighbours got = index.Knn(q, 5);
+      ASSERT_FALSE(got.empty());
+      EXPECT_EQ(got[0].first, i) << files[i].filename();
+      EXPECT_EQ(got[0].second, 0.0f);
+      ASSERT_EQ(back.Knn(q, 5), got) << files[i].filename();
+    }
+  }
 }
 
 }  // namespace
