@@ -110,8 +110,10 @@ TEST(SummaryTest, PiecewiseAggregateMeanIsTheSequenceMean) {
       const Eigen::VectorXf mean_of_segments =
           s.reshaped(4, segments).rowwise().mean();  // column j = segment j
       const Eigen::VectorXf mean_of_frames = m.colwise().mean().transpose();
-      EXPECT_TRUE(mean_of_segments.isApprox(mean_of_frames, 1e-5f))
-          << frames << " frames, " << segments << " segments";
+      for (int j = 0; j < 4; ++j) {
+        EXPECT_NEAR(mean_of_segments(j), mean_of_frames(j), 1e-5f)
+            << frames << " frames, " << segments << " segments, dimension " << j;
+      }
     }
   }
 }
