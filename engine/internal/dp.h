@@ -63,10 +63,10 @@ inline constexpr std::uint8_t kStepLeft = 2;  // from (i, j-1)
 
 // `cost.Row(i)` returns a pointer to m floats, cost(i, 0..m-1); rows are asked in order 0..n-1.
 // REQUIRES n >= 1, m >= 1.
-template <class CostRows>
-DpResult RunDp(int n, int m, const DpSpec& spec, CostRows& cost) {
+template <bool kMaximize, class CostRows>
+DpResult RunDpImpl(int n, int m, const DpSpec& spec, CostRows& cost) {
   const double kInf = std::numeric_limits<double>::infinity();
-  const double worst = spec.maximize ? -kInf : kInf;
+  const double worst = kMaximize ? -kInf : kInf;
   const bool zero_row = spec.border != Border::kOrigin;
   const bool zero_col = spec.border == Border::kZeroAll;
   // Index j + 1 holds column j; index 0 is column -1.
@@ -90,23 +90,26 @@ DpResult RunDp(int n, int m, const DpSpec& spec, CostRows& cost) {
     }
     std::uint8_t* step_row = spec.want_path ? steps.data() + static_cast<size_t>(i) * m : nullptr;
     for (int j = lo; j <= hi; ++j) {
+      // Branch-free selection (conditional moves): the winner is data-dependent, so branches
+      // would mispredict about once per cell.
       double best = prev[j];
       int cells = prev_cells[j];
       std::uint8_t step = kStepDiag;
       const double up = prev[j + 1];
       const double left = cur[j];
-      if (spec.maximize) {
-        if (up > best) best = up, cells = prev_cells[j + 1], step = kStepUp;
-        if (left > best) best = left, cells = cur_cells[j], step = kStepLeft;
-      } else {
-        if (up < best) best = up, cells = prev_cells[j + 1], step = kStepUp;
-        if (left < best) best = left, cells = cur_cells[j], step = kStepLeft;
-      }
+      const bool take_up = kMaximize ? up > best : up < best;
+      best = take_up ? up : best;
+      cells = take_up ? prev_cells[j + 1] : cells;
+      step = take_up ? kStepUp : step;
+      const bool take_left = kMaximize ? left > best : left < best;
+      best = take_left ? left : best;
+      cells = take_left ? cur_cells[j] : cells;
+      step = take_left ? kStepLeft : step;
       cur[j + 1] = best + static_cast<double>(row[j] - offset);
       cur_cells[j + 1] = cells + 1;
       if (step_row != nullptr) step_row[j] = step;
     }
-    if (!spec.maximize && spec.abandon_above < kInf) {
+    if (!kMaximize && spec.abandon_above < kInf) {
       double row_min = kInf;
       for (int j = lo; j <= hi; ++j) row_min = std::min(row_min, cur[j + 1]);
       if (row_min > spec.abandon_above) {
@@ -124,7 +127,7 @@ DpResult RunDp(int n, int m, const DpSpec& spec, CostRows& cost) {
   if (spec.end == End::kBestLastRow) {
     end = 0;
     for (int j = 1; j < m; ++j) {
-      if (spec.maximize ? prev[j + 1] > prev[end + 1] : prev[j + 1] < prev[end + 1]) end = j;
+      if (kMaximize ? prev[j + 1] > prev[end + 1] : prev[j + 1] < prev[end + 1]) end = j;
     }
   }
   result.value = prev[end + 1];
@@ -149,6 +152,11 @@ DpResult RunDp(int n, int m, const DpSpec& spec, CostRows& cost) {
     std::reverse(result.path.begin(), result.path.end());
   }
   return result;
+}
+
+template <class CostRows>
+DpResult RunDp(int n, int m, const DpSpec& spec, CostRows& cost) {
+  return spec.maximize ? RunDpImpl<true>(n, m, spec, cost) : RunDpImpl<false>(n, m, spec, cost);
 }
 
 }  // namespace mocapdb::engine::internal
