@@ -1,7 +1,9 @@
 // Preparation flags -> engine::PrepareOptions: see prepare_flags.h.
 #include "cli/prepare_flags.h"
 
+#include <cmath>
 #include <sstream>
+#include <utility>
 
 namespace mocapdb::cli {
 
@@ -9,8 +11,11 @@ Result<engine::PrepareOptions> ToPrepareOptions(const PrepareFlags& flags) {
   engine::PrepareOptions options;
   if (flags.preset == "paper") {
     options = engine::PaperPreset();
+  } else if (flags.preset == "positions") {
+    options = engine::PositionsPreset();
   } else if (!flags.preset.empty() && flags.preset != "default") {
-    return Status::InvalidArgument("--preset " + flags.preset, "expected default or paper");
+    return Status::InvalidArgument("--preset " + flags.preset,
+                                   "expected default, paper or positions");
   }
   if (!flags.joints.empty()) {
     Result<engine::JointGroup> group = engine::ParseJointGroup(flags.joints);
@@ -61,6 +66,21 @@ Result<engine::PrepareOptions> ToPrepareOptions(const PrepareFlags& flags) {
     }
     options.width = flags.width;
   }
+  const std::pair<const char*, double> weights[] = {
+      {"--arm-weight", flags.arm_weight},
+      {"--velocity-weight", flags.velocity_weight},
+      {"--trajectory-weight", flags.trajectory_weight}};
+  for (const auto& [name, w] : weights) {
+    if (!std::isfinite(w) || w > 1000) {
+      return Status::InvalidArgument(std::string(name) + " " + std::to_string(w),
+                                     "expected a weight from 0 to 1000");
+    }
+  }
+  if (flags.arm_weight >= 0) options.arm_weight = flags.arm_weight;
+  if (flags.center >= 0) options.center = flags.center != 0;
+  if (flags.velocity_weight >= 0) options.velocity_weight = flags.velocity_weight;
+  if (flags.trajectory_weight >= 0) options.trajectory_weight = flags.trajectory_weight;
+  MOCAPDB_RETURN_IF_ERROR(engine::ValidatePrepareOptions(options));
   return options;
 }
 

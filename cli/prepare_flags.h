@@ -13,7 +13,7 @@
 namespace mocapdb::cli {
 
 struct PrepareFlags {
-  std::string preset;          // "" (defaults) or "paper" (the source paper's configuration)
+  std::string preset;          // "" or "default" (measured best), "paper" or "positions"
   std::string joints;          // "all", "full", "upper", "lower", "arms", "legs" or "Name,Name,..."
   bool world = false;          // raw world coordinates (no root-relative)
   bool face_forward = false;   // rotate each frame to face +Z about the vertical axis
@@ -25,6 +25,10 @@ struct PrepareFlags {
   bool literal_rule2 = false;  // the paper's printed rule-2 formula
   std::string feature;         // "", "7"/"positions", "8"/"differences", "9"/"both"
   int width = -1;              // t; < 0: keep the preset's
+  double arm_weight = -1;      // >= 0: weight of the arm joints' coordinates
+  int center = -1;             // 1: subtract the clip's mean pose, 0: don't; < 0: preset's
+  double velocity_weight = -1;    // >= 0: weight of appended joint velocities (0 = none)
+  double trajectory_weight = -1;  // >= 0: weight of the appended root trajectory (0 = none)
 };
 
 // The engine options these flags describe. InvalidArgument naming the flag for a bad value.

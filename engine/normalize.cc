@@ -49,6 +49,58 @@ Status ValidateNormalizeOptions(const NormalizeOptions& options) {
   return Status::Ok();
 }
 
+Result<PoseMatrix> RootVelocityInHeadingFrame(const Skeleton& skeleton, const PoseMatrix& positions,
+                                              double frame_rate_hz, int up_axis) {
+  if (up_axis < 0 || up_axis > 2) {
+    return Status::InvalidArgument(
+        kPlace, "up_axis must be 0 (X), 1 (Y) or 2 (Z), not " + std::to_string(up_axis));
+  }
+  if (positions.cols() != 3 * skeleton.joint_count()) {
+    return Status::InvalidArgument(
+        kPlace, "positions have " + std::to_string(positions.cols()) + " columns, the skeleton's " +
+                    std::to_string(skeleton.joint_count()) + " joints need " +
+                    std::to_string(3 * skeleton.joint_count()));
+  }
+  if (positions.rows() == 0) return Status::InvalidArgument(kPlace, "the motion has 0 frames");
+  if (!std::isfinite(frame_rate_hz) || frame_rate_hz <= 0) {
+    return Status::InvalidArgument(
+        kPlace, "frame rate must be positive, not " + std::to_string(frame_rate_hz) + " Hz");
+  }
+  std::pair<int, int> sides = FindHipPair(skeleton);
+  if (sides.first < 0 || sides.second < 0) sides = FindShoulderPair(skeleton);
+  if (sides.first < 0 || sides.second < 0) {
+    return Status::InvalidArgument(
+        kPlace, "the root trajectory needs a left and a right hip or shoulder joint");
+  }
+  const int pelvis = FindPelvis(skeleton, positions);
+  const Eigen::Index frames = positions.rows();
+  Eigen::Vector3f up = Eigen::Vector3f::Zero();
+  up[up_axis] = 1.0f;
+  PoseMatrix out = PoseMatrix::Zero(frames, 3);
+  const float rate = static_cast<float>(frame_rate_hz);
+  for (Eigen::Index f = 1; f < frames; ++f) {
+    const Eigen::Vector3f v = rate * (positions.row(f).segment<3>(3 * pelvis) -
+                                      positions.row(f - 1).segment<3>(3 * pelvis))
+                                         .transpose();
+    Eigen::Vector3f left = (positions.row(f).segment<3>(3 * sides.first) -
+                            positions.row(f).segment<3>(3 * sides.second))
+                               .transpose();
+    left[up_axis] = 0;
+    if (left.norm() > 0) {
+      left.normalize();
+    } else {
+      left = Eigen::Vector3f::Zero();
+      left[(up_axis + 2) % 3] = 1.0f;  // world axes: left = the axis that makes forward h1
+    }
+    const Eigen::Vector3f forward = left.cross(up);
+    out(f, 0) = v.dot(forward);
+    out(f, 1) = v.dot(left);
+    out(f, 2) = v[up_axis];
+  }
+  if (frames > 1) out.row(0) = out.row(1);
+  return out;
+}
+
 PoseMatrix Resampled(const Eigen::Ref<const PoseMatrix>& poses, double from_hz, double to_hz) {
   MOCAPDB_DCHECK(from_hz > 0 && to_hz > 0 && poses.rows() > 0, "Resampled: bad rates or no rows");
   const Eigen::Index n = poses.rows();

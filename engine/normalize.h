@@ -54,6 +54,18 @@ Result<PoseMatrix> Normalize(const Skeleton& skeleton, const PoseMatrix& positio
                              double frame_rate_hz, const std::vector<int>& joints,
                              const NormalizeOptions& options);
 
+// The pelvis (FindPelvis) velocity of every frame in the body's heading frame: frames x 3
+// columns (forward, left, up), units per second. The heading is the horizontal part of
+// (left hip - right hip), from FindHipPair, else FindShoulderPair: "left" is along it, "forward"
+// is left x up (so +Z for a Y-up body whose left hip is at +X), "up" along up_axis. Velocities are
+// backward differences v_i - v_{i-1} times the frame rate, frame 0 repeating frame 1's (0 for a
+// 1-frame motion); the heading is that of frame i (a zero horizontal hip vector keeps the world
+// axes). Invariant under rotations about the up axis and translations of the whole motion.
+// Errors (InvalidArgument, place "normalize"): wrong column count, 0 frames, a bad frame rate or
+// up_axis, no left/right hip or shoulder pair. Cost: O(frames). Thread-safe.
+Result<PoseMatrix> RootVelocityInHeadingFrame(const Skeleton& skeleton, const PoseMatrix& positions,
+                                              double frame_rate_hz, int up_axis);
+
 // Linear resampling of `poses` (frames x any columns) from `from_hz` to `to_hz`: frame k of the
 // result is the interpolation at source position k * from_hz / to_hz. REQUIRES rates > 0 and at
 // least 1 row (asserted). Cost: O(result rows * cols).

@@ -13,7 +13,10 @@ namespace {
 
 constexpr char kPlace[] = "prepare";
 constexpr char kKeyPlace[] = "prepare options key";
-constexpr int kKeyVersion = 1;
+constexpr int kKeyVersion = 2;
+// Fields added by version 2; a version 1 key lacks them and gets the values of PositionsPreset.
+constexpr std::string_view kVersion2Fields[] = {"arm_weight", "center", "velocity_weight",
+                                                "trajectory_weight"};
 
 // ----- key text -----
 
@@ -128,7 +131,84 @@ FeatureSequence SequenceAt(FeatureMatrix rows, std::vector<int> frames, int sour
   return seq;
 }
 
+bool WeightOk(double w) { return std::isfinite(w) && w >= 0; }
+
+// Appends the extension columns of `options` to the normalised `poses` (see PrepareOptions).
+Result<PoseMatrix> Extend(const Skeleton& skeleton, const PoseMatrix& positions, double rate_hz,
+                          const std::vector<int>& joints, const PrepareOptions& options,
+                          PoseMatrix poses) {
+  if (options.arm_weight != 1) {
+    Result<std::vector<int>> arms = ResolveJoints(skeleton, JointSelection{JointGroup::kArms, {}});
+    if (arms.ok()) {
+      const float w = static_cast<float>(options.arm_weight);
+      for (size_t k = 0; k < joints.size(); ++k) {
+        if (std::binary_search(arms->begin(), arms->end(), joints[k])) {
+          poses.middleCols(3 * static_cast<Eigen::Index>(k), 3) *= w;
+        }
+      }
+    }
+  }
+  if (options.center) poses.rowwise() -= poses.colwise().mean();
+  const Eigen::Index frames = poses.rows();
+  const Eigen::Index d = poses.cols();
+  const Eigen::Index extra =
+      (options.velocity_weight > 0 ? d : 0) + (options.trajectory_weight > 0 ? 3 : 0);
+  if (extra == 0) return poses;
+  PoseMatrix out(frames, d + extra);
+  out.leftCols(d) = poses;
+  Eigen::Index col = d;
+  if (options.velocity_weight > 0) {
+    const float w = static_cast<float>(options.velocity_weight * rate_hz);
+    auto v = out.middleCols(col, d);
+    v.row(0).setZero();
+    if (frames > 1) {
+      v.bottomRows(frames - 1) = w * (poses.bottomRows(frames - 1) - poses.topRows(frames - 1));
+      v.row(0) = v.row(1);
+    }
+    col += d;
+  }
+  if (options.trajectory_weight > 0) {
+    MOCAPDB_ASSIGN_OR_RETURN(
+        PoseMatrix root,
+        RootVelocityInHeadingFrame(skeleton, positions, rate_hz, options.normalize.up_axis));
+    float scale = static_cast<float>(options.trajectory_weight);
+    if (options.normalize.body_scale) {
+      // The positions' unit: Normalize divides every coordinate by the body's height, so the
+      // ratio of the first frame's norms after and before is 1 / height.
+      NormalizeOptions only_scale;
+      only_scale.root_relative = false;
+      only_scale.body_scale = true;
+      only_scale.up_axis = options.normalize.up_axis;
+      std::vector<int> all(static_cast<size_t>(skeleton.joint_count()));
+      for (size_t j = 0; j < all.size(); ++j) all[j] = static_cast<int>(j);
+      const PoseMatrix first = positions.topRows(1);
+      MOCAPDB_ASSIGN_OR_RETURN(PoseMatrix scaled,
+                               Normalize(skeleton, first, rate_hz, all, only_scale));
+      const float before = first.norm();
+      if (before > 0) scale *= scaled.norm() / before;
+    }
+    out.middleCols(col, 3) = scale * root;
+  }
+  return out;
+}
+
 }  // namespace
+
+PrepareOptions PositionsPreset() {
+  PrepareOptions o;
+  o.joints = JointSelection{};
+  o.normalize = NormalizeOptions{};
+  o.normalize.root_relative = true;
+  o.keypoints = KeypointOptions{};
+  o.keypoints.keep_fraction = 0.5;
+  o.feature = FeatureKind::kPositions;
+  o.width = 0;
+  o.arm_weight = 1;
+  o.center = false;
+  o.velocity_weight = 0;
+  o.trajectory_weight = 0;
+  return o;
+}
 
 PrepareOptions PaperPreset() {
   PrepareOptions o;
@@ -143,6 +223,10 @@ PrepareOptions PaperPreset() {
   o.keypoints.literal_rule2 = false;
   o.feature = FeatureKind::kPositions;
   o.width = 0;
+  o.arm_weight = 1;
+  o.center = false;
+  o.velocity_weight = 0;
+  o.trajectory_weight = 0;
   return o;
 }
 
@@ -168,6 +252,10 @@ std::string PrepareOptionsKey(const PrepareOptions& o) {
   key += std::string(";literal_rule2=") + flag(o.keypoints.literal_rule2);
   key += ";feature=" + std::to_string(static_cast<int>(o.feature));
   key += ";width=" + std::to_string(o.width);
+  key += ";arm_weight=" + FormatDouble(o.arm_weight);
+  key += std::string(";center=") + flag(o.center);
+  key += ";velocity_weight=" + FormatDouble(o.velocity_weight);
+  key += ";trajectory_weight=" + FormatDouble(o.trajectory_weight);
   return key;
 }
 
@@ -189,15 +277,28 @@ Result<PrepareOptions> ParsePrepareOptionsKey(std::string_view key) {
     }
     pos = end + 1;
   }
-  static constexpr std::string_view kFields[] = {
+  static constexpr std::string_view kVersion1Fields[] = {
       "version", "joints", "names",   "root_relative", "face_forward",  "body_scale", "resample_hz",
       "up_axis", "delta",  "epsilon", "keep_fraction", "literal_rule2", "feature",    "width"};
+  const auto version_field = fields.find(std::string_view("version"));
+  if (version_field == fields.end()) {
+    return Status::InvalidArgument(kKeyPlace, "missing field 'version'");
+  }
+  MOCAPDB_ASSIGN_OR_RETURN(const int version, ParseInt("version", version_field->second));
+  if (version < 1 || version > kKeyVersion) {
+    return Status::InvalidArgument(kKeyPlace, "unsupported version " + std::to_string(version) +
+                                                  " (this build reads 1 to " +
+                                                  std::to_string(kKeyVersion) + ")");
+  }
+  std::vector<std::string_view> expected(std::begin(kVersion1Fields), std::end(kVersion1Fields));
+  if (version >= 2)
+    expected.insert(expected.end(), std::begin(kVersion2Fields), std::end(kVersion2Fields));
   for (const auto& [name, value] : fields) {
-    if (std::find(std::begin(kFields), std::end(kFields), name) == std::end(kFields)) {
+    if (std::find(expected.begin(), expected.end(), name) == expected.end()) {
       return Status::InvalidArgument(kKeyPlace, "unknown field '" + name + "'");
     }
   }
-  for (std::string_view name : kFields) {
+  for (std::string_view name : expected) {
     if (fields.find(name) == fields.end()) {
       return Status::InvalidArgument(kKeyPlace, "missing field '" + std::string(name) + "'");
     }
@@ -205,13 +306,7 @@ Result<PrepareOptions> ParsePrepareOptionsKey(std::string_view key) {
   const auto get = [&fields](std::string_view name) -> const std::string& {
     return fields.find(name)->second;
   };
-  MOCAPDB_ASSIGN_OR_RETURN(const int version, ParseInt("version", get("version")));
-  if (version != kKeyVersion) {
-    return Status::InvalidArgument(kKeyPlace, "unsupported version " + std::to_string(version) +
-                                                  " (this build reads " +
-                                                  std::to_string(kKeyVersion) + ")");
-  }
-  PrepareOptions o;
+  PrepareOptions o = PositionsPreset();
   Result<JointGroup> group = ParseJointGroup(get("joints"));
   if (!group.ok()) return BadValue("joints", get("joints"));
   o.joints.group = *group;
@@ -244,6 +339,14 @@ Result<PrepareOptions> ParsePrepareOptionsKey(std::string_view key) {
   if (!feature.ok() || get("feature").size() != 1) return BadValue("feature", get("feature"));
   o.feature = *feature;
   MOCAPDB_ASSIGN_OR_RETURN(o.width, ParseInt("width", get("width")));
+  if (version >= 2) {
+    MOCAPDB_ASSIGN_OR_RETURN(o.arm_weight, ParseDouble("arm_weight", get("arm_weight")));
+    MOCAPDB_ASSIGN_OR_RETURN(o.center, ParseBool("center", get("center")));
+    MOCAPDB_ASSIGN_OR_RETURN(o.velocity_weight,
+                             ParseDouble("velocity_weight", get("velocity_weight")));
+    MOCAPDB_ASSIGN_OR_RETURN(o.trajectory_weight,
+                             ParseDouble("trajectory_weight", get("trajectory_weight")));
+  }
   Status valid = ValidatePrepareOptions(o);
   if (!valid.ok()) return valid.WithContext(kKeyPlace);
   return o;
@@ -261,6 +364,16 @@ Status ValidatePrepareOptions(const PrepareOptions& options) {
     return Status::InvalidArgument(kPlace, "width must be in 0.." +
                                                std::to_string(kMaxFeatureWidth) + ", not " +
                                                std::to_string(options.width));
+  }
+  const std::pair<const char*, double> weights[] = {
+      {"arm_weight", options.arm_weight},
+      {"velocity_weight", options.velocity_weight},
+      {"trajectory_weight", options.trajectory_weight}};
+  for (const auto& [name, w] : weights) {
+    if (!WeightOk(w)) {
+      return Status::InvalidArgument(
+          kPlace, std::string(name) + " must be finite and >= 0, not " + FormatDouble(w));
+    }
   }
   return Status::Ok();
 }
@@ -302,7 +415,8 @@ Result<Prepared> Prepare(const Skeleton& skeleton, const PoseMatrix& positions,
   // Every joint whose values reach the output: the selected ones and those normalisation uses.
   std::vector<int> used = out.joints;
   if (options.normalize.root_relative) used.push_back(FindPelvis(skeleton, positions));
-  if (options.normalize.face_forward) {
+  if (options.normalize.face_forward || options.trajectory_weight > 0) {
+    if (options.trajectory_weight > 0) used.push_back(FindPelvis(skeleton, positions));
     for (const auto& [l, r] : {FindHipPair(skeleton), FindShoulderPair(skeleton)}) {
       if (l >= 0) used.push_back(l);
       if (r >= 0) used.push_back(r);
@@ -312,14 +426,23 @@ Result<Prepared> Prepare(const Skeleton& skeleton, const PoseMatrix& positions,
   used.erase(std::unique(used.begin(), used.end()), used.end());
   MOCAPDB_RETURN_IF_ERROR(CheckFinite(skeleton, positions, used));
 
-  Result<PoseMatrix> normalized =
-      Normalize(skeleton, positions, frame_rate_hz, out.joints, options.normalize);
-  if (!normalized.ok()) return normalized.status().WithContext(kPlace);
-  PoseMatrix poses = std::move(normalized).value();
-
-  const int frames = static_cast<int>(poses.rows());
+  // Resample first (Normalize would do it too), so the extensions see the same frames.
   const double rate_hz =
       options.normalize.resample_hz > 0 ? options.normalize.resample_hz : frame_rate_hz;
+  PoseMatrix resampled;
+  const bool resample = rate_hz != frame_rate_hz;
+  if (resample) resampled = Resampled(positions, frame_rate_hz, rate_hz);
+  const PoseMatrix& src = resample ? resampled : positions;
+  NormalizeOptions normalize = options.normalize;
+  normalize.resample_hz = 0;
+  Result<PoseMatrix> normalized = Normalize(skeleton, src, rate_hz, out.joints, normalize);
+  if (!normalized.ok()) return normalized.status().WithContext(kPlace);
+  Result<PoseMatrix> extended =
+      Extend(skeleton, src, rate_hz, out.joints, options, std::move(normalized).value());
+  if (!extended.ok()) return extended.status().WithContext(kPlace);
+  PoseMatrix poses = std::move(extended).value();
+
+  const int frames = static_cast<int>(poses.rows());
   std::vector<int> keypoints = SelectKeypoints(poses, options.keypoints);
   FeatureMatrix features = LocalFeatures(poses, keypoints, options.feature, options.width);
   out.features = SequenceAt(std::move(features), std::move(keypoints), frames, rate_hz);

@@ -45,32 +45,66 @@ struct PrepareOptions {
   // dimension grows as (2t+1) D.
   int width = 0;
 
+  // --- Pose row extensions (key version 2). Applied after normalisation, in this order, to the
+  // pose rows that every measure sees (DTW and AMSS compare them, A-LTK's keypoints and local
+  // features are taken from them). Each default reproduces version 1 (plain positions). ---
+  // Multiplies the coordinates of the arm joints (JointGroup::kArms, shoulder to fingers) among
+  // the selected ones, so hand gestures weigh more against the trunk and legs. 1 = unweighted;
+  // must be finite and >= 0; no effect on a rig without arm joints. Cost: O(frames * D).
+  double arm_weight = 1;
+  // Subtract the motion's own mean pose from every position row (per dimension), so a cosine
+  // (A-LTK) compares deviations from the clip's average posture instead of the body's shape,
+  // which is nearly the same in every frame. Default off. Cost: O(frames * D).
+  bool center = false;
+  // > 0: append the joint velocities, (v_i - v_{i-1}) * frame rate * velocity_weight (units/s;
+  // frame 0 repeats frame 1's; 1 frame gives 0), of the (weighted, centred) position columns:
+  // D more columns. 0 = none (default). Must be finite and >= 0. Cost: O(frames * D) and 2x the
+  // scorers' distance cost.
+  double velocity_weight = 0;
+  // > 0: append the pelvis velocity in the body's own heading frame (RootVelocityInHeadingFrame:
+  // forward, leftward and upward speed, units/s) times this weight: 3 more columns. This is the
+  // root trajectory that root-relative positions drop (walk vs walk-back vs run). Needs a left
+  // and right hip or shoulder joint. 0 = none (default). Must be finite and >= 0.
+  double trajectory_weight = 0;
+
   bool operator==(const PrepareOptions&) const = default;
 };
 
 // The paper's configuration: all joints, world coordinates (no normalisation), thresholds
-// delta = 1.0 and epsilon = 0.1 (keep_fraction 0), rule 2 as the sentence, feature (7), t = 0.
+// delta = 1.0 and epsilon = 0.1 (keep_fraction 0), rule 2 as the sentence, feature (7), t = 0,
+// no pose row extensions.
 PrepareOptions PaperPreset();
 
+// The plain configuration that was the default before the measured one (key version 1's
+// defaults): root-relative positions of all joints, half the frames kept, feature (7), t = 0,
+// no pose row extensions.
+PrepareOptions PositionsPreset();
+
 // Canonical, stable text of `options`, e.g.
-// "version=1;joints=all;names=;root_relative=1;face_forward=0;body_scale=0;resample_hz=0;
-// up_axis=1;delta=1;epsilon=0.1;keep_fraction=0.5;literal_rule2=0;feature=7;width=0" (one line).
+// "version=2;joints=all;names=;root_relative=1;face_forward=0;body_scale=0;resample_hz=0;
+// up_axis=1;delta=1;epsilon=0.1;keep_fraction=0.5;literal_rule2=0;feature=7;width=0;
+// arm_weight=1;center=0;velocity_weight=0;trajectory_weight=0" (one line).
 // Equal options give equal text; numbers use the shortest text that reads back exactly; joint
 // names are joined by ',' with '%', ',', ';', '=' and control bytes percent-encoded. Persistent:
 // stored in archives, so fields are only ever added (with a new version).
 std::string PrepareOptionsKey(const PrepareOptions& options);
 
 // The inverse of PrepareOptionsKey: ParsePrepareOptionsKey(PrepareOptionsKey(o)) == o. Every
-// field must appear exactly once. InvalidArgument "prepare options key: ..." naming the field
-// for a missing, repeated or unknown field, a bad value or an unsupported version.
+// field of the key's version must appear exactly once. Version 1 keys (without arm_weight,
+// center, velocity_weight, trajectory_weight) still parse, with those fields at the values
+// that reproduce version 1's preparation (1, off, 0, 0). InvalidArgument "prepare options key: ..."
+// naming the field for a missing, repeated or unknown field, a bad value or an unsupported version.
 Result<PrepareOptions> ParsePrepareOptionsKey(std::string_view key);
 
-// InvalidArgument for out-of-range options (normalize, keypoints, width, feature kind).
+// InvalidArgument for out-of-range options (normalize, keypoints, width, feature kind, a
+// negative or non-finite weight).
 Status ValidatePrepareOptions(const PrepareOptions& options);
 
 // A motion prepared for comparison.
 struct Prepared {
-  FeatureSequence poses;     // normalised poses of every frame (DTW and AMSS compare these)
+  // Normalised poses of every frame (DTW and AMSS compare these): 3 * joints.size() position
+  // columns, then the extension columns PrepareOptions asks for (velocities, trajectory).
+  FeatureSequence poses;
   FeatureSequence features;  // A-LTK local features at the keypoints (A-LTK compares these)
   std::vector<int> joints;   // joint indices used, ascending
 };
@@ -83,10 +117,11 @@ const FeatureSequence& SequenceFor(const Prepared& prepared, Measure measure);
 // bad options; 0 frames; a frame rate <= 0 or not finite; positions whose shape does not match
 // the skeleton; NaN/inf in a selected joint or in a joint normalisation uses (pelvis, hips),
 // "frame 12, joint Head: NaN"; face_forward without hips or shoulders; body_scale with zero height.
-// NotFound from ResolveJoints. Edge cases: 1 frame is valid and gives 1-row sequences.
-// Frames: poses.frames = 0..n-1, features.frames = the keypoints, both in the motion's original
-// frames; after resampling, in frames of the new rate (frame_rate_hz and source_frames of both
-// sequences say which). Norms are computed. Cost: O(frames * D * (2t+1)). Stateless, thread-safe.
+// NotFound from ResolveJoints; trajectory_weight > 0 without hips or shoulders. Edge cases: 1 frame
+// is valid and gives 1-row sequences. Frames: poses.frames = 0..n-1, features.frames = the
+// keypoints, both in the motion's original frames; after resampling, in frames of the new rate
+// (frame_rate_hz and source_frames of both sequences say which). Norms are computed. Cost: O(frames
+// * D * (2t+1)). Stateless, thread-safe.
 Result<Prepared> Prepare(const Motion& motion, const PrepareOptions& options);
 Result<Prepared> Prepare(const Skeleton& skeleton, const PoseMatrix& positions,
                          double frame_rate_hz, const PrepareOptions& options);

@@ -181,9 +181,11 @@ Result<Prepared> DecodePrepared(std::string_view bytes) {
   }
   MOCAPDB_RETURN_IF_ERROR(GetSequence(&in, "poses", &out.poses));
   MOCAPDB_RETURN_IF_ERROR(GetSequence(&in, "features", &out.features));
-  if (out.poses.dims() != 3 * static_cast<int>(joints)) {
+  // 3J position columns, then any extension columns (PrepareOptions: velocities, trajectory).
+  if (out.poses.dims() < 3 * static_cast<int>(joints)) {
     return Status::Corruption(kPlace, "poses have " + std::to_string(out.poses.dims()) +
-                                          " columns for " + std::to_string(joints) + " joints");
+                                          " columns, fewer than 3 x " + std::to_string(joints) +
+                                          " joints");
   }
   if (in.remaining() != 0) {
     return Status::Corruption(kPlace, std::to_string(in.remaining()) + " bytes after the end");

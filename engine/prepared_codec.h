@@ -40,8 +40,9 @@ std::string EncodePrepared(const Prepared& prepared);
 
 // The inverse of EncodePrepared. Corruption "prepared blob: ..." saying what is wrong: a short or
 // long blob ("truncated: needs 5312 bytes, has 4000"), a wrong magic, an unsupported version,
-// joint indices not ascending, pose columns != 3J, frames not strictly increasing or outside [0,
-// source_frames), a frame rate <= 0, a NaN/inf feature. Cost: O(size). Thread-safe.
+// joint indices not ascending, fewer pose columns than 3J (more are the extension columns), frames
+// not strictly increasing or outside [0, source_frames), a frame rate <= 0, a NaN/inf feature.
+// Cost: O(size). Thread-safe.
 Result<Prepared> DecodePrepared(std::string_view bytes);
 
 }  // namespace mocapdb::engine

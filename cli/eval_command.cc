@@ -1,0 +1,200 @@
+// `mocapdb eval DB --label KEY`: the paper's Experiment 1 (leave-one-out nearest neighbour) or
+// Experiment 2 (partial matching in composites) on every motion of an archive that has the label,
+// prepared with the shared preparation flags, for each measure asked. The experiments themselves
+// are engine/evaluation.h; this file loads, prepares and prints (table or JSON).
+#include <nlohmann/json.hpp>
+#include <set>
+#include <sstream>
+
+#include "cli/commands.h"
+#include "cli/exit_codes.h"
+#include "cli/motion_json.h"
+#include "cli/output.h"
+#include "engine/evaluation.h"
+#include "engine/prepare.h"
+#include "engine/scorer.h"
+#include "storage/archive.h"
+
+namespace mocapdb::cli {
+namespace {
+
+// The measure a query uses when none is named (A-LTK: the paper's, and the cheapest).
+constexpr engine::Measure kDefaultMeasure = engine::Measure::kAltk;
+
+int Fail(const Status& status) {
+  PrintError(std::string(status.message()));
+  return ExitCodeFor(status);
+}
+
+Result<std::vector<engine::Measure>> ParseMeasures(const std::string& text) {
+  std::vector<engine::Measure> out;
+  std::stringstream in(text);
+  std::string name;
+  while (std::getline(in, name, ',')) {
+    if (name.empty()) continue;
+    Result<engine::Measure> m = engine::ParseMeasure(name);
+    if (!m.ok()) return m.status().WithContext("--measure");
+    if (std::find(out.begin(), out.end(), *m) == out.end()) out.push_back(*m);
+  }
+  if (out.empty()) {
+    return Status::InvalidArgument("--measure", "expected one or more of altk, dtw, amss");
+  }
+  return out;
+}
+
+std::string ConfusionText(const std::vector<engine::Confusion>& confusions, size_t at_most) {
+  std::string text;
+  for (size_t i = 0; i < confusions.size() && i < at_most; ++i) {
+    if (i > 0) text += ", ";
+    text += confusions[i].truth + "->" + confusions[i].predicted + " " +
+            std::to_string(confusions[i].count);
+  }
+  return text.empty() ? "-" : text;
+}
+
+nlohmann::json ResultJson(const engine::ExperimentResult& r) {
+  nlohmann::json confusions = nlohmann::json::array();
+  for (const engine::Confusion& c : r.confusions) {
+    confusions.push_back({{"truth", c.truth}, {"predicted", c.predicted}, {"count", c.count}});
+  }
+  nlohmann::json per_label = nlohmann::json::array();
+  for (const engine::LabelAccuracy& l : r.per_label) {
+    per_label.push_back({{"label", l.label},
+                         {"queries", l.queries},
+                         {"correct", l.correct},
+                         {"accuracy", l.accuracy}});
+  }
+  return {{"measure", std::string(engine::MeasureName(r.measure))},
+          {"accuracy", r.accuracy},
+          {"queries", r.queries},
+          {"correct", r.correct},
+          {"pairs", r.pairs},
+          {"us_per_pair", r.us_per_pair},
+          {"confusions", std::move(confusions)},
+          {"per_label", std::move(per_label)}};
+}
+
+}  // namespace
+
+int RunEval(const EvalOptions& options) {
+  Result<std::vector<engine::Measure>> measures = ParseMeasures(options.measures);
+  if (!measures.ok()) return Fail(measures.status());
+  if (options.experiment != "loo" && options.experiment != "composite") {
+    return Fail(
+        Status::InvalidArgument("--experiment " + options.experiment, "expected loo or composite"));
+  }
+  if (options.composites < 1) {
+    return Fail(Status::InvalidArgument("--composites " + std::to_string(options.composites),
+                                        "expected at least 1"));
+  }
+  if (options.slide < 0) {
+    return Fail(Status::InvalidArgument("--slide " + std::to_string(options.slide),
+                                        "expected 0 (subsequence) or a positive slide"));
+  }
+  if (options.label.empty()) return Fail(Status::InvalidArgument("--label", "give a label key"));
+  Result<engine::PrepareOptions> prepare_options = ToPrepareOptions(options.prepare);
+  if (!prepare_options.ok()) return Fail(prepare_options.status());
+
+  Result<Archive> archive = OpenArchiveForCommand(options.archive, /*writable=*/false);
+  if (!archive.ok()) return Fail(archive.status());
+  Result<std::vector<MotionInfo>> infos = archive->List();
+  if (!infos.ok()) return Fail(infos.status());
+  std::set<std::string> keys;
+  std::vector<engine::LabelledMotion> motions;
+  std::vector<std::string> names;
+  int skipped = 0;
+  for (const MotionInfo& info : *infos) {
+    for (const auto& [key, value] : info.labels) keys.insert(key);
+    const auto label = info.labels.find(options.label);
+    if (label == info.labels.end()) {
+      ++skipped;
+      continue;
+    }
+    Result<Motion> motion = archive->Load(info.id);
+    if (!motion.ok()) return Fail(motion.status());
+    Result<engine::Prepared> prepared = engine::Prepare(*motion, *prepare_options);
+    if (!prepared.ok())
+      return Fail(prepared.status().WithContext("motion " + std::to_string(info.id)));
+    motions.push_back(engine::LabelledMotion{std::move(prepared).value(), label->second});
+    names.push_back(info.name);
+  }
+  if (motions.empty()) {
+    std::string known;
+    for (const std::string& k : keys) known += (known.empty() ? "" : ", ") + k;
+    return Fail(Status::InvalidArgument(
+        "--label " + options.label,
+        "no motion of the archive (" + std::to_string(infos->size()) + " motions) has label '" +
+            options.label + "'; label keys present: " + (known.empty() ? "none" : known)));
+  }
+
+  engine::ExperimentOptions experiment;
+  experiment.threads = options.threads;
+  experiment.max_confusions = 5;
+  const bool composite = options.experiment == "composite";
+  if (options.slide > 0) {
+    experiment.partial = {engine::PartialMode::kSlidingWindow, options.slide};
+  } else {
+    experiment.partial = {engine::PartialMode::kSubsequence, 20};
+  }
+  std::vector<engine::Composite> composites;
+  if (composite) {
+    Result<std::vector<engine::Composite>> built =
+        engine::BuildComposites(motions, options.composites, options.seed);
+    if (!built.ok()) return Fail(built.status());
+    composites = std::move(built).value();
+  }
+
+  std::vector<engine::ExperimentResult> results;
+  for (engine::Measure measure : *measures) {
+    Result<engine::ExperimentResult> r =
+        composite ? engine::CompositeExperiment(measure, motions, composites, experiment)
+                  : engine::LeaveOneOut(measure, motions, experiment);
+    if (!r.ok()) return Fail(r.status().WithContext("eval --label " + options.label));
+    results.push_back(std::move(r).value());
+  }
+
+  Status written;
+  const std::string configuration = engine::PrepareOptionsKey(*prepare_options);
+  if (options.output.json) {
+    nlohmann::json list = nlohmann::json::array();
+    for (const engine::ExperimentResult& r : results) list.push_back(ResultJson(r));
+    nlohmann::json out = {{"experiment", options.experiment},
+                          {"label", options.label},
+                          {"default_measure", std::string(engine::MeasureName(kDefaultMeasure))},
+                          {"configuration", configuration},
+                          {"motions", motions.size()},
+                          {"skipped", skipped},
+                          {"measures", std::move(list)}};
+    if (composite) {
+      out["composites"] = options.composites;
+      out["seed"] = options.seed;
+      out["mode"] = options.slide > 0 ? "window" : "subsequence";
+      out["slide"] = options.slide;
+    }
+    written = WriteJson(out, options.output.out);
+  } else {
+    Table table({"measure", "accuracy_%", "correct/queries", "us/pair", "top confusions"},
+                {1, 2, 3});
+    for (const engine::ExperimentResult& r : results) {
+      table.AddRow({std::string(engine::MeasureName(r.measure)),
+                    FormatNumber(100.0 * r.accuracy, 1),
+                    std::to_string(r.correct) + "/" + std::to_string(r.queries),
+                    FormatNumber(r.us_per_pair, 1), ConfusionText(r.confusions, 3)});
+    }
+    std::string text =
+        std::string(composite ? "Experiment 2 (composites)" : "Experiment 1 (leave-one-out 1-NN)") +
+        ", label " + options.label + ", " + std::to_string(motions.size()) + " motions";
+    if (skipped > 0) text += " (" + std::to_string(skipped) + " without the label skipped)";
+    if (composite) {
+      text += ", " + std::to_string(options.composites) + " composites, seed " +
+              std::to_string(options.seed) + ", " +
+              (options.slide > 0 ? "window slide " + std::to_string(options.slide)
+                                 : std::string("subsequence alignment"));
+    }
+    text += "\nconfiguration: " + configuration + "\n" + table.Render();
+    written = WriteOutput(text, options.output.out);
+  }
+  return written.ok() ? kExitOk : Fail(written);
+}
+
+}  // namespace mocapdb::cli

@@ -1,0 +1,329 @@
+// The paper's experiments 1 and 2: see evaluation.h for the definitions, the composite
+// construction and why results do not depend on the thread count.
+#include "engine/evaluation.h"
+
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
+
+#include <algorithm>
+#include <chrono>
+#include <functional>
+#include <map>
+#include <random>
+#include <set>
+#include <string>
+#include <utility>
+
+namespace mocapdb::engine {
+namespace {
+
+constexpr char kLooPlace[] = "leave-one-out";
+constexpr char kCompositePlace[] = "composites";
+constexpr int kPartsPerComposite = 3;
+
+// Runs body(i) for i in [0, n) on at most `threads` threads (0 = all cores, 1 = this thread).
+void ParallelFor(int n, int threads, const std::function<void(int)>& body) {
+  if (threads == 1 || n < 2) {
+    for (int i = 0; i < n; ++i) body(i);
+    return;
+  }
+  tbb::task_arena arena(threads <= 0 ? tbb::task_arena::automatic : threads);
+  arena.execute([&] {
+    tbb::parallel_for(tbb::blocked_range<int>(0, n, 1), [&](const tbb::blocked_range<int>& r) {
+      for (int i = r.begin(); i != r.end(); ++i) body(i);
+    });
+  });
+}
+
+// A uniform draw from [0, n) by rejection: the same on every platform, unlike the library's
+// distributions. REQUIRES n > 0.
+uint64_t Below(std::mt19937_64* gen, uint64_t n) {
+  const uint64_t limit = std::mt19937_64::max() - std::mt19937_64::max() % n;
+  uint64_t v = (*gen)();
+  while (v >= limit) v = (*gen)();
+  return v % n;
+}
+
+int FrameLength(const FeatureSequence& s) {
+  if (s.source_frames > 0) return s.source_frames;
+  return s.empty() ? 0 : s.frames.back() + 1;
+}
+
+Status CheckDimensions(const std::vector<LabelledMotion>& motions, Measure measure,
+                       std::string_view place) {
+  for (size_t i = 1; i < motions.size(); ++i) {
+    const int d0 = SequenceFor(motions[0].prepared, measure).dims();
+    const int di = SequenceFor(motions[i].prepared, measure).dims();
+    if (di != d0) {
+      return Status::InvalidArgument(place, "motion " + std::to_string(i) + " has " +
+                                                std::to_string(di) + " dimensions, motion 0 has " +
+                                                std::to_string(d0));
+    }
+  }
+  return Status::Ok();
+}
+
+// Fills accuracy, confusions and per-label figures from query_indices, the truth labels and the
+// predicted labels.
+void Summarize(const std::vector<std::string>& truth, const std::vector<std::string>& predicted,
+               const std::vector<bool>& right, int max_confusions, ExperimentResult* out) {
+  std::map<std::string, LabelAccuracy> per_label;
+  std::map<std::pair<std::string, std::string>, int> mistakes;
+  out->queries = static_cast<int>(truth.size());
+  out->correct = 0;
+  for (size_t q = 0; q < truth.size(); ++q) {
+    LabelAccuracy& l = per_label[truth[q]];
+    l.label = truth[q];
+    ++l.queries;
+    if (right[q]) {
+      ++l.correct;
+      ++out->correct;
+    } else {
+      ++mistakes[{truth[q], predicted[q]}];
+    }
+  }
+  out->accuracy = out->queries > 0 ? static_cast<double>(out->correct) / out->queries : 0.0;
+  for (auto& [label, l] : per_label) {
+    l.accuracy = static_cast<double>(l.correct) / l.queries;
+    out->per_label.push_back(l);
+  }
+  for (const auto& [pair, count] : mistakes) {
+    out->confusions.push_back(Confusion{pair.first, pair.second, count});
+  }
+  std::stable_sort(out->confusions.begin(), out->confusions.end(),
+                   [](const Confusion& a, const Confusion& b) { return a.count > b.count; });
+  if (static_cast<int>(out->confusions.size()) > max_confusions) {
+    out->confusions.resize(std::max(0, max_confusions));
+  }
+}
+
+void Append(FeatureSequence* to, const FeatureSequence& from, int frame_offset) {
+  const Eigen::Index rows = to->features.rows();
+  if (rows == 0) {
+    to->features = from.features;
+    to->norms = from.norms;
+  } else {
+    to->features.conservativeResize(rows + from.features.rows(), Eigen::NoChange);
+    to->features.bottomRows(from.features.rows()) = from.features;
+    to->norms.conservativeResize(rows + from.norms.size());
+    to->norms.tail(from.norms.size()) = from.norms;
+  }
+  for (int f : from.frames) to->frames.push_back(f + frame_offset);
+  to->source_frames += from.source_frames;
+  if (to->frame_rate_hz == 0) to->frame_rate_hz = from.frame_rate_hz;
+}
+
+}  // namespace
+
+Result<ExperimentResult> LeaveOneOut(Measure measure, const std::vector<LabelledMotion>& motions,
+                                     const ExperimentOptions& options) {
+  std::map<std::string, int> members;
+  for (const LabelledMotion& m : motions) ++members[m.label];
+  ExperimentResult out;
+  out.measure = measure;
+  for (size_t i = 0; i < motions.size(); ++i) {
+    if (members[motions[i].label] >= 2) out.query_indices.push_back(static_cast<int>(i));
+  }
+  if (out.query_indices.empty()) {
+    return Status::InvalidArgument(kLooPlace, "no label has 2 or more motions (" +
+                                                  std::to_string(motions.size()) + " motions, " +
+                                                  std::to_string(members.size()) + " labels)");
+  }
+  MOCAPDB_RETURN_IF_ERROR(CheckDimensions(motions, measure, kLooPlace));
+
+  ScoreOptions score_options = options.score;
+  score_options.want_path = false;
+  const int n = static_cast<int>(motions.size());
+  const int queries = static_cast<int>(out.query_indices.size());
+  std::vector<int> best(queries, -1);
+  std::vector<double> micros(queries, 0.0);
+  ParallelFor(queries, options.threads, [&](int q) {
+    const int i = out.query_indices[q];
+    const FeatureSequence& query = SequenceFor(motions[i].prepared, measure);
+    double best_score = 0;
+    double us = 0;
+    for (int j = 0; j < n; ++j) {
+      if (j == i) continue;
+      const auto start = std::chrono::steady_clock::now();
+      const MatchScore s =
+          ScoreSequences(measure, query, SequenceFor(motions[j].prepared, measure), score_options);
+      us += std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - start)
+                .count();
+      if (best[q] < 0 || s.score > best_score) {  // strict: ties keep the lower index
+        best[q] = j;
+        best_score = s.score;
+      }
+    }
+    micros[q] = us;
+  });
+
+  std::vector<std::string> truth, predicted;
+  std::vector<bool> right;
+  double total_us = 0;
+  for (int q = 0; q < queries; ++q) {
+    const std::string& t = motions[out.query_indices[q]].label;
+    const std::string& p = motions[best[q]].label;
+    truth.push_back(t);
+    predicted.push_back(p);
+    right.push_back(t == p);
+    total_us += micros[q];
+  }
+  out.predictions = best;
+  out.pairs = static_cast<int64_t>(queries) * (n - 1);
+  out.us_per_pair = out.pairs > 0 ? total_us / static_cast<double>(out.pairs) : 0.0;
+  Summarize(truth, predicted, right, options.max_confusions, &out);
+  return out;
+}
+
+Composite Concatenate(const std::vector<LabelledMotion>& motions, const std::vector<int>& parts) {
+  Composite c;
+  c.parts = parts;
+  for (int index : parts) {
+    MOCAPDB_DCHECK(index >= 0 && index < static_cast<int>(motions.size()),
+                   "Concatenate: part index out of range");
+    const Prepared& p = motions[index].prepared;
+    MOCAPDB_DCHECK(c.prepared.poses.empty() || c.prepared.poses.dims() == p.poses.dims(),
+                   "Concatenate: parts of different dimensions");
+    const int offset = c.prepared.poses.source_frames;
+    c.starts.push_back(offset);
+    if (c.prepared.joints.empty()) c.prepared.joints = p.joints;
+    Append(&c.prepared.poses, p.poses, offset);
+    Append(&c.prepared.features, p.features, offset);
+  }
+  return c;
+}
+
+Result<std::vector<Composite>> BuildComposites(const std::vector<LabelledMotion>& motions,
+                                               int count, uint64_t seed) {
+  if (count < 1) return Status::InvalidArgument(kCompositePlace, "count must be >= 1");
+  std::map<std::string, std::vector<int>> unused;  // by label, ascending indices
+  for (size_t i = 0; i < motions.size(); ++i) {
+    unused[motions[i].label].push_back(static_cast<int>(i));
+  }
+  std::mt19937_64 gen(seed);
+  std::vector<Composite> out;
+  for (int c = 0; c < count; ++c) {
+    std::vector<const std::string*> eligible;  // labels that can give a motion, sorted
+    for (const auto& [label, free] : unused) {
+      if (free.size() >= 2) eligible.push_back(&label);
+    }
+    if (static_cast<int>(eligible.size()) < kPartsPerComposite) {
+      return Status::InvalidArgument(
+          kCompositePlace,
+          "only built " + std::to_string(c) + " of " + std::to_string(count) +
+              ": fewer than 3 labels still have 2 or more motions outside the composites (" +
+              std::to_string(motions.size()) + " motions, " + std::to_string(unused.size()) +
+              " labels)");
+    }
+    std::vector<int> parts;
+    for (int k = 0; k < kPartsPerComposite; ++k) {
+      const size_t pick = static_cast<size_t>(Below(&gen, eligible.size()));
+      std::vector<int>& free = unused[*eligible[pick]];
+      eligible.erase(eligible.begin() + static_cast<std::ptrdiff_t>(pick));
+      const size_t which = static_cast<size_t>(Below(&gen, free.size()));
+      parts.push_back(free[which]);
+      free.erase(free.begin() + static_cast<std::ptrdiff_t>(which));
+    }
+    out.push_back(Concatenate(motions, parts));
+  }
+  return out;
+}
+
+Result<ExperimentResult> CompositeExperiment(Measure measure,
+                                             const std::vector<LabelledMotion>& motions,
+                                             const std::vector<Composite>& composites,
+                                             const ExperimentOptions& options) {
+  if (options.partial.mode == PartialMode::kSlidingWindow && options.partial.slide <= 0) {
+    return Status::InvalidArgument(
+        kCompositePlace, "slide must be > 0, got " + std::to_string(options.partial.slide));
+  }
+  MOCAPDB_RETURN_IF_ERROR(CheckDimensions(motions, measure, kCompositePlace));
+  std::set<int> inside;
+  std::set<std::string> composite_labels;
+  for (const Composite& c : composites) {
+    for (int p : c.parts) {
+      inside.insert(p);
+      composite_labels.insert(motions[p].label);
+    }
+  }
+  ExperimentResult out;
+  out.measure = measure;
+  for (size_t i = 0; i < motions.size(); ++i) {
+    if (inside.count(static_cast<int>(i)) == 0 && composite_labels.count(motions[i].label) > 0) {
+      out.query_indices.push_back(static_cast<int>(i));
+    }
+  }
+  if (out.query_indices.empty()) {
+    return Status::InvalidArgument(
+        kCompositePlace, "no query: every motion of the composites' labels is inside a composite");
+  }
+
+  ScoreOptions score_options = options.score;
+  score_options.want_path = false;
+  const int queries = static_cast<int>(out.query_indices.size());
+  const int k = static_cast<int>(composites.size());
+  std::vector<int> best(queries, -1);
+  std::vector<int> best_frame(queries, 0);  // middle frame of the best segment
+  std::vector<double> micros(queries, 0.0);
+  std::vector<Status> errors(queries);
+  ParallelFor(queries, options.threads, [&](int q) {
+    const FeatureSequence& query = SequenceFor(motions[out.query_indices[q]].prepared, measure);
+    double best_score = 0;
+    double us = 0;
+    for (int c = 0; c < k; ++c) {
+      const FeatureSequence& target = SequenceFor(composites[c].prepared, measure);
+      const auto start = std::chrono::steady_clock::now();
+      MatchScore s;
+      if (FrameLength(query) > FrameLength(target)) {
+        s = ScoreSequences(measure, query, target, score_options);
+        s.start_frame = 0;
+        s.end_frame = FrameLength(target) - 1;
+      } else {
+        Result<MatchScore> r = PartialMatch(measure, query, target, options.partial, score_options);
+        if (!r.ok()) {
+          errors[q] = r.status();
+          return;
+        }
+        s = std::move(r).value();
+      }
+      us += std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - start)
+                .count();
+      if (best[q] < 0 || s.score > best_score) {  // strict: ties keep the lower index
+        best[q] = c;
+        best_score = s.score;
+        best_frame[q] = (s.start_frame + s.end_frame) / 2;
+      }
+    }
+    micros[q] = us;
+  });
+  for (const Status& e : errors) {
+    if (!e.ok()) return e.WithContext(kCompositePlace);
+  }
+
+  std::vector<std::string> truth, predicted;
+  std::vector<bool> right;
+  double total_us = 0;
+  for (int q = 0; q < queries; ++q) {
+    const std::string& t = motions[out.query_indices[q]].label;
+    const Composite& c = composites[best[q]];
+    bool hit = false;
+    for (int p : c.parts) hit = hit || motions[p].label == t;
+    // The predicted label: the part holding the middle of the best segment.
+    int part = 0;
+    for (size_t s = 0; s < c.starts.size(); ++s) {
+      if (best_frame[q] >= c.starts[s]) part = static_cast<int>(s);
+    }
+    truth.push_back(t);
+    predicted.push_back(motions[c.parts[part]].label);
+    right.push_back(hit);
+    total_us += micros[q];
+  }
+  out.predictions = best;
+  out.pairs = static_cast<int64_t>(queries) * k;
+  out.us_per_pair = out.pairs > 0 ? total_us / static_cast<double>(out.pairs) : 0.0;
+  Summarize(truth, predicted, right, options.max_confusions, &out);
+  return out;
+}
+
+}  // namespace mocapdb::engine

@@ -1,0 +1,138 @@
+// File: engine/evaluation.h
+//
+// The paper's two experiments (Fang et al. 2015, section 4; DESIGN.md "Evaluation") over a set of
+// prepared, labelled motions, for any measure. Pure computation: the caller loads and prepares
+// the motions (cli/eval_command.cc does it from an archive).
+//
+// - Experiment 1, LeaveOneOut: every motion whose label has at least two members is a query; its
+//   most similar OTHER motion (largest MatchScore::score; ties broken by the lower index) is its
+//   prediction, right when the labels are equal.
+// - Experiment 2, composites: BuildComposites concatenates three motions of three different
+//   labels, `count` times, drawn by a seeded generator; CompositeExperiment queries every motion
+//   that is in no composite and whose label appears in some composite (so no query sits inside a
+//   composite) against every composite with PartialMatch; a query is right when its best
+//   composite (ties: the lower composite index) holds a motion of its label.
+//
+// Composites concatenate PREPARED rows: the normalised pose rows of the three parts one after
+// the other, and their A-LTK feature rows with frames shifted by the parts before them. So every
+// part is prepared exactly as it is stored in an archive (keypoints chosen within the part, not
+// moved by a neighbour), and a query planted in a composite finds its own rows there unchanged.
+// The price: the frames at a junction see no neighbour from the other part (a velocity column
+// of the first frame of a part is that part's own), which is what the archive's motions see too.
+//
+// Both experiments score all pairs on oneTBB (ExperimentOptions::threads); every pair writes its
+// own slot and the decisions are made afterwards in index order, so results do not depend on the
+// thread count (only the timings do). Thread-safe: no shared state.
+#ifndef MOCAPDB_ENGINE_EVALUATION_H_
+#define MOCAPDB_ENGINE_EVALUATION_H_
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "engine/partial.h"
+#include "engine/prepare.h"
+#include "engine/score.h"
+#include "engine/scorer.h"
+#include "importers/status.h"
+
+namespace mocapdb::engine {
+
+// One motion of an experiment: its prepared sequences and its label value (e.g. "walk").
+struct LabelledMotion {
+  Prepared prepared;
+  std::string label;
+};
+
+struct ExperimentOptions {
+  ScoreOptions score;  // per-measure scorer options (paths are never asked for)
+  // Experiment 2 only: how a query is matched against a composite. Default: the paper's sliding
+  // window with s = 20 frames; kSubsequence is the faster open-ended alignment.
+  PartialOptions partial{PartialMode::kSlidingWindow, 20};
+  // 0 = all cores, 1 = the calling thread only, n = at most n threads. Results do not depend on
+  // it; only the timings do.
+  int threads = 0;
+  // How many of the most frequent confusions to report (0 = none).
+  int max_confusions = 5;
+};
+
+// "truth -> predicted" with how many queries made that mistake.
+struct Confusion {
+  std::string truth;
+  std::string predicted;
+  int count = 0;
+
+  bool operator==(const Confusion&) const = default;
+};
+
+struct LabelAccuracy {
+  std::string label;
+  int queries = 0;
+  int correct = 0;
+  double accuracy = 0;  // correct / queries
+};
+
+struct ExperimentResult {
+  Measure measure = Measure::kAltk;
+  int queries = 0;
+  int correct = 0;
+  double accuracy = 0;     // correct / queries, 0 when there is no query
+  int64_t pairs = 0;       // scored pairs (query x candidate, or query x composite)
+  double us_per_pair = 0;  // mean time of one pair's scoring, microseconds (per thread)
+  // Most frequent mistakes, most frequent first (ties: truth, then predicted, by text); at most
+  // ExperimentOptions::max_confusions.
+  std::vector<Confusion> confusions;
+  std::vector<LabelAccuracy> per_label;  // every queried label, sorted by label
+  // Per query, in order: the queried motion's index and the predicted motion's index
+  // (LeaveOneOut) or composite index (CompositeExperiment).
+  std::vector<int> query_indices;
+  std::vector<int> predictions;
+};
+
+// Experiment 1 over `motions` with `measure` (sequences as SequenceFor picks them).
+// Errors: InvalidArgument "leave-one-out: no label has 2 or more motions (N motions, K labels)"
+// when there is nothing to query; InvalidArgument naming the motion index when its sequences'
+// dimensions differ from motion 0's. Edge cases: motions of singleton labels are candidates but
+// not queries. Cost: n (n - 1) scorer calls, divided over the threads.
+Result<ExperimentResult> LeaveOneOut(Measure measure, const std::vector<LabelledMotion>& motions,
+                                     const ExperimentOptions& options);
+
+// A composite: the indices of its three parts in order and the concatenated sequences.
+struct Composite {
+  std::vector<int> parts;   // indices into the motions, three distinct labels
+  Prepared prepared;        // poses and features of the parts one after the other
+  std::vector<int> starts;  // first pose frame of each part in the composite
+};
+
+// Concatenates the prepared sequences of `parts` (indices into `motions`) as described in the
+// file comment: poses rows in order with frames renumbered 0..total-1, feature rows with frames
+// shifted by the frames of the parts before, source_frames the total, norms kept. REQUIRES
+// valid, distinct indices of motions with equal dimensions (MOCAPDB_DCHECK). Cost: O(size).
+Composite Concatenate(const std::vector<LabelledMotion>& motions, const std::vector<int>& parts);
+
+// `count` composites of three motions each, drawn with a 64-bit Mersenne Twister seeded with
+// `seed` (the same seed and motions give the same composites on every platform: the draws use
+// no library distribution). Each composite takes three different labels, uniformly among those
+// that can still give a motion, and for each an unused motion of that label, uniformly; a label
+// gives a motion only while it keeps at least one motion outside every composite (so each
+// composite label has a query left). No motion is in two composites.
+// Errors: InvalidArgument "composites: count must be >= 1" for count < 1; InvalidArgument
+// "composites: only built N of M: ..." when the labels run out (too few labels with 2+ motions).
+// Cost: O(count * motions).
+Result<std::vector<Composite>> BuildComposites(const std::vector<LabelledMotion>& motions,
+                                               int count, uint64_t seed);
+
+// Experiment 2 of `measure` over `composites` (from BuildComposites on the same motions).
+// A query longer (in frames) than a composite is scored against the whole composite with
+// ScoreSequences instead of PartialMatch (PartialMatch needs a motion at least as long).
+// Errors: InvalidArgument "composites: no query ..." when every motion of the composites' labels
+// is inside a composite; InvalidArgument for a bad slide; dimension mismatch as LeaveOneOut.
+// Cost: queries x composites partial matches, divided over the threads.
+Result<ExperimentResult> CompositeExperiment(Measure measure,
+                                             const std::vector<LabelledMotion>& motions,
+                                             const std::vector<Composite>& composites,
+                                             const ExperimentOptions& options);
+
+}  // namespace mocapdb::engine
+
+#endif  // MOCAPDB_ENGINE_EVALUATION_H_
