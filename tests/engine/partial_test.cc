@@ -9,6 +9,14 @@
 #include <random>
 
 #include "engine/dtw.h"
+#ifndef MOCAPDB_LOCAL_ONLY
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "engine/prepare.h"
+#include "importers/bvh_reader.h"
+#endif
 #include "tests/engine/reference_scorers.h"
 #include "tests/testing/status_matchers.h"
 
@@ -153,6 +161,41 @@ TEST(PartialTest, BadInputsAreErrors) {
   EXPECT_THAT(PartialMatch(Measure::kAltk, FeatureSequence{}, motion, window, ScoreOptions{}),
               StatusIs(StatusCode::kInvalidArgument, "partial matching: the query is empty"));
 }
+
+#ifndef MOCAPDB_LOCAL_ONLY
+// Real data: a Bandai Namco clip planted between two others is found at its frames.
+TEST(PartialTest, FindsARealClipInsideAConcatenationOfThree) {
+  const std::filesystem::path dir =
+      std::filesystem::path(MOCAPDB_SHARED_DATA) / "bandai-namco-1" / "data";
+  if (!std::filesystem::exists(dir)) GTEST_SKIP() << "no reference data at " << dir;
+  std::vector<FeatureSequence> clips;
+  for (const char* name : {"dataset-1_walk_normal_001.bvh", "dataset-1_bow_normal_001.bvh",
+                           "dataset-1_run_normal_001.bvh"}) {
+    std::ifstream in(dir / name, std::ios::binary);
+    ASSERT_TRUE(in) << name;
+    std::stringstream text;
+    text << in.rdbuf();
+    MOCAPDB_ASSERT_OK_AND_ASSIGN(Motion motion, ParseBvh(text.str(), name));
+    MOCAPDB_ASSERT_OK_AND_ASSIGN(Prepared prepared, Prepare(motion, PrepareOptions{}));
+    clips.push_back(prepared.poses);
+  }
+  const int first = clips[0].length(), middle = clips[1].length();
+  FeatureMatrix rows(first + middle + clips[2].length(), clips[0].dims());
+  rows << clips[0].features, clips[1].features, clips[2].features;
+  FeatureSequence composite = MakeSequence(std::move(rows), 30.0);
+  for (Measure measure : {Measure::kAltk, Measure::kDtw, Measure::kAmss}) {
+    MOCAPDB_ASSERT_OK_AND_ASSIGN(MatchScore sub, PartialMatch(measure, clips[1], composite,
+                                                              PartialOptions{}, ScoreOptions{}));
+    EXPECT_LE(std::abs(sub.start_frame - first), 2) << MeasureName(measure);
+    EXPECT_LE(std::abs(sub.end_frame - (first + middle - 1)), 2) << MeasureName(measure);
+    PartialOptions window;
+    window.mode = PartialMode::kSlidingWindow;
+    MOCAPDB_ASSERT_OK_AND_ASSIGN(
+        MatchScore w, PartialMatch(measure, clips[1], composite, window, ScoreOptions{}));
+    EXPECT_LE(std::abs(w.start_frame - first), window.slide) << MeasureName(measure);
+  }
+}
+#endif
 
 }  // namespace
 }  // namespace mocapdb::engine
