@@ -13,6 +13,7 @@
 #include "storage/content_hash.h"
 #include "storage/internal/codec.h"
 #include "storage/internal/motion_filter.h"
+#include "storage/internal/prepared_rows.h"
 #include "storage/internal/schema.h"
 #include "storage/internal/statement.h"
 
@@ -290,6 +291,16 @@ Result<Archive> Archive::Open(const std::filesystem::path& path, const OpenOptio
 }
 
 Result<PutResult> Archive::Put(const Motion& motion, std::string_view content_hash) {
+  return PutImpl(motion, content_hash, nullptr);
+}
+
+Result<PutResult> Archive::Put(const Motion& motion, std::string_view content_hash,
+                               const StoredPreparation& preparation) {
+  return PutImpl(motion, content_hash, &preparation);
+}
+
+Result<PutResult> Archive::PutImpl(const Motion& motion, std::string_view content_hash,
+                                   const StoredPreparation* preparation) {
   MOCAPDB_RETURN_IF_ERROR(CheckWritable());
   MOCAPDB_RETURN_IF_ERROR(ValidateForPut(motion, content_hash));
   sqlite3* db = db_.get();
@@ -386,6 +397,19 @@ Result<PutResult> Archive::Put(const Motion& motion, std::string_view content_ha
       MOCAPDB_RETURN_IF_ERROR(label.BindText(3, value));
       MOCAPDB_RETURN_IF_ERROR(label.Run());
     }
+  }
+  if (update) {
+    // Derived rows were made from the old frames: none of them is valid any more.
+    MOCAPDB_ASSIGN_OR_RETURN(
+        Statement clear,
+        Statement::Prepare(db, "DELETE FROM prepared WHERE motion_id = ?1", place));
+    MOCAPDB_RETURN_IF_ERROR(clear.BindInt64(1, id));
+    MOCAPDB_RETURN_IF_ERROR(clear.Run());
+  }
+  if (preparation != nullptr) {
+    StoredPreparation row = *preparation;
+    row.motion_id = id;
+    MOCAPDB_RETURN_IF_ERROR(storage::internal::WritePreparation(db, row, place));
   }
   if (update) MOCAPDB_RETURN_IF_ERROR(DeleteOrphanSkeletons(db, place));
   MOCAPDB_RETURN_IF_ERROR(txn.Commit());

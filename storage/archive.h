@@ -1,7 +1,8 @@
 // File: storage/archive.h
 //
 // The archive: one SQLite file holding motions (skeleton, raw channels, joint world positions),
-// their labels and, later, their stored features and index. Archive is the only way in: it owns
+// their labels, their prepared sequences and summary vectors per search configuration, and the
+// persisted coarse index. Archive is the only way in: it owns
 // one connection, creates and migrates the schema (internal/schema.h), and makes every write one
 // transaction, so a failed or interrupted write leaves the archive as it was.
 //
@@ -62,6 +63,35 @@ struct MotionInfo {
   Labels labels;
 };
 
+// A search configuration as stored: the canonical text the sql/ layer builds (preparation and
+// summary options) and the id that keys every row derived with it. Plain data.
+struct Configuration {
+  int64_t id = 0;          // never reused
+  std::string key;         // canonical text; UNIQUE in the archive
+  std::string created_at;  // ISO 8601 UTC
+  bool current = false;    // the archive's current configuration (exactly one, once set)
+  int64_t prepared = 0;    // motions with stored rows for it (Configurations() only)
+};
+
+// What a motion keeps per configuration: opaque to storage (the sql/ layer encodes it with
+// engine::EncodePrepared), and the fixed-length summary vector the coarse index is built from.
+struct StoredPreparation {
+  int64_t motion_id = 0;         // ignored by Put (the row goes to the motion it writes)
+  int64_t configuration_id = 0;  // must name a stored configuration (else nothing is written)
+  std::string sequences;         // engine::EncodePrepared bytes
+  std::vector<float> summary;    // stored as float32 little-endian
+};
+
+// A persisted coarse index of one configuration: engine::CoarseIndex::Serialize bytes, the
+// fingerprint of the summaries it was built over, and its point count.
+struct StoredIndex {
+  int64_t configuration_id = 0;
+  uint64_t fingerprint = 0;
+  int64_t points = 0;
+  std::string data;
+  std::string saved_at;  // ISO 8601 UTC
+};
+
 // What Put did. Persistent in no way; values may be printed.
 enum class PutKind { kInserted, kUpdated, kSkipped };
 
@@ -109,6 +139,47 @@ class Archive {
   // before. NotSupported when read-only; Busy when another writer holds the lock too long.
   // Cost: O(frames x values) to encode, one transaction (one fsync of the WAL at checkpoints).
   Result<PutResult> Put(const Motion& motion, std::string_view content_hash);
+  // The same, and in the SAME transaction stores `preparation` for the written motion (inserted
+  // or updated: an update first deletes the motion's rows of every configuration, which were
+  // made from the old frames). For kSkipped nothing is written. When the preparation cannot be
+  // written (InvalidArgument "...: preparation: no configuration 7" for an unknown
+  // configuration id, an empty summary) the whole Put rolls back: no motion row either.
+  Result<PutResult> Put(const Motion& motion, std::string_view content_hash,
+                        const StoredPreparation& preparation);
+
+  // --- Configurations (see Configuration) ---
+  // Finds or inserts the configuration with this exact `key` and makes it current, in one
+  // transaction; returns it. Rows of other configurations stay but are no longer current.
+  // InvalidArgument when key is empty; NotSupported when read-only. Cost: two indexed writes.
+  Result<Configuration> SetCurrentConfiguration(std::string_view key);
+  // The current configuration, or NotFound "<path>: no current configuration" before the
+  // first SetCurrentConfiguration. `prepared` is filled. Cost: O(motions) for the count.
+  Result<Configuration> CurrentConfiguration() const;
+  // Every stored configuration, by id, with its `prepared` counts.
+  Result<std::vector<Configuration>> Configurations() const;
+
+  // --- Stored preparations ---
+  // Writes (insert or replace) every row in ONE transaction. InvalidArgument naming the motion
+  // for an unknown motion or configuration or an empty summary; nothing is written then.
+  // NotSupported when read-only. Cost: O(total bytes).
+  Status PutPreparations(const std::vector<StoredPreparation>& rows);
+  // Ids of motions with no row for `configuration_id`, ascending. O(motions) indexed lookups.
+  Result<std::vector<int64_t>> MissingPreparations(int64_t configuration_id) const;
+  // Rows of `configuration_id` for `ids` (in the order of `ids`; ids without a row are left out),
+  // or for every motion when `ids` is null (ascending id). With with_sequences false the
+  // `sequences` bytes are not read (summaries only: what the index needs). Corruption naming the
+  // motion when a summary blob's size is not a multiple of 4. One read snapshot.
+  Result<std::vector<StoredPreparation>> LoadPreparations(int64_t configuration_id,
+                                                          const std::vector<int64_t>* ids,
+                                                          bool with_sequences) const;
+
+  // --- The persisted coarse index (one per configuration) ---
+  // Replaces the stored index of index.configuration_id. NotSupported when read-only;
+  // InvalidArgument for an unknown configuration.
+  Status SaveIndex(const StoredIndex& index);
+  // The stored index of `configuration_id`, or NotFound "<path>: no stored index for
+  // configuration 3". The bytes are returned as stored; checking them is the reader's job.
+  Result<StoredIndex> LoadIndex(int64_t configuration_id) const;
 
   // Motions passing `where_sql`, ordered by id, with their labels. The filter is an SQL
   // expression over a view with one column per motion field:
@@ -138,8 +209,8 @@ class Archive {
   // the stored data fails its checks. One read snapshot. Cost: O(frames x values).
   Result<Motion> Load(int64_t id) const;
 
-  // Removes the motions (frames and labels with them) and skeletons no longer used, in one
-  // transaction. Duplicate ids count once; an empty list does nothing. NotFound
+  // Removes the motions (frames, labels and prepared rows with them) and skeletons no longer used,
+  // in one transaction. Duplicate ids count once; an empty list does nothing. NotFound
   // "<path>: motion 99" when any id is unknown, and then nothing is removed. NotSupported when
   // read-only.
   Status Remove(const std::vector<int64_t>& ids);
@@ -168,6 +239,8 @@ class Archive {
           int schema_version);
 
   Status CheckWritable() const;
+  Result<PutResult> PutImpl(const Motion& motion, std::string_view content_hash,
+                            const StoredPreparation* preparation);
   std::string Place() const;
 
   std::filesystem::path path_;

@@ -95,6 +95,48 @@ Status ToV2(sqlite3* db, std::string_view place) {
               place);
 }
 
+// v3: stored preparation and the persisted coarse index (issue 4).
+// configurations: one row per search configuration ever used.
+//   key         canonical text of the preparation and summary options (the sql/ layer's
+//               ConfigurationKey); UNIQUE, so setting a configuration used before reuses its id
+//   created_at  ISO 8601 UTC
+// meta 'current_configuration' -> the id of the archive's current configuration.
+// prepared: a motion's derived data for one configuration, deleted with the motion or the
+// configuration. Rows of a configuration that is not current are stale: kept, never used.
+//   sequences   engine::EncodePrepared bytes (poses of every frame, A-LTK features)
+//   summary     float32 LE, the fixed-length summary vector the coarse index holds
+// coarse_index: the serialised FLANN index of one configuration.
+//   fingerprint  CoarseIndex::FingerprintOf the (motion id, summary) pairs it was built over,
+//                16 lower-case hex digits: compared with the stored summaries on open
+//   points       number of indexed motions
+//   data         CoarseIndex::Serialize bytes (versioned, checksummed)
+Status ToV3(sqlite3* db, std::string_view place) {
+  return Exec(db, R"sql(
+    CREATE TABLE configurations (
+      id INTEGER PRIMARY KEY AUTOINCREMENT,
+      key TEXT NOT NULL UNIQUE,
+      created_at TEXT NOT NULL
+    ) STRICT;
+    CREATE TABLE prepared (
+      id INTEGER PRIMARY KEY,
+      motion_id INTEGER NOT NULL REFERENCES motions(id) ON DELETE CASCADE,
+      configuration_id INTEGER NOT NULL REFERENCES configurations(id) ON DELETE CASCADE,
+      sequences BLOB NOT NULL,
+      summary BLOB NOT NULL,
+      UNIQUE (configuration_id, motion_id)
+    ) STRICT;
+    CREATE INDEX prepared_by_motion ON prepared (motion_id);
+    CREATE TABLE coarse_index (
+      configuration_id INTEGER PRIMARY KEY REFERENCES configurations(id) ON DELETE CASCADE,
+      fingerprint TEXT NOT NULL,
+      points INTEGER NOT NULL,
+      data BLOB NOT NULL,
+      saved_at TEXT NOT NULL
+    ) STRICT;
+  )sql",
+              place);
+}
+
 struct Migration {
   int to_version;       // the user_version after this step
   const char* summary;  // for error messages
@@ -105,6 +147,7 @@ struct Migration {
 constexpr Migration kMigrations[] = {
     {1, "core tables", ToV1},
     {2, "lookup indexes", ToV2},
+    {3, "stored preparation and coarse index", ToV3},
 };
 static_assert(std::size(kMigrations) == kCurrentSchemaVersion);
 

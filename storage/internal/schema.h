@@ -15,6 +15,9 @@
 //              counts, duration, skeleton_id, imported_at
 //   frames     one row per motion: positions and channels as float32 little-endian blobs
 //   labels     (motion_id, key) -> value
+//   configurations  search configurations (canonical key text); meta.current_configuration
+//   prepared   (configuration_id, motion_id) -> prepared sequences blob, summary vector blob
+//   coarse_index  configuration_id -> serialised FLANN index, fingerprint, point count
 #ifndef MOCAPDB_STORAGE_INTERNAL_SCHEMA_H_
 #define MOCAPDB_STORAGE_INTERNAL_SCHEMA_H_
 
@@ -27,7 +30,7 @@ struct sqlite3;
 namespace mocapdb::storage::internal {
 
 // The version this program writes; archives with a higher user_version are refused.
-inline constexpr int kCurrentSchemaVersion = 2;
+inline constexpr int kCurrentSchemaVersion = 3;
 // The value of meta.format in every archive.
 inline constexpr std::string_view kArchiveFormatName = "mocapdb-archive";
 

@@ -61,7 +61,7 @@ TEST(ArchiveOpenTest, MissingFileIsNotFoundUnlessCreating) {
   EXPECT_FALSE(std::filesystem::exists(path));
 
   MOCAPDB_ASSERT_OK_AND_ASSIGN(Archive archive, Archive::Open(path, Create()));
-  EXPECT_EQ(archive.schema_version(), 2);
+  EXPECT_EQ(archive.schema_version(), 3);
   EXPECT_EQ(archive.motion_count(), 0);
   EXPECT_EQ(archive.path(), path);
   sqlite3* db = archive.raw_handle();
@@ -73,11 +73,11 @@ TEST(ArchiveOpenTest, MissingFileIsNotFoundUnlessCreating) {
   EXPECT_EQ(QueryText(db,
                       "SELECT group_concat(name, ' ') FROM (SELECT name FROM sqlite_schema "
                       "WHERE type = 'table' AND name NOT LIKE 'sqlite%' ORDER BY name)"),
-            "frames labels meta motions skeletons");
+            "coarse_index configurations frames labels meta motions prepared skeletons");
   EXPECT_EQ(QueryText(db,
                       "SELECT group_concat(strict, ' ') FROM (SELECT strict FROM "
                       "pragma_table_list WHERE schema = 'main' AND name NOT LIKE 'sqlite%')"),
-            "1 1 1 1 1");
+            "1 1 1 1 1 1 1 1");
 }
 
 TEST(ArchiveOpenTest, ReopenKeepsContent) {
@@ -89,7 +89,7 @@ TEST(ArchiveOpenTest, ReopenKeepsContent) {
   MOCAPDB_ASSERT_OK_AND_ASSIGN(Archive again, Archive::Open(dir / "a.mocapdb", OpenOptions()));
   EXPECT_EQ(again.motion_count(), 1);
   MOCAPDB_ASSERT_OK_AND_ASSIGN(Archive reader, Archive::Open(dir / "a.mocapdb", ReadOnly()));
-  EXPECT_EQ(reader.schema_version(), 2);
+  EXPECT_EQ(reader.schema_version(), 3);
   EXPECT_EQ(reader.motion_count(), 1);
 }
 
@@ -144,7 +144,7 @@ TEST(ArchiveOpenTest, EmptyFileIsInitialisedOnlyWhenCreating) {
               StatusIs(StatusCode::kInvalidArgument, "not a mocapdb archive (an empty database)"));
   EXPECT_EQ(std::filesystem::file_size(path), 0u);
   MOCAPDB_ASSERT_OK_AND_ASSIGN(Archive archive, Archive::Open(path, Create()));
-  EXPECT_EQ(archive.schema_version(), 2);
+  EXPECT_EQ(archive.schema_version(), 3);
 }
 
 TEST(ArchiveOpenTest, NewerSchemaIsRefused) {
@@ -157,7 +157,7 @@ TEST(ArchiveOpenTest, NewerSchemaIsRefused) {
   for (const OpenOptions& options : {OpenOptions(), ReadOnly()}) {
     EXPECT_THAT(Archive::Open(path, options),
                 StatusIs(StatusCode::kNotSupported,
-                         path.string() + ": archive schema v9 is newer than v2"));
+                         path.string() + ": archive schema v9 is newer than v3"));
   }
   RawDb raw(path);
   EXPECT_EQ(QueryText(raw.db, "PRAGMA user_version"), "9");
@@ -257,7 +257,7 @@ TEST(ArchiveMigrationTest, ReadOnlyOpenOfV1AsksForAWritableOpen) {
       Archive::Open(path, ReadOnly()),
       StatusIs(StatusCode::kNotSupported,
                path.string() +
-                   ": archive schema v1 is older than v2: open it writable once to migrate"));
+                   ": archive schema v1 is older than v3: open it writable once to migrate"));
   RawDb raw(path);
   EXPECT_EQ(testing::DumpArchive(raw.db), before);
 }
@@ -268,11 +268,12 @@ TEST(ArchiveMigrationTest, WritableOpenMigratesV1AndKeepsItsMotions) {
   MakeV1Archive(path);
   {
     MOCAPDB_ASSERT_OK_AND_ASSIGN(Archive archive, Archive::Open(path, OpenOptions()));
-    EXPECT_EQ(archive.schema_version(), 2);
+    EXPECT_EQ(archive.schema_version(), 3);
     EXPECT_EQ(QueryText(archive.raw_handle(),
                         "SELECT group_concat(name, ' ') FROM (SELECT name FROM sqlite_schema "
                         "WHERE type = 'index' AND name NOT LIKE 'sqlite%' ORDER BY name)"),
-              "labels_by_key_value motions_by_name motions_by_skeleton motions_by_source");
+              "labels_by_key_value motions_by_name motions_by_skeleton motions_by_source "
+              "prepared_by_motion");
     MOCAPDB_ASSERT_OK_AND_ASSIGN(Motion motion, archive.Load(1));
     EXPECT_EQ(motion.name, "old_walk");
     EXPECT_EQ(motion.source, "/old/walk.bvh");
@@ -292,7 +293,7 @@ TEST(ArchiveMigrationTest, WritableOpenMigratesV1AndKeepsItsMotions) {
     EXPECT_EQ(put.id, 2);
   }
   MOCAPDB_ASSERT_OK_AND_ASSIGN(Archive reader, Archive::Open(path, ReadOnly()));
-  EXPECT_EQ(reader.schema_version(), 2);
+  EXPECT_EQ(reader.schema_version(), 3);
   EXPECT_EQ(reader.motion_count(), 2);
 }
 

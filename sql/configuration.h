@@ -1,0 +1,79 @@
+// File: sql/configuration.h
+//
+// A search configuration: how every stored motion is prepared (engine::PrepareOptions) and
+// summarised for the coarse index (engine::SummaryOptions). Its canonical text is the key of the
+// archive's `configurations` table, so the rows derived with it (prepared sequences, summaries,
+// the index) are never mixed with those of another configuration. The coarse index's own
+// parameters (trees, checks) are NOT part of it: they change no stored row, only how the index
+// is searched, so they are session options (search_session.h).
+//
+// Key layout (one line; persistent, only ever extended with a new version):
+//   "search=1|prepare:<engine::PrepareOptionsKey>|summary:kind=paa,segments=5"
+//   (kind "paa" with segments, or "statistics"). The summary part is found from the end, so a
+//   joint name containing '|' inside the prepare part cannot confuse the parser.
+//
+// The default summary (DefaultSearchConfig) was chosen by recall@10 of the coarse filter on the
+// Bandai Namco archive (bench/sql/query_bench.cc, table in the report and sql/README.md).
+// Stateless; every function is thread-safe.
+#ifndef MOCAPDB_SQL_CONFIGURATION_H_
+#define MOCAPDB_SQL_CONFIGURATION_H_
+
+#include <Eigen/Core>
+#include <string>
+#include <string_view>
+
+#include "engine/prepare.h"
+#include "engine/summary.h"
+#include "importers/motion.h"
+#include "importers/status.h"
+#include "storage/archive.h"
+
+namespace mocapdb::sql {
+
+struct SearchConfig {
+  engine::PrepareOptions prepare;  // default: engine::PrepareOptions{}
+  engine::SummaryOptions summary;  // default: see DefaultSearchConfig
+  bool operator==(const SearchConfig&) const = default;
+};
+
+// What a new archive gets: PrepareOptions{} and the measured summary design (PAA over 5
+// equal-time segments of the normalised poses: 330 values for 22 joints).
+SearchConfig DefaultSearchConfig();
+
+// The canonical key text (see the file comment). Equal configs give equal text.
+std::string ConfigurationKey(const SearchConfig& config);
+// The inverse: ParseConfigurationKey(ConfigurationKey(c)) == c. InvalidArgument
+// "configuration key: ..." for an unknown version, a missing part, or a bad prepare or summary
+// part (the engine's message included).
+Result<SearchConfig> ParseConfigurationKey(std::string_view key);
+
+// "paa:5" or "statistics" (for tables).
+std::string SummaryName(const engine::SummaryOptions& summary);
+
+// The archive's current configuration, parsed. On an archive without one (new, or made before
+// schema v3) the default is made current first when the archive is writable; a read-only archive
+// without one gets NotFound "<path>: no current configuration: open it writable once (e.g. run
+// `mocapdb reindex <path>`)". Corruption when the stored key does not parse.
+struct CurrentConfig {
+  Configuration stored;
+  SearchConfig config;
+};
+Result<CurrentConfig> EnsureCurrentConfiguration(Archive* archive, bool writable);
+
+// Makes `config` the archive's current configuration (reusing its id when it was used before).
+// Rows of other configurations become stale: kept, never used. NotSupported when read-only.
+Result<CurrentConfig> SetConfiguration(Archive* archive, const SearchConfig& config);
+
+// A motion's stored row for `configuration_id`: engine::Prepare with config.prepare, the
+// encoded sequences and the summary of the poses. Prepare's errors (InvalidArgument naming the
+// motion). Cost: Prepare plus O(frames x dims). Thread-safe.
+struct PreparedForStorage {
+  engine::Prepared prepared;
+  StoredPreparation row;
+};
+Result<PreparedForStorage> PrepareForStorage(const Motion& motion, const SearchConfig& config,
+                                             int64_t configuration_id);
+
+}  // namespace mocapdb::sql
+
+#endif  // MOCAPDB_SQL_CONFIGURATION_H_

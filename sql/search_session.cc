@@ -1,0 +1,433 @@
+// The search pipeline over an archive: see search_session.h.
+#include "sql/search_session.h"
+
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
+
+#include <algorithm>
+#include <chrono>
+#include <unordered_set>
+#include <utility>
+
+#include "engine/batch.h"
+#include "engine/prepared_codec.h"
+#include "engine/summary.h"
+
+namespace mocapdb::sql {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double MsSince(Clock::time_point start) {
+  return std::chrono::duration<double, std::milli>(Clock::now() - start).count();
+}
+
+// Values per pose dimension in a summary vector.
+int SummaryBlocks(const engine::SummaryOptions& summary) {
+  return engine::SummaryLength(summary, 1);
+}
+
+// Runs body(i) for i in [0, n) on `threads` threads (0 = all cores).
+template <typename Body>
+void ParallelFor(size_t n, int threads, const Body& body) {
+  if (n == 0) return;
+  if (threads == 1 || n == 1) {
+    for (size_t i = 0; i < n; ++i) body(i);
+    return;
+  }
+  tbb::task_arena arena(threads > 0 ? threads : tbb::task_arena::automatic);
+  arena.execute([&] {
+    tbb::parallel_for(tbb::blocked_range<size_t>(0, n), [&](const tbb::blocked_range<size_t>& r) {
+      for (size_t i = r.begin(); i != r.end(); ++i) body(i);
+    });
+  });
+}
+
+}  // namespace
+
+const char* IndexSourceName(IndexSource source) {
+  switch (source) {
+    case IndexSource::kLoaded:
+      return "loaded";
+    case IndexSource::kUpdated:
+      return "updated";
+    case IndexSource::kRebuilt:
+      return "rebuilt";
+  }
+  return "?";
+}
+
+SearchSession::SearchSession(Archive archive, SessionOptions options, CurrentConfig current)
+    : archive_(std::move(archive)), options_(std::move(options)), current_(std::move(current)) {}
+SearchSession::SearchSession(SearchSession&&) noexcept = default;
+SearchSession& SearchSession::operator=(SearchSession&&) noexcept = default;
+SearchSession::~SearchSession() = default;
+
+Result<SearchSession> SearchSession::Open(Archive archive, const SessionOptions& options) {
+  MOCAPDB_RETURN_IF_ERROR(engine::ValidateCoarseIndexOptions(options.index));
+  MOCAPDB_ASSIGN_OR_RETURN(CurrentConfig current,
+                           EnsureCurrentConfiguration(&archive, options.writable));
+  SearchSession session(std::move(archive), options, std::move(current));
+  MOCAPDB_RETURN_IF_ERROR(session.LoadIndex());
+  return session;
+}
+
+Status SearchSession::LoadIndex() {
+  const int64_t config_id = current_.stored.id;
+  MOCAPDB_ASSIGN_OR_RETURN(std::vector<StoredPreparation> rows,
+                           archive_.LoadPreparations(config_id, nullptr, false));
+  MOCAPDB_ASSIGN_OR_RETURN(const std::vector<int64_t> missing,
+                           archive_.MissingPreparations(config_id));
+  missing_ = static_cast<int64_t>(missing.size());
+  motion_count_ = static_cast<int64_t>(rows.size()) + missing_;
+  const std::string place =
+      archive_.path().string() + ": configuration " + std::to_string(config_id);
+
+  const int length = rows.empty() ? 0 : static_cast<int>(rows[0].summary.size());
+  Eigen::MatrixXf points(static_cast<Eigen::Index>(rows.size()), length);
+  ids_.clear();
+  ids_.reserve(rows.size());
+  for (size_t i = 0; i < rows.size(); ++i) {
+    if (static_cast<int>(rows[i].summary.size()) != length) {
+      return Status::Corruption(place, "motion " + std::to_string(rows[i].motion_id) +
+                                           " has a summary of " +
+                                           std::to_string(rows[i].summary.size()) +
+                                           " values, others " + std::to_string(length));
+    }
+    ids_.push_back(rows[i].motion_id);
+    points.row(static_cast<Eigen::Index>(i)) =
+        Eigen::Map<const Eigen::RowVectorXf>(rows[i].summary.data(), length);
+  }
+  const int blocks = SummaryBlocks(current_.config.summary);
+  pose_dims_ = blocks > 0 ? length / blocks : 0;
+  const uint64_t fingerprint = engine::CoarseIndex::FingerprintOf(ids_, points);
+
+  Result<StoredIndex> stored = archive_.LoadIndex(config_id);
+  index_.reset();
+  index_note_.clear();
+  if (!stored.ok() && !stored.status().IsNotFound()) return stored.status();
+  if (stored.ok()) {
+    Result<engine::CoarseIndex> loaded =
+        engine::CoarseIndex::Deserialize(stored->data, options_.index);
+    if (!loaded.ok()) {
+      index_note_ = "stored index is corrupt: " + std::string(loaded.status().message());
+    } else if (stored->fingerprint == fingerprint && loaded->Fingerprint() == fingerprint) {
+      index_ = std::make_unique<engine::CoarseIndex>(std::move(loaded).value());
+      index_source_ = IndexSource::kLoaded;
+      return Status::Ok();
+    } else if (loaded->dims() == length || loaded->size() == 0) {
+      // Bring the stored index up to date: motions removed or added since it was saved.
+      const std::unordered_set<int64_t> now(ids_.begin(), ids_.end());
+      int added = 0, removed = 0;
+      Status status;
+      for (size_t i = 0; i < ids_.size() && status.ok(); ++i) {
+        if (!loaded->Contains(ids_[i])) {
+          status = loaded->Add(ids_[i], points.row(static_cast<Eigen::Index>(i)).transpose());
+          ++added;
+        }
+      }
+      // Removed motions: CoarseIndex lists no ids, but ids are AUTOINCREMENT from 1, so probing
+      // ids upwards (O(1) each) finds every indexed id that is no longer stored. The bound only
+      // guards against a stored index holding ids the archive never gave out (then: rebuild).
+      const int64_t probe_limit =
+          (ids_.empty() ? 0 : ids_.back()) + 16 * static_cast<int64_t>(loaded->size()) + 4096;
+      for (int64_t id = 1;
+           status.ok() && loaded->size() > static_cast<int>(ids_.size()) && id <= probe_limit;
+           ++id) {
+        if (!now.count(id) && loaded->Contains(id)) {
+          status = loaded->Remove(id);
+          ++removed;
+        }
+      }
+      if (status.ok() && loaded->Fingerprint() == fingerprint) {
+        index_ = std::make_unique<engine::CoarseIndex>(std::move(loaded).value());
+        index_source_ = IndexSource::kUpdated;
+        index_note_ = "fingerprint differs: " + std::to_string(added) + " added, " +
+                      std::to_string(removed) + " removed";
+      } else {
+        index_note_ = "fingerprint differs and the stored index could not be updated";
+      }
+    } else {
+      index_note_ = "stored index has vectors of another length";
+    }
+  } else {
+    index_note_ = "no stored index";
+  }
+  if (index_ == nullptr) {
+    MOCAPDB_ASSIGN_OR_RETURN(engine::CoarseIndex built,
+                             engine::CoarseIndex::Build(ids_, points, options_.index));
+    index_ = std::make_unique<engine::CoarseIndex>(std::move(built));
+    index_source_ = IndexSource::kRebuilt;
+  }
+  if (options_.writable) MOCAPDB_RETURN_IF_ERROR(SaveIndex());
+  return Status::Ok();
+}
+
+Status SearchSession::SaveIndex() {
+  StoredIndex stored;
+  stored.configuration_id = current_.stored.id;
+  stored.fingerprint = index_->Fingerprint();
+  stored.points = index_->size();
+  stored.data = index_->Serialize();
+  return archive_.SaveIndex(stored);
+}
+
+Result<std::vector<std::shared_ptr<const engine::Prepared>>> SearchSession::Sequences(
+    const std::vector<int64_t>& ids) {
+  std::vector<int64_t> load;
+  for (int64_t id : ids) {
+    if (!cache_.count(id)) load.push_back(id);
+  }
+  if (!load.empty()) {
+    MOCAPDB_ASSIGN_OR_RETURN(std::vector<StoredPreparation> rows,
+                             archive_.LoadPreparations(current_.stored.id, &load, true));
+    std::vector<Result<engine::Prepared>> decoded(rows.size(), Status::Internal("decode"));
+    ParallelFor(rows.size(), 0,
+                [&](size_t i) { decoded[i] = engine::DecodePrepared(rows[i].sequences); });
+    for (size_t i = 0; i < rows.size(); ++i) {
+      if (!decoded[i].ok()) {
+        return decoded[i].status().WithContext(archive_.path().string() + ": motion " +
+                                               std::to_string(rows[i].motion_id));
+      }
+      cache_[rows[i].motion_id] =
+          std::make_shared<const engine::Prepared>(std::move(decoded[i]).value());
+    }
+  }
+  std::vector<std::shared_ptr<const engine::Prepared>> out;
+  out.reserve(ids.size());
+  for (int64_t id : ids) {
+    auto it = cache_.find(id);
+    if (it == cache_.end()) {
+      return Status::Internal(archive_.path().string(),
+                              "motion " + std::to_string(id) + " has no prepared row");
+    }
+    out.push_back(it->second);
+  }
+  return out;
+}
+
+Result<SearchResult> SearchSession::Query(const Motion& clip, const QueryOptions& options,
+                                          int64_t exclude_id) {
+  const auto start = Clock::now();
+  if (clip.frame_count < 2) {
+    return Status::InvalidArgument(
+        "query", "the query has " + std::to_string(clip.frame_count) + " frame" +
+                     (clip.frame_count == 1 ? "" : "s") + ": " +
+                     std::string(engine::MeasureName(options.measure)) +
+                     " needs at least 2 (AMSS compares frame differences; a single pose gives "
+                     "A-LTK and DTW no motion to compare)");
+  }
+  Result<engine::Prepared> prepared = engine::Prepare(clip, current_.config.prepare);
+  if (!prepared.ok()) return prepared.status().WithContext("query");
+  return Run(*prepared, options, exclude_id, MsSince(start));
+}
+
+Result<SearchResult> SearchSession::QueryStored(int64_t id, int first_frame, int last_frame,
+                                                const QueryOptions& options) {
+  const auto start = Clock::now();
+  MOCAPDB_ASSIGN_OR_RETURN(MotionInfo info, archive_.Info(id));
+  if (first_frame < 0) {
+    if (info.frame_count < 2) {
+      Motion stub;
+      stub.frame_count = info.frame_count;
+      return Query(stub, options, id);  // the frame-count error, worded once
+    }
+    Result<std::vector<std::shared_ptr<const engine::Prepared>>> stored = Sequences({id});
+    if (stored.ok()) return Run(*stored->front(), options, id, MsSince(start));
+    if (stored.status().code() != StatusCode::kInternal) return stored.status();
+    // No stored row (a stale archive): prepare it now; Run then reports the staleness.
+  }
+  MOCAPDB_ASSIGN_OR_RETURN(Motion motion, archive_.Load(id));
+  if (first_frame >= 0) {
+    MOCAPDB_ASSIGN_OR_RETURN(motion, SliceFrames(motion, first_frame, last_frame));
+  }
+  return Query(motion, options, id);
+}
+
+Result<SearchResult> SearchSession::Run(const engine::Prepared& query, const QueryOptions& options,
+                                        int64_t exclude_id, double prepare_ms) {
+  const auto start = Clock::now() - std::chrono::duration_cast<Clock::duration>(
+                                        std::chrono::duration<double, std::milli>(prepare_ms));
+  if (options.k < 1) {
+    return Status::InvalidArgument("query",
+                                   "k must be at least 1, got " + std::to_string(options.k));
+  }
+  if (options.candidates < 0) {
+    return Status::InvalidArgument(
+        "query", "candidates must be >= 0, got " + std::to_string(options.candidates));
+  }
+  if (missing_ > 0) {
+    const std::string path = archive_.path().string();
+    return Status::NotSupported(
+        path, std::to_string(missing_) + " of " + std::to_string(motion_count_) +
+                  " motions have no prepared sequences for the current "
+                  "configuration " +
+                  std::to_string(current_.stored.id) + ": run `mocapdb reindex " + path + "`");
+  }
+  if (pose_dims_ > 0 && query.poses.dims() != pose_dims_) {
+    return Status::InvalidArgument("query",
+                                   "query has " + std::to_string(query.poses.dims() / 3) +
+                                       " joints selected, the archive's configuration uses " +
+                                       std::to_string(pose_dims_ / 3));
+  }
+  SearchResult result;
+  result.query_frames = query.poses.source_frames;
+  result.timing.prepare_ms = prepare_ms;
+
+  // 1. The metadata filter.
+  auto t = Clock::now();
+  std::vector<int64_t> passed;
+  const bool filtered = options.where.find_first_not_of(" \t\r\n") != std::string::npos;
+  if (filtered) {
+    MOCAPDB_ASSIGN_OR_RETURN(std::vector<int64_t> listed, archive_.ListIds(options.where));
+    for (int64_t id : listed) {
+      if (id != exclude_id && index_->Contains(id)) passed.push_back(id);
+    }
+  } else {
+    for (int64_t id : ids_) {
+      if (id != exclude_id) passed.push_back(id);
+    }
+  }
+  result.passed_filter = static_cast<int>(passed.size());
+  result.timing.filter_ms = MsSince(t);
+
+  // 2. The coarse filter (whole-motion queries on large filter results only).
+  t = Clock::now();
+  std::vector<int64_t> candidates;
+  const size_t all_limit =
+      static_cast<size_t>(std::max(kAllMotionsFloor, kAllMotionsPerK * options.k));
+  if (options.partial || options.exact || passed.size() <= all_limit) {
+    candidates = std::move(passed);
+  } else {
+    const int want = options.candidates > 0
+                         ? options.candidates
+                         : std::max(kCandidatesFloor, kCandidatesPerK * options.k);
+    const Eigen::VectorXf summary = engine::SummaryVector(query.poses, current_.config.summary);
+    std::unordered_set<int64_t> keep;
+    if (filtered) keep.insert(passed.begin(), passed.end());
+    const auto hits = index_->KnnFiltered(summary, want, [&](int64_t id) {
+      return id != exclude_id && (!filtered || keep.count(id) > 0);
+    });
+    for (const auto& [id, distance] : hits) candidates.push_back(id);
+    result.coarse_used = true;
+  }
+  result.timing.coarse_ms = MsSince(t);
+
+  // 3. Exact rerank.
+  t = Clock::now();
+  MOCAPDB_ASSIGN_OR_RETURN(auto sequences, Sequences(candidates));
+  const engine::FeatureSequence& q = engine::SequenceFor(query, options.measure);
+  engine::ScoreOptions score_options;
+  score_options.want_path = options.want_path;
+  std::vector<engine::MatchScore> scores;
+  std::vector<char> scored(candidates.size(), 1);
+  if (options.partial) {
+    scores.resize(candidates.size());
+    const int query_frames = q.source_frames > 0 ? q.source_frames : q.frames.back() + 1;
+    std::vector<Status> errors(candidates.size());
+    ParallelFor(candidates.size(), options.threads, [&](size_t i) {
+      const engine::FeatureSequence& m = engine::SequenceFor(*sequences[i], options.measure);
+      const int frames = m.source_frames > 0 ? m.source_frames : m.frames.back() + 1;
+      if (frames < query_frames || m.empty()) {
+        scored[i] = 0;
+        return;
+      }
+      Result<engine::MatchScore> r =
+          engine::PartialMatch(options.measure, q, m, options.partial_options, score_options);
+      if (r.ok()) {
+        scores[i] = std::move(r).value();
+      } else {
+        errors[i] = r.status();
+        scored[i] = 0;
+      }
+    });
+    for (const Status& s : errors) {
+      if (!s.ok() && !s.IsInvalidArgument()) return s;
+    }
+    for (size_t i = 0; i < errors.size(); ++i) {
+      if (!errors[i].ok()) return errors[i].WithContext("motion " + std::to_string(candidates[i]));
+    }
+    for (char s : scored) result.skipped_short += s ? 0 : 1;
+  } else {
+    std::vector<const engine::FeatureSequence*> ptrs;
+    ptrs.reserve(candidates.size());
+    for (const auto& p : sequences) ptrs.push_back(&engine::SequenceFor(*p, options.measure));
+    scores = engine::ScoreBatch(options.measure, q, ptrs, score_options, options.threads);
+  }
+  result.candidates = static_cast<int>(candidates.size()) - result.skipped_short;
+  std::vector<size_t> order;
+  for (size_t i = 0; i < candidates.size(); ++i) {
+    if (scored[i]) order.push_back(i);
+  }
+  const size_t top = std::min(order.size(), static_cast<size_t>(options.k));
+  std::partial_sort(order.begin(), order.begin() + static_cast<std::ptrdiff_t>(top), order.end(),
+                    [&](size_t a, size_t b) {
+                      if (scores[a].score != scores[b].score) {
+                        return scores[a].score > scores[b].score;
+                      }
+                      return candidates[a] < candidates[b];
+                    });
+  order.resize(top);
+  for (size_t i : order) {
+    MOCAPDB_ASSIGN_OR_RETURN(MotionInfo info, archive_.Info(candidates[i]));
+    SearchHit hit;
+    hit.motion_id = candidates[i];
+    hit.name = std::move(info.name);
+    hit.labels = std::move(info.labels);
+    hit.score = std::move(scores[i]);
+    result.hits.push_back(std::move(hit));
+  }
+  result.timing.rerank_ms = MsSince(t);
+  result.timing.total_ms = MsSince(start);
+  return result;
+}
+
+Result<ReindexReport> SearchSession::Reindex(const ReindexOptions& options) {
+  const auto start = Clock::now();
+  if (!options_.writable) {
+    return Status::NotSupported(archive_.path().string(), "reindex needs a writable archive");
+  }
+  const int64_t config_id = current_.stored.id;
+  MOCAPDB_ASSIGN_OR_RETURN(const std::vector<int64_t> missing,
+                           archive_.MissingPreparations(config_id));
+  ReindexReport report;
+  report.motions = motion_count_;
+  report.up_to_date = motion_count_ - static_cast<int64_t>(missing.size());
+  const size_t batch = static_cast<size_t>(std::max(1, options.batch));
+  for (size_t begin = 0; begin < missing.size(); begin += batch) {
+    const size_t end = std::min(missing.size(), begin + batch);
+    std::vector<Result<Motion>> motions;
+    for (size_t i = begin; i < end; ++i) motions.push_back(archive_.Load(missing[i]));
+    std::vector<Result<PreparedForStorage>> prepared(motions.size(), Status::Internal("reindex"));
+    ParallelFor(motions.size(), options.threads, [&](size_t i) {
+      if (!motions[i].ok()) {
+        prepared[i] = motions[i].status();
+        return;
+      }
+      prepared[i] = PrepareForStorage(*motions[i], current_.config, config_id);
+    });
+    std::vector<StoredPreparation> rows;
+    for (size_t i = 0; i < prepared.size(); ++i) {
+      const int64_t id = missing[begin + i];
+      if (!prepared[i].ok()) {
+        const std::string name = motions[i].ok() ? " (" + motions[i]->name + ")" : "";
+        report.failures.push_back("motion " + std::to_string(id) + name + ": " +
+                                  std::string(prepared[i].status().message()));
+        continue;
+      }
+      prepared[i]->row.motion_id = id;
+      rows.push_back(std::move(prepared[i]->row));
+    }
+    MOCAPDB_RETURN_IF_ERROR(archive_.PutPreparations(rows));
+    report.prepared += static_cast<int64_t>(rows.size());
+    if (options.progress) options.progress(static_cast<int64_t>(end), missing.size());
+  }
+  cache_.clear();
+  MOCAPDB_RETURN_IF_ERROR(LoadIndex());
+  report.index_points = index_->size();
+  report.seconds = std::chrono::duration<double>(Clock::now() - start).count();
+  return report;
+}
+
+}  // namespace mocapdb::sql

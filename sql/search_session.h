@@ -1,0 +1,212 @@
+// File: sql/search_session.h
+//
+// An archive opened for search (DESIGN.md, Search; issue 4): the current configuration, the
+// stored summaries and the coarse index over them, the decoded prepared sequences of the motions
+// a query touched (cached), and the query pipeline
+//
+//   query clip -> engine::Prepare with the archive's configuration -> SQL metadata filter
+//   (Archive::ListIds, the `list --where` syntax) -> if at most max(4k, 64) motions pass, all of
+//   them, else the coarse index's nearest candidates among those that pass (KnnFiltered widens
+//   until enough pass) -> exact rerank on all cores (engine::ScoreBatch) -> top k.
+//
+// Decisions:
+// - A query never mixes configurations: it fails (NotSupported, "run `mocapdb reindex DB`") when
+//   any motion lacks the current configuration's row. Reindex() fills the gaps.
+// - The small-filter threshold max(4k, 64): below it a rerank of every passing motion costs a
+//   few milliseconds (bench/sql/query_bench.cc), so the coarse filter could only lose recall.
+//   Default candidates max(10k, 100): recall@10 = 1.0 on the Bandai archive for every measure.
+// - Partial queries do not use the whole-motion summaries (a summary of a 1-second piece says
+//   nothing about where it sits in a long motion): they scan every motion passing the filter with
+//   the subsequence alignment (or the sliding window), on all cores. bench/sql/query_bench.cc
+//   measures that scan on the Bandai archive; window summaries are left for a later step.
+// - The index is persisted per configuration (Archive::SaveIndex) with the fingerprint of the
+//   summaries it holds. Open compares it with CoarseIndex::FingerprintOf the stored summaries:
+//   equal -> the stored trees are loaded; different (motions imported or removed since) -> the
+//   stored index is brought up to date with Add / Remove (CoarseIndex rebuilds itself once grown
+//   by rebuild_factor) and, if the fingerprints still differ, rebuilt; missing or corrupt (the
+//   blob's own checksum fails) -> rebuilt. A writable session saves whatever it changed.
+//   CoarseIndex::Deserialize checks the blob before FLANN sees a byte.
+//
+// Thread safety: a SearchSession is move-only and not thread-safe (it owns an Archive, one per
+// thread); queries use threads internally.
+//
+// Usage:
+//   MOCAPDB_ASSIGN_OR_RETURN(Archive archive, Archive::Open(path, {}));
+//   MOCAPDB_ASSIGN_OR_RETURN(SearchSession session, SearchSession::Open(std::move(archive), {}));
+//   QueryOptions q;  q.k = 5;  q.where = "style = 'sad'";
+//   MOCAPDB_ASSIGN_OR_RETURN(SearchResult r, session.QueryStored(12, -1, -1, q));
+#ifndef MOCAPDB_SQL_SEARCH_SESSION_H_
+#define MOCAPDB_SQL_SEARCH_SESSION_H_
+
+#include <Eigen/Core>
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <string>
+#include <unordered_map>
+#include <vector>
+
+#include "engine/coarse_index.h"
+#include "engine/partial.h"
+#include "engine/prepare.h"
+#include "engine/score.h"
+#include "engine/scorer.h"
+#include "importers/motion.h"
+#include "importers/status.h"
+#include "sql/configuration.h"
+#include "storage/archive.h"
+
+namespace mocapdb::sql {
+
+// Documented thresholds of the pipeline (see the file comment).
+inline constexpr int kAllMotionsFloor = 64;  // filters leaving <= max(4k, 64): rerank all
+inline constexpr int kAllMotionsPerK = 4;
+inline constexpr int kCandidatesFloor = 100;  // default candidates: max(10k, 100)
+inline constexpr int kCandidatesPerK = 10;
+
+struct SessionOptions {
+  // The coarse index's search parameters (not part of the configuration). Defaults measured in
+  // bench/engine/coarse_index_bench.cc and bench/sql/query_bench.cc: 4 trees, 128 checks.
+  engine::CoarseIndexOptions index;
+  // Open a writable archive: a missing current configuration is set to the default and a
+  // rebuilt or updated index is saved. false: nothing is written.
+  bool writable = true;
+};
+
+// How the index got into memory on Open (or after Reindex).
+enum class IndexSource { kLoaded, kUpdated, kRebuilt };
+const char* IndexSourceName(IndexSource source);  // "loaded", "updated", "rebuilt"
+
+struct QueryOptions {
+  engine::Measure measure = engine::Measure::kAltk;
+  int k = 10;            // results, >= 1
+  std::string where;     // SQL filter as for `list --where`; blank = every motion
+  bool partial = false;  // best segment of each motion (motions shorter than the query skip)
+  engine::PartialOptions partial_options;  // mode (default subsequence) and slide
+  int candidates = 0;                      // coarse candidates; 0 = max(10k, 100); >= 0
+  bool exact = false;      // skip the coarse filter: rerank every motion passing the filter
+  bool want_path = false;  // alignment paths in the hits
+  int threads = 0;         // 0 = all cores
+};
+
+struct SearchHit {
+  int64_t motion_id = 0;
+  std::string name;
+  Labels labels;
+  engine::MatchScore score;  // start_frame / end_frame set for partial matches
+};
+
+struct QueryTiming {
+  double prepare_ms = 0;  // preparing the query clip
+  double filter_ms = 0;   // the SQL metadata filter
+  double coarse_ms = 0;   // the coarse index
+  double rerank_ms = 0;   // loading candidates' sequences and exact scoring
+  double total_ms = 0;
+};
+
+struct SearchResult {
+  std::vector<SearchHit> hits;  // best first (score descending, ties by id), at most k
+  int passed_filter = 0;        // motions passing --where (the query motion excluded)
+  int candidates = 0;           // motions scored exactly
+  int skipped_short = 0;        // partial: motions shorter than the query
+  bool coarse_used = false;     // the coarse index chose the candidates
+  int query_frames = 0;         // frames of the prepared query
+  QueryTiming timing;
+};
+
+struct ReindexOptions {
+  int threads = 0;  // preparation threads; 0 = all cores
+  int batch = 64;   // motions per write transaction, >= 1
+  // Called after each batch with (done, total); may be empty.
+  std::function<void(int64_t, int64_t)> progress;
+};
+
+struct ReindexReport {
+  int64_t motions = 0;                // motions in the archive
+  int64_t up_to_date = 0;             // already had the current configuration's row
+  int64_t prepared = 0;               // rows written now
+  std::vector<std::string> failures;  // "motion 12 (name): <why>"
+  int64_t index_points = 0;
+  double seconds = 0;
+};
+
+class SearchSession {
+ public:
+  // Opens `archive` for search: reads (or, writable, sets the default) current configuration,
+  // loads every stored summary of it and gets the coarse index as the file comment says.
+  // Errors: EnsureCurrentConfiguration's; Corruption from a damaged summary row; the index's
+  // InvalidArgument for bad SessionOptions::index. A corrupt stored index is not an error
+  // (it is rebuilt; index_note() says why). Cost: O(motions x summary length) plus a load or a
+  // build of the index.
+  static Result<SearchSession> Open(Archive archive, const SessionOptions& options);
+
+  SearchSession(SearchSession&&) noexcept;
+  SearchSession& operator=(SearchSession&&) noexcept;
+  SearchSession(const SearchSession&) = delete;
+  SearchSession& operator=(const SearchSession&) = delete;
+  ~SearchSession();
+
+  // Searches with `clip` (a file's motion, already cut to its frames). Errors:
+  //   InvalidArgument "query: k must be at least 1, got 0", "query: candidates must be >= 0";
+  //   InvalidArgument "query: the query has 1 frame: amss needs at least 2 ..." (every measure
+  //     needs 2: AMSS compares frame differences, A-LTK's and DTW's normalised scores of a
+  //     single pose say nothing about motion);
+  //   InvalidArgument "query: query has 31 joints selected, the archive's configuration uses 22"
+  //   InvalidArgument "--where: <SQLite's text>" from the filter;
+  //   NotSupported "<path>: 3 of 20 motions have no prepared sequences for the current
+  //     configuration 2: run `mocapdb reindex <path>`";
+  //   Prepare's errors for the clip; Corruption for a damaged stored row.
+  // `exclude_id` (0 = none) is left out of the results. Cost: see the file comment.
+  Result<SearchResult> Query(const Motion& clip, const QueryOptions& options,
+                             int64_t exclude_id = 0);
+  // Searches with stored motion `id`, excluded from its own results. first_frame < 0: the whole
+  // motion, using its stored sequences (bit-identical to what it is compared with); else frames
+  // [first_frame, last_frame] of the stored motion, prepared now. NotFound "<path>: motion 99".
+  Result<SearchResult> QueryStored(int64_t id, int first_frame, int last_frame,
+                                   const QueryOptions& options);
+
+  // Prepares every motion lacking the current configuration's row (parallel, `batch` motions
+  // per transaction), then rebuilds and saves the index. A motion that fails to prepare is
+  // reported and skipped. NotSupported when the session is read-only.
+  Result<ReindexReport> Reindex(const ReindexOptions& options);
+
+  // Motions without the current configuration's row (0 = ready to query).
+  int64_t missing() const { return missing_; }
+  int64_t motion_count() const { return motion_count_; }
+  const Configuration& configuration() const { return current_.stored; }
+  const SearchConfig& config() const { return current_.config; }
+  // Coordinates per pose of the stored sequences (3 x joints); 0 when nothing is stored.
+  int pose_dims() const { return pose_dims_; }
+  const engine::CoarseIndex& index() const { return *index_; }
+  IndexSource index_source() const { return index_source_; }
+  // Why the index was updated or rebuilt ("no stored index", "stored index is corrupt: ...",
+  // "fingerprint differs: 2 added, 1 removed"); empty when loaded as stored.
+  const std::string& index_note() const { return index_note_; }
+  Archive& archive() { return archive_; }
+
+ private:
+  SearchSession(Archive archive, SessionOptions options, CurrentConfig current);
+  Status LoadIndex();
+  Status SaveIndex();
+  Result<SearchResult> Run(const engine::Prepared& query, const QueryOptions& options,
+                           int64_t exclude_id, double prepare_ms);
+  // Decoded sequences of `ids` (from the cache, loading the others). Corruption naming a motion.
+  Result<std::vector<std::shared_ptr<const engine::Prepared>>> Sequences(
+      const std::vector<int64_t>& ids);
+
+  Archive archive_;
+  SessionOptions options_;
+  CurrentConfig current_;
+  std::vector<int64_t> ids_;  // motions with a stored row, ascending
+  std::unique_ptr<engine::CoarseIndex> index_;
+  IndexSource index_source_ = IndexSource::kRebuilt;
+  std::string index_note_;
+  int pose_dims_ = 0;
+  int64_t missing_ = 0;
+  int64_t motion_count_ = 0;
+  std::unordered_map<int64_t, std::shared_ptr<const engine::Prepared>> cache_;
+};
+
+}  // namespace mocapdb::sql
+
+#endif  // MOCAPDB_SQL_SEARCH_SESSION_H_
