@@ -7,6 +7,7 @@
 #ifndef MOCAPDB_CLI_COMMANDS_H_
 #define MOCAPDB_CLI_COMMANDS_H_
 
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -83,6 +84,62 @@ struct CompareOptions {
   OutputOptions output;
 };
 int RunCompare(const CompareOptions& options);
+
+// `mocapdb query DB CLIP`: the most similar stored motions (or segments) to a clip.
+struct QueryOptions {
+  std::string archive;
+  std::string clip;    // a motion file; empty with --id
+  int64_t id = 0;      // --id ID: a stored motion as the query (excluded from results)
+  std::string frames;  // --frames A:B of the query
+  std::string measure = "altk";
+  int k = 10;
+  std::string where;     // SQL filter, as for list
+  bool partial = false;  // best segment of each motion
+  int slide = 0;         // > 0: the paper's sliding window; 0: subsequence alignment
+  int candidates = 0;    // coarse candidates; 0 = max(10k, 100)
+  bool exact = false;    // rerank everything passing the filter
+  bool path = false;     // include alignment paths
+  bool reindex = false;  // reindex first when the archive lacks current sequences
+  OutputOptions output;
+};
+int RunQuery(const QueryOptions& options);
+
+// `mocapdb config DB [flags]`: shows the current search configuration, or sets a new one.
+struct ConfigOptions {
+  std::string archive;
+  PrepareFlags prepare;
+  std::string summary;  // "", "paa" or "statistics"
+  int segments = 0;     // PAA segments; 0 = keep
+  bool set = false;     // any preparation or summary flag given (main.cc decides)
+  bool reset = false;   // --default: back to the default configuration
+  OutputOptions output;
+};
+int RunConfig(const ConfigOptions& options);
+
+// `mocapdb reindex DB`: prepares what the current configuration lacks, rebuilds the index.
+struct ReindexOptions {
+  std::string archive;
+  int jobs = 0;  // preparation threads; 0 = all cores
+  OutputOptions output;
+};
+int RunReindex(const ReindexOptions& options);
+
+// `mocapdb eval DB --label KEY`: the paper's experiments (engine/evaluation.h) on every motion of
+// the archive that has label KEY, prepared with the preparation flags, per measure.
+struct EvalOptions {
+  std::string archive;
+  std::string label;                       // --label KEY (required), e.g. "content"
+  std::string measures = "altk,dtw,amss";  // --measure: comma-separated
+  std::string experiment = "loo";          // loo (Experiment 1) | composite (Experiment 2)
+  int composites = 30;                     // --composites N
+  unsigned long long seed = 1;             // --seed S for the composites
+  int slide = 20;                          // --slide S: sliding window (paper: 20); 0 = the
+                                           // subsequence alignment
+  int threads = 0;                         // -j/--jobs; 0 = all cores
+  PrepareFlags prepare;
+  OutputOptions output;
+};
+int RunEval(const EvalOptions& options);
 
 // Prints "mocapdb: <message>" to standard error.
 void PrintError(const std::string& message);

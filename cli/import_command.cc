@@ -1,6 +1,9 @@
-// `mocapdb import DB PATH...`: files are read, hashed, parsed and labelled on worker threads and
+// `mocapdb import DB PATH...`: files are read, hashed, parsed, labelled and prepared for the
+// archive's current search configuration (sequences and summary vector) on worker threads, and
 // written to the archive by this thread in input order (SQLite has one writer; each file is one
-// transaction, so a failing file leaves nothing of itself behind and the others go on).
+// transaction holding the motion AND its prepared row, so a failing file leaves nothing of itself
+// behind and the others go on). Afterwards the coarse index is brought up to date and saved
+// (sql::SearchSession::Open adds the new points to the stored index).
 #include <algorithm>
 #include <chrono>
 #include <condition_variable>
@@ -16,6 +19,8 @@
 #include "cli/progress.h"
 #include "importers/labels.h"
 #include "importers/motion_files.h"
+#include "sql/configuration.h"
+#include "sql/search_session.h"
 #include "storage/archive.h"
 #include "storage/content_hash.h"
 
@@ -29,6 +34,7 @@ struct ParsedFile {
   Status status;
   Motion motion;
   std::string hash;
+  StoredPreparation preparation;  // for the archive's current configuration
   std::vector<std::string> warnings;
 };
 
@@ -44,7 +50,8 @@ Result<Labels> ParseTags(const std::vector<std::string>& tags) {
   return out;
 }
 
-ParsedFile ParseOne(const fs::path& path, const ImportOptions& options, const Labels& tags) {
+ParsedFile ParseOne(const fs::path& path, const ImportOptions& options, const Labels& tags,
+                    const sql::CurrentConfig& config) {
   ParsedFile out;
   Result<std::string> bytes = ReadFileBytes(path);
   if (!bytes.ok()) {
@@ -85,6 +92,13 @@ ParsedFile ParseOne(const fs::path& path, const ImportOptions& options, const La
   for (const auto& [key, value] : tags) labels[key] = value;
   for (const auto& [key, value] : out.motion.labels) labels.emplace(key, value);
   out.motion.labels = std::move(labels);
+  Result<sql::PreparedForStorage> prepared =
+      sql::PrepareForStorage(out.motion, config.config, config.stored.id);
+  if (!prepared.ok()) {
+    out.status = prepared.status().WithContext(path.string());
+    return out;
+  }
+  out.preparation = std::move(prepared->row);
   return out;
 }
 
@@ -92,7 +106,7 @@ ParsedFile ParseOne(const fs::path& path, const ImportOptions& options, const La
 // parsed files wait in memory, so a large import does not hold the whole archive at once.
 template <typename Consume>
 void ParseInOrder(const std::vector<fs::path>& files, const ImportOptions& options,
-                  const Labels& tags, int jobs, Consume consume) {
+                  const Labels& tags, const sql::CurrentConfig& config, int jobs, Consume consume) {
   const size_t window = static_cast<size_t>(jobs) * 2;
   std::vector<std::optional<ParsedFile>> slots(files.size());
   std::mutex mu;
@@ -108,7 +122,7 @@ void ParseInOrder(const std::vector<fs::path>& files, const ImportOptions& optio
         if (next >= files.size()) return;
         i = next++;
       }
-      ParsedFile parsed = ParseOne(files[i], options, tags);
+      ParsedFile parsed = ParseOne(files[i], options, tags, config);
       {
         std::lock_guard lock(mu);
         slots[i] = std::move(parsed);
@@ -168,6 +182,12 @@ int RunImport(const ImportOptions& options) {
     return ExitCodeFor(archive.status());
   }
 
+  Result<sql::CurrentConfig> config = sql::EnsureCurrentConfiguration(&*archive, true);
+  if (!config.ok()) {
+    PrintError(std::string(config.status().message()));
+    return ExitCodeFor(config.status());
+  }
+
   std::vector<std::string> warnings;
   for (const fs::path& orphan : found->orphan_sidecars) {
     warnings.push_back(orphan.string() + ": annotation without a motion file (ignored)");
@@ -181,12 +201,12 @@ int RunImport(const ImportOptions& options) {
   nlohmann::json failures = nlohmann::json::array();
   ProgressBar progress("import", static_cast<int64_t>(found->motions.size()),
                        !options.output.quiet);
-  ParseInOrder(found->motions, options, *tags, jobs, [&](size_t i, ParsedFile& parsed) {
+  ParseInOrder(found->motions, options, *tags, *config, jobs, [&](size_t i, ParsedFile& parsed) {
     const std::string path = found->motions[i].string();
     for (const std::string& w : parsed.warnings) warnings.push_back(path + ": " + w);
     Status status = parsed.status;
     if (status.ok()) {
-      Result<PutResult> put = archive->Put(parsed.motion, parsed.hash);
+      Result<PutResult> put = archive->Put(parsed.motion, parsed.hash, parsed.preparation);
       if (put.ok()) {
         counts[static_cast<int>(put->kind)]++;
         nlohmann::json entry = {{"path", path},
@@ -208,6 +228,23 @@ int RunImport(const ImportOptions& options) {
   });
   progress.Finish();
 
+  // The coarse index: the session adds the new motions' points to the stored index and saves it.
+  nlohmann::json index_json;
+  Result<sql::SearchSession> session = sql::SearchSession::Open(std::move(archive).value(), {});
+  if (!session.ok()) {
+    PrintError(std::string(session.status().message()));
+    return ExitCodeFor(session.status());
+  }
+  index_json = {{"points", session->index().size()},
+                {"source", sql::IndexSourceName(session->index_source())},
+                {"configuration", session->configuration().id}};
+  if (session->missing() > 0) {
+    warnings.push_back(std::to_string(session->missing()) +
+                       " motions lack the current configuration's sequences: run `mocapdb "
+                       "reindex " +
+                       options.archive + "`");
+  }
+
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   const int failed = static_cast<int>(failures.size());
@@ -219,17 +256,12 @@ int RunImport(const ImportOptions& options) {
   }
   Status write_status;
   if (options.output.json) {
-    nlohmann::json summary = {{"archive", options.archive},
-                              {"files", found->motions.size()},
-                              {"inserted", counts[0]},
-                              {"updated", counts[1]},
-                              {"skipped", counts[2]},
-                              {"failed", failed},
-                              {"seconds", seconds},
-                              {"jobs", jobs},
-                              {"failures", failures},
-                              {"warnings", warnings},
-                              {"results", files}};
+    nlohmann::json summary = {{"archive", options.archive}, {"files", found->motions.size()},
+                              {"inserted", counts[0]},      {"updated", counts[1]},
+                              {"skipped", counts[2]},       {"failed", failed},
+                              {"seconds", seconds},         {"jobs", jobs},
+                              {"failures", failures},       {"warnings", warnings},
+                              {"index", index_json},        {"results", files}};
     write_status = WriteJson(summary, options.output.out);
   } else {
     char line[256];

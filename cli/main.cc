@@ -21,7 +21,8 @@ void AddOutputFlags(CLI::App* cmd, OutputOptions* out) {
 
 void AddPrepareFlags(CLI::App* cmd, mocapdb::cli::PrepareFlags* f) {
   const char* group = "Preparation";
-  cmd->add_option("--preset", f->preset, "default or paper (the source paper's configuration)")
+  cmd->add_option("--preset", f->preset,
+                  "default (measured best), paper (the source paper's) or positions (plain)")
       ->group(group);
   cmd->add_option("--joints", f->joints,
                   "all, full, upper, lower, arms, legs, or a comma-separated list of joints")
@@ -47,6 +48,18 @@ void AddPrepareFlags(CLI::App* cmd, mocapdb::cli::PrepareFlags* f) {
                   "Local feature: 7 (positions), 8 (differences), 9 (both)")
       ->group(group);
   cmd->add_option("--width", f->width, "Local feature half-width t in frames (paper: 0)")
+      ->group(group);
+  cmd->add_option("--arm-weight", f->arm_weight, "Weight of the arm joints' coordinates (1 = even)")
+      ->group(group);
+  cmd->add_option("--center", f->center,
+                  "Subtract each clip's own posture: 0 no, 1 its mean pose, 2 its first frame")
+      ->group(group)
+      ->check(CLI::Range(0, 2));
+  cmd->add_option("--velocity-weight", f->velocity_weight,
+                  "Append joint velocities with this weight (0 = none)")
+      ->group(group);
+  cmd->add_option("--trajectory-weight", f->trajectory_weight,
+                  "Append the pelvis velocity in the body's heading frame with this weight")
       ->group(group);
 }
 
@@ -125,6 +138,77 @@ int Main(int argc, char** argv) {
   AddPrepareFlags(compare, &compare_opts.prepare);
   AddOutputFlags(compare, &compare_opts.output);
 
+  mocapdb::cli::EvalOptions eval_opts;
+  CLI::App* eval = app.add_subcommand("eval", "Run the paper's experiments on a labelled archive");
+  eval->add_option("DB", eval_opts.archive, "Archive file")->required();
+  eval->add_option("--label", eval_opts.label, "Label key whose values are the classes")
+      ->required();
+  eval->add_option("--measure", eval_opts.measures, "Comma-separated: altk,dtw,amss");
+  eval->add_option("--experiment", eval_opts.experiment,
+                   "loo (leave-one-out 1-NN) or composite (partial matching in composites)")
+      ->check(CLI::IsMember({"loo", "composite"}));
+  eval->add_option("--composites", eval_opts.composites, "Number of composites (default 30)")
+      ->check(CLI::Range(1, 100000));
+  eval->add_option("--seed", eval_opts.seed, "Seed for drawing the composites");
+  eval->add_option("--slide", eval_opts.slide,
+                   "Sliding window slide in frames (paper: 20); 0 = subsequence alignment")
+      ->check(CLI::Range(0, 100000));
+  eval->add_option("-j,--jobs", eval_opts.threads, "Threads (default: all cores)")
+      ->check(CLI::Range(0, 256));
+  AddPrepareFlags(eval, &eval_opts.prepare);
+  AddOutputFlags(eval, &eval_opts.output);
+
+  mocapdb::cli::QueryOptions query_opts;
+  CLI::App* query = app.add_subcommand("query", "Find the stored motions most similar to a clip");
+  query->add_option("DB", query_opts.archive, "Archive file")->required();
+  query->add_option("CLIP", query_opts.clip, "Query motion file (or use --id)");
+  query->add_option("--id", query_opts.id, "A stored motion as the query (left out of results)")
+      ->check(CLI::PositiveNumber);
+  query->add_option("--frames", query_opts.frames, "Frames A:B of the query, 0-based, inclusive");
+  query->add_option("--measure", query_opts.measure, "altk (default), dtw or amss")
+      ->check(CLI::IsMember({"altk", "dtw", "amss"}));
+  query->add_option("-k", query_opts.k, "Number of results (default 10)");
+  query->add_option("--where", query_opts.where,
+                    "SQL filter over fields and labels, as for list, e.g. \"style = 'sad'\"");
+  query->add_flag("--partial", query_opts.partial,
+                  "Best segment of each motion (subsequence alignment)");
+  query
+      ->add_option("--slide", query_opts.slide,
+                   "With --partial: the paper's sliding window with this slide (frames)")
+      ->check(CLI::PositiveNumber);
+  CLI::Option* candidates =
+      query->add_option("--candidates", query_opts.candidates,
+                        "Coarse-index candidates to rerank (default max(10k, 100))");
+  CLI::Option* exact = query->add_flag(
+      "--exact", query_opts.exact, "Skip the coarse index: rerank every motion passing --where");
+  candidates->excludes(exact);
+  query->add_flag("--path", query_opts.path, "Include alignment paths");
+  query->add_flag("--reindex", query_opts.reindex,
+                  "Reindex first if motions lack the current configuration's sequences");
+  AddOutputFlags(query, &query_opts.output);
+
+  mocapdb::cli::ConfigOptions config_opts;
+  CLI::App* config =
+      app.add_subcommand("config", "Show the search configuration, or set a new one with flags");
+  config->add_option("DB", config_opts.archive, "Archive file")->required();
+  AddPrepareFlags(config, &config_opts.prepare);
+  config->add_option("--summary", config_opts.summary, "Summary vectors: paa or statistics")
+      ->check(CLI::IsMember({"paa", "statistics"}))
+      ->group("Summary");
+  config->add_option("--segments", config_opts.segments, "PAA segments")
+      ->check(CLI::Range(1, 1024))
+      ->group("Summary");
+  config->add_flag("--default", config_opts.reset, "Back to the default configuration");
+  AddOutputFlags(config, &config_opts.output);
+
+  mocapdb::cli::ReindexOptions reindex_opts;
+  CLI::App* reindex = app.add_subcommand(
+      "reindex", "Prepare what the current configuration lacks and rebuild the coarse index");
+  reindex->add_option("DB", reindex_opts.archive, "Archive file")->required();
+  reindex->add_option("-j,--jobs", reindex_opts.jobs, "Preparation threads (default: all cores)")
+      ->check(CLI::Range(0, 256));
+  AddOutputFlags(reindex, &reindex_opts.output);
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -146,6 +230,25 @@ int Main(int argc, char** argv) {
     return mocapdb::cli::RunCompare(compare_opts);
   }
   if (demo->parsed()) return mocapdb::cli::RunDemoData(demo_opts);
+  if (query->parsed()) {
+    if (query_opts.slide > 0 && !query_opts.partial) {
+      std::fprintf(stderr, "mocapdb: --slide needs --partial\n");
+      return mocapdb::cli::kExitUsage;
+    }
+    return mocapdb::cli::RunQuery(query_opts);
+  }
+  if (config->parsed()) {
+    // Any flag of the Preparation or Summary groups sets a new configuration.
+    for (const CLI::Option* option : config->get_options()) {
+      const std::string& group = option->get_group();
+      if ((group == "Preparation" || group == "Summary") && option->count() > 0) {
+        config_opts.set = true;
+      }
+    }
+    return mocapdb::cli::RunConfig(config_opts);
+  }
+  if (reindex->parsed()) return mocapdb::cli::RunReindex(reindex_opts);
+  if (eval->parsed()) return mocapdb::cli::RunEval(eval_opts);
   return mocapdb::cli::kExitUsage;
 }
 

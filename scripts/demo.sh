@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
 # The main job on a demo archive, from a fresh Debian 12 machine: installs the packages, builds,
-# writes the procedural demo motions as BVH files, imports them with labels from their names and
-# lists the archive. Everything goes into ./demo/ (removed first).
+# writes the procedural demo motions as BVH files, imports them with labels from their names (each
+# motion's prepared sequences and the coarse index are stored with it), lists the archive and runs
+# similarity queries: a stored motion's 5 nearest neighbours as JSON, and a filtered one as a
+# table. Everything goes into ./demo/ (removed first).
 set -euo pipefail
 root="$(cd "$(dirname "$0")/.." && pwd)"
 bash "$root/scripts/install-deps.sh"
@@ -14,4 +16,8 @@ mkdir -p "$demo"
 "$mocapdb" import "$demo/demo.db" "$demo/bvh" --labels '{dataset}_{content}_{style}_{take}'
 "$mocapdb" list "$demo/demo.db" --where "content = 'walk'"
 "$mocapdb" list "$demo/demo.db" --json -o "$demo/motions.json"
-echo "demo: archive $demo/demo.db, listing in $demo/motions.json"
+"$mocapdb" config "$demo/demo.db"
+"$mocapdb" query "$demo/demo.db" --id 1 -k 5 --json -o "$demo/query.json"
+"$mocapdb" query "$demo/demo.db" "$demo/bvh/demo_walk_normal_001.bvh" -k 5 --where "style != 'normal'"
+"$mocapdb" query "$demo/demo.db" "$demo/bvh/demo_wave_big_001.bvh" --frames 20:49 --partial -k 3
+echo "demo: archive $demo/demo.db, listing in $demo/motions.json, query results in $demo/query.json"

@@ -1,0 +1,191 @@
+// `mocapdb query DB CLIP`: the similarity search of issue 4 through sql::SearchSession. The query
+// clip is a motion file or a stored motion (--id), optionally cut with --frames; results come as a
+// table (rank, id, name, labels, score, segment) or as JSON. An archive lacking the current
+// configuration's sequences is refused with a pointer to `mocapdb reindex DB`, or reindexed first
+// with --reindex. The archive is opened writable when possible so that a refreshed coarse index is
+// saved for the next query; a read-only file is searched without saving.
+#include <nlohmann/json.hpp>
+
+#include "cli/commands.h"
+#include "cli/exit_codes.h"
+#include "cli/frame_range.h"
+#include "cli/motion_json.h"
+#include "cli/output.h"
+#include "importers/motion_files.h"
+#include "sql/search_session.h"
+
+namespace mocapdb::cli {
+namespace {
+
+int Fail(const Status& status) {
+  PrintError(std::string(status.message()));
+  return ExitCodeFor(status);
+}
+
+nlohmann::json LabelsJson(const Labels& labels) {
+  nlohmann::json out = nlohmann::json::object();
+  for (const auto& [key, value] : labels) out[key] = value;
+  return out;
+}
+
+}  // namespace
+
+int RunQuery(const QueryOptions& options) {
+  if (options.k < 1) {
+    return Fail(Status::InvalidArgument("-k " + std::to_string(options.k), "must be at least 1"));
+  }
+  if (options.candidates < 0) {
+    return Fail(Status::InvalidArgument("--candidates " + std::to_string(options.candidates),
+                                        "must be at least 1"));
+  }
+  if (options.clip.empty() == (options.id == 0)) {
+    return Fail(Status::InvalidArgument("query", "give either a CLIP file or --id ID"));
+  }
+  Result<engine::Measure> measure = engine::ParseMeasure(options.measure);
+  if (!measure.ok()) return Fail(measure.status().WithContext("--measure"));
+
+  bool writable = true;
+  Result<Archive> archive = OpenArchiveForCommand(options.archive, /*writable=*/true);
+  if (!archive.ok() && !archive.status().IsNotFound() && !archive.status().IsInvalidArgument() &&
+      !archive.status().IsCorruption()) {
+    writable = false;
+    archive = OpenArchiveForCommand(options.archive, /*writable=*/false);
+  }
+  if (!archive.ok()) return Fail(archive.status());
+  sql::SessionOptions session_options;
+  session_options.writable = writable;
+  Result<sql::SearchSession> session =
+      sql::SearchSession::Open(std::move(archive).value(), session_options);
+  if (!session.ok()) return Fail(session.status());
+  if (options.reindex && session->missing() > 0) {
+    Result<sql::ReindexReport> report = session->Reindex({});
+    if (!report.ok()) return Fail(report.status());
+    if (!options.output.quiet) {
+      std::fprintf(stderr, "mocapdb: reindexed %lld motions in %.2f s\n",
+                   static_cast<long long>(report->prepared), report->seconds);
+    }
+  }
+
+  sql::QueryOptions q;
+  q.measure = *measure;
+  q.k = options.k;
+  q.where = options.where;
+  q.partial = options.partial;
+  if (options.slide > 0) {
+    q.partial_options.mode = engine::PartialMode::kSlidingWindow;
+    q.partial_options.slide = options.slide;
+  }
+  q.candidates = options.candidates;
+  q.exact = options.exact;
+  q.want_path = options.path;
+
+  nlohmann::json query_json;
+  Result<sql::SearchResult> result = Status::Internal("query");
+  int first_frame = 0;
+  if (options.id != 0) {
+    Result<MotionInfo> info = session->archive().Info(options.id);
+    if (!info.ok()) return Fail(info.status());
+    int last_frame = -1;
+    first_frame = -1;
+    if (!options.frames.empty()) {
+      Result<std::pair<int, int>> range = ParseFrameRange(options.frames, info->frame_count);
+      if (!range.ok()) return Fail(range.status());
+      first_frame = range->first;
+      last_frame = range->second;
+    }
+    result = session->QueryStored(options.id, first_frame, last_frame, q);
+    query_json = {{"motion_id", options.id},
+                  {"name", info->name},
+                  {"first_frame", std::max(0, first_frame)},
+                  {"frames", first_frame < 0 ? info->frame_count : last_frame - first_frame + 1}};
+    first_frame = std::max(0, first_frame);
+  } else {
+    Result<Motion> motion = ReadMotionFile(options.clip);
+    if (!motion.ok()) return Fail(motion.status());
+    if (!options.frames.empty()) {
+      Result<std::pair<int, int>> range = ParseFrameRange(options.frames, motion->frame_count);
+      if (!range.ok()) return Fail(range.status());
+      first_frame = range->first;
+      Result<Motion> cut = SliceFrames(*motion, range->first, range->second);
+      if (!cut.ok()) return Fail(cut.status());
+      motion = std::move(cut);
+    }
+    query_json = {{"source", options.clip},
+                  {"name", motion->name},
+                  {"first_frame", first_frame},
+                  {"frames", motion->frame_count}};
+    result = session->Query(*motion, q);
+  }
+  if (!result.ok()) return Fail(result.status());
+
+  const sql::SearchResult& r = *result;
+  Status written;
+  if (options.output.json) {
+    nlohmann::json results = nlohmann::json::array();
+    int rank = 1;
+    for (const sql::SearchHit& hit : r.hits) {
+      nlohmann::json entry = {{"rank", rank++},           {"motion_id", hit.motion_id},
+                              {"name", hit.name},         {"labels", LabelsJson(hit.labels)},
+                              {"score", hit.score.score}, {"raw_score", hit.score.raw_score}};
+      if (options.partial) {
+        entry["start_frame"] = hit.score.start_frame;
+        entry["end_frame"] = hit.score.end_frame;
+      }
+      if (options.path) {
+        // (query frame, motion frame) pairs; query frames in the query clip's own numbering.
+        nlohmann::json path = nlohmann::json::array();
+        for (const auto& [i, j] : hit.score.path) path.push_back({i + first_frame, j});
+        entry["path"] = std::move(path);
+      }
+      results.push_back(std::move(entry));
+    }
+    nlohmann::json out = {
+        {"query", query_json},
+        {"configuration",
+         {{"id", session->configuration().id}, {"key", session->configuration().key}}},
+        {"measure", std::string(engine::MeasureName(q.measure))},
+        {"k", q.k},
+        {"where", q.where},
+        {"partial", q.partial},
+        {"results", std::move(results)},
+        {"timing",
+         {{"prepare_ms", r.timing.prepare_ms},
+          {"filter_ms", r.timing.filter_ms},
+          {"coarse_ms", r.timing.coarse_ms},
+          {"rerank_ms", r.timing.rerank_ms},
+          {"total_ms", r.timing.total_ms}}},
+        {"passed_filter", r.passed_filter},
+        {"candidates", r.candidates},
+        {"skipped_short", r.skipped_short},
+        {"coarse", r.coarse_used},
+        {"exact", !r.coarse_used}};
+    written = WriteJson(out, options.output.out);
+  } else {
+    std::vector<std::string> header = {"rank", "id", "name", "labels", "score"};
+    if (options.partial) header.push_back("segment");
+    Table table(header, {0, 1, 4});
+    int rank = 1;
+    for (const sql::SearchHit& hit : r.hits) {
+      std::vector<std::string> row = {std::to_string(rank++), std::to_string(hit.motion_id),
+                                      hit.name, FormatLabels(hit.labels),
+                                      FormatNumber(hit.score.score, 4)};
+      if (options.partial) {
+        row.push_back(std::to_string(hit.score.start_frame) + ":" +
+                      std::to_string(hit.score.end_frame));
+      }
+      table.AddRow(std::move(row));
+    }
+    std::string line = std::string(engine::MeasureName(q.measure)) +
+                       ", k = " + std::to_string(q.k) + ": " + std::to_string(r.passed_filter) +
+                       " passed the filter, " + std::to_string(r.candidates) + " scored exactly (" +
+                       (r.coarse_used ? "coarse index" : "all") + ")";
+    if (r.skipped_short > 0) {
+      line += ", " + std::to_string(r.skipped_short) + " shorter than the query skipped";
+    }
+    line += "; " + FormatNumber(r.timing.total_ms, 1) + " ms\n";
+    written = WriteOutput(table.Render() + line, options.output.out);
+  }
+  return written.ok() ? kExitOk : Fail(written);
+}
+
+}  // namespace mocapdb::cli
