@@ -1,0 +1,845 @@
+// File: bench/sql/growing_archive_bench.cc
+//
+// The growing-archive benchmark of issue 4 ("Benchmarks"): how import, the coarse index, disk
+// use and query latency scale from 1,000 to 100,000 motions. Figures only, never pass/fail
+// (house rule 15). A plain main() that prints tables (not Google Benchmark's runner: each run
+// builds gigabytes once and measures many things on it).
+//
+// The archive is made from the 174 Bandai Namco clips by seeded perturbation in channel space
+// (bench/sql/perturb.h: trimming, speed change, time warp, yaw about Y, jitter; labels kept;
+// positions by forward kinematics), copy i from clip i mod 174. ONE archive grows through the
+// sizes (1k, then 9k more, ...), as a real archive does. Runs, for each size:
+//   1. import: the CLI's path (cli/import_command.cc): workers make the motion (here: perturb
+//      instead of read + parse) and its row with sql::PrepareForStorage; this thread stores each
+//      motion with its prepared row in ONE Archive::Put transaction, in order; then
+//      sql::SearchSession::Open brings the coarse index up to date and saves it. Reported:
+//      motions/s (wall), CPU s per motion, the Put share, and the index update (Open) time.
+//   2. index: a fresh engine::CoarseIndex::Build over the stored summaries (FLANN only), and
+//      the reopen time of a session whose stored index is current ("loaded").
+//   3. disk: the .db plus -wal after every connection closed (SQLite checkpoints on close).
+//   4. queries: `--queries` top-10 A-LTK queries with perturbed clips NOT in the archive (a
+//      separate seed stream) through SearchSession::Query: coarse filter with a cold sequence
+//      cache (fresh session), exact=true, coarse again (warm cache). Median and p95 of wall and
+//      CPU time (process CPU, all threads), the pipeline's own timing split (filter, coarse,
+//      rerank), recall@10 of coarse against exact, and content-label precision@10 (sanity).
+//      Above --stream-exact-above motions the exact answer is computed by streaming the stored
+//      rows in chunks (the session caches every decoded sequence, O(archive) memory); at
+//      smaller sizes both are computed once and compared, to show the streamed one is the same.
+//   5. at 10,000 (--all-measures-at): the same for DTW and AMSS.
+// Then the partial run: --partial long motions (concatenations of 5-10 perturbed clips, the
+// pelvis carried on across the joins), planted 40-frame segments cut from them (with fresh
+// jitter) as queries, partial=true (subsequence alignment, every motion scanned): latency, the
+// planted motion at rank 1 (and in the top 10) at the right frames (+-10), and rank 1 on a copy
+// of the same source clip.
+// Baselines in the same process: the exact (exhaustive) answer for every coarse figure.
+//
+// Usage: growing_archive_bench [--sizes=1000,10000,100000] [--queries=100] [--seed=1]
+//          [--dir=/tmp/mocapdb_growbench] [--budget-min=25] [--partial=1000]
+//          [--partial-queries=100] [--slow-queries=100] [--all-measures-at=10000]
+//          [--stream-exact-above=50000] [--keep]
+// --budget-min caps the wall time of one size's import: the archive stops growing there and the
+// table says how far it got. --keep leaves the archive files in --dir.
+#include <time.h>
+
+#include <Eigen/Core>
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <condition_variable>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <mutex>
+#include <optional>
+#include <set>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "bench/sql/perturb.h"
+#include "engine/batch.h"
+#include "engine/coarse_index.h"
+#include "engine/prepare.h"
+#include "engine/prepared_codec.h"
+#include "engine/scorer.h"
+#include "importers/labels.h"
+#include "importers/motion_files.h"
+#include "sql/configuration.h"
+#include "sql/search_session.h"
+#include "storage/archive.h"
+#include "storage/content_hash.h"
+
+namespace {
+
+using namespace mocapdb;
+namespace fs = std::filesystem;
+using Clock = std::chrono::steady_clock;
+using bench::Piece;
+
+// Seed streams (perturb.h SeedFor): archive copies, whole-motion queries, long motions, planted
+// segment queries.
+constexpr uint64_t kArchiveStream = 1;
+constexpr uint64_t kQueryStream = 2;
+constexpr uint64_t kLongStream = 3;
+constexpr uint64_t kPlantStream = 4;
+constexpr int kTopK = 10;
+constexpr int kPlantFrames = 40;
+constexpr int kPlantTolerance = 10;  // frames
+
+struct Args {
+  std::vector<int> sizes = {1000, 10000, 100000};
+  int queries = 100;
+  uint64_t seed = 1;
+  fs::path dir = "/tmp/mocapdb_growbench";
+  double budget_min = 25;
+  int partial = 1000;
+  int partial_queries = 100;
+  int slow_queries = 100;
+  int all_measures_at = 10000;
+  int stream_exact_above = 50000;
+  bool keep = false;
+};
+
+double CpuSeconds() {
+  timespec ts;
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+  return ts.tv_sec + ts.tv_nsec * 1e-9;
+}
+
+double Seconds(Clock::time_point a, Clock::time_point b) {
+  return std::chrono::duration<double>(b - a).count();
+}
+
+double Percentile(std::vector<double> v, double p) {
+  if (v.empty()) return 0;
+  std::sort(v.begin(), v.end());
+  const size_t i = std::min(v.size() - 1, static_cast<size_t>(p * (v.size() - 1) + 0.5));
+  return v[i];
+}
+
+double Median(const std::vector<double>& v) { return Percentile(v, 0.5); }
+
+// Resident memory of this process in MB (Linux /proc), for the cache discussion.
+double RssMb() {
+  std::ifstream status("/proc/self/status");
+  std::string line;
+  while (std::getline(status, line)) {
+    if (line.rfind("VmRSS:", 0) == 0) return std::atof(line.c_str() + 6) / 1024.0;
+  }
+  return 0;
+}
+
+double DiskMb(const fs::path& db) {
+  double bytes = 0;
+  for (const char* suffix : {"", "-wal", "-shm"}) {
+    std::error_code ec;
+    const auto size = fs::file_size(db.string() + suffix, ec);
+    if (!ec && std::strcmp(suffix, "-shm") != 0) bytes += static_cast<double>(size);
+  }
+  return bytes / 1e6;
+}
+
+// The clips and their labels, the pelvis joint.
+struct Clips {
+  std::vector<Motion> motions;
+  int pelvis = 1;
+};
+
+Clips LoadClips(const fs::path& data) {
+  Clips clips;
+  auto found = FindMotionFiles({data});
+  if (!found.ok()) return clips;
+  for (const auto& file : found->motions) {
+    auto m = ReadMotionFile(file);
+    if (!m.ok()) continue;
+    auto labels = LabelsFromPattern("{dataset}_{content}_{style}_{take}", file.stem().string());
+    if (labels.ok()) m->labels = *labels;
+    m->labels.erase("dataset");
+    m->labels.erase("take");
+    clips.motions.push_back(std::move(m).value());
+  }
+  if (!clips.motions.empty()) {
+    const int hips = clips.motions[0].skeleton.FindJoint("Hips");
+    if (hips > 0) clips.pelvis = hips;
+  }
+  return clips;
+}
+
+// --- Import through the CLI's path -----------------------------------------------------------
+
+struct Item {
+  Status status;
+  Motion motion;
+  std::string hash;
+  StoredPreparation row;
+};
+
+struct ImportStats {
+  int64_t attempted = 0;
+  int64_t stored = 0;
+  int64_t failed = 0;
+  double wall_s = 0;
+  double cpu_s = 0;
+  double put_s = 0;  // this thread inside Archive::Put
+  bool budget_hit = false;
+  std::string first_error;
+};
+
+std::string HashOf(const Motion& m) {
+  return ContentHash(std::string_view(reinterpret_cast<const char*>(m.channels.data()),
+                                      m.channels.size() * sizeof(double)));
+}
+
+// Makes items [from, to) with `make` on worker threads and stores them in order on this thread,
+// at most 2 x workers items in memory (the CLI's ParseInOrder). Stops taking new items once
+// `budget_s` of wall time has passed.
+template <typename Make>
+ImportStats ImportRange(Archive* archive, const sql::CurrentConfig& config, int64_t from,
+                        int64_t to, double budget_s, Make make,
+                        std::vector<int64_t>* stored_ids = nullptr) {
+  ImportStats stats;
+  const auto t0 = Clock::now();
+  const double c0 = CpuSeconds();
+  const int jobs = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  const size_t window = static_cast<size_t>(jobs) * 2;
+  std::map<int64_t, Item> ready;
+  std::mutex mu;
+  std::condition_variable cv;
+  int64_t next = from, consumed = from, end = to;
+  auto worker = [&] {
+    for (;;) {
+      int64_t i;
+      {
+        std::unique_lock lock(mu);
+        cv.wait(lock,
+                [&] { return next >= end || next < consumed + static_cast<int64_t>(window); });
+        if (next >= end) return;
+        i = next++;
+      }
+      Item item;
+      item.motion = make(i);
+      item.hash = HashOf(item.motion);
+      auto prepared = sql::PrepareForStorage(item.motion, config.config, config.stored.id);
+      if (prepared.ok()) {
+        item.row = std::move(prepared->row);
+      } else {
+        item.status = prepared.status();
+      }
+      {
+        std::lock_guard lock(mu);
+        ready.emplace(i, std::move(item));
+      }
+      cv.notify_all();
+    }
+  };
+  std::vector<std::thread> threads;
+  for (int t = 0; t < jobs; ++t) threads.emplace_back(worker);
+  for (int64_t i = from;; ++i) {
+    Item item;
+    {
+      std::unique_lock lock(mu);
+      if (i >= end) break;
+      cv.wait(lock, [&] { return ready.count(i) > 0; });
+      item = std::move(ready[i]);
+      ready.erase(i);
+      consumed = i + 1;
+      if (!stats.budget_hit && Seconds(t0, Clock::now()) > budget_s) {
+        stats.budget_hit = true;
+        end = std::max(next, i + 1);  // finish what the workers already took
+      }
+    }
+    cv.notify_all();
+    ++stats.attempted;
+    Status status = item.status;
+    if (status.ok()) {
+      const auto p0 = Clock::now();
+      auto put = archive->Put(item.motion, item.hash, item.row);
+      stats.put_s += Seconds(p0, Clock::now());
+      if (put.ok()) {
+        ++stats.stored;
+        if (stored_ids) stored_ids->push_back(put->id);
+      } else {
+        status = put.status();
+      }
+    }
+    if (!status.ok()) {
+      ++stats.failed;
+      if (stats.first_error.empty()) stats.first_error = std::string(status.message());
+    }
+  }
+  for (auto& t : threads) t.join();
+  stats.wall_s = Seconds(t0, Clock::now());
+  stats.cpu_s = CpuSeconds() - c0;
+  return stats;
+}
+
+// --- Queries ---------------------------------------------------------------------------------
+
+struct QueryRun {
+  std::vector<double> wall_ms, cpu_ms, filter_ms, coarse_ms, rerank_ms;
+  std::vector<std::vector<int64_t>> hits;  // per query, best first
+  double candidates = 0;                   // mean motions scored
+  int errors = 0;
+  std::string first_error;
+};
+
+QueryRun RunQueries(sql::SearchSession* session, const std::vector<Motion>& queries,
+                    const sql::QueryOptions& options, size_t limit) {
+  QueryRun run;
+  const size_t n = std::min(limit, queries.size());
+  for (size_t i = 0; i < n; ++i) {
+    const auto t0 = Clock::now();
+    const double c0 = CpuSeconds();
+    auto r = session->Query(queries[i], options);
+    run.cpu_ms.push_back((CpuSeconds() - c0) * 1e3);
+    run.wall_ms.push_back(Seconds(t0, Clock::now()) * 1e3);
+    std::vector<int64_t> ids;
+    if (r.ok()) {
+      for (const auto& h : r->hits) ids.push_back(h.motion_id);
+      run.filter_ms.push_back(r->timing.filter_ms);
+      run.coarse_ms.push_back(r->timing.coarse_ms);
+      run.rerank_ms.push_back(r->timing.rerank_ms);
+      run.candidates += r->candidates;
+    } else {
+      ++run.errors;
+      if (run.first_error.empty()) run.first_error = std::string(r.status().message());
+    }
+    run.hits.push_back(std::move(ids));
+  }
+  if (n > 0) run.candidates /= static_cast<double>(n);
+  return run;
+}
+
+double RecallAt(const std::vector<std::vector<int64_t>>& truth,
+                const std::vector<std::vector<int64_t>>& got) {
+  double sum = 0;
+  const size_t n = std::min(truth.size(), got.size());
+  for (size_t q = 0; q < n; ++q) {
+    if (truth[q].empty()) {
+      sum += 1;
+      continue;
+    }
+    int hit = 0;
+    for (int64_t id : truth[q]) {
+      hit += std::count(got[q].begin(), got[q].end(), id) > 0 ? 1 : 0;
+    }
+    sum += static_cast<double>(hit) / static_cast<double>(truth[q].size());
+  }
+  return n > 0 ? sum / static_cast<double>(n) : 0;
+}
+
+// The exhaustive top-k of every query, streaming the stored rows `chunk` motions at a time
+// (memory O(chunk), not O(archive)); ties by id as in SearchSession. Wall seconds in *seconds.
+std::vector<std::vector<int64_t>> StreamedExact(const Archive& archive,
+                                                const sql::CurrentConfig& config,
+                                                const std::vector<Motion>& queries, size_t limit,
+                                                engine::Measure measure, double* seconds) {
+  const auto t0 = Clock::now();
+  const size_t nq = std::min(limit, queries.size());
+  std::vector<engine::Prepared> prepared;
+  for (size_t q = 0; q < nq; ++q)
+    prepared.push_back(*engine::Prepare(queries[q], config.config.prepare));
+  std::vector<std::vector<std::pair<double, int64_t>>> best(nq);
+  auto all = archive.ListIds();
+  const std::vector<int64_t> ids = all.ok() ? *all : std::vector<int64_t>{};
+  constexpr size_t kChunk = 2000;
+  for (size_t at = 0; at < ids.size(); at += kChunk) {
+    std::vector<int64_t> chunk(ids.begin() + at, ids.begin() + std::min(ids.size(), at + kChunk));
+    auto rows = archive.LoadPreparations(config.stored.id, &chunk, true);
+    if (!rows.ok()) break;
+    std::vector<engine::Prepared> decoded;
+    std::vector<int64_t> row_ids;
+    for (const auto& row : *rows) {
+      auto p = engine::DecodePrepared(row.sequences);
+      if (!p.ok()) continue;
+      decoded.push_back(std::move(p).value());
+      row_ids.push_back(row.motion_id);
+    }
+    std::vector<const engine::FeatureSequence*> ptrs;
+    for (const auto& p : decoded) ptrs.push_back(&engine::SequenceFor(p, measure));
+    for (size_t q = 0; q < nq; ++q) {
+      const auto scores = engine::ScoreBatch(measure, engine::SequenceFor(prepared[q], measure),
+                                             ptrs, engine::ScoreOptions{}, 0);
+      auto& b = best[q];
+      for (size_t i = 0; i < scores.size(); ++i) b.emplace_back(scores[i].score, row_ids[i]);
+      std::sort(b.begin(), b.end(), [](const auto& x, const auto& y) {
+        return x.first != y.first ? x.first > y.first : x.second < y.second;
+      });
+      if (b.size() > static_cast<size_t>(kTopK)) b.resize(kTopK);
+    }
+  }
+  std::vector<std::vector<int64_t>> out(nq);
+  for (size_t q = 0; q < nq; ++q) {
+    for (const auto& [score, id] : best[q]) out[q].push_back(id);
+  }
+  *seconds = Seconds(t0, Clock::now());
+  return out;
+}
+
+// Fraction of top-k hits whose content label equals the query's.
+double ContentPrecision(sql::SearchSession* session, const std::vector<Motion>& queries,
+                        const std::vector<std::vector<int64_t>>& hits) {
+  double sum = 0;
+  int count = 0;
+  for (size_t q = 0; q < hits.size(); ++q) {
+    const auto want = queries[q].labels.find("content");
+    if (want == queries[q].labels.end()) continue;
+    for (int64_t id : hits[q]) {
+      auto info = session->archive().Info(id);
+      if (!info.ok()) continue;
+      const auto got = info->labels.find("content");
+      sum += got != info->labels.end() && got->second == want->second ? 1 : 0;
+      ++count;
+    }
+  }
+  return count > 0 ? sum / count : 0;
+}
+
+std::string Fmt(const char* format, double a, double b) {
+  char buf[64];
+  std::snprintf(buf, sizeof(buf), format, a, b);
+  return buf;
+}
+
+void PrintRun(const char* label, const QueryRun& run, const std::string& recall) {
+  std::printf(
+      "  %-22s wall med %8.2f p95 %8.2f | cpu med %8.2f p95 %8.2f | filter %.2f coarse "
+      "%.2f rerank %.2f | scored %.0f | recall@10 %s%s\n",
+      label, Median(run.wall_ms), Percentile(run.wall_ms, 0.95), Median(run.cpu_ms),
+      Percentile(run.cpu_ms, 0.95), Median(run.filter_ms), Median(run.coarse_ms),
+      Median(run.rerank_ms), run.candidates, recall.c_str(),
+      run.errors ? (" ERRORS: " + run.first_error).c_str() : "");
+}
+
+// One row of the final table.
+struct SizeRow {
+  int64_t motions = 0;
+  double import_rate = 0, cpu_per_motion_ms = 0, put_share = 0;
+  double update_ms = 0;
+  std::string update_source;
+  double build_ms = 0, reopen_ms = 0, disk_mb = 0;
+  double coarse_cold_med = 0, coarse_warm_med = 0, coarse_warm_p95 = 0, coarse_cpu_med = 0;
+  double exact_med = -1, exact_p95 = -1;
+  double recall = 0, precision = 0;
+  double rss_mb = 0;
+};
+
+SizeRow MeasureSize(const fs::path& path, int64_t motions, const ImportStats& import,
+                    const std::vector<Motion>& queries, const Args& args) {
+  SizeRow row;
+  row.motions = motions;
+  row.import_rate = import.stored / std::max(1e-9, import.wall_s);
+  row.cpu_per_motion_ms = 1e3 * import.cpu_s / std::max<int64_t>(1, import.attempted);
+  row.put_share = import.put_s / std::max(1e-9, import.wall_s);
+
+  // The index update of the import path.
+  {
+    auto archive = Archive::Open(path, {});
+    const auto t0 = Clock::now();
+    auto session = sql::SearchSession::Open(std::move(archive).value(), {});
+    row.update_ms = Seconds(t0, Clock::now()) * 1e3;
+    if (!session.ok()) {
+      std::printf("  session open failed: %s\n", std::string(session.status().message()).c_str());
+      return row;
+    }
+    row.update_source = sql::IndexSourceName(session->index_source());
+    if (!session->index_note().empty()) row.update_source += " (" + session->index_note() + ")";
+    // A fresh FLANN build over the stored summaries.
+    const sql::CurrentConfig config{session->configuration(), session->config()};
+    auto rows = session->archive().LoadPreparations(config.stored.id, nullptr, false);
+    if (rows.ok() && !rows->empty()) {
+      std::vector<int64_t> ids;
+      Eigen::MatrixXf points(static_cast<int>(rows->size()),
+                             static_cast<int>((*rows)[0].summary.size()));
+      for (size_t i = 0; i < rows->size(); ++i) {
+        ids.push_back((*rows)[i].motion_id);
+        points.row(static_cast<int>(i)) =
+            Eigen::Map<const Eigen::RowVectorXf>((*rows)[i].summary.data(), points.cols());
+      }
+      const auto b0 = Clock::now();
+      auto built = engine::CoarseIndex::Build(std::move(ids), std::move(points), {});
+      row.build_ms = Seconds(b0, Clock::now()) * 1e3;
+    }
+  }
+  row.disk_mb = DiskMb(path);  // every connection closed: checkpointed
+
+  auto archive = Archive::Open(path, {});
+  const auto t0 = Clock::now();
+  auto session = sql::SearchSession::Open(std::move(archive).value(), {});
+  row.reopen_ms = Seconds(t0, Clock::now()) * 1e3;
+  const sql::CurrentConfig config{session->configuration(), session->config()};
+  std::printf(
+      "  index update on open: %.0f ms (%s); fresh FLANN build: %.0f ms; reopen (%s): "
+      "%.0f ms; disk %.1f MB\n",
+      row.update_ms, row.update_source.c_str(), row.build_ms,
+      sql::IndexSourceName(session->index_source()), row.reopen_ms, row.disk_mb);
+
+  const bool stream = motions > args.stream_exact_above;
+  std::vector<engine::Measure> measures = {engine::Measure::kAltk};
+  if (motions == args.all_measures_at) {
+    measures.push_back(engine::Measure::kDtw);
+    measures.push_back(engine::Measure::kAmss);
+  }
+  for (engine::Measure measure : measures) {
+    const bool altk = measure == engine::Measure::kAltk;
+    const size_t limit = altk ? queries.size() : static_cast<size_t>(args.slow_queries);
+    std::printf("  %s, %zu top-10 queries (ms):\n",
+                std::string(engine::MeasureName(measure)).c_str(), std::min(limit, queries.size()));
+    sql::QueryOptions coarse;
+    coarse.measure = measure;
+    coarse.k = kTopK;
+    const QueryRun cold = RunQueries(&*session, queries, coarse, limit);
+    std::vector<std::vector<int64_t>> truth;
+    QueryRun exact_run;
+    double stream_s = 0;
+    if (stream) {
+      truth = StreamedExact(session->archive(), config, queries, limit, measure, &stream_s);
+    } else {
+      sql::QueryOptions exact = coarse;
+      exact.exact = true;
+      exact_run = RunQueries(&*session, queries, exact, limit);
+      truth = exact_run.hits;
+    }
+    const QueryRun warm = RunQueries(&*session, queries, coarse, limit);
+    const double recall = RecallAt(truth, warm.hits);
+    char rtext[32];
+    std::snprintf(rtext, sizeof(rtext), "%.3f", recall);
+    PrintRun("coarse, cold cache", cold, rtext);
+    if (!stream) PrintRun("exact", exact_run, "1 (ref)");
+    PrintRun("coarse, warm cache", warm, rtext);
+    if (stream) {
+      std::printf("  exact reference streamed in chunks: %.1f s for %zu queries (%.0f ms each)\n",
+                  stream_s, truth.size(), 1e3 * stream_s / std::max<size_t>(1, truth.size()));
+    } else if (altk && queries.size() >= 10) {
+      // Check the streamed reference against the session's exact answer on a few queries.
+      double s = 0;
+      const auto streamed = StreamedExact(session->archive(), config, queries, 10, measure, &s);
+      int same = 0;
+      for (size_t q = 0; q < streamed.size(); ++q) same += streamed[q] == truth[q] ? 1 : 0;
+      std::printf(
+          "  streamed exact reference agrees with exact=true on %d/%zu queries (%.0f ms "
+          "each)\n",
+          same, streamed.size(), 1e3 * s / streamed.size());
+    }
+    if (altk) {
+      row.coarse_cold_med = Median(cold.wall_ms);
+      row.coarse_warm_med = Median(warm.wall_ms);
+      row.coarse_warm_p95 = Percentile(warm.wall_ms, 0.95);
+      row.coarse_cpu_med = Median(warm.cpu_ms);
+      if (!stream) {
+        row.exact_med = Median(exact_run.wall_ms);
+        row.exact_p95 = Percentile(exact_run.wall_ms, 0.95);
+      }
+      row.recall = recall;
+      row.precision = ContentPrecision(&*session, queries, warm.hits);
+      std::printf("  content precision@10 (coarse): %.3f\n", row.precision);
+    }
+  }
+  row.rss_mb = RssMb();
+  std::printf("  resident memory after the queries: %.0f MB\n", row.rss_mb);
+  return row;
+}
+
+// --- Partial matching ------------------------------------------------------------------------
+
+struct LongMotion {
+  Motion motion;
+  std::vector<Piece> pieces;
+};
+
+LongMotion MakeLong(const Clips& clips, int64_t index, uint64_t seed) {
+  LongMotion out;
+  bench::Rng rng(bench::SeedFor(kLongStream ^ (seed << 8), static_cast<uint64_t>(index)));
+  const int count = 5 + rng.Below(6);
+  out.motion.name = "long-" + std::to_string(index);
+  for (int p = 0; p < count; ++p) {
+    const int clip = rng.Below(static_cast<int>(clips.motions.size()));
+    const auto copy = bench::PerturbClip(clips.motions[clip], {}, rng.Uniform() * 1e18,
+                                         std::to_string(index) + "." + std::to_string(p));
+    out.pieces.push_back(bench::AppendClip(&out.motion, copy.motion, clips.pelvis, clip));
+  }
+  out.motion.name = "long-" + std::to_string(index);
+  out.motion.source.clear();
+  out.motion.labels = {{"kind", "long"}, {"pieces", std::to_string(count)}};
+  return out;
+}
+
+void PartialRun(const Clips& clips, const Args& args) {
+  std::printf(
+      "\n== partial matching: %d long motions (5-10 perturbed clips each), planted "
+      "%d-frame segments\n",
+      args.partial, kPlantFrames);
+  const fs::path path = args.dir / "partial.mocapdb";
+  for (const char* s : {"", "-wal", "-shm"}) fs::remove(path.string() + s);
+  OpenOptions create;
+  create.create_if_missing = true;
+  std::vector<int64_t> ids;
+  ImportStats import;
+  double junction_gap_cm = 0;
+  {
+    Archive archive = std::move(Archive::Open(path, create)).value();
+    const sql::CurrentConfig config = *sql::EnsureCurrentConfiguration(&archive, true);
+    import = ImportRange(
+        &archive, config, 0, args.partial, args.budget_min * 60,
+        [&](int64_t i) { return MakeLong(clips, i, args.seed).motion;
+  }, &ids);
+}
+{
+  // The joins: the pelvis must carry on (ground plane) from one piece to the next.
+  const LongMotion sample = MakeLong(clips, 0, args.seed);
+  for (size_t p = 1; p < sample.pieces.size(); ++p) {
+    const int a = sample.pieces[p].first_frame - 1, b = a + 1, j = 3 * clips.pelvis;
+    const double dx = sample.motion.positions(b, j) - sample.motion.positions(a, j);
+    const double dz = sample.motion.positions(b, j + 2) - sample.motion.positions(a, j + 2);
+    junction_gap_cm = std::max(junction_gap_cm, std::hypot(dx, dz));
+  }
+}
+double open_ms = 0;
+{
+  // The import path's index build, then every connection closes (checkpoint) for the size.
+  const auto t0 = Clock::now();
+  auto first = sql::SearchSession::Open(std::move(Archive::Open(path, {})).value(), {});
+  open_ms = Seconds(t0, Clock::now()) * 1e3;
+  if (!first.ok()) {
+    std::printf("  open failed: %s\n", std::string(first.status().message()).c_str());
+    return;
+  }
+}
+std::printf(
+    "  import: %lld motions in %.1f s (%.1f motions/s, cpu %.1f s), failed %lld %s; "
+    "index build on open %.0f ms; disk %.1f MB; largest pelvis step at a join "
+    "(sample): %.1f cm\n",
+    static_cast<long long>(import.stored), import.wall_s,
+    import.stored / std::max(1e-9, import.wall_s), import.cpu_s,
+    static_cast<long long>(import.failed), import.first_error.c_str(), open_ms, DiskMb(path),
+    junction_gap_cm);
+auto session = sql::SearchSession::Open(std::move(Archive::Open(path, {})).value(), {});
+if (!session.ok()) {
+  std::printf("  open failed: %s\n", std::string(session.status().message()).c_str());
+  return;
+}
+
+// Planted queries: a random stored long motion, a random piece of >= 40 frames, a random
+// start inside it; the 40 frames with fresh 0.3 cm jitter of every joint (positions only:
+// a query clip is never stored).
+struct Plant {
+  Motion clip;
+  int64_t id;
+  int start;
+  int source_clip;
+};
+std::vector<Plant> plants;
+std::map<int64_t, std::vector<Piece>> pieces_of;  // by motion id, for the source-clip check
+bench::Rng rng(bench::SeedFor(kPlantStream, args.seed));
+for (int q = 0; q < args.partial_queries && !ids.empty(); ++q) {
+  const int64_t index = rng.Below(static_cast<int>(ids.size()));
+  const LongMotion lm = MakeLong(clips, index, args.seed);
+  std::vector<const Piece*> fit;
+  for (const Piece& p : lm.pieces) {
+    if (p.last_frame - p.first_frame + 1 >= kPlantFrames) fit.push_back(&p);
+  }
+  if (fit.empty()) continue;
+  const Piece& piece = *fit[rng.Below(static_cast<int>(fit.size()))];
+  const int start =
+      piece.first_frame + rng.Below(piece.last_frame - piece.first_frame + 2 - kPlantFrames);
+  auto clip = SliceFrames(lm.motion, start, start + kPlantFrames - 1);
+  for (int f = 0; f < clip->frame_count; ++f) {
+    for (int c = 0; c < clip->positions.cols(); ++c) {
+      clip->positions(f, c) += static_cast<float>(0.3 * rng.Normal());
+    }
+  }
+  plants.push_back({std::move(clip).value(), ids[index], start, piece.source_clip});
+}
+// Pieces of every motion that appears in a result (regenerated on demand; deterministic).
+auto pieces_for = [&](int64_t id) -> const std::vector<Piece>& {
+  auto it = pieces_of.find(id);
+  if (it != pieces_of.end()) return it->second;
+  const auto pos = std::find(ids.begin(), ids.end(), id);
+  std::vector<Piece> pieces;
+  if (pos != ids.end()) pieces = MakeLong(clips, pos - ids.begin(), args.seed).pieces;
+  return pieces_of.emplace(id, std::move(pieces)).first->second;
+};
+
+std::printf("  %-6s %7s %9s %9s %9s %9s %11s %12s %12s\n", "measure", "queries", "wall_med",
+            "wall_p95", "cpu_med", "cpu_p95", "planted@1", "planted@10", "same_clip@1");
+for (engine::Measure measure :
+     {engine::Measure::kAltk, engine::Measure::kDtw, engine::Measure::kAmss}) {
+  const size_t limit = measure == engine::Measure::kAltk
+                           ? plants.size()
+                           : std::min(plants.size(), static_cast<size_t>(args.slow_queries));
+  std::vector<double> wall, cpu;
+  int at1 = 0, at10 = 0, same = 0;
+  for (size_t q = 0; q < limit; ++q) {
+    sql::QueryOptions options;
+    options.measure = measure;
+    options.k = kTopK;
+    options.partial = true;
+    const auto t0 = Clock::now();
+    const double c0 = CpuSeconds();
+    auto r = session->Query(plants[q].clip, options);
+    cpu.push_back((CpuSeconds() - c0) * 1e3);
+    wall.push_back(Seconds(t0, Clock::now()) * 1e3);
+    if (!r.ok() || r->hits.empty()) continue;
+    for (size_t h = 0; h < r->hits.size(); ++h) {
+      const auto& hit = r->hits[h];
+      const bool right = hit.motion_id == plants[q].id &&
+                         std::abs(hit.score.start_frame - plants[q].start) <= kPlantTolerance;
+      if (right) {
+        at1 += h == 0 ? 1 : 0;
+        ++at10;
+        break;
+      }
+    }
+    const auto& top = r->hits[0];
+    const int mid = (top.score.start_frame + top.score.end_frame) / 2;
+    for (const Piece& p : pieces_for(top.motion_id)) {
+      if (mid >= p.first_frame && mid <= p.last_frame) {
+        same += p.source_clip == plants[q].source_clip ? 1 : 0;
+        break;
+      }
+    }
+  }
+  const double n = std::max<size_t>(1, limit);
+  std::printf("  %-6s %7zu %9.1f %9.1f %9.1f %9.1f %11.2f %12.2f %12.2f\n",
+              std::string(engine::MeasureName(measure)).c_str(), limit, Median(wall),
+              Percentile(wall, 0.95), Median(cpu), Percentile(cpu, 0.95), at1 / n, at10 / n,
+              same / n);
+}
+}  // namespace
+
+Args ParseArgs(int argc, char** argv) {
+  Args args;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    auto value = [&](const char* key) -> std::optional<std::string> {
+      const std::string prefix = std::string(key) + "=";
+      if (a.rfind(prefix, 0) == 0) return a.substr(prefix.size());
+      return std::nullopt;
+    };
+    if (auto v = value("--sizes")) {
+      args.sizes.clear();
+      size_t at = 0;
+      while (at < v->size()) {
+        const size_t comma = v->find(',', at);
+        args.sizes.push_back(std::atoi(v->substr(at, comma - at).c_str()));
+        at = comma == std::string::npos ? v->size() : comma + 1;
+      }
+    } else if (auto v = value("--queries")) {
+      args.queries = std::atoi(v->c_str());
+    } else if (auto v = value("--seed")) {
+      args.seed = std::strtoull(v->c_str(), nullptr, 10);
+    } else if (auto v = value("--dir")) {
+      args.dir = *v;
+    } else if (auto v = value("--budget-min")) {
+      args.budget_min = std::atof(v->c_str());
+    } else if (auto v = value("--partial")) {
+      args.partial = std::atoi(v->c_str());
+    } else if (auto v = value("--partial-queries")) {
+      args.partial_queries = std::atoi(v->c_str());
+    } else if (auto v = value("--slow-queries")) {
+      args.slow_queries = std::atoi(v->c_str());
+    } else if (auto v = value("--all-measures-at")) {
+      args.all_measures_at = std::atoi(v->c_str());
+    } else if (auto v = value("--stream-exact-above")) {
+      args.stream_exact_above = std::atoi(v->c_str());
+    } else if (a == "--keep") {
+      args.keep = true;
+    } else {
+      std::fprintf(stderr, "growing_archive_bench: unknown argument %s\n", a.c_str());
+      std::exit(2);
+    }
+  }
+  std::sort(args.sizes.begin(), args.sizes.end());
+  return args;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  const Args args = ParseArgs(argc, argv);
+  const fs::path data = fs::path(MOCAPDB_SHARED_DATA) / "bandai-namco-1" / "data";
+  if (!fs::is_directory(data)) {
+    std::printf("skipped: %s not found\n", data.c_str());
+    return 0;
+  }
+  const Clips clips = LoadClips(data);
+  if (clips.motions.empty()) {
+    std::printf("no clips could be read from %s\n", data.c_str());
+    return 1;
+  }
+  std::printf("%zu Bandai Namco clips; %u hardware threads; seed %llu; archive in %s\n",
+              clips.motions.size(), std::thread::hardware_concurrency(),
+              static_cast<unsigned long long>(args.seed), args.dir.c_str());
+  fs::create_directories(args.dir);
+  const int64_t n_clips = static_cast<int64_t>(clips.motions.size());
+  const bench::PerturbOptions perturb;
+  auto make_copy = [&](int64_t i) {
+    return bench::PerturbClip(clips.motions[i % n_clips], perturb,
+                              bench::SeedFor(kArchiveStream ^ (args.seed << 8), i),
+                              std::to_string(i))
+        .motion;
+  };
+  std::vector<Motion> queries;
+  for (int q = 0; q < args.queries; ++q) {
+    bench::Rng pick(bench::SeedFor(kQueryStream ^ (args.seed << 8), q));
+    const int clip = pick.Below(static_cast<int>(n_clips));
+    queries.push_back(
+        bench::PerturbClip(clips.motions[clip], perturb,
+                           bench::SeedFor(kQueryStream ^ (args.seed << 8), 1000000 + q),
+                           "q" + std::to_string(q))
+            .motion);
+  }
+
+  std::vector<SizeRow> rows;
+  if (!args.sizes.empty() && args.sizes.back() > 0) {
+    const fs::path path = args.dir / "growing.mocapdb";
+    for (const char* s : {"", "-wal", "-shm"}) fs::remove(path.string() + s);
+    OpenOptions create;
+    create.create_if_missing = true;
+    int64_t have = 0;
+    for (int size : args.sizes) {
+      std::printf("\n== %d motions\n", size);
+      ImportStats import;
+      {
+        Archive archive = std::move(Archive::Open(path, create)).value();
+        const sql::CurrentConfig config = *sql::EnsureCurrentConfiguration(&archive, true);
+        import = ImportRange(&archive, config, have, size, args.budget_min * 60, make_copy);
+        have = archive.motion_count();
+      }
+      std::printf(
+          "  import %lld motions: %.1f s wall, %.1f s cpu (%.1f motions/s; Put %.0f %% "
+          "of wall), failed %lld%s%s\n",
+          static_cast<long long>(import.stored), import.wall_s, import.cpu_s,
+          import.stored / std::max(1e-9, import.wall_s),
+          100 * import.put_s / std::max(1e-9, import.wall_s), static_cast<long long>(import.failed),
+          import.first_error.empty() ? "" : (": " + import.first_error).c_str(),
+          import.budget_hit ? " -- time budget reached, archive stops here" : "");
+      rows.push_back(MeasureSize(path, have, import, queries, args));
+      if (import.budget_hit) break;
+    }
+    if (!args.keep) {
+      for (const char* s : {"", "-wal", "-shm"}) fs::remove(path.string() + s);
+    }
+  }
+  if (args.partial > 0) PartialRun(clips, args);
+
+  std::printf("\n== summary (A-LTK, top-10, %d queries; ms are medians unless p95)\n",
+              args.queries);
+  std::printf("%8s %9s %8s %6s %10s %9s %9s %9s %9s %9s %9s %9s %9s %8s %7s\n", "motions",
+              "import/s", "cpu_ms/m", "put%", "update_ms", "build_ms", "disk_MB", "cold_ms",
+              "warm_ms", "warm_p95", "cpu_ms", "exact_ms", "exact_p95", "recall", "prec");
+  for (const SizeRow& r : rows) {
+    std::printf(
+        "%8lld %9.1f %8.1f %6.0f %10.0f %9.0f %9.1f %9.2f %9.2f %9.2f %9.2f %9s %9s "
+        "%8.3f %7.3f\n",
+        static_cast<long long>(r.motions), r.import_rate, r.cpu_per_motion_ms, 100 * r.put_share,
+        r.update_ms, r.build_ms, r.disk_mb, r.coarse_cold_med, r.coarse_warm_med, r.coarse_warm_p95,
+        r.coarse_cpu_med, r.exact_med < 0 ? "stream" : Fmt("%.1f", r.exact_med, 0).c_str(),
+        r.exact_p95 < 0 ? "stream" : Fmt("%.1f", r.exact_p95, 0).c_str(), r.recall, r.precision);
+  }
+  if (!args.keep) fs::remove_all(args.dir);
+  return 0;
+}
