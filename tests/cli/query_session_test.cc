@@ -1,0 +1,377 @@
+// Tests of the search pipeline (sql/search_session.h) on a small generated archive: the demo
+// motions (cli/demo_motions.h, 4 contents x 4 styles x 5 takes = 80 motions) imported through the
+// archive API with their prepared rows. Checks exact ranks and scores against
+// engine::ScoreSequences on the same prepared sequences, filters leaving zero, one or all motions,
+// coarse == exact when the candidates cover the archive, stale configurations and reindex, index
+// persistence across reopen and after add/remove (fingerprints), a corrupted index blob, partial
+// queries, and the error messages. Lives in tests/cli because it uses the CLI's demo generator.
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <map>
+
+#include "cli/demo_motions.h"
+#include "engine/prepared_codec.h"
+#include "engine/scorer.h"
+#include "sql/configuration.h"
+#include "sql/search_session.h"
+#include "storage/archive.h"
+#include "tests/testing/run_command.h"
+#include "tests/testing/status_matchers.h"
+
+namespace mocapdb {
+namespace {
+
+using testing::IsOk;
+using testing::StatusIs;
+
+class QuerySessionTest : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    demo_ = new std::vector<cli::DemoMotion>(cli::MakeDemoMotions(1, 5));
+  }
+  static void TearDownTestSuite() {
+    delete demo_;
+    demo_ = nullptr;
+  }
+
+  void SetUp() override {
+    path_ = dir_ / "demo.mocapdb";
+    OpenOptions create;
+    create.create_if_missing = true;
+    MOCAPDB_ASSERT_OK_AND_ASSIGN(Archive archive, Archive::Open(path_, create));
+    MOCAPDB_ASSERT_OK_AND_ASSIGN(sql::CurrentConfig config,
+                                 sql::EnsureCurrentConfiguration(&archive, true));
+    EXPECT_EQ(config.config, sql::DefaultSearchConfig());
+    for (const cli::DemoMotion& d : *demo_) {
+      Motion m = d.motion;
+      m.labels = {{"content", d.content}, {"style", d.style}, {"take", std::to_string(d.take)}};
+      MOCAPDB_ASSERT_OK_AND_ASSIGN(sql::PreparedForStorage p,
+                                   sql::PrepareForStorage(m, config.config, config.stored.id));
+      MOCAPDB_ASSERT_OK_AND_ASSIGN(PutResult put, archive.Put(m, m.name, p.row));
+      ids_[m.name] = put.id;
+      // What the session will compare: the stored bytes, decoded.
+      MOCAPDB_ASSERT_OK_AND_ASSIGN(prepared_[put.id], engine::DecodePrepared(p.row.sequences));
+    }
+  }
+
+  Result<sql::SearchSession> Open(bool writable = true) {
+    OpenOptions options;
+    options.read_only = !writable;
+    MOCAPDB_ASSIGN_OR_RETURN(Archive archive, Archive::Open(path_, options));
+    sql::SessionOptions session;
+    session.writable = writable;
+    return sql::SearchSession::Open(std::move(archive), session);
+  }
+
+  // The exhaustive answer computed here with the engine directly.
+  std::vector<std::pair<int64_t, double>> Expected(engine::Measure measure, int64_t query, int k) {
+    std::vector<std::pair<int64_t, double>> all;
+    for (const auto& [id, p] : prepared_) {
+      if (id == query) continue;
+      const engine::MatchScore s =
+          engine::ScoreSequences(measure, engine::SequenceFor(prepared_[query], measure),
+                                 engine::SequenceFor(p, measure), engine::ScoreOptions{});
+      all.emplace_back(id, s.score);
+    }
+    std::sort(all.begin(), all.end(), [](const auto& a, const auto& b) {
+      return a.second != b.second ? a.second > b.second : a.first < b.first;
+    });
+    all.resize(std::min<size_t>(all.size(), k));
+    return all;
+  }
+
+  static std::vector<cli::DemoMotion>* demo_;
+  mocapdb::testing::TempDir dir_;
+  std::filesystem::path path_;
+  std::map<std::string, int64_t> ids_;
+  std::map<int64_t, engine::Prepared> prepared_;
+};
+
+std::vector<cli::DemoMotion>* QuerySessionTest::demo_ = nullptr;
+
+TEST_F(QuerySessionTest, ExactRanksAndScoresEqualTheEngineScorer) {
+  MOCAPDB_ASSERT_OK_AND_ASSIGN(sql::SearchSession session, Open());
+  EXPECT_EQ(session.motion_count(), 80);
+  EXPECT_EQ(session.missing(), 0);
+  EXPECT_EQ(session.pose_dims(), 3 * 21);
+  const int64_t query = ids_.at("demo_walk_normal_001");
+  for (engine::Measure measure :
+       {engine::Measure::kAltk, engine::Measure::kDtw, engine::Measure::kAmss}) {
+    SCOPED_TRACE(std::string(engine::MeasureName(measure)));
+    sql::QueryOptions q;
+    q.measure = measure;
+    q.k = 5;
+    q.exact = true;
+    MOCAPDB_ASSERT_OK_AND_ASSIGN(sql::SearchResult r, session.QueryStored(query, -1, -1, q));
+    EXPECT_FALSE(r.coarse_used);
+    EXPECT_EQ(r.passed_filter, 79);
+    EXPECT_EQ(r.candidates, 79);
+    const auto expected = Expected(measure, query, 5);
+    ASSERT_EQ(r.hits.size(), 5u);
+    for (size_t i = 0; i < 5; ++i) {
+      EXPECT_EQ(r.hits[i].motion_id, expected[i].first) << "rank " << i + 1;
+      EXPECT_EQ(r.hits[i].score.score, expected[i].second) << "rank " << i + 1;
+    }
+    // Known nearest neighbours: the other walks.
+    for (size_t i = 0; i < 3; ++i) EXPECT_EQ(r.hits[i].labels.at("content"), "walk");
+  }
+}
+
+TEST_F(QuerySessionTest, FiltersLeavingZeroOneOrAllMotions) {
+  MOCAPDB_ASSERT_OK_AND_ASSIGN(sql::SearchSession session, Open());
+  const int64_t query = ids_.at("demo_squat_big_002");
+  sql::QueryOptions q;
+  q.k = 100;
+  q.where = "content = 'nothing'";
+  MOCAPDB_ASSERT_OK_AND_ASSIGN(sql::SearchResult none, session.QueryStored(query, -1, -1, q));
+  EXPECT_EQ(none.passed_filter, 0);
+  EXPECT_TRUE(none.hits.empty());
+  q.where = "name = 'demo_wave_big_001'";
+  MOCAPDB_ASSERT_OK_AND_ASSIGN(sql::SearchResult one, session.QueryStored(query, -1, -1, q));
+  ASSERT_EQ(one.hits.size(), 1u);
+  EXPECT_EQ(one.hits[0].motion_id, ids_.at("demo_wave_big_001"));
+  EXPECT_EQ(one.hits[0].name, "demo_wave_big_001");
+  EXPECT_EQ(one.hits[0].labels.at("style"), "big");
+  q.where = "";
+  MOCAPDB_ASSERT_OK_AND_ASSIGN(sql::SearchResult all, session.QueryStored(query, -1, -1, q));
+  EXPECT_EQ(all.hits.size(), 79u);  // everything but the query motion
+  q.where = "style = 'fast'";
+  q.k = 3;
+  MOCAPDB_ASSERT_OK_AND_ASSIGN(sql::SearchResult fast, session.QueryStored(query, -1, -1, q));
+  EXPECT_EQ(fast.passed_filter, 20);
+  for (const sql::SearchHit& hit : fast.hits) EXPECT_EQ(hit.labels.at("style"), "fast");
+}
+
+TEST_F(QuerySessionTest, CoarseEqualsExactWhenCandidatesCoverTheArchive) {
+  MOCAPDB_ASSERT_OK_AND_ASSIGN(sql::SearchSession session, Open());
+  for (const char* name : {"demo_walk_fast_003", "demo_punch_noisy_005"}) {
+    const int64_t query = ids_.at(name);
+    sql::QueryOptions q;
+    q.k = 5;
+    q.exact = true;
+    MOCAPDB_ASSERT_OK_AND_ASSIGN(sql::SearchResult exact, session.QueryStored(query, -1, -1, q));
+    q.exact = false;
+    q.candidates = 80;
+    MOCAPDB_ASSERT_OK_AND_ASSIGN(sql::SearchResult coarse, session.QueryStored(query, -1, -1, q));
+    EXPECT_TRUE(coarse.coarse_used);  // 79 passing > max(4k, 64)
+    EXPECT_EQ(coarse.candidates, 79);
+    ASSERT_EQ(coarse.hits.size(), exact.hits.size());
+    for (size_t i = 0; i < exact.hits.size(); ++i) {
+      EXPECT_EQ(coarse.hits[i].motion_id, exact.hits[i].motion_id);
+      EXPECT_EQ(coarse.hits[i].score.score, exact.hits[i].score.score);
+    }
+    q.candidates = 10;  // fewer candidates: each hit is still exactly scored
+    MOCAPDB_ASSERT_OK_AND_ASSIGN(sql::SearchResult few, session.QueryStored(query, -1, -1, q));
+    EXPECT_EQ(few.candidates, 10);
+    for (const sql::SearchHit& hit : few.hits) {
+      EXPECT_EQ(hit.score.score,
+                engine::ScoreSequences(engine::Measure::kAltk, prepared_[query].features,
+                                       prepared_[hit.motion_id].features, {})
+                    .score);
+    }
+  }
+}
+
+TEST_F(QuerySessionTest, StaleConfigurationIsRefusedUntilReindexed) {
+  int64_t first_config = 0;
+  {
+    MOCAPDB_ASSERT_OK_AND_ASSIGN(sql::SearchSession session, Open());
+    first_config = session.configuration().id;
+    sql::SearchConfig other = sql::DefaultSearchConfig();
+    other.prepare.keypoints.keep_fraction = 0.25;
+    MOCAPDB_ASSERT_OK_AND_ASSIGN(sql::CurrentConfig set,
+                                 sql::SetConfiguration(&session.archive(), other));
+    EXPECT_NE(set.stored.id, first_config);
+  }
+  MOCAPDB_ASSERT_OK_AND_ASSIGN(sql::SearchSession session, Open());
+  EXPECT_EQ(session.missing(), 80);
+  const int64_t query = ids_.at("demo_wave_normal_001");
+  EXPECT_THAT(
+      session.QueryStored(query, -1, -1, {}).status(),
+      StatusIs(StatusCode::kNotSupported,
+               "80 of 80 motions have no prepared sequences for the current configuration " +
+                   std::to_string(session.configuration().id) + ": run `mocapdb reindex " +
+                   path_.string() + "`"));
+  int64_t calls = 0;
+  sql::ReindexOptions reindex;
+  reindex.batch = 32;
+  reindex.progress = [&](int64_t done, int64_t total) {
+    ++calls;
+    EXPECT_EQ(total, 80);
+    EXPECT_LE(done, total);
+  };
+  MOCAPDB_ASSERT_OK_AND_ASSIGN(sql::ReindexReport report, session.Reindex(reindex));
+  EXPECT_EQ(report.prepared, 80);
+  EXPECT_EQ(report.up_to_date, 0);
+  EXPECT_TRUE(report.failures.empty());
+  EXPECT_EQ(report.index_points, 80);
+  EXPECT_EQ(calls, 3);  // 32 + 32 + 16
+  EXPECT_EQ(session.missing(), 0);
+  MOCAPDB_ASSERT_OK_AND_ASSIGN(sql::SearchResult r, session.QueryStored(query, -1, -1, {}));
+  EXPECT_EQ(r.hits.size(), 10u);
+  // Old configuration rows are kept (stale) and reused when switching back.
+  MOCAPDB_ASSERT_OK_AND_ASSIGN(auto old_rows,
+                               session.archive().LoadPreparations(first_config, nullptr, false));
+  EXPECT_EQ(old_rows.size(), 80u);
+  MOCAPDB_ASSERT_OK_AND_ASSIGN(
+      sql::CurrentConfig back,
+      sql::SetConfiguration(&session.archive(), sql::DefaultSearchConfig()));
+  EXPECT_EQ(back.stored.id, first_config);
+}
+
+TEST_F(QuerySessionTest, IndexPersistsAcrossReopenAndFollowsAddAndRemove) {
+  {
+    MOCAPDB_ASSERT_OK_AND_ASSIGN(sql::SearchSession session, Open());
+    EXPECT_EQ(session.index_source(), sql::IndexSource::kRebuilt);
+    EXPECT_EQ(session.index_note(), "no stored index");
+  }
+  {
+    MOCAPDB_ASSERT_OK_AND_ASSIGN(sql::SearchSession session, Open(/*writable=*/false));
+    EXPECT_EQ(session.index_source(), sql::IndexSource::kLoaded);
+    EXPECT_EQ(session.index().size(), 80);
+    MOCAPDB_ASSERT_OK_AND_ASSIGN(auto stored,
+                                 session.archive().LoadIndex(session.configuration().id));
+    EXPECT_EQ(stored.fingerprint, session.index().Fingerprint());
+    EXPECT_EQ(stored.points, 80);
+  }
+  const int64_t removed = ids_.at("demo_walk_big_002");
+  {
+    MOCAPDB_ASSERT_OK_AND_ASSIGN(Archive archive, Archive::Open(path_, {}));
+    ASSERT_THAT(archive.Remove({removed}), IsOk());
+  }
+  {
+    MOCAPDB_ASSERT_OK_AND_ASSIGN(sql::SearchSession session, Open());
+    EXPECT_EQ(session.index_source(), sql::IndexSource::kUpdated);
+    EXPECT_EQ(session.index_note(), "fingerprint differs: 0 added, 1 removed");
+    EXPECT_EQ(session.index().size(), 79);
+    EXPECT_FALSE(session.index().Contains(removed));
+    sql::QueryOptions q;
+    q.k = 100;
+    q.candidates = 100;
+    MOCAPDB_ASSERT_OK_AND_ASSIGN(sql::SearchResult r,
+                                 session.QueryStored(ids_.at("demo_walk_big_001"), -1, -1, q));
+    for (const sql::SearchHit& hit : r.hits) EXPECT_NE(hit.motion_id, removed);
+    EXPECT_EQ(r.hits.size(), 78u);
+    // Add one back (a new id) with its row.
+    Motion m = (*demo_)[0].motion;
+    m.name = "added";
+    m.source = "/elsewhere/added.bvh";
+    MOCAPDB_ASSERT_OK_AND_ASSIGN(
+        sql::PreparedForStorage p,
+        sql::PrepareForStorage(m, session.config(), session.configuration().id));
+    ASSERT_THAT(session.archive().Put(m, "added-hash", p.row).status(), IsOk());
+  }
+  MOCAPDB_ASSERT_OK_AND_ASSIGN(sql::SearchSession session, Open());
+  EXPECT_EQ(session.index_source(), sql::IndexSource::kUpdated);
+  EXPECT_EQ(session.index_note(), "fingerprint differs: 1 added, 0 removed");
+  EXPECT_EQ(session.index().size(), 80);
+  MOCAPDB_ASSERT_OK_AND_ASSIGN(Archive again, Archive::Open(path_, {}));
+  MOCAPDB_ASSERT_OK_AND_ASSIGN(sql::SearchSession reopened,
+                               sql::SearchSession::Open(std::move(again), {}));
+  EXPECT_EQ(reopened.index_source(), sql::IndexSource::kLoaded);
+}
+
+TEST_F(QuerySessionTest, CorruptIndexBlobIsRebuiltNotLoaded) {
+  StoredIndex stored;
+  {
+    MOCAPDB_ASSERT_OK_AND_ASSIGN(sql::SearchSession session, Open());
+    MOCAPDB_ASSERT_OK_AND_ASSIGN(stored, session.archive().LoadIndex(session.configuration().id));
+    // Same fingerprint (so it looks current), damaged bytes in the middle of the blob.
+    stored.data[stored.data.size() / 2] ^= 0x5a;
+    ASSERT_THAT(session.archive().SaveIndex(stored), IsOk());
+  }
+  {
+    MOCAPDB_ASSERT_OK_AND_ASSIGN(sql::SearchSession session, Open());
+    EXPECT_EQ(session.index_source(), sql::IndexSource::kRebuilt);
+    EXPECT_THAT(session.index_note(), ::testing::StartsWith("stored index is corrupt: "));
+    EXPECT_EQ(session.index().size(), 80);
+    MOCAPDB_ASSERT_OK_AND_ASSIGN(sql::SearchResult r,
+                                 session.QueryStored(ids_.at("demo_walk_normal_001"), -1, -1, {}));
+    EXPECT_EQ(r.hits.size(), 10u);
+    stored.data.resize(10);  // truncated
+    ASSERT_THAT(session.archive().SaveIndex(stored), IsOk());
+  }
+  MOCAPDB_ASSERT_OK_AND_ASSIGN(sql::SearchSession session, Open());
+  EXPECT_EQ(session.index_source(), sql::IndexSource::kRebuilt);
+  MOCAPDB_ASSERT_OK_AND_ASSIGN(sql::SearchSession loaded, Open());
+  EXPECT_EQ(loaded.index_source(), sql::IndexSource::kLoaded);  // the rebuilt one was saved
+}
+
+TEST_F(QuerySessionTest, PartialQueryFindsThePieceAtItsFrames) {
+  MOCAPDB_ASSERT_OK_AND_ASSIGN(sql::SearchSession session, Open());
+  const int64_t source = ids_.at("demo_squat_normal_002");
+  MOCAPDB_ASSERT_OK_AND_ASSIGN(Motion whole, session.archive().Load(source));
+  MOCAPDB_ASSERT_OK_AND_ASSIGN(Motion piece, SliceFrames(whole, 20, 49));
+  for (engine::Measure measure : {engine::Measure::kDtw, engine::Measure::kAltk}) {
+    SCOPED_TRACE(std::string(engine::MeasureName(measure)));
+    sql::QueryOptions q;
+    q.measure = measure;
+    q.partial = true;
+    q.k = 3;
+    MOCAPDB_ASSERT_OK_AND_ASSIGN(sql::SearchResult r, session.Query(piece, q));
+    EXPECT_FALSE(r.coarse_used);
+    ASSERT_FALSE(r.hits.empty());
+    EXPECT_EQ(r.hits[0].motion_id, source);
+    EXPECT_NEAR(r.hits[0].score.start_frame, 20, measure == engine::Measure::kDtw ? 0 : 2);
+    EXPECT_NEAR(r.hits[0].score.end_frame, 49, measure == engine::Measure::kDtw ? 0 : 2);
+  }
+  // With the sliding window of slide 10 the window starting at 20 is among those tried.
+  sql::QueryOptions q;
+  q.measure = engine::Measure::kDtw;
+  q.partial = true;
+  q.partial_options.mode = engine::PartialMode::kSlidingWindow;
+  q.partial_options.slide = 10;
+  q.k = 1;
+  MOCAPDB_ASSERT_OK_AND_ASSIGN(sql::SearchResult r, session.Query(piece, q));
+  ASSERT_EQ(r.hits.size(), 1u);
+  EXPECT_EQ(r.hits[0].motion_id, source);
+  EXPECT_EQ(r.hits[0].score.start_frame, 20);
+  EXPECT_EQ(r.hits[0].score.end_frame, 49);
+  // A query longer than every motion: all are skipped and counted.
+  Motion longer = whole;
+  MOCAPDB_ASSERT_OK_AND_ASSIGN(Motion twice, SliceFrames(whole, 0, whole.frame_count - 1));
+  longer.frame_count = 2 * whole.frame_count;
+  longer.positions.resize(longer.frame_count, whole.positions.cols());
+  longer.positions << whole.positions, twice.positions;
+  longer.channels.insert(longer.channels.end(), whole.channels.begin(), whole.channels.end());
+  MOCAPDB_ASSERT_OK_AND_ASSIGN(sql::SearchResult none, session.Query(longer, q));
+  EXPECT_TRUE(none.hits.empty());
+  EXPECT_EQ(none.skipped_short, 80);
+}
+
+TEST_F(QuerySessionTest, ErrorsSayWhatIsWrong) {
+  MOCAPDB_ASSERT_OK_AND_ASSIGN(sql::SearchSession session, Open());
+  const int64_t query = ids_.at("demo_walk_normal_001");
+  sql::QueryOptions q;
+  q.measure = engine::Measure::kAmss;
+  EXPECT_THAT(session.QueryStored(query, 5, 5, q).status(),
+              StatusIs(StatusCode::kInvalidArgument,
+                       "query: the query has 1 frame: amss needs at least 2"));
+  q = {};
+  q.k = 0;
+  EXPECT_THAT(session.QueryStored(query, -1, -1, q).status(),
+              StatusIs(StatusCode::kInvalidArgument, "query: k must be at least 1, got 0"));
+  q = {};
+  q.where = "contnt = 'walk'";
+  EXPECT_THAT(session.QueryStored(query, -1, -1, q).status(),
+              StatusIs(StatusCode::kInvalidArgument, "--where: no such column: contnt"));
+  EXPECT_THAT(session.QueryStored(9999, -1, -1, {}).status(),
+              StatusIs(StatusCode::kNotFound, "motion 9999"));
+  // A clip with another joint set: 2 joints instead of the demo rig's 21.
+  Motion small;
+  small.name = "small";
+  small.frame_rate_hz = 30;
+  small.frame_count = 10;
+  small.skeleton.joints.push_back({"Hips", -1, {0, 0, 0}, {}, false});
+  small.skeleton.joints.push_back({"Head", 0, {0, 10, 0}, {}, false});
+  small.positions = PoseMatrix::Zero(10, 6);
+  for (int f = 0; f < 10; ++f) small.positions(f, 4) = 10.0f + static_cast<float>(f);
+  EXPECT_THAT(session.Query(small, {}).status(),
+              StatusIs(StatusCode::kInvalidArgument,
+                       "query: query has 2 joints selected, the archive's configuration uses 21"));
+}
+
+}  // namespace
+}  // namespace mocapdb
