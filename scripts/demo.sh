@@ -19,5 +19,5 @@ mkdir -p "$demo"
 "$mocapdb" config "$demo/demo.db"
 "$mocapdb" query "$demo/demo.db" --id 1 -k 5 --json -o "$demo/query.json"
 "$mocapdb" query "$demo/demo.db" "$demo/bvh/demo_walk_normal_001.bvh" -k 5 --where "style != 'normal'"
-"$mocapdb" query "$demo/demo.db" "$demo/bvh/demo_wave_big_001.bvh" --frames 20:49 --partial -k 3
+"$mocapdb" query "$demo/demo.db" "$demo/bvh/demo_wave_big_001.bvh" --frames 20:49 --partial --measure dtw -k 3
 echo "demo: archive $demo/demo.db, listing in $demo/motions.json, query results in $demo/query.json"
