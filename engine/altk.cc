@@ -17,9 +17,9 @@ MatchScore AltkScore(const FeatureSequence& a, const FeatureSequence& b,
                  "AltkScore: norms not computed");
   const int n = a.length(), m = b.length();
   const internal::RowMatrixF a_unit =
-      internal::ReversedRows(internal::NormalizedRows(a.features, a.norms));
+      internal::NormalizedRows(a.features, a.norms, /*reversed=*/true);
   const internal::RowMatrixF b_unit =
-      internal::ReversedRows(internal::NormalizedRows(b.features, b.norms));
+      internal::NormalizedRows(b.features, b.norms, /*reversed=*/true);
   internal::CosineRows cost(a_unit, b_unit, /*clamp_at_zero=*/false);
   internal::DpSpec spec;
   spec.maximize = true;

@@ -129,10 +129,8 @@ Result<MatchScore> PartialMatch(Measure measure, const FeatureSequence& query,
   } else {
     MatchScore none;
     if (query.length() < 2 || motion.length() < 2) return none;  // no differences: score 0
-    const internal::RowMatrixF q =
-        internal::NormalizedRows(internal::RowDifferences(query.features));
-    const internal::RowMatrixF c =
-        internal::NormalizedRows(internal::RowDifferences(motion.features));
+    const internal::RowMatrixF q = internal::NormalizedDifferences(query.features);
+    const internal::RowMatrixF c = internal::NormalizedDifferences(motion.features);
     internal::CosineRows rows(q, c, /*clamp_at_zero=*/true);
     cost = internal::FullCost(query.length() - 1, motion.length() - 1, rows);
   }

@@ -11,8 +11,10 @@
 // diagonal predecessor wins ties, then (i-1, j), then (i, j-1); a later candidate must be
 // strictly better to win. Values are accumulated in double, local costs are float.
 //
-// Cost: O(nm) time, O(m) memory without a path, plus n*m bytes of step codes with one.
-// Thread safety: stateless functions; the cost providers passed in are used by one thread.
+// Cost: O(nm) time, O(m) memory without a path (per-thread rows, reused across calls), plus n*m
+// bytes of step codes with one.
+// Thread safety: no shared state (the reused rows are thread_local); the cost providers passed
+// in are used by one thread.
 #ifndef MOCAPDB_ENGINE_INTERNAL_DP_H_
 #define MOCAPDB_ENGINE_INTERNAL_DP_H_
 
@@ -61,20 +63,46 @@ inline constexpr std::uint8_t kStepDiag = 0;
 inline constexpr std::uint8_t kStepUp = 1;    // from (i-1, j)
 inline constexpr std::uint8_t kStepLeft = 2;  // from (i, j-1)
 
+// Per-thread DP rows, reused across calls (grown, never shrunk).
+struct DpRows {
+  std::vector<double> prev, cur;
+  std::vector<int> prev_cells, cur_cells;
+  bool busy = false;
+};
+inline thread_local DpRows tl_dp_rows;
+
 // `cost.Row(i)` returns a pointer to m floats, cost(i, 0..m-1); rows are asked in order 0..n-1.
 // REQUIRES n >= 1, m >= 1.
-template <bool kMaximize, class CostRows>
+// The inner loop keeps V(i, j-1) in a register: the loop-carried chain is one min/max and one
+// add per cell; the predecessor choice (for the cell count and the step code) is computed from
+// the same comparisons off that chain, with conditional moves instead of branches (the winner
+// is data-dependent, so branches would mispredict about once per cell).
+template <bool kMaximize, bool kWantPath, class CostRows>
 DpResult RunDpImpl(int n, int m, const DpSpec& spec, CostRows& cost) {
   const double kInf = std::numeric_limits<double>::infinity();
   const double worst = kMaximize ? -kInf : kInf;
   const bool zero_row = spec.border != Border::kOrigin;
   const bool zero_col = spec.border == Border::kZeroAll;
-  // Index j + 1 holds column j; index 0 is column -1.
-  std::vector<double> prev(m + 1, zero_row ? 0.0 : worst), cur(m + 1, worst);
-  std::vector<int> prev_cells(m + 1, 0), cur_cells(m + 1, 0);
+  // Index j + 1 holds column j; index 0 is column -1. The thread's reusable rows, unless a DP
+  // is already running on this thread (a cost provider that itself runs a DP).
+  DpRows local;
+  DpRows& rows = tl_dp_rows.busy ? local : tl_dp_rows;
+  rows.busy = true;
+  struct Release {
+    DpRows* r;
+    ~Release() { r->busy = false; }
+  } release{&rows};
+  rows.prev.assign(m + 1, zero_row ? 0.0 : worst);
+  rows.cur.assign(m + 1, worst);
+  rows.prev_cells.assign(m + 1, 0);
+  rows.cur_cells.assign(m + 1, 0);
+  double* prev = rows.prev.data();
+  double* cur = rows.cur.data();
+  int* prev_cells = rows.prev_cells.data();
+  int* cur_cells = rows.cur_cells.data();
   prev[0] = 0.0;  // V(-1, -1) = 0 in every mode
   std::vector<std::uint8_t> steps;
-  if (spec.want_path) steps.assign(static_cast<size_t>(n) * m, kStepDiag);
+  if (kWantPath) steps.assign(static_cast<size_t>(n) * m, kStepDiag);
   const bool banded = spec.band >= 0;
   const float offset = static_cast<float>(spec.offset);
   for (int i = 0; i < n; ++i) {
@@ -85,29 +113,30 @@ DpResult RunDpImpl(int n, int m, const DpSpec& spec, CostRows& cost) {
     if (banded) {
       lo = std::max(0, i - spec.band);
       hi = std::min(m - 1, i + spec.band);
-      std::fill(cur.begin() + 1, cur.begin() + 1 + std::min(lo, m), worst);
-      if (hi + 2 <= m) std::fill(cur.begin() + hi + 2, cur.end(), worst);
+      std::fill(cur + 1, cur + 1 + std::min(lo, m), worst);
+      if (hi + 2 <= m) std::fill(cur + hi + 2, cur + m + 1, worst);
     }
-    std::uint8_t* step_row = spec.want_path ? steps.data() + static_cast<size_t>(i) * m : nullptr;
+    std::uint8_t* step_row = kWantPath ? steps.data() + static_cast<size_t>(i) * m : nullptr;
+    double left = cur[lo];
+    int left_cells = cur_cells[lo];
     for (int j = lo; j <= hi; ++j) {
-      // Branch-free selection (conditional moves): the winner is data-dependent, so branches
-      // would mispredict about once per cell.
-      double best = prev[j];
-      int cells = prev_cells[j];
-      std::uint8_t step = kStepDiag;
-      const double up = prev[j + 1];
-      const double left = cur[j];
-      const bool take_up = kMaximize ? up > best : up < best;
-      best = take_up ? up : best;
-      cells = take_up ? prev_cells[j + 1] : cells;
-      step = take_up ? kStepUp : step;
-      const bool take_left = kMaximize ? left > best : left < best;
-      best = take_left ? left : best;
-      cells = take_left ? cur_cells[j] : cells;
-      step = take_left ? kStepLeft : step;
-      cur[j + 1] = best + static_cast<double>(row[j] - offset);
-      cur_cells[j + 1] = cells + 1;
-      if (step_row != nullptr) step_row[j] = step;
+      const double diag = prev[j], up = prev[j + 1];
+      const int diag_cells = prev_cells[j], up_cells = prev_cells[j + 1];
+      // Ties: the diagonal first, then (i-1, j), then (i, j-1); a later one must be strictly
+      // better. std::max(x, y) / std::min(x, y) return x on ties, which gives equal values.
+      const bool take_up = kMaximize ? up > diag : up < diag;
+      const double best_du = kMaximize ? std::max(diag, up) : std::min(diag, up);
+      const int cells_du = diag_cells ^ ((diag_cells ^ up_cells) & -static_cast<int>(take_up));
+      const bool take_left = kMaximize ? left > best_du : left < best_du;
+      const double best = kMaximize ? std::max(best_du, left) : std::min(best_du, left);
+      left_cells = (cells_du ^ ((cells_du ^ left_cells) & -static_cast<int>(take_left))) + 1;
+      left = best + static_cast<double>(row[j] - offset);
+      cur[j + 1] = left;
+      cur_cells[j + 1] = left_cells;
+      if constexpr (kWantPath) {
+        step_row[j] =
+            take_left ? kStepLeft : static_cast<std::uint8_t>(take_up ? kStepUp : kStepDiag);
+      }
     }
     if (!kMaximize && spec.abandon_above < kInf) {
       double row_min = kInf;
@@ -135,7 +164,7 @@ DpResult RunDpImpl(int n, int m, const DpSpec& spec, CostRows& cost) {
   result.reachable = result.value != worst;
   if (!result.reachable) return result;
   result.cells = prev_cells[end + 1];
-  if (spec.want_path) {
+  if constexpr (kWantPath) {
     result.path.reserve(result.cells);
     int i = n - 1, j = end;
     while (i >= 0 && j >= 0) {
@@ -156,7 +185,12 @@ DpResult RunDpImpl(int n, int m, const DpSpec& spec, CostRows& cost) {
 
 template <class CostRows>
 DpResult RunDp(int n, int m, const DpSpec& spec, CostRows& cost) {
-  return spec.maximize ? RunDpImpl<true>(n, m, spec, cost) : RunDpImpl<false>(n, m, spec, cost);
+  if (spec.maximize) {
+    return spec.want_path ? RunDpImpl<true, true>(n, m, spec, cost)
+                          : RunDpImpl<true, false>(n, m, spec, cost);
+  }
+  return spec.want_path ? RunDpImpl<false, true>(n, m, spec, cost)
+                        : RunDpImpl<false, false>(n, m, spec, cost);
 }
 
 }  // namespace mocapdb::engine::internal
