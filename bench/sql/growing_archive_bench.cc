@@ -759,6 +759,7 @@ Args ParseArgs(int argc, char** argv) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  std::setvbuf(stdout, nullptr, _IOLBF, 0);  // progress shows when redirected to a file
   const Args args = ParseArgs(argc, argv);
   const fs::path data = fs::path(MOCAPDB_SHARED_DATA) / "bandai-namco-1" / "data";
   if (!fs::is_directory(data)) {
