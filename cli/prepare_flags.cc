@@ -77,7 +77,7 @@ Result<engine::PrepareOptions> ToPrepareOptions(const PrepareFlags& flags) {
     }
   }
   if (flags.arm_weight >= 0) options.arm_weight = flags.arm_weight;
-  if (flags.center >= 0) options.center = flags.center != 0;
+  if (flags.center >= 0) options.center = static_cast<engine::CenterMode>(flags.center);
   if (flags.velocity_weight >= 0) options.velocity_weight = flags.velocity_weight;
   if (flags.trajectory_weight >= 0) options.trajectory_weight = flags.trajectory_weight;
   MOCAPDB_RETURN_IF_ERROR(engine::ValidatePrepareOptions(options));

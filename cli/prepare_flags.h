@@ -26,7 +26,7 @@ struct PrepareFlags {
   std::string feature;         // "", "7"/"positions", "8"/"differences", "9"/"both"
   int width = -1;              // t; < 0: keep the preset's
   double arm_weight = -1;      // >= 0: weight of the arm joints' coordinates
-  int center = -1;             // 1: subtract the clip's mean pose, 0: don't; < 0: preset's
+  int center = -1;             // 0 none, 1 the clip's mean pose, 2 its first frame; < 0: preset's
   double velocity_weight = -1;    // >= 0: weight of appended joint velocities (0 = none)
   double trajectory_weight = -1;  // >= 0: weight of the appended root trajectory (0 = none)
 };

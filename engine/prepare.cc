@@ -148,7 +148,11 @@ Result<PoseMatrix> Extend(const Skeleton& skeleton, const PoseMatrix& positions,
       }
     }
   }
-  if (options.center) poses.rowwise() -= poses.colwise().mean();
+  if (options.center == CenterMode::kMean) {
+    poses.rowwise() -= poses.colwise().mean();
+  } else if (options.center == CenterMode::kFirstFrame && poses.rows() > 0) {
+    poses.rowwise() -= Eigen::RowVectorXf(poses.row(0));
+  }
   const Eigen::Index frames = poses.rows();
   const Eigen::Index d = poses.cols();
   const Eigen::Index extra =
@@ -204,7 +208,7 @@ PrepareOptions PositionsPreset() {
   o.feature = FeatureKind::kPositions;
   o.width = 0;
   o.arm_weight = 1;
-  o.center = false;
+  o.center = CenterMode::kNone;
   o.velocity_weight = 0;
   o.trajectory_weight = 0;
   return o;
@@ -224,7 +228,7 @@ PrepareOptions PaperPreset() {
   o.feature = FeatureKind::kPositions;
   o.width = 0;
   o.arm_weight = 1;
-  o.center = false;
+  o.center = CenterMode::kNone;
   o.velocity_weight = 0;
   o.trajectory_weight = 0;
   return o;
@@ -253,7 +257,7 @@ std::string PrepareOptionsKey(const PrepareOptions& o) {
   key += ";feature=" + std::to_string(static_cast<int>(o.feature));
   key += ";width=" + std::to_string(o.width);
   key += ";arm_weight=" + FormatDouble(o.arm_weight);
-  key += std::string(";center=") + flag(o.center);
+  key += ";center=" + std::to_string(static_cast<int>(o.center));
   key += ";velocity_weight=" + FormatDouble(o.velocity_weight);
   key += ";trajectory_weight=" + FormatDouble(o.trajectory_weight);
   return key;
@@ -341,7 +345,9 @@ Result<PrepareOptions> ParsePrepareOptionsKey(std::string_view key) {
   MOCAPDB_ASSIGN_OR_RETURN(o.width, ParseInt("width", get("width")));
   if (version >= 2) {
     MOCAPDB_ASSIGN_OR_RETURN(o.arm_weight, ParseDouble("arm_weight", get("arm_weight")));
-    MOCAPDB_ASSIGN_OR_RETURN(o.center, ParseBool("center", get("center")));
+    MOCAPDB_ASSIGN_OR_RETURN(const int center, ParseInt("center", get("center")));
+    if (center < 0 || center > 2) return BadValue("center", get("center"));
+    o.center = static_cast<CenterMode>(center);
     MOCAPDB_ASSIGN_OR_RETURN(o.velocity_weight,
                              ParseDouble("velocity_weight", get("velocity_weight")));
     MOCAPDB_ASSIGN_OR_RETURN(o.trajectory_weight,
@@ -364,6 +370,10 @@ Status ValidatePrepareOptions(const PrepareOptions& options) {
     return Status::InvalidArgument(kPlace, "width must be in 0.." +
                                                std::to_string(kMaxFeatureWidth) + ", not " +
                                                std::to_string(options.width));
+  }
+  const int center = static_cast<int>(options.center);
+  if (center < 0 || center > 2) {
+    return Status::InvalidArgument(kPlace, "unknown center mode " + std::to_string(center));
   }
   const std::pair<const char*, double> weights[] = {
       {"arm_weight", options.arm_weight},

@@ -34,7 +34,14 @@ namespace mocapdb::engine {
 // Upper bound of PrepareOptions::width: a wider window only repeats clamped end frames.
 inline constexpr int kMaxFeatureWidth = 1000;
 
+// What PrepareOptions::center subtracts. Persistent (stored in PrepareOptionsKey).
+enum class CenterMode : int { kNone = 0, kMean = 1, kFirstFrame = 2 };
+
 struct PrepareOptions {
+  // Default: the measured best on the Bandai Namco clips (README.md "Accuracy"): root-relative
+  // positions of all joints, half the frames kept, feature (7) at t = 0, arm joints weighted 2,
+  // the root trajectory appended with weight 1. PositionsPreset() is the plain version 1
+  // default, PaperPreset() the paper's configuration.
   JointSelection joints;       // which joints (default: all joints of the file but End Sites)
   NormalizeOptions normalize;  // default: root-relative only (measured best)
   KeypointOptions keypoints;   // default: keep half the frames
@@ -51,11 +58,15 @@ struct PrepareOptions {
   // Multiplies the coordinates of the arm joints (JointGroup::kArms, shoulder to fingers) among
   // the selected ones, so hand gestures weigh more against the trunk and legs. 1 = unweighted;
   // must be finite and >= 0; no effect on a rig without arm joints. Cost: O(frames * D).
-  double arm_weight = 1;
-  // Subtract the motion's own mean pose from every position row (per dimension), so a cosine
-  // (A-LTK) compares deviations from the clip's average posture instead of the body's shape,
-  // which is nearly the same in every frame. Default off. Cost: O(frames * D).
-  bool center = false;
+  // Default 2: measured best on the Bandai clips in both experiments (5 fixes more gesture
+  // confusions in Experiment 1 but loses in Experiment 2; README.md "Accuracy"); 1 reproduces
+  // version 1.
+  double arm_weight = 2;
+  // Subtract a reference pose of the motion itself from every position row (per dimension):
+  // its mean pose (kMean) or its first frame (kFirstFrame), so the rows say how the body moves
+  // away from its own posture (a performer's style: stance, hunch) rather than the posture.
+  // Default kNone. Cost: O(frames * D).
+  CenterMode center = CenterMode::kNone;
   // > 0: append the joint velocities, (v_i - v_{i-1}) * frame rate * velocity_weight (units/s;
   // frame 0 repeats frame 1's; 1 frame gives 0), of the (weighted, centred) position columns:
   // D more columns. 0 = none (default). Must be finite and >= 0. Cost: O(frames * D) and 2x the
@@ -64,8 +75,9 @@ struct PrepareOptions {
   // > 0: append the pelvis velocity in the body's own heading frame (RootVelocityInHeadingFrame:
   // forward, leftward and upward speed, units/s) times this weight: 3 more columns. This is the
   // root trajectory that root-relative positions drop (walk vs walk-back vs run). Needs a left
-  // and right hip or shoulder joint. 0 = none (default). Must be finite and >= 0.
-  double trajectory_weight = 0;
+  // and right hip or shoulder joint. 0 = none (version 1). Must be finite and >= 0. Default 1:
+  // measured best with arm_weight 2 (it fixes most run/walk confusions; README.md).
+  double trajectory_weight = 1;
 
   bool operator==(const PrepareOptions&) const = default;
 };
@@ -92,8 +104,9 @@ std::string PrepareOptionsKey(const PrepareOptions& options);
 // The inverse of PrepareOptionsKey: ParsePrepareOptionsKey(PrepareOptionsKey(o)) == o. Every
 // field of the key's version must appear exactly once. Version 1 keys (without arm_weight,
 // center, velocity_weight, trajectory_weight) still parse, with those fields at the values
-// that reproduce version 1's preparation (1, off, 0, 0). InvalidArgument "prepare options key: ..."
-// naming the field for a missing, repeated or unknown field, a bad value or an unsupported version.
+// that reproduce version 1's preparation (1, kNone, 0, 0). InvalidArgument "prepare options key:
+// ..." naming the field for a missing, repeated or unknown field, a bad value or an unsupported
+// version.
 Result<PrepareOptions> ParsePrepareOptionsKey(std::string_view key);
 
 // InvalidArgument for out-of-range options (normalize, keypoints, width, feature kind, a

@@ -226,5 +226,75 @@ TEST(NormalizeTest, Errors) {
                        "face_forward needs a left and a right hip or shoulder joint"));
 }
 
+// A body facing +Z (left hip at +X, Y up) whose pelvis moves `step` per frame.
+PoseMatrix MovingBody(int frames, const Eigen::Vector3f& step) {
+  PoseMatrix p(frames, 18);
+  for (int f = 0; f < frames; ++f) {
+    const Eigen::Vector3f hips = f * step + Eigen::Vector3f(0, 1, 0);
+    const Eigen::Vector3f at[6] = {Eigen::Vector3f::Zero(),
+                                   hips,
+                                   hips + Eigen::Vector3f(0.2f, 0, 0),
+                                   hips + Eigen::Vector3f(-0.2f, 0, 0),
+                                   hips + Eigen::Vector3f(0, 0.3f, 0),
+                                   hips + Eigen::Vector3f(0, 0.6f, 0)};
+    for (int j = 0; j < 6; ++j) p.row(f).segment<3>(3 * j) = at[j].transpose();
+  }
+  return p;
+}
+
+TEST(RootVelocityTest, ForwardLeftAndUpInTheBodysFrame) {
+  const Skeleton s = TestSkeleton();
+  // 0.1 per frame along +Z (forward) at 30 Hz: 3 units/s forward; frame 0 repeats frame 1.
+  MOCAPDB_ASSERT_OK_AND_ASSIGN(PoseMatrix v,
+                               RootVelocityInHeadingFrame(s, MovingBody(4, {0, 0, 0.1f}), 30, 1));
+  ASSERT_EQ(v.rows(), 4);
+  ASSERT_EQ(v.cols(), 3);
+  for (int f = 0; f < 4; ++f) {
+    EXPECT_NEAR(v(f, 0), 3.0f, kTolerance) << f;
+    EXPECT_NEAR(v(f, 1), 0.0f, kTolerance) << f;
+    EXPECT_NEAR(v(f, 2), 0.0f, kTolerance) << f;
+  }
+  // Sideways to the left hip (+X) and up.
+  MOCAPDB_ASSERT_OK_AND_ASSIGN(
+      v, RootVelocityInHeadingFrame(s, MovingBody(3, {0.1f, 0.05f, 0}), 10, 1));
+  EXPECT_NEAR(v(2, 0), 0.0f, kTolerance);
+  EXPECT_NEAR(v(2, 1), 1.0f, kTolerance);
+  EXPECT_NEAR(v(2, 2), 0.5f, kTolerance);
+  // One frame: no motion.
+  MOCAPDB_ASSERT_OK_AND_ASSIGN(v, RootVelocityInHeadingFrame(s, MovingBody(1, {1, 0, 0}), 30, 1));
+  EXPECT_EQ(v, PoseMatrix::Zero(1, 3));
+}
+
+TEST(RootVelocityTest, InvariantToTurningAndMovingTheWholeMotion) {
+  const Skeleton s = TestSkeleton();
+  PoseMatrix p = RandomPoses(12, 6, 3);
+  p.leftCols(3).setZero();  // the static file ROOT
+  MOCAPDB_ASSERT_OK_AND_ASSIGN(PoseMatrix base, RootVelocityInHeadingFrame(s, p, 30, 1));
+  PoseMatrix moved = RotatedAbout(p, 1, 1.1f);
+  for (Eigen::Index j = 1; j < 6; ++j) {
+    moved.middleCols(3 * j, 3).rowwise() += Eigen::RowVector3f(5, -2, 7);
+  }
+  MOCAPDB_ASSERT_OK_AND_ASSIGN(PoseMatrix turned, RootVelocityInHeadingFrame(s, moved, 30, 1));
+  EXPECT_TRUE(turned.isApprox(base, 1e-4f)) << turned << "\n" << base;
+}
+
+TEST(RootVelocityTest, Errors) {
+  Skeleton no_sides;
+  no_sides.joints.push_back(Joint{"Hips", -1, {0, 0, 0}, {}, false});
+  no_sides.joints.push_back(Joint{"Head", 0, {0, 1, 0}, {}, false});
+  EXPECT_THAT(RootVelocityInHeadingFrame(no_sides, PoseMatrix::Zero(2, 6), 30, 1),
+              StatusIs(StatusCode::kInvalidArgument,
+                       "normalize: the root trajectory needs a left and a right hip"));
+  const Skeleton s = TestSkeleton();
+  EXPECT_THAT(RootVelocityInHeadingFrame(s, PoseMatrix::Zero(2, 6), 30, 1),
+              StatusIs(StatusCode::kInvalidArgument, "positions have 6 columns"));
+  EXPECT_THAT(RootVelocityInHeadingFrame(s, PoseMatrix::Zero(0, 18), 30, 1),
+              StatusIs(StatusCode::kInvalidArgument, "0 frames"));
+  EXPECT_THAT(RootVelocityInHeadingFrame(s, PoseMatrix::Zero(2, 18), 0, 1),
+              StatusIs(StatusCode::kInvalidArgument, "frame rate must be positive"));
+  EXPECT_THAT(RootVelocityInHeadingFrame(s, PoseMatrix::Zero(2, 18), 30, 3),
+              StatusIs(StatusCode::kInvalidArgument, "up_axis must be 0"));
+}
+
 }  // namespace
 }  // namespace mocapdb::engine

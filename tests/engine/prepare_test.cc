@@ -5,6 +5,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -47,6 +48,17 @@ TEST(PrepareTest, DefaultsAndPaperPreset) {
   EXPECT_TRUE(d.normalize.root_relative);
   EXPECT_FALSE(d.normalize.face_forward);
   EXPECT_EQ(d.keypoints.keep_fraction, 0.5);
+  EXPECT_EQ(d.arm_weight, 2);  // measured (README.md "Accuracy")
+  EXPECT_EQ(d.trajectory_weight, 1);
+  EXPECT_EQ(d.velocity_weight, 0);
+  EXPECT_EQ(d.center, CenterMode::kNone);
+  const PrepareOptions plain = PositionsPreset();
+  EXPECT_TRUE(plain.normalize.root_relative);
+  EXPECT_EQ(plain.keypoints.keep_fraction, 0.5);
+  EXPECT_EQ(plain.arm_weight, 1);
+  EXPECT_EQ(plain.trajectory_weight, 0);
+  EXPECT_EQ(plain.velocity_weight, 0);
+  EXPECT_EQ(plain.center, CenterMode::kNone);
   const PrepareOptions p = PaperPreset();
   EXPECT_FALSE(p.normalize.root_relative);
   EXPECT_EQ(p.keypoints.delta, 1.0);
@@ -55,17 +67,23 @@ TEST(PrepareTest, DefaultsAndPaperPreset) {
   EXPECT_EQ(p.feature, FeatureKind::kPositions);
   EXPECT_EQ(p.width, 0);
   EXPECT_EQ(p.joints.group, JointGroup::kAll);
+  EXPECT_EQ(p.arm_weight, 1);
+  EXPECT_EQ(p.trajectory_weight, 0);
 }
 
 TEST(PrepareTest, KeyIsCanonicalText) {
   EXPECT_EQ(PrepareOptionsKey(PrepareOptions{}),
-            "version=1;joints=all;names=;root_relative=1;face_forward=0;body_scale=0;"
+            "version=2;joints=all;names=;root_relative=1;face_forward=0;body_scale=0;"
             "resample_hz=0;up_axis=1;delta=1;epsilon=0.1;keep_fraction=0.5;literal_rule2=0;"
-            "feature=7;width=0");
+            "feature=7;width=0;arm_weight=2;center=0;velocity_weight=0;trajectory_weight=1");
+  EXPECT_EQ(PrepareOptionsKey(PositionsPreset()),
+            "version=2;joints=all;names=;root_relative=1;face_forward=0;body_scale=0;"
+            "resample_hz=0;up_axis=1;delta=1;epsilon=0.1;keep_fraction=0.5;literal_rule2=0;"
+            "feature=7;width=0;arm_weight=1;center=0;velocity_weight=0;trajectory_weight=0");
   EXPECT_EQ(PrepareOptionsKey(PaperPreset()),
-            "version=1;joints=all;names=;root_relative=0;face_forward=0;body_scale=0;"
+            "version=2;joints=all;names=;root_relative=0;face_forward=0;body_scale=0;"
             "resample_hz=0;up_axis=1;delta=1;epsilon=0.1;keep_fraction=0;literal_rule2=0;"
-            "feature=7;width=0");
+            "feature=7;width=0;arm_weight=1;center=0;velocity_weight=0;trajectory_weight=0");
   PrepareOptions a;
   PrepareOptions b;
   EXPECT_EQ(PrepareOptionsKey(a), PrepareOptionsKey(b));
@@ -87,7 +105,11 @@ TEST(PrepareTest, KeyRoundTrips) {
   o.keypoints.literal_rule2 = true;
   o.feature = FeatureKind::kBoth;
   o.width = 3;
-  for (const PrepareOptions& options : {PrepareOptions{}, PaperPreset(), o}) {
+  o.arm_weight = 2.5;
+  o.center = CenterMode::kFirstFrame;
+  o.velocity_weight = 0.1;
+  o.trajectory_weight = 1.0 / 3.0;
+  for (const PrepareOptions& options : {PrepareOptions{}, PaperPreset(), PositionsPreset(), o}) {
     const std::string key = PrepareOptionsKey(options);
     MOCAPDB_ASSERT_OK_AND_ASSIGN(PrepareOptions back, ParsePrepareOptionsKey(key));
     EXPECT_EQ(back, options) << key;
@@ -109,8 +131,15 @@ TEST(PrepareTest, KeyErrors) {
               StatusIs(StatusCode::kInvalidArgument, "repeated field 'width'"));
   EXPECT_THAT(ParsePrepareOptionsKey(good + ";speed=2"),
               StatusIs(StatusCode::kInvalidArgument, "unknown field 'speed'"));
-  EXPECT_THAT(ParsePrepareOptionsKey(with("version=1", "version=2")),
-              StatusIs(StatusCode::kInvalidArgument, "unsupported version 2"));
+  EXPECT_THAT(
+      ParsePrepareOptionsKey(with("version=2", "version=3")),
+      StatusIs(StatusCode::kInvalidArgument, "unsupported version 3 (this build reads 1 to 2)"));
+  EXPECT_THAT(ParsePrepareOptionsKey(with(";trajectory_weight=1", "")),
+              StatusIs(StatusCode::kInvalidArgument, "missing field 'trajectory_weight'"));
+  EXPECT_THAT(ParsePrepareOptionsKey(with("center=0", "center=3")),
+              StatusIs(StatusCode::kInvalidArgument, "bad value '3' for field 'center'"));
+  EXPECT_THAT(ParsePrepareOptionsKey(with("arm_weight=2", "arm_weight=-2")),
+              StatusIs(StatusCode::kInvalidArgument, "arm_weight must be finite and >= 0"));
   EXPECT_THAT(ParsePrepareOptionsKey(with("delta=1", "delta=x")),
               StatusIs(StatusCode::kInvalidArgument, "bad value 'x' for field 'delta'"));
   EXPECT_THAT(ParsePrepareOptionsKey(with("feature=7", "feature=positions")),
@@ -125,10 +154,29 @@ TEST(PrepareTest, KeyErrors) {
               StatusIs(StatusCode::kInvalidArgument, "expected field=value"));
 }
 
+// Keys written before the pose row extensions still read, as the configuration they meant.
+TEST(PrepareTest, Version1KeysStillParse) {
+  const std::string v1_default =
+      "version=1;joints=all;names=;root_relative=1;face_forward=0;body_scale=0;"
+      "resample_hz=0;up_axis=1;delta=1;epsilon=0.1;keep_fraction=0.5;literal_rule2=0;"
+      "feature=7;width=0";
+  MOCAPDB_ASSERT_OK_AND_ASSIGN(PrepareOptions back, ParsePrepareOptionsKey(v1_default));
+  EXPECT_EQ(back, PositionsPreset());
+  const std::string v1_paper =
+      "version=1;joints=all;names=;root_relative=0;face_forward=0;body_scale=0;"
+      "resample_hz=0;up_axis=1;delta=1;epsilon=0.1;keep_fraction=0;literal_rule2=0;"
+      "feature=7;width=0";
+  MOCAPDB_ASSERT_OK_AND_ASSIGN(back, ParsePrepareOptionsKey(v1_paper));
+  EXPECT_EQ(back, PaperPreset());
+  // A version 1 key does not know the new fields.
+  EXPECT_THAT(ParsePrepareOptionsKey(v1_default + ";arm_weight=1"),
+              StatusIs(StatusCode::kInvalidArgument, "unknown field 'arm_weight'"));
+}
+
 TEST(PrepareTest, SequencesOnASmallMotion) {
   const Skeleton s = TestSkeleton();
   const PoseMatrix p = RandomPoses(20, 5, 1);
-  PrepareOptions o;
+  PrepareOptions o = PositionsPreset();
   o.keypoints.keep_fraction = 0.5;
   MOCAPDB_ASSERT_OK_AND_ASSIGN(Prepared prepared, Prepare(s, p, 30, o));
   EXPECT_THAT(prepared.joints, ElementsAre(0, 1, 2, 3, 4));
@@ -175,7 +223,7 @@ TEST(PrepareTest, ResampledFramesAreAtTheNewRate) {
 
 TEST(PrepareTest, Errors) {
   const Skeleton s = TestSkeleton();
-  PrepareOptions o;
+  PrepareOptions o = PositionsPreset();
   EXPECT_THAT(Prepare(s, PoseMatrix(0, 15), 30, o),
               StatusIs(StatusCode::kInvalidArgument, "prepare: the motion has 0 frames"));
   EXPECT_THAT(Prepare(s, RandomPoses(3, 5, 4), 0, o),
@@ -219,6 +267,140 @@ TEST(PrepareTest, Errors) {
               StatusIs(StatusCode::kInvalidArgument, "walk: prepare: frame rate must be positive"));
 }
 
+// Hips -> {UpperLeg_L, UpperLeg_R, Spine -> Hand_L}: one arm joint (Hand_L) for arm_weight.
+Skeleton ArmSkeleton() {
+  Skeleton s;
+  const std::vector<std::pair<std::string, int>> joints = {
+      {"Hips", -1}, {"UpperLeg_L", 0}, {"UpperLeg_R", 0}, {"Spine", 0}, {"Hand_L", 3}};
+  for (const auto& [name, parent] : joints) {
+    s.joints.push_back(Joint{name, parent, {1, 1, 1}, {}, false});
+  }
+  return s;
+}
+
+// Three frames of ArmSkeleton: hips left at +X, right at -X (facing +Z), the pelvis moving +Z by
+// 1 per frame, the hand rising by 1 per frame, everything else fixed relative to the pelvis.
+PoseMatrix ArmPoses() {
+  PoseMatrix p(3, 15);
+  for (int f = 0; f < 3; ++f) {
+    const float z = static_cast<float>(f);
+    p.row(f) << 0, 1, z, 0.2f, 1, z, -0.2f, 1, z, 0, 1.5f, z, 0.5f, 1.0f + z, z;
+  }
+  return p;
+}
+
+PrepareOptions Plain() {
+  PrepareOptions o = PositionsPreset();
+  o.keypoints.keep_fraction = 1;
+  return o;
+}
+
+TEST(PrepareExtensionsTest, ArmWeightScalesOnlyArmJoints) {
+  PrepareOptions o = Plain();
+  o.arm_weight = 2;
+  MOCAPDB_ASSERT_OK_AND_ASSIGN(Prepared plain, Prepare(ArmSkeleton(), ArmPoses(), 30, Plain()));
+  MOCAPDB_ASSERT_OK_AND_ASSIGN(Prepared weighted, Prepare(ArmSkeleton(), ArmPoses(), 30, o));
+  ASSERT_EQ(weighted.poses.dims(), 15);
+  EXPECT_EQ(weighted.poses.features.leftCols(12), plain.poses.features.leftCols(12));
+  EXPECT_EQ(weighted.poses.features.rightCols(3), 2.0f * plain.poses.features.rightCols(3));
+  // Frame 2: the hand is at (0.5, 3, 2) - pelvis (0, 1, 2) = (0.5, 2, 0), doubled.
+  EXPECT_THAT(std::vector<float>(weighted.poses.features.row(2).data() + 12,
+                                 weighted.poses.features.row(2).data() + 15),
+              ElementsAre(1.0f, 4.0f, 0.0f));
+  // A rig without arm joints is unchanged.
+  o.arm_weight = 3;
+  MOCAPDB_ASSERT_OK_AND_ASSIGN(Prepared no_arms,
+                               Prepare(TestSkeleton(), RandomPoses(5, 5, 1), 30, o));
+  MOCAPDB_ASSERT_OK_AND_ASSIGN(Prepared ref,
+                               Prepare(TestSkeleton(), RandomPoses(5, 5, 1), 30, Plain()));
+  EXPECT_EQ(no_arms.poses.features, ref.poses.features);
+}
+
+TEST(PrepareExtensionsTest, CenterSubtractsTheMeanOrTheFirstFrame) {
+  PrepareOptions o = Plain();
+  o.center = CenterMode::kMean;
+  MOCAPDB_ASSERT_OK_AND_ASSIGN(Prepared mean, Prepare(ArmSkeleton(), ArmPoses(), 30, o));
+  // Only the hand's y moves relative to the pelvis: 0, 1, 2 around its mean 1.
+  EXPECT_FLOAT_EQ(mean.poses.features(0, 13), -1.0f);
+  EXPECT_FLOAT_EQ(mean.poses.features(2, 13), 1.0f);
+  EXPECT_FLOAT_EQ(mean.poses.features(1, 13), 0.0f);
+  EXPECT_FLOAT_EQ(mean.poses.features(2, 3), 0.0f);  // a fixed joint centres to 0
+  o.center = CenterMode::kFirstFrame;
+  MOCAPDB_ASSERT_OK_AND_ASSIGN(Prepared first, Prepare(ArmSkeleton(), ArmPoses(), 30, o));
+  EXPECT_EQ(first.poses.features.row(0), Eigen::RowVectorXf::Zero(15));
+  EXPECT_FLOAT_EQ(first.poses.features(2, 13), 2.0f);
+}
+
+TEST(PrepareExtensionsTest, VelocityColumns) {
+  PrepareOptions o = Plain();
+  o.velocity_weight = 0.5;
+  MOCAPDB_ASSERT_OK_AND_ASSIGN(Prepared p, Prepare(ArmSkeleton(), ArmPoses(), 30, o));
+  ASSERT_EQ(p.poses.dims(), 30);
+  ASSERT_EQ(p.features.dims(), 30);
+  // The hand rises 1 per frame relative to the pelvis: 1 * 30 Hz * 0.5 = 15; frame 0 repeats 1.
+  for (int f = 0; f < 3; ++f) {
+    EXPECT_FLOAT_EQ(p.poses.features(f, 15 + 13), 15.0f) << f;
+    EXPECT_FLOAT_EQ(p.poses.features(f, 15 + 3), 0.0f) << f;
+  }
+  // Keep the positions as they were.
+  MOCAPDB_ASSERT_OK_AND_ASSIGN(Prepared plain, Prepare(ArmSkeleton(), ArmPoses(), 30, Plain()));
+  EXPECT_EQ(p.poses.features.leftCols(15), plain.poses.features);
+  // One frame: zero velocity.
+  MOCAPDB_ASSERT_OK_AND_ASSIGN(Prepared one, Prepare(ArmSkeleton(), ArmPoses().topRows(1), 30, o));
+  EXPECT_EQ(one.poses.features.rightCols(15), Eigen::RowVectorXf::Zero(15));
+}
+
+TEST(PrepareExtensionsTest, TrajectoryColumns) {
+  PrepareOptions o = Plain();
+  o.trajectory_weight = 0.1;
+  MOCAPDB_ASSERT_OK_AND_ASSIGN(Prepared p, Prepare(ArmSkeleton(), ArmPoses(), 30, o));
+  ASSERT_EQ(p.poses.dims(), 18);
+  // Forward (+Z) 1 per frame at 30 Hz = 30 units/s, times 0.1.
+  for (int f = 0; f < 3; ++f) {
+    EXPECT_FLOAT_EQ(p.poses.features(f, 15), 3.0f) << f;
+    EXPECT_FLOAT_EQ(p.poses.features(f, 16), 0.0f) << f;
+    EXPECT_FLOAT_EQ(p.poses.features(f, 17), 0.0f) << f;
+  }
+  // With velocities too: positions, then velocities, then the trajectory.
+  o.velocity_weight = 1;
+  MOCAPDB_ASSERT_OK_AND_ASSIGN(Prepared both, Prepare(ArmSkeleton(), ArmPoses(), 30, o));
+  ASSERT_EQ(both.poses.dims(), 33);
+  EXPECT_FLOAT_EQ(both.poses.features(1, 30), 3.0f);
+  // body_scale divides the trajectory by the same height as the positions.
+  o.velocity_weight = 0;
+  o.normalize.body_scale = true;
+  MOCAPDB_ASSERT_OK_AND_ASSIGN(Prepared scaled, Prepare(ArmSkeleton(), ArmPoses(), 30, o));
+  // Frame 0's height: y from 1 (hips, legs, hand) to 1.5 (spine) = 0.5.
+  EXPECT_NEAR(scaled.poses.features(0, 15), 3.0f / 0.5f, 1e-4f);
+  // No hips or shoulders: an error naming the need.
+  Skeleton bare;
+  bare.joints.push_back(Joint{"Hips", -1, {0, 0, 0}, {}, false});
+  bare.joints.push_back(Joint{"Head", 0, {0, 1, 0}, {}, false});
+  o.normalize.body_scale = false;
+  EXPECT_THAT(Prepare(bare, RandomPoses(3, 2, 1), 30, o),
+              StatusIs(StatusCode::kInvalidArgument,
+                       "prepare: normalize: the root trajectory needs a left and a right hip"));
+}
+
+TEST(PrepareExtensionsTest, BadWeightsAndModes) {
+  PrepareOptions o;
+  o.arm_weight = -1;
+  EXPECT_THAT(ValidatePrepareOptions(o),
+              StatusIs(StatusCode::kInvalidArgument, "arm_weight must be finite and >= 0, not -1"));
+  o = PrepareOptions{};
+  o.velocity_weight = NAN;
+  EXPECT_THAT(ValidatePrepareOptions(o),
+              StatusIs(StatusCode::kInvalidArgument, "velocity_weight must be finite"));
+  o = PrepareOptions{};
+  o.trajectory_weight = INFINITY;
+  EXPECT_THAT(ValidatePrepareOptions(o),
+              StatusIs(StatusCode::kInvalidArgument, "trajectory_weight must be finite"));
+  o = PrepareOptions{};
+  o.center = static_cast<CenterMode>(5);
+  EXPECT_THAT(ValidatePrepareOptions(o),
+              StatusIs(StatusCode::kInvalidArgument, "unknown center mode 5"));
+}
+
 class PrepareRealDataTest : public ::testing::Test {
  protected:
   void SetUp() override {
@@ -235,7 +417,7 @@ class PrepareRealDataTest : public ::testing::Test {
 };
 
 TEST_F(PrepareRealDataTest, WalkRootRelativeHalfTheFrames) {
-  MOCAPDB_ASSERT_OK_AND_ASSIGN(Prepared p, Prepare(motion_, PrepareOptions{}));
+  MOCAPDB_ASSERT_OK_AND_ASSIGN(Prepared p, Prepare(motion_, PositionsPreset()));
   ASSERT_EQ(motion_.frame_count, 195);
   EXPECT_EQ(p.joints.size(), 22u);
   EXPECT_EQ(p.poses.length(), 195);
@@ -259,7 +441,7 @@ TEST_F(PrepareRealDataTest, WalkPaperPresetAndGroups) {
   }
   EXPECT_GE(paper.features.length(), 2);
   EXPECT_LE(paper.features.length(), 195);
-  PrepareOptions upper;
+  PrepareOptions upper = PositionsPreset();
   upper.joints.group = JointGroup::kUpperBody;
   upper.normalize.face_forward = true;
   upper.normalize.body_scale = true;
@@ -267,6 +449,30 @@ TEST_F(PrepareRealDataTest, WalkPaperPresetAndGroups) {
   EXPECT_EQ(u.poses.dims(), 36);
   // Unit-free: the head is less than one body height from the pelvis.
   EXPECT_LT(u.poses.features.cwiseAbs().maxCoeff(), 1.0f);
+}
+
+TEST_F(PrepareRealDataTest, WalkDefaultHasWeightedArmsAndTheTrajectory) {
+  MOCAPDB_ASSERT_OK_AND_ASSIGN(Prepared d, Prepare(motion_, PrepareOptions{}));
+  MOCAPDB_ASSERT_OK_AND_ASSIGN(Prepared plain, Prepare(motion_, PositionsPreset()));
+  ASSERT_EQ(d.poses.dims(), 66 + 3);
+  EXPECT_EQ(d.features.dims(), 66 + 3);
+  // Columns follow the selected joints (End Sites are not selected).
+  const auto column = [&d](int joint) {
+    return static_cast<int>(std::find(d.joints.begin(), d.joints.end(), joint) - d.joints.begin());
+  };
+  const int hand = column(motion_.skeleton.FindJoint("Hand_R"));
+  const int head = column(motion_.skeleton.FindJoint("Head"));
+  ASSERT_LT(hand, 22);
+  ASSERT_LT(head, 22);
+  EXPECT_EQ(d.poses.features.middleCols<3>(3 * hand),
+            2.0f * plain.poses.features.middleCols<3>(3 * hand));
+  EXPECT_EQ(d.poses.features.middleCols<3>(3 * head), plain.poses.features.middleCols<3>(3 * head));
+  // The walk goes forward at about 1.26 m/s (data README): 126 cm/s on average (weight 1),
+  // little sideways.
+  const float forward = d.poses.features.col(66).mean();
+  const float left = d.poses.features.col(67).mean();
+  EXPECT_NEAR(forward, 126.0f, 15.0f);
+  EXPECT_LT(std::abs(left), 15.0f);
 }
 
 }  // namespace

@@ -30,7 +30,7 @@ Prepared SmallPrepared() {
   std::uniform_real_distribution<float> u(-3, 3);
   PoseMatrix p(9, 9);
   for (Eigen::Index i = 0; i < p.size(); ++i) p.data()[i] = u(rng);
-  PrepareOptions o;
+  PrepareOptions o = PositionsPreset();  // the rig has no hips for the trajectory
   o.feature = FeatureKind::kBoth;
   o.width = 1;
   Result<Prepared> r = Prepare(s, p, 30, o);
@@ -146,11 +146,17 @@ TEST(PreparedCodecTest, BadHeaderAndSizes) {
               StatusIs(StatusCode::kCorruption, "poses: a feature value is NaN"));
 }
 
-TEST(PreparedCodecTest, PoseColumnsMustMatchTheJoints) {
+TEST(PreparedCodecTest, PoseColumnsMustCoverTheJoints) {
   Prepared p = SmallPrepared();
-  p.joints = {0, 1};
+  p.joints = {0, 1, 2, 3};
   EXPECT_THAT(DecodePrepared(EncodePrepared(p)),
-              StatusIs(StatusCode::kCorruption, "poses have 9 columns for 2 joints"));
+              StatusIs(StatusCode::kCorruption, "poses have 9 columns, fewer than 3 x 4 joints"));
+  // More columns than 3J are extension columns (velocities, trajectory): they round-trip.
+  p = SmallPrepared();
+  p.joints = {0, 1};
+  MOCAPDB_ASSERT_OK_AND_ASSIGN(Prepared back, DecodePrepared(EncodePrepared(p)));
+  EXPECT_EQ(back.poses.features, p.poses.features);
+  EXPECT_EQ(back.joints, p.joints);
 }
 
 }  // namespace

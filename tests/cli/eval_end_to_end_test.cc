@@ -1,0 +1,149 @@
+// End-to-end tests of `mocapdb eval`: both experiments on the 174 Bandai Namco clips with the
+// default configuration, checked against accuracy floors (the measured figures of README.md's
+// "Accuracy" section minus a small margin) and for the documented JSON keys; and the error cases
+// (unknown label key, labels with fewer than 2 motions, a bad --measure) with their messages.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "cli/exit_codes.h"
+#include "tests/testing/run_command.h"
+
+namespace mocapdb::cli {
+namespace {
+
+using mocapdb::testing::RunCommand;
+using mocapdb::testing::TempDir;
+namespace fs = std::filesystem;
+
+const std::string kMocapdb = std::string(MOCAPDB_BINARY_DIR) + "/cli/mocapdb";
+const std::string kBandai = std::string(MOCAPDB_SHARED_DATA) + "/bandai-namco-1/data";
+const std::string kPattern = "'{dataset}_{content}_{style}_{take}'";
+
+// Measured with the default configuration (README.md); floors leave a small margin.
+// Measured: 84.2 % (144/171) and 93.8 % (76/81); the targets of issue 4 (95 %, 90 %) are not
+// reached in Experiment 1 (README.md says what was tried).
+constexpr double kLooAltkFloor = 0.82;
+constexpr double kCompositeAltkFloor = 0.90;
+
+std::string Q(const std::string& s) {
+  std::string out = "'";
+  for (char c : s) out += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return out + "'";
+}
+
+// One archive of the Bandai clips for the whole suite (importing takes about 2 s).
+class BandaiEvalTest : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    if (!fs::exists(kBandai)) return;
+    dir_ = new TempDir();
+    db_ = (dir_->path() / "bandai.db").string();
+    auto r = RunCommand(kMocapdb + " import " + Q(db_) + " " + Q(kBandai) + " --labels " +
+                        kPattern + " -q");
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+  }
+  static void TearDownTestSuite() {
+    delete dir_;
+    dir_ = nullptr;
+  }
+  void SetUp() override {
+    if (!fs::exists(kBandai)) GTEST_SKIP() << "no Bandai Namco data at " << kBandai;
+  }
+
+  static nlohmann::json Eval(const std::string& args) {
+    auto r = RunCommand(kMocapdb + " eval " + Q(db_) + " --json -q " + args);
+    EXPECT_EQ(r.exit_code, 0) << r.err;
+    return r.exit_code == 0 ? nlohmann::json::parse(r.out) : nlohmann::json();
+  }
+
+  static TempDir* dir_;
+  static std::string db_;
+};
+
+TempDir* BandaiEvalTest::dir_ = nullptr;
+std::string BandaiEvalTest::db_;
+
+void ExpectDocumentedKeys(const nlohmann::json& j) {
+  for (const char* key :
+       {"experiment", "label", "default_measure", "configuration", "motions", "measures"}) {
+    EXPECT_TRUE(j.contains(key)) << key;
+  }
+  ASSERT_TRUE(j["measures"].is_array());
+  for (const nlohmann::json& m : j["measures"]) {
+    for (const char* key :
+         {"measure", "accuracy", "queries", "correct", "us_per_pair", "confusions"}) {
+      EXPECT_TRUE(m.contains(key)) << key;
+    }
+    EXPECT_GE(m["accuracy"].get<double>(), 0.0);
+    EXPECT_LE(m["accuracy"].get<double>(), 1.0);
+    EXPECT_DOUBLE_EQ(m["accuracy"].get<double>(),
+                     m["correct"].get<double>() / m["queries"].get<double>());
+  }
+}
+
+TEST_F(BandaiEvalTest, LeaveOneOutDefaultAltkReachesTheFloor) {
+  const nlohmann::json j = Eval("--label content --measure altk");
+  ASSERT_FALSE(j.is_null());
+  ExpectDocumentedKeys(j);
+  EXPECT_EQ(j["experiment"], "loo");
+  EXPECT_EQ(j["label"], "content");
+  EXPECT_EQ(j["default_measure"], "altk");
+  EXPECT_EQ(j["motions"], 174);
+  // 174 clips; the 3 contents with a single clip (dance-short, kick, respond) are not queried.
+  EXPECT_EQ(j["measures"][0]["queries"], 171);
+  EXPECT_EQ(j["measures"][0]["measure"], "altk");
+  EXPECT_GE(j["measures"][0]["accuracy"].get<double>(), kLooAltkFloor);
+  EXPECT_NE(j["configuration"].get<std::string>().find("version=2;"), std::string::npos);
+}
+
+TEST_F(BandaiEvalTest, CompositesDefaultAltkReachesTheFloor) {
+  const nlohmann::json j = Eval("--label content --measure altk --experiment composite");
+  ASSERT_FALSE(j.is_null());
+  ExpectDocumentedKeys(j);
+  EXPECT_EQ(j["experiment"], "composite");
+  EXPECT_EQ(j["composites"], 30);
+  EXPECT_EQ(j["slide"], 20);
+  // 90 motions sit in the composites; the queries are among the other 84.
+  EXPECT_LE(j["measures"][0]["queries"].get<int>(), 84);
+  EXPECT_GE(j["measures"][0]["queries"].get<int>(), 60);
+  EXPECT_GE(j["measures"][0]["accuracy"].get<double>(), kCompositeAltkFloor);
+}
+
+TEST_F(BandaiEvalTest, UnknownLabelKeyIsNamed) {
+  auto r = RunCommand(kMocapdb + " eval " + Q(db_) + " --label contnt");
+  EXPECT_EQ(r.exit_code, kExitInvalidArgument);
+  EXPECT_NE(r.err.find("--label contnt: no motion of the archive (174 motions) has label "
+                       "'contnt'; label keys present: content, dataset, style, take"),
+            std::string::npos)
+      << r.err;
+}
+
+TEST_F(BandaiEvalTest, BadMeasureIsRefused) {
+  auto r = RunCommand(kMocapdb + " eval " + Q(db_) + " --label content --measure altk,lcss");
+  EXPECT_EQ(r.exit_code, kExitInvalidArgument);
+  EXPECT_NE(r.err.find("--measure: measure: unknown measure \"lcss\""), std::string::npos) << r.err;
+}
+
+TEST_F(BandaiEvalTest, LabelsWithSingleMotionsCannotBeEvaluated) {
+  // A fresh archive of two clips of different contents.
+  TempDir dir;
+  const std::string db = (dir.path() / "two.db").string();
+  auto r = RunCommand(
+      kMocapdb + " import " + Q(db) + " " + Q(kBandai + "/dataset-1_walk_normal_001.bvh") + " " +
+      Q(kBandai + "/dataset-1_bow_normal_001.bvh") + " --labels " + kPattern + " -q");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  r = RunCommand(kMocapdb + " eval " + Q(db) + " --label content");
+  EXPECT_EQ(r.exit_code, kExitInvalidArgument);
+  EXPECT_NE(r.err.find("leave-one-out: no label has 2 or more motions (2 motions, 2 labels)"),
+            std::string::npos)
+      << r.err;
+  r = RunCommand(kMocapdb + " eval " + Q(db) + " --label content --experiment composite");
+  EXPECT_EQ(r.exit_code, kExitInvalidArgument);
+  EXPECT_NE(r.err.find("composites: only built 0 of 30"), std::string::npos) << r.err;
+}
+
+}  // namespace
+}  // namespace mocapdb::cli

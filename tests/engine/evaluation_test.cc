@@ -1,0 +1,294 @@
+// Tests for engine/evaluation.h: Experiment 1 on hand-checked 1-D sets (exact accuracy, ties,
+// confusions, per-label figures), composites (construction, determinism by seed, no query inside
+// a composite, a planted exact copy found by every measure), thread-count independence on
+// generated sets, and the error cases with their text.
+#include "engine/evaluation.h"
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <random>
+#include <set>
+#include <string>
+#include <vector>
+
+#include "tests/testing/status_matchers.h"
+
+namespace mocapdb::engine {
+namespace {
+
+using ::mocapdb::testing::StatusIs;
+using ::testing::ElementsAre;
+
+// A motion whose poses and features are the same rows (frames 0..n-1).
+LabelledMotion FromRows(const FeatureMatrix& rows, const std::string& label) {
+  LabelledMotion m;
+  m.prepared.poses = MakeSequence(rows, 30);
+  m.prepared.features = MakeSequence(rows, 30);
+  m.label = label;
+  return m;
+}
+
+// A constant 1-D motion of `frames` frames.
+LabelledMotion Constant(float value, const std::string& label, int frames = 4) {
+  return FromRows(FeatureMatrix::Constant(frames, 1, value), label);
+}
+
+// A random walk of `frames` x `dims`, seeded.
+FeatureMatrix RandomWalk(int frames, int dims, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::normal_distribution<float> step(0.0f, 1.0f);
+  FeatureMatrix m(frames, dims);
+  for (int d = 0; d < dims; ++d) m(0, d) = 5.0f * step(rng);
+  for (int f = 1; f < frames; ++f) {
+    for (int d = 0; d < dims; ++d) m(f, d) = m(f - 1, d) + step(rng);
+  }
+  return m;
+}
+
+// `per_label` noisy variants of `labels` random prototypes, lengths 20-40.
+std::vector<LabelledMotion> Generated(int labels, int per_label, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::normal_distribution<float> noise(0.0f, 0.8f);
+  std::vector<LabelledMotion> out;
+  for (int l = 0; l < labels; ++l) {
+    const FeatureMatrix prototype = RandomWalk(30, 4, seed * 100 + l);
+    for (int k = 0; k < per_label; ++k) {
+      const int frames = 20 + static_cast<int>(rng() % 21);
+      FeatureMatrix m(frames, 4);
+      for (int f = 0; f < frames; ++f) {
+        const int src = f * 29 / (frames - 1);
+        for (int d = 0; d < 4; ++d) m(f, d) = prototype(src, d) + noise(rng);
+      }
+      out.push_back(FromRows(m, "label" + std::to_string(l)));
+    }
+  }
+  return out;
+}
+
+// DTW score = -(mean distance): on constant 1-D motions of equal length, -|a - b|.
+TEST(LeaveOneOutTest, HandCheckedNearestNeighbours) {
+  // 0: x 0.0   1: x 0.1   2: y 1.0   3: y 5.0   4: z 0.2 (a singleton: candidate, not query)
+  // 0 -> 1 (0.1, right); 1 -> 0 (0.1 ties with 4; the lower index wins, right);
+  // 2 -> 4 (0.8, wrong: y -> z); 3 -> 2 (4.0, right).
+  const std::vector<LabelledMotion> motions = {Constant(0.0f, "x"), Constant(0.1f, "x"),
+                                               Constant(1.0f, "y"), Constant(5.0f, "y"),
+                                               Constant(0.2f, "z")};
+  ExperimentOptions options;
+  options.threads = 1;
+  MOCAPDB_ASSERT_OK_AND_ASSIGN(ExperimentResult r, LeaveOneOut(Measure::kDtw, motions, options));
+  EXPECT_EQ(r.measure, Measure::kDtw);
+  EXPECT_THAT(r.query_indices, ElementsAre(0, 1, 2, 3));
+  EXPECT_THAT(r.predictions, ElementsAre(1, 0, 4, 2));
+  EXPECT_EQ(r.queries, 4);
+  EXPECT_EQ(r.correct, 3);
+  EXPECT_DOUBLE_EQ(r.accuracy, 0.75);
+  EXPECT_EQ(r.pairs, 16);  // 4 queries x 4 other motions
+  EXPECT_GE(r.us_per_pair, 0.0);
+  EXPECT_THAT(r.confusions, ElementsAre(Confusion{"y", "z", 1}));
+  ASSERT_EQ(r.per_label.size(), 2u);
+  EXPECT_EQ(r.per_label[0].label, "x");
+  EXPECT_EQ(r.per_label[0].correct, 2);
+  EXPECT_DOUBLE_EQ(r.per_label[0].accuracy, 1.0);
+  EXPECT_EQ(r.per_label[1].label, "y");
+  EXPECT_EQ(r.per_label[1].queries, 2);
+  EXPECT_DOUBLE_EQ(r.per_label[1].accuracy, 0.5);
+}
+
+TEST(LeaveOneOutTest, ConfusionsSortedByCountAndCapped) {
+  // Two a's far from each other and each next to a b; the b's are next to the a's too.
+  // 0 a 0.0 -> 2 (b 0.05); 1 a 10 -> 3 (b 10.05); 2 b 0.05 -> 0 (a); 3 b 10.05 -> 1 (a).
+  const std::vector<LabelledMotion> motions = {Constant(0.0f, "a"), Constant(10.0f, "a"),
+                                               Constant(0.05f, "b"), Constant(10.05f, "b")};
+  ExperimentOptions options;
+  options.max_confusions = 1;
+  MOCAPDB_ASSERT_OK_AND_ASSIGN(ExperimentResult r, LeaveOneOut(Measure::kDtw, motions, options));
+  EXPECT_EQ(r.correct, 0);
+  EXPECT_DOUBLE_EQ(r.accuracy, 0.0);
+  // a->b 2 and b->a 2 tie on count: sorted by truth text, then capped at one.
+  EXPECT_THAT(r.confusions, ElementsAre(Confusion{"a", "b", 2}));
+}
+
+TEST(LeaveOneOutTest, ResultsDoNotDependOnThreads) {
+  const std::vector<LabelledMotion> motions = Generated(5, 6, 7);
+  for (Measure measure : {Measure::kAltk, Measure::kDtw, Measure::kAmss}) {
+    ExperimentOptions one;
+    one.threads = 1;
+    MOCAPDB_ASSERT_OK_AND_ASSIGN(ExperimentResult serial, LeaveOneOut(measure, motions, one));
+    for (int threads : {0, 2, 3}) {
+      ExperimentOptions many;
+      many.threads = threads;
+      MOCAPDB_ASSERT_OK_AND_ASSIGN(ExperimentResult parallel, LeaveOneOut(measure, motions, many));
+      EXPECT_EQ(parallel.predictions, serial.predictions) << MeasureName(measure);
+      EXPECT_EQ(parallel.correct, serial.correct);
+      EXPECT_EQ(parallel.confusions, serial.confusions);
+    }
+    // The generated labels are well separated: every measure should get most of them.
+    EXPECT_GE(serial.accuracy, 0.8) << MeasureName(measure);
+    EXPECT_EQ(serial.queries, 30);
+  }
+}
+
+TEST(LeaveOneOutTest, Errors) {
+  const std::vector<LabelledMotion> singletons = {Constant(0, "a"), Constant(1, "b")};
+  EXPECT_THAT(LeaveOneOut(Measure::kDtw, singletons, {}),
+              StatusIs(StatusCode::kInvalidArgument,
+                       "leave-one-out: no label has 2 or more motions (2 motions, 2 labels)"));
+  std::vector<LabelledMotion> mixed = {Constant(0, "a"), Constant(1, "a")};
+  mixed.push_back(FromRows(FeatureMatrix::Zero(3, 2), "a"));
+  EXPECT_THAT(LeaveOneOut(Measure::kDtw, mixed, {}),
+              StatusIs(StatusCode::kInvalidArgument,
+                       "leave-one-out: motion 2 has 2 dimensions, motion 0 has 1"));
+}
+
+TEST(CompositeTest, ConcatenateRenumbersFrames) {
+  LabelledMotion a = Constant(1.0f, "a", 3);
+  LabelledMotion b = Constant(2.0f, "b", 2);
+  // Features at keypoints 0 and 2 of a.
+  a.prepared.features.features = FeatureMatrix::Constant(2, 1, 1.0f);
+  a.prepared.features.frames = {0, 2};
+  ComputeNorms(&a.prepared.features);
+  const std::vector<LabelledMotion> motions = {a, b};
+  const Composite c = Concatenate(motions, {1, 0});
+  EXPECT_THAT(c.parts, ElementsAre(1, 0));
+  EXPECT_THAT(c.starts, ElementsAre(0, 2));
+  EXPECT_EQ(c.prepared.poses.source_frames, 5);
+  EXPECT_THAT(c.prepared.poses.frames, ElementsAre(0, 1, 2, 3, 4));
+  EXPECT_THAT(
+      std::vector<float>(c.prepared.poses.features.data(), c.prepared.poses.features.data() + 5),
+      ElementsAre(2, 2, 1, 1, 1));
+  EXPECT_FLOAT_EQ(c.prepared.poses.norms[0], 2.0f);
+  EXPECT_EQ(c.prepared.features.source_frames, 5);
+  EXPECT_THAT(c.prepared.features.frames, ElementsAre(0, 1, 2, 4));
+  EXPECT_EQ(c.prepared.poses.frame_rate_hz, 30);
+}
+
+TEST(CompositeTest, BuiltDeterministicallyWithoutSharingMotions) {
+  const std::vector<LabelledMotion> motions = Generated(6, 4, 3);
+  MOCAPDB_ASSERT_OK_AND_ASSIGN(std::vector<Composite> first, BuildComposites(motions, 5, 42));
+  MOCAPDB_ASSERT_OK_AND_ASSIGN(std::vector<Composite> again, BuildComposites(motions, 5, 42));
+  MOCAPDB_ASSERT_OK_AND_ASSIGN(std::vector<Composite> other, BuildComposites(motions, 5, 43));
+  ASSERT_EQ(first.size(), 5u);
+  std::vector<std::vector<int>> parts_first, parts_again, parts_other;
+  for (const Composite& c : first) parts_first.push_back(c.parts);
+  for (const Composite& c : again) parts_again.push_back(c.parts);
+  for (const Composite& c : other) parts_other.push_back(c.parts);
+  EXPECT_EQ(parts_first, parts_again);
+  EXPECT_NE(parts_first, parts_other);
+  std::set<int> used;
+  std::map<std::string, int> used_per_label;
+  for (const Composite& c : first) {
+    ASSERT_EQ(c.parts.size(), 3u);
+    std::set<std::string> labels;
+    int frames = 0;
+    for (int p : c.parts) {
+      EXPECT_TRUE(used.insert(p).second) << "motion " << p << " in two composites";
+      labels.insert(motions[p].label);
+      ++used_per_label[motions[p].label];
+      frames += motions[p].prepared.poses.source_frames;
+    }
+    EXPECT_EQ(labels.size(), 3u);
+    EXPECT_EQ(c.prepared.poses.source_frames, frames);
+  }
+  // Every label keeps a motion outside the composites (4 per label, at most 3 used).
+  for (const auto& [label, count] : used_per_label) EXPECT_LE(count, 3) << label;
+}
+
+TEST(CompositeTest, NoQueryInsideAComposite) {
+  const std::vector<LabelledMotion> motions = Generated(6, 4, 5);
+  MOCAPDB_ASSERT_OK_AND_ASSIGN(std::vector<Composite> composites, BuildComposites(motions, 4, 9));
+  ExperimentOptions options;
+  options.partial = {PartialMode::kSlidingWindow, 5};
+  MOCAPDB_ASSERT_OK_AND_ASSIGN(ExperimentResult r,
+                               CompositeExperiment(Measure::kAltk, motions, composites, options));
+  std::set<int> inside;
+  std::set<std::string> labels;
+  for (const Composite& c : composites) {
+    for (int p : c.parts) {
+      inside.insert(p);
+      labels.insert(motions[p].label);
+    }
+  }
+  int expected_queries = 0;
+  for (size_t i = 0; i < motions.size(); ++i) {
+    if (!inside.count(static_cast<int>(i)) && labels.count(motions[i].label)) ++expected_queries;
+  }
+  EXPECT_EQ(r.queries, expected_queries);
+  EXPECT_EQ(r.pairs, static_cast<int64_t>(expected_queries) * 4);
+  for (int q : r.query_indices) EXPECT_EQ(inside.count(q), 0u) << "query " << q;
+  for (int p : r.predictions) EXPECT_TRUE(p >= 0 && p < 4);
+}
+
+TEST(CompositeTest, PlantedExactCopyIsFound) {
+  // Motion 6 is an exact copy of motion 2, which sits in the middle of composite 1.
+  std::vector<LabelledMotion> motions;
+  for (int i = 0; i < 6; ++i) {
+    motions.push_back(FromRows(RandomWalk(25 + i, 3, 50 + i), "l" + std::to_string(i)));
+  }
+  motions.push_back(motions[2]);
+  const std::vector<Composite> composites = {Concatenate(motions, {0, 1, 3}),
+                                             Concatenate(motions, {4, 2, 5})};
+  for (Measure measure : {Measure::kAltk, Measure::kDtw, Measure::kAmss}) {
+    for (PartialMode mode : {PartialMode::kSlidingWindow, PartialMode::kSubsequence}) {
+      ExperimentOptions options;
+      options.partial = {mode, 1};
+      MOCAPDB_ASSERT_OK_AND_ASSIGN(
+          ExperimentResult r, CompositeExperiment(Measure(measure), motions, composites, options));
+      EXPECT_THAT(r.query_indices, ElementsAre(6)) << MeasureName(measure);
+      EXPECT_THAT(r.predictions, ElementsAre(1)) << MeasureName(measure);
+      EXPECT_EQ(r.correct, 1);
+      EXPECT_TRUE(r.confusions.empty());
+    }
+  }
+}
+
+TEST(CompositeTest, ResultsDoNotDependOnThreads) {
+  const std::vector<LabelledMotion> motions = Generated(6, 5, 11);
+  MOCAPDB_ASSERT_OK_AND_ASSIGN(std::vector<Composite> composites, BuildComposites(motions, 5, 1));
+  for (Measure measure : {Measure::kAltk, Measure::kDtw}) {
+    ExperimentOptions one;
+    one.threads = 1;
+    one.partial = {PartialMode::kSlidingWindow, 4};
+    ExperimentOptions many = one;
+    many.threads = 0;
+    MOCAPDB_ASSERT_OK_AND_ASSIGN(ExperimentResult a,
+                                 CompositeExperiment(measure, motions, composites, one));
+    MOCAPDB_ASSERT_OK_AND_ASSIGN(ExperimentResult b,
+                                 CompositeExperiment(measure, motions, composites, many));
+    EXPECT_EQ(a.predictions, b.predictions);
+    EXPECT_EQ(a.correct, b.correct);
+    EXPECT_EQ(a.confusions, b.confusions);
+  }
+}
+
+TEST(CompositeTest, QueryLongerThanEveryCompositeIsScoredWhole) {
+  std::vector<LabelledMotion> motions = {Constant(0, "a", 3), Constant(1, "b", 3),
+                                         Constant(2, "c", 3), Constant(0, "a", 20)};
+  const std::vector<Composite> composites = {Concatenate(motions, {0, 1, 2})};
+  MOCAPDB_ASSERT_OK_AND_ASSIGN(ExperimentResult r,
+                               CompositeExperiment(Measure::kDtw, motions, composites, {}));
+  EXPECT_THAT(r.query_indices, ElementsAre(3));
+  EXPECT_EQ(r.correct, 1);
+}
+
+TEST(CompositeTest, Errors) {
+  const std::vector<LabelledMotion> motions = Generated(3, 2, 1);
+  EXPECT_THAT(BuildComposites(motions, 0, 1),
+              StatusIs(StatusCode::kInvalidArgument, "composites: count must be >= 1"));
+  // Three labels of two motions: one composite uses one of each, then no label can give more.
+  EXPECT_THAT(BuildComposites(motions, 2, 1),
+              StatusIs(StatusCode::kInvalidArgument, "composites: only built 1 of 2"));
+  MOCAPDB_ASSERT_OK_AND_ASSIGN(std::vector<Composite> one, BuildComposites(motions, 1, 1));
+  ExperimentOptions bad;
+  bad.partial = {PartialMode::kSlidingWindow, 0};
+  EXPECT_THAT(CompositeExperiment(Measure::kAltk, motions, one, bad),
+              StatusIs(StatusCode::kInvalidArgument, "slide must be > 0, got 0"));
+  // Every motion of the composites' labels inside: nothing left to query.
+  const std::vector<LabelledMotion> three = {Constant(0, "a"), Constant(1, "b"), Constant(2, "c")};
+  const std::vector<Composite> all = {Concatenate(three, {0, 1, 2})};
+  EXPECT_THAT(CompositeExperiment(Measure::kDtw, three, all, {}),
+              StatusIs(StatusCode::kInvalidArgument, "composites: no query"));
+}
+
+}  // namespace
+}  // namespace mocapdb::engine
