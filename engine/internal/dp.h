@@ -11,8 +11,8 @@
 // diagonal predecessor wins ties, then (i-1, j), then (i, j-1); a later candidate must be
 // strictly better to win. Values are accumulated in double, local costs are float.
 //
-// Cost: O(nm) time, O(m) memory without a path (per-thread rows, reused across calls), plus n*m
-// bytes of step codes with one.
+// Cost: O(nm) time; n*m bytes of step codes and O(m) doubles, per-thread scratch reused across
+// calls (so no allocation once a thread has seen a pair of that size), plus the path on request.
 // Thread safety: no shared state (the reused rows are thread_local); the cost providers passed
 // in are used by one thread.
 #ifndef MOCAPDB_ENGINE_INTERNAL_DP_H_
@@ -63,52 +63,119 @@ inline constexpr std::uint8_t kStepDiag = 0;
 inline constexpr std::uint8_t kStepUp = 1;    // from (i-1, j)
 inline constexpr std::uint8_t kStepLeft = 2;  // from (i, j-1)
 
-// Per-thread DP rows, reused across calls (grown, never shrunk).
-struct DpRows {
+// Per-thread DP rows and step codes, reused across calls (grown, never shrunk).
+struct DpScratch {
   std::vector<double> prev, cur;
-  std::vector<int> prev_cells, cur_cells;
+  std::vector<std::uint8_t> steps;
   bool busy = false;
 };
-inline thread_local DpRows tl_dp_rows;
+inline thread_local DpScratch tl_dp_scratch;
+// Largest step-code buffer a thread keeps between calls (4 MiB: pairs of 2,000 x 2,000 rows).
+inline constexpr size_t kMaxKeptStepBytes = size_t{4} << 20;
+
+// One cell: V = cost - offset + best(diag, up, left), and its step code. `left` holds
+// V(i, j-1) on entry and V(i, j) on return (kept in a register by the callers: the loop-carried
+// chain is one min/max and one add). The step code comes from the same comparisons, off that
+// chain and without branches (the winner is data-dependent: a branch would mispredict about
+// once per cell).
+template <bool kMaximize>
+[[gnu::always_inline]] inline void DpCell(double diag, double up, float cost, float offset,
+                                          double& left, std::uint8_t* step) {
+  // Ties: the diagonal first, then (i-1, j), then (i, j-1); a later one must be strictly
+  // better. std::max(x, y) / std::min(x, y) return x on ties, which gives equal values.
+  const bool take_up = kMaximize ? up > diag : up < diag;
+  const double best_du = kMaximize ? std::max(diag, up) : std::min(diag, up);
+  const bool take_left = kMaximize ? left > best_du : left < best_du;
+  const double best = kMaximize ? std::max(best_du, left) : std::min(best_du, left);
+  left = best + static_cast<double>(cost - offset);
+  // kStepLeft = 2 when take_left, else kStepUp = 1 / kStepDiag = 0.
+  *step = static_cast<std::uint8_t>((take_left << 1) | (take_up & !take_left));
+}
 
 // `cost.Row(i)` returns a pointer to m floats, cost(i, 0..m-1); rows are asked in order 0..n-1.
 // REQUIRES n >= 1, m >= 1.
-// The inner loop keeps V(i, j-1) in a register: the loop-carried chain is one min/max and one
-// add per cell; the predecessor choice (for the cell count and the step code) is computed from
-// the same comparisons off that chain, with conditional moves instead of branches (the winner
-// is data-dependent, so branches would mispredict about once per cell).
-template <bool kMaximize, bool kWantPath, class CostRows>
+// The step code of every cell is kept (n*m bytes of per-thread scratch), and the cell count of
+// the best path is found by walking it back, which is cheaper than carrying a count per cell.
+// Without a band, rows are run in pairs (i, i+1), row i+1 one column behind row i, so that two
+// independent chains overlap; REQUIRES then that the pointer of Row(i) for even i stays valid
+// while Row(i+1) is asked (true for the block providers of local_cost.h, whose blocks start at
+// multiples of kBlockRows, and for a precomputed matrix).
+template <bool kMaximize, class CostRows>
 DpResult RunDpImpl(int n, int m, const DpSpec& spec, CostRows& cost) {
   const double kInf = std::numeric_limits<double>::infinity();
   const double worst = kMaximize ? -kInf : kInf;
   const bool zero_row = spec.border != Border::kOrigin;
   const bool zero_col = spec.border == Border::kZeroAll;
-  // Index j + 1 holds column j; index 0 is column -1. The thread's reusable rows, unless a DP
-  // is already running on this thread (a cost provider that itself runs a DP).
-  DpRows local;
-  DpRows& rows = tl_dp_rows.busy ? local : tl_dp_rows;
-  rows.busy = true;
+  // The thread's reusable buffers, unless a DP is already running on this thread.
+  DpScratch local;
+  DpScratch& scratch = tl_dp_scratch.busy ? local : tl_dp_scratch;
+  scratch.busy = true;
   struct Release {
-    DpRows* r;
-    ~Release() { r->busy = false; }
-  } release{&rows};
-  rows.prev.assign(m + 1, zero_row ? 0.0 : worst);
-  rows.cur.assign(m + 1, worst);
-  rows.prev_cells.assign(m + 1, 0);
-  rows.cur_cells.assign(m + 1, 0);
-  double* prev = rows.prev.data();
-  double* cur = rows.cur.data();
-  int* prev_cells = rows.prev_cells.data();
-  int* cur_cells = rows.cur_cells.data();
+    DpScratch* s;
+    ~Release() { s->busy = false; }
+  } release{&scratch};
+  // Index j + 1 holds column j; index 0 is column -1.
+  scratch.prev.assign(m + 1, zero_row ? 0.0 : worst);
+  scratch.cur.assign(m + 1, worst);
+  const size_t cells_total = static_cast<size_t>(n) * m;
+  // Step codes of larger pairs go to a buffer freed on return, so that a thread does not keep
+  // the memory of its largest pair forever.
+  std::vector<std::uint8_t> large_steps;
+  std::uint8_t* steps = nullptr;
+  if (cells_total > kMaxKeptStepBytes) {
+    large_steps.resize(cells_total);
+    steps = large_steps.data();
+  } else {
+    if (scratch.steps.size() < cells_total) scratch.steps.resize(cells_total);
+    steps = scratch.steps.data();
+  }
+  double* prev = scratch.prev.data();
+  double* cur = scratch.cur.data();
   prev[0] = 0.0;  // V(-1, -1) = 0 in every mode
-  std::vector<std::uint8_t> steps;
-  if (kWantPath) steps.assign(static_cast<size_t>(n) * m, kStepDiag);
   const bool banded = spec.band >= 0;
   const float offset = static_cast<float>(spec.offset);
+  const double border_col = zero_col ? 0.0 : worst;
   for (int i = 0; i < n; ++i) {
+    if (!banded && i + 1 < n) {
+      // Rows i (into cur) and i+1 (into prev, in place: iteration j of row i+1 writes prev[j],
+      // which row i has read for the last time in the same iteration, just before).
+      const float* row_a = cost.Row(i);
+      const float* row_b = cost.Row(i + 1);
+      std::uint8_t* steps_a = steps + static_cast<size_t>(i) * m;
+      std::uint8_t* steps_b = steps_a + m;
+      cur[0] = border_col;
+      double left_a = border_col, left_b = border_col;
+      DpCell<kMaximize>(prev[0], prev[1], row_a[0], offset, left_a, steps_a);
+      cur[1] = left_a;
+      double diag_b = cur[0];  // V(i, -1): the diagonal of cell (i+1, 0)
+      prev[0] = border_col;    // V(i+1, -1), after row i has used V(i-1, -1)
+      for (int j = 1; j < m; ++j) {
+        DpCell<kMaximize>(prev[j], prev[j + 1], row_a[j], offset, left_a, steps_a + j);
+        cur[j + 1] = left_a;
+        // Cell (i+1, j-1): diagonal V(i, j-2), up V(i, j-1), left V(i+1, j-2).
+        const double up_b = cur[j];
+        DpCell<kMaximize>(diag_b, up_b, row_b[j - 1], offset, left_b, steps_b + j - 1);
+        prev[j] = left_b;
+        diag_b = up_b;
+      }
+      DpCell<kMaximize>(diag_b, cur[m], row_b[m - 1], offset, left_b, steps_b + m - 1);
+      prev[m] = left_b;
+      if (!kMaximize && spec.abandon_above < kInf) {
+        double min_a = kInf, min_b = kInf;
+        for (int j = 0; j < m; ++j) min_a = std::min(min_a, cur[j + 1]);
+        for (int j = 0; j < m; ++j) min_b = std::min(min_b, prev[j + 1]);
+        if (min_a > spec.abandon_above || min_b > spec.abandon_above) {
+          DpResult abandoned;
+          abandoned.value = worst;
+          abandoned.abandoned = true;
+          return abandoned;
+        }
+      }
+      ++i;  // prev now holds row i+1, as after two single rows
+      continue;
+    }
     const float* row = cost.Row(i);
-    cur[0] = zero_col ? 0.0 : worst;
-    cur_cells[0] = 0;
+    cur[0] = border_col;
     int lo = 0, hi = m - 1;
     if (banded) {
       lo = std::max(0, i - spec.band);
@@ -116,27 +183,11 @@ DpResult RunDpImpl(int n, int m, const DpSpec& spec, CostRows& cost) {
       std::fill(cur + 1, cur + 1 + std::min(lo, m), worst);
       if (hi + 2 <= m) std::fill(cur + hi + 2, cur + m + 1, worst);
     }
-    std::uint8_t* step_row = kWantPath ? steps.data() + static_cast<size_t>(i) * m : nullptr;
+    std::uint8_t* step_row = steps + static_cast<size_t>(i) * m;
     double left = cur[lo];
-    int left_cells = cur_cells[lo];
     for (int j = lo; j <= hi; ++j) {
-      const double diag = prev[j], up = prev[j + 1];
-      const int diag_cells = prev_cells[j], up_cells = prev_cells[j + 1];
-      // Ties: the diagonal first, then (i-1, j), then (i, j-1); a later one must be strictly
-      // better. std::max(x, y) / std::min(x, y) return x on ties, which gives equal values.
-      const bool take_up = kMaximize ? up > diag : up < diag;
-      const double best_du = kMaximize ? std::max(diag, up) : std::min(diag, up);
-      const int cells_du = diag_cells ^ ((diag_cells ^ up_cells) & -static_cast<int>(take_up));
-      const bool take_left = kMaximize ? left > best_du : left < best_du;
-      const double best = kMaximize ? std::max(best_du, left) : std::min(best_du, left);
-      left_cells = (cells_du ^ ((cells_du ^ left_cells) & -static_cast<int>(take_left))) + 1;
-      left = best + static_cast<double>(row[j] - offset);
+      DpCell<kMaximize>(prev[j], prev[j + 1], row[j], offset, left, step_row + j);
       cur[j + 1] = left;
-      cur_cells[j + 1] = left_cells;
-      if constexpr (kWantPath) {
-        step_row[j] =
-            take_left ? kStepLeft : static_cast<std::uint8_t>(take_up ? kStepUp : kStepDiag);
-      }
     }
     if (!kMaximize && spec.abandon_above < kInf) {
       double row_min = kInf;
@@ -149,7 +200,6 @@ DpResult RunDpImpl(int n, int m, const DpSpec& spec, CostRows& cost) {
       }
     }
     std::swap(prev, cur);
-    std::swap(prev_cells, cur_cells);
   }
   DpResult result;
   int end = m - 1;
@@ -163,34 +213,24 @@ DpResult RunDpImpl(int n, int m, const DpSpec& spec, CostRows& cost) {
   result.end_col = end;
   result.reachable = result.value != worst;
   if (!result.reachable) return result;
-  result.cells = prev_cells[end + 1];
-  if constexpr (kWantPath) {
-    result.path.reserve(result.cells);
-    int i = n - 1, j = end;
-    while (i >= 0 && j >= 0) {
-      result.path.emplace_back(i, j);
-      const std::uint8_t step = steps[static_cast<size_t>(i) * m + j];
-      if (step == kStepDiag) {
-        --i, --j;
-      } else if (step == kStepUp) {
-        --i;
-      } else {
-        --j;
-      }
-    }
-    std::reverse(result.path.begin(), result.path.end());
+  // Walk the steps back from the end cell to the border.
+  if (spec.want_path) result.path.reserve(n + m - 1);
+  int i = n - 1, j = end, cells = 0;
+  while (i >= 0 && j >= 0) {
+    ++cells;
+    if (spec.want_path) result.path.emplace_back(i, j);
+    const std::uint8_t step = steps[static_cast<size_t>(i) * m + j];
+    i -= step != kStepLeft ? 1 : 0;
+    j -= step != kStepUp ? 1 : 0;
   }
+  result.cells = cells;
+  std::reverse(result.path.begin(), result.path.end());
   return result;
 }
 
 template <class CostRows>
 DpResult RunDp(int n, int m, const DpSpec& spec, CostRows& cost) {
-  if (spec.maximize) {
-    return spec.want_path ? RunDpImpl<true, true>(n, m, spec, cost)
-                          : RunDpImpl<true, false>(n, m, spec, cost);
-  }
-  return spec.want_path ? RunDpImpl<false, true>(n, m, spec, cost)
-                        : RunDpImpl<false, false>(n, m, spec, cost);
+  return spec.maximize ? RunDpImpl<true>(n, m, spec, cost) : RunDpImpl<false>(n, m, spec, cost);
 }
 
 }  // namespace mocapdb::engine::internal

@@ -221,13 +221,21 @@ class EuclideanRows {
     b_sq_ = p, p += stride_;
     block_ = p, p += static_cast<size_t>(kBlockRows) * stride_;
     if (isa_ == Isa::kAvx2Fma) panels_ = p;
-    Eigen::Map<RowMatrixF> ac(a_, n_, d_), bc(b_, m_, d_);
-    const Eigen::RowVectorXf mean =
-        (a.colwise().sum() + b.colwise().sum()) / static_cast<float>(n_ + m_);
-    ac = a.rowwise() - mean;
-    bc = b.rowwise() - mean;
-    Eigen::Map<Eigen::VectorXf>(a_sq_, n_) = ac.rowwise().squaredNorm();
-    Eigen::Map<Eigen::VectorXf>(b_sq_, m_) = bc.rowwise().squaredNorm();
+    // Row by row: contiguous in row-major storage (a colwise() reduction walks columns).
+    Eigen::RowVectorXf mean = Eigen::RowVectorXf::Zero(d_);
+    for (int i = 0; i < n_; ++i) mean += a.row(i);
+    for (int j = 0; j < m_; ++j) mean += b.row(j);
+    mean /= static_cast<float>(n_ + m_);
+    for (int i = 0; i < n_; ++i) {
+      Eigen::Map<Eigen::RowVectorXf> row(a_ + static_cast<std::ptrdiff_t>(i) * d_, d_);
+      row = a.row(i) - mean;
+      a_sq_[i] = row.squaredNorm();
+    }
+    for (int j = 0; j < m_; ++j) {
+      Eigen::Map<Eigen::RowVectorXf> row(b_ + static_cast<std::ptrdiff_t>(j) * d_, d_);
+      row = b.row(j) - mean;
+      b_sq_[j] = row.squaredNorm();
+    }
     std::fill(b_sq_ + m_, b_sq_ + stride_, 0.0f);
     if (panels_ != nullptr) PackPanels(b_, m_, d_, d_, panels_);
   }
