@@ -34,7 +34,8 @@ struct AltkOptions {
 // The path lists (a.frames[i], b.frames[j]) from (a.frames[0], b.frames[0]) onwards.
 // Invariance: scaling either input by a positive factor leaves the result unchanged (up to
 // rounding).
-// Cost: O(nm (D + 1)) time, O(32 m + n + m) memory without the path (plus n*m bytes with it).
+// Cost: O(nm (D + 1)) time; O((n + m) D) floats and n*m bytes of step codes, in per-thread
+// scratch reused across calls (none allocated once a thread has seen a pair of that size).
 // REQUIRES a.dims() == b.dims() when both are non-empty (MOCAPDB_DCHECK). noexcept apart from
 // allocation failure, which terminates. Thread-safe: no shared state.
 MatchScore AltkScore(const FeatureSequence& a, const FeatureSequence& b,

@@ -42,7 +42,8 @@ struct AmssOptions {
 // raw_score = 0, path_cells = 0. kSlopeLimited with lengths beyond the 2x slope limit is
 // unreachable -> the same zero result; path_cells == 0 is the flag.
 // Invariance: scaling an input by a positive factor leaves the result unchanged (up to rounding).
-// Cost: O(nm D) time, O(32 m) memory without the path (kSlopeLimited: O(m) more).
+// Cost: O(nm D) time; O((n + m) D) floats and n*m bytes of step codes (per-thread scratch reused
+// across calls; kSlopeLimited: O(m) more, and its step codes only with the path).
 // REQUIRES equal dims (MOCAPDB_DCHECK). Thread-safe: no shared state.
 MatchScore AmssScore(const FeatureSequence& a, const FeatureSequence& b,
                      const AmssOptions& options) noexcept;

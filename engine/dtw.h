@@ -35,8 +35,9 @@ int EffectiveDtwBand(int band, int n, int m);
 // (i-1, j), then (i, j-1). Path as (a.frames[i], b.frames[j]) pairs from the first frames on.
 // Edge cases: either sequence empty -> no alignment: raw_score = +inf, score = -inf,
 // path_cells = 0. band >= max(n, m) is the same as no band.
-// Cost: O(nm D) time for the distances, O(nm) DP steps (O(nw) with a band); O(32 m) memory
-// without the path. REQUIRES equal dims (MOCAPDB_DCHECK). Thread-safe: no shared state.
+// Cost: O(nm D) time for the distances, O(nm) DP steps (O(nw) with a band); O((n + m) D)
+// floats and n*m bytes of step codes, in per-thread scratch reused across calls. REQUIRES equal
+// dims (MOCAPDB_DCHECK). Thread-safe: no shared state.
 MatchScore DtwScore(const FeatureSequence& a, const FeatureSequence& b,
                     const DtwOptions& options) noexcept;
 

@@ -5,7 +5,10 @@
 //                      distances recomputed, full DP matrix (the baseline; ratio in the summary).
 //   BM_Altk / BM_AltkNaive   A-LTK on the keypoint features (half the frames kept) of the same
 //   clips. BM_Amss / BM_AmssNaive   unconstrained AMSS on the poses. BM_Batch/threads   DTW of one
-//   query against 64 clips via ScoreBatch on 1 and 2 threads. BM_Partial/mode    a 100-frame query
+//   query against 64 clips via ScoreBatch on 1 and 2 threads (wall time; counter busy_threads =
+//   process CPU seconds per wall second: 2.0 means both threads had work all along, so a
+//   speedup below 2 on a loaded machine comes from other processes, not from a serial part).
+//   BM_Partial/mode    a 100-frame query
 //   over a 10,000-frame motion, sliding window (s = 20) vs
 //                      subsequence; counters start_frame/expected say whether the planted
 //                      segment was found.
@@ -13,6 +16,8 @@
 // D = 66, via ParseBvh + Prepare), cut to 183 frames. Fallback when the data or the preparation
 // code is missing: random walks of the same size, and every run is labelled "random-walk".
 // Counters: us_per_pair, ns_per_cell, gemm_frac = (2 n m D flops / time) / GEMM flops per second.
+// The label names the cost-kernel path measured (internal/cost_kernels.h: "avx2+fma" or
+// "portable"; MOCAPDB_SCORER_ISA=portable forces the latter, to compare both in one build).
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
@@ -31,6 +36,7 @@
 #include "engine/amss.h"
 #include "engine/batch.h"
 #include "engine/dtw.h"
+#include "engine/internal/cost_kernels.h"
 #include "engine/partial.h"
 #include "engine/prepare.h"
 #include "importers/bvh_reader.h"
@@ -253,7 +259,7 @@ void RunPairs(benchmark::State& state, Which which) {
   state.counters["gemm_frac"] = benchmark::Counter(flops / GemmFlopsPerSecond(),
                                                    benchmark::Counter::kIsIterationInvariantRate);
   state.counters["rows"] = cells / pairs.size();
-  state.SetLabel(data.label);
+  state.SetLabel(data.label + " " + engine::internal::IsaName(engine::internal::IsaInUse()));
 }
 
 void BM_Gemm(benchmark::State& state) {
@@ -286,12 +292,25 @@ void BM_Batch(benchmark::State& state) {
   const Data& data = GetData();
   std::vector<const FeatureSequence*> cands;
   for (const Clip& c : data.clips) cands.push_back(&c.poses);
+  auto process_cpu = [] {
+    timespec ts;
+    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+    return ts.tv_sec + 1e-9 * ts.tv_nsec;
+  };
+  double cpu = 0, wall = 0;
   for (auto _ : state) {
+    const double c0 = process_cpu();
+    const auto w0 = std::chrono::steady_clock::now();
     auto out = ScoreBatch(Measure::kDtw, data.clips[0].poses, cands, ScoreOptions{},
                           static_cast<int>(state.range(0)));
     benchmark::DoNotOptimize(out.data());
+    wall += std::chrono::duration<double>(std::chrono::steady_clock::now() - w0).count();
+    cpu += process_cpu() - c0;
   }
   state.counters["pairs"] = static_cast<double>(cands.size());
+  state.counters["busy_threads"] = wall > 0 ? cpu / wall : 0;
+  state.counters["cpu_us_per_pair"] =
+      1e6 * cpu / (static_cast<double>(state.iterations()) * cands.size());
   state.SetLabel(data.label);
 }
 BENCHMARK(BM_Batch)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
