@@ -103,8 +103,12 @@ Status ToV2(sqlite3* db, std::string_view place) {
 // meta 'current_configuration' -> the id of the archive's current configuration.
 // prepared: a motion's derived data for one configuration, deleted with the motion or the
 // configuration. Rows of a configuration that is not current are stale: kept, never used.
+//   summary     float32 LE, the fixed-length summary vector the coarse index holds. It comes
+//               before `sequences` on purpose: SQLite stores columns in order, and a summary
+//               behind a ~90 KB blob means reading its whole overflow chain. Measured at 10,000
+//               motions: opening a search session read summaries in 1.6 s that way (3,000 rows
+//               in the sqlite3 shell: 0.9 s behind the blob, 0.023 s in front of it).
 //   sequences   engine::EncodePrepared bytes (poses of every frame, A-LTK features)
-//   summary     float32 LE, the fixed-length summary vector the coarse index holds
 // coarse_index: the serialised FLANN index of one configuration.
 //   fingerprint  CoarseIndex::FingerprintOf the (motion id, summary) pairs it was built over,
 //                16 lower-case hex digits: compared with the stored summaries on open
@@ -121,8 +125,8 @@ Status ToV3(sqlite3* db, std::string_view place) {
       id INTEGER PRIMARY KEY,
       motion_id INTEGER NOT NULL REFERENCES motions(id) ON DELETE CASCADE,
       configuration_id INTEGER NOT NULL REFERENCES configurations(id) ON DELETE CASCADE,
-      sequences BLOB NOT NULL,
       summary BLOB NOT NULL,
+      sequences BLOB NOT NULL,
       UNIQUE (configuration_id, motion_id)
     ) STRICT;
     CREATE INDEX prepared_by_motion ON prepared (motion_id);
