@@ -1,12 +1,14 @@
 #!/usr/bin/env bash
 # Installs the packages, builds everything with AddressSanitizer and UBSan, and runs every test
 # (including the end-to-end runs on ../shared/data). This is what CI runs (.ci/run).
+# Benchmarks are left out here (timings under sanitizers mean nothing); scripts/demo.sh builds
+# them in Release.
 set -euo pipefail
 root="$(cd "$(dirname "$0")/.." && pwd)"
 bash "$root/scripts/install-deps.sh"
 build="$root/build-test"
 bash "$root/scripts/build.sh" "$build" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DMOCAPDB_SANITIZE=ON \
-  -DMOCAPDB_WERROR=ON
+  -DMOCAPDB_WERROR=ON -DMOCAPDB_BUILD_BENCH=OFF
 export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1
 export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
 ctest --test-dir "$build" -j2 --output-on-failure
