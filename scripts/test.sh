@@ -12,3 +12,7 @@ bash "$root/scripts/build.sh" "$build" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DMOCAP
 export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1
 export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
 ctest --test-dir "$build" -j2 --output-on-failure
+# The scorers pick an AVX2+FMA kernel at run time where the CPU has one; run their tests once
+# more on the portable path so that both are covered on every machine.
+MOCAPDB_SCORER_ISA=portable "$build/tests/engine_tests" \
+  --gtest_filter='Altk*:Dtw*:Amss*:Partial*:Batch*:Scorer*:Evaluation*' --gtest_brief=1
