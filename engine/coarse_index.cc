@@ -41,6 +41,8 @@
 #include <limits>
 #include <unordered_map>
 
+#include "engine/internal/checksum.h"
+
 namespace mocapdb::engine {
 namespace {
 
@@ -62,30 +64,9 @@ constexpr double kMaxRebuildFactor = 1000;
 constexpr int64_t kScanFraction = 8;
 constexpr int kWidenFactor = 4;
 
-// --- hashing: integrity checksum and the order-independent fingerprint (not cryptographic) ---
-
-uint64_t Mix(uint64_t h) {
-  h ^= h >> 33;
-  h *= 0xff51afd7ed558ccdULL;
-  h ^= h >> 33;
-  h *= 0xc4ceb9fe1a85ec53ULL;
-  h ^= h >> 33;
-  return h;
-}
-
-uint64_t Checksum(std::string_view bytes) {
-  uint64_t h = 0x6d6f636170646231ULL ^ bytes.size();
-  size_t i = 0;
-  for (; i + 8 <= bytes.size(); i += 8) {
-    uint64_t w;
-    std::memcpy(&w, bytes.data() + i, 8);
-    h = (h ^ w) * 0x9e3779b97f4a7c15ULL;
-    h ^= h >> 29;
-  }
-  uint64_t tail = 0;
-  if (i < bytes.size()) std::memcpy(&tail, bytes.data() + i, bytes.size() - i);
-  return Mix(h ^ tail);
-}
+// --- hashing: integrity checksum (internal/checksum.h) and the order-independent fingerprint ---
+using internal::Checksum;
+using internal::Mix;
 
 // Hash of one (id, point) pair; the fingerprint is the wrapping sum over pairs, so it does not
 // depend on their order and Add/Remove update it in O(d). -0 counts as +0.

@@ -20,6 +20,8 @@
 #include <cstdint>
 #include <cstring>
 
+#include "engine/internal/checksum.h"
+
 namespace mocapdb::engine {
 namespace {
 
@@ -32,30 +34,7 @@ constexpr size_t kChecksumBytes = 8;
 // Upper bound of d and k on decode, so a corrupt header cannot ask for gigabytes.
 constexpr uint32_t kMaxDims = 1u << 20;
 
-// A word-at-a-time integrity hash (not cryptographic). coarse_index.cc has its own copy: the two
-// formats are independent and engine/internal is not this module's to extend.
-uint64_t Mix(uint64_t h) {
-  h ^= h >> 33;
-  h *= 0xff51afd7ed558ccdULL;
-  h ^= h >> 33;
-  h *= 0xc4ceb9fe1a85ec53ULL;
-  h ^= h >> 33;
-  return h;
-}
-
-uint64_t Checksum(std::string_view bytes) {
-  uint64_t h = 0x6d6f636170646231ULL ^ bytes.size();
-  size_t i = 0;
-  for (; i + 8 <= bytes.size(); i += 8) {
-    uint64_t w;
-    std::memcpy(&w, bytes.data() + i, 8);
-    h = (h ^ w) * 0x9e3779b97f4a7c15ULL;
-    h ^= h >> 29;
-  }
-  uint64_t tail = 0;
-  std::memcpy(&tail, bytes.data() + i, bytes.size() - i);
-  return Mix(h ^ tail);
-}
+using internal::Checksum;
 
 void PutU32(std::string* out, uint32_t v) { out->append(reinterpret_cast<const char*>(&v), 4); }
 

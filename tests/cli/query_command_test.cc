@@ -21,11 +21,7 @@ const std::string kMocapdb = std::string(MOCAPDB_BINARY_DIR) + "/cli/mocapdb";
 const std::string kBandai = std::string(MOCAPDB_SHARED_DATA) + "/bandai-namco-1/data";
 const std::string kPattern = "'{dataset}_{content}_{style}_{take}'";
 
-std::string Q(const std::string& s) {
-  std::string out = "'";
-  for (char c : s) out += c == '\'' ? std::string("'\\''") : std::string(1, c);
-  return out + "'";
-}
+std::string Q(const std::string& s) { return mocapdb::testing::ShellQuote(s); }
 
 class QueryDemoTest : public ::testing::Test {
  protected:

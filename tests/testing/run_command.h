@@ -27,6 +27,13 @@ inline std::string ReadWholeFile(const std::filesystem::path& path) {
   return ss.str();
 }
 
+// `s` single-quoted for /bin/sh.
+inline std::string ShellQuote(const std::string& s) {
+  std::string out = "'";
+  for (char c : s) out += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return out + "'";
+}
+
 // Runs `command` with /bin/sh; stdout and stderr go to temporary files read back afterwards.
 inline CommandResult RunCommand(const std::string& command) {
   static int counter = 0;
