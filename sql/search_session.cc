@@ -266,10 +266,13 @@ Result<SearchResult> SearchSession::Run(const engine::Prepared& query, const Que
                   std::to_string(current_.stored.id) + ": run `mocapdb reindex " + path + "`");
   }
   if (pose_dims_ > 0 && query.poses.dims() != pose_dims_) {
+    // Pose rows hold 3 values per joint plus the same extension columns (root trajectory)
+    // for every motion of one configuration.
+    const int extra = query.poses.dims() - 3 * static_cast<int>(query.joints.size());
     return Status::InvalidArgument("query",
-                                   "query has " + std::to_string(query.poses.dims() / 3) +
+                                   "query has " + std::to_string(query.joints.size()) +
                                        " joints selected, the archive's configuration uses " +
-                                       std::to_string(pose_dims_ / 3));
+                                       std::to_string((pose_dims_ - extra) / 3));
   }
   SearchResult result;
   result.query_frames = query.poses.source_frames;

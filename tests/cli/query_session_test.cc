@@ -95,7 +95,7 @@ TEST_F(QuerySessionTest, ExactRanksAndScoresEqualTheEngineScorer) {
   MOCAPDB_ASSERT_OK_AND_ASSIGN(sql::SearchSession session, Open());
   EXPECT_EQ(session.motion_count(), 80);
   EXPECT_EQ(session.missing(), 0);
-  EXPECT_EQ(session.pose_dims(), 3 * 21);
+  EXPECT_EQ(session.pose_dims(), 3 * 21 + 3);  // 21 joints and the root trajectory
   const int64_t query = ids_.at("demo_walk_normal_001");
   for (engine::Measure measure :
        {engine::Measure::kAltk, engine::Measure::kDtw, engine::Measure::kAmss}) {
@@ -314,8 +314,10 @@ TEST_F(QuerySessionTest, PartialQueryFindsThePieceAtItsFrames) {
     EXPECT_FALSE(r.coarse_used);
     ASSERT_FALSE(r.hits.empty());
     EXPECT_EQ(r.hits[0].motion_id, source);
-    EXPECT_NEAR(r.hits[0].score.start_frame, 20, measure == engine::Measure::kDtw ? 0 : 2);
-    EXPECT_NEAR(r.hits[0].score.end_frame, 49, measure == engine::Measure::kDtw ? 0 : 2);
+    // DTW within one frame: the piece's first frame has no predecessor for its root velocity
+    // (the trajectory feature), so it matches its neighbour as well as itself.
+    EXPECT_NEAR(r.hits[0].score.start_frame, 20, measure == engine::Measure::kDtw ? 1 : 2);
+    EXPECT_NEAR(r.hits[0].score.end_frame, 49, measure == engine::Measure::kDtw ? 1 : 2);
   }
   // With the sliding window of slide 10 the window starting at 20 is among those tried.
   sql::QueryOptions q;
@@ -359,18 +361,24 @@ TEST_F(QuerySessionTest, ErrorsSayWhatIsWrong) {
               StatusIs(StatusCode::kInvalidArgument, "--where: no such column: contnt"));
   EXPECT_THAT(session.QueryStored(9999, -1, -1, {}).status(),
               StatusIs(StatusCode::kNotFound, "motion 9999"));
-  // A clip with another joint set: 2 joints instead of the demo rig's 21.
+  // A clip with another joint set: 3 joints (a pelvis and its hips, which the root trajectory
+  // needs for the heading) instead of the demo rig's 21.
   Motion small;
   small.name = "small";
   small.frame_rate_hz = 30;
   small.frame_count = 10;
   small.skeleton.joints.push_back({"Hips", -1, {0, 0, 0}, {}, false});
-  small.skeleton.joints.push_back({"Head", 0, {0, 10, 0}, {}, false});
-  small.positions = PoseMatrix::Zero(10, 6);
-  for (int f = 0; f < 10; ++f) small.positions(f, 4) = 10.0f + static_cast<float>(f);
+  small.skeleton.joints.push_back({"LeftUpLeg", 0, {9, 0, 0}, {}, false});
+  small.skeleton.joints.push_back({"RightUpLeg", 0, {-9, 0, 0}, {}, false});
+  small.positions = PoseMatrix::Zero(10, 9);
+  for (int f = 0; f < 10; ++f) {
+    for (int j = 0; j < 3; ++j) small.positions(f, 3 * j + 2) = 2.0f * static_cast<float>(f);
+    small.positions(f, 3) = 9;
+    small.positions(f, 6) = -9;
+  }
   EXPECT_THAT(session.Query(small, {}).status(),
               StatusIs(StatusCode::kInvalidArgument,
-                       "query: query has 2 joints selected, the archive's configuration uses 21"));
+                       "query: query has 3 joints selected, the archive's configuration uses 21"));
 }
 
 }  // namespace
