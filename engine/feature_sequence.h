@@ -22,11 +22,11 @@ namespace mocapdb::engine {
 using FeatureMatrix = PoseMatrix;
 
 struct FeatureSequence {
-  FeatureMatrix features;     // length() x dims()
-  std::vector<int> frames;    // original frame index of each row (0-based)
-  Eigen::VectorXf norms;      // L2 norm of each row of `features`
-  int source_frames = 0;      // frame count of the motion the sequence came from
-  double frame_rate_hz = 0;   // frame rate of `frames` (after any resampling)
+  FeatureMatrix features;    // length() x dims()
+  std::vector<int> frames;   // original frame index of each row (0-based)
+  Eigen::VectorXf norms;     // L2 norm of each row of `features`
+  int source_frames = 0;     // frame count of the motion the sequence came from
+  double frame_rate_hz = 0;  // frame rate of `frames` (after any resampling)
 
   int length() const { return static_cast<int>(features.rows()); }
   int dims() const { return static_cast<int>(features.cols()); }

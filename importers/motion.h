@@ -43,11 +43,11 @@ inline bool IsPosition(ChannelType t) { return static_cast<int>(t) <= 2; }
 inline int ChannelAxis(ChannelType t) { return static_cast<int>(t) % 3; }
 
 struct Joint {
-  std::string name;                        // unique within the skeleton; End Sites: "<parent>_End"
-  int parent = -1;                         // index of the parent joint, -1 for the root
-  std::array<double, 3> offset{0, 0, 0};   // rest translation from the parent, file units
-  std::vector<ChannelType> channels;       // in file order; rotations are applied in this order
-  bool end_site = false;                   // an End Site: no channels, a position only
+  std::string name;                       // unique within the skeleton; End Sites: "<parent>_End"
+  int parent = -1;                        // index of the parent joint, -1 for the root
+  std::array<double, 3> offset{0, 0, 0};  // rest translation from the parent, file units
+  std::vector<ChannelType> channels;      // in file order; rotations are applied in this order
+  bool end_site = false;                  // an End Site: no channels, a position only
 };
 
 struct Skeleton {
@@ -67,9 +67,9 @@ struct Skeleton {
 using Labels = std::map<std::string, std::string>;
 
 struct Motion {
-  std::string name;          // display name, usually the file stem ("dataset-1_walk_normal_001")
-  std::string source;        // where it came from (a path), for messages and updates
-  std::string format;        // "bvh", "asf/amc", "c3d", ...
+  std::string name;    // display name, usually the file stem ("dataset-1_walk_normal_001")
+  std::string source;  // where it came from (a path), for messages and updates
+  std::string format;  // "bvh", "asf/amc", "c3d", ...
   Skeleton skeleton;
   double frame_rate_hz = 0;  // frames per second (BVH: 1 / Frame Time)
   int frame_count = 0;

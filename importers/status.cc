@@ -67,8 +67,7 @@ void DieOnBadResultAccess(const Status& status) {
   std::abort();
 }
 
-void DieOnFailedCheck(const char* file, int line, const char* condition,
-                      std::string_view message) {
+void DieOnFailedCheck(const char* file, int line, const char* condition, std::string_view message) {
   std::fprintf(stderr, "mocapdb: %s:%d: check failed: %s: %.*s\n", file, line, condition,
                static_cast<int>(message.size()), message.data());
   std::abort();

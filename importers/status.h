@@ -101,7 +101,7 @@ class [[nodiscard]] Status {
 template <typename T>
 class [[nodiscard]] Result {
  public:
-  Result(T value) : value_(std::move(value)) {}  // NOLINT: implicit by design
+  Result(T value) : value_(std::move(value)) {}         // NOLINT: implicit by design
   Result(Status status) : status_(std::move(status)) {  // NOLINT: implicit by design
     if (status_.ok()) status_ = Status::Internal("Result", "constructed from an OK status");
   }
@@ -147,10 +147,10 @@ void Result<T>::Check() const {
 #define MOCAPDB_CONCAT_(a, b) MOCAPDB_CONCAT_INNER_(a, b)
 
 // Returns from the current function when `expr` (a Status or Result) is an error.
-#define MOCAPDB_RETURN_IF_ERROR(expr)                                             \
-  do {                                                                            \
-    ::mocapdb::Status mocapdb_status_ = ::mocapdb::internal::AsStatus((expr));    \
-    if (!mocapdb_status_.ok()) return mocapdb_status_;                            \
+#define MOCAPDB_RETURN_IF_ERROR(expr)                                          \
+  do {                                                                         \
+    ::mocapdb::Status mocapdb_status_ = ::mocapdb::internal::AsStatus((expr)); \
+    if (!mocapdb_status_.ok()) return mocapdb_status_;                         \
   } while (false)
 
 // Evaluates `rexpr` (a Result<T>); on error returns its status, else moves the value into `lhs`,
@@ -164,9 +164,9 @@ void Result<T>::Check() const {
 
 // Guards programmer errors only (house rule 10); user input always ends in a Status.
 // Active in every build type: the checks are cheap and a silent wrong answer is worse.
-#define MOCAPDB_DCHECK(condition, message)                                             \
-  do {                                                                                 \
-    if (!(condition))                                                                  \
+#define MOCAPDB_DCHECK(condition, message)                                              \
+  do {                                                                                  \
+    if (!(condition))                                                                   \
       ::mocapdb::internal::DieOnFailedCheck(__FILE__, __LINE__, #condition, (message)); \
   } while (false)
 
