@@ -78,8 +78,10 @@ Status BadValue(std::string_view field, std::string_view value) {
       kKeyPlace, "bad value '" + std::string(value) + "' for field '" + std::string(field) + "'");
 }
 
-Result<double> ParseDouble(std::string_view field, std::string_view value) {
-  double v = 0;
+// A whole-field number of type T (double or int) by std::from_chars.
+template <typename T>
+Result<T> ParseNumber(std::string_view field, std::string_view value) {
+  T v = 0;
   const auto [end, ec] = std::from_chars(value.data(), value.data() + value.size(), v);
   if (ec != std::errc() || end != value.data() + value.size() || value.empty()) {
     return BadValue(field, value);
@@ -87,13 +89,12 @@ Result<double> ParseDouble(std::string_view field, std::string_view value) {
   return v;
 }
 
+Result<double> ParseDouble(std::string_view field, std::string_view value) {
+  return ParseNumber<double>(field, value);
+}
+
 Result<int> ParseInt(std::string_view field, std::string_view value) {
-  int v = 0;
-  const auto [end, ec] = std::from_chars(value.data(), value.data() + value.size(), v);
-  if (ec != std::errc() || end != value.data() + value.size() || value.empty()) {
-    return BadValue(field, value);
-  }
-  return v;
+  return ParseNumber<int>(field, value);
 }
 
 Result<bool> ParseBool(std::string_view field, std::string_view value) {
