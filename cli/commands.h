@@ -124,6 +124,17 @@ struct ReindexOptions {
 };
 int RunReindex(const ReindexOptions& options);
 
+// `mocapdb check DB`: verifies the archive (storage/archive_check.h) and prints its findings, a
+// table or --json. Exit 0 when healthy (warnings allowed), 5 when any finding is an error; other
+// exit statuses when the archive cannot be opened. Read-only: never modifies the archive.
+struct CheckOptions {
+  std::string archive;
+  bool quick = false;    // --quick: decode preparations, do not re-prepare each motion
+  bool sources = false;  // --sources: re-hash source files that still exist
+  OutputOptions output;
+};
+int RunCheck(const CheckOptions& options);
+
 // `mocapdb eval DB --label KEY`: the paper's experiments (engine/evaluation.h) on every motion of
 // the archive that has label KEY, prepared with the preparation flags, per measure.
 struct EvalOptions {

@@ -209,6 +209,16 @@ int Main(int argc, char** argv) {
       ->check(CLI::Range(0, 256));
   AddOutputFlags(reindex, &reindex_opts.output);
 
+  mocapdb::cli::CheckOptions check_opts;
+  CLI::App* check = app.add_subcommand(
+      "check", "Verify an archive: integrity, blobs, stored preparations, the index");
+  check->add_option("DB", check_opts.archive, "Archive file")->required();
+  check->add_flag("--quick", check_opts.quick,
+                  "Decode stored preparations without re-preparing every motion");
+  check->add_flag("--sources", check_opts.sources,
+                  "Also re-hash source files that still exist and warn when they changed");
+  AddOutputFlags(check, &check_opts.output);
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -248,6 +258,7 @@ int Main(int argc, char** argv) {
     return mocapdb::cli::RunConfig(config_opts);
   }
   if (reindex->parsed()) return mocapdb::cli::RunReindex(reindex_opts);
+  if (check->parsed()) return mocapdb::cli::RunCheck(check_opts);
   if (eval->parsed()) return mocapdb::cli::RunEval(eval_opts);
   return mocapdb::cli::kExitUsage;
 }
