@@ -8,6 +8,8 @@
 //   query against 64 clips via ScoreBatch on 1 and 2 threads (wall time; counter busy_threads =
 //   process CPU seconds per wall second: 2.0 means both threads had work all along, so a
 //   speedup below 2 on a loaded machine comes from other processes, not from a serial part).
+//   BM_DpSteps / BM_DpCounted/size   the DP alone on precomputed costs: step codes walked
+//                      back (path requests) vs cell counts carried in O(m) (score only).
 //   BM_Partial/mode    a 100-frame query
 //   over a 10,000-frame motion, sliding window (s = 20) vs
 //                      subsequence; counters start_frame/expected say whether the planted
@@ -37,6 +39,8 @@
 #include "engine/batch.h"
 #include "engine/dtw.h"
 #include "engine/internal/cost_kernels.h"
+#include "engine/internal/dp.h"
+#include "engine/internal/local_cost.h"
 #include "engine/partial.h"
 #include "engine/prepare.h"
 #include "importers/bvh_reader.h"
@@ -287,6 +291,55 @@ BENCHMARK(BM_Altk)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_AltkNaive)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_Amss)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_AmssNaive)->Unit(benchmark::kMicrosecond);
+
+// The dynamic program alone, on precomputed DTW cost matrices of the same pairs: step codes
+// kept and walked back (form 0, what a path request runs) against cell counts carried in O(m)
+// (form 1, the score-only form). Arg 2: 0 = the clip pairs, 1 = one pair of 4,000 x 4,000 cells
+// made of the clips end to end (16 MB of step codes).
+template <bool kCounted>
+void RunDpForm(benchmark::State& state) {
+  const Data& data = GetData();
+  std::vector<engine::internal::RowMatrixF> costs;
+  if (state.range(0) == 0) {
+    for (const auto& [a, b] : Pairs()) {
+      engine::internal::EuclideanRows rows(data.clips[a].poses.features,
+                                           data.clips[b].poses.features);
+      costs.push_back(engine::internal::FullCost(data.clips[a].poses.length(),
+                                                 data.clips[b].poses.length(), rows));
+    }
+  } else {
+    const int dims = data.clips[0].poses.dims();
+    FeatureMatrix x(0, dims), y(0, dims);
+    for (size_t k = 0; k < data.clips.size() && x.rows() < 4000; ++k) {
+      const FeatureMatrix& f = data.clips[k].poses.features;
+      const FeatureMatrix& g = data.clips[data.clips.size() - 1 - k].poses.features;
+      x.conservativeResize(x.rows() + f.rows(), dims);
+      x.bottomRows(f.rows()) = f;
+      y.conservativeResize(y.rows() + g.rows(), dims);
+      y.bottomRows(g.rows()) = g;
+    }
+    engine::internal::EuclideanRows rows(x, y);
+    costs.push_back(engine::internal::FullCost(int(x.rows()), int(y.rows()), rows));
+  }
+  double cells = 0;
+  for (const auto& c : costs) cells += double(c.rows()) * c.cols();
+  engine::internal::DpSpec spec;
+  for (auto _ : state) {
+    for (const auto& c : costs) {
+      engine::internal::MatrixRows rows(c);
+      const engine::internal::DpResult r =
+          engine::internal::RunDpImpl<false, kCounted>(int(c.rows()), int(c.cols()), spec, rows);
+      benchmark::DoNotOptimize(r.cells);
+    }
+  }
+  state.counters["ns_per_cell"] = benchmark::Counter(
+      cells / 1e9, benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
+  state.counters["rows"] = cells / costs.size();
+}
+void BM_DpSteps(benchmark::State& s) { RunDpForm<false>(s); }
+void BM_DpCounted(benchmark::State& s) { RunDpForm<true>(s); }
+BENCHMARK(BM_DpSteps)->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_DpCounted)->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond);
 
 void BM_Batch(benchmark::State& state) {
   const Data& data = GetData();

@@ -11,8 +11,12 @@
 // diagonal predecessor wins ties, then (i-1, j), then (i, j-1); a later candidate must be
 // strictly better to win. Values are accumulated in double, local costs are float.
 //
-// Cost: O(nm) time; n*m bytes of step codes and O(m) doubles, per-thread scratch reused across
-// calls (so no allocation once a thread has seen a pair of that size), plus the path on request.
+// Cost: O(nm) time. Memory: with the path wanted, n*m bytes of step codes and O(m) doubles
+// (the path is walked back through the step codes). Score only: the same while the step codes
+// fit a 4 MiB per-thread buffer, else O(m): each cell carries the cell count of its best path
+// beside its value, from the same comparisons (so the same tie rules give the same count as the
+// walk back). Per-thread scratch is reused across calls (no allocation once a thread has seen a
+// pair of that size).
 // Thread safety: no shared state (the reused rows are thread_local); the cost providers passed
 // in are used by one thread.
 #ifndef MOCAPDB_ENGINE_INTERNAL_DP_H_
@@ -66,6 +70,7 @@ inline constexpr std::uint8_t kStepLeft = 2;  // from (i, j-1)
 // Per-thread DP rows and step codes, reused across calls (grown, never shrunk).
 struct DpScratch {
   std::vector<double> prev, cur;
+  std::vector<int> prev_cells, cur_cells;  // score only: path cell counts beside the values
   std::vector<std::uint8_t> steps;
   bool busy = false;
 };
@@ -92,15 +97,33 @@ template <bool kMaximize>
   *step = static_cast<std::uint8_t>((take_left << 1) | (take_up & !take_left));
 }
 
+// The same cell for score-only runs: instead of a step code, `left_cells` (the path cell count
+// of V(i, j-1) on entry) becomes the count of V(i, j): one more than the winner's.
+template <bool kMaximize>
+[[gnu::always_inline]] inline void DpCellCounted(double diag, double up, int diag_cells,
+                                                 int up_cells, float cost, float offset,
+                                                 double& left, int& left_cells) {
+  const bool take_up = kMaximize ? up > diag : up < diag;
+  const double best_du = kMaximize ? std::max(diag, up) : std::min(diag, up);
+  const bool take_left = kMaximize ? left > best_du : left < best_du;
+  const double best = kMaximize ? std::max(best_du, left) : std::min(best_du, left);
+  left = best + static_cast<double>(cost - offset);
+  // Selects by masks, not branches: the winner is data-dependent (ties are common where the
+  // cosines are clamped at zero), and a branch mispredicts about once per cell.
+  const int cells_du = diag_cells + (-static_cast<int>(take_up) & (up_cells - diag_cells));
+  left_cells = cells_du + (-static_cast<int>(take_left) & (left_cells - cells_du)) + 1;
+}
+
 // `cost.Row(i)` returns a pointer to m floats, cost(i, 0..m-1); rows are asked in order 0..n-1.
 // REQUIRES n >= 1, m >= 1.
-// The step code of every cell is kept (n*m bytes of per-thread scratch), and the cell count of
-// the best path is found by walking it back, which is cheaper than carrying a count per cell.
+// kCounted = false: the step code of every cell is kept (n*m bytes of per-thread scratch) and
+// the best path is walked back through them (for its cells and, on request, the path itself).
+// kCounted = true (score only): every cell carries its path cell count instead, O(m) memory.
 // Without a band, rows are run in pairs (i, i+1), row i+1 one column behind row i, so that two
 // independent chains overlap; REQUIRES then that the pointer of Row(i) for even i stays valid
 // while Row(i+1) is asked (true for the block providers of local_cost.h, whose blocks start at
 // multiples of kBlockRows, and for a precomputed matrix).
-template <bool kMaximize, class CostRows>
+template <bool kMaximize, bool kCounted, class CostRows>
 DpResult RunDpImpl(int n, int m, const DpSpec& spec, CostRows& cost) {
   const double kInf = std::numeric_limits<double>::infinity();
   const double worst = kMaximize ? -kInf : kInf;
@@ -117,23 +140,61 @@ DpResult RunDpImpl(int n, int m, const DpSpec& spec, CostRows& cost) {
   // Index j + 1 holds column j; index 0 is column -1.
   scratch.prev.assign(m + 1, zero_row ? 0.0 : worst);
   scratch.cur.assign(m + 1, worst);
-  const size_t cells_total = static_cast<size_t>(n) * m;
   // Step codes of larger pairs go to a buffer freed on return, so that a thread does not keep
   // the memory of its largest pair forever.
   std::vector<std::uint8_t> large_steps;
   std::uint8_t* steps = nullptr;
-  if (cells_total > kMaxKeptStepBytes) {
-    large_steps.resize(cells_total);
-    steps = large_steps.data();
+  int* prev_cells = nullptr;
+  int* cur_cells = nullptr;
+  if constexpr (kCounted) {
+    // Border cells start paths of 0 cells.
+    scratch.prev_cells.assign(m + 1, 0);
+    scratch.cur_cells.assign(m + 1, 0);
+    prev_cells = scratch.prev_cells.data();
+    cur_cells = scratch.cur_cells.data();
   } else {
-    if (scratch.steps.size() < cells_total) scratch.steps.resize(cells_total);
-    steps = scratch.steps.data();
+    const size_t cells_total = static_cast<size_t>(n) * m;
+    if (cells_total > kMaxKeptStepBytes) {
+      large_steps.resize(cells_total);
+      steps = large_steps.data();
+    } else {
+      if (scratch.steps.size() < cells_total) scratch.steps.resize(cells_total);
+      steps = scratch.steps.data();
+    }
   }
+  // One cell of row i at column j: `diag`/`up` are V(i-1, j-1)/V(i-1, j) with their counts at
+  // `dc`/`uc` (counted) or the step code goes to `step_row[j]`.
+  const float offset = static_cast<float>(spec.offset);
+  auto cell = [offset](double diag, double up, int dc, int uc, float c, double& left,
+                       int& left_cells, std::uint8_t* step) {
+    if constexpr (kCounted) {
+      DpCellCounted<kMaximize>(diag, up, dc, uc, c, offset, left, left_cells);
+    } else {
+      (void)dc, (void)uc, (void)left_cells;
+      DpCell<kMaximize>(diag, up, c, offset, left, step);
+    }
+  };
+  // Count reads and writes vanish when not counted (the pointers are null then).
+  auto count_at = [](const int* cells, int k) {
+    if constexpr (kCounted) return cells[k];
+    (void)cells, (void)k;
+    return 0;
+  };
+  auto set_count = [](int* cells, int k, int value) {
+    if constexpr (kCounted) cells[k] = value;
+    (void)cells, (void)k, (void)value;
+  };
+  auto step_at = [steps, m](int i, int j) -> std::uint8_t* {
+    if constexpr (kCounted) {
+      (void)i, (void)j, (void)m, (void)steps;
+      return nullptr;
+    }
+    return steps + static_cast<size_t>(i) * m + j;
+  };
   double* prev = scratch.prev.data();
   double* cur = scratch.cur.data();
   prev[0] = 0.0;  // V(-1, -1) = 0 in every mode
   const bool banded = spec.band >= 0;
-  const float offset = static_cast<float>(spec.offset);
   const double border_col = zero_col ? 0.0 : worst;
   for (int i = 0; i < n; ++i) {
     if (!banded && i + 1 < n) {
@@ -141,25 +202,37 @@ DpResult RunDpImpl(int n, int m, const DpSpec& spec, CostRows& cost) {
       // which row i has read for the last time in the same iteration, just before).
       const float* row_a = cost.Row(i);
       const float* row_b = cost.Row(i + 1);
-      std::uint8_t* steps_a = steps + static_cast<size_t>(i) * m;
-      std::uint8_t* steps_b = steps_a + m;
       cur[0] = border_col;
+      set_count(cur_cells, 0, 0);
       double left_a = border_col, left_b = border_col;
-      DpCell<kMaximize>(prev[0], prev[1], row_a[0], offset, left_a, steps_a);
+      int cells_a = 0, cells_b = 0;
+      cell(prev[0], prev[1], count_at(prev_cells, 0), count_at(prev_cells, 1), row_a[0], left_a,
+           cells_a, step_at(i, 0));
       cur[1] = left_a;
+      set_count(cur_cells, 1, cells_a);
       double diag_b = cur[0];  // V(i, -1): the diagonal of cell (i+1, 0)
-      prev[0] = border_col;    // V(i+1, -1), after row i has used V(i-1, -1)
+      int diag_b_cells = 0;
+      prev[0] = border_col;  // V(i+1, -1), after row i has used V(i-1, -1)
+      set_count(prev_cells, 0, 0);
       for (int j = 1; j < m; ++j) {
-        DpCell<kMaximize>(prev[j], prev[j + 1], row_a[j], offset, left_a, steps_a + j);
+        cell(prev[j], prev[j + 1], count_at(prev_cells, j), count_at(prev_cells, j + 1), row_a[j],
+             left_a, cells_a, step_at(i, j));
         cur[j + 1] = left_a;
+        set_count(cur_cells, j + 1, cells_a);
         // Cell (i+1, j-1): diagonal V(i, j-2), up V(i, j-1), left V(i+1, j-2).
         const double up_b = cur[j];
-        DpCell<kMaximize>(diag_b, up_b, row_b[j - 1], offset, left_b, steps_b + j - 1);
+        const int up_b_cells = count_at(cur_cells, j);
+        cell(diag_b, up_b, diag_b_cells, up_b_cells, row_b[j - 1], left_b, cells_b,
+             step_at(i + 1, j - 1));
         prev[j] = left_b;
+        set_count(prev_cells, j, cells_b);
         diag_b = up_b;
+        diag_b_cells = up_b_cells;
       }
-      DpCell<kMaximize>(diag_b, cur[m], row_b[m - 1], offset, left_b, steps_b + m - 1);
+      cell(diag_b, cur[m], diag_b_cells, count_at(cur_cells, m), row_b[m - 1], left_b, cells_b,
+           step_at(i + 1, m - 1));
       prev[m] = left_b;
+      set_count(prev_cells, m, cells_b);
       if (!kMaximize && spec.abandon_above < kInf) {
         double min_a = kInf, min_b = kInf;
         for (int j = 0; j < m; ++j) min_a = std::min(min_a, cur[j + 1]);
@@ -176,6 +249,7 @@ DpResult RunDpImpl(int n, int m, const DpSpec& spec, CostRows& cost) {
     }
     const float* row = cost.Row(i);
     cur[0] = border_col;
+    set_count(cur_cells, 0, 0);
     int lo = 0, hi = m - 1;
     if (banded) {
       lo = std::max(0, i - spec.band);
@@ -183,11 +257,13 @@ DpResult RunDpImpl(int n, int m, const DpSpec& spec, CostRows& cost) {
       std::fill(cur + 1, cur + 1 + std::min(lo, m), worst);
       if (hi + 2 <= m) std::fill(cur + hi + 2, cur + m + 1, worst);
     }
-    std::uint8_t* step_row = steps + static_cast<size_t>(i) * m;
     double left = cur[lo];
+    int left_cells = count_at(cur_cells, lo);
     for (int j = lo; j <= hi; ++j) {
-      DpCell<kMaximize>(prev[j], prev[j + 1], row[j], offset, left, step_row + j);
+      cell(prev[j], prev[j + 1], count_at(prev_cells, j), count_at(prev_cells, j + 1), row[j], left,
+           left_cells, step_at(i, j));
       cur[j + 1] = left;
+      set_count(cur_cells, j + 1, left_cells);
     }
     if (!kMaximize && spec.abandon_above < kInf) {
       double row_min = kInf;
@@ -200,6 +276,7 @@ DpResult RunDpImpl(int n, int m, const DpSpec& spec, CostRows& cost) {
       }
     }
     std::swap(prev, cur);
+    std::swap(prev_cells, cur_cells);
   }
   DpResult result;
   int end = m - 1;
@@ -213,6 +290,10 @@ DpResult RunDpImpl(int n, int m, const DpSpec& spec, CostRows& cost) {
   result.end_col = end;
   result.reachable = result.value != worst;
   if (!result.reachable) return result;
+  if constexpr (kCounted) {
+    result.cells = prev_cells[end + 1];
+    return result;
+  }
   // Walk the steps back from the end cell to the border.
   if (spec.want_path) result.path.reserve(n + m - 1);
   int i = n - 1, j = end, cells = 0;
@@ -228,9 +309,17 @@ DpResult RunDpImpl(int n, int m, const DpSpec& spec, CostRows& cost) {
   return result;
 }
 
+// Which form runs: the step codes when the path is wanted or fit the per-thread buffer (walking
+// them back is cheaper than carrying counts: 1.25 vs 1.6 ns per cell, BM_DpSteps/BM_DpCounted),
+// the counted form for larger score-only pairs, so that memory stays O(m) beyond 4 MiB a thread.
 template <class CostRows>
 DpResult RunDp(int n, int m, const DpSpec& spec, CostRows& cost) {
-  return spec.maximize ? RunDpImpl<true>(n, m, spec, cost) : RunDpImpl<false>(n, m, spec, cost);
+  if (spec.want_path || static_cast<size_t>(n) * m <= kMaxKeptStepBytes) {
+    return spec.maximize ? RunDpImpl<true, false>(n, m, spec, cost)
+                         : RunDpImpl<false, false>(n, m, spec, cost);
+  }
+  return spec.maximize ? RunDpImpl<true, true>(n, m, spec, cost)
+                       : RunDpImpl<false, true>(n, m, spec, cost);
 }
 
 }  // namespace mocapdb::engine::internal
