@@ -1,0 +1,1 @@
+json_extract('{"a":1}', '$.a') = 1 AND abs(fps - 30) < 1e-9

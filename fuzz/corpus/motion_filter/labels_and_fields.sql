@@ -1,0 +1,1 @@
+content = 'walk' AND frames > 2

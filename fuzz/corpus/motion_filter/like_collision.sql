@@ -1,0 +1,1 @@
+name LIKE 'take%' OR label_name = 'collides'

@@ -1,0 +1,1 @@
+(SELECT count(*) FROM motions) = 3 ORDER BY name

@@ -1,0 +1,1 @@
+id IN (SELECT motion_id FROM labels WHERE key = 'style' AND value = 'sad')
