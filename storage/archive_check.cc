@@ -83,10 +83,12 @@ void PragmaRows(sqlite3* db, const std::string& place, const char* sql, const ch
       if (text != "ok") findings->Error(check, 0, "", text);
     } else {
       // foreign_key_check: table, rowid, parent table, foreign key index.
+      // WITHOUT ROWID tables (labels) give no rowid.
+      const std::string row_text =
+          stmt->ColumnIsNull(1) ? "a row" : "row " + std::to_string(stmt->ColumnInt64(1));
       findings->Error(check, 0, "",
-                      "table " + stmt->ColumnText(0) + " row " +
-                          std::to_string(stmt->ColumnInt64(1)) + " refers to a missing row of " +
-                          stmt->ColumnText(2));
+                      "table " + stmt->ColumnText(0) + ": " + row_text +
+                          " refers to a missing row of " + stmt->ColumnText(2));
     }
   }
 }
