@@ -10,11 +10,17 @@
 #include <filesystem>
 #include <numbers>
 #include <optional>
+#include <string>
+#include <unordered_map>
 
 namespace mocapdb {
 namespace {
 
 using Tokens = std::vector<std::string_view>;
+
+// At most this many kept values (channels and positions) per byte of AMC text, plus 10^6
+// (CMU's 02_01.amc keeps 0.25).
+constexpr double kValuesPerByte = 8.0;
 
 struct Line {
   int number;  // 1-based
@@ -217,6 +223,7 @@ Result<AsfSkeleton> ParseAsf(std::string_view text, std::string_view source_name
   bool has_hierarchy = false;
   std::string section;
   RawBone* open_bone = nullptr;
+  std::unordered_map<std::string_view, int> bone_index;  // views into `text`
   bool in_hierarchy_block = false;
 
   for (size_t i = 0; i < lines.size(); ++i) {
@@ -322,10 +329,8 @@ Result<AsfSkeleton> ParseAsf(std::string_view text, std::string_view source_name
         if (line.tokens.size() != 2)
           return Status::InvalidArgument(place, "expected 'name <bone>'");
         b.name = std::string(line.tokens[1]);
-        for (size_t j = 0; j + 1 < raw.size(); ++j) {
-          if (raw[j].bone.name == b.name) {
-            return Status::InvalidArgument(place, "repeated bone name '" + b.name + "'");
-          }
+        if (!bone_index.emplace(line.tokens[1], static_cast<int>(raw.size()) - 1).second) {
+          return Status::InvalidArgument(place, "repeated bone name '" + b.name + "'");
         }
         if (Lower(b.name) == "root") {
           return Status::InvalidArgument(place, "a bone may not be named 'root'");
@@ -389,10 +394,8 @@ Result<AsfSkeleton> ParseAsf(std::string_view text, std::string_view source_name
   std::vector<int> parent(raw.size(), -2);
   std::vector<std::vector<int>> children(raw.size() + 1);  // index raw.size() is the root
   auto find_raw = [&](std::string_view n) -> int {
-    for (size_t j = 0; j < raw.size(); ++j) {
-      if (raw[j].bone.name == n) return static_cast<int>(j);
-    }
-    return -1;
+    const auto it = bone_index.find(n);
+    return it == bone_index.end() ? -1 : it->second;
   };
   for (const auto& [number, names] : hierarchy) {
     const bool is_root = Lower(names[0]) == "root";
@@ -506,6 +509,11 @@ Result<Motion> ParseAmc(std::string_view text, std::string_view source_name, con
   }
 
   // The values.
+  std::unordered_map<std::string_view, int> bone_index;
+  for (size_t b = 0; b < bones; ++b) bone_index.emplace(asf.bones[b].name, static_cast<int>(b));
+  // Values kept per frame (channels and positions): a bound on hostile input (a million frame
+  // numbers and no bone lines would otherwise cost frames x joints memory).
+  const double values_per_frame = channel_count + 3.0 * static_cast<double>(bones + 1);
   const std::vector<Line> lines = Tokenize(text);
   bool degrees = asf.degrees;
   long long last_frame_number = 0;
@@ -530,6 +538,12 @@ Result<Motion> ParseAmc(std::string_view text, std::string_view source_name, con
       }
       last_frame_number = number;
       ++frames;
+      if (frames * values_per_frame > kValuesPerByte * static_cast<double>(text.size()) + 1e6) {
+        return Status::InvalidArgument(place, std::to_string(frames) + " frames of " +
+                                                  std::to_string(bones + 1) +
+                                                  " joints are more than the text can sensibly "
+                                                  "hold");
+      }
       motion.channels.resize(static_cast<size_t>(frames) * channel_count, 0.0);
       std::fill(seen.begin(), seen.end(), 0);
       continue;
@@ -540,8 +554,8 @@ Result<Motion> ParseAmc(std::string_view text, std::string_view source_name, con
     int j = -1;
     if (key == "root") {
       j = 0;
-    } else if (const int b = asf.FindBone(key); b >= 0) {
-      j = b + 1;
+    } else if (const auto it = bone_index.find(key); it != bone_index.end()) {
+      j = it->second + 1;
     }
     if (j < 0) return Status::InvalidArgument(place, "unknown bone '" + std::string(key) + "'");
     if (seen[j]) {

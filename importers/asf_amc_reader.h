@@ -82,7 +82,7 @@ struct AsfSkeleton {
 // order that is not a permutation of XYZ, an unknown dof, limits that do not match the dofs,
 // a :hierarchy naming an unknown bone or giving a bone two parents, a bone missing from the
 // hierarchy, a cycle, a missing :root or :bonedata; NotSupported for the dof `l`.
-// Cost: O(bytes + bones^2) (bone look-up by name is linear).
+// Cost: O(bytes) (bones are looked up by name in a hash map).
 Result<AsfSkeleton> ParseAsf(std::string_view text, std::string_view source_name);
 
 // Tunables of ParseAmc.
@@ -107,8 +107,11 @@ struct AmcOptions {
 // Errors, InvalidArgument with "<source_name>:<line>": a non-positive frame rate
 // (place "<source_name>"), a bone line before the first frame number, an unknown bone name, a
 // bone twice in one frame, a wrong value count ("bone 'lfemur' has 2 values, expected 3"), a
-// malformed or non-finite number, frame numbers that do not increase by one, no frames.
-// Cost: O(bytes + frames * (bones + dofs)); memory O(frames * (dofs + 3 * bones)).
+// malformed or non-finite number, frame numbers that do not increase by one, no frames, more
+// kept values (frames x (channels + 3 x joints)) than 8 per byte of text plus 10^6 (hostile
+// input: many frame numbers without bone lines against a large skeleton).
+// Cost: O(bytes + frames * (bones + dofs)); memory O(frames * (dofs + 3 * bones)), bounded by
+// the text as above.
 Result<Motion> ParseAmc(std::string_view text, std::string_view source_name,
                         const AsfSkeleton& skeleton, const AmcOptions& options = {});
 

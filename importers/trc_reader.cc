@@ -16,6 +16,7 @@ namespace mocapdb {
 namespace {
 
 constexpr int kMaxMarkers = 100000;
+constexpr double kValuesPerByte = 8.0;
 
 struct Line {
   int number;  // 1-based
@@ -182,7 +183,7 @@ Result<Motion> ParseTrc(std::string_view text, std::string_view source_name) {
   while (end_row > first_row && IsBlank(lines[end_row - 1].text)) --end_row;
 
   // Pass 1: the widest row.
-  size_t markers = std::max<size_t>(raw_names.size(), num_markers > 0 ? num_markers : 0);
+  size_t markers = raw_names.size();
   for (size_t r = first_row; r < end_row; ++r) {
     std::vector<std::string_view> f = SplitFields(lines[r].text);
     while (f.size() > 2 && Trim(f.back()).empty()) f.pop_back();
@@ -205,6 +206,14 @@ Result<Motion> ParseTrc(std::string_view text, std::string_view source_name) {
         "expected " + std::to_string(num_frames) + " frames, found " + std::to_string(rows));
   }
 
+  // Hostile input (one wide row, a million short ones) must not blow the pose matrix up:
+  // at most kValuesPerByte values per byte of text (real files hold far fewer: Gait.trc 0.4).
+  const double value_count = static_cast<double>(rows) * 3.0 * static_cast<double>(markers);
+  if (value_count > kValuesPerByte * static_cast<double>(text.size()) + 1e6) {
+    return Status::InvalidArgument(Place(source_name, 4),
+                                   std::to_string(rows) + " frames x " + std::to_string(markers) +
+                                       " markers is more than the text can sensibly hold");
+  }
   raw_names.resize(markers);
   Motion motion;
   motion.source = std::string(source_name);

@@ -14,12 +14,12 @@
 // that frame. Stateless and thread-safe.
 //
 // Decisions (checked on ../shared/data/samples/c3d/TRCSamples):
-//  - The marker count is the largest of NumMarkers, the names on the names line and the widest
-//    frame row: Gait.trc declares 66, names 33 and has rows with 105 markers (unlabelled
-//    trajectories). Markers without a name are "marker_N" (N 1-based); duplicate names get
-//    "_2", "_3", ...; names are trimmed.
+//  - The marker count is the larger of the names on the names line and the widest frame row;
+//    NumMarkers is not trusted: Gait.trc declares 66, names 33 and has rows with 105 markers
+//    (unlabelled trajectories). Markers without a name are "marker_N" (N 1-based); duplicate
+//    names get "_2", "_3", ...; names are trimmed.
 //  - A frame row with fewer fields than the marker count is padded with gaps (writers drop
-//    trailing empty fields).
+//    trailing empty fields). A marker with any of its three fields empty is a gap.
 //  - A file with fewer frame rows than NumFrames is an error, not a silent recovery
 //    (Truncated.trc ends inside its header and is an error naming the line).
 #ifndef MOCAPDB_IMPORTERS_TRC_READER_H_
@@ -47,8 +47,9 @@ namespace mocapdb {
 //  - a malformed number in a frame row ("column 7: malformed number 'abc'"), NaN or infinite;
 //  - fewer frame rows than NumFrames ("expected 487 frames, found 120"), or more;
 //  - no frames at all.
-// Memory is bounded by the text: no allocation is sized by a header count alone (NumMarkers
-// above what the rows hold only adds gap columns up to 100,000 markers; more is an error).
+//  - more than 100,000 markers declared or found, or a pose matrix of more than 8 values per
+//    byte of text plus 10^6 (hostile input: one very wide row and many short ones).
+// Memory is bounded by the text: no allocation is sized by a header count.
 // Cost: two passes over the text, O(bytes + frames * markers).
 Result<Motion> ParseTrc(std::string_view text, std::string_view source_name);
 

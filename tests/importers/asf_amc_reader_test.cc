@@ -253,6 +253,21 @@ TEST(AmcReaderTest, ErrorsNameTheLine) {
               StatusIs(StatusCode::kInvalidArgument, "m.amc:2: no frames"));
 }
 
+TEST(AmcReaderTest, HostileFrameCountIsBoundedByTheText) {
+  std::string asf_text = ":root\n:bonedata\n";
+  std::string hierarchy = ":hierarchy\nbegin\n root";
+  for (int b = 0; b < 2000; ++b) {
+    asf_text += "begin\nname b" + std::to_string(b) + "\ndirection 0 1 0\nlength 1\nend\n";
+    hierarchy += " b" + std::to_string(b);
+  }
+  MOCAPDB_ASSERT_OK_AND_ASSIGN(AsfSkeleton asf, ParseAsf(asf_text + hierarchy + "\nend\n", "w"));
+  std::string amc;
+  for (int f = 1; f <= 20000; ++f) amc += std::to_string(f) + "\n";
+  EXPECT_THAT(ParseAmc(amc, "w.amc", asf),
+              StatusIs(StatusCode::kInvalidArgument,
+                       "w.amc:312: 312 frames of 2001 joints are more than the text can"));
+}
+
 class CmuWalkTest : public ::testing::Test {
  protected:
   void SetUp() override {

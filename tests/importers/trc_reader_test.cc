@@ -121,6 +121,16 @@ TEST(TrcReaderTest, ErrorsNameLineAndColumn) {
               StatusIs(StatusCode::kInvalidArgument, "x.trc:3: NumMarkers 100000000 exceeds"));
 }
 
+TEST(TrcReaderTest, HostileShapeIsBoundedByTheText) {
+  std::string text = "PathFileType\nDataRate\n30\nFrame#\tTime\tA\nX\n1\t0";
+  for (int i = 0; i < 30000; ++i) text += "\t1";
+  text += "\n";
+  for (int f = 2; f < 50000; ++f) text += "2\t0\n";
+  EXPECT_THAT(ParseTrc(text, "w.trc"),
+              StatusIs(StatusCode::kInvalidArgument,
+                       "w.trc:4: 49999 frames x 10000 markers is more than the text can"));
+}
+
 TEST(TrcReaderTest, GaitSample) {
   if (!fs::exists(kTrcDir)) GTEST_SKIP() << "shared data folder absent: " << kTrcDir;
   MOCAPDB_ASSERT_OK_AND_ASSIGN(Motion m, ParseTrc(Slurp(kTrcDir / "Gait.trc"), "Gait.trc"));
