@@ -132,7 +132,13 @@ Status GetSequence(Reader* in, std::string_view name, FeatureSequence* seq) {
                    " is not increasing within 0.." + std::to_string(source_frames - 1));
     }
   }
-  if (!seq->features.allFinite()) return fault("a feature value is NaN or inf");
+  // A flat scan of the values: Eigen's allFinite() walks every column even when there are no
+  // rows, so a 52-byte blob claiming 0 x 2^31-1 took 47 s in a sanitizer build (found by
+  // fuzz/prepared_codec_fuzz; tests/engine/prepared_codec_fuzz_test.cc).
+  const float* values = seq->features.data();
+  for (Eigen::Index i = 0; i < seq->features.size(); ++i) {
+    if (!std::isfinite(values[i])) return fault("a feature value is NaN or inf");
+  }
   ComputeNorms(seq);
   return Status::Ok();
 }
