@@ -12,14 +12,18 @@
 #include <cstring>
 #include <system_error>
 
+#include "importers/asf_amc_reader.h"
 #include "importers/bvh_reader.h"
+#include "importers/c3d_reader.h"
+#include "importers/trc_reader.h"
 
 namespace mocapdb {
 namespace {
 
 namespace fs = std::filesystem;
 
-constexpr std::string_view kMotionExtensions[] = {".bvh"};
+constexpr std::string_view kMotionExtensions[] = {".bvh", ".amc", ".c3d", ".trc"};
+constexpr size_t kSniffBytes = 4096;
 
 std::string Lower(std::string s) {
   for (char& c : s) {
@@ -90,40 +94,183 @@ Result<std::string> ReadFileBytes(const fs::path& path) {
   return bytes;
 }
 
-MotionFormat DetectFormat(std::string_view bytes, const fs::path& path) {
-  if (bytes.substr(0, 3) == "\xEF\xBB\xBF") bytes.remove_prefix(3);
-  size_t i = 0;
-  while (i < bytes.size() && (bytes[i] == ' ' || bytes[i] == '\t' || bytes[i] == '\r' ||
-                              bytes[i] == '\n' || bytes[i] == '\f' || bytes[i] == '\v')) {
-    ++i;
-  }
-  constexpr std::string_view kHierarchy = "hierarchy";
-  std::string head = Lower(std::string(bytes.substr(i, kHierarchy.size() + 1)));
-  if (head.substr(0, kHierarchy.size()) == kHierarchy &&
-      (head.size() == kHierarchy.size() || std::isspace(static_cast<unsigned char>(head.back())))) {
-    return MotionFormat::kBvh;
-  }
-  if (Lower(path.extension().string()) == ".bvh") return MotionFormat::kBvh;
-  return MotionFormat::kUnknown;
+namespace {
+
+bool IsBlankChar(char c) {
+  return c == ' ' || c == '\t' || c == '\r' || c == '\n' || c == '\f' || c == '\v';
 }
 
-Result<Motion> ParseMotion(std::string_view bytes, const fs::path& path) {
-  switch (DetectFormat(bytes, path)) {
-    case MotionFormat::kBvh: {
-      MOCAPDB_ASSIGN_OR_RETURN(Motion motion, ParseBvh(bytes, path.string()));
-      motion.name = path.stem().string();
-      motion.source = path.string();
-      return motion;
-    }
+std::string_view TrimText(std::string_view s) {
+  while (!s.empty() && IsBlankChar(s.front())) s.remove_prefix(1);
+  while (!s.empty() && IsBlankChar(s.back())) s.remove_suffix(1);
+  return s;
+}
+
+// The first two lines of the head that are neither blank nor '#' comments, trimmed.
+std::vector<std::string_view> FirstTextLines(std::string_view head, size_t wanted) {
+  std::vector<std::string_view> lines;
+  while (!head.empty() && lines.size() < wanted) {
+    const size_t end = head.find('\n');
+    const std::string_view line = TrimText(head.substr(0, end));
+    if (!line.empty() && line.front() != '#') lines.push_back(line);
+    if (end == std::string_view::npos) break;
+    head.remove_prefix(end + 1);
+  }
+  return lines;
+}
+
+std::string FirstWordLower(std::string_view line) {
+  size_t end = 0;
+  while (end < line.size() && !IsBlankChar(line[end])) ++end;
+  return Lower(std::string(line.substr(0, end)));
+}
+
+bool IsC3dHeader(std::string_view bytes) {
+  if (bytes.size() < 512 || static_cast<unsigned char>(bytes[1]) != 0x50) return false;
+  const size_t block = static_cast<unsigned char>(bytes[0]);
+  if (block < 2) return false;
+  const size_t processor_at = (block - 1) * 512 + 3;
+  if (processor_at >= bytes.size()) return false;
+  const auto processor = static_cast<unsigned char>(bytes[processor_at]);
+  return processor >= 84 && processor <= 86;
+}
+
+}  // namespace
+
+std::string_view MotionFormatName(MotionFormat format) {
+  switch (format) {
+    case MotionFormat::kBvh:
+      return "bvh";
+    case MotionFormat::kAsfAmc:
+      return "asf/amc";
+    case MotionFormat::kC3d:
+      return "c3d";
+    case MotionFormat::kTrc:
+      return "trc";
+    case MotionFormat::kAsf:
+      return "asf";
     case MotionFormat::kUnknown:
       break;
   }
-  return Status::NotSupported(path.string(), "unrecognised motion format (supported: BVH)");
+  return "unknown";
 }
 
-Result<Motion> ReadMotionFile(const fs::path& path) {
+MotionFormat DetectFormat(std::string_view bytes, const fs::path& path) {
+  if (IsC3dHeader(bytes)) return MotionFormat::kC3d;
+  std::string_view head = bytes.substr(0, kSniffBytes);
+  if (head.substr(0, 3) == "\xEF\xBB\xBF") head.remove_prefix(3);
+  size_t i = 0;
+  while (i < head.size() && IsBlankChar(head[i])) ++i;
+  const std::string_view text = head.substr(i);
+  constexpr std::string_view kHierarchy = "hierarchy";
+  std::string first = Lower(std::string(text.substr(0, kHierarchy.size() + 1)));
+  if (first.substr(0, kHierarchy.size()) == kHierarchy &&
+      (first.size() == kHierarchy.size() ||
+       std::isspace(static_cast<unsigned char>(first.back())))) {
+    return MotionFormat::kBvh;
+  }
+  if (text.substr(0, 12) == "PathFileType") return MotionFormat::kTrc;
+  const std::vector<std::string_view> lines = FirstTextLines(text, 2);
+  if (!lines.empty()) {
+    const std::string word = FirstWordLower(lines[0]);
+    for (std::string_view keyword :
+         {":version", ":name", ":units", ":documentation", ":root", ":bonedata", ":hierarchy"}) {
+      if (word == keyword) return MotionFormat::kAsf;
+    }
+    if (word == ":fully-specified" || word == ":degrees" || word == ":radians") {
+      return MotionFormat::kAsfAmc;
+    }
+    const bool number =
+        std::all_of(word.begin(), word.end(), [](char c) { return c >= '0' && c <= '9'; });
+    if (!word.empty() && number && word.size() == lines[0].size() && lines.size() == 2 &&
+        FirstWordLower(lines[1]) == "root") {
+      return MotionFormat::kAsfAmc;
+    }
+  }
+  const std::string ext = Lower(path.extension().string());
+  if (ext == ".bvh") return MotionFormat::kBvh;
+  if (ext == ".amc") return MotionFormat::kAsfAmc;
+  if (ext == ".c3d") return MotionFormat::kC3d;
+  if (ext == ".trc") return MotionFormat::kTrc;
+  if (ext == ".asf") return MotionFormat::kAsf;
+  return MotionFormat::kUnknown;
+}
+
+Result<fs::path> FindAsfForAmc(const fs::path& amc, const ParseOptions& options) {
+  std::error_code ec;
+  if (!options.asf.empty()) {
+    if (!fs::is_regular_file(options.asf, ec)) {
+      return Status::NotFound(options.asf.string(), "no such ASF skeleton file");
+    }
+    return options.asf;
+  }
+  const fs::path folder = amc.parent_path().empty() ? fs::path(".") : amc.parent_path();
+  std::vector<fs::path> asfs;
+  fs::directory_iterator it(folder, ec);
+  for (const fs::directory_iterator end; !ec && it != end; it.increment(ec)) {
+    std::error_code file_ec;
+    if (Lower(it->path().extension().string()) == ".asf" && it->is_regular_file(file_ec)) {
+      asfs.push_back(it->path());
+    }
+  }
+  if (ec) return Status::IOError(folder.string(), ec.message());
+  std::sort(asfs.begin(), asfs.end());
+  const std::string stem = amc.stem().string();
+  std::vector<std::string> tried = {stem + ".asf"};
+  const size_t underscore = stem.find('_');
+  if (underscore != std::string::npos && underscore > 0) {
+    tried.push_back(stem.substr(0, underscore) + ".asf");
+  }
+  for (const std::string& want : tried) {
+    const std::string want_stem = fs::path(want).stem().string();
+    for (const fs::path& p : asfs) {
+      if (p.stem().string() == want_stem) return p;
+    }
+  }
+  if (asfs.size() == 1) return asfs[0];
+  std::string list;
+  for (const std::string& t : tried) list += (list.empty() ? "" : ", ") + t;
+  return Status::NotFound(amc.string(), "no ASF skeleton found (tried " + list +
+                                            "; the folder holds " + std::to_string(asfs.size()) +
+                                            " .asf files); name one with --asf");
+}
+
+Result<Motion> ParseMotion(std::string_view bytes, const fs::path& path,
+                           const ParseOptions& options) {
+  Result<Motion> motion = Status::Internal(path.string(), "no parser ran");
+  switch (DetectFormat(bytes, path)) {
+    case MotionFormat::kBvh:
+      motion = ParseBvh(bytes, path.string());
+      break;
+    case MotionFormat::kC3d:
+      motion = ParseC3d(bytes, path.string());
+      break;
+    case MotionFormat::kTrc:
+      motion = ParseTrc(bytes, path.string());
+      break;
+    case MotionFormat::kAsfAmc: {
+      MOCAPDB_ASSIGN_OR_RETURN(const fs::path asf_path, FindAsfForAmc(path, options));
+      MOCAPDB_ASSIGN_OR_RETURN(const std::string asf_bytes, ReadFileBytes(asf_path));
+      MOCAPDB_ASSIGN_OR_RETURN(const AsfSkeleton asf, ParseAsf(asf_bytes, asf_path.string()));
+      motion = ParseAmc(bytes, path.string(), asf, AmcOptions{.frame_rate_hz = options.amc_fps});
+      break;
+    }
+    case MotionFormat::kAsf:
+      return Status::NotSupported(
+          path.string(), "an ASF skeleton, not a motion: import the .amc files that use it");
+    case MotionFormat::kUnknown:
+      return Status::NotSupported(path.string(),
+                                  "unrecognised motion format (supported: BVH, ASF/AMC, C3D, TRC)");
+  }
+  if (!motion.ok()) return motion;
+  motion->name = path.stem().string();
+  motion->source = path.string();
+  return motion;
+}
+
+Result<Motion> ReadMotionFile(const fs::path& path, const ParseOptions& options) {
   MOCAPDB_ASSIGN_OR_RETURN(std::string bytes, ReadFileBytes(path));
-  return ParseMotion(bytes, path);
+  return ParseMotion(bytes, path, options);
 }
 
 Result<FoundFiles> FindMotionFiles(const std::vector<fs::path>& inputs) {

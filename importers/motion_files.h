@@ -28,21 +28,58 @@ namespace mocapdb {
 // or when it is a folder. Cost: one read of the file.
 Result<std::string> ReadFileBytes(const std::filesystem::path& path);
 
-// The motion formats this version can parse. Later: asf/amc, c3d, trc.
-enum class MotionFormat { kUnknown, kBvh };
+// The file formats this version tells apart. kAsf is a skeleton, not a motion: its motions are
+// the .amc files that use it (kAsfAmc).
+enum class MotionFormat { kUnknown, kBvh, kAsfAmc, kC3d, kTrc, kAsf };
 
-// Detects the format from the content first (BVH: first token "HIERARCHY", after an optional
-// UTF-8 byte order mark and whitespace, any letter case), then from the extension (".bvh", any
-// letter case) as a fallback. kUnknown when neither says. Never fails; O(1) in the size.
+// "bvh", "asf/amc", "c3d", "trc", "asf" (a skeleton) or "unknown": what the CLI reports.
+std::string_view MotionFormatName(MotionFormat format);
+
+// Detects the format from the content first, then from the extension (any letter case:
+// ".bvh", ".amc", ".c3d", ".trc", ".asf") as a fallback; kUnknown when neither says.
+// Content, after an optional UTF-8 byte order mark and whitespace:
+//  - BVH: first token "HIERARCHY" (any letter case);
+//  - TRC: first line starting with "PathFileType";
+//  - ASF: the first line that is not blank or a '#' comment is one of the ASF keywords
+//    ":version", ":name", ":units", ":documentation", ":root", ":bonedata", ":hierarchy";
+//  - AMC: that line is ":FULLY-SPECIFIED", ":DEGREES" or ":RADIANS" (any letter case), or it is
+//    a frame number followed by a line starting with "root";
+//  - C3D (binary): at least 512 bytes, byte 2 is 0x50, byte 1 points at a parameter block
+//    inside the file whose processor byte is 84, 85 or 86.
+// Never fails; looks at no more than the first 4 KB (and one parameter-block byte).
 MotionFormat DetectFormat(std::string_view bytes, const std::filesystem::path& path);
 
-// Parses bytes of any supported format (only BVH now). The Motion's name is the file stem and
-// its source the path; messages name the path. NotSupported ("unrecognised motion format")
-// when DetectFormat says kUnknown; otherwise the parser's errors (see bvh_reader.h).
-Result<Motion> ParseMotion(std::string_view bytes, const std::filesystem::path& path);
+// Tunables of ParseMotion and ReadMotionFile (the CLI's import flags).
+struct ParseOptions {
+  // AMC frame rate in frames per second (AMC files do not store it). Default: CMU's 120.
+  double amc_fps = 120.0;
+  // The ASF skeleton for an AMC motion. Empty (the default): found beside the .amc, see
+  // FindAsfForAmc.
+  std::filesystem::path asf;
+};
+
+// The ASF skeleton file for the AMC motion `amc`: options.asf when set (NotFound when it does
+// not exist), else in the .amc's folder (extension ".asf" in any letter case), the first that
+// exists of: <stem>.asf; <stem up to the first '_'>.asf (CMU: "02_01.amc" -> "02.asf"); the
+// only .asf file of the folder. NotFound otherwise, naming the .amc and what was tried, e.g.
+// "walk.amc: no ASF skeleton found (tried walk.asf; the folder holds 2 .asf files); name one
+// with --asf". IOError when the folder cannot be read. Cost: one directory listing.
+Result<std::filesystem::path> FindAsfForAmc(const std::filesystem::path& amc,
+                                            const ParseOptions& options = {});
+
+// Parses bytes of any supported format. The Motion's name is the file stem and its source the
+// path; messages name the path. By DetectFormat:
+//  - kBvh: ParseBvh (bvh_reader.h); kC3d: ParseC3d (c3d_reader.h); kTrc: ParseTrc
+//    (trc_reader.h);
+//  - kAsfAmc: the skeleton from FindAsfForAmc, read and parsed (errors name the .asf), then
+//    ParseAmc at options.amc_fps (asf_amc_reader.h; positions in metres);
+//  - kAsf: NotSupported ("an ASF skeleton, not a motion: import the .amc files that use it");
+//  - kUnknown: NotSupported ("unrecognised motion format (supported: BVH, ASF/AMC, C3D, TRC)").
+Result<Motion> ParseMotion(std::string_view bytes, const std::filesystem::path& path,
+                           const ParseOptions& options = {});
 
 // ReadFileBytes followed by ParseMotion.
-Result<Motion> ReadMotionFile(const std::filesystem::path& path);
+Result<Motion> ReadMotionFile(const std::filesystem::path& path, const ParseOptions& options = {});
 
 struct FoundFiles {
   std::vector<std::filesystem::path> motions;  // supported motion files, sorted
@@ -51,7 +88,8 @@ struct FoundFiles {
 };
 
 // Collects motion files from `inputs`: a folder is searched recursively (symbolic links to
-// folders are not followed) for files with a supported extension (".bvh", any letter case); a
+// folders are not followed) for files with a motion extension (".bvh", ".amc", ".c3d", ".trc",
+// any letter case; ".asf" files are skeletons, not motions, and are not listed); a
 // file named directly is taken as a motion whatever its extension, except a ".json" file, which
 // is checked as a sidecar. Every NAME.json met (in folders or named directly) for which no
 // NAME.<supported ext> exists in the same folder is listed in orphan_sidecars. Both lists are
