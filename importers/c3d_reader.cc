@@ -110,7 +110,7 @@ std::string_view Trim(std::string_view s) {
 
 class Parameters {
  public:
-  Parameters(const Decoder& decoder) : decoder_(decoder) {}  // NOLINT
+  explicit Parameters(const Decoder& decoder) : decoder_(decoder) {}
 
   void AddGroup(int id, std::string name) { groups_[id] = std::move(name); }
   void Add(Parameter p) { parameters_.push_back(std::move(p)); }
@@ -312,6 +312,11 @@ Result<Motion> ParseC3d(std::string_view bytes, std::string_view source_name) {
       ReadParameters(d, source_name, parameter_start + 4, section_end, &params));
 
   const size_t points = static_cast<size_t>(params.Count("POINT", "USED").value_or(header_points));
+  if (points == 0) {
+    return Status::NotSupported(Place(source_name, 2),
+                                "no 3-D points (POINT:USED and header word 2 are 0): an "
+                                "analog-only file is not a motion");
+  }
   double scale = params.Number("POINT", "SCALE").value_or(0.0);
   if (scale == 0.0 || !std::isfinite(scale)) scale = header_scale;
   const bool float_data = scale < 0;
@@ -365,7 +370,7 @@ Result<Motion> ParseC3d(std::string_view bytes, std::string_view source_name) {
   const size_t analog_values = header_analog;
   const size_t value_bytes = float_data ? 4 : 2;
   const size_t frame_bytes = (4 * points + analog_values) * value_bytes;
-  if (points > 0 && frame_bytes > 0) {
+  {
     const size_t available = (bytes.size() - data_start) / frame_bytes;
     if (frames > available) {
       const size_t begin = data_start + available * frame_bytes;
@@ -376,7 +381,7 @@ Result<Motion> ParseC3d(std::string_view bytes, std::string_view source_name) {
               ", the file has " + std::to_string(bytes.size()));
     }
   }
-  if (points > 0 && frames > static_cast<size_t>(std::numeric_limits<int>::max())) {
+  if (frames > static_cast<size_t>(std::numeric_limits<int>::max())) {
     return Status::Corruption(Place(source_name, 8), "too many frames");
   }
 
@@ -401,7 +406,7 @@ Result<Motion> ParseC3d(std::string_view bytes, std::string_view source_name) {
   const std::vector<std::string> units = params.Strings("POINT", "UNITS");
   if (!units.empty() && !units[0].empty()) motion.labels["units"] = units[0];
 
-  motion.frame_count = points > 0 ? static_cast<int>(frames) : 0;
+  motion.frame_count = static_cast<int>(frames);
   const float nan = std::numeric_limits<float>::quiet_NaN();
   motion.positions.resize(motion.frame_count, static_cast<Eigen::Index>(3 * points));
   for (int f = 0; f < motion.frame_count; ++f) {

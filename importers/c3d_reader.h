@@ -52,7 +52,8 @@ namespace mocapdb {
 //    data shorter than the frames need ("frame 12 of 450 needs bytes 40960..41216, the file
 //    has 40000"), a processor type other than 84/85/86, no frame rate anywhere;
 //  - InvalidArgument: a second header byte other than 0x50 (not a C3D file), last frame before
-//    first frame.
+//    first frame;
+//  - NotSupported: no 3-D points (an analog-only file).
 // Cost: O(bytes) time; memory O(frames * points) plus the parameters.
 Result<Motion> ParseC3d(std::string_view bytes, std::string_view source_name);
 

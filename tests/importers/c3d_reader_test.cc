@@ -256,6 +256,9 @@ TEST(C3dReaderTest, HostileCountsAreBoundedErrors) {
   bad_processor[512 + 3] = 83;
   EXPECT_THAT(ParseC3d(bad_processor, "h.c3d"),
               StatusIs(StatusCode::kCorruption, "h.c3d: byte 515: unknown processor type 83"));
+  EXPECT_THAT(ParseC3d(w.File(0, 8, 1, 1, 1.0f, 3, 30.0f, "", data), "h.c3d"),
+              StatusIs(StatusCode::kNotSupported,
+                       "h.c3d: byte 2: no 3-D points (POINT:USED and header word 2 are 0)"));
   std::string not_c3d(600, 'x');
   EXPECT_THAT(ParseC3d(not_c3d, "h.c3d"),
               StatusIs(StatusCode::kInvalidArgument, "h.c3d: byte 1: not a C3D file"));

@@ -192,7 +192,9 @@ TEST_F(MotionFilesTest, FindAsfForAmcRulesInOrder) {
 TEST_F(MotionFilesTest, ParseMotionReadsAmcWithItsSkeletonAndRate) {
   Write("s/02.asf", kTinyAsf);
   const fs::path amc = Write("s/02_01.amc", kTinyAmc);
-  MOCAPDB_ASSERT_OK_AND_ASSIGN(Motion m, ReadMotionFile(amc, {.amc_fps = 60}));
+  ParseOptions at_60;
+  at_60.amc_fps = 60;
+  MOCAPDB_ASSERT_OK_AND_ASSIGN(Motion m, ReadMotionFile(amc, at_60));
   EXPECT_EQ(m.format, "asf/amc");
   EXPECT_EQ(m.name, "02_01");
   EXPECT_EQ(m.source, amc.string());
