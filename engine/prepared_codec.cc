@@ -112,6 +112,11 @@ Status GetSequence(Reader* in, std::string_view name, FeatureSequence* seq) {
   if (rows > kMax || cols > kMax) {
     return fault(std::to_string(rows) + " x " + std::to_string(cols) + " is too large");
   }
+  // Checked before the frames: the message below prints source_frames - 1, which overflowed for
+  // INT32_MIN (UBSan; found by fuzz/prepared_codec_fuzz, tests/engine/prepared_codec_fuzz_test.cc).
+  if (source_frames < 0) {
+    return fault("source frame count " + std::to_string(source_frames) + " is negative");
+  }
   if (!(std::isfinite(rate_hz) && rate_hz > 0)) {
     return fault("frame rate " + std::to_string(rate_hz) + " is not positive");
   }

@@ -87,7 +87,7 @@ for t in "${TARGETS[@]}"; do
     "$work" "$ROOT/fuzz/corpus/$t" "$SEEDS/$t" >"$logs/$t.log" 2>&1
   rc=$?
   set -e
-  runs="$(grep -o 'Done [0-9]* runs' "$logs/$t.log" | grep -o '[0-9]*' | tail -1)"
+  runs="$(grep -o "Done [0-9]* runs" "$logs/$t.log" | grep -o "[0-9]*" | tail -1 || true)"
   if [ "$rc" -ne 0 ]; then
     status=1
     summary+="$t: FAILED (exit $rc), see $logs/$t.log and $artifacts/"$'\n'

@@ -60,5 +60,30 @@ TEST(PreparedCodecFuzzTest, ColumnCountBeyondInt32IsRefused) {
               StatusIs(StatusCode::kCorruption, "poses: 0 x 2147483648 is too large"));
 }
 
+// fuzz/corpus/prepared_codec/regression_source_frames_min.bin (the fuzzer's crash input, 97
+// bytes): a features sequence whose source_frames is INT32_MIN. The error message computed
+// source_frames - 1, a signed overflow (UBSan). Now refused before the frames are read.
+TEST(PreparedCodecFuzzTest, MostNegativeSourceFrameCountIsRefused) {
+  std::string blob = "MCPR";
+  PutU32(&blob, kPreparedCodecVersion);
+  PutU32(&blob, 1);  // joint 0
+  PutU32(&blob, 0);
+  PutU32(&blob, 1);  // poses: 1 x 3 of 1 source frame
+  PutU32(&blob, 3);
+  PutU32(&blob, 1);
+  PutF64(&blob, 30.0);
+  PutU32(&blob, 0);
+  for (int i = 0; i < 3; ++i) PutU32(&blob, 0x3f800000u);  // 1.0f
+  PutU32(&blob, 1);  // features: 1 x 3, source_frames INT32_MIN
+  PutU32(&blob, 3);
+  PutU32(&blob, 0x80000000u);
+  PutF64(&blob, 30.0);
+  PutU32(&blob, 0);
+  for (int i = 0; i < 3; ++i) PutU32(&blob, 0x3f800000u);
+  EXPECT_THAT(DecodePrepared(blob).status(),
+              StatusIs(StatusCode::kCorruption,
+                       "prepared blob: features: source frame count -2147483648 is negative"));
+}
+
 }  // namespace
 }  // namespace mocapdb::engine
