@@ -365,13 +365,18 @@ Result<Motion> ParseC3d(std::string_view bytes, std::string_view source_name) {
     if (*long_frames > static_cast<double>(frames) && *long_frames < 4.0e9) {
       frames = static_cast<size_t>(*long_frames);
     }
+  } else if (const auto point_frames = params.Count("POINT", "FRAMES")) {
+    if (*point_frames > static_cast<double>(frames)) frames = static_cast<size_t>(*point_frames);
   }
+  const size_t header_frames = static_cast<size_t>(header_last - header_first) + 1;
 
   const size_t analog_values = header_analog;
   const size_t value_bytes = float_data ? 4 : 2;
   const size_t frame_bytes = (4 * points + analog_values) * value_bytes;
   {
     const size_t available = (bytes.size() - data_start) / frame_bytes;
+    // A parameter that claims more frames than the data holds yields to the header's count.
+    if (frames > available && header_frames <= available) frames = header_frames;
     if (frames > available) {
       const size_t begin = data_start + available * frame_bytes;
       return Status::Corruption(

@@ -19,9 +19,11 @@
 //  - frame rate: POINT:RATE when positive, else header words 11-12;
 //  - data start block: POINT:DATA_START when it points past the parameter section and inside
 //    the file, else header word 9 (sample13's Dance.c3d and golfswing.c3d store 0 there);
-//  - frames: header words 4-5 (last - first + 1); when TRIAL:ACTUAL_START_FIELD/END_FIELD (two
-//    16-bit words each, low word first) or POINT:LONG_FRAMES say more, that count (more than
-//    65,535 frames do not fit the header).
+//  - frames: header words 4-5 (last - first + 1); when the first present of
+//    TRIAL:ACTUAL_START_FIELD/END_FIELD (two 16-bit words each, low word first),
+//    POINT:LONG_FRAMES and POINT:FRAMES (unsigned) says more, that count (more than 65,535
+//    frames do not fit the header), unless the data is too short for it and long enough for
+//    the header's count, which then wins.
 // Parameter records are walked by their next-record offsets, and descriptions are not needed:
 // mocap36.c3d (OptiTrack), whose POINT:LABELS lacks its description-length byte, parses with
 // every label intact. Counts are read as unsigned 16-bit values (POINT:USED, FRAMES, DATA_START

@@ -227,6 +227,26 @@ TEST(C3dReaderTest, MoreThan65535FramesFromTrialFields) {
   EXPECT_EQ(m.positions(kFrames - 1, 0), static_cast<float>((kFrames - 1) % 1000));
 }
 
+TEST(C3dReaderTest, FrameCountParameters) {
+  const C3dWriter w(86);
+  std::string data;
+  for (int f = 0; f < 3; ++f) data += w.I16(f) + w.I16(0) + w.I16(0) + w.I16(0);
+  // POINT:LONG_FRAMES (float) 3 beats the header's 2.
+  MOCAPDB_ASSERT_OK_AND_ASSIGN(
+      Motion m,
+      ParseC3d(w.File(1, 0, 1, 2, 1.0f, 3, 30.0f,
+                      w.Group(1, "POINT") + w.Param(1, "LONG_FRAMES", 4, {}, w.F32(3)), data),
+               "lf"));
+  EXPECT_EQ(m.frame_count, 3);
+  EXPECT_EQ(m.positions(2, 0), 2.0f);
+  // POINT:FRAMES 5 does not fit three frames of data: the header's 2 win.
+  MOCAPDB_ASSERT_OK_AND_ASSIGN(
+      m, ParseC3d(w.File(1, 0, 1, 2, 1.0f, 3, 30.0f,
+                         w.Group(1, "POINT") + w.Param(1, "FRAMES", 2, {}, w.I16(5)), data),
+                  "pf"));
+  EXPECT_EQ(m.frame_count, 2);
+}
+
 TEST(C3dReaderTest, HostileCountsAreBoundedErrors) {
   const C3dWriter w(84);
   const std::string data(16, '\0');
