@@ -230,11 +230,12 @@ Result<AsfSkeleton> ParseAsf(std::string_view text, std::string_view source_name
   for (size_t i = 0; i < lines.size(); ++i) {
     const Line& line = lines[i];
     const std::string_view key = line.tokens[0];
-    const std::string place = Place(source_name, line.number);
+    // Built only when an error needs it (one string per line would cost 10% of the parse).
+    const auto place = [&] { return Place(source_name, line.number); };
     if (key[0] == ':') {
       if (open_bone != nullptr) {
         return Status::InvalidArgument(
-            place,
+            place(),
             "bone block opened at line " + std::to_string(open_bone->line) + " has no 'end'");
       }
       section = Lower(key);
@@ -255,19 +256,19 @@ Result<AsfSkeleton> ParseAsf(std::string_view text, std::string_view source_name
     const std::string k = Lower(key);
     if (section == ":units") {
       if (line.tokens.size() != 2) {
-        return Status::InvalidArgument(place, "expected '" + std::string(key) + " <value>'");
+        return Status::InvalidArgument(place(), "expected '" + std::string(key) + " <value>'");
       }
       if (k == "angle") {
         const std::string v = Lower(line.tokens[1]);
         if (v != "deg" && v != "rad") {
-          return Status::InvalidArgument(
-              place, "angle unit must be deg or rad, found '" + std::string(line.tokens[1]) + "'");
+          return Status::InvalidArgument(place(), "angle unit must be deg or rad, found '" +
+                                                      std::string(line.tokens[1]) + "'");
         }
         asf.degrees = v == "deg";
       } else if (k == "mass" || k == "length") {
         double v = 0;
         MOCAPDB_RETURN_IF_ERROR(ParseNumbers(line, 1, 1, source_name, k, &v));
-        if (v <= 0) return Status::InvalidArgument(place, k + " unit must be positive");
+        if (v <= 0) return Status::InvalidArgument(place(), k + " unit must be positive");
         (k == "mass" ? asf.mass : asf.length) = v;
       }
     } else if (section == ":documentation") {
@@ -279,7 +280,7 @@ Result<AsfSkeleton> ParseAsf(std::string_view text, std::string_view source_name
         MOCAPDB_RETURN_IF_ERROR(ParseDofList(line, source_name, &asf.root_order));
       } else if (k == "axis") {
         if (line.tokens.size() != 2 || !IsAxisOrder(line.tokens[1])) {
-          return Status::InvalidArgument(place, "root axis must be an order of XYZ");
+          return Status::InvalidArgument(place(), "root axis must be an order of XYZ");
         }
         asf.root_axis = std::string(line.tokens[1]);
       } else if (k == "position") {
@@ -289,13 +290,13 @@ Result<AsfSkeleton> ParseAsf(std::string_view text, std::string_view source_name
         MOCAPDB_RETURN_IF_ERROR(
             ParseNumbers(line, 1, 3, source_name, "root orientation", asf.root_orientation.data()));
       } else {
-        return Status::InvalidArgument(place, "unknown :root entry '" + std::string(key) + "'");
+        return Status::InvalidArgument(place(), "unknown :root entry '" + std::string(key) + "'");
       }
     } else if (section == ":bonedata") {
       if (k == "begin") {
         if (open_bone != nullptr) {
           return Status::InvalidArgument(
-              place, "'begin' inside the bone block of line " + std::to_string(open_bone->line));
+              place(), "'begin' inside the bone block of line " + std::to_string(open_bone->line));
         }
         raw.emplace_back();
         open_bone = &raw.back();
@@ -303,7 +304,8 @@ Result<AsfSkeleton> ParseAsf(std::string_view text, std::string_view source_name
         continue;
       }
       if (open_bone == nullptr) {
-        return Status::InvalidArgument(place, "expected 'begin', found '" + std::string(key) + "'");
+        return Status::InvalidArgument(place(),
+                                       "expected 'begin', found '" + std::string(key) + "'");
       }
       AsfBone& b = open_bone->bone;
       if (k == "end") {
@@ -328,13 +330,13 @@ Result<AsfSkeleton> ParseAsf(std::string_view text, std::string_view source_name
         b.id = static_cast<int>(v);
       } else if (k == "name") {
         if (line.tokens.size() != 2)
-          return Status::InvalidArgument(place, "expected 'name <bone>'");
+          return Status::InvalidArgument(place(), "expected 'name <bone>'");
         b.name = std::string(line.tokens[1]);
         if (!bone_index.emplace(line.tokens[1], static_cast<int>(raw.size()) - 1).second) {
-          return Status::InvalidArgument(place, "repeated bone name '" + b.name + "'");
+          return Status::InvalidArgument(place(), "repeated bone name '" + b.name + "'");
         }
         if (Lower(b.name) == "root") {
-          return Status::InvalidArgument(place, "a bone may not be named 'root'");
+          return Status::InvalidArgument(place(), "a bone may not be named 'root'");
         }
       } else if (k == "direction") {
         MOCAPDB_RETURN_IF_ERROR(
@@ -342,16 +344,16 @@ Result<AsfSkeleton> ParseAsf(std::string_view text, std::string_view source_name
         const double norm =
             std::sqrt(b.direction[0] * b.direction[0] + b.direction[1] * b.direction[1] +
                       b.direction[2] * b.direction[2]);
-        if (norm == 0) return Status::InvalidArgument(place, "direction is zero");
+        if (norm == 0) return Status::InvalidArgument(place(), "direction is zero");
         for (double& c : b.direction) c /= norm;
         open_bone->has_direction = true;
       } else if (k == "length") {
         MOCAPDB_RETURN_IF_ERROR(ParseNumbers(line, 1, 1, source_name, "length", &b.length));
-        if (b.length < 0) return Status::InvalidArgument(place, "length is negative");
+        if (b.length < 0) return Status::InvalidArgument(place(), "length is negative");
         open_bone->has_length = true;
       } else if (k == "axis") {
         if (line.tokens.size() != 5 || !IsAxisOrder(line.tokens[4])) {
-          return Status::InvalidArgument(place, "expected 'axis <x> <y> <z> <order of XYZ>'");
+          return Status::InvalidArgument(place(), "expected 'axis <x> <y> <z> <order of XYZ>'");
         }
         Line numbers{line.number, Tokens(line.tokens.begin(), line.tokens.begin() + 4)};
         MOCAPDB_RETURN_IF_ERROR(ParseNumbers(numbers, 1, 3, source_name, "axis", b.axis.data()));
@@ -368,11 +370,11 @@ Result<AsfSkeleton> ParseAsf(std::string_view text, std::string_view source_name
       } else if (k == "end") {
         in_hierarchy_block = false;
       } else {
-        if (!in_hierarchy_block) return Status::InvalidArgument(place, "expected 'begin'");
+        if (!in_hierarchy_block) return Status::InvalidArgument(place(), "expected 'begin'");
         hierarchy.emplace_back(line.number, Tokens(line.tokens.begin(), line.tokens.end()));
       }
     } else if (section.empty()) {
-      return Status::InvalidArgument(place,
+      return Status::InvalidArgument(place(),
                                      "expected a ':' keyword, found '" + std::string(key) + "'");
     }
   }
@@ -522,7 +524,8 @@ Result<Motion> ParseAmc(std::string_view text, std::string_view source_name, con
   std::vector<char> seen(bones + 1, 0);
   for (const Line& line : lines) {
     const std::string_view key = line.tokens[0];
-    const std::string place = Place(source_name, line.number);
+    // Built only when an error needs it (one string per line would cost 10% of the parse).
+    const auto place = [&] { return Place(source_name, line.number); };
     if (key[0] == ':') {
       const std::string k = Lower(key);
       if (k == ":degrees") degrees = true;
@@ -534,23 +537,23 @@ Result<Motion> ParseAmc(std::string_view text, std::string_view source_name, con
       long long number = 0;
       std::from_chars(key.data(), key.data() + key.size(), number);
       if (frames > 0 && number != last_frame_number + 1) {
-        return Status::InvalidArgument(place, "frame number " + std::string(key) + " after " +
-                                                  std::to_string(last_frame_number));
+        return Status::InvalidArgument(place(), "frame number " + std::string(key) + " after " +
+                                                    std::to_string(last_frame_number));
       }
       last_frame_number = number;
       ++frames;
       if (frames * values_per_frame > kValuesPerByte * static_cast<double>(text.size()) + 1e6) {
-        return Status::InvalidArgument(place, std::to_string(frames) + " frames of " +
-                                                  std::to_string(bones + 1) +
-                                                  " joints are more than the text can sensibly "
-                                                  "hold");
+        return Status::InvalidArgument(place(), std::to_string(frames) + " frames of " +
+                                                    std::to_string(bones + 1) +
+                                                    " joints are more than the text can sensibly "
+                                                    "hold");
       }
       motion.channels.resize(static_cast<size_t>(frames) * channel_count, 0.0);
       std::fill(seen.begin(), seen.end(), 0);
       continue;
     }
     if (frames == 0) {
-      return Status::InvalidArgument(place, "bone values before the first frame number");
+      return Status::InvalidArgument(place(), "bone values before the first frame number");
     }
     int j = -1;
     if (key == "root") {
@@ -558,17 +561,17 @@ Result<Motion> ParseAmc(std::string_view text, std::string_view source_name, con
     } else if (const auto it = bone_index.find(key); it != bone_index.end()) {
       j = it->second + 1;
     }
-    if (j < 0) return Status::InvalidArgument(place, "unknown bone '" + std::string(key) + "'");
+    if (j < 0) return Status::InvalidArgument(place(), "unknown bone '" + std::string(key) + "'");
     if (seen[j]) {
-      return Status::InvalidArgument(place, "bone '" + std::string(key) + "' twice in frame " +
-                                                std::to_string(last_frame_number));
+      return Status::InvalidArgument(place(), "bone '" + std::string(key) + "' twice in frame " +
+                                                  std::to_string(last_frame_number));
     }
     seen[j] = 1;
     const std::vector<AsfDof>& dofs = *dofs_of[j];
     if (line.tokens.size() - 1 != dofs.size()) {
-      return Status::InvalidArgument(place, "bone '" + std::string(key) + "' has " +
-                                                std::to_string(line.tokens.size() - 1) +
-                                                " values, expected " + std::to_string(dofs.size()));
+      return Status::InvalidArgument(
+          place(), "bone '" + std::string(key) + "' has " + std::to_string(line.tokens.size() - 1) +
+                       " values, expected " + std::to_string(dofs.size()));
     }
     double* out =
         motion.channels.data() + static_cast<size_t>(frames - 1) * channel_count + first_channel[j];
@@ -576,7 +579,7 @@ Result<Motion> ParseAmc(std::string_view text, std::string_view source_name, con
       double v = 0;
       if (!ParseDouble(line.tokens[d + 1], &v)) {
         return Status::InvalidArgument(
-            place, "malformed number '" + std::string(line.tokens[d + 1]) + "'");
+            place(), "malformed number '" + std::string(line.tokens[d + 1]) + "'");
       }
       const bool rotation =
           dofs[d] == AsfDof::kRx || dofs[d] == AsfDof::kRy || dofs[d] == AsfDof::kRz;
