@@ -8,6 +8,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <cstring>
@@ -284,6 +285,21 @@ TEST(C3dReaderTest, HostileCountsAreBoundedErrors) {
               StatusIs(StatusCode::kInvalidArgument, "h.c3d: byte 1: not a C3D file"));
 }
 
+// The largest frame-to-frame step of any marker visible in both frames (file units). Data read
+// from a wrong offset or with a wrong frame size jumps by metres; real markers do not.
+double LargestStep(const Motion& m) {
+  double largest = 0;
+  for (int f = 1; f < m.frame_count; ++f) {
+    for (int j = 0; j < m.joint_count(); ++j) {
+      const Eigen::Vector3f a = m.positions.row(f).segment<3>(3 * j).transpose();
+      const Eigen::Vector3f b = m.positions.row(f - 1).segment<3>(3 * j).transpose();
+      if (a.array().isNaN().any() || b.array().isNaN().any()) continue;
+      largest = std::max(largest, static_cast<double>((a - b).norm()));
+    }
+  }
+  return largest;
+}
+
 // sample01: one capture in six encodings.
 TEST(C3dReaderTest, Sample01SixEncodingsAgree) {
   if (!fs::exists(kC3dDir)) GTEST_SKIP() << "shared data folder absent: " << kC3dDir;
@@ -298,6 +314,8 @@ TEST(C3dReaderTest, Sample01SixEncodingsAgree) {
   const double scale = 0.0833333358168602;  // POINT:SCALE of the integer files
   const int gaps = static_cast<int>(ref.positions.array().isNaN().count());
   EXPECT_GT(gaps, 0);
+  // Measured 73 mm at 50 Hz (a foot marker at 3.7 m/s): the frames are aligned.
+  EXPECT_LT(LargestStep(ref), 100.0);
   for (const char* name : {"Eb015pr", "Eb015si", "Eb015sr", "Eb015vi", "Eb015vr"}) {
     SCOPED_TRACE(name);
     MOCAPDB_ASSERT_OK_AND_ASSIGN(Motion m,
@@ -388,6 +406,8 @@ TEST(C3dReaderTest, Sample13DataStartRecoveredFromHeader) {
   EXPECT_EQ(golf.joint_count(), 29);
   // Reading from block 1 (DATA_START 0) would decode the header as points: the recovered
   // data is finite and within a capture volume of a few metres (mm).
+  EXPECT_LT(LargestStep(dance), 150.0);  // measured 119 mm at 65 Hz
+  EXPECT_LT(LargestStep(golf), 300.0);   // measured 220 mm at 108 Hz: the club head
   for (const Motion* m : {&dance, &golf}) {
     EXPECT_FALSE(m->positions.array().isNaN().any());
     EXPECT_LT(m->positions.array().abs().maxCoeff(), 5000.0f);
@@ -416,6 +436,7 @@ TEST(C3dReaderTest, OthersEmptyCubeAndMissingDescriptionByte) {
   EXPECT_EQ(m36.skeleton.joints[35].name, "Skeleton_RFoot2");
   for (const Joint& j : m36.skeleton.joints)
     EXPECT_EQ(j.name.rfind("marker_", 0), std::string::npos);
+  EXPECT_LT(LargestStep(m36), 100.0);  // measured 61 mm at 100 Hz
   const auto gaps = m36.positions.array().isNaN().count();
   EXPECT_GT(gaps, 0);
   EXPECT_LT(gaps, m36.positions.size() / 2);
