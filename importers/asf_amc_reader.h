@@ -76,12 +76,17 @@ struct AsfSkeleton {
   int FindBone(std::string_view name) const;
 };
 
-// Parses ASF text. Errors are InvalidArgument with the place "<source_name>:<line>": an
-// unknown or repeated section keyword value, a malformed number, a bone without a name or with
-// a repeated name, a direction that is not 3 numbers or is zero, a negative length, an axis
-// order that is not a permutation of XYZ, an unknown dof, limits that do not match the dofs,
-// a :hierarchy naming an unknown bone or giving a bone two parents, a bone missing from the
-// hierarchy, a cycle, a missing :root or :bonedata; NotSupported for the dof `l`.
+// Parses ASF text. Errors are InvalidArgument with the place "<source_name>:<line>": text
+// before the first ':' keyword; a malformed number or a wrong count of numbers; a non-positive
+// mass or length unit, an angle unit other than deg/rad; an unknown :root entry or a root axis
+// that is not an order of XYZ; in :bonedata an entry outside begin/end, 'begin' inside a block,
+// a block without 'end', a bone without a name, a repeated name or one named "root", a missing
+// direction or length, a zero direction, a negative length, an axis order that is not a
+// permutation of XYZ, an unknown or repeated dof, limits that do not match the dofs; in
+// :hierarchy a line outside begin/end, an unknown bone, a bone with two parents, a bone not
+// reached from the root; a missing :root, :bonedata or :hierarchy. NotSupported for the dof
+// `l`. Unknown sections and unknown bone entries (bodymass, cofmass, ...) are skipped. The
+// direction is normalised to unit length.
 // Cost: O(bytes) (bones are looked up by name in a hash map).
 Result<AsfSkeleton> ParseAsf(std::string_view text, std::string_view source_name);
 
