@@ -1,0 +1,238 @@
+// Crash safety of the archive (issue 7): `mocapdb import` of the 174 Bandai Namco clips (with
+// their preparation for the current configuration) is killed with SIGKILL at random moments, 12
+// times (fixed seed); after every kill SQLite's integrity_check says "ok", `mocapdb check` finds
+// no error, and the archive holds exactly the motions whose import committed: a prefix of the
+// sorted file list (import writes in input order, one transaction per file), each with its
+// content hash, frames and prepared row (the only warnings allowed are about the coarse index,
+// which the next session updates). The next import finishes the job: 174 motions, no finding at
+// all. Then the same for `mocapdb reindex` after a `mocapdb config` change: after each kill
+// the prepared rows of the new configuration only grow, and the last reindex completes them.
+// Bounded: each kill comes 30-800 ms after the start (about 10 s of killed runs), plus one full
+// import and one full reindex; under a minute in a sanitizer build.
+#include <fcntl.h>
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <sqlite3.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <filesystem>
+#include <nlohmann/json.hpp>
+#include <random>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "storage/content_hash.h"
+#include "tests/testing/run_command.h"
+
+namespace mocapdb::cli {
+namespace {
+
+namespace fs = std::filesystem;
+using mocapdb::testing::ReadWholeFile;
+using mocapdb::testing::RunCommand;
+using mocapdb::testing::ShellQuote;
+using mocapdb::testing::TempDir;
+
+const std::string kMocapdb = std::string(MOCAPDB_BINARY_DIR) + "/cli/mocapdb";
+const std::string kBandai = std::string(MOCAPDB_SHARED_DATA) + "/bandai-namco-1/data";
+constexpr int kKills = 12;
+constexpr int kReindexKills = 6;
+
+// Starts mocapdb with `args` (no shell: the pid is mocapdb's own), output discarded.
+pid_t Start(const std::vector<std::string>& args) {
+  std::vector<char*> argv;
+  std::string program = kMocapdb;
+  argv.push_back(program.data());
+  std::vector<std::string> copy = args;
+  for (std::string& a : copy) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  const pid_t pid = ::fork();
+  if (pid == 0) {
+    const int null_fd = ::open("/dev/null", O_RDWR);
+    ::dup2(null_fd, 0);
+    ::dup2(null_fd, 1);
+    ::dup2(null_fd, 2);
+    ::execv(program.c_str(), argv.data());
+    ::_exit(127);
+  }
+  return pid;
+}
+
+// Runs mocapdb with `args`, SIGKILLs it after `delay` unless it ended before. True when killed.
+bool RunAndKill(const std::vector<std::string>& args, std::chrono::milliseconds delay) {
+  const pid_t pid = Start(args);
+  EXPECT_GT(pid, 0);
+  const auto deadline = std::chrono::steady_clock::now() + delay;
+  int status = 0;
+  while (std::chrono::steady_clock::now() < deadline) {
+    if (::waitpid(pid, &status, WNOHANG) == pid) {
+      EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << "ended with " << status;
+      return false;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  }
+  ::kill(pid, SIGKILL);
+  ::waitpid(pid, &status, 0);
+  return WIFSIGNALED(status) && WTERMSIG(status) == SIGKILL;
+}
+
+std::vector<std::string> Column(const std::string& db_path, const std::string& sql) {
+  std::vector<std::string> out;
+  sqlite3* db = nullptr;
+  if (sqlite3_open_v2(db_path.c_str(), &db, SQLITE_OPEN_READONLY, nullptr) != SQLITE_OK) {
+    ADD_FAILURE() << db_path << ": " << sqlite3_errmsg(db);
+    sqlite3_close(db);
+    return out;
+  }
+  sqlite3_stmt* stmt = nullptr;
+  if (sqlite3_prepare_v2(db, sql.c_str(), -1, &stmt, nullptr) != SQLITE_OK) {
+    ADD_FAILURE() << sql << ": " << sqlite3_errmsg(db);
+  } else {
+    while (sqlite3_step(stmt) == SQLITE_ROW) {
+      const unsigned char* text = sqlite3_column_text(stmt, 0);
+      out.push_back(text ? reinterpret_cast<const char*>(text) : "NULL");
+    }
+  }
+  sqlite3_finalize(stmt);
+  sqlite3_close(db);
+  return out;
+}
+
+// `mocapdb check DB --json` (with --quick unless `full`): fails the test on an error finding or
+// on a warning whose check is not in `allowed`; returns the parsed report.
+nlohmann::json CheckHealthy(const std::string& db, const std::vector<std::string>& allowed,
+                            bool full, const std::string& when) {
+  const auto r =
+      RunCommand(kMocapdb + " check " + ShellQuote(db) + " --json" + (full ? "" : " --quick"));
+  EXPECT_EQ(r.exit_code, 0) << when << ": " << r.out << r.err;
+  nlohmann::json report = nlohmann::json::parse(r.out, nullptr, false);
+  if (report.is_discarded()) {
+    ADD_FAILURE() << when << ": check printed no JSON: " << r.out << r.err;
+    return report;
+  }
+  for (const auto& f : report["findings"]) {
+    const std::string check = f["check"];
+    EXPECT_TRUE(f["severity"] == "warning" &&
+                std::find(allowed.begin(), allowed.end(), check) != allowed.end())
+        << when << ": " << f.dump();
+  }
+  return report;
+}
+
+class CrashSafetyTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    if (!fs::is_directory(kBandai)) GTEST_SKIP() << "no Bandai Namco data at " << kBandai;
+    for (const auto& entry : fs::directory_iterator(kBandai)) {
+      if (entry.path().extension() == ".bvh") files_.push_back(entry.path());
+    }
+    std::sort(files_.begin(), files_.end());
+    ASSERT_EQ(files_.size(), 174u);
+    db_ = dir_ / "bandai.mocapdb";
+  }
+
+  // After a kill: SQLite's check, mocapdb's check, and the committed motions are a prefix of the
+  // input order, each with its file's content hash. Returns the motion count.
+  size_t VerifyImport(const std::string& when) {
+    if (!fs::exists(db_)) return 0;  // killed before the archive was created
+    EXPECT_EQ(Column(db_, "PRAGMA integrity_check"), std::vector<std::string>{"ok"}) << when;
+    // Killed while the schema was being created: each migration step is one transaction, so
+    // the archive is at an older version with no motions, and the next import migrates it
+    // (a read-only check refuses an older schema, so it is not run then).
+    const std::vector<std::string> version = Column(db_, "PRAGMA user_version");
+    if (version != std::vector<std::string>{"3"}) {
+      if (version.at(0) != "0") {
+        EXPECT_EQ(Column(db_, "SELECT count(*) FROM motions"), std::vector<std::string>{"0"});
+      }
+      return 0;
+    }
+    const std::vector<std::string> names = Column(db_, "SELECT name FROM motions ORDER BY id");
+    const std::vector<std::string> hashes =
+        Column(db_, "SELECT content_hash FROM motions ORDER BY id");
+    EXPECT_LE(names.size(), files_.size());
+    for (size_t i = 0; i < names.size() && i < files_.size(); ++i) {
+      EXPECT_EQ(names[i], files_[i].stem().string()) << when << ": motion " << i + 1;
+      EXPECT_EQ(hashes[i], ContentHash(ReadWholeFile(files_[i]))) << when << ": " << names[i];
+    }
+    const nlohmann::json report = CheckHealthy(db_, {"index"}, /*full=*/false, when);
+    if (report.is_object()) {
+      EXPECT_EQ(report["motions"], names.size()) << when;
+    }
+    return names.size();
+  }
+
+  std::vector<std::string> ImportArgs() const {
+    return {"import", db_,  kBandai, "--labels", "{dataset}_{content}_{style}_{take}",
+            "-q",     "-j", "2"};
+  }
+
+  TempDir dir_;
+  std::string db_;
+  std::vector<fs::path> files_;
+};
+
+TEST_F(CrashSafetyTest, KilledImportsAndReindexesLeaveACompleteArchive) {
+  std::mt19937 random(20240507);
+  std::uniform_int_distribution<int> delay_ms(30, 800);
+  size_t before = 0;
+  int killed = 0;
+  for (int k = 0; k < kKills; ++k) {
+    const int delay = delay_ms(random);
+    killed += RunAndKill(ImportArgs(), std::chrono::milliseconds(delay));
+    const std::string when =
+        "import kill " + std::to_string(k + 1) + " at " + std::to_string(delay) + " ms";
+    const size_t now = VerifyImport(when);
+    EXPECT_GE(now, before) << when << ": committed motions were lost";
+    before = now;
+  }
+  EXPECT_GT(killed, 0) << "every import ended before its kill: nothing was tested";
+  RecordProperty("import_kills", killed);
+  RecordProperty("motions_after_kills", static_cast<int>(before));
+
+  // The next import finishes the job.
+  const auto finish = RunCommand(kMocapdb + " import " + ShellQuote(db_) + " " +
+                                 ShellQuote(kBandai) + " -q -j 2 --json");
+  ASSERT_EQ(finish.exit_code, 0) << finish.err;
+  const nlohmann::json summary = nlohmann::json::parse(finish.out);
+  EXPECT_EQ(summary["inserted"].get<int>() + summary["skipped"].get<int>(), 174) << finish.out;
+  EXPECT_EQ(summary["failed"], 0);
+  EXPECT_EQ(VerifyImport("after the last import"), 174u);
+  nlohmann::json report = CheckHealthy(db_, {}, /*full=*/true, "after the last import");
+  EXPECT_EQ(report["preparations_checked"], 174);
+  EXPECT_EQ(report["index_checked"], true);
+
+  // A new configuration, then killed reindexes.
+  const auto config = RunCommand(kMocapdb + " config " + ShellQuote(db_) + " --arm-weight 1 -q");
+  ASSERT_EQ(config.exit_code, 0) << config.err;
+  const std::string current_prepared =
+      "SELECT count(*) FROM prepared WHERE configuration_id = (SELECT CAST(value AS INTEGER) "
+      "FROM meta WHERE key = 'current_configuration')";
+  int prepared_before = std::stoi(Column(db_, current_prepared).at(0));
+  int reindex_killed = 0;
+  for (int k = 0; k < kReindexKills; ++k) {
+    const int delay = delay_ms(random);
+    reindex_killed +=
+        RunAndKill({"reindex", db_, "-q", "-j", "2"}, std::chrono::milliseconds(delay));
+    const std::string when =
+        "reindex kill " + std::to_string(k + 1) + " at " + std::to_string(delay) + " ms";
+    EXPECT_EQ(Column(db_, "PRAGMA integrity_check"), std::vector<std::string>{"ok"}) << when;
+    EXPECT_EQ(Column(db_, "SELECT count(*) FROM motions"), std::vector<std::string>{"174"});
+    const int prepared_now = std::stoi(Column(db_, current_prepared).at(0));
+    EXPECT_GE(prepared_now, prepared_before) << when;
+    prepared_before = prepared_now;
+    CheckHealthy(db_, {"preparation", "index"}, /*full=*/false, when);
+  }
+  RecordProperty("reindex_kills", reindex_killed);
+  const auto reindex = RunCommand(kMocapdb + " reindex " + ShellQuote(db_) + " -q");
+  ASSERT_EQ(reindex.exit_code, 0) << reindex.err;
+  EXPECT_EQ(Column(db_, current_prepared), std::vector<std::string>{"174"});
+  report = CheckHealthy(db_, {}, /*full=*/true, "after the last reindex");
+  EXPECT_TRUE(report["findings"].empty()) << report.dump();
+}
+
+}  // namespace
+}  // namespace mocapdb::cli
