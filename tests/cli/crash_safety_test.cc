@@ -7,8 +7,9 @@
 // which the next session updates). The next import finishes the job: 174 motions, no finding at
 // all. Then the same for `mocapdb reindex` after a `mocapdb config` change: after each kill
 // the prepared rows of the new configuration only grow, and the last reindex completes them.
-// Bounded: each kill comes 30-800 ms after the start (about 10 s of killed runs), plus one full
-// import and one full reindex; under a minute in a sanitizer build.
+// Bounded: each import kill comes 30-800 ms after the start (about 5 s of killed runs); the
+// reindex kills come within the time one full reindex of a copy took (measured first); plus one
+// full import and one full reindex: 10 s in a release build, under a minute with sanitizers.
 #include <fcntl.h>
 #include <gtest/gtest.h>
 #include <signal.h>
@@ -212,9 +213,21 @@ TEST_F(CrashSafetyTest, KilledImportsAndReindexesLeaveACompleteArchive) {
       "SELECT count(*) FROM prepared WHERE configuration_id = (SELECT CAST(value AS INTEGER) "
       "FROM meta WHERE key = 'current_configuration')";
   int prepared_before = std::stoi(Column(db_, current_prepared).at(0));
+  // A full reindex of a copy says how long one takes with this build on this machine (0.5 s in
+  // a release build); the kills come at random moments within that time.
+  const std::string calibration = dir_ / "calibration.mocapdb";
+  fs::copy_file(db_, calibration);
+  const auto start = std::chrono::steady_clock::now();
+  ASSERT_FALSE(RunAndKill({"reindex", calibration, "-q", "-j", "2"}, std::chrono::minutes(2)));
+  const int full_ms =
+      std::max(20, static_cast<int>(std::chrono::duration_cast<std::chrono::milliseconds>(
+                                        std::chrono::steady_clock::now() - start)
+                                        .count()));
+  RecordProperty("reindex_ms", full_ms);
+  std::uniform_int_distribution<int> reindex_delay_ms(full_ms / 20, full_ms * 9 / 10);
   int reindex_killed = 0;
   for (int k = 0; k < kReindexKills; ++k) {
-    const int delay = delay_ms(random);
+    const int delay = reindex_delay_ms(random);
     reindex_killed +=
         RunAndKill({"reindex", db_, "-q", "-j", "2"}, std::chrono::milliseconds(delay));
     const std::string when =
