@@ -6,7 +6,8 @@
 // content hash, frames and prepared row (the only warnings allowed are about the coarse index,
 // which the next session updates). The next import finishes the job: 174 motions, no finding at
 // all. Then the same for `mocapdb reindex` after a `mocapdb config` change: after each kill
-// the prepared rows of the new configuration only grow, and the last reindex completes them.
+// the prepared rows of the current configuration only grow (when a run finished before its
+// kill, a further configuration is set), and the last reindex completes them.
 // Bounded: each import kill comes 30-800 ms after the start (about 5 s of killed runs); the
 // reindex kills come within the time one full reindex of a copy took (measured first); plus one
 // full import and one full reindex: 10 s in a release build, under a minute with sanitizers.
@@ -226,7 +227,18 @@ TEST_F(CrashSafetyTest, KilledImportsAndReindexesLeaveACompleteArchive) {
   RecordProperty("reindex_ms", full_ms);
   std::uniform_int_distribution<int> reindex_delay_ms(full_ms / 20, full_ms * 9 / 10);
   int reindex_killed = 0;
+  double arm_weight = 1;
   for (int k = 0; k < kReindexKills; ++k) {
+    if (prepared_before == 174) {
+      // The last run finished before its kill: a further configuration gives the next kill a
+      // whole reindex to interrupt.
+      arm_weight += 0.5;
+      const auto next = RunCommand(kMocapdb + " config " + ShellQuote(db_) + " -q --arm-weight " +
+                                   std::to_string(arm_weight));
+      ASSERT_EQ(next.exit_code, 0) << next.err;
+      prepared_before = std::stoi(Column(db_, current_prepared).at(0));
+      ASSERT_EQ(prepared_before, 0);
+    }
     const int delay = reindex_delay_ms(random);
     reindex_killed +=
         RunAndKill({"reindex", db_, "-q", "-j", "2"}, std::chrono::milliseconds(delay));
