@@ -8,11 +8,11 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <numbers>
-#include <regex>
 #include <sstream>
 #include <string>
 
@@ -282,11 +282,12 @@ TEST_F(CmuWalkTest, BoneLengthsFeetAndTravel) {
   ASSERT_EQ(asf.bones.size(), 30u);
   MOCAPDB_ASSERT_OK_AND_ASSIGN(Motion m, ParseAmc(amc_text, "02_01.amc", asf));
   // Frame count equals the AMC's frame-number lines.
-  const std::regex frame_line("^[0-9]+\\s*$");
   int expected_frames = 0;
   std::istringstream lines(amc_text);
   for (std::string line; std::getline(lines, line);) {
-    expected_frames += std::regex_match(line, frame_line);
+    while (!line.empty() && std::isspace(static_cast<unsigned char>(line.back()))) line.pop_back();
+    expected_frames += !line.empty() && std::all_of(line.begin(), line.end(),
+                                                    [](char c) { return c >= '0' && c <= '9'; });
   }
   EXPECT_EQ(expected_frames, 343);
   EXPECT_EQ(m.frame_count, expected_frames);
