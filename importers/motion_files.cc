@@ -156,7 +156,8 @@ std::string_view MotionFormatName(MotionFormat format) {
 }
 
 MotionFormat DetectFormat(std::string_view bytes, const fs::path& path) {
-  if (IsC3dHeader(bytes)) return MotionFormat::kC3d;
+  // Text formats first: each needs a keyword at the start, while the C3D test looks at two
+  // bytes and one byte further on, which a long text could match by chance.
   std::string_view head = bytes.substr(0, kSniffBytes);
   if (head.substr(0, 3) == "\xEF\xBB\xBF") head.remove_prefix(3);
   size_t i = 0;
@@ -187,6 +188,7 @@ MotionFormat DetectFormat(std::string_view bytes, const fs::path& path) {
       return MotionFormat::kAsfAmc;
     }
   }
+  if (IsC3dHeader(bytes)) return MotionFormat::kC3d;
   const std::string ext = Lower(path.extension().string());
   if (ext == ".bvh") return MotionFormat::kBvh;
   if (ext == ".amc") return MotionFormat::kAsfAmc;
