@@ -135,6 +135,21 @@ struct CheckOptions {
 };
 int RunCheck(const CheckOptions& options);
 
+// `mocapdb sql DB "SELECT ..."`: runs SQL against the archive with the similarity functions of
+// sql/sqlite_functions.h loaded. Read-only unless --write (the connection is opened read-only, so
+// a typo cannot change the archive). Every statement runs in order; each that returns columns is
+// printed: a table by default, --csv (RFC 4180, header row), or --json (an array of row objects,
+// one array per such statement, as `sqlite3 -json` does). SQL errors print SQLite's message and
+// exit 3 (a write refused without --write says so); a busy archive exits 7.
+struct SqlOptions {
+  std::string archive;
+  std::string sql;
+  bool csv = false;
+  bool write = false;
+  OutputOptions output;
+};
+int RunSql(const SqlOptions& options);
+
 // `mocapdb eval DB --label KEY`: the paper's experiments (engine/evaluation.h) on every motion of
 // the archive that has label KEY, prepared with the preparation flags, per measure.
 struct EvalOptions {

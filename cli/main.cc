@@ -219,6 +219,15 @@ int Main(int argc, char** argv) {
                   "Also re-hash source files that still exist and warn when they changed");
   AddOutputFlags(check, &check_opts.output);
 
+  mocapdb::cli::SqlOptions sql_opts;
+  CLI::App* sql = app.add_subcommand(
+      "sql", "Run SQL on the archive with similarity(), label(), labels() and similar() loaded");
+  sql->add_option("DB", sql_opts.archive, "Archive file")->required();
+  sql->add_option("SQL", sql_opts.sql, "One or more SQL statements")->required();
+  sql->add_flag("--csv", sql_opts.csv, "Print CSV (with a header row) instead of a table");
+  sql->add_flag("--write", sql_opts.write, "Allow statements that change the archive");
+  AddOutputFlags(sql, &sql_opts.output);
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -259,6 +268,13 @@ int Main(int argc, char** argv) {
   }
   if (reindex->parsed()) return mocapdb::cli::RunReindex(reindex_opts);
   if (check->parsed()) return mocapdb::cli::RunCheck(check_opts);
+  if (sql->parsed()) {
+    if (sql_opts.csv && sql_opts.output.json) {
+      std::fprintf(stderr, "mocapdb: --csv and --json exclude each other\n");
+      return mocapdb::cli::kExitUsage;
+    }
+    return mocapdb::cli::RunSql(sql_opts);
+  }
   if (eval->parsed()) return mocapdb::cli::RunEval(eval_opts);
   return mocapdb::cli::kExitUsage;
 }

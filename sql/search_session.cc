@@ -245,6 +245,31 @@ Result<SearchResult> SearchSession::QueryStored(int64_t id, int first_frame, int
   return Query(motion, options, id);
 }
 
+Status SearchSession::CheckCurrent() const {
+  if (missing_ == 0) return Status::Ok();
+  const std::string path = archive_.path().string();
+  return Status::NotSupported(
+      path, std::to_string(missing_) + " of " + std::to_string(motion_count_) +
+                " motions have no prepared sequences for the current configuration " +
+                std::to_string(current_.stored.id) + ": run `mocapdb reindex " + path + "`");
+}
+
+Result<engine::MatchScore> SearchSession::CompareStored(int64_t a, int64_t b,
+                                                        engine::Measure measure,
+                                                        const engine::PartialOptions* partial) {
+  MOCAPDB_RETURN_IF_ERROR(archive_.Info(a).status());
+  MOCAPDB_RETURN_IF_ERROR(archive_.Info(b).status());
+  MOCAPDB_RETURN_IF_ERROR(CheckCurrent());
+  MOCAPDB_ASSIGN_OR_RETURN(auto sequences, Sequences({a, b}));
+  const engine::FeatureSequence& q = engine::SequenceFor(*sequences[0], measure);
+  const engine::FeatureSequence& m = engine::SequenceFor(*sequences[1], measure);
+  if (partial == nullptr) return engine::ScoreSequences(measure, q, m, engine::ScoreOptions{});
+  Result<engine::MatchScore> r = engine::PartialMatch(measure, q, m, *partial, {});
+  if (!r.ok())
+    return r.status().WithContext("motions " + std::to_string(a) + " and " + std::to_string(b));
+  return r;
+}
+
 Result<SearchResult> SearchSession::Run(const engine::Prepared& query, const QueryOptions& options,
                                         int64_t exclude_id, double prepare_ms) {
   const auto start = Clock::now() - std::chrono::duration_cast<Clock::duration>(
@@ -257,14 +282,7 @@ Result<SearchResult> SearchSession::Run(const engine::Prepared& query, const Que
     return Status::InvalidArgument(
         "query", "candidates must be >= 0, got " + std::to_string(options.candidates));
   }
-  if (missing_ > 0) {
-    const std::string path = archive_.path().string();
-    return Status::NotSupported(
-        path, std::to_string(missing_) + " of " + std::to_string(motion_count_) +
-                  " motions have no prepared sequences for the current "
-                  "configuration " +
-                  std::to_string(current_.stored.id) + ": run `mocapdb reindex " + path + "`");
-  }
+  MOCAPDB_RETURN_IF_ERROR(CheckCurrent());
   if (pose_dims_ > 0 && query.poses.dims() != pose_dims_) {
     // Pose rows hold 3 values per joint plus the same extension columns (root trajectory)
     // for every motion of one configuration.

@@ -165,6 +165,14 @@ class SearchSession {
   Result<SearchResult> QueryStored(int64_t id, int first_frame, int last_frame,
                                    const QueryOptions& options);
 
+  // Scores stored motion `b` for stored motion `a` as a query with `a` would (a is the query,
+  // b the candidate), on their stored sequences: whole motions, or the best segment of b when
+  // `partial` is set. Errors: NotFound "<path>: motion 99"; the NotSupported staleness error of
+  // Query; PartialMatch's InvalidArgument (b shorter than a); Corruption for a damaged row.
+  // Cost: one pair (the sequences are cached).
+  Result<engine::MatchScore> CompareStored(int64_t a, int64_t b, engine::Measure measure,
+                                           const engine::PartialOptions* partial = nullptr);
+
   // Prepares every motion lacking the current configuration's row (parallel, `batch` motions
   // per transaction), then rebuilds and saves the index. A motion that fails to prepare is
   // reported and skipped. NotSupported when the session is read-only.
@@ -188,6 +196,8 @@ class SearchSession {
   SearchSession(Archive archive, SessionOptions options, CurrentConfig current);
   Status LoadIndex();
   Status SaveIndex();
+  // NotSupported "... run `mocapdb reindex`" when motions lack the current configuration's row.
+  Status CheckCurrent() const;
   Result<SearchResult> Run(const engine::Prepared& query, const QueryOptions& options,
                            int64_t exclude_id, double prepare_ms);
   // Decoded sequences of `ids` (from the cache, loading the others). Corruption naming a motion.

@@ -33,6 +33,24 @@ foreach(part importers engine storage sql cli)
     if(part STREQUAL "cli" AND TARGET mocapdb)
       add_dependencies(${part}_tests mocapdb)  # end-to-end tests run the executable
     endif()
+    if(part STREQUAL "cli" AND TARGET mocapdb_sqlite)
+      # The sqlite3 shell tests load the extension; in a sanitizer build the shell needs the
+      # sanitizer runtimes preloaded to load an instrumented library.
+      add_dependencies(${part}_tests mocapdb_sqlite)
+      find_program(MOCAPDB_SQLITE3_SHELL sqlite3)
+      set(preload "")
+      if(MOCAPDB_SANITIZE)
+        execute_process(COMMAND ${CMAKE_CXX_COMPILER} -print-file-name=libasan.so
+                        OUTPUT_VARIABLE asan OUTPUT_STRIP_TRAILING_WHITESPACE)
+        execute_process(COMMAND ${CMAKE_CXX_COMPILER} -print-file-name=libubsan.so
+                        OUTPUT_VARIABLE ubsan OUTPUT_STRIP_TRAILING_WHITESPACE)
+        set(preload "${asan}:${ubsan}")
+      endif()
+      target_compile_definitions(${part}_tests PRIVATE
+        MOCAPDB_SQLITE3_SHELL="${MOCAPDB_SQLITE3_SHELL}"
+        MOCAPDB_EXTENSION_PATH="$<TARGET_FILE:mocapdb_sqlite>"
+        MOCAPDB_SANITIZER_PRELOAD="${preload}")
+    endif()
     gtest_discover_tests(${part}_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
   endif()
 endforeach()

@@ -1,0 +1,49 @@
+// File: sql/sqlite_functions.h
+//
+// Similarity inside SQLite (issue 5): SQL functions and a table-valued function over an archive,
+// registered on any connection to it, used by `mocapdb sql` and by the loadable extension
+// libmocapdb_sqlite (sql/extension/), so that the stock sqlite3 shell can ask the same questions.
+//
+//   similarity(a_id, b_id [, measure [, mode [, slide]]])  REAL: the normalised score of stored
+//       motion b for query a (larger = more similar for every measure), as `mocapdb query` ranks
+//       it; mode 'whole' (default), 'subsequence' or 'window' (partial: b's best segment).
+//   label(id, key)   TEXT: the motion's label value, NULL when it has no such label.
+//   labels(id)       TEXT: all its labels as a JSON object ('{}' when none), NULL for no motion.
+//   similar(query [, measure [, k [, mode [, slide [, filter [, candidates [, exact
+//           [, with_path]]]]]]]])
+//       the eponymous virtual table: the top k of `mocapdb query` for `query` (a stored motion's
+//       id, a stored motion's name, or a motion file's path), through the same metadata filter
+//       (`filter`, the `list --where` syntax), coarse index and exact rerank. Columns: rank,
+//       motion_id, name, score, raw_score, start_frame, end_frame (partial modes; NULL for
+//       whole motions), path (JSON [[query_frame, motion_frame], ...] when with_path = 1).
+//       The arguments are hidden columns: `FROM similar WHERE query = 12 AND k = 5` works too;
+//       they take '=' only (anything else is an error naming the column), and query is required.
+//
+// Decisions:
+// - The search side opens its own read-only connection to the main database's file (an
+//   sql::SearchSession, so results equal `mocapdb query`'s), lazily on first use and again
+//   whenever the archive changed (PRAGMA data_version for other connections' commits,
+//   sqlite3_total_changes for this connection's). label()/labels() read the calling connection.
+// - Errors are SQL errors with the function's name and the value at fault, e.g.
+//   "similarity(): argument 1 (a motion id) must be an integer, got text 'x'"; NULL arguments
+//   are errors too (a similarity of nothing is a mistake, not a missing value).
+//
+// Thread safety: the registered state belongs to one connection; SQLite serialises calls on it.
+#ifndef MOCAPDB_SQL_SQLITE_FUNCTIONS_H_
+#define MOCAPDB_SQL_SQLITE_FUNCTIONS_H_
+
+#include "importers/status.h"
+
+struct sqlite3;
+
+namespace mocapdb::sql {
+
+// Registers the functions and the `similar` module on `db`; their state is freed when `db`
+// closes. Internal with SQLite's message when a registration fails. The archive is opened only
+// when a function first needs it (errors then come back from that SQL call: not a file, not an
+// archive, a stale configuration).
+Status RegisterSqlFunctions(sqlite3* db);
+
+}  // namespace mocapdb::sql
+
+#endif  // MOCAPDB_SQL_SQLITE_FUNCTIONS_H_
