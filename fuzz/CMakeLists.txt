@@ -9,6 +9,7 @@ endif()
 
 set(MOCAPDB_FUZZ_LINKS_bvh_reader mocapdb_importers)
 set(MOCAPDB_FUZZ_LINKS_labels mocapdb_importers)
+set(MOCAPDB_FUZZ_LINKS_importers mocapdb_importers)
 set(MOCAPDB_FUZZ_LINKS_motion_filter mocapdb_storage mocapdb_importers)
 set(MOCAPDB_FUZZ_LINKS_prepared_codec mocapdb_engine)
 

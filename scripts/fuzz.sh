@@ -1,11 +1,13 @@
 #!/usr/bin/env bash
 # scripts/fuzz.sh [SECONDS] [TARGET...]: builds the libFuzzer targets of fuzz/ with clang
 # (AddressSanitizer, UndefinedBehaviorSanitizer, leak detection) and runs each for SECONDS
-# (default 60). TARGETs default to all of bvh_reader labels motion_filter prepared_codec.
+# (default 60). TARGETs default to all of bvh_reader importers labels motion_filter
+# prepared_codec.
 # Seeds: fuzz/corpus/<target> (small hand-written files) and, made here at run time in the build
 # folder (never in the repository), small inputs derived from ../shared/data: the Bandai Namco
 # hierarchies with their first frames and the CMU sample for bvh_reader, the Bandai sidecar
-# annotations for labels. New inputs the fuzzer finds go to the build folder's work corpus.
+# annotations for labels, the TRC samples and the C3D samples under 64 KB for importers (each
+# with its reader's selector byte first). New inputs the fuzzer finds go to the build folder's work corpus.
 # Exits non-zero when any target crashes, leaks, times out (-timeout, 10 s an input) or runs out
 # of memory (-rss_limit_mb 2048); the reproducer is in BUILD/fuzz-artifacts/<target>/ and the
 # log in BUILD/fuzz-logs/<target>.log.
@@ -18,7 +20,7 @@ SECONDS_PER_TARGET="${1:-60}"
 shift || true
 TARGETS=("$@")
 if [ ${#TARGETS[@]} -eq 0 ]; then
-  TARGETS=(bvh_reader labels motion_filter prepared_codec)
+  TARGETS=(bvh_reader importers labels motion_filter prepared_codec)
 fi
 BUILD="${MOCAPDB_FUZZ_BUILD:-$ROOT/build-fuzz}"
 DATA="${MOCAPDB_SHARED_DATA:-$ROOT/../shared/data}"
@@ -44,7 +46,8 @@ cmake --build "$BUILD" -j"$JOBS" --target "${build_targets[@]}"
 # Seeds derived from the shared data, rebuilt on every run.
 SEEDS="$BUILD/fuzz-seeds"
 rm -rf "$SEEDS"
-mkdir -p "$SEEDS/bvh_reader" "$SEEDS/labels" "$SEEDS/motion_filter" "$SEEDS/prepared_codec"
+mkdir -p "$SEEDS/bvh_reader" "$SEEDS/importers" "$SEEDS/labels" "$SEEDS/motion_filter" \
+  "$SEEDS/prepared_codec"
 if [ -d "$DATA/bandai-namco-1/data" ]; then
   n=0
   for f in "$DATA"/bandai-namco-1/data/*.bvh; do
@@ -69,6 +72,16 @@ if [ -f "$DATA/samples/bvh/131_01.bvh" ]; then
        /^Frame Time:/ { print; left = 3; next }
        left == -1 { print; next }
        left > 0 { print; left-- }' "$DATA/samples/bvh/131_01.bvh" >"$SEEDS/bvh_reader/cmu_131_01.bvh"
+fi
+
+if [ -d "$DATA/samples/c3d" ]; then
+  # fuzz/importers_fuzz.cc: the first byte picks the reader (0 TRC, 1 C3D).
+  while IFS= read -r f; do
+    { printf '\000'; cat "$f"; } >"$SEEDS/importers/trc_$(basename "$f")"
+  done < <(find "$DATA/samples/c3d" -name '*.trc' -size -64k)
+  while IFS= read -r f; do
+    { printf '\001'; cat "$f"; } >"$SEEDS/importers/c3d_$(basename "$f")"
+  done < <(find "$DATA/samples/c3d" -name '*.c3d' -size -64k)
 fi
 
 status=0
