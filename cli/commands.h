@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "cli/prepare_flags.h"
+#include "importers/motion_files.h"
 
 namespace mocapdb::cli {
 
@@ -29,6 +30,7 @@ struct ImportOptions {
   std::vector<std::string> tags;   // --tag key=value (applied to every file)
   bool sidecars = true;            // labels from NAME.json beside a file (--no-sidecar)
   int jobs = 0;                    // parsing threads; 0 = all cores
+  ParseOptions parse;              // --fps (AMC frame rate), --asf (AMC skeleton file)
   OutputOptions output;
 };
 int RunImport(const ImportOptions& options);

@@ -8,6 +8,7 @@
 #include <chrono>
 #include <condition_variable>
 #include <filesystem>
+#include <map>
 #include <mutex>
 #include <nlohmann/json.hpp>
 #include <optional>
@@ -36,6 +37,8 @@ struct ParsedFile {
   std::string hash;
   StoredPreparation preparation;  // for the archive's current configuration
   std::vector<std::string> warnings;
+  std::string format;    // what the content said it is ("bvh", "c3d", ...)
+  std::string skeleton;  // AMC: the ASF file used
 };
 
 Result<Labels> ParseTags(const std::vector<std::string>& tags) {
@@ -59,7 +62,13 @@ ParsedFile ParseOne(const fs::path& path, const ImportOptions& options, const La
     return out;
   }
   out.hash = ContentHash(*bytes);
-  Result<Motion> motion = ParseMotion(*bytes, path);
+  const MotionFormat format = DetectFormat(*bytes, path);
+  out.format = std::string(MotionFormatName(format));
+  if (format == MotionFormat::kAsfAmc) {
+    Result<fs::path> asf = FindAsfForAmc(path, options.parse);
+    if (asf.ok()) out.skeleton = asf->string();
+  }
+  Result<Motion> motion = ParseMotion(*bytes, path, options.parse);
   if (!motion.ok()) {
     out.status = motion.status();
     return out;
@@ -197,6 +206,7 @@ int RunImport(const ImportOptions& options) {
   jobs = std::max(1, std::min<int>(jobs, static_cast<int>(found->motions.size())));
 
   int counts[3] = {0, 0, 0};
+  std::map<std::string, int> formats;  // what the files' contents said they are
   nlohmann::json files = nlohmann::json::array();
   nlohmann::json failures = nlohmann::json::array();
   ProgressBar progress("import", static_cast<int64_t>(found->motions.size()),
@@ -204,6 +214,7 @@ int RunImport(const ImportOptions& options) {
   ParseInOrder(found->motions, options, *tags, *config, jobs, [&](size_t i, ParsedFile& parsed) {
     const std::string path = found->motions[i].string();
     for (const std::string& w : parsed.warnings) warnings.push_back(path + ": " + w);
+    if (!parsed.format.empty()) formats[parsed.format]++;
     Status status = parsed.status;
     if (status.ok()) {
       Result<PutResult> put = archive->Put(parsed.motion, parsed.hash, parsed.preparation);
@@ -213,7 +224,9 @@ int RunImport(const ImportOptions& options) {
                                 {"status", PutKindName(put->kind)},
                                 {"motion_id", put->id},
                                 {"name", parsed.motion.name},
-                                {"frames", parsed.motion.frame_count}};
+                                {"frames", parsed.motion.frame_count},
+                                {"format", parsed.format}};
+        if (!parsed.skeleton.empty()) entry["skeleton"] = parsed.skeleton;
         if (!put->note.empty()) entry["note"] = put->note;
         files.push_back(std::move(entry));
       } else {
@@ -261,13 +274,20 @@ int RunImport(const ImportOptions& options) {
                               {"skipped", counts[2]},       {"failed", failed},
                               {"seconds", seconds},         {"jobs", jobs},
                               {"failures", failures},       {"warnings", warnings},
-                              {"index", index_json},        {"results", files}};
+                              {"index", index_json},        {"results", files},
+                              {"formats", formats}};
     write_status = WriteJson(summary, options.output.out);
   } else {
+    // "3 files (2 bvh, 1 c3d): ..." -- what the contents were, not the extensions.
+    std::string kinds;
+    for (const auto& [name, n] : formats) {
+      kinds += (kinds.empty() ? "" : ", ") + std::to_string(n) + " " + name;
+    }
     char line[256];
     std::snprintf(line, sizeof(line),
-                  "%zu files: %d inserted, %d updated, %d skipped, %d failed in %.2f s\n",
-                  found->motions.size(), counts[0], counts[1], counts[2], failed, seconds);
+                  "%zu files%s: %d inserted, %d updated, %d skipped, %d failed in %.2f s\n",
+                  found->motions.size(), kinds.empty() ? "" : (" (" + kinds + ")").c_str(),
+                  counts[0], counts[1], counts[2], failed, seconds);
     write_status = WriteOutput(line, options.output.out);
   }
   if (!write_status.ok()) {

@@ -79,6 +79,14 @@ int Main(int argc, char** argv) {
   import->add_flag("--no-sidecar", no_sidecar, "Ignore NAME.json label files beside the motions");
   import->add_option("-j,--jobs", import_opts.jobs, "Parsing threads (default: all cores)")
       ->check(CLI::Range(0, 256));
+  std::string asf;
+  import
+      ->add_option("--fps", import_opts.parse.amc_fps,
+                   "Frame rate of AMC files, which do not store one (default: CMU's 120)")
+      ->check(CLI::Range(0.001, 100000.0));
+  import->add_option("--asf", asf,
+                     "The ASF skeleton of the AMC files (default: NAME.asf, SUBJECT.asf or the "
+                     "only .asf beside each file)");
   AddOutputFlags(import, &import_opts.output);
 
   mocapdb::cli::ListOptions list_opts;
@@ -235,6 +243,7 @@ int Main(int argc, char** argv) {
     return code == 0 ? 0 : mocapdb::cli::kExitUsage;
   }
   import_opts.sidecars = !no_sidecar;
+  import_opts.parse.asf = asf;
 
   if (import->parsed()) return mocapdb::cli::RunImport(import_opts);
   if (list->parsed()) return mocapdb::cli::RunList(list_opts);

@@ -157,6 +157,7 @@ int RunQuery(const QueryOptions& options) {
         {"passed_filter", r.passed_filter},
         {"candidates", r.candidates},
         {"skipped_short", r.skipped_short},
+        {"other_layouts", r.other_layouts},
         {"coarse", r.coarse_used},
         {"exact", !r.coarse_used}};
     written = WriteJson(out, options.output.out);
@@ -179,6 +180,10 @@ int RunQuery(const QueryOptions& options) {
                        ", k = " + std::to_string(q.k) + ": " + std::to_string(r.passed_filter) +
                        " passed the filter, " + std::to_string(r.candidates) + " scored exactly (" +
                        (r.coarse_used ? "coarse index" : "all") + ")";
+    if (r.other_layouts > 0) {
+      line += ", " + std::to_string(r.other_layouts) +
+              " of other rigs (another joint layout) not compared";
+    }
     if (r.skipped_short > 0) {
       line += ", " + std::to_string(r.skipped_short) + " shorter than the query skipped";
     }

@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <map>
 #include <unordered_set>
 #include <utility>
 
@@ -81,25 +82,42 @@ Status SearchSession::LoadIndex() {
                            archive_.MissingPreparations(config_id));
   missing_ = static_cast<int64_t>(missing.size());
   motion_count_ = static_cast<int64_t>(rows.size()) + missing_;
-  const std::string place =
-      archive_.path().string() + ": configuration " + std::to_string(config_id);
 
-  const int length = rows.empty() ? 0 : static_cast<int>(rows[0].summary.size());
-  Eigen::MatrixXf points(static_cast<Eigen::Index>(rows.size()), length);
-  ids_.clear();
-  ids_.reserve(rows.size());
+  // Motions of one layout (summary length, i.e. values per pose row) are comparable; the
+  // largest layout is the main one, whose index is persisted. The others get in-memory indexes.
+  std::map<int, std::vector<size_t>> by_length;
   for (size_t i = 0; i < rows.size(); ++i) {
-    if (static_cast<int>(rows[i].summary.size()) != length) {
-      return Status::Corruption(place, "motion " + std::to_string(rows[i].motion_id) +
-                                           " has a summary of " +
-                                           std::to_string(rows[i].summary.size()) +
-                                           " values, others " + std::to_string(length));
-    }
-    ids_.push_back(rows[i].motion_id);
-    points.row(static_cast<Eigen::Index>(i)) =
-        Eigen::Map<const Eigen::RowVectorXf>(rows[i].summary.data(), length);
+    by_length[static_cast<int>(rows[i].summary.size())].push_back(i);
+  }
+  int length = 0;
+  size_t main_size = 0;
+  for (const auto& [len, members] : by_length) {
+    if (members.size() > main_size) length = len, main_size = members.size();
   }
   const int blocks = SummaryBlocks(current_.config.summary);
+  other_layouts_.clear();
+  for (const auto& [len, members] : by_length) {
+    if (len == length) continue;
+    Layout layout;
+    Eigen::MatrixXf layout_points(static_cast<Eigen::Index>(members.size()), len);
+    for (size_t k = 0; k < members.size(); ++k) {
+      layout.ids.push_back(rows[members[k]].motion_id);
+      layout_points.row(static_cast<Eigen::Index>(k)) =
+          Eigen::Map<const Eigen::RowVectorXf>(rows[members[k]].summary.data(), len);
+    }
+    MOCAPDB_ASSIGN_OR_RETURN(engine::CoarseIndex built,
+                             engine::CoarseIndex::Build(layout.ids, layout_points, options_.index));
+    layout.index = std::make_shared<engine::CoarseIndex>(std::move(built));
+    other_layouts_[blocks > 0 ? len / blocks : 0] = std::move(layout);
+  }
+  Eigen::MatrixXf points(static_cast<Eigen::Index>(main_size), length);
+  ids_.clear();
+  ids_.reserve(main_size);
+  for (size_t i : by_length.empty() ? std::vector<size_t>{} : by_length[length]) {
+    points.row(static_cast<Eigen::Index>(ids_.size())) =
+        Eigen::Map<const Eigen::RowVectorXf>(rows[i].summary.data(), length);
+    ids_.push_back(rows[i].motion_id);
+  }
   pose_dims_ = blocks > 0 ? length / blocks : 0;
   const uint64_t fingerprint = engine::CoarseIndex::FingerprintOf(ids_, points);
 
@@ -263,6 +281,13 @@ Result<engine::MatchScore> SearchSession::CompareStored(int64_t a, int64_t b,
   MOCAPDB_ASSIGN_OR_RETURN(auto sequences, Sequences({a, b}));
   const engine::FeatureSequence& q = engine::SequenceFor(*sequences[0], measure);
   const engine::FeatureSequence& m = engine::SequenceFor(*sequences[1], measure);
+  if (q.dims() != m.dims()) {
+    return Status::InvalidArgument(
+        "motions " + std::to_string(a) + " and " + std::to_string(b),
+        "different joint layouts (" + std::to_string(sequences[0]->poses.dims()) + " and " +
+            std::to_string(sequences[1]->poses.dims()) +
+            " values per pose): motions of different rigs are not comparable");
+  }
   if (partial == nullptr) return engine::ScoreSequences(measure, q, m, engine::ScoreOptions{});
   Result<engine::MatchScore> r = engine::PartialMatch(measure, q, m, *partial, {});
   if (!r.ok())
@@ -283,14 +308,24 @@ Result<SearchResult> SearchSession::Run(const engine::Prepared& query, const Que
         "query", "candidates must be >= 0, got " + std::to_string(options.candidates));
   }
   MOCAPDB_RETURN_IF_ERROR(CheckCurrent());
+  // The motions comparable with the query: those of its layout (values per pose row).
+  const std::vector<int64_t>* layout_ids = &ids_;
+  const engine::CoarseIndex* layout_index = index_.get();
   if (pose_dims_ > 0 && query.poses.dims() != pose_dims_) {
-    // Pose rows hold 3 values per joint plus the same extension columns (root trajectory)
-    // for every motion of one configuration.
-    const int extra = query.poses.dims() - 3 * static_cast<int>(query.joints.size());
-    return Status::InvalidArgument("query",
-                                   "query has " + std::to_string(query.joints.size()) +
-                                       " joints selected, the archive's configuration uses " +
-                                       std::to_string((pose_dims_ - extra) / 3));
+    auto it = other_layouts_.find(query.poses.dims());
+    if (it == other_layouts_.end()) {
+      // Pose rows hold 3 values per joint plus the same extension columns (root trajectory)
+      // for every motion of one configuration.
+      const int extra = query.poses.dims() - 3 * static_cast<int>(query.joints.size());
+      return Status::InvalidArgument(
+          "query", "query has " + std::to_string(query.joints.size()) +
+                       " joints selected, the archive's configuration uses " +
+                       std::to_string((pose_dims_ - extra) / 3) +
+                       (other_layouts_.empty() ? "" : " (or another rig's count)") +
+                       ": no stored motion has the query's joint layout");
+    }
+    layout_ids = &it->second.ids;
+    layout_index = it->second.index.get();
   }
   SearchResult result;
   result.query_frames = query.poses.source_frames;
@@ -303,12 +338,15 @@ Result<SearchResult> SearchSession::Run(const engine::Prepared& query, const Que
   if (filtered) {
     MOCAPDB_ASSIGN_OR_RETURN(std::vector<int64_t> listed, archive_.ListIds(options.where));
     for (int64_t id : listed) {
-      if (id != exclude_id && index_->Contains(id)) passed.push_back(id);
+      if (id != exclude_id && layout_index->Contains(id)) passed.push_back(id);
+      if (!layout_index->Contains(id)) ++result.other_layouts;
     }
   } else {
-    for (int64_t id : ids_) {
+    for (int64_t id : *layout_ids) {
       if (id != exclude_id) passed.push_back(id);
     }
+    result.other_layouts =
+        static_cast<int>(motion_count_ - missing_) - static_cast<int>(layout_ids->size());
   }
   result.passed_filter = static_cast<int>(passed.size());
   result.timing.filter_ms = MsSince(t);
@@ -327,7 +365,7 @@ Result<SearchResult> SearchSession::Run(const engine::Prepared& query, const Que
     const Eigen::VectorXf summary = engine::SummaryVector(query.poses, current_.config.summary);
     std::unordered_set<int64_t> keep;
     if (filtered) keep.insert(passed.begin(), passed.end());
-    const auto hits = index_->KnnFiltered(summary, want, [&](int64_t id) {
+    const auto hits = layout_index->KnnFiltered(summary, want, [&](int64_t id) {
       return id != exclude_id && (!filtered || keep.count(id) > 0);
     });
     for (const auto& [id, distance] : hits) candidates.push_back(id);

@@ -10,6 +10,10 @@
 //   until enough pass) -> exact rerank on all cores (engine::ScoreBatch) -> top k.
 //
 // Decisions:
+// - Motions are compared only with motions of the same joint layout (values per pose row): a
+//   rig of another joint count (or a marker set) is searchable among its own kind. The largest
+//   layout's index is persisted; the others are built on open. SearchResult::other_layouts
+//   counts what a query left out for that reason.
 // - A query never mixes configurations: it fails (NotSupported, "run `mocapdb reindex DB`") when
 //   any motion lacks the current configuration's row. Reindex() fills the gaps.
 // - The small-filter threshold max(4k, 64): below it a rerank of every passing motion costs a
@@ -41,6 +45,7 @@
 #include <Eigen/Core>
 #include <cstdint>
 #include <functional>
+#include <map>
 #include <memory>
 #include <string>
 #include <unordered_map>
@@ -109,8 +114,12 @@ struct SearchResult {
   int passed_filter = 0;        // motions passing --where (the query motion excluded)
   int candidates = 0;           // motions scored exactly
   int skipped_short = 0;        // partial: motions shorter than the query
-  bool coarse_used = false;     // the coarse index chose the candidates
-  int query_frames = 0;         // frames of the prepared query
+  // Motions not compared because their joint layout (values per pose row: another rig, another
+  // joint count) differs from the query's. Counted among those passing the filter when one is
+  // given, else among all.
+  int other_layouts = 0;
+  bool coarse_used = false;  // the coarse index chose the candidates
+  int query_frames = 0;      // frames of the prepared query
   QueryTiming timing;
 };
 
@@ -207,8 +216,17 @@ class SearchSession {
   Archive archive_;
   SessionOptions options_;
   CurrentConfig current_;
-  std::vector<int64_t> ids_;  // motions with a stored row, ascending
+  // The main layout (the most motions): ids with a stored row, ascending, and the persisted
+  // index over their summaries.
+  std::vector<int64_t> ids_;
   std::unique_ptr<engine::CoarseIndex> index_;
+  // Motions of other layouts (another rig, another joint count), by values per pose row: each
+  // with an index built on open (not persisted; they are usually few).
+  struct Layout {
+    std::vector<int64_t> ids;
+    std::shared_ptr<engine::CoarseIndex> index;
+  };
+  std::map<int, Layout> other_layouts_;
   IndexSource index_source_ = IndexSource::kRebuilt;
   std::string index_note_;
   int pose_dims_ = 0;

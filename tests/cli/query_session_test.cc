@@ -9,6 +9,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <map>
 
 #include "cli/demo_motions.h"
@@ -379,6 +380,74 @@ TEST_F(QuerySessionTest, ErrorsSayWhatIsWrong) {
   EXPECT_THAT(session.Query(small, {}).status(),
               StatusIs(StatusCode::kInvalidArgument,
                        "query: query has 3 joints selected, the archive's configuration uses 21"));
+}
+
+
+// An archive holding two rigs: the 80 demo motions (21 joints) and 6 motions of a 3-joint rig.
+// Each rig is searched among its own kind; the other is counted, never compared.
+TEST_F(QuerySessionTest, RigsOfAnotherJointLayoutAreSearchedAmongTheirOwn) {
+  std::vector<int64_t> small_ids;
+  {
+    MOCAPDB_ASSERT_OK_AND_ASSIGN(Archive archive, Archive::Open(path_, {}));
+    MOCAPDB_ASSERT_OK_AND_ASSIGN(sql::CurrentConfig config,
+                                 sql::EnsureCurrentConfiguration(&archive, true));
+    for (int k = 0; k < 6; ++k) {
+      Motion small;
+      small.name = "small_" + std::to_string(k);
+      small.source = small.name + ".bvh";
+      small.format = "bvh";
+      small.frame_rate_hz = 30;
+      small.frame_count = 20;
+      small.skeleton.joints.push_back({"Hips", -1, {0, 0, 0}, {}, false});
+      small.skeleton.joints.push_back({"LeftUpLeg", 0, {9, 0, 0}, {}, false});
+      small.skeleton.joints.push_back({"RightUpLeg", 0, {-9, 0, 0}, {}, false});
+      small.positions = PoseMatrix::Zero(20, 9);
+      for (int f = 0; f < 20; ++f) {
+        const float step = (1.0f + 0.3f * static_cast<float>(k)) * static_cast<float>(f);
+        for (int j = 0; j < 3; ++j) small.positions(f, 3 * j + 2) = step;
+        small.positions(f, 3) = 9 + std::sin(0.2f * static_cast<float>(f * (k + 1)));
+        small.positions(f, 6) = -9;
+      }
+      MOCAPDB_ASSERT_OK_AND_ASSIGN(sql::PreparedForStorage p,
+                                   sql::PrepareForStorage(small, config.config, config.stored.id));
+      MOCAPDB_ASSERT_OK_AND_ASSIGN(PutResult put, archive.Put(small, small.name, p.row));
+      small_ids.push_back(put.id);
+    }
+  }
+  MOCAPDB_ASSERT_OK_AND_ASSIGN(sql::SearchSession session, Open());
+  EXPECT_EQ(session.motion_count(), 86);
+  EXPECT_EQ(session.index().size(), 80);  // the main (largest) layout's persisted index
+  sql::QueryOptions q;
+  q.k = 10;
+  for (engine::Measure measure :
+       {engine::Measure::kAltk, engine::Measure::kDtw, engine::Measure::kAmss}) {
+    SCOPED_TRACE(std::string(engine::MeasureName(measure)));
+    q.measure = measure;
+    MOCAPDB_ASSERT_OK_AND_ASSIGN(sql::SearchResult small,
+                                 session.QueryStored(small_ids[2], -1, -1, q));
+    ASSERT_EQ(small.hits.size(), 5u);  // the other small motions only
+    for (const sql::SearchHit& hit : small.hits) EXPECT_EQ(hit.name.rfind("small_", 0), 0u);
+    EXPECT_EQ(small.other_layouts, 80);
+    MOCAPDB_ASSERT_OK_AND_ASSIGN(sql::SearchResult demo,
+                                 session.QueryStored(ids_.at("demo_walk_big_001"), -1, -1, q));
+    ASSERT_EQ(demo.hits.size(), 10u);
+    for (const sql::SearchHit& hit : demo.hits) EXPECT_EQ(hit.name.rfind("demo_", 0), 0u);
+    EXPECT_EQ(demo.other_layouts, 6);
+  }
+  q.where = "name LIKE 'small_%' OR name = 'demo_wave_big_001'";
+  MOCAPDB_ASSERT_OK_AND_ASSIGN(sql::SearchResult filtered,
+                               session.QueryStored(small_ids[0], -1, -1, q));
+  EXPECT_EQ(filtered.hits.size(), 5u);
+  EXPECT_EQ(filtered.other_layouts, 1);  // the demo motion passing the filter
+  EXPECT_THAT(
+      session.CompareStored(small_ids[0], ids_.at("demo_walk_big_001"), engine::Measure::kDtw),
+      StatusIs(StatusCode::kInvalidArgument,
+               "different joint layouts (12 and 66 values per pose): motions of different "
+               "rigs are not comparable"));
+  MOCAPDB_ASSERT_OK_AND_ASSIGN(
+      engine::MatchScore same,
+      session.CompareStored(small_ids[0], small_ids[1], engine::Measure::kDtw));
+  EXPECT_LT(same.score, 0);  // DTW: minus the mean distance
 }
 
 }  // namespace
