@@ -5,6 +5,8 @@
 
 #include <algorithm>
 #include <cctype>
+#include <cstdlib>
+#include <cstring>
 #include <set>
 #include <utility>
 
@@ -67,6 +69,59 @@ int ReadOnlyAuthorizer(void* /*unused*/, int action, const char* /*arg1*/, const
   }
 }
 
+// A work budget for filters (issue 7): the user's expression may loop ("(WITH RECURSIVE c(x) AS
+// (SELECT 1 UNION ALL SELECT x + 1 FROM c) SELECT count(*) FROM c) > 0" never ends), so every
+// filter statement's text opens with kBudgetMarker and its budget in SQLite VM steps, and a
+// progress handler on the connection interrupts a busy filter statement past its budget: the
+// step fails with SQLITE_INTERRUPT, which List reports as InvalidArgument "--where:
+// interrupted". Other statements of the connection are never interrupted (the handler looks only
+// at statements whose text has the marker). The budget is 10^8 steps plus 10^4 per motion (by
+// the highest id): the view's label lookups cost tens of steps per label and motion, so only
+// runaway expressions reach it. Measured: the recursive query above stops after about 1 s in
+// a release build. Found by hand while writing fuzz/motion_filter_fuzz.cc; regression test in
+// tests/storage/motion_filter_budget_test.cc.
+constexpr std::string_view kBudgetMarker = "/* mocapdb --where budget ";
+constexpr int kProgressPeriodSteps = 10000;
+constexpr long long kBaseBudgetSteps = 100'000'000;
+constexpr long long kBudgetStepsPerMotion = 10'000;
+constexpr long long kMaxBudgetSteps = 2'000'000'000;  // the VM step counter is 32-bit
+
+// The filter statement being counted, and how many progress calls it has had. SQLite's own
+// SQLITE_STMTSTATUS_VM_STEP counter is only updated when a step returns, so it reads 0 inside a
+// step that never ends: the handler counts its calls instead. Per thread, since a connection
+// (an Archive) belongs to one thread; reset by every CompileMotionFilter, so a new statement at
+// a finalized one's address starts from zero.
+struct FilterRun {
+  const sqlite3_stmt* stmt = nullptr;
+  long long calls = 0;
+};
+thread_local FilterRun filter_run;
+
+// A C callback: must not throw. Returns non-zero to interrupt the running statement.
+int FilterProgress(void* arg) noexcept {
+  sqlite3* db = static_cast<sqlite3*>(arg);
+  for (sqlite3_stmt* s = sqlite3_next_stmt(db, nullptr); s != nullptr;
+       s = sqlite3_next_stmt(db, s)) {
+    if (!sqlite3_stmt_busy(s)) continue;
+    const char* text = sqlite3_sql(s);
+    if (text == nullptr || std::strncmp(text, kBudgetMarker.data(), kBudgetMarker.size()) != 0) {
+      continue;
+    }
+    const long long budget = std::strtoll(text + kBudgetMarker.size(), nullptr, 10);
+    if (filter_run.stmt != s) filter_run = {s, 0};
+    if (++filter_run.calls * kProgressPeriodSteps > budget) return 1;
+  }
+  return 0;
+}
+
+Result<long long> FilterBudget(sqlite3* db, std::string_view place) {
+  MOCAPDB_ASSIGN_OR_RETURN(
+      Statement stmt, Statement::Prepare(db, "SELECT coalesce(max(id), 0) FROM motions", place));
+  MOCAPDB_ASSIGN_OR_RETURN(const bool row, stmt.Step());
+  const long long motions = row ? stmt.ColumnInt64(0) : 0;
+  return std::min(kMaxBudgetSteps, kBaseBudgetSteps + kBudgetStepsPerMotion * motions);
+}
+
 Result<std::vector<std::string>> ReadLabelKeys(sqlite3* db, std::string_view place) {
   MOCAPDB_ASSIGN_OR_RETURN(
       Statement stmt,
@@ -105,7 +160,9 @@ Result<Statement> CompileMotionFilter(sqlite3* db, std::string_view where_sql,
   }
   MOCAPDB_ASSIGN_OR_RETURN(const std::vector<std::string> keys, ReadLabelKeys(db, place));
   const std::vector<std::string> columns = LabelColumnNames(keys);
-  std::string sql = "WITH motion_fields AS (SELECT ";
+  MOCAPDB_ASSIGN_OR_RETURN(const long long budget, FilterBudget(db, place));
+  std::string sql = std::string(kBudgetMarker) + std::to_string(budget) + " */ ";
+  sql.append("WITH motion_fields AS (SELECT ");
   for (const auto& [expr, alias] : kFieldColumns) {
     sql.append(expr).append(" AS ").append(alias).append(", ");
   }
@@ -122,6 +179,8 @@ Result<Statement> CompileMotionFilter(sqlite3* db, std::string_view where_sql,
       .append(where_sql)
       .append("\n) ORDER BY id");
 
+  filter_run = {};
+  sqlite3_progress_handler(db, kProgressPeriodSteps, FilterProgress, db);
   sqlite3_set_authorizer(db, ReadOnlyAuthorizer, nullptr);
   sqlite3_stmt* raw = nullptr;
   const char* tail = nullptr;
