@@ -13,10 +13,12 @@ namespace {
 
 constexpr char kPlace[] = "prepare";
 constexpr char kKeyPlace[] = "prepare options key";
-constexpr int kKeyVersion = 2;
+constexpr int kKeyVersion = 3;
 // Fields added by version 2; a version 1 key lacks them and gets the values of PositionsPreset.
 constexpr std::string_view kVersion2Fields[] = {"arm_weight", "center", "velocity_weight",
                                                 "trajectory_weight"};
+// Fields added by version 3; version 1 and 2 keys lack them and get their defaults.
+constexpr std::string_view kVersion3Fields[] = {"canonical", "gaps", "rig_tables"};
 
 // ----- key text -----
 
@@ -30,11 +32,14 @@ bool IsEscaped(char c) {
   return c == '%' || c == ',' || c == ';' || c == '=' || static_cast<unsigned char>(c) < 0x20;
 }
 
-std::string EscapeName(std::string_view name) {
+// Also escapes the separators of the rig_tables field, and '|' (configuration keys use it).
+bool IsTableEscaped(char c) { return IsEscaped(c) || c == ':' || c == '+' || c == '|'; }
+
+std::string EscapeName(std::string_view name, bool (*escaped)(char) = IsEscaped) {
   static constexpr char kHex[] = "0123456789ABCDEF";
   std::string out;
   for (char c : name) {
-    if (IsEscaped(c)) {
+    if (escaped(c)) {
       const auto u = static_cast<unsigned char>(c);
       out += '%';
       out += kHex[u >> 4];
@@ -76,6 +81,60 @@ Result<std::string> UnescapeName(std::string_view text) {
 Status BadValue(std::string_view field, std::string_view value) {
   return Status::InvalidArgument(
       kKeyPlace, "bad value '" + std::string(value) + "' for field '" + std::string(field) + "'");
+}
+
+std::vector<std::string_view> Split(std::string_view text, char sep) {
+  std::vector<std::string_view> parts;
+  size_t p = 0;
+  while (p <= text.size()) {
+    size_t e = text.find(sep, p);
+    if (e == std::string_view::npos) e = text.size();
+    parts.push_back(text.substr(p, e - p));
+    p = e + 1;
+  }
+  return parts;
+}
+
+std::string RigTablesText(const std::vector<RigTable>& tables) {
+  std::string out;
+  for (size_t t = 0; t < tables.size(); ++t) {
+    if (t > 0) out += ',';
+    out += EscapeName(tables[t].rig, IsTableEscaped) + ':';
+    bool first = true;
+    for (int k = 0; k < kCanonicalJointCount; ++k) {
+      if (tables[t].joints[k].empty()) continue;
+      if (!first) out += '+';
+      first = false;
+      out += std::string(CanonicalJointName(static_cast<CanonicalJoint>(k))) + '+' +
+             EscapeName(tables[t].joints[k], IsTableEscaped);
+    }
+  }
+  return out;
+}
+
+Result<std::vector<RigTable>> ParseRigTablesText(std::string_view text) {
+  std::vector<RigTable> tables;
+  if (text.empty()) return tables;
+  for (std::string_view item : Split(text, ',')) {
+    const size_t colon = item.find(':');
+    if (colon == std::string_view::npos) return BadValue("rig_tables", item);
+    RigTable table;
+    MOCAPDB_ASSIGN_OR_RETURN(table.rig, UnescapeName(item.substr(0, colon)));
+    const std::string_view pairs = item.substr(colon + 1);
+    if (!pairs.empty()) {
+      const std::vector<std::string_view> parts = Split(pairs, '+');
+      if (parts.size() % 2 != 0) return BadValue("rig_tables", item);
+      for (size_t i = 0; i < parts.size(); i += 2) {
+        Result<CanonicalJoint> joint = ParseCanonicalJoint(parts[i]);
+        if (!joint.ok()) return BadValue("rig_tables", parts[i]);
+        MOCAPDB_ASSIGN_OR_RETURN(table.joints[static_cast<int>(*joint)],
+                                 UnescapeName(parts[i + 1]));
+        if (table.joints[static_cast<int>(*joint)].empty()) return BadValue("rig_tables", item);
+      }
+    }
+    tables.push_back(std::move(table));
+  }
+  return tables;
 }
 
 // A whole-field number of type T (double or int) by std::from_chars.
@@ -242,8 +301,10 @@ std::string PrepareOptionsKey(const PrepareOptions& o) {
     names += EscapeName(o.joints.names[i]);
   }
   const auto flag = [](bool b) { return b ? "1" : "0"; };
+  // Version 2 text while the version 3 fields have their defaults (stored keys keep their text).
+  const bool v3 = o.canonical || o.gaps != GapFill::kInterpolate || !o.rig_tables.empty();
   std::string key;
-  key += "version=" + std::to_string(kKeyVersion);
+  key += "version=" + std::to_string(v3 ? kKeyVersion : 2);
   key += ";joints=" + std::string(JointGroupName(o.joints.group));
   key += ";names=" + names;
   key += std::string(";root_relative=") + flag(o.normalize.root_relative);
@@ -261,6 +322,11 @@ std::string PrepareOptionsKey(const PrepareOptions& o) {
   key += ";center=" + std::to_string(static_cast<int>(o.center));
   key += ";velocity_weight=" + FormatDouble(o.velocity_weight);
   key += ";trajectory_weight=" + FormatDouble(o.trajectory_weight);
+  if (v3) {
+    key += std::string(";canonical=") + flag(o.canonical);
+    key += ";gaps=" + std::to_string(static_cast<int>(o.gaps));
+    key += ";rig_tables=" + RigTablesText(o.rig_tables);
+  }
   return key;
 }
 
@@ -298,6 +364,8 @@ Result<PrepareOptions> ParsePrepareOptionsKey(std::string_view key) {
   std::vector<std::string_view> expected(std::begin(kVersion1Fields), std::end(kVersion1Fields));
   if (version >= 2)
     expected.insert(expected.end(), std::begin(kVersion2Fields), std::end(kVersion2Fields));
+  if (version >= 3)
+    expected.insert(expected.end(), std::begin(kVersion3Fields), std::end(kVersion3Fields));
   for (const auto& [name, value] : fields) {
     if (std::find(expected.begin(), expected.end(), name) == expected.end()) {
       return Status::InvalidArgument(kKeyPlace, "unknown field '" + name + "'");
@@ -354,6 +422,13 @@ Result<PrepareOptions> ParsePrepareOptionsKey(std::string_view key) {
     MOCAPDB_ASSIGN_OR_RETURN(o.trajectory_weight,
                              ParseDouble("trajectory_weight", get("trajectory_weight")));
   }
+  if (version >= 3) {
+    MOCAPDB_ASSIGN_OR_RETURN(o.canonical, ParseBool("canonical", get("canonical")));
+    MOCAPDB_ASSIGN_OR_RETURN(const int gaps, ParseInt("gaps", get("gaps")));
+    if (gaps < 0 || gaps > 1) return BadValue("gaps", get("gaps"));
+    o.gaps = static_cast<GapFill>(gaps);
+    MOCAPDB_ASSIGN_OR_RETURN(o.rig_tables, ParseRigTablesText(get("rig_tables")));
+  }
   Status valid = ValidatePrepareOptions(o);
   if (!valid.ok()) return valid.WithContext(kKeyPlace);
   return o;
@@ -371,6 +446,10 @@ Status ValidatePrepareOptions(const PrepareOptions& options) {
     return Status::InvalidArgument(kPlace, "width must be in 0.." +
                                                std::to_string(kMaxFeatureWidth) + ", not " +
                                                std::to_string(options.width));
+  }
+  const int gaps = static_cast<int>(options.gaps);
+  if (gaps < 0 || gaps > 1) {
+    return Status::InvalidArgument(kPlace, "unknown gap policy " + std::to_string(gaps));
   }
   const int center = static_cast<int>(options.center);
   if (center < 0 || center > 2) {
@@ -405,29 +484,39 @@ Result<Prepared> Prepare(const Motion& motion, const PrepareOptions& options) {
   return out;
 }
 
-Result<Prepared> Prepare(const Skeleton& skeleton, const PoseMatrix& positions,
+Result<Prepared> Prepare(const Skeleton& rig_skeleton, const PoseMatrix& rig_positions,
                          double frame_rate_hz, const PrepareOptions& options) {
   MOCAPDB_RETURN_IF_ERROR(ValidatePrepareOptions(options));
+  if (rig_positions.cols() != 3 * rig_skeleton.joint_count()) {
+    return Status::InvalidArgument(
+        kPlace, "positions have " + std::to_string(rig_positions.cols()) +
+                    " columns, the skeleton's " + std::to_string(rig_skeleton.joint_count()) +
+                    " joints need " + std::to_string(3 * rig_skeleton.joint_count()));
+  }
+  // The canonical rig replaces the motion's own one before anything else looks at it.
+  PoseMatrix canonical_positions;
+  if (options.canonical) {
+    Result<CanonicalMapping> mapping = MapToCanonical(rig_skeleton, options.rig_tables);
+    if (!mapping.ok()) return mapping.status().WithContext(kPlace);
+    canonical_positions = CanonicalPositions(rig_positions, *mapping);
+  }
+  const Skeleton& skeleton = options.canonical ? CanonicalSkeleton() : rig_skeleton;
+  const PoseMatrix* input = options.canonical ? &canonical_positions : &rig_positions;
   const int joint_count = skeleton.joint_count();
-  if (positions.rows() == 0) return Status::InvalidArgument(kPlace, "the motion has 0 frames");
+  if (input->rows() == 0) return Status::InvalidArgument(kPlace, "the motion has 0 frames");
   if (!std::isfinite(frame_rate_hz) || frame_rate_hz <= 0) {
     return Status::InvalidArgument(
         kPlace, "frame rate must be positive, not " + std::to_string(frame_rate_hz) + " Hz");
   }
-  if (positions.cols() != 3 * joint_count) {
-    return Status::InvalidArgument(kPlace, "positions have " + std::to_string(positions.cols()) +
-                                               " columns, the skeleton's " +
-                                               std::to_string(joint_count) + " joints need " +
-                                               std::to_string(3 * joint_count));
-  }
+  MOCAPDB_DCHECK(input->cols() == 3 * joint_count, "Prepare: positions do not match");
   Prepared out;
   MOCAPDB_ASSIGN_OR_RETURN(out.joints, ResolveJoints(skeleton, options.joints));
 
   // Every joint whose values reach the output: the selected ones and those normalisation uses.
   std::vector<int> used = out.joints;
-  if (options.normalize.root_relative) used.push_back(FindPelvis(skeleton, positions));
+  if (options.normalize.root_relative) used.push_back(FindPelvis(skeleton, *input));
   if (options.normalize.face_forward || options.trajectory_weight > 0) {
-    if (options.trajectory_weight > 0) used.push_back(FindPelvis(skeleton, positions));
+    if (options.trajectory_weight > 0) used.push_back(FindPelvis(skeleton, *input));
     for (const auto& [l, r] : {FindHipPair(skeleton), FindShoulderPair(skeleton)}) {
       if (l >= 0) used.push_back(l);
       if (r >= 0) used.push_back(r);
@@ -435,6 +524,14 @@ Result<Prepared> Prepare(const Skeleton& skeleton, const PoseMatrix& positions,
   }
   std::sort(used.begin(), used.end());
   used.erase(std::unique(used.begin(), used.end()), used.end());
+  PoseMatrix filled;
+  if (options.gaps == GapFill::kInterpolate && HasGaps(*input, used)) {
+    filled = *input;
+    Result<int> count = FillGaps(skeleton, used, &filled);
+    if (!count.ok()) return count.status().WithContext(kPlace);
+    input = &filled;
+  }
+  const PoseMatrix& positions = *input;
   MOCAPDB_RETURN_IF_ERROR(CheckFinite(skeleton, positions, used));
 
   // Resample first (Normalize would do it too), so the extensions see the same frames.

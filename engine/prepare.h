@@ -20,7 +20,9 @@
 #include <string_view>
 #include <vector>
 
+#include "engine/canonical_skeleton.h"
 #include "engine/feature_sequence.h"
+#include "engine/gaps.h"
 #include "engine/joint_selection.h"
 #include "engine/keypoints.h"
 #include "engine/local_features.h"
@@ -79,6 +81,23 @@ struct PrepareOptions {
   // measured best with arm_weight 2 (it fixes most run/walk confusions; README.md).
   double trajectory_weight = 1;
 
+  // --- Mixed rigs (key version 3, issue 6). Each default reproduces version 2. ---
+  // Compare on the canonical skeleton (canonical_skeleton.h): the positions of the 19 canonical
+  // joints are picked first (MapToCanonical with rig_tables), then everything above applies to
+  // that rig, whose joint names are the canonical names ("pelvis", "left_knee", ...), so
+  // `joints.names` must use them. Motions of every mapped rig then compare with each other. A
+  // skeleton that does not map completely gives NotFound naming the missing joints. Default off:
+  // each motion is compared on its own rig's joints. Cost: O(frames * 57) more.
+  bool canonical = false;
+  // NaN gaps (marker data) in the joints used: filled by linear interpolation in time
+  // (kInterpolate, default; gaps.h) or an error (kReject). For a motion without gaps both give
+  // the same preparation, so version 2 keys read as kInterpolate. Cost: O(frames * D) when the
+  // motion has gaps, one scan otherwise.
+  GapFill gaps = GapFill::kInterpolate;
+  // User rig tables (a --joint-map file) for `canonical`: tried before the built-in ones, or
+  // overriding the built-in table of the same rig name (MergedRigTables). Default none.
+  std::vector<RigTable> rig_tables;
+
   bool operator==(const PrepareOptions&) const = default;
 };
 
@@ -95,7 +114,12 @@ PrepareOptions PositionsPreset();
 // Canonical, stable text of `options`, e.g.
 // "version=2;joints=all;names=;root_relative=1;face_forward=0;body_scale=0;resample_hz=0;
 // up_axis=1;delta=1;epsilon=0.1;keep_fraction=0.5;literal_rule2=0;feature=7;width=0;
-// arm_weight=1;center=0;velocity_weight=0;trajectory_weight=0" (one line).
+// arm_weight=1;center=0;velocity_weight=0;trajectory_weight=0" (one line). Options whose
+// version 3 fields (canonical, gaps, rig_tables) have their defaults are written as version 2,
+// byte for byte as before those fields existed, so stored keys keep their text; otherwise
+// "version=3;...;trajectory_weight=1;canonical=1;gaps=0;rig_tables=" follows, where rig_tables
+// is "rig:canonical+joint+canonical+joint..." per table, tables joined by ',', each part
+// percent-encoded ('%', ',', ';', '=', ':', '+', '|' and control bytes).
 // Equal options give equal text; numbers use the shortest text that reads back exactly; joint
 // names are joined by ',' with '%', ',', ';', '=' and control bytes percent-encoded. Persistent:
 // stored in archives, so fields are only ever added (with a new version).
@@ -104,7 +128,9 @@ std::string PrepareOptionsKey(const PrepareOptions& options);
 // The inverse of PrepareOptionsKey: ParsePrepareOptionsKey(PrepareOptionsKey(o)) == o. Every
 // field of the key's version must appear exactly once. Version 1 keys (without arm_weight,
 // center, velocity_weight, trajectory_weight) still parse, with those fields at the values
-// that reproduce version 1's preparation (1, kNone, 0, 0). InvalidArgument "prepare options key:
+// that reproduce version 1's preparation (1, kNone, 0, 0); version 1 and 2 keys give the
+// version 3 fields their defaults (canonical off, kInterpolate, no tables). InvalidArgument
+// "prepare options key:
 // ..." naming the field for a missing, repeated or unknown field, a bad value or an unsupported
 // version.
 Result<PrepareOptions> ParsePrepareOptionsKey(std::string_view key);
@@ -126,10 +152,14 @@ struct Prepared {
 const FeatureSequence& SequenceFor(const Prepared& prepared, Measure measure);
 
 // Prepares positions (frames x 3*joints of `skeleton`) recorded at `frame_rate_hz`.
+// With options.canonical the skeleton is mapped first (NotFound from MapToCanonical for a rig
+// that does not map completely) and everything below concerns the canonical skeleton.
 // Errors, all InvalidArgument with place "prepare" (the Motion overload adds the motion's name):
 // bad options; 0 frames; a frame rate <= 0 or not finite; positions whose shape does not match
-// the skeleton; NaN/inf in a selected joint or in a joint normalisation uses (pelvis, hips),
-// "frame 12, joint Head: NaN"; face_forward without hips or shoulders; body_scale with zero height.
+// the skeleton; with kReject, NaN in a selected joint or in a joint normalisation uses (pelvis,
+// hips), "frame 12, joint Head: NaN"; with kInterpolate, such a joint with no valid frame
+// ("gaps: joint X has no valid frame ..."); inf in such a joint (either policy); face_forward
+// without hips or shoulders; body_scale with zero height.
 // NotFound from ResolveJoints; trajectory_weight > 0 without hips or shoulders. Edge cases: 1 frame
 // is valid and gives 1-row sequences. Frames: poses.frames = 0..n-1, features.frames = the
 // keypoints, both in the motion's original frames; after resampling, in frames of the new rate

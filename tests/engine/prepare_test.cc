@@ -132,8 +132,11 @@ TEST(PrepareTest, KeyErrors) {
   EXPECT_THAT(ParsePrepareOptionsKey(good + ";speed=2"),
               StatusIs(StatusCode::kInvalidArgument, "unknown field 'speed'"));
   EXPECT_THAT(
-      ParsePrepareOptionsKey(with("version=2", "version=3")),
-      StatusIs(StatusCode::kInvalidArgument, "unsupported version 3 (this build reads 1 to 2)"));
+      ParsePrepareOptionsKey(with("version=2", "version=4")),
+      StatusIs(StatusCode::kInvalidArgument, "unsupported version 4 (this build reads 1 to 3)"));
+  // A version 2 key relabelled 3 lacks the version 3 fields.
+  EXPECT_THAT(ParsePrepareOptionsKey(with("version=2", "version=3")),
+              StatusIs(StatusCode::kInvalidArgument, "missing field 'canonical'"));
   EXPECT_THAT(ParsePrepareOptionsKey(with(";trajectory_weight=1", "")),
               StatusIs(StatusCode::kInvalidArgument, "missing field 'trajectory_weight'"));
   EXPECT_THAT(ParsePrepareOptionsKey(with("center=0", "center=3")),
@@ -233,8 +236,12 @@ TEST(PrepareTest, Errors) {
                        "prepare: positions have 12 columns, the skeleton's 5 joints need 15"));
   PoseMatrix nan = RandomPoses(20, 5, 5);
   nan(12, 3 * 4 + 1) = NAN;
+  // A NaN is a gap: an error with GapFill::kReject, filled by the default kInterpolate.
+  o.gaps = GapFill::kReject;
   EXPECT_THAT(Prepare(s, nan, 30, o),
               StatusIs(StatusCode::kInvalidArgument, "prepare: frame 12, joint Head: NaN"));
+  o.gaps = GapFill::kInterpolate;
+  EXPECT_THAT(Prepare(s, nan, 30, o), IsOk());
   PoseMatrix inf = RandomPoses(20, 5, 5);
   inf(3, 0) = INFINITY;  // the pelvis, not selected but subtracted
   o.joints.names = {"Head"};
@@ -473,6 +480,133 @@ TEST_F(PrepareRealDataTest, WalkDefaultHasWeightedArmsAndTheTrajectory) {
   const float left = d.poses.features.col(67).mean();
   EXPECT_NEAR(forward, 126.0f, 15.0f);
   EXPECT_LT(std::abs(left), 15.0f);
+}
+
+// ----- key version 3: canonical joints, gap policy, user rig tables (issue 6) -----
+
+// Options whose new fields have their defaults keep the version 2 text byte for byte, so the
+// configuration keys of existing archives do not change.
+TEST(PrepareMixedRigsTest, DefaultsKeepTheVersion2Text) {
+  const PrepareOptions d;
+  EXPECT_FALSE(d.canonical);
+  EXPECT_EQ(d.gaps, GapFill::kInterpolate);
+  EXPECT_TRUE(d.rig_tables.empty());
+  const std::string v2 =
+      "version=2;joints=all;names=;root_relative=1;face_forward=0;body_scale=0;resample_hz=0;"
+      "up_axis=1;delta=1;epsilon=0.1;keep_fraction=0.5;literal_rule2=0;feature=7;width=0;"
+      "arm_weight=2;center=0;velocity_weight=0;trajectory_weight=1";
+  EXPECT_EQ(PrepareOptionsKey(d), v2);
+  MOCAPDB_ASSERT_OK_AND_ASSIGN(PrepareOptions parsed, ParsePrepareOptionsKey(v2));
+  EXPECT_EQ(parsed, d);
+  EXPECT_EQ(PrepareOptionsKey(parsed), v2);
+}
+
+TEST(PrepareMixedRigsTest, Version3KeyTextAndRoundTrip) {
+  PrepareOptions o;
+  o.canonical = true;
+  o.normalize.resample_hz = 30;
+  o.normalize.body_scale = true;
+  EXPECT_EQ(PrepareOptionsKey(o),
+            "version=3;joints=all;names=;root_relative=1;face_forward=0;body_scale=1;"
+            "resample_hz=30;up_axis=1;delta=1;epsilon=0.1;keep_fraction=0.5;literal_rule2=0;"
+            "feature=7;width=0;arm_weight=2;center=0;velocity_weight=0;trajectory_weight=1;"
+            "canonical=1;gaps=0;rig_tables=");
+  MOCAPDB_ASSERT_OK_AND_ASSIGN(PrepareOptions back, ParsePrepareOptionsKey(PrepareOptionsKey(o)));
+  EXPECT_EQ(back, o);
+
+  PrepareOptions r;
+  r.gaps = GapFill::kReject;
+  EXPECT_THAT(PrepareOptionsKey(r), ::testing::EndsWith(";canonical=0;gaps=1;rig_tables="));
+  MOCAPDB_ASSERT_OK_AND_ASSIGN(back, ParsePrepareOptionsKey(PrepareOptionsKey(r)));
+  EXPECT_EQ(back, r);
+
+  // Rig tables with every separator in their names survive the key.
+  PrepareOptions t;
+  t.canonical = true;
+  RigTable a;
+  a.rig = "studio:a|b";
+  a.joints[static_cast<int>(CanonicalJoint::kPelvis)] = "ns:Hips";
+  a.joints[static_cast<int>(CanonicalJoint::kLeftToe)] = "toe+1,=;%";
+  RigTable b;
+  b.rig = "empty";
+  t.rig_tables = {a, b};
+  const std::string key = PrepareOptionsKey(t);
+  EXPECT_THAT(key, ::testing::EndsWith(
+                       ";rig_tables=studio%3Aa%7Cb:pelvis+ns%3AHips+left_toe+toe%2B1%2C%3D%3B%25,"
+                       "empty:"));
+  EXPECT_EQ(key.find('|'), std::string::npos);
+  MOCAPDB_ASSERT_OK_AND_ASSIGN(back, ParsePrepareOptionsKey(key));
+  EXPECT_EQ(back, t);
+}
+
+TEST(PrepareMixedRigsTest, Version3KeyErrors) {
+  PrepareOptions o;
+  o.canonical = true;
+  const std::string good = PrepareOptionsKey(o);
+  const auto with = [&good](const std::string& from, const std::string& to) {
+    std::string k = good;
+    k.replace(k.find(from), from.size(), to);
+    return k;
+  };
+  EXPECT_THAT(ParsePrepareOptionsKey(with(";gaps=0", "")),
+              StatusIs(StatusCode::kInvalidArgument, "prepare options key: missing field 'gaps'"));
+  EXPECT_THAT(ParsePrepareOptionsKey(with("gaps=0", "gaps=2")),
+              StatusIs(StatusCode::kInvalidArgument, "bad value '2' for field 'gaps'"));
+  EXPECT_THAT(ParsePrepareOptionsKey(with("canonical=1", "canonical=yes")),
+              StatusIs(StatusCode::kInvalidArgument, "bad value 'yes' for field 'canonical'"));
+  EXPECT_THAT(ParsePrepareOptionsKey(with("rig_tables=", "rig_tables=x")),
+              StatusIs(StatusCode::kInvalidArgument, "bad value 'x' for field 'rig_tables'"));
+  EXPECT_THAT(
+      ParsePrepareOptionsKey(with("rig_tables=", "rig_tables=x:pelvis")),
+      StatusIs(StatusCode::kInvalidArgument, "bad value 'x:pelvis' for field 'rig_tables'"));
+  EXPECT_THAT(ParsePrepareOptionsKey(with("rig_tables=", "rig_tables=x:knee+K")),
+              StatusIs(StatusCode::kInvalidArgument, "bad value 'knee' for field 'rig_tables'"));
+  PrepareOptions bad;
+  bad.gaps = static_cast<GapFill>(7);
+  EXPECT_THAT(ValidatePrepareOptions(bad),
+              StatusIs(StatusCode::kInvalidArgument, "prepare: unknown gap policy 7"));
+}
+
+TEST_F(PrepareRealDataTest, CanonicalWalkUsesTheCanonicalJoints) {
+  PrepareOptions o;
+  o.canonical = true;
+  MOCAPDB_ASSERT_OK_AND_ASSIGN(Prepared p, Prepare(motion_, o));
+  EXPECT_EQ(p.joints.size(), 19u);
+  EXPECT_EQ(p.poses.features.cols(), 57 + 3);  // positions + the root trajectory
+  EXPECT_EQ(p.poses.features.rows(), motion_.frame_count);
+  // The canonical columns are the Bandai joints': compare with a rig-only preparation that
+  // selects the same joints in canonical order (both root-relative; arms weighted the same).
+  PrepareOptions rig;
+  rig.joints.names = {"Hips",       "Spine",      "Chest",      "Neck",       "Head",
+                      "UpperArm_L", "LowerArm_L", "Hand_L",     "UpperArm_R", "LowerArm_R",
+                      "Hand_R",     "UpperLeg_L", "LowerLeg_L", "Foot_L",     "Toes_L",
+                      "UpperLeg_R", "LowerLeg_R", "Foot_R",     "Toes_R"};
+  rig.trajectory_weight = 0;
+  o.trajectory_weight = 0;
+  MOCAPDB_ASSERT_OK_AND_ASSIGN(Prepared c, Prepare(motion_, o));
+  MOCAPDB_ASSERT_OK_AND_ASSIGN(Prepared r, Prepare(motion_, rig));
+  // ResolveJoints sorts indices: map each canonical column block to its Bandai joint's block.
+  for (int k = 0; k < 19; ++k) {
+    const int j = motion_.skeleton.FindJoint(rig.joints.names[k]);
+    const auto at = std::find(r.joints.begin(), r.joints.end(), j) - r.joints.begin();
+    EXPECT_EQ(c.poses.features.middleCols(3 * k, 3), r.poses.features.middleCols(3 * at, 3))
+        << rig.joints.names[k];
+  }
+  // Selections name canonical joints.
+  o.joints.names = {"left_knee", "right_knee"};
+  MOCAPDB_ASSERT_OK_AND_ASSIGN(Prepared knees, Prepare(motion_, o));
+  EXPECT_THAT(knees.joints, ElementsAre(12, 16));
+  o.joints.names = {"LowerLeg_L"};
+  EXPECT_THAT(Prepare(motion_, o), StatusIs(StatusCode::kNotFound, "LowerLeg_L"));
+}
+
+TEST(PrepareMixedRigsTest, CanonicalNeedsAMappedRig) {
+  PrepareOptions o;
+  o.canonical = true;
+  EXPECT_THAT(Prepare(TestSkeleton(), RandomPoses(3, 5, 1), 30, o),
+              StatusIs(StatusCode::kNotFound,
+                       "prepare: canonical skeleton: rig 'bandai-namco' maps 5 of 19 canonical "
+                       "joints; missing: chest, neck, left_shoulder"));
 }
 
 }  // namespace
