@@ -191,11 +191,31 @@ Status SearchSession::SaveIndex() {
   return archive_.SaveIndex(stored);
 }
 
+namespace {
+
+size_t PreparedBytes(const engine::Prepared& p) {
+  auto sequence = [](const engine::FeatureSequence& s) {
+    return static_cast<size_t>(s.features.size()) * sizeof(float) + s.norms.size() * sizeof(float) +
+           s.frames.size() * sizeof(int);
+  };
+  return sizeof(engine::Prepared) + sequence(p.poses) + sequence(p.features) +
+         p.joints.size() * sizeof(int);
+}
+
+}  // namespace
+
 Result<std::vector<std::shared_ptr<const engine::Prepared>>> SearchSession::Sequences(
     const std::vector<int64_t>& ids) {
+  const uint64_t tick = ++cache_tick_;
   std::vector<int64_t> load;
+  std::unordered_map<int64_t, std::shared_ptr<const engine::Prepared>> loaded;
   for (int64_t id : ids) {
-    if (!cache_.count(id)) load.push_back(id);
+    auto it = cache_.find(id);
+    if (it == cache_.end()) {
+      load.push_back(id);
+    } else {
+      it->second.last_use = tick;
+    }
   }
   if (!load.empty()) {
     MOCAPDB_ASSIGN_OR_RETURN(std::vector<StoredPreparation> rows,
@@ -208,19 +228,43 @@ Result<std::vector<std::shared_ptr<const engine::Prepared>>> SearchSession::Sequ
         return decoded[i].status().WithContext(archive_.path().string() + ": motion " +
                                                std::to_string(rows[i].motion_id));
       }
-      cache_[rows[i].motion_id] =
+      loaded[rows[i].motion_id] =
           std::make_shared<const engine::Prepared>(std::move(decoded[i]).value());
     }
   }
   std::vector<std::shared_ptr<const engine::Prepared>> out;
   out.reserve(ids.size());
   for (int64_t id : ids) {
-    auto it = cache_.find(id);
-    if (it == cache_.end()) {
+    auto hit = cache_.find(id);
+    if (hit != cache_.end()) {
+      out.push_back(hit->second.prepared);
+      continue;
+    }
+    auto fresh = loaded.find(id);
+    if (fresh == loaded.end()) {
       return Status::Internal(archive_.path().string(),
                               "motion " + std::to_string(id) + " has no prepared row");
     }
-    out.push_back(it->second);
+    out.push_back(fresh->second);
+  }
+  // Keep what fits the budget: the new rows, then drop the least recently used. The caller's
+  // `out` holds its own references, so dropping entries it uses is safe.
+  for (auto& [id, prepared] : loaded) {
+    const size_t bytes = PreparedBytes(*prepared);
+    cache_[id] = CacheEntry{std::move(prepared), bytes, tick};
+    cache_total_ += bytes;
+  }
+  if (cache_total_ > options_.cache_bytes) {
+    std::vector<std::pair<uint64_t, int64_t>> by_age;
+    by_age.reserve(cache_.size());
+    for (const auto& [id, entry] : cache_) by_age.emplace_back(entry.last_use, id);
+    std::sort(by_age.begin(), by_age.end());
+    for (const auto& [use, id] : by_age) {
+      if (cache_total_ <= options_.cache_bytes) break;
+      auto it = cache_.find(id);
+      cache_total_ -= it->second.bytes;
+      cache_.erase(it);
+    }
   }
   return out;
 }
@@ -483,6 +527,7 @@ Result<ReindexReport> SearchSession::Reindex(const ReindexOptions& options) {
     if (options.progress) options.progress(static_cast<int64_t>(end), missing.size());
   }
   cache_.clear();
+  cache_total_ = 0;
   MOCAPDB_RETURN_IF_ERROR(LoadIndex());
   report.index_points = index_->size();
   report.seconds = std::chrono::duration<double>(Clock::now() - start).count();

@@ -76,6 +76,10 @@ struct SessionOptions {
   // Open a writable archive: a missing current configuration is set to the default and a
   // rebuilt or updated index is saved. false: nothing is written.
   bool writable = true;
+  // Decoded sequences kept between queries (least recently used dropped first), so that repeated
+  // queries do not decode the same rows again while memory stays bounded on a large archive
+  // (about 90 KB per Bandai motion: the default holds about 10,000). 0 = keep none.
+  size_t cache_bytes = size_t{1} << 30;
 };
 
 // How the index got into memory on Open (or after Reindex).
@@ -200,6 +204,9 @@ class SearchSession {
   // "fingerprint differs: 2 added, 1 removed"); empty when loaded as stored.
   const std::string& index_note() const { return index_note_; }
   Archive& archive() { return archive_; }
+  // What the decoded-sequence cache holds now (see SessionOptions::cache_bytes).
+  size_t cached_bytes() const { return cache_total_; }
+  size_t cached_motions() const { return cache_.size(); }
 
  private:
   SearchSession(Archive archive, SessionOptions options, CurrentConfig current);
@@ -232,7 +239,14 @@ class SearchSession {
   int pose_dims_ = 0;
   int64_t missing_ = 0;
   int64_t motion_count_ = 0;
-  std::unordered_map<int64_t, std::shared_ptr<const engine::Prepared>> cache_;
+  struct CacheEntry {
+    std::shared_ptr<const engine::Prepared> prepared;
+    size_t bytes = 0;
+    uint64_t last_use = 0;  // cache_tick_ of the last Sequences call that used it
+  };
+  std::unordered_map<int64_t, CacheEntry> cache_;
+  size_t cache_total_ = 0;
+  uint64_t cache_tick_ = 0;
 };
 
 }  // namespace mocapdb::sql

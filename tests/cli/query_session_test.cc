@@ -382,7 +382,6 @@ TEST_F(QuerySessionTest, ErrorsSayWhatIsWrong) {
                        "query: query has 3 joints selected, the archive's configuration uses 21"));
 }
 
-
 // An archive holding two rigs: the 80 demo motions (21 joints) and 6 motions of a 3-joint rig.
 // Each rig is searched among its own kind; the other is counted, never compared.
 TEST_F(QuerySessionTest, RigsOfAnotherJointLayoutAreSearchedAmongTheirOwn) {
@@ -448,6 +447,46 @@ TEST_F(QuerySessionTest, RigsOfAnotherJointLayoutAreSearchedAmongTheirOwn) {
       engine::MatchScore same,
       session.CompareStored(small_ids[0], small_ids[1], engine::Measure::kDtw));
   EXPECT_LT(same.score, 0);  // DTW: minus the mean distance
+}
+
+// The decoded-sequence cache stays within its budget (least recently used dropped first) and
+// results do not depend on it.
+TEST_F(QuerySessionTest, SequenceCacheStaysWithinItsBudget) {
+  MOCAPDB_ASSERT_OK_AND_ASSIGN(sql::SearchSession unbounded, Open());
+  OpenOptions read;
+  MOCAPDB_ASSERT_OK_AND_ASSIGN(Archive archive, Archive::Open(path_, read));
+  sql::SessionOptions small;
+  small.cache_bytes = 200'000;  // a few demo motions
+  MOCAPDB_ASSERT_OK_AND_ASSIGN(sql::SearchSession bounded,
+                               sql::SearchSession::Open(std::move(archive), small));
+  sql::QueryOptions q;
+  q.exact = true;
+  q.k = 7;
+  for (const char* name : {"demo_walk_fast_003", "demo_squat_big_001", "demo_walk_fast_003"}) {
+    MOCAPDB_ASSERT_OK_AND_ASSIGN(sql::SearchResult a,
+                                 unbounded.QueryStored(ids_.at(name), -1, -1, q));
+    MOCAPDB_ASSERT_OK_AND_ASSIGN(sql::SearchResult b,
+                                 bounded.QueryStored(ids_.at(name), -1, -1, q));
+    ASSERT_EQ(a.hits.size(), b.hits.size());
+    for (size_t i = 0; i < a.hits.size(); ++i) {
+      EXPECT_EQ(a.hits[i].motion_id, b.hits[i].motion_id);
+      EXPECT_EQ(a.hits[i].score.score, b.hits[i].score.score);
+    }
+    EXPECT_LE(bounded.cached_bytes(), small.cache_bytes);
+    EXPECT_GT(bounded.cached_motions(), 0u);
+    EXPECT_LT(bounded.cached_motions(), 80u);
+    EXPECT_EQ(unbounded.cached_motions(), 80u);  // every motion was scored once
+  }
+  sql::SessionOptions none;
+  none.cache_bytes = 0;
+  MOCAPDB_ASSERT_OK_AND_ASSIGN(Archive again, Archive::Open(path_, read));
+  MOCAPDB_ASSERT_OK_AND_ASSIGN(sql::SearchSession empty,
+                               sql::SearchSession::Open(std::move(again), none));
+  MOCAPDB_ASSERT_OK_AND_ASSIGN(sql::SearchResult r,
+                               empty.QueryStored(ids_.at("demo_wave_big_002"), -1, -1, q));
+  EXPECT_EQ(r.hits.size(), 7u);
+  EXPECT_EQ(empty.cached_motions(), 0u);
+  EXPECT_EQ(empty.cached_bytes(), 0u);
 }
 
 }  // namespace
