@@ -2,10 +2,70 @@
 #include "cli/prepare_flags.h"
 
 #include <cmath>
+#include <nlohmann/json.hpp>
 #include <sstream>
 #include <utility>
 
+#include "importers/motion_files.h"
+
 namespace mocapdb::cli {
+namespace {
+
+Result<engine::RigTable> TableFromJson(const nlohmann::json& j, std::string_view source,
+                                       const std::string& where) {
+  const auto bad = [&](const std::string& fault) {
+    return Status::InvalidArgument(source, where + fault);
+  };
+  if (!j.is_object()) return bad("expected an object {\"rig\": ..., \"joints\": {...}}");
+  engine::RigTable table;
+  const auto rig = j.find("rig");
+  if (rig == j.end() || !rig->is_string() || rig->get<std::string>().empty()) {
+    return bad("\"rig\" must be a non-empty string");
+  }
+  table.rig = rig->get<std::string>();
+  const auto joints = j.find("joints");
+  if (joints == j.end() || !joints->is_object()) {
+    return bad("\"joints\" must be an object of canonical joint -> joint name");
+  }
+  for (const auto& [canonical, name] : joints->items()) {
+    Result<engine::CanonicalJoint> k = engine::ParseCanonicalJoint(canonical);
+    if (!k.ok()) return bad(std::string(k.status().message()));
+    if (!name.is_string() || name.get<std::string>().empty()) {
+      return bad("joint of '" + canonical + "' must be a non-empty string");
+    }
+    table.joints[static_cast<int>(*k)] = name.get<std::string>();
+  }
+  return table;
+}
+
+}  // namespace
+
+Result<std::vector<engine::RigTable>> ParseJointMap(std::string_view json_text,
+                                                    std::string_view source) {
+  nlohmann::json j;
+  try {
+    j = nlohmann::json::parse(json_text.begin(), json_text.end());
+  } catch (const nlohmann::json::parse_error& e) {
+    return Status::InvalidArgument(source, "not JSON at byte " + std::to_string(e.byte));
+  }
+  std::vector<engine::RigTable> tables;
+  if (j.is_array()) {
+    for (size_t i = 0; i < j.size(); ++i) {
+      MOCAPDB_ASSIGN_OR_RETURN(engine::RigTable t,
+                               TableFromJson(j[i], source, "table " + std::to_string(i) + ": "));
+      tables.push_back(std::move(t));
+    }
+  } else {
+    MOCAPDB_ASSIGN_OR_RETURN(engine::RigTable t, TableFromJson(j, source, ""));
+    tables.push_back(std::move(t));
+  }
+  return tables;
+}
+
+Result<std::vector<engine::RigTable>> ReadJointMapFile(const std::filesystem::path& path) {
+  MOCAPDB_ASSIGN_OR_RETURN(std::string text, ReadFileBytes(path));
+  return ParseJointMap(text, path.string());
+}
 
 Result<engine::PrepareOptions> ToPrepareOptions(const PrepareFlags& flags) {
   engine::PrepareOptions options;
@@ -80,6 +140,20 @@ Result<engine::PrepareOptions> ToPrepareOptions(const PrepareFlags& flags) {
   if (flags.center >= 0) options.center = static_cast<engine::CenterMode>(flags.center);
   if (flags.velocity_weight >= 0) options.velocity_weight = flags.velocity_weight;
   if (flags.trajectory_weight >= 0) options.trajectory_weight = flags.trajectory_weight;
+  if (flags.canonical) options.canonical = true;
+  if (!flags.gaps.empty()) {
+    Result<engine::GapFill> gaps = engine::ParseGapFill(flags.gaps);
+    if (!gaps.ok()) {
+      return Status::InvalidArgument("--gaps " + flags.gaps, "expected interpolate or reject");
+    }
+    options.gaps = *gaps;
+  }
+  if (!flags.joint_map.empty()) {
+    Result<std::vector<engine::RigTable>> tables = ReadJointMapFile(flags.joint_map);
+    if (!tables.ok()) return tables.status().WithContext("--joint-map");
+    options.rig_tables = std::move(tables).value();
+    options.canonical = true;
+  }
   MOCAPDB_RETURN_IF_ERROR(engine::ValidatePrepareOptions(options));
   return options;
 }

@@ -2,10 +2,16 @@
 //
 // The preparation flags every similarity command shares (compare now; query, eval and config
 // later), as a plain struct that main.cc fills from CLI11 and ToPrepareOptions() validates.
+// The mixed-rig flags (issue 6): --canonical, --gaps interpolate|reject and --joint-map FILE.json,
+// a user rig table {"rig": "name", "joints": {"pelvis": "Hips", ...}} (or an array of them) read
+// by ReadJointMapFile into PrepareOptions::rig_tables.
 #ifndef MOCAPDB_CLI_PREPARE_FLAGS_H_
 #define MOCAPDB_CLI_PREPARE_FLAGS_H_
 
+#include <filesystem>
 #include <string>
+#include <string_view>
+#include <vector>
 
 #include "engine/prepare.h"
 #include "importers/status.h"
@@ -29,9 +35,27 @@ struct PrepareFlags {
   int center = -1;             // 0 none, 1 the clip's mean pose, 2 its first frame; < 0: preset's
   double velocity_weight = -1;    // >= 0: weight of appended joint velocities (0 = none)
   double trajectory_weight = -1;  // >= 0: weight of the appended root trajectory (0 = none)
+  bool canonical = false;         // compare on the canonical joints (cross-rig)
+  std::string gaps;               // "", "interpolate" (default) or "reject"
+  std::string joint_map;          // "" or a user rig table file (JSON); implies canonical
 };
 
-// The engine options these flags describe. InvalidArgument naming the flag for a bad value.
+// User rig tables from JSON text: one object {"rig": "name", "joints": {"<canonical>": "<joint>",
+// ...}} or an array of such objects. Canonical names are those of engine::CanonicalJointName
+// ("pelvis", "left_knee", ...); a joint left out keeps the built-in table's entry when the rig
+// name is a built-in one. Errors, InvalidArgument with place `source`: not JSON (with the parser's
+// byte position), a table that is not an object, a missing or empty "rig", "joints" missing or not
+// an object, an unknown canonical name, a joint name that is not a non-empty string.
+// Cost: O(text). Thread-safe.
+Result<std::vector<engine::RigTable>> ParseJointMap(std::string_view json_text,
+                                                    std::string_view source);
+
+// ReadFileBytes (IOError naming the path) and ParseJointMap with the path as the place.
+Result<std::vector<engine::RigTable>> ReadJointMapFile(const std::filesystem::path& path);
+
+// The engine options these flags describe. InvalidArgument naming the flag for a bad value;
+// --joint-map reads its file (the errors of ReadJointMapFile, with "--joint-map" as context) and
+// sets canonical.
 Result<engine::PrepareOptions> ToPrepareOptions(const PrepareFlags& flags);
 
 }  // namespace mocapdb::cli

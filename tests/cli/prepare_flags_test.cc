@@ -3,6 +3,10 @@
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
 
 #include "tests/testing/status_matchers.h"
 
@@ -10,6 +14,9 @@ namespace mocapdb::cli {
 namespace {
 
 using ::mocapdb::testing::StatusIs;
+
+constexpr int kPelvis = static_cast<int>(engine::CanonicalJoint::kPelvis);
+constexpr int kLeftToe = static_cast<int>(engine::CanonicalJoint::kLeftToe);
 
 TEST(PrepareFlagsTest, Presets) {
   MOCAPDB_ASSERT_OK_AND_ASSIGN(engine::PrepareOptions d, ToPrepareOptions(PrepareFlags{}));
@@ -52,6 +59,84 @@ TEST(PrepareFlagsTest, BadWeights) {
   f = PrepareFlags{};
   f.center = 7;
   EXPECT_THAT(ToPrepareOptions(f), StatusIs(StatusCode::kInvalidArgument, "unknown center mode 7"));
+}
+
+TEST(PrepareFlagsTest, CanonicalAndGaps) {
+  PrepareFlags f;
+  f.canonical = true;
+  f.gaps = "reject";
+  MOCAPDB_ASSERT_OK_AND_ASSIGN(engine::PrepareOptions o, ToPrepareOptions(f));
+  EXPECT_TRUE(o.canonical);
+  EXPECT_EQ(o.gaps, engine::GapFill::kReject);
+  f.gaps = "interpolate";
+  MOCAPDB_ASSERT_OK_AND_ASSIGN(o, ToPrepareOptions(f));
+  EXPECT_EQ(o.gaps, engine::GapFill::kInterpolate);
+  f.gaps = "zero";
+  EXPECT_THAT(ToPrepareOptions(f), StatusIs(StatusCode::kInvalidArgument,
+                                            "--gaps zero: expected interpolate or reject"));
+  // Unset: the defaults, whose options key is still the version 2 text.
+  MOCAPDB_ASSERT_OK_AND_ASSIGN(o, ToPrepareOptions(PrepareFlags{}));
+  EXPECT_FALSE(o.canonical);
+  EXPECT_EQ(o.gaps, engine::GapFill::kInterpolate);
+  EXPECT_TRUE(engine::PrepareOptionsKey(o).starts_with("version=2;"));
+}
+
+TEST(PrepareFlagsTest, JointMapJson) {
+  MOCAPDB_ASSERT_OK_AND_ASSIGN(
+      std::vector<engine::RigTable> one,
+      ParseJointMap(R"({"rig": "studio", "joints": {"pelvis": "Root", "left_toe": "LToe"}})",
+                    "map.json"));
+  ASSERT_EQ(one.size(), 1u);
+  EXPECT_EQ(one[0].rig, "studio");
+  EXPECT_EQ(one[0].joints[kPelvis], "Root");
+  EXPECT_EQ(one[0].joints[kLeftToe], "LToe");
+  EXPECT_EQ(one[0].joints[1], "");
+  MOCAPDB_ASSERT_OK_AND_ASSIGN(
+      std::vector<engine::RigTable> two,
+      ParseJointMap(R"([{"rig": "a", "joints": {}}, {"rig": "b", "joints": {"neck": "N"}}])",
+                    "map.json"));
+  ASSERT_EQ(two.size(), 2u);
+  EXPECT_EQ(two[1].rig, "b");
+
+  const std::pair<const char*, const char*> bad[] = {
+      {"{", "map.json: not JSON at byte 2"},
+      {"[1]", "map.json: table 0: expected an object"},
+      {R"({"joints": {}})", "map.json: \"rig\" must be a non-empty string"},
+      {R"({"rig": "", "joints": {}})", "map.json: \"rig\" must be a non-empty string"},
+      {R"({"rig": "a"})", "map.json: \"joints\" must be an object"},
+      {R"({"rig": "a", "joints": {"knee": "K"}})",
+       "map.json: canonical skeleton: unknown canonical joint 'knee'"},
+      {R"({"rig": "a", "joints": {"neck": 3}})",
+       "map.json: joint of 'neck' must be a non-empty string"}};
+  for (const auto& [text, message] : bad) {
+    EXPECT_THAT(ParseJointMap(text, "map.json"), StatusIs(StatusCode::kInvalidArgument, message))
+        << text;
+  }
+}
+
+TEST(PrepareFlagsTest, JointMapFileSetsTablesAndCanonical) {
+  const std::filesystem::path dir = std::filesystem::temp_directory_path() /
+                                    ("mocapdb_prepare_flags_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  const std::filesystem::path file = dir / "rig.json";
+  {
+    std::ofstream out(file);
+    out << R"({"rig": "bandai-namco", "joints": {"left_toe": "ToeBase_L"}})";
+  }
+  PrepareFlags f;
+  f.joint_map = file.string();
+  MOCAPDB_ASSERT_OK_AND_ASSIGN(engine::PrepareOptions o, ToPrepareOptions(f));
+  EXPECT_TRUE(o.canonical);
+  ASSERT_EQ(o.rig_tables.size(), 1u);
+  EXPECT_EQ(o.rig_tables[0].joints[kLeftToe], "ToeBase_L");
+  // The tables are part of the configuration key.
+  MOCAPDB_ASSERT_OK_AND_ASSIGN(engine::PrepareOptions back,
+                               engine::ParsePrepareOptionsKey(engine::PrepareOptionsKey(o)));
+  EXPECT_EQ(back, o);
+  f.joint_map = (dir / "missing.json").string();
+  EXPECT_THAT(ToPrepareOptions(f), StatusIs(StatusCode::kIOError, "--joint-map: "));
+  EXPECT_THAT(ToPrepareOptions(f), StatusIs(StatusCode::kIOError, "missing.json"));
+  std::filesystem::remove_all(dir);
 }
 
 }  // namespace
