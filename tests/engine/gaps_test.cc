@@ -6,6 +6,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <iostream>
@@ -195,6 +196,48 @@ TEST(GapsTest, BandaiWalkWithAHole) {
   std::cout << "[ figures ] 10-frame hole in the Bandai walk: max coordinate error " << worst
             << " cm\n";
   EXPECT_LT(worst, 40.0f);
+}
+
+// A real marker capture with gaps (C3D sample01, 26 markers at 50 Hz): rejected by kReject,
+// prepared after filling by kInterpolate; every filled value lies between the valid values
+// around its gap (or equals the held end value).
+TEST(GapsTest, RealC3dCaptureWithGaps) {
+  const std::filesystem::path file = kData / "samples/c3d/C3DSamples/c3d.org/sample01/Eb015pi.c3d";
+  if (!std::filesystem::exists(file)) GTEST_SKIP() << file << " is absent: test skipped";
+  MOCAPDB_ASSERT_OK_AND_ASSIGN(Motion m, ReadMotionFile(file));
+  const int gaps = static_cast<int>(m.positions.array().isNaN().count());
+  ASSERT_GT(gaps, 0);
+  PrepareOptions reject = PositionsPreset();
+  reject.gaps = GapFill::kReject;
+  EXPECT_THAT(Prepare(m, reject), StatusIs(StatusCode::kInvalidArgument, ": NaN"));
+  MOCAPDB_ASSERT_OK_AND_ASSIGN(Prepared p, Prepare(m, PositionsPreset()));
+  EXPECT_EQ(p.poses.features.rows(), m.frame_count);
+  EXPECT_TRUE(p.poses.features.allFinite());
+
+  std::vector<int> all(static_cast<size_t>(m.joint_count()));
+  for (int j = 0; j < m.joint_count(); ++j) all[static_cast<size_t>(j)] = j;
+  PoseMatrix filled = m.positions;
+  MOCAPDB_ASSERT_OK_AND_ASSIGN(int count, FillGaps(m.skeleton, all, &filled));
+  EXPECT_EQ(count, gaps);
+  for (Eigen::Index c = 0; c < filled.cols(); ++c) {
+    for (Eigen::Index f = 0; f < filled.rows(); ++f) {
+      if (!std::isnan(m.positions(f, c))) {
+        ASSERT_EQ(filled(f, c), m.positions(f, c));
+        continue;
+      }
+      Eigen::Index a = f, b = f;
+      while (a >= 0 && std::isnan(m.positions(a, c))) --a;
+      while (b < filled.rows() && std::isnan(m.positions(b, c))) ++b;
+      const float lo = std::min(a >= 0 ? m.positions(a, c) : m.positions(b, c),
+                                b < filled.rows() ? m.positions(b, c) : m.positions(a, c));
+      const float hi = std::max(a >= 0 ? m.positions(a, c) : m.positions(b, c),
+                                b < filled.rows() ? m.positions(b, c) : m.positions(a, c));
+      ASSERT_GE(filled(f, c), lo - 1e-3f) << "frame " << f << " column " << c;
+      ASSERT_LE(filled(f, c), hi + 1e-3f) << "frame " << f << " column " << c;
+    }
+  }
+  std::cout << "[ figures ] Eb015pi.c3d: " << gaps << " gap values of " << m.positions.size()
+            << " filled\n";
 }
 
 }  // namespace
