@@ -17,6 +17,7 @@
 #include "cli/output.h"
 #include "engine/coarse_index.h"
 #include "engine/prepared_codec.h"
+#include "engine/summary.h"
 #include "sql/configuration.h"
 #include "storage/archive_check.h"
 
@@ -64,7 +65,18 @@ struct Hooks {
 Status CheckPreparation(const Hooks& hooks, const Motion& motion, const StoredPreparation& row) {
   Result<engine::Prepared> stored = engine::DecodePrepared(row.sequences);
   if (!stored.ok()) return stored.status();
-  if (hooks.quick || !hooks.config_ok) return Status::Ok();
+  if (!hooks.config_ok) return Status::Ok();
+  // The summary's length follows from its own sequences' layout (motions of several rigs may
+  // share an archive, so lengths may differ between motions, never within one).
+  const size_t expected =
+      static_cast<size_t>(engine::SummaryLength(hooks.config.summary, stored->poses.dims()));
+  if (row.summary.size() != expected) {
+    return Status::Corruption("", "summary has " + std::to_string(row.summary.size()) +
+                                      " values, its sequences (" +
+                                      std::to_string(stored->poses.dims()) +
+                                      " values per pose) give " + std::to_string(expected));
+  }
+  if (hooks.quick) return Status::Ok();
   Result<sql::PreparedForStorage> fresh =
       sql::PrepareForStorage(motion, hooks.config, row.configuration_id);
   if (!fresh.ok()) {

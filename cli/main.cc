@@ -61,6 +61,17 @@ void AddPrepareFlags(CLI::App* cmd, mocapdb::cli::PrepareFlags* f) {
   cmd->add_option("--trajectory-weight", f->trajectory_weight,
                   "Append the pelvis velocity in the body's heading frame with this weight")
       ->group(group);
+  cmd->add_flag("--canonical", f->canonical,
+                "Compare on the 19 canonical joints, so that rigs that map to them compare")
+      ->group(group);
+  cmd->add_option("--gaps", f->gaps,
+                  "Marker gaps: interpolate (linear in time, default) or reject (an error)")
+      ->group(group)
+      ->check(CLI::IsMember({"interpolate", "reject"}));
+  cmd->add_option("--joint-map", f->joint_map,
+                  "A JSON rig table mapping canonical joints to this rig's (implies --canonical)")
+      ->group(group)
+      ->check(CLI::ExistingFile);
 }
 
 int Main(int argc, char** argv) {

@@ -16,6 +16,7 @@
 #include "cli/motion_json.h"
 #include "cli/output.h"
 #include "sql/sqlite_functions.h"
+#include "storage/archive.h"
 
 namespace mocapdb::cli {
 namespace {
@@ -244,7 +245,17 @@ int RunSql(const SqlOptions& options) {
   sqlite3* db = nullptr;
   const int flags =
       (options.write ? SQLITE_OPEN_READWRITE : SQLITE_OPEN_READONLY) | SQLITE_OPEN_NOMUTEX;
-  if (sqlite3_open_v2(options.archive.c_str(), &db, flags, nullptr) != SQLITE_OK) {
+  int rc = sqlite3_open_v2(options.archive.c_str(), &db, flags, nullptr);
+  if (rc == SQLITE_OK && !options.write &&
+      sqlite3_exec(db, "SELECT count(*) FROM sqlite_schema", nullptr, nullptr, nullptr) ==
+          SQLITE_CANTOPEN) {
+    // A read-only file system: read the file as immutable, as Archive::Open does.
+    sqlite3_close(db);
+    db = nullptr;
+    rc = sqlite3_open_v2(ImmutableArchiveUri(options.archive).c_str(), &db, flags | SQLITE_OPEN_URI,
+                         nullptr);
+  }
+  if (rc != SQLITE_OK) {
     const Status s = Status::IOError(options.archive, db ? sqlite3_errmsg(db) : "cannot open");
     sqlite3_close(db);
     return Fail(s);

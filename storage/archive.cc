@@ -200,6 +200,22 @@ Status Archive::CheckWritable() const {
   return Status::Ok();
 }
 
+std::string ImmutableArchiveUri(const std::filesystem::path& path) {
+  std::error_code error;
+  std::string uri = "file:";
+  for (char c : std::filesystem::absolute(path, error).string()) {
+    if (c == '%' || c == '?' || c == '#') {
+      static const char* kHex = "0123456789abcdef";
+      uri += '%';
+      uri += kHex[(c >> 4) & 15];
+      uri += kHex[c & 15];
+    } else {
+      uri += c;
+    }
+  }
+  return uri + "?immutable=1";
+}
+
 Result<Archive> Archive::Open(const std::filesystem::path& path, const OpenOptions& options) {
   const std::string place = path.string();
   std::error_code error;
@@ -212,25 +228,50 @@ Result<Archive> Archive::Open(const std::filesystem::path& path, const OpenOptio
                                        : SQLITE_OPEN_READWRITE |
                                              (options.create_if_missing ? SQLITE_OPEN_CREATE : 0));
   sqlite3* raw = nullptr;
-  const int rc = sqlite3_open_v2(place.c_str(), &raw, flags, nullptr);
+  int rc = sqlite3_open_v2(place.c_str(), &raw, flags, nullptr);
   std::unique_ptr<sqlite3, Closer> db(raw);  // closes even a failed open
   if (rc != SQLITE_OK) return storage::internal::SqliteStatus(raw, rc, place);
-  sqlite3_busy_timeout(raw, std::max(0, options.busy_timeout_ms));
-  // Connection settings only: nothing below writes to the file until it is recognised.
-  MOCAPDB_RETURN_IF_ERROR(storage::internal::Exec(raw, "PRAGMA foreign_keys = ON", place));
 
-  // Recognise the file. The first read fails with NOTADB on a file that is not SQLite.
+  // Recognise the file. The first read fails with NOTADB on a file that is not SQLite, and with
+  // CANTOPEN on a read-only file system (a WAL archive's reader must create PATH-shm): a
+  // read-only open then reads the file as immutable, which needs no -shm, provided no -wal file
+  // holds commits the main file lacks.
   int64_t objects = 0;
-  {
+  for (bool immutable : {false, true}) {
+    if (immutable) {
+      const std::string uri = ImmutableArchiveUri(path);
+      db.reset();
+      raw = nullptr;
+      rc = sqlite3_open_v2(uri.c_str(), &raw, flags | SQLITE_OPEN_URI, nullptr);
+      db.reset(raw);
+      if (rc != SQLITE_OK) return storage::internal::SqliteStatus(raw, rc, place);
+    }
+    sqlite3_busy_timeout(raw, std::max(0, options.busy_timeout_ms));
+    // Connection settings only: nothing below writes to the file until it is recognised.
+    MOCAPDB_RETURN_IF_ERROR(storage::internal::Exec(raw, "PRAGMA foreign_keys = ON", place));
     Result<Statement> count = Statement::Prepare(raw, "SELECT count(*) FROM sqlite_schema", place);
     Result<bool> row = count.ok() ? count->Step() : Result<bool>(count.status());
-    if (!row.ok()) {
-      if ((sqlite3_errcode(raw) & 0xff) == SQLITE_NOTADB) {
-        return Status::Corruption(place, "not a mocapdb archive: file is not a database");
+    if (row.ok()) {
+      objects = count->ColumnInt64(0);
+      break;
+    }
+    const int code = sqlite3_errcode(raw) & 0xff;
+    if (code == SQLITE_NOTADB) {
+      return Status::Corruption(place, "not a mocapdb archive: file is not a database");
+    }
+    const bool wal_pending = std::filesystem::exists(place + "-wal", error);
+    if (code != SQLITE_CANTOPEN || !options.read_only || immutable || wal_pending) {
+      if (code == SQLITE_CANTOPEN) {
+        return Status::IOError(
+            place, std::string(sqlite3_errmsg(raw)) +
+                       (options.read_only ? (wal_pending ? " (a read-only file system holding an "
+                                                           "unfinished -wal file)"
+                                                         : "")
+                                          : " (is the file or its folder read-only? writing needs "
+                                            "both writable)"));
       }
       return row.status();
     }
-    objects = count->ColumnInt64(0);
   }
   MOCAPDB_ASSIGN_OR_RETURN(int version, storage::internal::ReadSchemaVersion(raw, place));
   const std::string current = "v" + std::to_string(storage::internal::kCurrentSchemaVersion);

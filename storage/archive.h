@@ -40,12 +40,18 @@ struct OpenOptions {
   // (zero-byte) file. Default false: a missing file is NotFound "<path>: no such archive".
   bool create_if_missing = false;
   // Open with SQLITE_OPEN_READONLY: Put, Remove and SetLabel fail with NotSupported, and an
-  // archive of an older schema is refused (it cannot be migrated). Default false.
+  // archive of an older schema is refused (it cannot be migrated). On a read-only file system
+  // (where SQLite cannot create the WAL's PATH-shm) the file is read as immutable instead, when
+  // no PATH-wal with unfinished commits lies beside it. Default false.
   bool read_only = false;
   // How long a write waits for another connection's write lock, in milliseconds, before
   // failing with Busy. Readers never wait (WAL). Default 5000; 0 fails at once.
   int busy_timeout_ms = 5000;
 };
+
+// "file:/absolute/path?immutable=1", percent-encoded: the URI (for SQLITE_OPEN_READONLY |
+// SQLITE_OPEN_URI) that reads an archive on read-only media without creating PATH-shm.
+std::string ImmutableArchiveUri(const std::filesystem::path& path);
 
 // A motion's row without its frames: what List, Info and Resolve return. Plain data.
 struct MotionInfo {

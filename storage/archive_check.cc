@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <map>
 #include <string>
 #include <utility>
 #include <vector>
@@ -268,9 +269,8 @@ Result<CheckReport> CheckArchive(const Archive& archive, const ArchiveCheckOptio
     }
   }
 
-  std::vector<int64_t> summary_ids;
-  std::vector<std::vector<float>> summaries;
-  size_t summary_length = 0;
+  std::vector<int64_t> all_ids;
+  std::vector<std::vector<float>> all_summaries;
   for (const MotionRow& row : *rows) {
     Motion motion;
     const bool sound = CheckMotion(archive, row, options, &findings, &motion);
@@ -294,11 +294,6 @@ Result<CheckReport> CheckArchive(const Archive& archive, const ArchiveCheckOptio
     if (stored.summary.empty()) {
       findings.Error("preparation", row.id, row.name, "empty summary vector");
       row_ok = false;
-    } else if (summary_length != 0 && stored.summary.size() != summary_length) {
-      findings.Error("preparation", row.id, row.name,
-                     "summary has " + std::to_string(stored.summary.size()) +
-                         " values, other motions " + std::to_string(summary_length));
-      row_ok = false;
     }
     for (float v : stored.summary) {
       if (!std::isfinite(v)) {
@@ -307,15 +302,30 @@ Result<CheckReport> CheckArchive(const Archive& archive, const ArchiveCheckOptio
         break;
       }
     }
-    if (row_ok && summary_length == 0) summary_length = stored.summary.size();
     if (sound && row_ok && options.check_preparation) {
       const Status status = options.check_preparation(motion, stored);
       if (!status.ok()) {
         findings.Error("preparation", row.id, row.name, std::string(status.message()));
       }
     }
-    summary_ids.push_back(row.id);
-    summaries.push_back(stored.summary);
+    all_ids.push_back(row.id);
+    all_summaries.push_back(stored.summary);
+  }
+  // Motions of several joint layouts (rigs) are allowed: the persisted index holds the largest
+  // layout's (the one with most motions; the shortest summary on ties), as sql::SearchSession
+  // builds it; the others are indexed in memory when a session opens.
+  std::map<size_t, size_t> layout_sizes;
+  for (const auto& summary : all_summaries) ++layout_sizes[summary.size()];
+  size_t main_length = 0, main_size = 0;
+  for (const auto& [length, count] : layout_sizes) {
+    if (count > main_size) main_length = length, main_size = count;
+  }
+  std::vector<int64_t> summary_ids;
+  std::vector<std::vector<float>> summaries;
+  for (size_t i = 0; i < all_ids.size(); ++i) {
+    if (all_summaries[i].size() != main_length) continue;
+    summary_ids.push_back(all_ids[i]);
+    summaries.push_back(std::move(all_summaries[i]));
   }
 
   // 4. The persisted index of the current configuration. A missing one is rebuilt by the next

@@ -128,6 +128,20 @@ TEST_F(CheckCommandTest, UndecodableSequencesAreReportedEvenWhenQuick) {
             "prepared blob: truncated: header needs 12 bytes, has 6");
 }
 
+TEST_F(CheckCommandTest, SummaryOfAnotherLengthThanItsSequencesIsAnErrorEvenWhenQuick) {
+  const std::string copy = Damaged("UPDATE prepared SET summary = zeroblob(8) WHERE motion_id = 2");
+  const nlohmann::json report = CheckJson(copy, kExitCorruption, "--quick");
+  bool found = false;
+  for (const auto& f : report["findings"]) {
+    if (f["check"] == "preparation" && f["motion_id"] == 2) {
+      found = true;
+      EXPECT_THAT(f["message"].get<std::string>(),
+                  ::testing::HasSubstr("summary has 2 values, its sequences ("));
+    }
+  }
+  EXPECT_TRUE(found) << report.dump();
+}
+
 TEST_F(CheckCommandTest, CorruptIndexIsAnError) {
   const std::string copy = Damaged("UPDATE coarse_index SET data = x'00010203'");
   const nlohmann::json report = CheckJson(copy, kExitCorruption);

@@ -277,13 +277,19 @@ TEST_F(ArchiveCheckTest, MissingPreparationIsAWarning) {
             "import updates it)");
 }
 
-TEST_F(ArchiveCheckTest, SummaryOfAnotherLength) {
+// Summaries of different lengths are motions of different rigs: allowed. Storage alone cannot
+// tell a rig from damage (the engine-level hook of `mocapdb check` compares the summary with its
+// own sequences, tests/cli/check_command_test.cc); what it sees is that the persisted index,
+// which holds the largest layout, no longer matches the motions of that layout.
+TEST_F(ArchiveCheckTest, SummaryOfAnotherLengthIsAnotherLayout) {
   const CheckReport report =
       Check(Damaged("UPDATE prepared SET summary = zeroblob(8) WHERE motion_id = 2"));
   ASSERT_EQ(report.findings.size(), 1u) << Describe(report);
-  EXPECT_EQ(report.findings[0].check, "preparation");
-  EXPECT_EQ(report.findings[0].motion_id, 2);
-  EXPECT_EQ(report.findings[0].message, "summary has 2 values, other motions 3");
+  EXPECT_EQ(report.findings[0].severity, CheckSeverity::kWarning);
+  EXPECT_EQ(report.findings[0].check, "index");
+  EXPECT_EQ(report.findings[0].message,
+            "stored index holds 3 points, the archive 2 prepared motions (the next query or "
+            "import updates it)");
 }
 
 TEST_F(ArchiveCheckTest, SummaryBlobNotMadeOfFloats) {
