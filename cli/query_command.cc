@@ -158,6 +158,7 @@ int RunQuery(const QueryOptions& options) {
         {"candidates", r.candidates},
         {"skipped_short", r.skipped_short},
         {"other_layouts", r.other_layouts},
+        {"comparison", r.comparison},
         {"coarse", r.coarse_used},
         {"exact", !r.coarse_used}};
     written = WriteJson(out, options.output.out);
@@ -180,6 +181,7 @@ int RunQuery(const QueryOptions& options) {
                        ", k = " + std::to_string(q.k) + ": " + std::to_string(r.passed_filter) +
                        " passed the filter, " + std::to_string(r.candidates) + " scored exactly (" +
                        (r.coarse_used ? "coarse index" : "all") + ")";
+    if (!r.comparison.empty() && r.comparison != "rig-only") line += ", " + r.comparison;
     if (r.other_layouts > 0) {
       line += ", " + std::to_string(r.other_layouts) +
               " of other rigs (another joint layout) not compared";

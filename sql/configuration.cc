@@ -3,6 +3,8 @@
 
 #include <charconv>
 
+#include "engine/canonical_skeleton.h"
+#include "engine/joint_selection.h"
 #include "engine/prepared_codec.h"
 
 namespace mocapdb::sql {
@@ -101,10 +103,30 @@ Result<CurrentConfig> SetConfiguration(Archive* archive, const SearchConfig& con
   return CurrentConfig{std::move(stored), config};
 }
 
+MotionPreparation PreparationFor(const Skeleton& skeleton, const engine::PrepareOptions& options) {
+  MotionPreparation out{options, options.canonical ? "canonical" : "rig-only"};
+  if (options.canonical && !engine::MapToCanonical(skeleton, options.rig_tables).ok()) {
+    out.options.canonical = false;
+    out.options.rig_tables.clear();
+    out.comparison = "rig-only";
+  }
+  if (!out.options.canonical && out.options.trajectory_weight > 0) {
+    std::pair<int, int> sides = engine::FindHipPair(skeleton);
+    if (sides.first < 0 || sides.second < 0) sides = engine::FindShoulderPair(skeleton);
+    if (sides.first < 0 || sides.second < 0) {
+      out.options.trajectory_weight = 0;
+      out.comparison += ", no root trajectory";
+    }
+  }
+  return out;
+}
+
 Result<PreparedForStorage> PrepareForStorage(const Motion& motion, const SearchConfig& config,
                                              int64_t configuration_id) {
   PreparedForStorage out;
-  MOCAPDB_ASSIGN_OR_RETURN(out.prepared, engine::Prepare(motion, config.prepare));
+  MOCAPDB_ASSIGN_OR_RETURN(
+      out.prepared,
+      engine::Prepare(motion, PreparationFor(motion.skeleton, config.prepare).options));
   const Eigen::VectorXf summary = engine::SummaryVector(out.prepared.poses, config.summary);
   out.row.configuration_id = configuration_id;
   out.row.sequences = engine::EncodePrepared(out.prepared);

@@ -64,8 +64,19 @@ Result<CurrentConfig> EnsureCurrentConfiguration(Archive* archive, bool writable
 // Rows of other configurations become stale: kept, never used. NotSupported when read-only.
 Result<CurrentConfig> SetConfiguration(Archive* archive, const SearchConfig& config);
 
-// A motion's stored row for `configuration_id`: engine::Prepare with config.prepare, the
-// encoded sequences and the summary of the poses. Prepare's errors (InvalidArgument naming the
+// The preparation a motion of `skeleton` gets under `options`, and what it is compared as:
+// a rig that does not map to the canonical joints is prepared on its own joints ("rig-only"
+// instead of "canonical"), and a rig without a left/right hip or shoulder pair (a marker set)
+// without the root trajectory ("..., no root trajectory"). Such motions get another joint layout
+// and are searched among their own kind (search_session.h). Pure; thread-safe.
+struct MotionPreparation {
+  engine::PrepareOptions options;
+  std::string comparison;  // "canonical", "rig-only" or "rig-only, no root trajectory"
+};
+MotionPreparation PreparationFor(const Skeleton& skeleton, const engine::PrepareOptions& options);
+
+// A motion's stored row for `configuration_id`: engine::Prepare with PreparationFor's options,
+// the encoded sequences and the summary of the poses. Prepare's errors (InvalidArgument naming the
 // motion). Cost: Prepare plus O(frames x dims). Thread-safe.
 struct PreparedForStorage {
   engine::Prepared prepared;

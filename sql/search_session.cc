@@ -280,9 +280,12 @@ Result<SearchResult> SearchSession::Query(const Motion& clip, const QueryOptions
                      " needs at least 2 (AMSS compares frame differences; a single pose gives "
                      "A-LTK and DTW no motion to compare)");
   }
-  Result<engine::Prepared> prepared = engine::Prepare(clip, current_.config.prepare);
+  const MotionPreparation how = PreparationFor(clip.skeleton, current_.config.prepare);
+  Result<engine::Prepared> prepared = engine::Prepare(clip, how.options);
   if (!prepared.ok()) return prepared.status().WithContext("query");
-  return Run(*prepared, options, exclude_id, MsSince(start));
+  Result<SearchResult> result = Run(*prepared, options, exclude_id, MsSince(start));
+  if (result.ok()) result->comparison = how.comparison;
+  return result;
 }
 
 Result<SearchResult> SearchSession::QueryStored(int64_t id, int first_frame, int last_frame,
@@ -296,7 +299,16 @@ Result<SearchResult> SearchSession::QueryStored(int64_t id, int first_frame, int
       return Query(stub, options, id);  // the frame-count error, worded once
     }
     Result<std::vector<std::shared_ptr<const engine::Prepared>>> stored = Sequences({id});
-    if (stored.ok()) return Run(*stored->front(), options, id, MsSince(start));
+    if (stored.ok()) {
+      Result<SearchResult> result = Run(*stored->front(), options, id, MsSince(start));
+      if (result.ok()) {
+        // What the stored motion was compared as depends on its rig (PreparationFor).
+        Result<Motion> motion = archive_.Load(id);
+        if (!motion.ok()) return motion.status();
+        result->comparison = PreparationFor(motion->skeleton, current_.config.prepare).comparison;
+      }
+      return result;
+    }
     if (stored.status().code() != StatusCode::kInternal) return stored.status();
     // No stored row (a stale archive): prepare it now; Run then reports the staleness.
   }

@@ -122,6 +122,10 @@ struct SearchResult {
   // joint count) differs from the query's. Counted among those passing the filter when one is
   // given, else among all.
   int other_layouts = 0;
+  // How the query was compared: "canonical" (on the canonical joints, across rigs), "rig-only"
+  // (its own rig's joints), with ", no root trajectory" for rigs without a hip or shoulder pair
+  // (sql/configuration.h PreparationFor).
+  std::string comparison;
   bool coarse_used = false;  // the coarse index chose the candidates
   int query_frames = 0;      // frames of the prepared query
   QueryTiming timing;

@@ -180,8 +180,15 @@ bool CheckMotion(const Archive& archive, const MotionRow& row, const ArchiveChec
     findings->Error("motion", row.id, row.name, fault);
     return false;
   }
-  if (!motion->positions.allFinite()) {
-    findings->Error("frames", row.id, row.name, "positions hold a NaN or infinite value");
+  // NaN is a gap in marker data (a motion without channels: its positions are the data); a
+  // motion with channels has positions from forward kinematics, which have no gaps.
+  if (motion->positions.array().isInf().any()) {
+    findings->Error("frames", row.id, row.name, "positions hold an infinite value");
+    sound = false;
+  } else if (!motion->channels.empty() && motion->positions.array().isNaN().any()) {
+    findings->Error("frames", row.id, row.name,
+                    "positions hold a NaN, but the motion has channels (forward kinematics "
+                    "leaves no gaps)");
     sound = false;
   }
   for (double v : motion->channels) {

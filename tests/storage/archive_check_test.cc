@@ -183,7 +183,47 @@ TEST_F(ArchiveCheckTest, NanInPositions) {
                     "substr(positions, 9) AS BLOB) WHERE motion_id = 1")));
   EXPECT_EQ(f.check, "frames");
   EXPECT_EQ(f.motion_id, 1);
-  EXPECT_EQ(f.message, "positions hold a NaN or infinite value");
+  EXPECT_EQ(f.message,
+            "positions hold a NaN, but the motion has channels (forward kinematics leaves no "
+            "gaps)");
+}
+
+// A marker capture (no channels: the positions are the data) keeps its gaps as NaN through
+// Put and Load, and they are not damage.
+TEST_F(ArchiveCheckTest, GapsOfMarkerDataSurviveTheRoundTripAndAreHealthy) {
+  Motion markers = MakeMotion("markers", 5, 2.0f);
+  markers.skeleton.joints.resize(2);
+  for (Joint& j : markers.skeleton.joints) {
+    j.parent = -1;
+    j.channels.clear();
+    j.end_site = false;
+  }
+  markers.channels.clear();
+  markers.format = "c3d";
+  markers.positions = PoseMatrix::Constant(5, 6, 1.5f);
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  markers.positions(1, 0) = markers.positions(1, 1) = markers.positions(1, 2) = nan;
+  markers.positions(4, 5) = nan;
+  int64_t id = 0;
+  {
+    MOCAPDB_ASSERT_OK_AND_ASSIGN(Archive archive, Archive::Open(healthy_, {}));
+    MOCAPDB_ASSERT_OK_AND_ASSIGN(PutResult put, archive.Put(markers, ContentHash("markers")));
+    id = put.id;
+    MOCAPDB_ASSERT_OK_AND_ASSIGN(Motion back, archive.Load(id));
+    ASSERT_EQ(back.positions.rows(), 5);
+    for (int f = 0; f < 5; ++f) {
+      for (int c = 0; c < 6; ++c) {
+        EXPECT_EQ(std::isnan(back.positions(f, c)), std::isnan(markers.positions(f, c)))
+            << f << "," << c;
+        if (!std::isnan(markers.positions(f, c))) {
+          EXPECT_EQ(back.positions(f, c), 1.5f);
+        }
+      }
+    }
+  }
+  const CheckReport report = Check(healthy_);
+  EXPECT_TRUE(report.healthy()) << Describe(report);
+  for (const CheckFinding& f : report.findings) EXPECT_NE(f.check, "frames") << f.message;
 }
 
 TEST_F(ArchiveCheckTest, MissingFramesRow) {
