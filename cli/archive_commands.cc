@@ -152,6 +152,14 @@ int RunExport(const ExportOptions& options) {
                                        "has no channels to export as BVH (a marker "
                                        "set); use --format csv or json"));
     }
+    if (motion->format != "bvh") {
+      // An AMC's channels are ASF dofs about each bone's own axis, not BVH rotations: written
+      // as BVH they would describe another motion.
+      return Fail(Status::NotSupported(
+          motion->name, "is a " + motion->format +
+                            " motion: its channels are not BVH rotations, so it cannot be "
+                            "exported as BVH; use --format csv or json"));
+    }
     text = WriteBvh(*motion, first, last);
   } else if (options.format == "csv") {
     text = WritePositionsCsv(*motion, first, last);

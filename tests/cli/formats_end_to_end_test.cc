@@ -75,5 +75,26 @@ TEST(FormatsEndToEndTest, EverySampleFileIntoOneArchive) {
                                         "TESTAPI", "TESTBPI"}));
 }
 
+// Export keeps to what is true: an AMC or a marker capture is not written as BVH (their channels
+// are ASF dofs or absent); CSV of positions works for both.
+TEST(FormatsEndToEndTest, ExportOfOtherFormats) {
+  if (!std::filesystem::exists(kSamples)) GTEST_SKIP() << "no samples at " << kSamples;
+  TempDir dir;
+  const std::string db = dir / "two.db";
+  auto imp = RunCommand(kMocapdb + " import " + Q(db) + " " + Q(kSamples + "/asf_amc/02_01.amc") +
+                        " " + Q(kSamples + "/c3d/TRCSamples/MOTEK/T.trc") + " -q");
+  ASSERT_EQ(imp.exit_code, 0) << imp.err;
+  for (const char* name : {"02_01", "T"}) {
+    SCOPED_TRACE(name);
+    auto bvh = RunCommand(kMocapdb + " export " + Q(db) + " " + name + " --format bvh");
+    EXPECT_EQ(bvh.exit_code, 8);
+    EXPECT_THAT(bvh.err, HasSubstr("use --format csv or json"));
+    EXPECT_TRUE(bvh.out.empty());
+    auto csv = RunCommand(kMocapdb + " export " + Q(db) + " " + name + " --format csv");
+    EXPECT_EQ(csv.exit_code, 0) << csv.err;
+    EXPECT_FALSE(csv.out.empty());
+  }
+}
+
 }  // namespace
 }  // namespace mocapdb::cli
