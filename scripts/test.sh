@@ -7,7 +7,12 @@ set -euo pipefail
 root="$(cd "$(dirname "$0")/.." && pwd)"
 bash "$root/scripts/install-deps.sh"
 build="$root/build-test"
-bash "$root/scripts/build.sh" "$build" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DMOCAPDB_SANITIZE=ON \
+# Release (-O2 -DNDEBUG) without -g: debug info made the sanitizer build about a quarter slower
+# to compile and link; sanitizer reports still name the functions (symbols are kept).
+# ccache (when installed) hashes paths relative to the checkout, so clones at other paths share
+# its cache.
+export CCACHE_BASEDIR="$root" CCACHE_NOHASHDIR=1
+bash "$root/scripts/build.sh" "$build" -DCMAKE_BUILD_TYPE=Release -DMOCAPDB_SANITIZE=ON \
   -DMOCAPDB_WERROR=ON -DMOCAPDB_BUILD_BENCH=OFF
 export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1
 export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
