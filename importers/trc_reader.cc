@@ -12,6 +12,8 @@
 #include <string>
 #include <vector>
 
+#include "importers/internal/marker_names.h"
+
 namespace mocapdb {
 namespace {
 
@@ -83,17 +85,9 @@ std::string Place(std::string_view source, int line) {
 
 // Trimmed, unique, never empty marker names ("marker_N" for an empty one, "_2".. for repeats).
 std::vector<std::string> UniqueMarkerNames(const std::vector<std::string>& raw) {
-  std::vector<std::string> names;
-  std::set<std::string> taken;
-  for (size_t i = 0; i < raw.size(); ++i) {
-    std::string base(Trim(raw[i]));
-    if (base.empty()) base = "marker_" + std::to_string(i + 1);
-    std::string name = base;
-    for (int k = 2; taken.count(name) > 0; ++k) name = base + "_" + std::to_string(k);
-    taken.insert(name);
-    names.push_back(std::move(name));
-  }
-  return names;
+  std::vector<std::string> trimmed;
+  for (const std::string& name : raw) trimmed.emplace_back(Trim(name));
+  return internal::UniqueMarkerNames(std::move(trimmed));
 }
 
 }  // namespace
