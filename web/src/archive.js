@@ -120,13 +120,19 @@ export class ArchiveBrowser {
       row.dataset.name = motion.name;
       row.tabIndex = 0;
       if (motion.id === this.selectedId) row.classList.add('selected');
-      const cells = [motion.name, String(motion.frames), labelText(motion.labels)];
+      // Values only: the keys are the dropdowns' names above, and the column stays narrow.
+      const values = Object.entries(motion.labels || {})
+        .filter(([key]) => key !== 'dataset')
+        .map(([, value]) => value)
+        .join(' · ');
+      const cells = [motion.name, String(motion.frames), values];
       for (const text of cells) {
         const cell = document.createElement('td');
         cell.textContent = text;
         row.append(cell);
       }
-      row.title = `${motion.name}: ${motion.frames} frames at ${motion.fps} Hz, ${motion.joints} joints`;
+      row.title = `${motion.name}: ${motion.frames} frames at ${motion.fps} Hz, ` +
+        `${motion.joints} joints; ${labelText(motion.labels)}`;
       const pick = () => {
         this.select(motion.id);
         this.onPick(motion);

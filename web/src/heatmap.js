@@ -177,14 +177,15 @@ export class HeatMap {
     g.textAlign = 'center';
     g.textBaseline = 'top';
     const m = this.matrix;
-    const colFirst = m.col_frames?.[0] ?? 0;
     const rowFirst = m.row_frames?.[0] ?? 0;
-    g.fillText(`match frame → (${colFirst}…${colFirst + (m.match_frames || cols) - 1})`,
-      plot.x + plot.w / 2, plot.y + plot.h + 8);
+    const colFirst = m.col_frames?.[0] ?? 0;
+    const rowLast = rowFirst + (m.query_frames || rows) - 1;
+    const colLast = colFirst + (m.match_frames || cols) - 1;
+    g.fillText(`match frames ${colFirst}–${colLast} →`, plot.x + plot.w / 2, plot.y + plot.h + 8);
     g.save();
-    g.translate(14, plot.y + plot.h / 2);
+    g.translate(plot.x - 22, plot.y + plot.h / 2);
     g.rotate(-Math.PI / 2);
-    g.fillText(`query frame → (${rowFirst}…)`, 0, -6);
+    g.fillText(`← query frames ${rowFirst}–${rowLast}`, 0, 0);
     g.restore();
   }
 

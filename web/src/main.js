@@ -427,6 +427,7 @@ window.mocapdbView = {
   matchJoints: () => matchPlayer.jointCount(),
   pathIndex: () => Math.floor(state.p),
   pathLength: () => state.path.length,
+  pathPoint: () => state.path[Math.floor(state.p)] || null,
   frames: () => ({ query: queryPlayer.frame, match: state.match ? matchPlayer.frame : null }),
   segment: () => (state.match ? matchTimeline.segment : null),
   heatMapCells: () => (heatMap.matrix ? heatMap.matrix.rows * heatMap.matrix.cols : 0),

@@ -8,8 +8,10 @@
 import * as THREE from 'three';
 import { OrbitControls } from 'three/examples/jsm/controls/OrbitControls.js';
 
-const kBoneRadius = 0.011; // of the motion's bounding-box diagonal
-const kJointRadius = 0.019;
+// Radii as fractions of the skeleton's size in its first frame (not of the whole motion's box,
+// or a long walk would get thick bones and a squat thin ones).
+const kBoneRadius = 0.022;
+const kJointRadius = 0.03;
 const kUnitY = new THREE.Vector3(0, 1, 0);
 
 // Returns a copy of positions with the file's up axis mapped to +y (right-handed rotations).
@@ -103,8 +105,14 @@ export class SkeletonPlayer {
       if (Number.isFinite(point.x + point.y + point.z)) box.expandByPoint(point);
     }
     const size = box.getSize(new THREE.Vector3());
-    const diagonal = Math.max(size.length(), 1e-6);
-    this.motion = { name: poses.name, frames, jointCount, positions, parents, box, diagonal };
+    const pose = new THREE.Box3();
+    for (let i = 0; i < jointCount * 3; i += 3) {
+      point.set(positions[i], positions[i + 1], positions[i + 2]);
+      if (Number.isFinite(point.x + point.y + point.z)) pose.expandByPoint(point);
+    }
+    const poseSize = pose.isEmpty() ? size : pose.getSize(new THREE.Vector3());
+    const scale = Math.max(poseSize.x, poseSize.y, poseSize.z, 1e-6);
+    this.motion = { name: poses.name, frames, jointCount, positions, parents, box, scale };
 
     const material = new THREE.MeshStandardMaterial({ color: this.color, roughness: 0.55 });
     const boneGeometry = new THREE.CylinderGeometry(1, 1, 1, 10);
@@ -112,7 +120,7 @@ export class SkeletonPlayer {
     this.bones = new THREE.InstancedMesh(boneGeometry, material, Math.max(boneCount, 1));
     this.bones.count = boneCount;
     this.boneJoints = parents.map((p, j) => (p >= 0 ? j : -1)).filter((j) => j >= 0);
-    const jointMaterial = new THREE.MeshStandardMaterial({ color: 0x2b2f36, roughness: 0.4 });
+    const jointMaterial = new THREE.MeshStandardMaterial({ color: 0x3d434d, roughness: 0.4 });
     this.joints = new THREE.InstancedMesh(new THREE.SphereGeometry(1, 14, 10), jointMaterial,
       jointCount);
     // Instances move every frame; bounds computed once would cull a skeleton that walked away.
@@ -138,7 +146,8 @@ export class SkeletonPlayer {
     const radius = Math.max(box.getBoundingSphere(new THREE.Sphere()).radius, 1e-3);
     const fov = THREE.MathUtils.degToRad(this.camera.fov);
     const fit = Math.min(fov, 2 * Math.atan(Math.tan(fov / 2) * this.camera.aspect));
-    const distance = (radius / Math.sin(fit / 2)) * 1.05;
+    // The bounding sphere is loose around a box; 0.85 of its fitting distance still shows it all.
+    const distance = (radius / Math.sin(fit / 2)) * 0.85;
     const direction = new THREE.Vector3(0.55, 0.35, 1).normalize();
     this.camera.position.copy(center).addScaledVector(direction, distance);
     this.camera.near = distance / 100;
@@ -151,12 +160,12 @@ export class SkeletonPlayer {
   // Shows frame f (clamped to the motion).
   setFrame(f) {
     if (!this.motion) return;
-    const { frames, jointCount, positions, parents, diagonal } = this.motion;
+    const { frames, jointCount, positions, parents, scale } = this.motion;
     const frame = Math.max(0, Math.min(frames - 1, Math.round(f)));
     this.frame = frame;
     const base = frame * jointCount * 3;
-    const jointRadius = diagonal * kJointRadius;
-    const boneRadius = diagonal * kBoneRadius;
+    const jointRadius = scale * kJointRadius;
+    const boneRadius = scale * kBoneRadius;
     for (let j = 0; j < jointCount; j++) {
       const i = base + j * 3;
       this.a.set(positions[i], positions[i + 1], positions[i + 2]);
