@@ -15,10 +15,12 @@ const kJointRadius = 0.03;
 const kUnitY = new THREE.Vector3(0, 1, 0);
 
 // Returns a copy of positions with the file's up axis mapped to +y (right-handed rotations).
+// A marker gap arrives as null (JSON has no NaN) and stays NaN: it is hidden, not put at 0.
 function toYUp(positions, up) {
   const out = new Float32Array(positions.length);
+  const value = (v) => (v === null ? NaN : v);
   for (let i = 0; i < positions.length; i += 3) {
-    const x = positions[i], y = positions[i + 1], z = positions[i + 2];
+    const x = value(positions[i]), y = value(positions[i + 1]), z = value(positions[i + 2]);
     if (up === 'z') {
       out[i] = x; out[i + 1] = z; out[i + 2] = -y;
     } else if (up === 'x') {
@@ -169,7 +171,9 @@ export class SkeletonPlayer {
     for (let j = 0; j < jointCount; j++) {
       const i = base + j * 3;
       this.a.set(positions[i], positions[i + 1], positions[i + 2]);
-      this.scale.setScalar(jointRadius);
+      const known = Number.isFinite(this.a.x + this.a.y + this.a.z);
+      if (!known) this.a.set(0, 0, 0);
+      this.scale.setScalar(known ? jointRadius : 0);
       this.matrix.compose(this.a, this.quaternion.identity(), this.scale);
       this.joints.setMatrixAt(j, this.matrix);
     }
@@ -179,9 +183,13 @@ export class SkeletonPlayer {
       this.a.set(positions[i], positions[i + 1], positions[i + 2]);
       this.b.set(positions[p], positions[p + 1], positions[p + 2]);
       this.dir.subVectors(this.a, this.b);
-      const length = this.dir.length();
+      let length = this.dir.length();
       this.mid.addVectors(this.a, this.b).multiplyScalar(0.5);
-      if (length > 1e-9) {
+      if (!Number.isFinite(length)) {
+        length = 0; // a gap at either end: no bone this frame
+        this.mid.set(0, 0, 0);
+        this.quaternion.identity();
+      } else if (length > 1e-9) {
         this.quaternion.setFromUnitVectors(kUnitY, this.dir.divideScalar(length));
       } else {
         this.quaternion.identity();
