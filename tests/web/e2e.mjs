@@ -247,7 +247,10 @@ async function main() {
     await checkPlayers(page, 'whole query');
     await checkSync(page, 'whole query');
     const segment = await view(page, 'segment');
-    check(Array.isArray(segment), `the match timeline marks frames ${segment?.join('–')}`);
+    const matchFrames = byName.get(rows[0].name).frames;
+    check(Array.isArray(segment) && segment[0] === 0 && segment[1] === matchFrames - 1,
+      `the match timeline marks the whole match as matched (${segment?.join('–')} of ` +
+      `${matchFrames} frames)`);
 
     // The README's screenshot: the walk query with its best match playing.
     if (screenshotPath) {

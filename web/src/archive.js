@@ -62,7 +62,8 @@ export class ArchiveBrowser {
     this.archive = await getArchive();
     const { info, filters } = this.els;
     info.textContent = `${this.archive.path} · ${this.archive.motions} motions` +
-      (this.archive.read_only ? ' · read-only' : '');
+      (this.archive.read_only ? ' · read-only' : '') +
+      (this.archive.ready === false ? ' · needs `mocapdb reindex` before queries' : '');
     filters.replaceChildren();
     this.selects.clear();
     for (const key of Object.keys(this.archive.labels || {}).sort()) {

@@ -1,9 +1,10 @@
-// The local cost / cosine matrix of a comparison as a heat map on a <canvas>, with the alignment
-// path drawn over it and the current path point marked. Rows are query frames (top to bottom),
-// columns match frames (left to right). The server pools large matrices, so each row and
-// column stands for a run of frames starting at row_frames[i] / col_frames[j]; path points are
-// mapped to cells through those lists. Colours: bright = alike, for both kinds (a distance
-// matrix is flipped), so the path runs along the bright valley either way.
+// The local cost / similarity matrix of a comparison as a heat map on a <canvas>, with the
+// alignment path drawn over it and the current path point marked. Rows are query frames (top
+// to bottom), columns match frames (left to right), both drawn to scale in frames: a matrix
+// over keypoints or pooled cells has cell i cover the frames from row_frames[i] up to the next
+// entry, so the picture lines up with the timelines and the path is drawn at its own frames.
+// Colours: bright = alike for both kinds (a distance matrix is flipped), so the path runs
+// along the bright valley either way.
 
 const kViridis = [
   [0.0, [68, 1, 84]],
@@ -49,12 +50,7 @@ export class HeatMap {
   constructor(canvas, { onSeek } = {}) {
     this.canvas = canvas;
     this.onSeek = onSeek;
-    this.matrix = null;
-    this.path = [];
-    this.cells = [];
-    this.index = -1;
-    this.image = null;
-    this.plot = { x: 0, y: 0, w: 0, h: 0 };
+    this.clear();
     canvas.addEventListener('click', (event) => this.click(event));
     new ResizeObserver(() => this.draw()).observe(canvas);
   }
@@ -62,34 +58,33 @@ export class HeatMap {
   clear() {
     this.matrix = null;
     this.path = [];
-    this.cells = [];
     this.index = -1;
-    this.image = null;
+    this.colours = null;
+    this.background = null;
+    this.plot = { x: 0, y: 0, w: 0, h: 0 };
     this.draw();
   }
 
   // matrix: the "matrix" object of POST /api/compare; path: [[qframe, mframe], ...].
   set(matrix, path) {
+    const { rows, cols } = matrix;
     this.matrix = matrix;
     this.path = path || [];
-    const { rows, cols } = matrix;
-    const rowStarts = matrix.row_frames?.length === rows ? matrix.row_frames
-      : evenStarts(rows, matrix.query_frames || rows);
-    const colStarts = matrix.col_frames?.length === cols ? matrix.col_frames
-      : evenStarts(cols, matrix.match_frames || cols);
-    this.cells = this.path.map(([q, m]) => [cellOf(rowStarts, q), cellOf(colStarts, m)]);
+    this.index = -1;
+    // The frames the rows and columns cover: [first, first + count).
+    this.rowFirst = matrix.first_query_frame ?? matrix.row_frames?.[0] ?? 0;
+    this.rowCount = Math.max(matrix.query_frames || rows, 1);
+    this.colFirst = 0;
+    this.colCount = Math.max(matrix.match_frames || cols, 1);
+    this.rowStarts = matrix.row_frames?.length === rows ? matrix.row_frames
+      : evenStarts(rows, this.rowCount, this.rowFirst);
+    this.colStarts = matrix.col_frames?.length === cols ? matrix.col_frames
+      : evenStarts(cols, this.colCount, this.colFirst);
 
-    // One pixel per cell; drawImage scales it up without smoothing.
-    const image = document.createElement('canvas');
-    image.width = cols;
-    image.height = rows;
-    const g = image.getContext('2d');
-    const data = g.createImageData(cols, rows);
-    const values = matrix.values;
     let min = Number.isFinite(matrix.min) ? matrix.min : Infinity;
     let max = Number.isFinite(matrix.max) ? matrix.max : -Infinity;
     if (!Number.isFinite(min) || !Number.isFinite(max)) {
-      for (const v of values) {
+      for (const v of matrix.values) {
         if (Number.isFinite(v)) {
           min = Math.min(min, v);
           max = Math.max(max, v);
@@ -98,23 +93,14 @@ export class HeatMap {
     }
     const range = max - min || 1;
     const flip = matrix.kind === 'distance';
+    this.colours = new Uint8ClampedArray(rows * cols * 3);
     for (let i = 0; i < rows * cols; i++) {
-      const v = values[i];
-      const o = i * 4;
-      if (v === null || !Number.isFinite(v)) {
-        data.data.set([200, 200, 200, 255], o);
-        continue;
-      }
-      const t = (v - min) / range;
-      const [r, gg, b] = colormap(flip ? 1 - t : t);
-      data.data[o] = r;
-      data.data[o + 1] = gg;
-      data.data[o + 2] = b;
-      data.data[o + 3] = 255;
+      const v = matrix.values[i];
+      const rgb = v === null || !Number.isFinite(v) ? [200, 200, 200]
+        : colormap(flip ? 1 - (v - min) / range : (v - min) / range);
+      this.colours.set(rgb, i * 3);
     }
-    g.putImageData(data, 0, 0);
-    this.image = image;
-    this.index = -1;
+    this.background = null;
     this.draw();
   }
 
@@ -122,6 +108,40 @@ export class HeatMap {
     if (index === this.index) return;
     this.index = index;
     this.draw();
+  }
+
+  // The matrix at plot size, one lookup per pixel; redone only when the plot's size changes.
+  paintBackground(w, h) {
+    const { cols } = this.matrix;
+    const image = document.createElement('canvas');
+    image.width = w;
+    image.height = h;
+    const g = image.getContext('2d');
+    const data = g.createImageData(w, h);
+    const colOf = Array.from({ length: w }, (_, x) =>
+      cellOf(this.colStarts, this.colFirst + ((x + 0.5) / w) * this.colCount));
+    for (let y = 0; y < h; y++) {
+      const row = cellOf(this.rowStarts, this.rowFirst + ((y + 0.5) / h) * this.rowCount);
+      for (let x = 0; x < w; x++) {
+        const c = (row * cols + colOf[x]) * 3;
+        const o = (y * w + x) * 4;
+        data.data[o] = this.colours[c];
+        data.data[o + 1] = this.colours[c + 1];
+        data.data[o + 2] = this.colours[c + 2];
+        data.data[o + 3] = 255;
+      }
+    }
+    g.putImageData(data, 0, 0);
+    this.background = image;
+  }
+
+  // Plot coordinates of a query / match frame (the middle of the frame).
+  x(frame) {
+    return this.plot.x + ((frame - this.colFirst + 0.5) / this.colCount) * this.plot.w;
+  }
+
+  y(frame) {
+    return this.plot.y + ((frame - this.rowFirst + 0.5) / this.rowCount) * this.plot.h;
   }
 
   draw() {
@@ -135,38 +155,39 @@ export class HeatMap {
     const g = canvas.getContext('2d');
     g.setTransform(ratio, 0, 0, ratio, 0, 0);
     g.clearRect(0, 0, width, height);
-    if (!this.matrix || !this.image) return;
-    const { rows, cols } = this.matrix;
+    if (!this.matrix || !this.colours) return;
     const left = 40, top = 8, right = 8, bottom = 30;
     const plot = { x: left, y: top, w: width - left - right, h: height - top - bottom };
+    if (plot.w < 4 || plot.h < 4) return;
     this.plot = plot;
-    g.imageSmoothingEnabled = false;
-    g.drawImage(this.image, plot.x, plot.y, plot.w, plot.h);
+    const pw = Math.round(plot.w * ratio), ph = Math.round(plot.h * ratio);
+    if (!this.background || this.background.width !== pw || this.background.height !== ph) {
+      this.paintBackground(pw, ph);
+    }
+    g.drawImage(this.background, plot.x, plot.y, plot.w, plot.h);
     g.strokeStyle = '#5b6270';
     g.lineWidth = 1;
     g.strokeRect(plot.x - 0.5, plot.y - 0.5, plot.w + 1, plot.h + 1);
 
-    const cx = (col) => plot.x + ((col + 0.5) / cols) * plot.w;
-    const cy = (row) => plot.y + ((row + 0.5) / rows) * plot.h;
-    if (this.cells.length) {
+    if (this.path.length) {
       // A dark halo under a white line keeps the path visible on bright and dark cells alike.
       for (const [style, widthPx] of [['rgba(0,0,0,0.55)', 3.5], ['#ffffff', 1.5]]) {
         g.strokeStyle = style;
         g.lineWidth = widthPx;
         g.beginPath();
-        this.cells.forEach(([row, col], k) => {
-          if (k === 0) g.moveTo(cx(col), cy(row));
-          else g.lineTo(cx(col), cy(row));
+        this.path.forEach(([q, m], k) => {
+          if (k === 0) g.moveTo(this.x(m), this.y(q));
+          else g.lineTo(this.x(m), this.y(q));
         });
         g.stroke();
       }
-      if (this.index >= 0 && this.index < this.cells.length) {
-        const [row, col] = this.cells[this.index];
+      if (this.index >= 0 && this.index < this.path.length) {
+        const [q, m] = this.path[this.index];
         g.fillStyle = '#e74c3c';
         g.strokeStyle = '#fff';
         g.lineWidth = 2;
         g.beginPath();
-        g.arc(cx(col), cy(row), 5, 0, Math.PI * 2);
+        g.arc(this.x(m), this.y(q), 5, 0, Math.PI * 2);
         g.fill();
         g.stroke();
       }
@@ -176,29 +197,25 @@ export class HeatMap {
     g.font = '11px system-ui, sans-serif';
     g.textAlign = 'center';
     g.textBaseline = 'top';
-    const m = this.matrix;
-    const rowFirst = m.row_frames?.[0] ?? 0;
-    const colFirst = m.col_frames?.[0] ?? 0;
-    const rowLast = rowFirst + (m.query_frames || rows) - 1;
-    const colLast = colFirst + (m.match_frames || cols) - 1;
-    g.fillText(`match frames ${colFirst}–${colLast} →`, plot.x + plot.w / 2, plot.y + plot.h + 8);
+    const rowLast = this.rowFirst + this.rowCount - 1;
+    const colLast = this.colFirst + this.colCount - 1;
+    g.fillText(`match frames ${this.colFirst}–${colLast} →`, plot.x + plot.w / 2,
+      plot.y + plot.h + 8);
     g.save();
     g.translate(plot.x - 22, plot.y + plot.h / 2);
     g.rotate(-Math.PI / 2);
-    g.fillText(`← query frames ${rowFirst}–${rowLast}`, 0, 0);
+    g.fillText(`← query frames ${this.rowFirst}–${rowLast}`, 0, 0);
     g.restore();
   }
 
-  // A click seeks to the path point nearest to the clicked cell.
+  // A click seeks to the path point nearest to the clicked spot.
   click(event) {
-    if (!this.cells.length || !this.onSeek) return;
+    if (!this.path.length || !this.onSeek || !this.plot.w) return;
     const rect = this.canvas.getBoundingClientRect();
-    const { x, y, w, h } = this.plot;
-    const col = ((event.clientX - rect.left - x) / w) * this.matrix.cols - 0.5;
-    const row = ((event.clientY - rect.top - y) / h) * this.matrix.rows - 0.5;
+    const px = event.clientX - rect.left, py = event.clientY - rect.top;
     let best = 0, bestDistance = Infinity;
-    this.cells.forEach(([r, c], k) => {
-      const d = (r - row) ** 2 + (c - col) ** 2;
+    this.path.forEach(([q, m], k) => {
+      const d = (this.x(m) - px) ** 2 + (this.y(q) - py) ** 2;
       if (d < bestDistance) {
         bestDistance = d;
         best = k;

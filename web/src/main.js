@@ -145,10 +145,11 @@ async function runQuery() {
   const request = {
     query: state.query.ref,
     measure: $('measure').value,
-    k: Math.max(1, Number($('k').value) || 10),
+    // Integers: the server refuses 2.5 for k or slide rather than rounding it.
+    k: Math.max(1, Math.floor(Number($('k').value)) || 10),
     where: $('use-filter').checked ? state.where : '',
     partial: $('partial').checked,
-    slide: Math.max(0, Number($('slide').value) || 0),
+    slide: Math.max(0, Math.floor(Number($('slide').value)) || 0),
   };
   if (frames) request.frames = frames.text;
   $('run').disabled = true;
@@ -171,8 +172,9 @@ async function runQuery() {
 // ---- results -----------------------------------------------------------------------------
 
 function segmentText(result) {
-  if (result.start_frame === undefined || result.end_frame === undefined) return 'whole';
-  return `${result.start_frame}–${result.end_frame}`;
+  const { start_frame: start, end_frame: end } = result;
+  if (start === undefined || end === undefined || start < 0 || end < 0) return 'whole';
+  return `${start}–${end}`;
 }
 
 function renderResults(reply) {
@@ -254,11 +256,13 @@ async function chooseResult(result, row) {
     matchPlayer.setMotion(poses);
     state.match = { result, comparison, poses };
     $('match-caption').textContent = `${result.name} · rank ${result.rank}`;
-    $('matrix-kind').textContent = comparison.matrix?.kind === 'distance' ? 'cost matrix'
-      : 'cosine matrix';
+    $('matrix-kind').textContent = comparison.matrix?.kind === 'distance' ? 'distance matrix'
+      : 'similarity matrix';
     $('compare-score').textContent = `· score ${Number(comparison.score).toFixed(4)}`;
-    const start = comparison.start_frame ?? result.start_frame ?? 0;
-    const end = comparison.end_frame ?? result.end_frame ?? poses.frames - 1;
+    // A whole comparison has no segment (the server says -1): the whole match is matched.
+    let start = comparison.start_frame ?? result.start_frame ?? -1;
+    let end = comparison.end_frame ?? result.end_frame ?? -1;
+    if (start < 0 || end < 0) [start, end] = [0, poses.frames - 1];
     matchTimeline.set(poses.frames, [start, end]);
     const path = comparison.path?.length ? comparison.path : result.path || [];
     if (comparison.matrix) heatMap.set(comparison.matrix, path);
@@ -431,6 +435,7 @@ window.mocapdbView = {
   frames: () => ({ query: queryPlayer.frame, match: state.match ? matchPlayer.frame : null }),
   segment: () => (state.match ? matchTimeline.segment : null),
   heatMapCells: () => (heatMap.matrix ? heatMap.matrix.rows * heatMap.matrix.cols : 0),
+  matrixKind: () => heatMap.matrix?.kind ?? null,
   playing: () => state.playing,
   pause: () => play(false),
   seek: (index) => seek(index),
