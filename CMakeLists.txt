@@ -13,6 +13,7 @@ option(MOCAPDB_BUILD_TESTS "Build the GoogleTest suites" ON)
 option(MOCAPDB_BUILD_BENCH "Build the benchmarks" ON)
 option(MOCAPDB_WERROR "Treat warnings as errors" OFF)
 option(MOCAPDB_FUZZ "Build the libFuzzer targets in fuzz/ (clang; scripts/fuzz.sh)" OFF)
+option(MOCAPDB_BUILD_WEB "Bundle the browser view's front end (web/; needs npm)" ON)
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -57,6 +58,10 @@ foreach(part importers engine storage sql cli)
     add_subdirectory(${part})
   endif()
 endforeach()
+
+if(MOCAPDB_BUILD_WEB AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/web/CMakeLists.txt)
+  add_subdirectory(web)
+endif()
 
 if(MOCAPDB_BUILD_TESTS)
   enable_testing()

@@ -169,6 +169,37 @@ struct EvalOptions {
 };
 int RunEval(const EvalOptions& options);
 
+// `mocapdb serve DB`: the browser view (cli/web_server.h, cli/web_api.h) on
+// http://HOST:PORT/ until SIGINT or SIGTERM. Prints "mocapdb: serving DB on URL" to standard
+// error once it listens. Read-only unless --write (then uploads may be imported).
+struct ServeOptions {
+  std::string archive;
+  std::string host = "127.0.0.1";
+  int port = 8080;  // 0: any free port
+  std::string web_dir;
+  bool write = false;
+  double max_upload_mb = 16;
+};
+int RunServe(const ServeOptions& options);
+
+// `mocapdb render DB --query ID|CLIP --match ID -o FILE.png|svg`: the browser view's pictures
+// without a browser (cli/pictures.h): a strip of key poses of the query above the poses of the
+// match they are aligned with, and the local matrix with the alignment path.
+struct RenderOptions {
+  std::string archive;
+  std::string query;   // a stored motion's id or name, or a motion file
+  std::string frames;  // --frames A:B of the query
+  std::string match;   // a stored motion's id or name; empty: the query's best match
+  std::string measure = "altk";
+  bool partial = false;
+  int slide = 0;
+  std::string what = "both";  // poses | matrix | both
+  int poses = 8;              // key poses in the strip
+  int width = 1200;           // picture width in pixels (SVG: user units)
+  std::string out;            // FILE.png or FILE.svg (required)
+};
+int RunRender(const RenderOptions& options);
+
 // Prints "mocapdb: <message>" to standard error.
 void PrintError(const std::string& message);
 

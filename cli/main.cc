@@ -247,6 +247,42 @@ int Main(int argc, char** argv) {
   sql->add_flag("--write", sql_opts.write, "Allow statements that change the archive");
   AddOutputFlags(sql, &sql_opts.output);
 
+  mocapdb::cli::ServeOptions serve_opts;
+  CLI::App* serve = app.add_subcommand(
+      "serve", "Browse, query and compare the archive in a web browser (localhost)");
+  serve->add_option("DB", serve_opts.archive, "Archive file")->required();
+  serve->add_option("--port", serve_opts.port, "TCP port (default 8080; 0 = any free port)");
+  serve->add_option("--host", serve_opts.host,
+                    "Address to listen on (default 127.0.0.1: this machine only)");
+  serve->add_option("--web", serve_opts.web_dir,
+                    "Folder of the front end (default: the built one)");
+  serve->add_flag("--write", serve_opts.write,
+                  "Open the archive writable (uploads may be imported)");
+  serve->add_option("--max-upload-mb", serve_opts.max_upload_mb,
+                    "Largest accepted upload in MB (default 16)");
+
+  mocapdb::cli::RenderOptions render_opts;
+  CLI::App* render = app.add_subcommand(
+      "render", "Draw a query and its match: key poses and the local matrix (PNG or SVG)");
+  render->add_option("DB", render_opts.archive, "Archive file")->required();
+  render->add_option("--query", render_opts.query, "Stored motion (id or name) or a motion file")
+      ->required();
+  render->add_option("--frames", render_opts.frames, "Frames A:B of the query");
+  render->add_option("--match", render_opts.match,
+                     "Stored motion (id or name) to compare with (default: the best match)");
+  render->add_option("--measure", render_opts.measure, "altk (default), dtw or amss")
+      ->check(CLI::IsMember({"altk", "dtw", "amss"}));
+  render->add_flag("--partial", render_opts.partial, "Match the best segment of the motion");
+  render->add_option("--slide", render_opts.slide,
+                     "Partial: sliding window step (0 = subsequence)");
+  render->add_option("--what", render_opts.what, "poses, matrix or both (default)")
+      ->check(CLI::IsMember({"poses", "matrix", "both"}));
+  render->add_option("--poses", render_opts.poses, "Key poses in the strip (default 8)")
+      ->check(CLI::Range(2, 32));
+  render->add_option("--width", render_opts.width, "Picture width (default 1200)")
+      ->check(CLI::Range(200, 8000));
+  render->add_option("-o,--out", render_opts.out, "FILE.png or FILE.svg")->required();
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -296,6 +332,14 @@ int Main(int argc, char** argv) {
     return mocapdb::cli::RunSql(sql_opts);
   }
   if (eval->parsed()) return mocapdb::cli::RunEval(eval_opts);
+  if (serve->parsed()) return mocapdb::cli::RunServe(serve_opts);
+  if (render->parsed()) {
+    if (render_opts.slide > 0 && !render_opts.partial) {
+      std::fprintf(stderr, "mocapdb: --slide needs --partial\n");
+      return mocapdb::cli::kExitUsage;
+    }
+    return mocapdb::cli::RunRender(render_opts);
+  }
   return mocapdb::cli::kExitUsage;
 }
 

@@ -5,6 +5,7 @@ packages=(
   build-essential cmake ccache sqlite3
   libsqlite3-dev libeigen3-dev libflann-dev liblz4-dev nlohmann-json3-dev
   libgtest-dev libgmock-dev libbenchmark-dev libcli11-dev libtbb-dev libxxhash-dev
+  pkg-config libcpp-httplib-dev libcairo2-dev
 )
 missing=()
 for p in "${packages[@]}"; do

@@ -280,11 +280,11 @@ Result<SearchResult> SearchSession::Query(const Motion& clip, const QueryOptions
                      " needs at least 2 (AMSS compares frame differences; a single pose gives "
                      "A-LTK and DTW no motion to compare)");
   }
-  const MotionPreparation how = PreparationFor(clip.skeleton, current_.config.prepare);
-  Result<engine::Prepared> prepared = engine::Prepare(clip, how.options);
-  if (!prepared.ok()) return prepared.status().WithContext("query");
-  Result<SearchResult> result = Run(*prepared, options, exclude_id, MsSince(start));
-  if (result.ok()) result->comparison = how.comparison;
+  MOCAPDB_ASSIGN_OR_RETURN(engine::Prepared prepared, PrepareClip(clip));
+  Result<SearchResult> result = Run(prepared, options, exclude_id, MsSince(start));
+  if (result.ok()) {
+    result->comparison = PreparationFor(clip.skeleton, current_.config.prepare).comparison;
+  }
   return result;
 }
 
@@ -331,24 +331,45 @@ Status SearchSession::CheckCurrent() const {
 Result<engine::MatchScore> SearchSession::CompareStored(int64_t a, int64_t b,
                                                         engine::Measure measure,
                                                         const engine::PartialOptions* partial) {
-  MOCAPDB_RETURN_IF_ERROR(archive_.Info(a).status());
-  MOCAPDB_RETURN_IF_ERROR(archive_.Info(b).status());
-  MOCAPDB_RETURN_IF_ERROR(CheckCurrent());
-  MOCAPDB_ASSIGN_OR_RETURN(auto sequences, Sequences({a, b}));
-  const engine::FeatureSequence& q = engine::SequenceFor(*sequences[0], measure);
-  const engine::FeatureSequence& m = engine::SequenceFor(*sequences[1], measure);
+  MOCAPDB_ASSIGN_OR_RETURN(std::shared_ptr<const engine::Prepared> query, StoredSequences(a));
+  Result<engine::MatchScore> r = Compare(*query, b, measure, partial, /*want_path=*/false);
+  if (!r.ok() && r.status().IsInvalidArgument()) {
+    return r.status().WithContext("motions " + std::to_string(a) + " and " + std::to_string(b));
+  }
+  return r;
+}
+
+Result<engine::MatchScore> SearchSession::Compare(const engine::Prepared& query, int64_t b,
+                                                  engine::Measure measure,
+                                                  const engine::PartialOptions* partial,
+                                                  bool want_path) {
+  MOCAPDB_ASSIGN_OR_RETURN(std::shared_ptr<const engine::Prepared> motion, StoredSequences(b));
+  const engine::FeatureSequence& q = engine::SequenceFor(query, measure);
+  const engine::FeatureSequence& m = engine::SequenceFor(*motion, measure);
   if (q.dims() != m.dims()) {
     return Status::InvalidArgument(
-        "motions " + std::to_string(a) + " and " + std::to_string(b),
-        "different joint layouts (" + std::to_string(sequences[0]->poses.dims()) + " and " +
-            std::to_string(sequences[1]->poses.dims()) +
-            " values per pose): motions of different rigs are not comparable");
+        "different joint layouts (" + std::to_string(query.poses.dims()) + " and " +
+        std::to_string(motion->poses.dims()) +
+        " values per pose): motions of different rigs are not comparable");
   }
-  if (partial == nullptr) return engine::ScoreSequences(measure, q, m, engine::ScoreOptions{});
-  Result<engine::MatchScore> r = engine::PartialMatch(measure, q, m, *partial, {});
-  if (!r.ok())
-    return r.status().WithContext("motions " + std::to_string(a) + " and " + std::to_string(b));
-  return r;
+  engine::ScoreOptions score_options;
+  score_options.want_path = want_path;
+  if (partial == nullptr) return engine::ScoreSequences(measure, q, m, score_options);
+  return engine::PartialMatch(measure, q, m, *partial, score_options);
+}
+
+Result<engine::Prepared> SearchSession::PrepareClip(const Motion& clip) const {
+  const MotionPreparation how = PreparationFor(clip.skeleton, current_.config.prepare);
+  Result<engine::Prepared> prepared = engine::Prepare(clip, how.options);
+  if (!prepared.ok()) return prepared.status().WithContext("query");
+  return prepared;
+}
+
+Result<std::shared_ptr<const engine::Prepared>> SearchSession::StoredSequences(int64_t id) {
+  MOCAPDB_RETURN_IF_ERROR(archive_.Info(id).status());
+  MOCAPDB_RETURN_IF_ERROR(CheckCurrent());
+  MOCAPDB_ASSIGN_OR_RETURN(auto sequences, Sequences({id}));
+  return sequences.front();
 }
 
 Result<SearchResult> SearchSession::Run(const engine::Prepared& query, const QueryOptions& options,

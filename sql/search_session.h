@@ -190,6 +190,21 @@ class SearchSession {
   Result<engine::MatchScore> CompareStored(int64_t a, int64_t b, engine::Measure measure,
                                            const engine::PartialOptions* partial = nullptr);
 
+  // Scores stored motion `b` for a prepared query (PrepareClip or StoredSequences), as
+  // CompareStored does; `want_path` fills the alignment path. InvalidArgument when the joint
+  // layouts differ; otherwise CompareStored's errors.
+  Result<engine::MatchScore> Compare(const engine::Prepared& query, int64_t b,
+                                     engine::Measure measure, const engine::PartialOptions* partial,
+                                     bool want_path);
+
+  // The preparation Query gives `clip` (PreparationFor its rig and the current configuration).
+  // Prepare's errors with context "query".
+  Result<engine::Prepared> PrepareClip(const Motion& clip) const;
+
+  // Stored motion `id`'s sequences of the current configuration (through the cache).
+  // NotFound "<path>: motion 99"; the NotSupported staleness error; Corruption.
+  Result<std::shared_ptr<const engine::Prepared>> StoredSequences(int64_t id);
+
   // Prepares every motion lacking the current configuration's row (parallel, `batch` motions
   // per transaction), then rebuilds and saves the index. A motion that fails to prepare is
   // reported and skipped. NotSupported when the session is read-only.

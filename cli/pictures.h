@@ -1,0 +1,50 @@
+// File: cli/pictures.h
+//
+// The pictures of `mocapdb render`, drawn with cairo (Debian's libcairo2) to PNG or SVG: the
+// browser view's two views of a match, without a browser.
+//  - Key poses: `poses` panels in two rows, the query above and the match below; panel k shows
+//    the pair of frames at the k-th of `poses` evenly spaced points of the alignment path, so
+//    the poses one above the other are the ones the measure paired. Skeletons are drawn as bones
+//    (joint to parent) in a three-quarter view about the up axis, each motion centred on its
+//    root, one scale for both rows.
+//  - Matrix: the local matrix as a heat map (bright = alike, for similarities and distances
+//    alike), the query's frames down, the match's across, the alignment path over it and the
+//    matched segment marked for partial matches.
+#ifndef MOCAPDB_CLI_PICTURES_H_
+#define MOCAPDB_CLI_PICTURES_H_
+
+#include <filesystem>
+#include <string>
+
+#include "cli/pair_comparison.h"
+#include "importers/motion.h"
+
+namespace mocapdb::cli {
+
+struct PictureInput {
+  const Motion* query = nullptr;  // the whole query clip (path frames number its frames)
+  const Motion* match = nullptr;
+  const PairComparison* pair = nullptr;
+  std::string title;  // one line above the pictures
+};
+
+struct PictureOptions {
+  bool poses = true;   // the key-pose strip
+  bool matrix = true;  // the heat map
+  int pose_count = 8;  // >= 2
+  int width = 1200;    // pixels (SVG: points)
+};
+
+// Writes the picture to `out`: PNG or SVG by its extension (InvalidArgument for another).
+// IOError naming the file when cairo cannot write it. The pictures are deterministic for equal
+// input (a test compares them).
+Status WritePicture(const PictureInput& input, const PictureOptions& options,
+                    const std::filesystem::path& out);
+
+// The up axis of a motion for display (0 x, 1 y, 2 z): the axis along which the first complete
+// frame's joints spread most (a standing body is taller than it is wide or deep).
+int DisplayUpAxis(const PoseMatrix& positions, int joints);
+
+}  // namespace mocapdb::cli
+
+#endif  // MOCAPDB_CLI_PICTURES_H_

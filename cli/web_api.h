@@ -1,0 +1,109 @@
+// File: cli/web_api.h
+//
+// The JSON API behind `mocapdb serve` (the browser view of issue 8), as plain functions from a
+// request to (HTTP status, JSON body), so that it is tested without sockets and the HTTP layer
+// (cli/serve_command.cc) only routes. It answers with what the CLI's commands already compute:
+// the archive listing and its --where filter, stored positions for playback, SearchSession
+// queries (the same JSON as `mocapdb query --json --path`), and one pair's score, alignment path
+// and local matrix (engine/local_matrix.h) for the heat map. Uploaded clips are parsed by the
+// same importers as `import`, size-limited, and kept in memory (the oldest dropped beyond
+// WebApiOptions::max_uploads); they enter the archive only through POST /api/uploads/U/import
+// on a server started with --write.
+//
+// Endpoints and shapes: README.md "Browser view". Errors are {"error": "<message>"} with 400
+// (bad input), 403 (a write on a read-only server), 404 (unknown motion, upload or route), 409
+// (the archive needs `mocapdb reindex`), 413 (upload too large), 503 (busy), 500 (damage, I/O).
+//
+// Thread safety: every call takes one mutex (a SearchSession and its SQLite connection serve one
+// request at a time; a query's rerank uses all cores itself).
+#ifndef MOCAPDB_CLI_WEB_API_H_
+#define MOCAPDB_CLI_WEB_API_H_
+
+#include <cstddef>
+#include <cstdint>
+#include <list>
+#include <memory>
+#include <mutex>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <string_view>
+
+#include "engine/prepare.h"
+#include "importers/motion.h"
+#include "sql/search_session.h"
+
+namespace mocapdb::cli {
+
+struct WebApiOptions {
+  bool writable = false;                        // --write: uploads may be imported
+  size_t max_upload_bytes = 16u * 1024 * 1024;  // larger bodies get 413
+  int max_uploads = 16;                         // kept in memory; the oldest is dropped
+  int max_k = 1000;                             // a query's k above this is refused
+  int max_cells = 1000;                         // a matrix side above this is refused
+};
+
+struct ApiResponse {
+  int status = 200;
+  nlohmann::json body;
+};
+
+// The HTTP status for a failed Status (see the file comment) and the body {"error": message}.
+ApiResponse ErrorResponse(const Status& status);
+
+class WebApi {
+ public:
+  // Opens the archive at `path` (read-only unless options.writable) and a search session on it.
+  // The errors of Archive::Open and SearchSession::Open.
+  static Result<std::unique_ptr<WebApi>> Open(const std::string& path,
+                                              const WebApiOptions& options);
+
+  size_t max_upload_bytes() const { return options_.max_upload_bytes; }
+
+  // GET /api/archive: {path, motions, read_only, configuration {id, key}, ready (no reindex
+  // needed), labels {key: [distinct values, sorted]}}.
+  ApiResponse Archive();
+  // GET /api/motions?where=&limit=&offset=: {count (passing where), motions [...]}, each motion
+  // as `list --json` gives it. limit <= 0: all.
+  ApiResponse Motions(std::string_view where, int64_t limit, int64_t offset);
+  // GET /api/motions/ID.
+  ApiResponse Motion(int64_t id);
+  // GET /api/motions/ID/poses and /api/uploads/U/poses: {name, fps, frames, up ("x"|"y"|"z"),
+  // joints [{name, parent}], positions [frames * joints * 3, frame-major; null for a gap]}.
+  ApiResponse StoredPoses(int64_t id);
+  ApiResponse UploadPoses(std::string_view upload);
+  // POST /api/uploads?name=clip.bvh with the file's bytes as the body: {upload, name, format,
+  // frames, fps, joints}. 400 with the importer's message naming the file and line.
+  ApiResponse Upload(std::string_view bytes, std::string_view name);
+  // POST /api/uploads/U/import {"labels": {...}} (--write only): stores the upload with its
+  // prepared sequences, then reopens the session so that the next query sees it: {id, status
+  // ("inserted" | "skipped" | "updated"), note}.
+  ApiResponse ImportUpload(std::string_view upload, std::string_view body);
+  // POST /api/query {query: {id} | {upload}, frames "A:B", measure, k, where, partial, slide,
+  // candidates, exact}: the JSON of `mocapdb query --json --path`.
+  ApiResponse Query(std::string_view body);
+  // POST /api/compare {query: ref, match: {id}, measure, partial, slide, frames, max_cells}:
+  // {measure, score, raw_score, start_frame, end_frame, path, matrix {kind, rows, cols,
+  // row_frames, col_frames, query_frames, match_frames, min, max, values}}.
+  ApiResponse Compare(std::string_view body);
+
+ private:
+  struct UploadEntry {
+    std::string id;  // "u1", "u2", ...
+    mocapdb::Motion motion;
+    std::string content_hash;  // of the uploaded bytes, as `import` hashes a file
+  };
+  WebApi(std::string path, WebApiOptions options, sql::SearchSession session);
+  Status Reopen();
+  const UploadEntry* FindUpload(std::string_view id) const;
+
+  std::mutex mu_;
+  std::string path_;
+  WebApiOptions options_;
+  sql::SearchSession session_;
+  std::list<UploadEntry> uploads_;  // newest last
+  int64_t next_upload_ = 1;
+};
+
+}  // namespace mocapdb::cli
+
+#endif  // MOCAPDB_CLI_WEB_API_H_
