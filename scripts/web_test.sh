@@ -32,6 +32,7 @@ build="$(dirname "$(dirname "$mocapdb")")"
 web="${MOCAPDB_WEB_DIR:-$build/web}"
 [ -f "$web/index.html" ] && [ -f "$web/app.js" ] ||
   die "no built front end in $web (build the mocapdb_web target, or set MOCAPDB_WEB_DIR)"
+web="$(cd "$web" && pwd)"
 chromium="${MOCAPDB_CHROMIUM:-/usr/bin/chromium}"
 
 # What the test needs from Debian: the browser, and node/npm when there is no npm at all.
@@ -75,7 +76,8 @@ trap cleanup EXIT
 "$mocapdb" demo-data "$tmp/bvh" >/dev/null
 "$mocapdb" import "$tmp/demo.db" "$tmp/bvh" --labels '{dataset}_{content}_{style}_{take}' >/dev/null
 
-"$mocapdb" serve "$tmp/demo.db" --port 0 --web "$web" 2>"$tmp/serve.log" &
+# Started in the archive's folder, so the page names it "demo.db" (as in the README screenshot).
+(cd "$tmp" && exec "$mocapdb" serve demo.db --port 0 --web "$web") 2>"$tmp/serve.log" &
 server=$!
 url=""
 for _ in $(seq 1 150); do

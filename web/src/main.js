@@ -255,10 +255,10 @@ async function chooseResult(result, row) {
     if (token !== state.token) return;
     matchPlayer.setMotion(poses);
     state.match = { result, comparison, poses };
-    $('match-caption').textContent = `${result.name} · rank ${result.rank}`;
+    $('match-caption').textContent = `${result.name} #${result.rank} · ` +
+      `score ${Number(comparison.score).toFixed(4)}`;
     $('matrix-kind').textContent = comparison.matrix?.kind === 'distance' ? 'distance matrix'
       : 'similarity matrix';
-    $('compare-score').textContent = `· score ${Number(comparison.score).toFixed(4)}`;
     // A whole comparison has no segment (the server says -1): the whole match is matched.
     let start = comparison.start_frame ?? result.start_frame ?? -1;
     let end = comparison.end_frame ?? result.end_frame ?? -1;
@@ -288,8 +288,7 @@ function clearMatch() {
   matchTimeline.clear();
   heatMap.clear();
   $('match-caption').textContent = 'click a result';
-  $('matrix-kind').textContent = 'matrix';
-  $('compare-score').textContent = '';
+  $('matrix-kind').textContent = 'local matrix';
   for (const row of $('result-list').children) row.classList.remove('selected');
 }
 
