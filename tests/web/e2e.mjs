@@ -228,6 +228,21 @@ async function main() {
     await waitView(page, `document.querySelectorAll('[data-testid="motion-row"]').length === ` +
       `${listing.motions.length}`, 'clearing the dropdown lists every motion again');
 
+    // A bad SQL filter is reported with the server's message, and the list is kept. The 400
+    // and the page's console.error of it are expected here, so they are not counted below.
+    const errorsBefore = pageErrors.length;
+    await page.fill('[data-testid="where"]', 'no_such_column = 1');
+    await page.press('[data-testid="where"]', 'Enter');
+    await waitView(page, `document.querySelector('[data-testid="status"]').className === 'error'`,
+      'a bad where filter is reported');
+    const statusText = await page.textContent('[data-testid="status"]');
+    check(statusText.includes('no_such_column'), `a bad where filter is reported: "${statusText}"`);
+    pageErrors.splice(errorsBefore);
+    await page.fill('[data-testid="where"]', '');
+    await page.press('[data-testid="where"]', 'Enter');
+    await waitView(page, `document.querySelectorAll('[data-testid="motion-row"]').length === ` +
+      `${listing.motions.length}`, 'an empty where box lists every motion again');
+
     // Whole query: demo_walk_normal_001, A-LTK, k 5.
     const walk = byName.get('demo_walk_normal_001');
     await page.click(`[data-testid="motion-row"][data-name="demo_walk_normal_001"]`);
