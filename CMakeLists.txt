@@ -60,7 +60,7 @@ foreach(part importers engine storage sql cli)
 endforeach()
 
 if(MOCAPDB_BUILD_WEB AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/web/CMakeLists.txt)
-  add_subdirectory(web)
+  add_subdirectory(web ${CMAKE_BINARY_DIR}/web-cmake)  # web/ of the build is the served folder
 endif()
 
 if(MOCAPDB_BUILD_TESTS)

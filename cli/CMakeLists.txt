@@ -4,8 +4,8 @@
 find_package(PkgConfig REQUIRED)
 # Debian's cpp-httplib is the compiled split build (libcpp-httplib.so); its pkg-config flags
 # (OpenSSL, zlib, brotli support) must match the library's, so they are taken as given.
-pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
-pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo)
+pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET GLOBAL cpp-httplib)
+pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET GLOBAL cairo)
 file(GLOB MOCAPDB_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cc)
 list(REMOVE_ITEM MOCAPDB_CLI_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/main.cc)
 add_library(mocapdb_cli_lib ${MOCAPDB_CLI_SOURCES})

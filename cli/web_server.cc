@@ -2,8 +2,11 @@
 #include "cli/web_server.h"
 
 #include <httplib.h>
+#include <sys/socket.h>
 #include <unistd.h>
 
+#include <atomic>
+#include <chrono>
 #include <cstdlib>
 #include <thread>
 #include <utility>
@@ -40,6 +43,7 @@ std::string HostName(const std::string& header) {
 struct WebServer::Impl {
   httplib::Server server;
   std::thread thread;
+  std::atomic<bool> listener_done{false};
   std::string host;
   int port = 0;
 };
@@ -67,6 +71,12 @@ Result<std::unique_ptr<WebServer>> WebServer::Start(WebApi* api, const WebServer
   auto impl = std::make_unique<Impl>();
   httplib::Server& s = impl->server;
   const bool loopback = IsLoopbackHost(options.host);
+  // SO_REUSEADDR only: httplib's default adds SO_REUSEPORT, which would let a second server
+  // (or another program) bind the same port instead of failing with "address in use".
+  s.set_socket_options([](socket_t sock) {
+    int yes = 1;
+    setsockopt(sock, SOL_SOCKET, SO_REUSEADDR, &yes, sizeof yes);
+  });
   s.set_payload_max_length(api->max_upload_bytes() + 1);
   s.set_default_headers({{"X-Content-Type-Options", "nosniff"}, {"Cache-Control", "no-store"}});
   for (const auto& [ext, mime] : std::initializer_list<std::pair<const char*, const char*>>{
@@ -153,7 +163,14 @@ Result<std::unique_ptr<WebServer>> WebServer::Start(WebApi* api, const WebServer
                            "cannot listen (address in use, or not an address of this machine?)");
   }
   Impl* raw = impl.get();
-  impl->thread = std::thread([raw] { raw->server.listen_after_bind(); });
+  impl->thread = std::thread([raw] {
+    raw->server.listen_after_bind();
+    raw->listener_done = true;
+  });
+  // httplib's stop() does nothing before the listener runs: wait for it, so that a Stop right
+  // after Start cannot leave the thread blocked in accept().
+  while (!raw->server.is_running() && !raw->listener_done)
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
   return std::unique_ptr<WebServer>(new WebServer(std::move(impl)));
 }
 

@@ -17,7 +17,7 @@ endif()
 set(MOCAPDB_TEST_LINKS_engine mocapdb_engine mocapdb_importers)
 set(MOCAPDB_TEST_LINKS_storage mocapdb_storage mocapdb_importers)
 set(MOCAPDB_TEST_LINKS_sql mocapdb_sql)
-set(MOCAPDB_TEST_LINKS_cli mocapdb_cli_lib nlohmann_json::nlohmann_json)
+set(MOCAPDB_TEST_LINKS_cli mocapdb_cli_lib nlohmann_json::nlohmann_json PkgConfig::HTTPLIB PkgConfig::CAIRO)
 
 foreach(part importers engine storage sql cli)
   file(GLOB part_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${part}/*_test.cc)

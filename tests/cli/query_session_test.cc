@@ -18,6 +18,7 @@
 #include "sql/configuration.h"
 #include "sql/search_session.h"
 #include "storage/archive.h"
+#include "tests/testing/demo_archive.h"
 #include "tests/testing/run_command.h"
 #include "tests/testing/status_matchers.h"
 
@@ -39,22 +40,11 @@ class QuerySessionTest : public ::testing::Test {
 
   void SetUp() override {
     path_ = dir_ / "demo.mocapdb";
-    OpenOptions create;
-    create.create_if_missing = true;
-    MOCAPDB_ASSERT_OK_AND_ASSIGN(Archive archive, Archive::Open(path_, create));
-    MOCAPDB_ASSERT_OK_AND_ASSIGN(sql::CurrentConfig config,
-                                 sql::EnsureCurrentConfiguration(&archive, true));
-    EXPECT_EQ(config.config, sql::DefaultSearchConfig());
-    for (const cli::DemoMotion& d : *demo_) {
-      Motion m = d.motion;
-      m.labels = {{"content", d.content}, {"style", d.style}, {"take", std::to_string(d.take)}};
-      MOCAPDB_ASSERT_OK_AND_ASSIGN(sql::PreparedForStorage p,
-                                   sql::PrepareForStorage(m, config.config, config.stored.id));
-      MOCAPDB_ASSERT_OK_AND_ASSIGN(PutResult put, archive.Put(m, m.name, p.row));
-      ids_[m.name] = put.id;
-      // What the session will compare: the stored bytes, decoded.
-      MOCAPDB_ASSERT_OK_AND_ASSIGN(prepared_[put.id], engine::DecodePrepared(p.row.sequences));
-    }
+    testing::DemoArchive archive;
+    ASSERT_NO_FATAL_FAILURE(testing::WriteDemoArchive(path_, *demo_, /*with_take=*/true, &archive));
+    EXPECT_EQ(archive.config.config, sql::DefaultSearchConfig());
+    ids_ = archive.ids;
+    prepared_ = std::move(archive.prepared);
   }
 
   Result<sql::SearchSession> Open(bool writable = true) {

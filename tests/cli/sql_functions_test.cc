@@ -24,6 +24,7 @@
 #include "sql/search_session.h"
 #include "sql/sqlite_functions.h"
 #include "storage/archive.h"
+#include "tests/testing/demo_archive.h"
 #include "tests/testing/run_command.h"
 #include "tests/testing/status_matchers.h"
 
@@ -53,21 +54,12 @@ class SqlFunctionsTest : public ::testing::Test {
 
   void SetUp() override {
     path_ = dir_ / "demo.mocapdb";
-    OpenOptions create;
-    create.create_if_missing = true;
-    MOCAPDB_ASSERT_OK_AND_ASSIGN(Archive archive, Archive::Open(path_, create));
-    MOCAPDB_ASSERT_OK_AND_ASSIGN(sql::CurrentConfig config,
-                                 sql::EnsureCurrentConfiguration(&archive, true));
-    config_ = config;
-    for (const cli::DemoMotion& d : *demo_) {
-      Motion m = d.motion;
-      m.labels = {{"content", d.content}, {"style", d.style}};
-      MOCAPDB_ASSERT_OK_AND_ASSIGN(sql::PreparedForStorage p,
-                                   sql::PrepareForStorage(m, config.config, config.stored.id));
-      MOCAPDB_ASSERT_OK_AND_ASSIGN(PutResult put, archive.Put(m, m.name, p.row));
-      ids_[m.name] = put.id;
-      MOCAPDB_ASSERT_OK_AND_ASSIGN(prepared_[put.id], engine::DecodePrepared(p.row.sequences));
-    }
+    testing::DemoArchive archive;
+    ASSERT_NO_FATAL_FAILURE(
+        testing::WriteDemoArchive(path_, *demo_, /*with_take=*/false, &archive));
+    config_ = archive.config;
+    ids_ = archive.ids;
+    prepared_ = std::move(archive.prepared);
     ASSERT_EQ(sqlite3_open_v2(path_.c_str(), &db_, SQLITE_OPEN_READONLY, nullptr), SQLITE_OK);
     ASSERT_THAT(sql::RegisterSqlFunctions(db_), testing::IsOk());
   }
