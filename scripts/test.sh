@@ -21,3 +21,6 @@ ctest --test-dir "$build" -j2 --output-on-failure
 # more on the portable path so that both are covered on every machine.
 MOCAPDB_SCORER_ISA=portable "$build/tests/engine_tests" \
   --gtest_filter='Altk*:Dtw*:Amss*:Partial*:Batch*:Scorer*:Evaluation*' --gtest_brief=1
+# The browser view end to end: the demo archive served by this build's mocapdb, the page driven
+# in Debian's headless Chromium (the script installs Chromium and playwright-core if missing).
+bash "$root/scripts/web_test.sh" "$build/cli/mocapdb" "$build/web-screenshot.png"
