@@ -59,18 +59,33 @@ void Text(cairo_t* cr, double x, double y, double size, const std::string& text,
 // A motion's frames projected to the picture plane: (across, up) per joint.
 struct Projection {
   int up = 1;
-  double scale = 1;   // picture units per motion unit
-  double floor = 0;   // lowest up coordinate over the motion
-  double height = 1;  // extent along up over the motion
+  double scale = 1;     // picture units per motion unit
+  double floor = 0;     // lowest up coordinate over the motion
+  double height = 1;    // extent along up over the motion
+  int first_joint = 0;  // 1 when joint 0 is a stage root (IsStageRoot): not drawn
 };
+
+// The median of the body joints' coordinate `axis` in one frame (robust to a far-off joint).
+double MedianCoordinate(const Eigen::Ref<const Eigen::RowVectorXf>& row, int joints, int first,
+                        int axis) {
+  std::vector<double> values;
+  for (int j = first; j < joints; ++j) {
+    const double v = row(3 * j + axis);
+    if (std::isfinite(v)) values.push_back(v);
+  }
+  if (values.empty()) return 0;
+  std::nth_element(values.begin(), values.begin() + values.size() / 2, values.end());
+  return values[values.size() / 2];
+}
 
 Projection MakeProjection(const Motion& motion, double panel_height) {
   Projection p;
-  p.up = DisplayUpAxis(motion.positions, motion.joint_count());
+  p.up = DisplayUpAxis(motion);
+  p.first_joint = IsStageRoot(motion) ? 1 : 0;
   double lo = 1e300, hi = -1e300;
   const PoseMatrix& pos = motion.positions;
   for (Eigen::Index f = 0; f < pos.rows(); ++f) {
-    for (int j = 0; j < motion.joint_count(); ++j) {
+    for (int j = p.first_joint; j < motion.joint_count(); ++j) {
       const double v = pos(f, 3 * j + p.up);
       if (!std::isfinite(v)) continue;
       lo = std::min(lo, v);
@@ -89,9 +104,11 @@ Projection MakeProjection(const Motion& motion, double panel_height) {
 void DrawPose(cairo_t* cr, const Motion& motion, const Projection& p, int frame, double cx,
               double bottom, Rgb color, double line_width) {
   const int a = (p.up + 1) % 3, b = (p.up + 2) % 3;  // Y up: a = z, b = x
-  const auto row = motion.positions.row(frame);
-  const int root = 0;
-  const double root_a = row(3 * root + a), root_b = row(3 * root + b);
+  const Eigen::RowVectorXf row = motion.positions.row(frame);
+  const int n = motion.joint_count();
+  // Each pose centred on its body, so a walk stays in its panel.
+  const double root_a = MedianCoordinate(row, n, p.first_joint, a);
+  const double root_b = MedianCoordinate(row, n, p.first_joint, b);
   auto screen = [&](int j, double* x, double* y) {
     const double da = row(3 * j + a) - root_a, db = row(3 * j + b) - root_b;
     *x = cx + p.scale * (db * std::cos(kViewAngle) - da * std::sin(kViewAngle));
@@ -107,9 +124,9 @@ void DrawPose(cairo_t* cr, const Motion& motion, const Projection& p, int frame,
   SetColor(cr, color);
   cairo_set_line_width(cr, line_width);
   cairo_set_line_cap(cr, CAIRO_LINE_CAP_ROUND);
-  for (int j = 0; j < motion.joint_count(); ++j) {
+  for (int j = p.first_joint; j < n; ++j) {
     const int parent = motion.skeleton.joints[j].parent;
-    if (parent < 0) continue;
+    if (parent < p.first_joint) continue;
     double x0, y0, x1, y1;
     if (!screen(parent, &x0, &y0) || !screen(j, &x1, &y1)) continue;
     cairo_move_to(cr, x0, y0);
@@ -117,7 +134,7 @@ void DrawPose(cairo_t* cr, const Motion& motion, const Projection& p, int frame,
   }
   cairo_stroke(cr);
   double hx, hy;
-  if (screen(root, &hx, &hy)) {
+  if (screen(p.first_joint, &hx, &hy)) {
     cairo_arc(cr, hx, hy, line_width * 1.2, 0, 2 * M_PI);
     cairo_fill(cr);
   }
@@ -272,11 +289,13 @@ void DrawScene(cairo_t* cr, const PictureInput& in, const PictureOptions& o, dou
 
 }  // namespace
 
-int DisplayUpAxis(const PoseMatrix& positions, int joints) {
+int DisplayUpAxis(const Motion& motion) {
+  if (motion.format == "bvh" || motion.format == "asf/amc") return 1;
+  const PoseMatrix& positions = motion.positions;
   for (Eigen::Index f = 0; f < positions.rows(); ++f) {
     if (!positions.row(f).allFinite()) continue;
     double lo[3] = {1e300, 1e300, 1e300}, hi[3] = {-1e300, -1e300, -1e300};
-    for (int j = 0; j < joints; ++j) {
+    for (int j = 0; j < motion.joint_count(); ++j) {
       for (int a = 0; a < 3; ++a) {
         lo[a] = std::min<double>(lo[a], positions(f, 3 * j + a));
         hi[a] = std::max<double>(hi[a], positions(f, 3 * j + a));
@@ -289,6 +308,23 @@ int DisplayUpAxis(const PoseMatrix& positions, int joints) {
     return best;
   }
   return 1;
+}
+
+bool IsStageRoot(const Motion& motion) {
+  const int n = motion.joint_count();
+  const PoseMatrix& p = motion.positions;
+  for (int j = 1; j < n; ++j) {
+    if (motion.skeleton.joints[j].parent != 0) continue;
+    double lo = 1e300, hi = 0;
+    for (Eigen::Index f = 0; f < p.rows(); ++f) {
+      const double d = (p.row(f).segment<3>(3 * j) - p.row(f).head<3>()).norm();
+      if (!std::isfinite(d)) continue;
+      lo = std::min(lo, d);
+      hi = std::max(hi, d);
+    }
+    if (hi > lo + std::max(1e-3, 0.01 * hi)) return true;
+  }
+  return false;
 }
 
 Status WritePicture(const PictureInput& in, const PictureOptions& o,

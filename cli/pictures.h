@@ -41,9 +41,16 @@ struct PictureOptions {
 Status WritePicture(const PictureInput& input, const PictureOptions& options,
                     const std::filesystem::path& out);
 
-// The up axis of a motion for display (0 x, 1 y, 2 z): the axis along which the first complete
-// frame's joints spread most (a standing body is taller than it is wide or deep).
-int DisplayUpAxis(const PoseMatrix& positions, int joints);
+// The up axis of a motion for display (0 x, 1 y, 2 z): Y for the skeleton formats (BVH and
+// ASF/AMC are Y-up by convention); for marker data the axis along which the first complete
+// frame's markers spread most (a standing body is taller than it is wide or deep).
+int DisplayUpAxis(const Motion& motion);
+
+// True when joint 0 is a stage root, not a body part: a link from it to one of its children
+// changes length over the motion (no bone does). The Bandai Namco files' joint_Root stays at the
+// stage origin while the Hips, a child with position channels, walk metres away. It is not drawn,
+// nor are the links to it.
+bool IsStageRoot(const Motion& motion);
 
 }  // namespace mocapdb::cli
 

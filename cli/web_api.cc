@@ -78,10 +78,14 @@ Result<json> ParseBody(std::string_view body) {
   return parsed;
 }
 
+// A stage root (pictures.h: IsStageRoot) is sent as a gap with its children as roots, so the
+// page neither draws a bone to the stage origin nor frames its camera around it.
 json PosesJson(const Motion& motion) {
+  const bool stage_root = IsStageRoot(motion);
   json joints = json::array();
   for (const Joint& joint : motion.skeleton.joints) {
-    joints.push_back({{"name", joint.name}, {"parent", joint.parent}});
+    joints.push_back(
+        {{"name", joint.name}, {"parent", stage_root && joint.parent == 0 ? -1 : joint.parent}});
   }
   // Millimetre-or-finer precision in any unit (cm, m, mm) keeps the JSON about half the size of
   // full float precision.
@@ -90,7 +94,7 @@ json PosesJson(const Motion& motion) {
   for (Eigen::Index f = 0; f < p.rows(); ++f) {
     for (Eigen::Index c = 0; c < p.cols(); ++c) {
       const float v = p(f, c);
-      if (std::isfinite(v)) {
+      if (std::isfinite(v) && !(stage_root && c < 3)) {
         positions.push_back(std::round(static_cast<double>(v) * 1e4) / 1e4);
       } else {
         positions.push_back(nullptr);
@@ -100,7 +104,8 @@ json PosesJson(const Motion& motion) {
   return {{"name", motion.name},
           {"fps", motion.frame_rate_hz},
           {"frames", motion.frame_count},
-          {"up", std::string(1, static_cast<char>('x' + DisplayUpAxis(p, motion.joint_count())))},
+          {"up", std::string(1, static_cast<char>('x' + DisplayUpAxis(motion)))},
+          {"stage_root", stage_root},
           {"joints", std::move(joints)},
           {"positions", std::move(positions)}};
 }

@@ -240,6 +240,32 @@ TEST_F(WebApiTest, UploadsAreParsedLimitedAndUsable) {
   EXPECT_THAT(r.body["error"].get<std::string>(), HasSubstr("no such upload"));
 }
 
+TEST_F(WebApiTest, RealClipPosesDropTheStageRoot) {
+  // Bandai Namco's joint_Root stays at the stage origin while the body walks 4 m away: it is
+  // sent as a gap and its child (Hips) as a root, so the page draws no bone to the origin.
+  const std::string file =
+      std::string(MOCAPDB_SHARED_DATA) + "/bandai-namco-1/data/dataset-1_walk_angry_001.bvh";
+  auto api = Api();
+  const cli::ApiResponse up = api->Upload(testing::ReadWholeFile(file), "walk.bvh");
+  ASSERT_EQ(up.status, 200) << up.body.dump();
+  const cli::ApiResponse r = api->UploadPoses(up.body["upload"].get<std::string>());
+  ASSERT_EQ(r.status, 200);
+  EXPECT_EQ(r.body["up"], "y");
+  EXPECT_EQ(r.body["stage_root"], true);
+  EXPECT_EQ(r.body["joints"][0]["name"], "joint_Root");
+  EXPECT_EQ(r.body["joints"][1]["name"], "Hips");
+  EXPECT_EQ(r.body["joints"][1]["parent"], -1);
+  EXPECT_EQ(r.body["joints"][2]["parent"], 1);
+  EXPECT_TRUE(r.body["positions"][0].is_null());
+  // Frame 0's Hips: the file's first position channels (7.09291, 90.954, -401.248).
+  EXPECT_NEAR(r.body["positions"][3].get<double>(), 7.0929, 1e-3);
+  EXPECT_NEAR(r.body["positions"][5].get<double>(), -401.248, 1e-3);
+  // The demo rig's root is its moving pelvis: kept.
+  const cli::ApiResponse demo = api->StoredPoses(Id("demo_walk_normal_001"));
+  EXPECT_EQ(demo.body["stage_root"], false);
+  EXPECT_EQ(demo.body["joints"][1]["parent"], 0);
+}
+
 TEST_F(WebApiTest, ImportNeedsWriteAndStoresTheUpload) {
   const std::string bvh = Bvh("demo_walk_big_002");
   {
