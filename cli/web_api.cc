@@ -110,6 +110,15 @@ json PosesJson(const Motion& motion) {
           {"positions", std::move(positions)}};
 }
 
+// Frames `frames` ("A:B"; empty: all) of `clip`, and where they start in it.
+Result<Motion> CutFrames(const Motion& clip, const std::string& frames, int* first_frame) {
+  *first_frame = 0;
+  if (frames.empty()) return clip;
+  MOCAPDB_ASSIGN_OR_RETURN(auto range, ParseFrameRange(frames, clip.frame_count));
+  *first_frame = range.first;
+  return SliceFrames(clip, range.first, range.second);
+}
+
 int HttpStatusFor(StatusCode code) {
   switch (code) {
     case StatusCode::kOk:
@@ -349,15 +358,9 @@ ApiResponse WebApi::Query(std::string_view body) {
   } else if (!upload.empty()) {
     const UploadEntry* entry = FindUpload(upload);
     if (entry == nullptr) return Error(404, "upload " + upload + ": no such upload");
-    mocapdb::Motion clip = entry->motion;
-    if (!frames.empty()) {
-      Result<std::pair<int, int>> range = ParseFrameRange(frames, clip.frame_count);
-      if (!range.ok()) return ErrorResponse(range.status());
-      Result<mocapdb::Motion> cut = SliceFrames(clip, range->first, range->second);
-      if (!cut.ok()) return ErrorResponse(cut.status());
-      first_frame = range->first;
-      clip = std::move(cut).value();
-    }
+    Result<mocapdb::Motion> cut = CutFrames(entry->motion, frames, &first_frame);
+    if (!cut.ok()) return ErrorResponse(cut.status());
+    const mocapdb::Motion& clip = *cut;
     query_json = {{"upload", upload},
                   {"name", clip.name},
                   {"first_frame", first_frame},
@@ -427,15 +430,9 @@ ApiResponse WebApi::Compare(std::string_view body) {
     } else {
       return Error(400, "\"query\" must be {\"id\": N} or {\"upload\": \"u1\"}");
     }
-    if (!frames.empty()) {
-      Result<std::pair<int, int>> range = ParseFrameRange(frames, clip.frame_count);
-      if (!range.ok()) return ErrorResponse(range.status());
-      Result<mocapdb::Motion> cut = SliceFrames(clip, range->first, range->second);
-      if (!cut.ok()) return ErrorResponse(cut.status());
-      first_frame = range->first;
-      clip = std::move(cut).value();
-    }
-    Result<engine::Prepared> prepared = session_.PrepareClip(clip);
+    Result<mocapdb::Motion> cut = CutFrames(clip, frames, &first_frame);
+    if (!cut.ok()) return ErrorResponse(cut.status());
+    Result<engine::Prepared> prepared = session_.PrepareClip(*cut);
     if (!prepared.ok()) return ErrorResponse(prepared.status());
     query = std::make_shared<const engine::Prepared>(std::move(prepared).value());
   }

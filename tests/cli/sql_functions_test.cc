@@ -95,14 +95,7 @@ class SqlFunctionsTest : public ::testing::Test {
     return rows;
   }
 
-  Result<sql::SearchSession> Session() {
-    OpenOptions options;
-    options.read_only = true;
-    MOCAPDB_ASSIGN_OR_RETURN(Archive archive, Archive::Open(path_, options));
-    sql::SessionOptions session;
-    session.writable = false;
-    return sql::SearchSession::Open(std::move(archive), session);
-  }
+  Result<sql::SearchSession> Session() { return testing::OpenReadOnlySession(path_); }
 
   int64_t Id(const std::string& name) const { return ids_.at(name); }
 

@@ -41,14 +41,7 @@ class WebApiTest : public ::testing::Test {
     EXPECT_TRUE(api.ok()) << api.status().ToString();
     return api.ok() ? std::move(api).value() : nullptr;
   }
-  Result<sql::SearchSession> Session() {
-    OpenOptions options;
-    options.read_only = true;
-    MOCAPDB_ASSIGN_OR_RETURN(Archive archive, Archive::Open(path_, options));
-    sql::SessionOptions session;
-    session.writable = false;
-    return sql::SearchSession::Open(std::move(archive), session);
-  }
+  Result<sql::SearchSession> Session() { return testing::OpenReadOnlySession(path_); }
   int64_t Id(const std::string& name) const { return archive_.ids.at(name); }
   std::string Bvh(const std::string& name) const {
     for (const cli::DemoMotion& d : *demo_) {

@@ -17,6 +17,7 @@
 #include "cli/demo_motions.h"
 #include "engine/prepared_codec.h"
 #include "sql/configuration.h"
+#include "sql/search_session.h"
 #include "storage/archive.h"
 #include "tests/testing/status_matchers.h"
 
@@ -48,6 +49,16 @@ inline void WriteDemoArchive(const std::filesystem::path& path,
     out->ids[m.name] = put.id;
     MOCAPDB_ASSERT_OK_AND_ASSIGN(out->prepared[put.id], engine::DecodePrepared(p.row.sequences));
   }
+}
+
+// A read-only search session on the archive at `path`.
+inline Result<sql::SearchSession> OpenReadOnlySession(const std::filesystem::path& path) {
+  OpenOptions options;
+  options.read_only = true;
+  MOCAPDB_ASSIGN_OR_RETURN(Archive archive, Archive::Open(path, options));
+  sql::SessionOptions session;
+  session.writable = false;
+  return sql::SearchSession::Open(std::move(archive), session);
 }
 
 }  // namespace mocapdb::testing

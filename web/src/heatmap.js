@@ -6,6 +6,8 @@
 // Colours: bright = alike for both kinds (a distance matrix is flipped), so the path runs
 // along the bright valley either way.
 
+import { prepareCanvas } from './canvas.js';
+
 const kViridis = [
   [0.0, [68, 1, 84]],
   [0.25, [59, 82, 139]],
@@ -146,15 +148,9 @@ export class HeatMap {
 
   draw() {
     const canvas = this.canvas;
-    const ratio = window.devicePixelRatio || 1;
-    const width = canvas.clientWidth;
-    const height = canvas.clientHeight;
-    if (!width || !height) return;
-    if (canvas.width !== Math.round(width * ratio)) canvas.width = Math.round(width * ratio);
-    if (canvas.height !== Math.round(height * ratio)) canvas.height = Math.round(height * ratio);
-    const g = canvas.getContext('2d');
-    g.setTransform(ratio, 0, 0, ratio, 0, 0);
-    g.clearRect(0, 0, width, height);
+    const prepared = prepareCanvas(canvas);
+    if (!prepared) return;
+    const { g, width, height, ratio } = prepared;
     if (!this.matrix || !this.colours) return;
     const left = 40, top = 8, right = 8, bottom = 30;
     const plot = { x: left, y: top, w: width - left - right, h: height - top - bottom };

@@ -2,6 +2,8 @@
 // (start_frame..end_frame, inclusive) as a band, and the frame on screen as a cursor. A click
 // reports the frame under the pointer so the page can seek there.
 
+import { prepareCanvas } from './canvas.js';
+
 export class Timeline {
   constructor(canvas, { color = '#c0392b', onSeek } = {}) {
     this.canvas = canvas;
@@ -42,15 +44,9 @@ export class Timeline {
 
   draw() {
     const canvas = this.canvas;
-    const ratio = window.devicePixelRatio || 1;
-    const width = canvas.clientWidth;
-    const height = canvas.clientHeight;
-    if (!width || !height) return;
-    if (canvas.width !== Math.round(width * ratio)) canvas.width = Math.round(width * ratio);
-    if (canvas.height !== Math.round(height * ratio)) canvas.height = Math.round(height * ratio);
-    const g = canvas.getContext('2d');
-    g.setTransform(ratio, 0, 0, ratio, 0, 0);
-    g.clearRect(0, 0, width, height);
+    const prepared = prepareCanvas(canvas);
+    if (!prepared) return;
+    const { g, width, height } = prepared;
     if (!this.frames) return;
     const pad = this.pad();
     const span = width - 2 * pad;
