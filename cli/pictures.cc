@@ -4,6 +4,7 @@
 
 #include <cairo-svg.h>
 #include <cairo.h>
+#include <fontconfig/fontconfig.h>
 
 #include <algorithm>
 #include <array>
@@ -288,6 +289,11 @@ void DrawScene(cairo_t* cr, const PictureInput& in, const PictureOptions& o, dou
 }
 
 }  // namespace
+
+void ReleasePictureCaches() {
+  cairo_debug_reset_static_data();
+  FcFini();
+}
 
 int DisplayUpAxis(const Motion& motion) {
   if (motion.format == "bvh" || motion.format == "asf/amc") return 1;

@@ -41,6 +41,10 @@ struct PictureOptions {
 Status WritePicture(const PictureInput& input, const PictureOptions& options,
                     const std::filesystem::path& out);
 
+// Frees cairo's and fontconfig's process-wide caches (fonts loaded for the pictures' text), so
+// that a leak checker sees a clean exit. Call once no picture is being drawn on any thread.
+void ReleasePictureCaches();
+
 // The up axis of a motion for display (0 x, 1 y, 2 z): Y for the skeleton formats (BVH and
 // ASF/AMC are Y-up by convention); for marker data the axis along which the first complete
 // frame's markers spread most (a standing body is taller than it is wide or deep).

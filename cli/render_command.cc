@@ -135,6 +135,7 @@ int RunRender(const RenderOptions& options) {
   picture.pose_count = options.poses;
   picture.width = options.width;
   Status written = WritePicture(input, picture, out);
+  ReleasePictureCaches();
   if (!written.ok()) return Fail(written);
   return kExitOk;
 }
