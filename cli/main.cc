@@ -195,9 +195,9 @@ int Main(int argc, char** argv) {
       ->add_option("--slide", query_opts.slide,
                    "With --partial: the paper's sliding window with this slide (frames)")
       ->check(CLI::PositiveNumber);
-  CLI::Option* candidates =
-      query->add_option("--candidates", query_opts.candidates,
-                        "Coarse-index candidates to rerank (default max(10k, 100))");
+  CLI::Option* candidates = query->add_option(
+      "--candidates", query_opts.candidates,
+      "Coarse-index candidates to rerank (default max(10k, 100, 2.5 sqrt(motions)))");
   CLI::Option* exact = query->add_flag(
       "--exact", query_opts.exact, "Skip the coarse index: rerank every motion passing --where");
   candidates->excludes(exact);

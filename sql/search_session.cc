@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <map>
 #include <unordered_set>
 #include <utility>
@@ -269,6 +270,12 @@ Result<std::vector<std::shared_ptr<const engine::Prepared>>> SearchSession::Sequ
   return out;
 }
 
+int DefaultCandidates(int k, size_t layout_motions) {
+  const int by_size = static_cast<int>(
+      std::ceil(kCandidatesPerSqrtMotion * std::sqrt(static_cast<double>(layout_motions))));
+  return std::max({kCandidatesFloor, kCandidatesPerK * k, by_size});
+}
+
 Result<SearchResult> SearchSession::Query(const Motion& clip, const QueryOptions& options,
                                           int64_t exclude_id) {
   const auto start = Clock::now();
@@ -436,9 +443,8 @@ Result<SearchResult> SearchSession::Run(const engine::Prepared& query, const Que
   if (options.partial || options.exact || passed.size() <= all_limit) {
     candidates = std::move(passed);
   } else {
-    const int want = options.candidates > 0
-                         ? options.candidates
-                         : std::max(kCandidatesFloor, kCandidatesPerK * options.k);
+    const int want = options.candidates > 0 ? options.candidates
+                                            : DefaultCandidates(options.k, layout_ids->size());
     const Eigen::VectorXf summary = engine::SummaryVector(query.poses, current_.config.summary);
     std::unordered_set<int64_t> keep;
     if (filtered) keep.insert(passed.begin(), passed.end());

@@ -18,7 +18,8 @@
 //   any motion lacks the current configuration's row. Reindex() fills the gaps.
 // - The small-filter threshold max(4k, 64): below it a rerank of every passing motion costs a
 //   few milliseconds (bench/sql/query_bench.cc), so the coarse filter could only lose recall.
-//   Default candidates max(10k, 100): recall@10 = 1.0 on the Bandai archive for every measure.
+//   Default candidates max(10k, 100, 2.5 sqrt(motions)) (DefaultCandidates): recall@10 = 1.0 on
+//   the Bandai archive for every measure, >= 0.96 on perturbed archives of 10k and 100k.
 // - Partial queries do not use the whole-motion summaries (a summary of a 1-second piece says
 //   nothing about where it sits in a long motion): they scan every motion passing the filter with
 //   the subsequence alignment (or the sliding window), on all cores. bench/sql/query_bench.cc
@@ -66,8 +67,17 @@ namespace mocapdb::sql {
 // Documented thresholds of the pipeline (see the file comment).
 inline constexpr int kAllMotionsFloor = 64;  // filters leaving <= max(4k, 64): rerank all
 inline constexpr int kAllMotionsPerK = 4;
-inline constexpr int kCandidatesFloor = 100;  // default candidates: max(10k, 100)
+inline constexpr int kCandidatesFloor = 100;  // default candidates: see DefaultCandidates
 inline constexpr int kCandidatesPerK = 10;
+inline constexpr double kCandidatesPerSqrtMotion = 2.5;
+
+// The coarse candidates a top-k query scores when QueryOptions::candidates is 0:
+// max(100, 10 k, ceil(2.5 sqrt(motions of the query's layout))). The square-root term grows the
+// pool with the archive: bench/sql/growing_archive_bench's perturbed Bandai archives measured
+// recall@10 0.993 / 0.997 with 100 / 200 candidates at 10,000 motions and 0.873 / 0.930 / 0.960
+// with 100 / 400 / 800 at 100,000 (README, Scale), so 250 and 791 candidates there; the rerank
+// cost (about 0.05-0.1 ms per candidate) grows with the square root of the archive.
+int DefaultCandidates(int k, size_t layout_motions);
 
 struct SessionOptions {
   // The coarse index's search parameters (not part of the configuration). Defaults measured in
@@ -92,7 +102,7 @@ struct QueryOptions {
   std::string where;     // SQL filter as for `list --where`; blank = every motion
   bool partial = false;  // best segment of each motion (motions shorter than the query skip)
   engine::PartialOptions partial_options;  // mode (default subsequence) and slide
-  int candidates = 0;                      // coarse candidates; 0 = max(10k, 100); >= 0
+  int candidates = 0;                      // coarse candidates; 0 = DefaultCandidates; >= 0
   bool exact = false;      // skip the coarse filter: rerank every motion passing the filter
   bool want_path = false;  // alignment paths in the hits
   int threads = 0;         // 0 = all cores

@@ -36,7 +36,9 @@
 // Usage: growing_archive_bench [--sizes=1000,10000,100000] [--queries=100] [--seed=1]
 //          [--dir=/tmp/mocapdb_growbench] [--budget-min=25] [--partial=1000]
 //          [--partial-queries=100] [--slow-queries=100] [--all-measures-at=10000]
-//          [--stream-exact-above=50000] [--keep]
+//          [--stream-exact-above=50000] [--candidates-sweep=100,300,1000] [--keep]
+// --candidates-sweep reruns the top-10 A-LTK queries with each candidate count and prints its
+// recall@10 and latency (how the default should grow with the archive).
 // --budget-min caps the wall time of one size's import: the archive stops growing there and the
 // table says how far it got. --keep leaves the archive files in --dir.
 #include <time.h>
@@ -100,8 +102,21 @@ struct Args {
   int slow_queries = 100;
   int all_measures_at = 10000;
   int stream_exact_above = 50000;
+  std::vector<int> candidates_sweep;
   bool keep = false;
 };
+
+// "1,20,300" -> {1, 20, 300}.
+std::vector<int> ParseIntList(const std::string& text) {
+  std::vector<int> out;
+  size_t at = 0;
+  while (at < text.size()) {
+    const size_t comma = text.find(',', at);
+    out.push_back(std::atoi(text.substr(at, comma - at).c_str()));
+    at = comma == std::string::npos ? text.size() : comma + 1;
+  }
+  return out;
+}
 
 double CpuSeconds() {
   timespec ts;
@@ -536,6 +551,15 @@ SizeRow MeasureSize(const fs::path& path, int64_t motions, const ImportStats& im
       row.recall = recall;
       row.precision = ContentPrecision(&*session, queries, warm.hits);
       std::printf("  content precision@10 (coarse): %.3f\n", row.precision);
+      for (int c : args.candidates_sweep) {
+        sql::QueryOptions swept = coarse;
+        swept.candidates = c;
+        const QueryRun run = RunQueries(&*session, queries, swept, limit);
+        std::printf(
+            "  candidates %5d: recall@10 %.3f, scored %.0f, wall %.1f ms, CPU %.1f ms "
+            "(medians, warm)\n",
+            c, RecallAt(truth, run.hits), run.candidates, Median(run.wall_ms), Median(run.cpu_ms));
+      }
     }
   }
   row.rss_mb = RssMb();
@@ -720,13 +744,7 @@ Args ParseArgs(int argc, char** argv) {
       return std::nullopt;
     };
     if (auto v = value("--sizes")) {
-      args.sizes.clear();
-      size_t at = 0;
-      while (at < v->size()) {
-        const size_t comma = v->find(',', at);
-        args.sizes.push_back(std::atoi(v->substr(at, comma - at).c_str()));
-        at = comma == std::string::npos ? v->size() : comma + 1;
-      }
+      args.sizes = ParseIntList(*v);
     } else if (auto v = value("--queries")) {
       args.queries = std::atoi(v->c_str());
     } else if (auto v = value("--seed")) {
@@ -745,6 +763,8 @@ Args ParseArgs(int argc, char** argv) {
       args.all_measures_at = std::atoi(v->c_str());
     } else if (auto v = value("--stream-exact-above")) {
       args.stream_exact_above = std::atoi(v->c_str());
+    } else if (auto v = value("--candidates-sweep")) {
+      args.candidates_sweep = ParseIntList(*v);
     } else if (a == "--keep") {
       args.keep = true;
     } else {

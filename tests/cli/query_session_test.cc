@@ -479,5 +479,14 @@ TEST_F(QuerySessionTest, SequenceCacheStaysWithinItsBudget) {
   EXPECT_EQ(empty.cached_bytes(), 0u);
 }
 
+TEST(DefaultCandidatesTest, GrowsWithTheSquareRootOfTheArchive) {
+  EXPECT_EQ(sql::DefaultCandidates(10, 174), 100);   // the floor
+  EXPECT_EQ(sql::DefaultCandidates(10, 1000), 100);  // 2.5 sqrt(1000) = 79.1
+  EXPECT_EQ(sql::DefaultCandidates(10, 10000), 250);
+  EXPECT_EQ(sql::DefaultCandidates(10, 100000), 791);  // 790.6, rounded up
+  EXPECT_EQ(sql::DefaultCandidates(50, 1000), 500);    // 10 per result
+  EXPECT_EQ(sql::DefaultCandidates(1, 0), 100);
+}
+
 }  // namespace
 }  // namespace mocapdb
