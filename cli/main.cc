@@ -61,6 +61,19 @@ void AddPrepareFlags(CLI::App* cmd, mocapdb::cli::PrepareFlags* f) {
   cmd->add_option("--trajectory-weight", f->trajectory_weight,
                   "Append the pelvis velocity in the body's heading frame with this weight")
       ->group(group);
+  cmd->add_option("--clip-heading", f->clip_heading,
+                  "1: turn each clip about the vertical to face forward by its mean heading; 0 no")
+      ->group(group)
+      ->check(CLI::Range(0, 1));
+  cmd->add_option("--speed-weight", f->speed_weight,
+                  "Append the head, wrist and ankle speeds with this weight (0 = none)")
+      ->group(group);
+  cmd->add_option("--hands-weight", f->hands_weight,
+                  "Append the wrists (from the chest) and head in the body's frame, this weight")
+      ->group(group);
+  cmd->add_option("--relation-weight", f->relation_weight,
+                  "Append hand-hand and hand-head distances and hand heights, this weight")
+      ->group(group);
   cmd->add_flag("--canonical", f->canonical,
                 "Compare on the 19 canonical joints, so that rigs that map to them compare")
       ->group(group);

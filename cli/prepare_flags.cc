@@ -129,7 +129,10 @@ Result<engine::PrepareOptions> ToPrepareOptions(const PrepareFlags& flags) {
   const std::pair<const char*, double> weights[] = {
       {"--arm-weight", flags.arm_weight},
       {"--velocity-weight", flags.velocity_weight},
-      {"--trajectory-weight", flags.trajectory_weight}};
+      {"--trajectory-weight", flags.trajectory_weight},
+      {"--speed-weight", flags.speed_weight},
+      {"--hands-weight", flags.hands_weight},
+      {"--relation-weight", flags.relation_weight}};
   for (const auto& [name, w] : weights) {
     if (!std::isfinite(w) || w > 1000) {
       return Status::InvalidArgument(std::string(name) + " " + std::to_string(w),
@@ -140,6 +143,10 @@ Result<engine::PrepareOptions> ToPrepareOptions(const PrepareFlags& flags) {
   if (flags.center >= 0) options.center = static_cast<engine::CenterMode>(flags.center);
   if (flags.velocity_weight >= 0) options.velocity_weight = flags.velocity_weight;
   if (flags.trajectory_weight >= 0) options.trajectory_weight = flags.trajectory_weight;
+  if (flags.clip_heading >= 0) options.clip_heading = flags.clip_heading == 1;
+  if (flags.speed_weight >= 0) options.speed_weight = flags.speed_weight;
+  if (flags.hands_weight >= 0) options.hands_weight = flags.hands_weight;
+  if (flags.relation_weight >= 0) options.relation_weight = flags.relation_weight;
   if (flags.canonical) options.canonical = true;
   if (!flags.gaps.empty()) {
     Result<engine::GapFill> gaps = engine::ParseGapFill(flags.gaps);

@@ -35,6 +35,10 @@ struct PrepareFlags {
   int center = -1;             // 0 none, 1 the clip's mean pose, 2 its first frame; < 0: preset's
   double velocity_weight = -1;    // >= 0: weight of appended joint velocities (0 = none)
   double trajectory_weight = -1;  // >= 0: weight of the appended root trajectory (0 = none)
+  int clip_heading = -1;          // 0/1: turn each clip to face forward by its mean heading
+  double speed_weight = -1;       // >= 0: weight of the head, wrist and ankle speeds (0 = none)
+  double hands_weight = -1;       // >= 0: weight of the hands in the body's frame (0 = none)
+  double relation_weight = -1;    // >= 0: weight of the hand distances and heights (0 = none)
   bool canonical = false;         // compare on the canonical joints (cross-rig)
   std::string gaps;               // "", "interpolate" (default) or "reject"
   std::string joint_map;          // "" or a user rig table file (JSON); implies canonical

@@ -8,17 +8,22 @@
 #include <string>
 #include <system_error>
 
+#include "engine/body_features.h"
+
 namespace mocapdb::engine {
 namespace {
 
 constexpr char kPlace[] = "prepare";
 constexpr char kKeyPlace[] = "prepare options key";
-constexpr int kKeyVersion = 3;
+constexpr int kKeyVersion = 4;
 // Fields added by version 2; a version 1 key lacks them and gets the values of PositionsPreset.
 constexpr std::string_view kVersion2Fields[] = {"arm_weight", "center", "velocity_weight",
                                                 "trajectory_weight"};
 // Fields added by version 3; version 1 and 2 keys lack them and get their defaults.
 constexpr std::string_view kVersion3Fields[] = {"canonical", "gaps", "rig_tables"};
+// Fields added by version 4; older keys lack them and get the values that reproduce version 3.
+constexpr std::string_view kVersion4Fields[] = {"clip_heading", "speed_weight", "hands_weight",
+                                                "relation_weight"};
 
 // ----- key text -----
 
@@ -215,8 +220,11 @@ Result<PoseMatrix> Extend(const Skeleton& skeleton, const PoseMatrix& positions,
   }
   const Eigen::Index frames = poses.rows();
   const Eigen::Index d = poses.cols();
-  const Eigen::Index extra =
-      (options.velocity_weight > 0 ? d : 0) + (options.trajectory_weight > 0 ? 3 : 0);
+  const Eigen::Index extra = (options.velocity_weight > 0 ? d : 0) +
+                             (options.trajectory_weight > 0 ? 3 : 0) +
+                             (options.speed_weight > 0 ? kEffectorSpeedColumns : 0) +
+                             (options.hands_weight > 0 ? kHandsInBodyFrameColumns : 0) +
+                             (options.relation_weight > 0 ? kBodyRelationColumns : 0);
   if (extra == 0) return poses;
   PoseMatrix out(frames, d + extra);
   out.leftCols(d) = poses;
@@ -252,6 +260,39 @@ Result<PoseMatrix> Extend(const Skeleton& skeleton, const PoseMatrix& positions,
       if (before > 0) scale *= scaled.norm() / before;
     }
     out.middleCols(col, 3) = scale * root;
+    col += 3;
+  }
+  // The body-frame columns, in the positions' units (times 1 / height with body_scale).
+  float unit = 1.0f;
+  if (options.normalize.body_scale &&
+      (options.speed_weight > 0 || options.hands_weight > 0 || options.relation_weight > 0)) {
+    NormalizeOptions only_scale;
+    only_scale.root_relative = false;
+    only_scale.body_scale = true;
+    only_scale.up_axis = options.normalize.up_axis;
+    std::vector<int> all(static_cast<size_t>(skeleton.joint_count()));
+    for (size_t j = 0; j < all.size(); ++j) all[j] = static_cast<int>(j);
+    const PoseMatrix first = positions.topRows(1);
+    MOCAPDB_ASSIGN_OR_RETURN(PoseMatrix scaled,
+                             Normalize(skeleton, first, rate_hz, all, only_scale));
+    const float before = first.norm();
+    if (before > 0) unit = scaled.norm() / before;
+  }
+  const int up = options.normalize.up_axis;
+  if (options.speed_weight > 0) {
+    MOCAPDB_ASSIGN_OR_RETURN(PoseMatrix v, EffectorSpeeds(skeleton, positions, rate_hz, up));
+    out.middleCols(col, v.cols()) = static_cast<float>(options.speed_weight) * unit * v;
+    col += v.cols();
+  }
+  if (options.hands_weight > 0) {
+    MOCAPDB_ASSIGN_OR_RETURN(PoseMatrix v, HandsInBodyFrame(skeleton, positions, up));
+    out.middleCols(col, v.cols()) = static_cast<float>(options.hands_weight) * unit * v;
+    col += v.cols();
+  }
+  if (options.relation_weight > 0) {
+    MOCAPDB_ASSIGN_OR_RETURN(PoseMatrix v, BodyRelations(skeleton, positions, up));
+    out.middleCols(col, v.cols()) = static_cast<float>(options.relation_weight) * unit * v;
+    col += v.cols();
   }
   return out;
 }
@@ -271,6 +312,10 @@ PrepareOptions PositionsPreset() {
   o.center = CenterMode::kNone;
   o.velocity_weight = 0;
   o.trajectory_weight = 0;
+  o.clip_heading = false;
+  o.speed_weight = 0;
+  o.hands_weight = 0;
+  o.relation_weight = 0;
   return o;
 }
 
@@ -291,6 +336,10 @@ PrepareOptions PaperPreset() {
   o.center = CenterMode::kNone;
   o.velocity_weight = 0;
   o.trajectory_weight = 0;
+  o.clip_heading = false;
+  o.speed_weight = 0;
+  o.hands_weight = 0;
+  o.relation_weight = 0;
   return o;
 }
 
@@ -302,9 +351,12 @@ std::string PrepareOptionsKey(const PrepareOptions& o) {
   }
   const auto flag = [](bool b) { return b ? "1" : "0"; };
   // Version 2 text while the version 3 fields have their defaults (stored keys keep their text).
-  const bool v3 = o.canonical || o.gaps != GapFill::kInterpolate || !o.rig_tables.empty();
+  // Version 3 text while the version 4 fields have their off values, likewise.
+  const bool v4 =
+      o.clip_heading || o.speed_weight != 0 || o.hands_weight != 0 || o.relation_weight != 0;
+  const bool v3 = v4 || o.canonical || o.gaps != GapFill::kInterpolate || !o.rig_tables.empty();
   std::string key;
-  key += "version=" + std::to_string(v3 ? kKeyVersion : 2);
+  key += "version=" + std::to_string(v4 ? 4 : v3 ? 3 : 2);
   key += ";joints=" + std::string(JointGroupName(o.joints.group));
   key += ";names=" + names;
   key += std::string(";root_relative=") + flag(o.normalize.root_relative);
@@ -326,6 +378,12 @@ std::string PrepareOptionsKey(const PrepareOptions& o) {
     key += std::string(";canonical=") + flag(o.canonical);
     key += ";gaps=" + std::to_string(static_cast<int>(o.gaps));
     key += ";rig_tables=" + RigTablesText(o.rig_tables);
+  }
+  if (v4) {
+    key += std::string(";clip_heading=") + flag(o.clip_heading);
+    key += ";speed_weight=" + FormatDouble(o.speed_weight);
+    key += ";hands_weight=" + FormatDouble(o.hands_weight);
+    key += ";relation_weight=" + FormatDouble(o.relation_weight);
   }
   return key;
 }
@@ -366,6 +424,8 @@ Result<PrepareOptions> ParsePrepareOptionsKey(std::string_view key) {
     expected.insert(expected.end(), std::begin(kVersion2Fields), std::end(kVersion2Fields));
   if (version >= 3)
     expected.insert(expected.end(), std::begin(kVersion3Fields), std::end(kVersion3Fields));
+  if (version >= 4)
+    expected.insert(expected.end(), std::begin(kVersion4Fields), std::end(kVersion4Fields));
   for (const auto& [name, value] : fields) {
     if (std::find(expected.begin(), expected.end(), name) == expected.end()) {
       return Status::InvalidArgument(kKeyPlace, "unknown field '" + name + "'");
@@ -429,6 +489,13 @@ Result<PrepareOptions> ParsePrepareOptionsKey(std::string_view key) {
     o.gaps = static_cast<GapFill>(gaps);
     MOCAPDB_ASSIGN_OR_RETURN(o.rig_tables, ParseRigTablesText(get("rig_tables")));
   }
+  if (version >= 4) {
+    MOCAPDB_ASSIGN_OR_RETURN(o.clip_heading, ParseBool("clip_heading", get("clip_heading")));
+    MOCAPDB_ASSIGN_OR_RETURN(o.speed_weight, ParseDouble("speed_weight", get("speed_weight")));
+    MOCAPDB_ASSIGN_OR_RETURN(o.hands_weight, ParseDouble("hands_weight", get("hands_weight")));
+    MOCAPDB_ASSIGN_OR_RETURN(o.relation_weight,
+                             ParseDouble("relation_weight", get("relation_weight")));
+  }
   Status valid = ValidatePrepareOptions(o);
   if (!valid.ok()) return valid.WithContext(kKeyPlace);
   return o;
@@ -458,7 +525,10 @@ Status ValidatePrepareOptions(const PrepareOptions& options) {
   const std::pair<const char*, double> weights[] = {
       {"arm_weight", options.arm_weight},
       {"velocity_weight", options.velocity_weight},
-      {"trajectory_weight", options.trajectory_weight}};
+      {"trajectory_weight", options.trajectory_weight},
+      {"speed_weight", options.speed_weight},
+      {"hands_weight", options.hands_weight},
+      {"relation_weight", options.relation_weight}};
   for (const auto& [name, w] : weights) {
     if (!WeightOk(w)) {
       return Status::InvalidArgument(
@@ -522,6 +592,12 @@ Result<Prepared> Prepare(const Skeleton& rig_skeleton, const PoseMatrix& rig_pos
       if (r >= 0) used.push_back(r);
     }
   }
+  if (options.clip_heading || options.speed_weight > 0 || options.hands_weight > 0 ||
+      options.relation_weight > 0) {
+    const std::vector<int> body = BodyFeatureJoints(skeleton);
+    used.insert(used.end(), body.begin(), body.end());
+    if (options.clip_heading) used.push_back(FindPelvis(skeleton, *input));
+  }
   std::sort(used.begin(), used.end());
   used.erase(std::unique(used.begin(), used.end()), used.end());
   PoseMatrix filled;
@@ -531,8 +607,15 @@ Result<Prepared> Prepare(const Skeleton& rig_skeleton, const PoseMatrix& rig_pos
     if (!count.ok()) return count.status().WithContext(kPlace);
     input = &filled;
   }
+  MOCAPDB_RETURN_IF_ERROR(CheckFinite(skeleton, *input, used));
+  PoseMatrix turned;
+  if (options.clip_heading) {
+    Result<PoseMatrix> r = ClipHeadingRotated(skeleton, *input, options.normalize.up_axis);
+    if (!r.ok()) return r.status().WithContext(kPlace);
+    turned = std::move(r).value();
+    input = &turned;
+  }
   const PoseMatrix& positions = *input;
-  MOCAPDB_RETURN_IF_ERROR(CheckFinite(skeleton, positions, used));
 
   // Resample first (Normalize would do it too), so the extensions see the same frames.
   const double rate_hz =

@@ -81,6 +81,24 @@ struct PrepareOptions {
   // measured best with arm_weight 2 (it fixes most run/walk confusions; README.md).
   double trajectory_weight = 1;
 
+  // --- Body-frame columns (key version 4; body_features.h). Each default reproduces version
+  // 3. ---
+  // Measured on the Bandai clips, none of them beats the default (README.md "Accuracy"): they
+  // stay as options so that those measurements can be repeated.
+  // Turn the whole clip about the up axis so that its mean heading faces forward
+  // (ClipHeadingRotated), before everything else. Default off (measured to hurt: the captures'
+  // facing direction is informative, walk-right vs walk). Cost: O(frames * joints).
+  bool clip_heading = false;
+  // > 0: append the speeds of the head, wrists and ankles (EffectorSpeeds, units/s) times this
+  // weight: 5 more columns. 0 = none. Must be finite and >= 0. Cost: O(frames).
+  double speed_weight = 0;
+  // > 0: append the wrists relative to the chest and the head relative to the pelvis in the
+  // body's heading frame (HandsInBodyFrame) times this weight: 9 more columns. 0 = none.
+  double hands_weight = 0;
+  // > 0: append the wrist-wrist and wrist-head distances and the wrists' heights over the head
+  // (BodyRelations) times this weight: 5 more columns. 0 = none.
+  double relation_weight = 0;
+
   // --- Mixed rigs (key version 3, issue 6). Each default reproduces version 2. ---
   // Compare on the canonical skeleton (canonical_skeleton.h): the positions of the 19 canonical
   // joints are picked first (MapToCanonical with rig_tables), then everything above applies to
@@ -119,7 +137,10 @@ PrepareOptions PositionsPreset();
 // byte for byte as before those fields existed, so stored keys keep their text; otherwise
 // "version=3;...;trajectory_weight=1;canonical=1;gaps=0;rig_tables=" follows, where rig_tables
 // is "rig:canonical+joint+canonical+joint..." per table, tables joined by ',', each part
-// percent-encoded ('%', ',', ';', '=', ':', '+', '|' and control bytes).
+// percent-encoded ('%', ',', ';', '=', ':', '+', '|' and control bytes). Likewise options whose
+// version 4 fields (clip_heading, speed_weight, hands_weight, relation_weight) are off are
+// written as version 3 (or 2), byte for byte; otherwise "version=4;...;rig_tables=;
+// clip_heading=0;speed_weight=0.5;hands_weight=0;relation_weight=0".
 // Equal options give equal text; numbers use the shortest text that reads back exactly; joint
 // names are joined by ',' with '%', ',', ';', '=' and control bytes percent-encoded. Persistent:
 // stored in archives, so fields are only ever added (with a new version).
@@ -129,7 +150,8 @@ std::string PrepareOptionsKey(const PrepareOptions& options);
 // field of the key's version must appear exactly once. Version 1 keys (without arm_weight,
 // center, velocity_weight, trajectory_weight) still parse, with those fields at the values
 // that reproduce version 1's preparation (1, kNone, 0, 0); version 1 and 2 keys give the
-// version 3 fields their defaults (canonical off, kInterpolate, no tables). InvalidArgument
+// version 3 fields their defaults (canonical off, kInterpolate, no tables), and keys of versions
+// 1 to 3 give the version 4 fields their off values (no clip heading, weights 0). InvalidArgument
 // "prepare options key:
 // ..." naming the field for a missing, repeated or unknown field, a bad value or an unsupported
 // version.
@@ -160,8 +182,10 @@ const FeatureSequence& SequenceFor(const Prepared& prepared, Measure measure);
 // hips), "frame 12, joint Head: NaN"; with kInterpolate, such a joint with no valid frame
 // ("gaps: joint X has no valid frame ..."); inf in such a joint (either policy); face_forward
 // without hips or shoulders; body_scale with zero height.
-// NotFound from ResolveJoints; trajectory_weight > 0 without hips or shoulders. Edge cases: 1 frame
-// is valid and gives 1-row sequences. Frames: poses.frames = 0..n-1, features.frames = the
+// NotFound from ResolveJoints; trajectory_weight > 0 or clip_heading without hips or shoulders
+// (InvalidArgument); speed_weight, hands_weight or relation_weight > 0 on a rig without a
+// complete canonical mapping (NotFound "body features: canonical skeleton: ..."). Edge cases: 1
+// frame is valid and gives 1-row sequences. Frames: poses.frames = 0..n-1, features.frames = the
 // keypoints, both in the motion's original frames; after resampling, in frames of the new rate
 // (frame_rate_hz and source_frames of both sequences say which). Norms are computed. Cost: O(frames
 // * D * (2t+1)). Stateless, thread-safe.

@@ -50,6 +50,27 @@ TEST(PrepareFlagsTest, ExtensionFlagsOverrideThePreset) {
   EXPECT_EQ(d.arm_weight, engine::PrepareOptions{}.arm_weight);
 }
 
+TEST(PrepareFlagsTest, BodyFeatureFlags) {
+  PrepareFlags f;
+  f.clip_heading = 1;
+  f.speed_weight = 0.1;
+  f.hands_weight = 2;
+  f.relation_weight = 0.5;
+  MOCAPDB_ASSERT_OK_AND_ASSIGN(engine::PrepareOptions o, ToPrepareOptions(f));
+  EXPECT_TRUE(o.clip_heading);
+  EXPECT_EQ(o.speed_weight, 0.1);
+  EXPECT_EQ(o.hands_weight, 2);
+  EXPECT_EQ(o.relation_weight, 0.5);
+  MOCAPDB_ASSERT_OK_AND_ASSIGN(engine::PrepareOptions d, ToPrepareOptions(PrepareFlags{}));
+  EXPECT_FALSE(d.clip_heading);
+  EXPECT_EQ(d.speed_weight, 0);
+  f = PrepareFlags{};
+  f.hands_weight = 2000;
+  EXPECT_THAT(ToPrepareOptions(f),
+              StatusIs(StatusCode::kInvalidArgument,
+                       "--hands-weight 2000.000000: expected a weight from 0 to 1000"));
+}
+
 TEST(PrepareFlagsTest, BadWeights) {
   PrepareFlags f;
   f.trajectory_weight = 5000;

@@ -13,6 +13,7 @@
 #include <sstream>
 #include <string>
 
+#include "engine/body_features.h"
 #include "importers/bvh_reader.h"
 #include "tests/testing/status_matchers.h"
 
@@ -132,8 +133,8 @@ TEST(PrepareTest, KeyErrors) {
   EXPECT_THAT(ParsePrepareOptionsKey(good + ";speed=2"),
               StatusIs(StatusCode::kInvalidArgument, "unknown field 'speed'"));
   EXPECT_THAT(
-      ParsePrepareOptionsKey(with("version=2", "version=4")),
-      StatusIs(StatusCode::kInvalidArgument, "unsupported version 4 (this build reads 1 to 3)"));
+      ParsePrepareOptionsKey(with("version=2", "version=5")),
+      StatusIs(StatusCode::kInvalidArgument, "unsupported version 5 (this build reads 1 to 4)"));
   // A version 2 key relabelled 3 lacks the version 3 fields.
   EXPECT_THAT(ParsePrepareOptionsKey(with("version=2", "version=3")),
               StatusIs(StatusCode::kInvalidArgument, "missing field 'canonical'"));
@@ -607,6 +608,82 @@ TEST(PrepareMixedRigsTest, CanonicalNeedsAMappedRig) {
               StatusIs(StatusCode::kNotFound,
                        "prepare: canonical skeleton: rig 'bandai-namco' maps 5 of 19 canonical "
                        "joints; missing: chest, neck, left_shoulder"));
+}
+
+// Body-frame columns (key version 4): the text, the round trip and the columns they append.
+TEST(PrepareBodyFeaturesTest, Version4KeyTextAndRoundTrip) {
+  PrepareOptions o;
+  o.speed_weight = 0.5;
+  EXPECT_EQ(PrepareOptionsKey(o),
+            "version=4;joints=all;names=;root_relative=1;face_forward=0;body_scale=0;"
+            "resample_hz=0;up_axis=1;delta=1;epsilon=0.1;keep_fraction=0.5;literal_rule2=0;"
+            "feature=7;width=0;arm_weight=2;center=0;velocity_weight=0;trajectory_weight=1;"
+            "canonical=0;gaps=0;rig_tables=;clip_heading=0;speed_weight=0.5;hands_weight=0;"
+            "relation_weight=0");
+  PrepareOptions all = o;
+  all.clip_heading = true;
+  all.hands_weight = 1.0 / 3.0;
+  all.relation_weight = 2;
+  all.canonical = true;
+  for (const PrepareOptions& options : {o, all}) {
+    MOCAPDB_ASSERT_OK_AND_ASSIGN(PrepareOptions back,
+                                 ParsePrepareOptionsKey(PrepareOptionsKey(options)));
+    EXPECT_EQ(back, options);
+  }
+  // Older keys get the off values; a version 3 key relabelled 4 lacks the new fields.
+  PrepareOptions v3;
+  v3.canonical = true;
+  const std::string v3_key = PrepareOptionsKey(v3);
+  EXPECT_EQ(v3_key.rfind("version=3;", 0), 0u);
+  MOCAPDB_ASSERT_OK_AND_ASSIGN(PrepareOptions back, ParsePrepareOptionsKey(v3_key));
+  EXPECT_EQ(back, v3);
+  EXPECT_FALSE(back.clip_heading);
+  EXPECT_EQ(back.speed_weight, 0);
+  std::string relabelled = v3_key;
+  relabelled.replace(0, 9, "version=4");
+  EXPECT_THAT(ParsePrepareOptionsKey(relabelled),
+              StatusIs(StatusCode::kInvalidArgument, "missing field 'clip_heading'"));
+  std::string bad = PrepareOptionsKey(o);
+  bad.replace(bad.find("speed_weight=0.5"), 16, "speed_weight=-1");
+  EXPECT_THAT(ParsePrepareOptionsKey(bad),
+              StatusIs(StatusCode::kInvalidArgument, "speed_weight must be finite and >= 0"));
+  o.hands_weight = NAN;
+  EXPECT_THAT(ValidatePrepareOptions(o),
+              StatusIs(StatusCode::kInvalidArgument, "hands_weight must be finite and >= 0"));
+}
+
+TEST(PrepareBodyFeaturesTest, ColumnsFollowTheTrajectory) {
+  const Skeleton& s = CanonicalSkeleton();
+  PoseMatrix poses = RandomPoses(4, s.joint_count(), 7);
+  PrepareOptions o = Plain();
+  o.trajectory_weight = 1;
+  o.speed_weight = 0.5;
+  o.hands_weight = 2;
+  o.relation_weight = 3;
+  MOCAPDB_ASSERT_OK_AND_ASSIGN(Prepared p, Prepare(s, poses, 30, o));
+  ASSERT_EQ(p.poses.dims(), 57 + 3 + 5 + 9 + 5);
+  MOCAPDB_ASSERT_OK_AND_ASSIGN(PoseMatrix speeds, EffectorSpeeds(s, poses, 30, 1));
+  MOCAPDB_ASSERT_OK_AND_ASSIGN(PoseMatrix hands, HandsInBodyFrame(s, poses, 1));
+  MOCAPDB_ASSERT_OK_AND_ASSIGN(PoseMatrix relations, BodyRelations(s, poses, 1));
+  for (int f = 0; f < 4; ++f) {
+    for (int k = 0; k < 5; ++k) EXPECT_FLOAT_EQ(p.poses.features(f, 60 + k), 0.5f * speeds(f, k));
+    for (int k = 0; k < 9; ++k) EXPECT_FLOAT_EQ(p.poses.features(f, 65 + k), 2 * hands(f, k));
+    for (int k = 0; k < 5; ++k) {
+      EXPECT_FLOAT_EQ(p.poses.features(f, 74 + k), 3 * relations(f, k));
+    }
+  }
+  // Clip heading turns the input first: the same as preparing the turned positions.
+  PrepareOptions turn = Plain();
+  turn.clip_heading = true;
+  MOCAPDB_ASSERT_OK_AND_ASSIGN(Prepared turned, Prepare(s, poses, 30, turn));
+  MOCAPDB_ASSERT_OK_AND_ASSIGN(PoseMatrix rotated, ClipHeadingRotated(s, poses, 1));
+  MOCAPDB_ASSERT_OK_AND_ASSIGN(Prepared expected, Prepare(s, rotated, 30, Plain()));
+  EXPECT_TRUE(turned.poses.features.isApprox(expected.poses.features));
+  // A rig without a canonical mapping: NotFound for the columns that need one.
+  PrepareOptions speed = Plain();
+  speed.speed_weight = 1;
+  EXPECT_THAT(Prepare(TestSkeleton(), RandomPoses(3, 5, 1), 30, speed),
+              StatusIs(StatusCode::kNotFound, "prepare: body features: canonical skeleton"));
 }
 
 }  // namespace
