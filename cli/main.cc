@@ -44,6 +44,11 @@ void AddPrepareFlags(CLI::App* cmd, mocapdb::cli::PrepareFlags* f) {
       ->group(group);
   cmd->add_flag("--literal-rule2", f->literal_rule2, "Use the paper's printed rule-2 formula")
       ->group(group);
+  cmd->add_option("--keypoint-spacing", f->keypoint_spacing,
+                  "How --keep-fraction picks frames: slots (default: the peak of each equal "
+                  "slot), even, or deviation (rule 1 over the clip)")
+      ->group(group)
+      ->check(CLI::IsMember({"slots", "even", "deviation"}));
   cmd->add_option("--feature", f->feature,
                   "Local feature: 7 (positions), 8 (differences), 9 (both)")
       ->group(group);

@@ -116,6 +116,16 @@ Result<engine::PrepareOptions> ToPrepareOptions(const PrepareFlags& flags) {
     if (flags.epsilon >= 0) options.keypoints.epsilon = flags.epsilon;
   }
   if (flags.literal_rule2) options.keypoints.literal_rule2 = true;
+  if (flags.keypoint_spacing == "slots") {
+    options.keypoints.spacing = engine::KeypointSpacing::kSlots;
+  } else if (flags.keypoint_spacing == "even") {
+    options.keypoints.spacing = engine::KeypointSpacing::kEven;
+  } else if (flags.keypoint_spacing == "deviation") {
+    options.keypoints.spacing = engine::KeypointSpacing::kDeviation;
+  } else if (!flags.keypoint_spacing.empty()) {
+    return Status::InvalidArgument("--keypoint-spacing " + flags.keypoint_spacing,
+                                   "expected slots, even or deviation");
+  }
   if (!flags.feature.empty()) {
     MOCAPDB_ASSIGN_OR_RETURN(options.feature, engine::ParseFeatureKind(flags.feature));
   }

@@ -29,11 +29,12 @@ struct PrepareFlags {
   double delta = -1;           // >= 0: absolute rule-1 threshold (sets keep_fraction to 0)
   double epsilon = -1;         // >= 0: absolute rule-2 threshold (sets keep_fraction to 0)
   bool literal_rule2 = false;  // the paper's printed rule-2 formula
-  std::string feature;         // "", "7"/"positions", "8"/"differences", "9"/"both"
-  int width = -1;              // t; < 0: keep the preset's
-  double arm_weight = -1;      // >= 0: weight of the arm joints' coordinates
-  int center = -1;             // 0 none, 1 the clip's mean pose, 2 its first frame; < 0: preset's
-  double velocity_weight = -1;    // >= 0: weight of appended joint velocities (0 = none)
+  std::string keypoint_spacing;  // "", "slots" (default), "even" or "deviation" (rule 1's rank)
+  std::string feature;           // "", "7"/"positions", "8"/"differences", "9"/"both"
+  int width = -1;                // t; < 0: keep the preset's
+  double arm_weight = -1;        // >= 0: weight of the arm joints' coordinates
+  int center = -1;               // 0 none, 1 the clip's mean pose, 2 its first frame; < 0: preset's
+  double velocity_weight = -1;   // >= 0: weight of appended joint velocities (0 = none)
   double trajectory_weight = -1;  // >= 0: weight of the appended root trajectory (0 = none)
   int clip_heading = -1;          // 0/1: turn each clip to face forward by its mean heading
   double speed_weight = -1;       // >= 0: weight of the head, wrist and ankle speeds (0 = none)

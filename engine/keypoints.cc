@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <numeric>
 #include <string>
 
@@ -24,6 +25,10 @@ Status ValidateKeypointOptions(const KeypointOptions& options) {
     return Status::InvalidArgument(kPlace,
                                    "epsilon must be >= 0, not " + std::to_string(options.epsilon));
   }
+  const int spacing = static_cast<int>(options.spacing);
+  if (spacing < 0 || spacing > 2) {
+    return Status::InvalidArgument(kPlace, "unknown keypoint spacing " + std::to_string(spacing));
+  }
   if (!(options.keep_fraction >= 0 && options.keep_fraction <= 1)) {
     return Status::InvalidArgument(
         kPlace, "keep_fraction must be in [0, 1], not " + std::to_string(options.keep_fraction));
@@ -44,6 +49,41 @@ std::vector<int> SelectKeypoints(const Eigen::Ref<const PoseMatrix>& poses,
     return kept;
   }
 
+  if (fraction > 0 && options.spacing == KeypointSpacing::kEven) {
+    // Frame k is k (n - 1) / (target - 1) rounded half up, in integers (exact everywhere).
+    // target <= n, so the step is >= 1 and the frames are distinct and ascending, 0 to n - 1.
+    const int target = std::max(2, static_cast<int>(std::lround(fraction * n)));
+    const int64_t gaps = target - 1;
+    kept.reserve(static_cast<size_t>(target));
+    for (int64_t k = 0; k < target; ++k) {
+      kept.push_back(static_cast<int>((2 * k * (n - 1) + gaps) / (2 * gaps)));
+    }
+    return kept;
+  }
+  if (fraction > 0 && options.spacing == KeypointSpacing::kSlots) {
+    // Interior frames 1..n-2 in `slots` runs [1 + k (n-2) / slots, 1 + (k+1) (n-2) / slots)
+    // (integer division); slots <= n - 2, so no run is empty. Deviation compared squared.
+    const int target = std::max(2, static_cast<int>(std::lround(fraction * n)));
+    const int64_t slots = target - 2;
+    kept.reserve(static_cast<size_t>(target));
+    kept.push_back(0);
+    for (int64_t k = 0; k < slots; ++k) {
+      const int lo = 1 + static_cast<int>(k * (n - 2) / slots);
+      const int hi = 1 + static_cast<int>((k + 1) * (n - 2) / slots);
+      int best = lo;
+      float best_deviation = -1.0f;
+      for (int i = lo; i < hi; ++i) {
+        const float d = (poses.row(i - 1) - 2.0f * poses.row(i) + poses.row(i + 1)).squaredNorm();
+        if (d > best_deviation) {
+          best = i;
+          best_deviation = d;
+        }
+      }
+      kept.push_back(best);
+    }
+    kept.push_back(n - 1);
+    return kept;
+  }
   if (fraction > 0) {
     // Rank interior frames by ||u_i - v_i|| = ||v_{i-1} - 2 v_i + v_{i+1}|| / 3 (the factor 1/3
     // does not change the order, so it is left out).

@@ -17,6 +17,13 @@
 // frame is the one its neighbours predict best. Rule 2's "small curvature" would pull the other
 // way, so it takes no part in the fraction mode.
 //
+// KeypointOptions::spacing picks how the target fraction is met: by rule 1's deviation over the
+// whole clip (above), by evenly spaced frames, or by equal slots of time, each giving its frame
+// of largest deviation. The last two keep the time structure of the whole motion (a held pose
+// keeps its share of keypoints); slots also keep keypoints on the motion's own features, so a
+// piece cut from a clip gets mostly the clip's keypoints, as with rule 1, and finds its source
+// in a partial query. Slots are PrepareOptions' default (measured: README.md "Accuracy").
+//
 // Stateless, thread-safe.
 #ifndef MOCAPDB_ENGINE_KEYPOINTS_H_
 #define MOCAPDB_ENGINE_KEYPOINTS_H_
@@ -28,6 +35,14 @@
 #include "importers/status.h"
 
 namespace mocapdb::engine {
+
+// How keep_fraction chooses its frames. Persistent (stored in PrepareOptionsKey), never renumber.
+enum class KeypointSpacing : int {
+  kDeviation = 0,  // the interior frames of largest rule-1 deviation (see the file comment)
+  kEven = 1,       // evenly spaced frames: frame round(k (n - 1) / (target - 1)), k = 0..target-1
+  kSlots = 2,      // the interior cut into target - 2 equal runs, from each its frame of largest
+                   // rule-1 deviation (ties: the earliest)
+};
 
 struct KeypointOptions {
   // Rule 1 threshold on ||u_i - v_i||, in pose units (paper: 1.0, its data's units). Used only
@@ -41,12 +56,16 @@ struct KeypointOptions {
   double keep_fraction = 0.5;
   // Rule 2 with the paper's printed Δ²v_i = v_{i+1} - v_i instead of its sentence.
   bool literal_rule2 = false;
+  // With keep_fraction > 0: which frames make the fraction (first and last always among them,
+  // exactly max(min(n, 2), round(keep_fraction * n)) frames in every mode). Default kDeviation
+  // (rule 1; PrepareOptions' default is kSlots). Ignored in threshold mode.
+  KeypointSpacing spacing = KeypointSpacing::kDeviation;
 
   bool operator==(const KeypointOptions&) const = default;
 };
 
-// InvalidArgument "keypoints: ..." for delta or epsilon negative or not finite, or keep_fraction
-// outside [0, 1].
+// InvalidArgument "keypoints: ..." for delta or epsilon negative or not finite, keep_fraction
+// outside [0, 1], or an unknown spacing.
 Status ValidateKeypointOptions(const KeypointOptions& options);
 
 // Frame indices kept, ascending, the first (0) and the last (n - 1) always included.

@@ -22,8 +22,8 @@ constexpr std::string_view kVersion2Fields[] = {"arm_weight", "center", "velocit
 // Fields added by version 3; version 1 and 2 keys lack them and get their defaults.
 constexpr std::string_view kVersion3Fields[] = {"canonical", "gaps", "rig_tables"};
 // Fields added by version 4; older keys lack them and get the values that reproduce version 3.
-constexpr std::string_view kVersion4Fields[] = {"clip_heading", "speed_weight", "hands_weight",
-                                                "relation_weight"};
+constexpr std::string_view kVersion4Fields[] = {"keypoint_spacing", "clip_heading", "speed_weight",
+                                                "hands_weight", "relation_weight"};
 
 // ----- key text -----
 
@@ -306,6 +306,7 @@ PrepareOptions PositionsPreset() {
   o.normalize.root_relative = true;
   o.keypoints = KeypointOptions{};
   o.keypoints.keep_fraction = 0.5;
+  o.keypoints.spacing = KeypointSpacing::kDeviation;
   o.feature = FeatureKind::kPositions;
   o.width = 0;
   o.arm_weight = 1;
@@ -330,6 +331,7 @@ PrepareOptions PaperPreset() {
   o.keypoints.epsilon = 0.1;
   o.keypoints.keep_fraction = 0;
   o.keypoints.literal_rule2 = false;
+  o.keypoints.spacing = KeypointSpacing::kDeviation;
   o.feature = FeatureKind::kPositions;
   o.width = 0;
   o.arm_weight = 1;
@@ -352,8 +354,8 @@ std::string PrepareOptionsKey(const PrepareOptions& o) {
   const auto flag = [](bool b) { return b ? "1" : "0"; };
   // Version 2 text while the version 3 fields have their defaults (stored keys keep their text).
   // Version 3 text while the version 4 fields have their off values, likewise.
-  const bool v4 =
-      o.clip_heading || o.speed_weight != 0 || o.hands_weight != 0 || o.relation_weight != 0;
+  const bool v4 = o.keypoints.spacing != KeypointSpacing::kDeviation || o.clip_heading ||
+                  o.speed_weight != 0 || o.hands_weight != 0 || o.relation_weight != 0;
   const bool v3 = v4 || o.canonical || o.gaps != GapFill::kInterpolate || !o.rig_tables.empty();
   std::string key;
   key += "version=" + std::to_string(v4 ? 4 : v3 ? 3 : 2);
@@ -380,6 +382,7 @@ std::string PrepareOptionsKey(const PrepareOptions& o) {
     key += ";rig_tables=" + RigTablesText(o.rig_tables);
   }
   if (v4) {
+    key += ";keypoint_spacing=" + std::to_string(static_cast<int>(o.keypoints.spacing));
     key += std::string(";clip_heading=") + flag(o.clip_heading);
     key += ";speed_weight=" + FormatDouble(o.speed_weight);
     key += ";hands_weight=" + FormatDouble(o.hands_weight);
@@ -490,6 +493,10 @@ Result<PrepareOptions> ParsePrepareOptionsKey(std::string_view key) {
     MOCAPDB_ASSIGN_OR_RETURN(o.rig_tables, ParseRigTablesText(get("rig_tables")));
   }
   if (version >= 4) {
+    MOCAPDB_ASSIGN_OR_RETURN(const int spacing,
+                             ParseInt("keypoint_spacing", get("keypoint_spacing")));
+    if (spacing < 0 || spacing > 2) return BadValue("keypoint_spacing", get("keypoint_spacing"));
+    o.keypoints.spacing = static_cast<KeypointSpacing>(spacing);
     MOCAPDB_ASSIGN_OR_RETURN(o.clip_heading, ParseBool("clip_heading", get("clip_heading")));
     MOCAPDB_ASSIGN_OR_RETURN(o.speed_weight, ParseDouble("speed_weight", get("speed_weight")));
     MOCAPDB_ASSIGN_OR_RETURN(o.hands_weight, ParseDouble("hands_weight", get("hands_weight")));

@@ -41,12 +41,15 @@ enum class CenterMode : int { kNone = 0, kMean = 1, kFirstFrame = 2 };
 
 struct PrepareOptions {
   // Default: the measured best on the Bandai Namco clips (README.md "Accuracy"): root-relative
-  // positions of all joints, half the frames kept, feature (7) at t = 0, arm joints weighted 2,
-  // the root trajectory appended with weight 1. PositionsPreset() is the plain version 1
-  // default, PaperPreset() the paper's configuration.
+  // positions of all joints, half the frames kept (one per slot of time), feature (7) at t = 0, arm
+  // joints weighted 2, the root trajectory appended with weight 1. PositionsPreset() is the
+  // plain version 1 default, PaperPreset() the paper's configuration.
   JointSelection joints;       // which joints (default: all joints of the file but End Sites)
   NormalizeOptions normalize;  // default: root-relative only (measured best)
-  KeypointOptions keypoints;   // default: keep half the frames
+  // Default: half the frames, one per equal slot of time (KeypointSpacing::kSlots): measured
+  // better than rule 1's ranking over the whole clip and as good as every frame (README.md
+  // "Accuracy"). PositionsPreset keeps rule 1's ranking.
+  KeypointOptions keypoints{.keep_fraction = 0.5, .spacing = KeypointSpacing::kSlots};
   // Local feature of A-LTK (paper: (7), the pose itself at t = 0; (8), (9) measured no better at
   // 3-10x the cost).
   FeatureKind feature = FeatureKind::kPositions;
@@ -138,9 +141,10 @@ PrepareOptions PositionsPreset();
 // "version=3;...;trajectory_weight=1;canonical=1;gaps=0;rig_tables=" follows, where rig_tables
 // is "rig:canonical+joint+canonical+joint..." per table, tables joined by ',', each part
 // percent-encoded ('%', ',', ';', '=', ':', '+', '|' and control bytes). Likewise options whose
-// version 4 fields (clip_heading, speed_weight, hands_weight, relation_weight) are off are
-// written as version 3 (or 2), byte for byte; otherwise "version=4;...;rig_tables=;
-// clip_heading=0;speed_weight=0.5;hands_weight=0;relation_weight=0".
+// version 4 fields (keypoint_spacing, clip_heading, speed_weight, hands_weight,
+// relation_weight) are off (kDeviation, false, 0, 0, 0) are written as version 3 (or 2), byte
+// for byte; otherwise "version=4;...;rig_tables=;keypoint_spacing=2;clip_heading=0;
+// speed_weight=0;hands_weight=0;relation_weight=0" (the default's key is version 4).
 // Equal options give equal text; numbers use the shortest text that reads back exactly; joint
 // names are joined by ',' with '%', ',', ';', '=' and control bytes percent-encoded. Persistent:
 // stored in archives, so fields are only ever added (with a new version).
@@ -151,8 +155,8 @@ std::string PrepareOptionsKey(const PrepareOptions& options);
 // center, velocity_weight, trajectory_weight) still parse, with those fields at the values
 // that reproduce version 1's preparation (1, kNone, 0, 0); version 1 and 2 keys give the
 // version 3 fields their defaults (canonical off, kInterpolate, no tables), and keys of versions
-// 1 to 3 give the version 4 fields their off values (no clip heading, weights 0). InvalidArgument
-// "prepare options key:
+// 1 to 3 give the version 4 fields their off values (kDeviation, no clip heading, weights 0).
+// InvalidArgument "prepare options key:
 // ..." naming the field for a missing, repeated or unknown field, a bad value or an unsupported
 // version.
 Result<PrepareOptions> ParsePrepareOptionsKey(std::string_view key);

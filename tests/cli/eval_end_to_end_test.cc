@@ -23,9 +23,9 @@ const std::string kBandai = std::string(MOCAPDB_SHARED_DATA) + "/bandai-namco-1/
 const std::string kPattern = "'{dataset}_{content}_{style}_{take}'";
 
 // Measured with the default configuration (README.md); floors leave a small margin.
-// Measured: 84.2 % (144/171) and 93.8 % (76/81); the targets of issue 4 (95 %, 90 %) are not
-// reached in Experiment 1 (README.md says what was tried).
-constexpr double kLooAltkFloor = 0.82;
+// Measured: 86.5 % (148/171) and 92.6 % (75/81); the target of issue 4 for Experiment 1 (95 %)
+// is not reached (README.md says what was tried).
+constexpr double kLooAltkFloor = 0.84;
 constexpr double kCompositeAltkFloor = 0.90;
 
 std::string Q(const std::string& s) {
@@ -96,7 +96,8 @@ TEST_F(BandaiEvalTest, LeaveOneOutDefaultAltkReachesTheFloor) {
   EXPECT_EQ(j["measures"][0]["queries"], 171);
   EXPECT_EQ(j["measures"][0]["measure"], "altk");
   EXPECT_GE(j["measures"][0]["accuracy"].get<double>(), kLooAltkFloor);
-  EXPECT_NE(j["configuration"].get<std::string>().find("version=2;"), std::string::npos);
+  EXPECT_NE(j["configuration"].get<std::string>().find("version=4;"), std::string::npos);
+  EXPECT_NE(j["configuration"].get<std::string>().find(";keypoint_spacing=2;"), std::string::npos);
 }
 
 TEST_F(BandaiEvalTest, CompositesDefaultAltkReachesTheFloor) {

@@ -65,6 +65,18 @@ TEST(PrepareFlagsTest, BodyFeatureFlags) {
   EXPECT_FALSE(d.clip_heading);
   EXPECT_EQ(d.speed_weight, 0);
   f = PrepareFlags{};
+  f.keypoint_spacing = "deviation";
+  MOCAPDB_ASSERT_OK_AND_ASSIGN(o, ToPrepareOptions(f));
+  EXPECT_EQ(o.keypoints.spacing, engine::KeypointSpacing::kDeviation);
+  EXPECT_EQ(d.keypoints.spacing, engine::KeypointSpacing::kSlots);
+  f.keypoint_spacing = "even";
+  MOCAPDB_ASSERT_OK_AND_ASSIGN(o, ToPrepareOptions(f));
+  EXPECT_EQ(o.keypoints.spacing, engine::KeypointSpacing::kEven);
+  f.keypoint_spacing = "uniform";
+  EXPECT_THAT(ToPrepareOptions(f),
+              StatusIs(StatusCode::kInvalidArgument,
+                       "--keypoint-spacing uniform: expected slots, even or deviation"));
+  f = PrepareFlags{};
   f.hands_weight = 2000;
   EXPECT_THAT(ToPrepareOptions(f),
               StatusIs(StatusCode::kInvalidArgument,
@@ -95,11 +107,11 @@ TEST(PrepareFlagsTest, CanonicalAndGaps) {
   f.gaps = "zero";
   EXPECT_THAT(ToPrepareOptions(f), StatusIs(StatusCode::kInvalidArgument,
                                             "--gaps zero: expected interpolate or reject"));
-  // Unset: the defaults, whose options key is still the version 2 text.
+  // Unset: the defaults, whose options key is version 4 (keypoints by slots).
   MOCAPDB_ASSERT_OK_AND_ASSIGN(o, ToPrepareOptions(PrepareFlags{}));
   EXPECT_FALSE(o.canonical);
   EXPECT_EQ(o.gaps, engine::GapFill::kInterpolate);
-  EXPECT_TRUE(engine::PrepareOptionsKey(o).starts_with("version=2;"));
+  EXPECT_TRUE(engine::PrepareOptionsKey(o).starts_with("version=4;"));
 }
 
 TEST(PrepareFlagsTest, JointMapJson) {

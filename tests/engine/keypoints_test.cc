@@ -94,6 +94,44 @@ TEST(KeypointsTest, FractionRanksByDeviation) {
   EXPECT_THAT(SelectKeypoints(Series({0, 0, 3, 0}), o), ElementsAre(0, 1, 2, 3));
 }
 
+TEST(KeypointsTest, EvenSpacingIgnoresTheDeviation) {
+  KeypointOptions o;
+  o.spacing = KeypointSpacing::kEven;
+  o.keep_fraction = 3.0 / 7.0;  // 3 of 7 frames: 0, 3, 6, whatever the series
+  EXPECT_THAT(SelectKeypoints(Series({0, 0, 3, 0, 0, 1, 1}), o), ElementsAre(0, 3, 6));
+  // 4 of 10 frames: k * 9 / 3 = 0, 3, 6, 9.
+  o.keep_fraction = 0.4;
+  EXPECT_THAT(SelectKeypoints(Series({0, 1, 2, 3, 4, 5, 6, 7, 8, 9}), o), ElementsAre(0, 3, 6, 9));
+  // 3 of 10: k * 9 / 2 = 0, 4.5 -> 5 (half up), 9. 4 of 8: k * 7 / 3 = 0, 2.33, 4.67, 7.
+  o.keep_fraction = 0.3;
+  EXPECT_THAT(SelectKeypoints(Series({0, 1, 2, 3, 4, 5, 6, 7, 8, 9}), o), ElementsAre(0, 5, 9));
+  o.keep_fraction = 0.5;
+  EXPECT_THAT(SelectKeypoints(Series({0, 1, 2, 3, 4, 5, 6, 7}), o), ElementsAre(0, 2, 5, 7));
+  // Threshold mode does not look at the spacing.
+  KeypointOptions t = Thresholds(1, 0.1);
+  t.spacing = KeypointSpacing::kEven;
+  EXPECT_EQ(SelectKeypoints(Series({0, 0, 3, 0, 0, 1, 1}), t),
+            SelectKeypoints(Series({0, 0, 3, 0, 0, 1, 1}), Thresholds(1, 0.1)));
+}
+
+TEST(KeypointsTest, SlotsTakeEachSlotsPeak) {
+  KeypointOptions o;
+  o.spacing = KeypointSpacing::kSlots;
+  // 4 of 8 frames: first, last, and the peaks of the interior's 2 slots, frames 1-3 and 4-6.
+  o.keep_fraction = 0.5;
+  const PoseMatrix v = Series({0, 0, 3, 0, 0, 1, 1, 1});
+  // Deviations^2: f1 (0-0+3)^2 = 9, f2 (0-6+0)^2 = 36, f3 (3-0+0)^2 = 9, f4 (0-0+1)^2 = 1,
+  // f5 (0-2+1)^2 = 1, f6 (1-2+1)^2 = 0: slot 1-3 gives 2, slot 4-6 gives 4 (ties: earliest).
+  EXPECT_THAT(SelectKeypoints(v, o), ElementsAre(0, 2, 4, 7));
+  // Rule 1 over the whole clip takes the two largest: frames 1 and 2 (or 3), not one per slot.
+  o.spacing = KeypointSpacing::kDeviation;
+  EXPECT_THAT(SelectKeypoints(v, o), ElementsAre(0, 1, 2, 7));
+  // 2 frames: only the first and last.
+  o.spacing = KeypointSpacing::kSlots;
+  o.keep_fraction = 0.25;
+  EXPECT_THAT(SelectKeypoints(v, o), ElementsAre(0, 7));
+}
+
 TEST(KeypointsTest, FractionGivesTheRequestedCountOnRandomSeries) {
   std::mt19937 rng(7);
   std::normal_distribution<float> noise(0, 1);
@@ -101,15 +139,19 @@ TEST(KeypointsTest, FractionGivesTheRequestedCountOnRandomSeries) {
     PoseMatrix v(n, 6);
     for (Eigen::Index i = 0; i < v.size(); ++i) v.data()[i] = noise(rng);
     for (double fraction : {0.05, 0.1, 0.25, 0.5, 0.9}) {
-      KeypointOptions o;
-      o.keep_fraction = fraction;
-      const std::vector<int> kept = SelectKeypoints(v, o);
-      EXPECT_LE(std::abs(static_cast<double>(kept.size()) - std::max(2.0, fraction * n)), 1.0)
-          << "n " << n << " fraction " << fraction;
-      ASSERT_GE(kept.size(), 2u);
-      EXPECT_EQ(kept.front(), 0);
-      EXPECT_EQ(kept.back(), n - 1);
-      for (size_t i = 1; i < kept.size(); ++i) ASSERT_LT(kept[i - 1], kept[i]);
+      for (KeypointSpacing spacing :
+           {KeypointSpacing::kDeviation, KeypointSpacing::kEven, KeypointSpacing::kSlots}) {
+        KeypointOptions o;
+        o.keep_fraction = fraction;
+        o.spacing = spacing;
+        const std::vector<int> kept = SelectKeypoints(v, o);
+        EXPECT_LE(std::abs(static_cast<double>(kept.size()) - std::max(2.0, fraction * n)), 1.0)
+            << "n " << n << " fraction " << fraction;
+        ASSERT_GE(kept.size(), 2u);
+        EXPECT_EQ(kept.front(), 0);
+        EXPECT_EQ(kept.back(), n - 1);
+        for (size_t i = 1; i < kept.size(); ++i) ASSERT_LT(kept[i - 1], kept[i]);
+      }
     }
   }
 }
@@ -124,6 +166,10 @@ TEST(KeypointsTest, ValidateOptions) {
   o.keep_fraction = 1.5;
   EXPECT_THAT(ValidateKeypointOptions(o),
               StatusIs(StatusCode::kInvalidArgument, "keep_fraction must be in [0, 1]"));
+  o = KeypointOptions{};
+  o.spacing = static_cast<KeypointSpacing>(3);
+  EXPECT_THAT(ValidateKeypointOptions(o),
+              StatusIs(StatusCode::kInvalidArgument, "keypoints: unknown keypoint spacing 3"));
 }
 
 }  // namespace

@@ -36,6 +36,14 @@ Skeleton TestSkeleton() {
   return s;
 }
 
+// The default of key versions 2 and 3: the current default with its half of the frames kept by
+// rule 1's ranking (KeypointSpacing::kDeviation), whose key is written as version 2 or 3.
+PrepareOptions Version3Default() {
+  PrepareOptions o;
+  o.keypoints.spacing = KeypointSpacing::kDeviation;
+  return o;
+}
+
 PoseMatrix RandomPoses(int frames, int joints, unsigned seed) {
   std::mt19937 rng(seed);
   std::uniform_real_distribution<float> u(-2.0f, 2.0f);
@@ -48,7 +56,8 @@ TEST(PrepareTest, DefaultsAndPaperPreset) {
   const PrepareOptions d;
   EXPECT_TRUE(d.normalize.root_relative);
   EXPECT_FALSE(d.normalize.face_forward);
-  EXPECT_EQ(d.keypoints.keep_fraction, 0.5);
+  EXPECT_EQ(d.keypoints.keep_fraction, 0.5);  // measured (README.md "Accuracy")
+  EXPECT_EQ(d.keypoints.spacing, KeypointSpacing::kSlots);
   EXPECT_EQ(d.arm_weight, 2);  // measured (README.md "Accuracy")
   EXPECT_EQ(d.trajectory_weight, 1);
   EXPECT_EQ(d.velocity_weight, 0);
@@ -56,6 +65,7 @@ TEST(PrepareTest, DefaultsAndPaperPreset) {
   const PrepareOptions plain = PositionsPreset();
   EXPECT_TRUE(plain.normalize.root_relative);
   EXPECT_EQ(plain.keypoints.keep_fraction, 0.5);
+  EXPECT_EQ(plain.keypoints.spacing, KeypointSpacing::kDeviation);
   EXPECT_EQ(plain.arm_weight, 1);
   EXPECT_EQ(plain.trajectory_weight, 0);
   EXPECT_EQ(plain.velocity_weight, 0);
@@ -74,6 +84,12 @@ TEST(PrepareTest, DefaultsAndPaperPreset) {
 
 TEST(PrepareTest, KeyIsCanonicalText) {
   EXPECT_EQ(PrepareOptionsKey(PrepareOptions{}),
+            "version=4;joints=all;names=;root_relative=1;face_forward=0;body_scale=0;"
+            "resample_hz=0;up_axis=1;delta=1;epsilon=0.1;keep_fraction=0.5;literal_rule2=0;"
+            "feature=7;width=0;arm_weight=2;center=0;velocity_weight=0;trajectory_weight=1;"
+            "canonical=0;gaps=0;rig_tables=;keypoint_spacing=2;clip_heading=0;speed_weight=0;"
+            "hands_weight=0;relation_weight=0");
+  EXPECT_EQ(PrepareOptionsKey(Version3Default()),
             "version=2;joints=all;names=;root_relative=1;face_forward=0;body_scale=0;"
             "resample_hz=0;up_axis=1;delta=1;epsilon=0.1;keep_fraction=0.5;literal_rule2=0;"
             "feature=7;width=0;arm_weight=2;center=0;velocity_weight=0;trajectory_weight=1");
@@ -120,7 +136,7 @@ TEST(PrepareTest, KeyRoundTrips) {
 }
 
 TEST(PrepareTest, KeyErrors) {
-  const std::string good = PrepareOptionsKey(PrepareOptions{});
+  const std::string good = PrepareOptionsKey(Version3Default());
   const auto with = [&good](const std::string& from, const std::string& to) {
     std::string k = good;
     k.replace(k.find(from), from.size(), to);
@@ -488,7 +504,7 @@ TEST_F(PrepareRealDataTest, WalkDefaultHasWeightedArmsAndTheTrajectory) {
 // Options whose new fields have their defaults keep the version 2 text byte for byte, so the
 // configuration keys of existing archives do not change.
 TEST(PrepareMixedRigsTest, DefaultsKeepTheVersion2Text) {
-  const PrepareOptions d;
+  const PrepareOptions d = Version3Default();
   EXPECT_FALSE(d.canonical);
   EXPECT_EQ(d.gaps, GapFill::kInterpolate);
   EXPECT_TRUE(d.rig_tables.empty());
@@ -503,7 +519,7 @@ TEST(PrepareMixedRigsTest, DefaultsKeepTheVersion2Text) {
 }
 
 TEST(PrepareMixedRigsTest, Version3KeyTextAndRoundTrip) {
-  PrepareOptions o;
+  PrepareOptions o = Version3Default();
   o.canonical = true;
   o.normalize.resample_hz = 30;
   o.normalize.body_scale = true;
@@ -515,14 +531,14 @@ TEST(PrepareMixedRigsTest, Version3KeyTextAndRoundTrip) {
   MOCAPDB_ASSERT_OK_AND_ASSIGN(PrepareOptions back, ParsePrepareOptionsKey(PrepareOptionsKey(o)));
   EXPECT_EQ(back, o);
 
-  PrepareOptions r;
+  PrepareOptions r = Version3Default();
   r.gaps = GapFill::kReject;
   EXPECT_THAT(PrepareOptionsKey(r), ::testing::EndsWith(";canonical=0;gaps=1;rig_tables="));
   MOCAPDB_ASSERT_OK_AND_ASSIGN(back, ParsePrepareOptionsKey(PrepareOptionsKey(r)));
   EXPECT_EQ(back, r);
 
   // Rig tables with every separator in their names survive the key.
-  PrepareOptions t;
+  PrepareOptions t = Version3Default();
   t.canonical = true;
   RigTable a;
   a.rig = "studio:a|b";
@@ -541,7 +557,7 @@ TEST(PrepareMixedRigsTest, Version3KeyTextAndRoundTrip) {
 }
 
 TEST(PrepareMixedRigsTest, Version3KeyErrors) {
-  PrepareOptions o;
+  PrepareOptions o = Version3Default();
   o.canonical = true;
   const std::string good = PrepareOptionsKey(o);
   const auto with = [&good](const std::string& from, const std::string& to) {
@@ -612,14 +628,14 @@ TEST(PrepareMixedRigsTest, CanonicalNeedsAMappedRig) {
 
 // Body-frame columns (key version 4): the text, the round trip and the columns they append.
 TEST(PrepareBodyFeaturesTest, Version4KeyTextAndRoundTrip) {
-  PrepareOptions o;
+  PrepareOptions o = Version3Default();
   o.speed_weight = 0.5;
   EXPECT_EQ(PrepareOptionsKey(o),
             "version=4;joints=all;names=;root_relative=1;face_forward=0;body_scale=0;"
             "resample_hz=0;up_axis=1;delta=1;epsilon=0.1;keep_fraction=0.5;literal_rule2=0;"
             "feature=7;width=0;arm_weight=2;center=0;velocity_weight=0;trajectory_weight=1;"
-            "canonical=0;gaps=0;rig_tables=;clip_heading=0;speed_weight=0.5;hands_weight=0;"
-            "relation_weight=0");
+            "canonical=0;gaps=0;rig_tables=;keypoint_spacing=0;clip_heading=0;"
+            "speed_weight=0.5;hands_weight=0;relation_weight=0");
   PrepareOptions all = o;
   all.clip_heading = true;
   all.hands_weight = 1.0 / 3.0;
@@ -631,18 +647,26 @@ TEST(PrepareBodyFeaturesTest, Version4KeyTextAndRoundTrip) {
     EXPECT_EQ(back, options);
   }
   // Older keys get the off values; a version 3 key relabelled 4 lacks the new fields.
-  PrepareOptions v3;
+  PrepareOptions v3 = Version3Default();
   v3.canonical = true;
   const std::string v3_key = PrepareOptionsKey(v3);
   EXPECT_EQ(v3_key.rfind("version=3;", 0), 0u);
   MOCAPDB_ASSERT_OK_AND_ASSIGN(PrepareOptions back, ParsePrepareOptionsKey(v3_key));
   EXPECT_EQ(back, v3);
   EXPECT_FALSE(back.clip_heading);
+  EXPECT_EQ(back.keypoints.spacing, KeypointSpacing::kDeviation);
   EXPECT_EQ(back.speed_weight, 0);
   std::string relabelled = v3_key;
   relabelled.replace(0, 9, "version=4");
   EXPECT_THAT(ParsePrepareOptionsKey(relabelled),
-              StatusIs(StatusCode::kInvalidArgument, "missing field 'clip_heading'"));
+              StatusIs(StatusCode::kInvalidArgument, "missing field 'keypoint_spacing'"));
+  // The default's spacing: in the key, and only 0 or 1.
+  std::string even = PrepareOptionsKey(PrepareOptions{});
+  MOCAPDB_ASSERT_OK_AND_ASSIGN(back, ParsePrepareOptionsKey(even));
+  EXPECT_EQ(back, PrepareOptions{});
+  even.replace(even.find("keypoint_spacing=2"), 18, "keypoint_spacing=3");
+  EXPECT_THAT(ParsePrepareOptionsKey(even),
+              StatusIs(StatusCode::kInvalidArgument, "bad value '3' for field 'keypoint_spacing'"));
   std::string bad = PrepareOptionsKey(o);
   bad.replace(bad.find("speed_weight=0.5"), 16, "speed_weight=-1");
   EXPECT_THAT(ParsePrepareOptionsKey(bad),
