@@ -44,6 +44,11 @@ void AddPrepareFlags(CLI::App* cmd, mocapdb::cli::PrepareFlags* f) {
       ->group(group);
   cmd->add_flag("--literal-rule2", f->literal_rule2, "Use the paper's printed rule-2 formula")
       ->group(group);
+  cmd->add_option("--keypoint-spacing", f->keypoint_spacing,
+                  "How --keep-fraction picks frames: slots (default: the peak of each equal "
+                  "slot), even, or deviation (rule 1 over the clip)")
+      ->group(group)
+      ->check(CLI::IsMember({"slots", "even", "deviation"}));
   cmd->add_option("--feature", f->feature,
                   "Local feature: 7 (positions), 8 (differences), 9 (both)")
       ->group(group);
@@ -60,6 +65,19 @@ void AddPrepareFlags(CLI::App* cmd, mocapdb::cli::PrepareFlags* f) {
       ->group(group);
   cmd->add_option("--trajectory-weight", f->trajectory_weight,
                   "Append the pelvis velocity in the body's heading frame with this weight")
+      ->group(group);
+  cmd->add_option("--clip-heading", f->clip_heading,
+                  "1: turn each clip about the vertical to face forward by its mean heading; 0 no")
+      ->group(group)
+      ->check(CLI::Range(0, 1));
+  cmd->add_option("--speed-weight", f->speed_weight,
+                  "Append the head, wrist and ankle speeds with this weight (0 = none)")
+      ->group(group);
+  cmd->add_option("--hands-weight", f->hands_weight,
+                  "Append the wrists (from the chest) and head in the body's frame, this weight")
+      ->group(group);
+  cmd->add_option("--relation-weight", f->relation_weight,
+                  "Append hand-hand and hand-head distances and hand heights, this weight")
       ->group(group);
   cmd->add_flag("--canonical", f->canonical,
                 "Compare on the 19 canonical joints, so that rigs that map to them compare")

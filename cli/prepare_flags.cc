@@ -116,6 +116,16 @@ Result<engine::PrepareOptions> ToPrepareOptions(const PrepareFlags& flags) {
     if (flags.epsilon >= 0) options.keypoints.epsilon = flags.epsilon;
   }
   if (flags.literal_rule2) options.keypoints.literal_rule2 = true;
+  if (flags.keypoint_spacing == "slots") {
+    options.keypoints.spacing = engine::KeypointSpacing::kSlots;
+  } else if (flags.keypoint_spacing == "even") {
+    options.keypoints.spacing = engine::KeypointSpacing::kEven;
+  } else if (flags.keypoint_spacing == "deviation") {
+    options.keypoints.spacing = engine::KeypointSpacing::kDeviation;
+  } else if (!flags.keypoint_spacing.empty()) {
+    return Status::InvalidArgument("--keypoint-spacing " + flags.keypoint_spacing,
+                                   "expected slots, even or deviation");
+  }
   if (!flags.feature.empty()) {
     MOCAPDB_ASSIGN_OR_RETURN(options.feature, engine::ParseFeatureKind(flags.feature));
   }
@@ -129,7 +139,10 @@ Result<engine::PrepareOptions> ToPrepareOptions(const PrepareFlags& flags) {
   const std::pair<const char*, double> weights[] = {
       {"--arm-weight", flags.arm_weight},
       {"--velocity-weight", flags.velocity_weight},
-      {"--trajectory-weight", flags.trajectory_weight}};
+      {"--trajectory-weight", flags.trajectory_weight},
+      {"--speed-weight", flags.speed_weight},
+      {"--hands-weight", flags.hands_weight},
+      {"--relation-weight", flags.relation_weight}};
   for (const auto& [name, w] : weights) {
     if (!std::isfinite(w) || w > 1000) {
       return Status::InvalidArgument(std::string(name) + " " + std::to_string(w),
@@ -140,6 +153,10 @@ Result<engine::PrepareOptions> ToPrepareOptions(const PrepareFlags& flags) {
   if (flags.center >= 0) options.center = static_cast<engine::CenterMode>(flags.center);
   if (flags.velocity_weight >= 0) options.velocity_weight = flags.velocity_weight;
   if (flags.trajectory_weight >= 0) options.trajectory_weight = flags.trajectory_weight;
+  if (flags.clip_heading >= 0) options.clip_heading = flags.clip_heading == 1;
+  if (flags.speed_weight >= 0) options.speed_weight = flags.speed_weight;
+  if (flags.hands_weight >= 0) options.hands_weight = flags.hands_weight;
+  if (flags.relation_weight >= 0) options.relation_weight = flags.relation_weight;
   if (flags.canonical) options.canonical = true;
   if (!flags.gaps.empty()) {
     Result<engine::GapFill> gaps = engine::ParseGapFill(flags.gaps);

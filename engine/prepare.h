@@ -41,12 +41,15 @@ enum class CenterMode : int { kNone = 0, kMean = 1, kFirstFrame = 2 };
 
 struct PrepareOptions {
   // Default: the measured best on the Bandai Namco clips (README.md "Accuracy"): root-relative
-  // positions of all joints, half the frames kept, feature (7) at t = 0, arm joints weighted 2,
-  // the root trajectory appended with weight 1. PositionsPreset() is the plain version 1
-  // default, PaperPreset() the paper's configuration.
+  // positions of all joints, half the frames kept (one per slot of time), feature (7) at t = 0, arm
+  // joints weighted 2, the root trajectory appended with weight 1. PositionsPreset() is the
+  // plain version 1 default, PaperPreset() the paper's configuration.
   JointSelection joints;       // which joints (default: all joints of the file but End Sites)
   NormalizeOptions normalize;  // default: root-relative only (measured best)
-  KeypointOptions keypoints;   // default: keep half the frames
+  // Default: half the frames, one per equal slot of time (KeypointSpacing::kSlots): measured
+  // better than rule 1's ranking over the whole clip and as good as every frame (README.md
+  // "Accuracy"). PositionsPreset keeps rule 1's ranking.
+  KeypointOptions keypoints{.keep_fraction = 0.5, .spacing = KeypointSpacing::kSlots};
   // Local feature of A-LTK (paper: (7), the pose itself at t = 0; (8), (9) measured no better at
   // 3-10x the cost).
   FeatureKind feature = FeatureKind::kPositions;
@@ -80,6 +83,24 @@ struct PrepareOptions {
   // and right hip or shoulder joint. 0 = none (version 1). Must be finite and >= 0. Default 1:
   // measured best with arm_weight 2 (it fixes most run/walk confusions; README.md).
   double trajectory_weight = 1;
+
+  // --- Body-frame columns (key version 4; body_features.h). Each default reproduces version
+  // 3. ---
+  // Measured on the Bandai clips, none of them beats the default (README.md "Accuracy"): they
+  // stay as options so that those measurements can be repeated.
+  // Turn the whole clip about the up axis so that its mean heading faces forward
+  // (ClipHeadingRotated), before everything else. Default off (measured to hurt: the captures'
+  // facing direction is informative, walk-right vs walk). Cost: O(frames * joints).
+  bool clip_heading = false;
+  // > 0: append the speeds of the head, wrists and ankles (EffectorSpeeds, units/s) times this
+  // weight: 5 more columns. 0 = none. Must be finite and >= 0. Cost: O(frames).
+  double speed_weight = 0;
+  // > 0: append the wrists relative to the chest and the head relative to the pelvis in the
+  // body's heading frame (HandsInBodyFrame) times this weight: 9 more columns. 0 = none.
+  double hands_weight = 0;
+  // > 0: append the wrist-wrist and wrist-head distances and the wrists' heights over the head
+  // (BodyRelations) times this weight: 5 more columns. 0 = none.
+  double relation_weight = 0;
 
   // --- Mixed rigs (key version 3, issue 6). Each default reproduces version 2. ---
   // Compare on the canonical skeleton (canonical_skeleton.h): the positions of the 19 canonical
@@ -119,7 +140,11 @@ PrepareOptions PositionsPreset();
 // byte for byte as before those fields existed, so stored keys keep their text; otherwise
 // "version=3;...;trajectory_weight=1;canonical=1;gaps=0;rig_tables=" follows, where rig_tables
 // is "rig:canonical+joint+canonical+joint..." per table, tables joined by ',', each part
-// percent-encoded ('%', ',', ';', '=', ':', '+', '|' and control bytes).
+// percent-encoded ('%', ',', ';', '=', ':', '+', '|' and control bytes). Likewise options whose
+// version 4 fields (keypoint_spacing, clip_heading, speed_weight, hands_weight,
+// relation_weight) are off (kDeviation, false, 0, 0, 0) are written as version 3 (or 2), byte
+// for byte; otherwise "version=4;...;rig_tables=;keypoint_spacing=2;clip_heading=0;
+// speed_weight=0;hands_weight=0;relation_weight=0" (the default's key is version 4).
 // Equal options give equal text; numbers use the shortest text that reads back exactly; joint
 // names are joined by ',' with '%', ',', ';', '=' and control bytes percent-encoded. Persistent:
 // stored in archives, so fields are only ever added (with a new version).
@@ -129,8 +154,9 @@ std::string PrepareOptionsKey(const PrepareOptions& options);
 // field of the key's version must appear exactly once. Version 1 keys (without arm_weight,
 // center, velocity_weight, trajectory_weight) still parse, with those fields at the values
 // that reproduce version 1's preparation (1, kNone, 0, 0); version 1 and 2 keys give the
-// version 3 fields their defaults (canonical off, kInterpolate, no tables). InvalidArgument
-// "prepare options key:
+// version 3 fields their defaults (canonical off, kInterpolate, no tables), and keys of versions
+// 1 to 3 give the version 4 fields their off values (kDeviation, no clip heading, weights 0).
+// InvalidArgument "prepare options key:
 // ..." naming the field for a missing, repeated or unknown field, a bad value or an unsupported
 // version.
 Result<PrepareOptions> ParsePrepareOptionsKey(std::string_view key);
@@ -160,8 +186,10 @@ const FeatureSequence& SequenceFor(const Prepared& prepared, Measure measure);
 // hips), "frame 12, joint Head: NaN"; with kInterpolate, such a joint with no valid frame
 // ("gaps: joint X has no valid frame ..."); inf in such a joint (either policy); face_forward
 // without hips or shoulders; body_scale with zero height.
-// NotFound from ResolveJoints; trajectory_weight > 0 without hips or shoulders. Edge cases: 1 frame
-// is valid and gives 1-row sequences. Frames: poses.frames = 0..n-1, features.frames = the
+// NotFound from ResolveJoints; trajectory_weight > 0 or clip_heading without hips or shoulders
+// (InvalidArgument); speed_weight, hands_weight or relation_weight > 0 on a rig without a
+// complete canonical mapping (NotFound "body features: canonical skeleton: ..."). Edge cases: 1
+// frame is valid and gives 1-row sequences. Frames: poses.frames = 0..n-1, features.frames = the
 // keypoints, both in the motion's original frames; after resampling, in frames of the new rate
 // (frame_rate_hz and source_frames of both sequences say which). Norms are computed. Cost: O(frames
 // * D * (2t+1)). Stateless, thread-safe.

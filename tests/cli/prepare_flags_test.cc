@@ -50,6 +50,39 @@ TEST(PrepareFlagsTest, ExtensionFlagsOverrideThePreset) {
   EXPECT_EQ(d.arm_weight, engine::PrepareOptions{}.arm_weight);
 }
 
+TEST(PrepareFlagsTest, BodyFeatureFlags) {
+  PrepareFlags f;
+  f.clip_heading = 1;
+  f.speed_weight = 0.1;
+  f.hands_weight = 2;
+  f.relation_weight = 0.5;
+  MOCAPDB_ASSERT_OK_AND_ASSIGN(engine::PrepareOptions o, ToPrepareOptions(f));
+  EXPECT_TRUE(o.clip_heading);
+  EXPECT_EQ(o.speed_weight, 0.1);
+  EXPECT_EQ(o.hands_weight, 2);
+  EXPECT_EQ(o.relation_weight, 0.5);
+  MOCAPDB_ASSERT_OK_AND_ASSIGN(engine::PrepareOptions d, ToPrepareOptions(PrepareFlags{}));
+  EXPECT_FALSE(d.clip_heading);
+  EXPECT_EQ(d.speed_weight, 0);
+  f = PrepareFlags{};
+  f.keypoint_spacing = "deviation";
+  MOCAPDB_ASSERT_OK_AND_ASSIGN(o, ToPrepareOptions(f));
+  EXPECT_EQ(o.keypoints.spacing, engine::KeypointSpacing::kDeviation);
+  EXPECT_EQ(d.keypoints.spacing, engine::KeypointSpacing::kSlots);
+  f.keypoint_spacing = "even";
+  MOCAPDB_ASSERT_OK_AND_ASSIGN(o, ToPrepareOptions(f));
+  EXPECT_EQ(o.keypoints.spacing, engine::KeypointSpacing::kEven);
+  f.keypoint_spacing = "uniform";
+  EXPECT_THAT(ToPrepareOptions(f),
+              StatusIs(StatusCode::kInvalidArgument,
+                       "--keypoint-spacing uniform: expected slots, even or deviation"));
+  f = PrepareFlags{};
+  f.hands_weight = 2000;
+  EXPECT_THAT(ToPrepareOptions(f),
+              StatusIs(StatusCode::kInvalidArgument,
+                       "--hands-weight 2000.000000: expected a weight from 0 to 1000"));
+}
+
 TEST(PrepareFlagsTest, BadWeights) {
   PrepareFlags f;
   f.trajectory_weight = 5000;
@@ -74,11 +107,11 @@ TEST(PrepareFlagsTest, CanonicalAndGaps) {
   f.gaps = "zero";
   EXPECT_THAT(ToPrepareOptions(f), StatusIs(StatusCode::kInvalidArgument,
                                             "--gaps zero: expected interpolate or reject"));
-  // Unset: the defaults, whose options key is still the version 2 text.
+  // Unset: the defaults, whose options key is version 4 (keypoints by slots).
   MOCAPDB_ASSERT_OK_AND_ASSIGN(o, ToPrepareOptions(PrepareFlags{}));
   EXPECT_FALSE(o.canonical);
   EXPECT_EQ(o.gaps, engine::GapFill::kInterpolate);
-  EXPECT_TRUE(engine::PrepareOptionsKey(o).starts_with("version=2;"));
+  EXPECT_TRUE(engine::PrepareOptionsKey(o).starts_with("version=4;"));
 }
 
 TEST(PrepareFlagsTest, JointMapJson) {
