@@ -281,8 +281,9 @@ TEST_F(WebApiTest, ImportNeedsWriteAndStoresTheUpload) {
   const int64_t id = r.body["id"];
   EXPECT_EQ(api->Archive().body["motions"], demo_->size() + 1);
   EXPECT_EQ(api->Motion(id).body["labels"]["style"], "new");
-  // The reopened session searches the new motion: its twin comes first.
-  r = api->Query(json({{"query", {{"id", id}}}, {"k", 1}}).dump());
+  // The reopened session searches the new motion: its twin comes first (by DTW: an exact copy
+  // is at distance 0, while A-LTK's mean similarity per path cell need not peak at a copy).
+  r = api->Query(json({{"query", {{"id", id}}}, {"k", 1}, {"measure", "dtw"}}).dump());
   ASSERT_EQ(r.status, 200) << r.body.dump();
   EXPECT_EQ(r.body["results"][0]["motion_id"], Id("demo_walk_big_002"));
   EXPECT_EQ(api->ImportUpload(u, "{}").body["status"], "skipped");
