@@ -231,8 +231,9 @@ TEST_F(CrashSafetyTest, KilledImportsAndReindexesLeaveACompleteArchive) {
   for (int k = 0; k < kReindexKills; ++k) {
     if (prepared_before == 174) {
       // The last run finished before its kill: a further configuration gives the next kill a
-      // whole reindex to interrupt.
-      arm_weight += 0.5;
+      // whole reindex to interrupt. Steps of 0.1 from 1 never reach the default's arm weight 2
+      // (a configuration import already prepared).
+      arm_weight += 0.1;
       const auto next = RunCommand(kMocapdb + " config " + ShellQuote(db_) + " -q --arm-weight " +
                                    std::to_string(arm_weight));
       ASSERT_EQ(next.exit_code, 0) << next.err;
