@@ -37,7 +37,7 @@
 //          [--dir=/tmp/mocapdb_growbench] [--budget-min=25] [--partial=1000]
 //          [--partial-queries=100] [--slow-queries=100] [--all-measures-at=10000]
 //          [--stream-exact-above=50000] [--candidates-sweep=100,300,1000] [--keep]
-// --candidates-sweep reruns the top-10 A-LTK queries with each candidate count and prints its
+// --candidates-sweep reruns each measure's top-10 queries with each candidate count and prints its
 // recall@10 and latency (how the default should grow with the archive).
 // --budget-min caps the wall time of one size's import: the archive stops growing there and the
 // table says how far it got. --keep leaves the archive files in --dir.
@@ -551,15 +551,15 @@ SizeRow MeasureSize(const fs::path& path, int64_t motions, const ImportStats& im
       row.recall = recall;
       row.precision = ContentPrecision(&*session, queries, warm.hits);
       std::printf("  content precision@10 (coarse): %.3f\n", row.precision);
-      for (int c : args.candidates_sweep) {
-        sql::QueryOptions swept = coarse;
-        swept.candidates = c;
-        const QueryRun run = RunQueries(&*session, queries, swept, limit);
-        std::printf(
-            "  candidates %5d: recall@10 %.3f, scored %.0f, wall %.1f ms, CPU %.1f ms "
-            "(medians, warm)\n",
-            c, RecallAt(truth, run.hits), run.candidates, Median(run.wall_ms), Median(run.cpu_ms));
-      }
+    }
+    for (int c : args.candidates_sweep) {
+      sql::QueryOptions swept = coarse;
+      swept.candidates = c;
+      const QueryRun run = RunQueries(&*session, queries, swept, limit);
+      std::printf(
+          "  candidates %5d: recall@10 %.3f, scored %.0f, wall %.1f ms, CPU %.1f ms "
+          "(medians, warm)\n",
+          c, RecallAt(truth, run.hits), run.candidates, Median(run.wall_ms), Median(run.cpu_ms));
     }
   }
   row.rss_mb = RssMb();
