@@ -9,6 +9,8 @@
 
 #include "engine/canonical_skeleton.h"
 #include "engine/joint_selection.h"
+#include "engine/normalize.h"
+#include "engine/normalize.h"
 
 namespace mocapdb::engine {
 namespace {
@@ -16,18 +18,7 @@ namespace {
 constexpr char kPlace[] = "body features";
 
 Status CheckInput(const Skeleton& skeleton, const PoseMatrix& positions, int up_axis) {
-  if (up_axis < 0 || up_axis > 2) {
-    return Status::InvalidArgument(
-        kPlace, "up_axis must be 0 (X), 1 (Y) or 2 (Z), not " + std::to_string(up_axis));
-  }
-  if (positions.cols() != 3 * skeleton.joint_count()) {
-    return Status::InvalidArgument(
-        kPlace, "positions have " + std::to_string(positions.cols()) + " columns, the skeleton's " +
-                    std::to_string(skeleton.joint_count()) + " joints need " +
-                    std::to_string(3 * skeleton.joint_count()));
-  }
-  if (positions.rows() == 0) return Status::InvalidArgument(kPlace, "the motion has 0 frames");
-  return Status::Ok();
+  return CheckPositions(kPlace, skeleton, positions, up_axis);
 }
 
 Result<std::pair<int, int>> Sides(const Skeleton& skeleton) {

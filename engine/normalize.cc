@@ -37,6 +37,22 @@ float BodyHeight(const Skeleton& skeleton, const Eigen::Ref<const PoseMatrix>& p
 
 }  // namespace
 
+Status CheckPositions(std::string_view place, const Skeleton& skeleton, const PoseMatrix& positions,
+                      int up_axis) {
+  if (up_axis < 0 || up_axis > 2) {
+    return Status::InvalidArgument(
+        place, "up_axis must be 0 (X), 1 (Y) or 2 (Z), not " + std::to_string(up_axis));
+  }
+  if (positions.cols() != 3 * skeleton.joint_count()) {
+    return Status::InvalidArgument(
+        place, "positions have " + std::to_string(positions.cols()) + " columns, the skeleton's " +
+                   std::to_string(skeleton.joint_count()) + " joints need " +
+                   std::to_string(3 * skeleton.joint_count()));
+  }
+  if (positions.rows() == 0) return Status::InvalidArgument(place, "the motion has 0 frames");
+  return Status::Ok();
+}
+
 Status ValidateNormalizeOptions(const NormalizeOptions& options) {
   if (!std::isfinite(options.resample_hz) || options.resample_hz < 0) {
     return Status::InvalidArgument(kPlace, "resample_hz must be 0 or a positive rate, not " +
@@ -51,17 +67,7 @@ Status ValidateNormalizeOptions(const NormalizeOptions& options) {
 
 Result<PoseMatrix> RootVelocityInHeadingFrame(const Skeleton& skeleton, const PoseMatrix& positions,
                                               double frame_rate_hz, int up_axis) {
-  if (up_axis < 0 || up_axis > 2) {
-    return Status::InvalidArgument(
-        kPlace, "up_axis must be 0 (X), 1 (Y) or 2 (Z), not " + std::to_string(up_axis));
-  }
-  if (positions.cols() != 3 * skeleton.joint_count()) {
-    return Status::InvalidArgument(
-        kPlace, "positions have " + std::to_string(positions.cols()) + " columns, the skeleton's " +
-                    std::to_string(skeleton.joint_count()) + " joints need " +
-                    std::to_string(3 * skeleton.joint_count()));
-  }
-  if (positions.rows() == 0) return Status::InvalidArgument(kPlace, "the motion has 0 frames");
+  MOCAPDB_RETURN_IF_ERROR(CheckPositions(kPlace, skeleton, positions, up_axis));
   if (!std::isfinite(frame_rate_hz) || frame_rate_hz <= 0) {
     return Status::InvalidArgument(
         kPlace, "frame rate must be positive, not " + std::to_string(frame_rate_hz) + " Hz");

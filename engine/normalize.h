@@ -12,6 +12,7 @@
 #ifndef MOCAPDB_ENGINE_NORMALIZE_H_
 #define MOCAPDB_ENGINE_NORMALIZE_H_
 
+#include <string_view>
 #include <vector>
 
 #include "importers/motion.h"
@@ -53,6 +54,11 @@ Status ValidateNormalizeOptions(const NormalizeOptions& options);
 Result<PoseMatrix> Normalize(const Skeleton& skeleton, const PoseMatrix& positions,
                              double frame_rate_hz, const std::vector<int>& joints,
                              const NormalizeOptions& options);
+
+// OK when `positions` fit `skeleton` (3 columns per joint), have frames, and up_axis is 0..2;
+// else InvalidArgument with place `place` saying which. Shared by the feature extractors.
+Status CheckPositions(std::string_view place, const Skeleton& skeleton, const PoseMatrix& positions,
+                      int up_axis);
 
 // The pelvis (FindPelvis) velocity of every frame in the body's heading frame: frames x 3
 // columns (forward, left, up), units per second. The heading is the horizontal part of

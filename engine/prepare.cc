@@ -13,6 +13,23 @@
 namespace mocapdb::engine {
 namespace {
 
+// The factor body_scale applies to coordinates: Normalize divides every coordinate by the body's
+// height, so the ratio of the first frame's norms after and before is 1 / height (1 for a zero
+// first frame).
+Result<float> BodyScaleUnit(const Skeleton& skeleton, const PoseMatrix& positions, double rate_hz,
+                            int up_axis) {
+  NormalizeOptions only_scale;
+  only_scale.root_relative = false;
+  only_scale.body_scale = true;
+  only_scale.up_axis = up_axis;
+  std::vector<int> all(static_cast<size_t>(skeleton.joint_count()));
+  for (size_t j = 0; j < all.size(); ++j) all[j] = static_cast<int>(j);
+  const PoseMatrix first = positions.topRows(1);
+  MOCAPDB_ASSIGN_OR_RETURN(PoseMatrix scaled, Normalize(skeleton, first, rate_hz, all, only_scale));
+  const float before = first.norm();
+  return before > 0 ? scaled.norm() / before : 1.0f;
+}
+
 constexpr char kPlace[] = "prepare";
 constexpr char kKeyPlace[] = "prepare options key";
 constexpr int kKeyVersion = 4;
@@ -245,19 +262,9 @@ Result<PoseMatrix> Extend(const Skeleton& skeleton, const PoseMatrix& positions,
         RootVelocityInHeadingFrame(skeleton, positions, rate_hz, options.normalize.up_axis));
     float scale = static_cast<float>(options.trajectory_weight);
     if (options.normalize.body_scale) {
-      // The positions' unit: Normalize divides every coordinate by the body's height, so the
-      // ratio of the first frame's norms after and before is 1 / height.
-      NormalizeOptions only_scale;
-      only_scale.root_relative = false;
-      only_scale.body_scale = true;
-      only_scale.up_axis = options.normalize.up_axis;
-      std::vector<int> all(static_cast<size_t>(skeleton.joint_count()));
-      for (size_t j = 0; j < all.size(); ++j) all[j] = static_cast<int>(j);
-      const PoseMatrix first = positions.topRows(1);
-      MOCAPDB_ASSIGN_OR_RETURN(PoseMatrix scaled,
-                               Normalize(skeleton, first, rate_hz, all, only_scale));
-      const float before = first.norm();
-      if (before > 0) scale *= scaled.norm() / before;
+      MOCAPDB_ASSIGN_OR_RETURN(
+          const float unit, BodyScaleUnit(skeleton, positions, rate_hz, options.normalize.up_axis));
+      scale *= unit;
     }
     out.middleCols(col, 3) = scale * root;
     col += 3;
@@ -266,17 +273,8 @@ Result<PoseMatrix> Extend(const Skeleton& skeleton, const PoseMatrix& positions,
   float unit = 1.0f;
   if (options.normalize.body_scale &&
       (options.speed_weight > 0 || options.hands_weight > 0 || options.relation_weight > 0)) {
-    NormalizeOptions only_scale;
-    only_scale.root_relative = false;
-    only_scale.body_scale = true;
-    only_scale.up_axis = options.normalize.up_axis;
-    std::vector<int> all(static_cast<size_t>(skeleton.joint_count()));
-    for (size_t j = 0; j < all.size(); ++j) all[j] = static_cast<int>(j);
-    const PoseMatrix first = positions.topRows(1);
-    MOCAPDB_ASSIGN_OR_RETURN(PoseMatrix scaled,
-                             Normalize(skeleton, first, rate_hz, all, only_scale));
-    const float before = first.norm();
-    if (before > 0) unit = scaled.norm() / before;
+    MOCAPDB_ASSIGN_OR_RETURN(
+        unit, BodyScaleUnit(skeleton, positions, rate_hz, options.normalize.up_axis));
   }
   const int up = options.normalize.up_axis;
   if (options.speed_weight > 0) {
