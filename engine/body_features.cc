@@ -10,7 +10,6 @@
 #include "engine/canonical_skeleton.h"
 #include "engine/joint_selection.h"
 #include "engine/normalize.h"
-#include "engine/normalize.h"
 
 namespace mocapdb::engine {
 namespace {
