@@ -4,7 +4,6 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
-#include <set>
 #include <utility>
 
 #include "cli/frame_range.h"
@@ -178,17 +177,14 @@ const WebApi::UploadEntry* WebApi::FindUpload(std::string_view id) const {
 
 ApiResponse WebApi::Archive() {
   std::lock_guard<std::mutex> lock(mu_);
-  Result<std::vector<MotionInfo>> motions = session_.archive().List();
-  if (!motions.ok()) return ErrorResponse(motions.status());
-  std::map<std::string, std::set<std::string>> values;
-  for (const MotionInfo& info : *motions) {
-    for (const auto& [key, value] : info.labels) values[key].insert(value);
-  }
+  Result<int64_t> count = session_.archive().MotionCount();
+  if (!count.ok()) return ErrorResponse(count.status());
+  Result<std::map<std::string, std::vector<std::string>>> values = session_.archive().LabelValues();
+  if (!values.ok()) return ErrorResponse(values.status());
   json labels = json::object();
-  for (const auto& [key, set] : values)
-    labels[key] = json(std::vector<std::string>(set.begin(), set.end()));
+  for (const auto& [key, list] : *values) labels[key] = list;
   return Ok({{"path", path_},
-             {"motions", motions->size()},
+             {"motions", *count},
              {"read_only", !options_.writable},
              {"ready", session_.missing() == 0},
              {"configuration",

@@ -482,6 +482,33 @@ Result<std::vector<int64_t>> Archive::ListIds(std::string_view where_sql) const 
   return RunFilter(db_.get(), where_sql, Place());
 }
 
+Result<std::map<std::string, std::vector<std::string>>> Archive::LabelValues() const {
+  const std::string place = Place();
+  MOCAPDB_ASSIGN_OR_RETURN(Transaction txn,
+                           Transaction::Begin(db_.get(), Transaction::Kind::kRead, place));
+  MOCAPDB_ASSIGN_OR_RETURN(
+      Statement stmt,
+      Statement::Prepare(db_.get(), "SELECT DISTINCT key, value FROM labels ORDER BY key, value",
+                         place));
+  std::map<std::string, std::vector<std::string>> out;
+  while (true) {
+    MOCAPDB_ASSIGN_OR_RETURN(bool row, stmt.Step());
+    if (!row) break;
+    out[stmt.ColumnText(0)].push_back(stmt.ColumnText(1));
+  }
+  return out;
+}
+
+Result<int64_t> Archive::MotionCount() const {
+  const std::string place = Place();
+  MOCAPDB_ASSIGN_OR_RETURN(Transaction txn,
+                           Transaction::Begin(db_.get(), Transaction::Kind::kRead, place));
+  MOCAPDB_ASSIGN_OR_RETURN(Statement stmt,
+                           Statement::Prepare(db_.get(), "SELECT count(*) FROM motions", place));
+  MOCAPDB_ASSIGN_OR_RETURN(bool row, stmt.Step());
+  return row ? stmt.ColumnInt64(0) : 0;
+}
+
 Result<MotionInfo> Archive::Info(int64_t id) const {
   MOCAPDB_ASSIGN_OR_RETURN(Transaction txn,
                            Transaction::Begin(db_.get(), Transaction::Kind::kRead, Place()));

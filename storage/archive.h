@@ -22,6 +22,7 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <map>
 #include <memory>
 #include <string>
 #include <string_view>
@@ -201,6 +202,11 @@ class Archive {
   Result<std::vector<MotionInfo>> List(std::string_view where_sql = {}) const;
   // The ids List would return, without reading the rows. Same filter and errors.
   Result<std::vector<int64_t>> ListIds(std::string_view where_sql = {}) const;
+  // Every label key with its distinct values, both sorted: what a browser's filter offers. One
+  // indexed scan of the labels table (no motion rows are read). Cost: O(labels).
+  Result<std::map<std::string, std::vector<std::string>>> LabelValues() const;
+  // The number of stored motions. Cost: one count.
+  Result<int64_t> MotionCount() const;
 
   // One motion's row. NotFound "<path>: motion 99". Cost: two indexed lookups.
   Result<MotionInfo> Info(int64_t id) const;

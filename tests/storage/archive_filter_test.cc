@@ -1,6 +1,6 @@
 // Tests for Archive::List / ListIds filters (storage/archive.h, internal/motion_filter.h):
 // label and field columns, zero/one/all results, SQLite's error text, and refusal of anything
-// but one read-only expression.
+// but one read-only expression; the label values a filter offers and the motion count.
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
@@ -164,6 +164,23 @@ TEST(LabelColumnNamesTest, OddKeysAreQuotedNotInjected) {
                                archive.ListIds("\"it's \"\"odd\"\"\" = 'yes' AND "
                                                "\"two words\" = 'x''y'"));
   EXPECT_THAT(ids, ElementsAre(1));
+}
+
+TEST_F(ArchiveFilterTest, LabelValuesAndCount) {
+  MOCAPDB_ASSERT_OK_AND_ASSIGN(auto values, archive_->LabelValues());
+  EXPECT_EQ(values.size(), 3u);
+  EXPECT_THAT(values["content"], ElementsAre("run", "walk"));  // distinct, sorted
+  EXPECT_THAT(values["style"], ElementsAre("happy", "normal"));
+  EXPECT_THAT(values["name"], ElementsAre("Alice"));
+  MOCAPDB_ASSERT_OK_AND_ASSIGN(int64_t count, archive_->MotionCount());
+  EXPECT_EQ(count, 3);
+  OpenOptions create;
+  create.create_if_missing = true;
+  MOCAPDB_ASSERT_OK_AND_ASSIGN(Archive empty, Archive::Open(dir_ / "empty.mocapdb", create));
+  MOCAPDB_ASSERT_OK_AND_ASSIGN(auto none, empty.LabelValues());
+  EXPECT_TRUE(none.empty());
+  EXPECT_THAT(empty.MotionCount(), IsOk());
+  EXPECT_EQ(*empty.MotionCount(), 0);
 }
 
 }  // namespace
