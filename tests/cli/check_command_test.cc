@@ -25,7 +25,7 @@ using mocapdb::testing::TempDir;
 using ::testing::HasSubstr;
 using ::testing::StartsWith;
 
-const std::string kMocapdb = std::string(MOCAPDB_BINARY_DIR) + "/cli/mocapdb";
+using mocapdb::testing::kMocapdb;
 
 class CheckCommandTest : public ::testing::Test {
  protected:

@@ -39,8 +39,8 @@ using mocapdb::testing::RunCommand;
 using mocapdb::testing::ShellQuote;
 using mocapdb::testing::TempDir;
 
-const std::string kMocapdb = std::string(MOCAPDB_BINARY_DIR) + "/cli/mocapdb";
-const std::string kBandai = std::string(MOCAPDB_SHARED_DATA) + "/bandai-namco-1/data";
+using mocapdb::testing::kBandai;
+using mocapdb::testing::kMocapdb;
 constexpr int kKills = 12;
 constexpr int kReindexKills = 6;
 

@@ -18,8 +18,8 @@ using mocapdb::testing::RunCommand;
 using mocapdb::testing::TempDir;
 namespace fs = std::filesystem;
 
-const std::string kMocapdb = std::string(MOCAPDB_BINARY_DIR) + "/cli/mocapdb";
-const std::string kBandai = std::string(MOCAPDB_SHARED_DATA) + "/bandai-namco-1/data";
+using mocapdb::testing::kBandai;
+using mocapdb::testing::kMocapdb;
 const std::string kPattern = "'{dataset}_{content}_{style}_{take}'";
 
 // Measured with the default configuration (README.md); floors leave a small margin.

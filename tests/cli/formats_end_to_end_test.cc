@@ -20,7 +20,7 @@ using mocapdb::testing::RunCommand;
 using mocapdb::testing::TempDir;
 using ::testing::HasSubstr;
 
-const std::string kMocapdb = std::string(MOCAPDB_BINARY_DIR) + "/cli/mocapdb";
+using mocapdb::testing::kMocapdb;
 const std::string kSamples = std::string(MOCAPDB_SHARED_DATA) + "/samples";
 
 std::string Q(const std::string& s) { return mocapdb::testing::ShellQuote(s); }

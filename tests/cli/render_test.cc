@@ -19,7 +19,7 @@ namespace {
 
 using ::testing::HasSubstr;
 
-const std::string kMocapdb = std::string(MOCAPDB_BINARY_DIR) + "/cli/mocapdb";
+using mocapdb::testing::kMocapdb;
 
 // Counts pixels of a PNG close to a colour inside rows [y0, y1).
 struct Png {

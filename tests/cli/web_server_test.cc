@@ -29,7 +29,7 @@ namespace {
 using nlohmann::json;
 using ::testing::HasSubstr;
 
-const std::string kMocapdb = std::string(MOCAPDB_BINARY_DIR) + "/cli/mocapdb";
+using mocapdb::testing::kMocapdb;
 
 class WebServerTest : public ::testing::Test {
  protected:

@@ -14,6 +14,11 @@
 
 namespace mocapdb::testing {
 
+// The mocapdb executable of this build, and the Bandai Namco clips of ../shared/data: what the
+// end-to-end tests run and read.
+inline const std::string kMocapdb = std::string(MOCAPDB_BINARY_DIR) + "/cli/mocapdb";
+inline const std::string kBandai = std::string(MOCAPDB_SHARED_DATA) + "/bandai-namco-1/data";
+
 struct CommandResult {
   int exit_code = -1;
   std::string out;
