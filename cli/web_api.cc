@@ -147,23 +147,21 @@ ApiResponse ErrorResponse(const Status& status) {
 WebApi::WebApi(std::string path, WebApiOptions options, sql::SearchSession session)
     : path_(std::move(path)), options_(options), session_(std::move(session)) {}
 
+Result<sql::SearchSession> WebApi::OpenSession(const std::string& path, bool writable) {
+  MOCAPDB_ASSIGN_OR_RETURN(mocapdb::Archive archive, OpenArchiveForCommand(path, writable));
+  sql::SessionOptions session_options;
+  session_options.writable = writable;
+  return sql::SearchSession::Open(std::move(archive), session_options);
+}
+
 Result<std::unique_ptr<WebApi>> WebApi::Open(const std::string& path,
                                              const WebApiOptions& options) {
-  MOCAPDB_ASSIGN_OR_RETURN(mocapdb::Archive archive, OpenArchiveForCommand(path, options.writable));
-  sql::SessionOptions session_options;
-  session_options.writable = options.writable;
-  MOCAPDB_ASSIGN_OR_RETURN(sql::SearchSession session,
-                           sql::SearchSession::Open(std::move(archive), session_options));
+  MOCAPDB_ASSIGN_OR_RETURN(sql::SearchSession session, OpenSession(path, options.writable));
   return std::unique_ptr<WebApi>(new WebApi(path, options, std::move(session)));
 }
 
 Status WebApi::Reopen() {
-  MOCAPDB_ASSIGN_OR_RETURN(mocapdb::Archive archive,
-                           OpenArchiveForCommand(path_, options_.writable));
-  sql::SessionOptions session_options;
-  session_options.writable = options_.writable;
-  MOCAPDB_ASSIGN_OR_RETURN(sql::SearchSession session,
-                           sql::SearchSession::Open(std::move(archive), session_options));
+  MOCAPDB_ASSIGN_OR_RETURN(sql::SearchSession session, OpenSession(path_, options_.writable));
   session_ = std::move(session);
   return Status::Ok();
 }

@@ -93,6 +93,8 @@ class WebApi {
     std::string content_hash;  // of the uploaded bytes, as `import` hashes a file
   };
   WebApi(std::string path, WebApiOptions options, sql::SearchSession session);
+  // The archive at `path` and a search session on it (the errors of both Opens).
+  static Result<sql::SearchSession> OpenSession(const std::string& path, bool writable);
   Status Reopen();
   const UploadEntry* FindUpload(std::string_view id) const;
 
