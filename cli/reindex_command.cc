@@ -47,16 +47,18 @@ int RunReindex(const ReindexOptions& options) {
         {"failed", report->failures.size()},
         {"failures", report->failures},
         {"index_points", report->index_points},
+        {"window_points", report->window_points},
         {"seconds", report->seconds}};
     written = WriteJson(out, options.output.out);
   } else {
     char line[256];
     std::snprintf(line, sizeof(line),
                   "%lld motions: %lld prepared, %lld up to date, %zu failed; index of %lld "
-                  "points; %.2f s\n",
+                  "points, window index of %lld windows; %.2f s\n",
                   static_cast<long long>(report->motions), static_cast<long long>(report->prepared),
                   static_cast<long long>(report->up_to_date), report->failures.size(),
-                  static_cast<long long>(report->index_points), report->seconds);
+                  static_cast<long long>(report->index_points),
+                  static_cast<long long>(report->window_points), report->seconds);
     written = WriteOutput(line, options.output.out);
   }
   if (!written.ok()) return Fail(written);

@@ -8,6 +8,9 @@
 #include <algorithm>
 #include <cmath>
 #include <string>
+#include <string_view>
+
+#include "engine/internal/checksum.h"
 
 namespace mocapdb::engine {
 namespace {
@@ -92,6 +95,11 @@ Eigen::VectorXf SummaryVector(const FeatureSequence& poses, const SummaryOptions
   MOCAPDB_DCHECK(poses.length() >= 1, "SummaryVector: empty sequence");
   if (options.kind == SummaryKind::kStatistics) return Statistics(poses);
   return PiecewiseAggregate(poses.features, options.segments);
+}
+
+uint64_t SummaryHash(const float* values, size_t count) {
+  return internal::Checksum(
+      std::string_view(reinterpret_cast<const char*>(values), count * sizeof(float)));
 }
 
 }  // namespace mocapdb::engine

@@ -19,6 +19,8 @@
 #define MOCAPDB_ENGINE_SUMMARY_H_
 
 #include <Eigen/Core>
+#include <cstddef>
+#include <cstdint>
 
 #include "engine/feature_sequence.h"
 #include "importers/status.h"
@@ -58,6 +60,10 @@ int SummaryLength(const SummaryOptions& options, int dims);
 // REQUIRES (programmer errors, checked): poses.length() >= 1, options valid. The result is finite
 // when the input is. Cost O(frames x dims) time, one output allocation. Thread-safe.
 Eigen::VectorXf SummaryVector(const FeatureSequence& poses, const SummaryOptions& options);
+
+// A 64-bit hash of a summary's values (their bytes): the window index keeps it per motion to see
+// that a motion stored again under the same id (other frames) needs its windows redone. O(count).
+uint64_t SummaryHash(const float* values, size_t count);
 
 }  // namespace mocapdb::engine
 

@@ -114,10 +114,15 @@ Status SearchSession::LoadIndex() {
   Eigen::MatrixXf points(static_cast<Eigen::Index>(main_size), length);
   ids_.clear();
   ids_.reserve(main_size);
+  summary_hashes_.clear();
+  summary_hashes_.reserve(main_size);
+  windows_.reset();
+  window_note_.clear();
   for (size_t i : by_length.empty() ? std::vector<size_t>{} : by_length[length]) {
     points.row(static_cast<Eigen::Index>(ids_.size())) =
         Eigen::Map<const Eigen::RowVectorXf>(rows[i].summary.data(), length);
     ids_.push_back(rows[i].motion_id);
+    summary_hashes_.push_back(engine::SummaryHash(rows[i].summary.data(), rows[i].summary.size()));
   }
   pose_dims_ = blocks > 0 ? length / blocks : 0;
   const uint64_t fingerprint = engine::CoarseIndex::FingerprintOf(ids_, points);
@@ -190,6 +195,195 @@ Status SearchSession::SaveIndex() {
   stored.points = index_->size();
   stored.data = index_->Serialize();
   return archive_.SaveIndex(stored);
+}
+
+namespace {
+
+// Motions decoded at a time while the window index is built or brought up to date.
+constexpr size_t kWindowChunk = 256;
+// The window index's PCA is fitted to the pose rows of this many motions spread over the
+// archive, every row up to kWindowSampleRows rows in all (evenly thinned beyond).
+constexpr size_t kWindowSampleMotions = 64;
+constexpr Eigen::Index kWindowSampleRows = 32768;
+
+}  // namespace
+
+Status SearchSession::BuildWindowIndex() {
+  const int64_t config_id = current_.stored.id;
+  auto decode_chunk = [&](const std::vector<int64_t>& chunk)
+      -> Result<std::vector<std::pair<int64_t, engine::Prepared>>> {
+    MOCAPDB_ASSIGN_OR_RETURN(std::vector<StoredPreparation> rows,
+                             archive_.LoadPreparations(config_id, &chunk, true));
+    std::vector<Result<engine::Prepared>> decoded(rows.size(), Status::Internal("decode"));
+    ParallelFor(rows.size(), 0,
+                [&](size_t i) { decoded[i] = engine::DecodePrepared(rows[i].sequences); });
+    std::vector<std::pair<int64_t, engine::Prepared>> out;
+    for (size_t i = 0; i < rows.size(); ++i) {
+      if (!decoded[i].ok()) {
+        return decoded[i].status().WithContext(archive_.path().string() + ": motion " +
+                                               std::to_string(rows[i].motion_id));
+      }
+      out.emplace_back(rows[i].motion_id, std::move(decoded[i]).value());
+    }
+    return out;
+  };
+  // The PCA sample: motions spread evenly over the ids.
+  std::vector<int64_t> sample_ids;
+  const size_t every = std::max<size_t>(1, ids_.size() / kWindowSampleMotions);
+  for (size_t i = 0; i < ids_.size(); i += every) sample_ids.push_back(ids_[i]);
+  MOCAPDB_ASSIGN_OR_RETURN(auto sample, decode_chunk(sample_ids));
+  Eigen::Index total = 0;
+  for (const auto& [id, p] : sample) total += p.poses.length();
+  const Eigen::Index stride =
+      std::max<Eigen::Index>(1, (total + kWindowSampleRows - 1) / kWindowSampleRows);
+  Eigen::MatrixXf rows((total + stride - 1) / stride + 1, pose_dims_);
+  Eigen::Index n = 0, seen = 0;
+  for (const auto& [id, p] : sample) {
+    for (Eigen::Index r = 0; r < p.poses.length(); ++r, ++seen) {
+      if (seen % stride == 0 && n < rows.rows()) rows.row(n++) = p.poses.features.row(r);
+    }
+  }
+  sample.clear();
+  std::unordered_map<int64_t, uint64_t> hash_of;
+  for (size_t i = 0; i < ids_.size(); ++i) hash_of[ids_[i]] = summary_hashes_[i];
+  MOCAPDB_ASSIGN_OR_RETURN(
+      engine::WindowIndex built,
+      engine::WindowIndex::Build(rows.topRows(std::max<Eigen::Index>(n, 1)), options_.windows,
+                                 [&](const engine::WindowIndex::MotionSink& sink) -> Status {
+                                   for (size_t b = 0; b < ids_.size(); b += kWindowChunk) {
+                                     const std::vector<int64_t> chunk(
+                                         ids_.begin() + static_cast<std::ptrdiff_t>(b),
+                                         ids_.begin() + static_cast<std::ptrdiff_t>(std::min(
+                                                            ids_.size(), b + kWindowChunk)));
+                                     MOCAPDB_ASSIGN_OR_RETURN(auto decoded, decode_chunk(chunk));
+                                     for (const auto& [id, p] : decoded) {
+                                       MOCAPDB_RETURN_IF_ERROR(sink(id, hash_of[id], p.poses));
+                                     }
+                                   }
+                                   return Status::Ok();
+                                 }));
+  windows_ = std::make_unique<engine::WindowIndex>(std::move(built));
+  window_source_ = IndexSource::kRebuilt;
+  return Status::Ok();
+}
+
+Status SearchSession::LoadWindowScales(int scale) {
+  const int first = scale < 0 ? 0 : scale;
+  const int last = scale < 0 ? windows_->scales() - 1 : scale;
+  for (int s = first; s <= last; ++s) {
+    if (windows_->ScaleLoaded(s)) continue;
+    Result<StoredIndex> part = archive_.LoadWindowIndexPart(current_.stored.id, 1 + s);
+    if (!part.ok() && !part.status().IsNotFound()) return part.status();
+    if (!part.ok() || part->fingerprint != window_stored_fingerprint_) {
+      return Status::Corruption(
+          "window index",
+          "scale " + std::to_string(s) + (part.ok() ? " is of another save" : " is missing"));
+    }
+    MOCAPDB_RETURN_IF_ERROR(windows_->LoadScale(s, part->data));
+  }
+  return Status::Ok();
+}
+
+Status SearchSession::EnsureWindowIndex() { return EnsureWindowIndex(-1); }
+
+Status SearchSession::EnsureWindowIndex(int scale) {
+  if (ids_.empty() || pose_dims_ == 0) return Status::Ok();
+  const uint64_t expected = engine::WindowIndex::FingerprintOf(ids_, summary_hashes_);
+  const int64_t config_id = current_.stored.id;
+  bool changed = false;
+  if (windows_ == nullptr) {
+    Result<StoredIndex> stored = archive_.LoadWindowIndexPart(config_id, 0);
+    if (!stored.ok() && !stored.status().IsNotFound()) return stored.status();
+    if (!stored.ok()) {
+      window_note_ = "no stored window index";
+    } else {
+      Result<engine::WindowIndex> loaded =
+          engine::WindowIndex::Deserialize(stored->data, options_.windows.index);
+      if (!loaded.ok()) {
+        window_note_ = "stored window index is corrupt: " + std::string(loaded.status().message());
+      } else if (loaded->pose_dims() != pose_dims_ ||
+                 loaded->options().min_window != options_.windows.min_window ||
+                 loaded->options().scales != options_.windows.scales ||
+                 loaded->options().segments != options_.windows.segments) {
+        window_note_ = "stored window index has other windows or rows";
+      } else {
+        windows_ = std::make_unique<engine::WindowIndex>(std::move(loaded).value());
+        window_stored_fingerprint_ = stored->fingerprint;
+        window_source_ = IndexSource::kLoaded;
+        window_note_.clear();
+      }
+    }
+  }
+  if (windows_ != nullptr && windows_->Fingerprint() != expected) {
+    // Bring it up to date: motions removed, stored again with other frames, or added. Every
+    // scale changes, so every scale is loaded first.
+    Status scales = LoadWindowScales(-1);
+    if (!scales.ok()) {
+      if (!scales.IsCorruption()) return scales;
+      window_note_ = "stored window index is corrupt: " + std::string(scales.message());
+      windows_.reset();
+    }
+  }
+  if (windows_ != nullptr && windows_->Fingerprint() != expected) {
+    std::unordered_map<int64_t, uint64_t> now;
+    for (size_t i = 0; i < ids_.size(); ++i) now[ids_[i]] = summary_hashes_[i];
+    int removed = 0, redone = 0;
+    for (int64_t id : windows_->MotionIds()) {
+      auto it = now.find(id);
+      if (it != now.end() && it->second == windows_->ContentHash(id)) continue;
+      MOCAPDB_RETURN_IF_ERROR(windows_->Remove(id));
+      ++(it == now.end() ? removed : redone);
+    }
+    std::vector<int64_t> add;
+    for (int64_t id : ids_) {
+      if (!windows_->Contains(id)) add.push_back(id);
+    }
+    const int added = static_cast<int>(add.size()) - redone;
+    if (add.size() * 2 > ids_.size()) {
+      windows_.reset();  // mostly new: a fresh build is faster and refits the PCA
+    } else {
+      for (size_t b = 0; b < add.size(); b += kWindowChunk) {
+        const std::vector<int64_t> chunk(
+            add.begin() + static_cast<std::ptrdiff_t>(b),
+            add.begin() + static_cast<std::ptrdiff_t>(std::min(add.size(), b + kWindowChunk)));
+        MOCAPDB_ASSIGN_OR_RETURN(auto sequences, Sequences(chunk));
+        for (size_t i = 0; i < chunk.size(); ++i) {
+          MOCAPDB_RETURN_IF_ERROR(windows_->Add(chunk[i], now[chunk[i]], sequences[i]->poses));
+        }
+      }
+      window_source_ = IndexSource::kUpdated;
+    }
+    window_note_ = "fingerprint differs: " + std::to_string(added) + " added, " +
+                   std::to_string(removed) + " removed, " + std::to_string(redone) + " changed";
+    changed = true;
+  }
+  if (windows_ != nullptr && !changed) {
+    Status scales = LoadWindowScales(scale);
+    if (!scales.ok()) {
+      if (!scales.IsCorruption()) return scales;
+      window_note_ = "stored window index is corrupt: " + std::string(scales.message());
+      windows_.reset();
+    }
+  }
+  if (windows_ == nullptr) {
+    MOCAPDB_RETURN_IF_ERROR(BuildWindowIndex());
+    changed = true;
+  }
+  if (changed && options_.writable) {
+    std::vector<StoredIndex> parts;
+    const uint64_t fingerprint = windows_->Fingerprint();
+    for (std::string& bytes : windows_->Serialize()) {
+      StoredIndex part;
+      part.configuration_id = config_id;
+      part.fingerprint = fingerprint;
+      part.points = parts.empty() ? windows_->windows() : 0;
+      part.data = std::move(bytes);
+      parts.push_back(std::move(part));
+    }
+    MOCAPDB_RETURN_IF_ERROR(archive_.SaveWindowIndex(parts));
+    window_stored_fingerprint_ = fingerprint;
+  }
+  return Status::Ok();
 }
 
 namespace {
@@ -440,7 +634,31 @@ Result<SearchResult> SearchSession::Run(const engine::Prepared& query, const Que
   std::vector<int64_t> candidates;
   const size_t all_limit =
       static_cast<size_t>(std::max(kAllMotionsFloor, kAllMotionsPerK * options.k));
-  if (options.partial || options.exact || passed.size() <= all_limit) {
+  const bool small = options.exact || passed.size() <= all_limit;
+  int shorter_left_out = 0;  // partial: motions the window index left out for their length
+  bool windowed = options.partial && !small && layout_index == index_.get() &&
+                  query.poses.length() >= options_.windows.min_window;
+  if (windowed) {
+    MOCAPDB_RETURN_IF_ERROR(
+        EnsureWindowIndex(engine::WindowScaleOf(options_.windows, query.poses.length())));
+    windowed = windows_ != nullptr;
+  }
+  if (windowed) {
+    const int want = options.candidates > 0 ? options.candidates
+                                            : DefaultCandidates(options.k, layout_ids->size());
+    std::unordered_set<int64_t> keep;
+    if (filtered) keep.insert(passed.begin(), passed.end());
+    MOCAPDB_ASSIGN_OR_RETURN(const auto hits,
+                             windows_->NearestMotions(query.poses, want, [&](int64_t id) {
+                               return id != exclude_id && (!filtered || keep.count(id) > 0);
+                             }));
+    for (const auto& [id, distance] : hits) candidates.push_back(id);
+    result.coarse_used = true;
+    // The window index leaves out motions shorter than the query: counted as the scan would.
+    for (int64_t id : passed) {
+      if (windows_->Contains(id) && windows_->Rows(id) < query.poses.length()) ++shorter_left_out;
+    }
+  } else if (options.partial || small) {
     candidates = std::move(passed);
   } else {
     const int want = options.candidates > 0 ? options.candidates
@@ -498,6 +716,7 @@ Result<SearchResult> SearchSession::Run(const engine::Prepared& query, const Que
     scores = engine::ScoreBatch(options.measure, q, ptrs, score_options, options.threads);
   }
   result.candidates = static_cast<int>(candidates.size()) - result.skipped_short;
+  result.skipped_short += shorter_left_out;
   std::vector<size_t> order;
   for (size_t i = 0; i < candidates.size(); ++i) {
     if (scored[i]) order.push_back(i);
@@ -569,6 +788,8 @@ Result<ReindexReport> SearchSession::Reindex(const ReindexOptions& options) {
   cache_total_ = 0;
   MOCAPDB_RETURN_IF_ERROR(LoadIndex());
   report.index_points = index_->size();
+  MOCAPDB_RETURN_IF_ERROR(EnsureWindowIndex());
+  report.window_points = windows_ != nullptr ? windows_->windows() : 0;
   report.seconds = std::chrono::duration<double>(Clock::now() - start).count();
   return report;
 }

@@ -21,9 +21,15 @@
 //   Default candidates max(10k, 100, 2.5 sqrt(motions)) (DefaultCandidates): recall@10 = 1.0 on
 //   the Bandai archive for every measure, >= 0.96 on perturbed archives of 10k and 100k.
 // - Partial queries do not use the whole-motion summaries (a summary of a 1-second piece says
-//   nothing about where it sits in a long motion): they scan every motion passing the filter with
-//   the subsequence alignment (or the sliding window), on all cores. bench/sql/query_bench.cc
-//   measures that scan on the Bandai archive; window summaries are left for a later step.
+//   nothing about where it sits in a long motion). When more motions than the small-filter
+//   threshold pass and the query has at least WindowIndexOptions::min_window rows, the window
+//   index (engine/window_index.h: windows of 16..512 rows of every motion of the main layout)
+//   names the candidates, and the exact partial alignment runs over those whole motions; else,
+//   or with `exact`, every passing motion is scanned on all cores. The window index is made on
+//   the first partial query that needs it (loaded from the archive when stored and current,
+//   brought up to date with Add / Remove when motions changed, built from the stored sequences
+//   otherwise) and saved when the session is writable; bench/sql/growing_archive_bench measures
+//   its recall against the scan.
 // - The index is persisted per configuration (Archive::SaveIndex) with the fingerprint of the
 //   summaries it holds. Open compares it with CoarseIndex::FingerprintOf the stored summaries:
 //   equal -> the stored trees are loaded; different (motions imported or removed since) -> the
@@ -57,6 +63,7 @@
 #include "engine/prepare.h"
 #include "engine/score.h"
 #include "engine/scorer.h"
+#include "engine/window_index.h"
 #include "importers/motion.h"
 #include "importers/status.h"
 #include "sql/configuration.h"
@@ -83,6 +90,8 @@ struct SessionOptions {
   // The coarse index's search parameters (not part of the configuration). Defaults measured in
   // bench/engine/coarse_index_bench.cc and bench/sql/query_bench.cc: 4 trees, 128 checks.
   engine::CoarseIndexOptions index;
+  // The window index of partial queries (its `index` field: the search parameters of its trees).
+  engine::WindowIndexOptions windows;
   // Open a writable archive: a missing current configuration is set to the default and a
   // rebuilt or updated index is saved. false: nothing is written.
   bool writable = true;
@@ -136,7 +145,7 @@ struct SearchResult {
   // (its own rig's joints), with ", no root trajectory" for rigs without a hip or shoulder pair
   // (sql/configuration.h PreparationFor).
   std::string comparison;
-  bool coarse_used = false;  // the coarse index chose the candidates
+  bool coarse_used = false;  // the coarse index (or, partial, the window index) chose them
   int query_frames = 0;      // frames of the prepared query
   QueryTiming timing;
 };
@@ -154,6 +163,7 @@ struct ReindexReport {
   int64_t prepared = 0;               // rows written now
   std::vector<std::string> failures;  // "motion 12 (name): <why>"
   int64_t index_points = 0;
+  int64_t window_points = 0;  // windows in the window index of partial queries
   double seconds = 0;
 };
 
@@ -216,9 +226,21 @@ class SearchSession {
   Result<std::shared_ptr<const engine::Prepared>> StoredSequences(int64_t id);
 
   // Prepares every motion lacking the current configuration's row (parallel, `batch` motions
-  // per transaction), then rebuilds and saves the index. A motion that fails to prepare is
-  // reported and skipped. NotSupported when the session is read-only.
+  // per transaction), then rebuilds and saves the index and the window index. A motion that fails
+  // to prepare is reported and skipped. NotSupported when the session is read-only.
   Result<ReindexReport> Reindex(const ReindexOptions& options);
+
+  // Makes the window index of partial queries current (see the file comment: load, update or
+  // build from the stored sequences, then save when writable). Partial queries call it when they
+  // need it; `reindex` calls it so that the first partial query does not pay for the build.
+  // Errors: Corruption for a damaged prepared row; storage errors on save.
+  Status EnsureWindowIndex();
+  // The window index, or null before EnsureWindowIndex (or when no motion is stored).
+  const engine::WindowIndex* window_index() const { return windows_.get(); }
+  IndexSource window_index_source() const { return window_source_; }
+  // Why the window index was updated or built ("no stored window index", "fingerprint differs:
+  // 3 added, 0 removed, 1 changed"); empty when loaded as stored.
+  const std::string& window_index_note() const { return window_note_; }
 
   // Motions without the current configuration's row (0 = ready to query).
   int64_t missing() const { return missing_; }
@@ -241,6 +263,13 @@ class SearchSession {
   SearchSession(Archive archive, SessionOptions options, CurrentConfig current);
   Status LoadIndex();
   Status SaveIndex();
+  // Builds windows_ from every main-layout motion's stored sequences, streamed in chunks.
+  Status BuildWindowIndex();
+  // EnsureWindowIndex with only scale `scale` (-1: all) loaded when the stored index is current.
+  Status EnsureWindowIndex(int scale);
+  // Loads scale `scale` (-1: every scale) of windows_ from the archive. Corruption when a part
+  // is missing, damaged or of another save than the header.
+  Status LoadWindowScales(int scale);
   // NotSupported "... run `mocapdb reindex`" when motions lack the current configuration's row.
   Status CheckCurrent() const;
   Result<SearchResult> Run(const engine::Prepared& query, const QueryOptions& options,
@@ -256,6 +285,13 @@ class SearchSession {
   // index over their summaries.
   std::vector<int64_t> ids_;
   std::unique_ptr<engine::CoarseIndex> index_;
+  // SummaryHash of each main-layout motion's summary, parallel to ids_ (the window index's
+  // content hashes), and the window index once a partial query needed it.
+  std::vector<uint64_t> summary_hashes_;
+  std::unique_ptr<engine::WindowIndex> windows_;
+  IndexSource window_source_ = IndexSource::kRebuilt;
+  std::string window_note_;
+  uint64_t window_stored_fingerprint_ = 0;  // of the stored parts windows_ was loaded from
   // Motions of other layouts (another rig, another joint count), by values per pose row: each
   // with an index built on open (not persisted; they are usually few).
   struct Layout {

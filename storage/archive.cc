@@ -308,7 +308,7 @@ Result<Archive> Archive::Open(const std::filesystem::path& path, const OpenOptio
           place, "archive schema v" + std::to_string(version) + " is newer than " + current +
                      ", the newest this program knows: use a newer mocapdb");
     }
-    if (version < storage::internal::kCurrentSchemaVersion && options.read_only) {
+    if (version < storage::internal::kOldestReadableSchemaVersion && options.read_only) {
       return Status::NotSupported(place, "archive schema v" + std::to_string(version) +
                                              " is older than " + current +
                                              ": open it writable once to migrate");

@@ -118,8 +118,9 @@ class Archive {
   //   InvalidArgument "<path>: not a mocapdb archive (...)" for a SQLite file of another program
   //     (or an empty file opened without create_if_missing); such files are never modified;
   //   NotSupported "<path>: archive schema v9 is newer than v2 ..." for a newer schema;
-  //   NotSupported "<path>: archive schema v1 is older than v2: open it writable once to
-  //     migrate" for a read-only open of an older schema;
+  //   NotSupported "<path>: archive schema v1 is older than v4: open it writable once to
+  //     migrate" for a read-only open of a schema older than v3 (v3 lacks only the window
+  //     index table and is read as it is; a writable open migrates it);
   //   Busy / IOError from SQLite, with its message and the path.
   // Cost: a few small queries; a migration may rewrite tables. Thread-safe (distinct handles).
   static Result<Archive> Open(const std::filesystem::path& path, const OpenOptions& options);
@@ -187,6 +188,14 @@ class Archive {
   // The stored index of `configuration_id`, or NotFound "<path>: no stored index for
   // configuration 3". The bytes are returned as stored; checking them is the reader's job.
   Result<StoredIndex> LoadIndex(int64_t configuration_id) const;
+  // The window index of partial queries (sql/search_session.h), in parts (schema.cc): replaces
+  // every stored part of the configuration by `parts` (part i = parts[i], all with one
+  // configuration_id and fingerprint) in ONE transaction. NotSupported when read-only;
+  // InvalidArgument for an unknown configuration or no parts.
+  Status SaveWindowIndex(const std::vector<StoredIndex>& parts);
+  // Part `part` of the stored window index, or NotFound "<path>: no stored window index part 2
+  // for configuration 3" (also for a v3 archive opened read-only, which has no such table).
+  Result<StoredIndex> LoadWindowIndexPart(int64_t configuration_id, int part) const;
 
   // Motions passing `where_sql`, ordered by id, with their labels. The filter is an SQL
   // expression over a view with one column per motion field:

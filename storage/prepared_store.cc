@@ -281,12 +281,10 @@ Result<std::vector<StoredPreparation>> Archive::LoadPreparations(int64_t configu
   return out;
 }
 
-Status Archive::SaveIndex(const StoredIndex& index) {
-  MOCAPDB_RETURN_IF_ERROR(CheckWritable());
-  sqlite3* db = db_.get();
-  const std::string place = Place() + ": coarse index";
-  MOCAPDB_ASSIGN_OR_RETURN(Transaction txn,
-                           Transaction::Begin(db, Transaction::Kind::kWrite, place));
+namespace {
+
+Status SaveIndexRow(sqlite3* db, const std::string& place, std::string_view table,
+                    const StoredIndex& index, int part) {
   MOCAPDB_ASSIGN_OR_RETURN(const bool config, storage::internal::RowExists(
                                                   db, "SELECT 1 FROM configurations WHERE id = ?1",
                                                   index.configuration_id, place));
@@ -294,37 +292,45 @@ Status Archive::SaveIndex(const StoredIndex& index) {
     return Status::InvalidArgument(place,
                                    "no configuration " + std::to_string(index.configuration_id));
   }
+  const bool parts = part >= 0;
   MOCAPDB_ASSIGN_OR_RETURN(
       Statement stmt,
-      Statement::Prepare(db,
-                         "INSERT INTO coarse_index (configuration_id, fingerprint, points, data, "
-                         "saved_at) VALUES (?1, ?2, ?3, ?4, strftime('%Y-%m-%dT%H:%M:%SZ', "
-                         "'now')) ON CONFLICT (configuration_id) DO UPDATE SET fingerprint = "
-                         "excluded.fingerprint, points = excluded.points, data = excluded.data, "
-                         "saved_at = excluded.saved_at",
-                         place));
-  MOCAPDB_RETURN_IF_ERROR(stmt.BindInt64(1, index.configuration_id));
-  MOCAPDB_RETURN_IF_ERROR(stmt.BindText(2, HexFingerprint(index.fingerprint)));
-  MOCAPDB_RETURN_IF_ERROR(stmt.BindInt64(3, index.points));
-  MOCAPDB_RETURN_IF_ERROR(stmt.BindBlobStatic(4, index.data));
-  MOCAPDB_RETURN_IF_ERROR(stmt.Run());
-  return txn.Commit();
+      Statement::Prepare(
+          db,
+          "INSERT INTO " + std::string(table) + " (configuration_id, " + (parts ? "part, " : "") +
+              "fingerprint, points, data, saved_at) VALUES (?1, ?2, ?3, ?4, " +
+              (parts ? "?5, " : "") +
+              "strftime('%Y-%m-%dT%H:%M:%SZ', 'now')) ON CONFLICT (configuration_id" +
+              (parts ? ", part" : "") +
+              ") DO UPDATE SET fingerprint = excluded.fingerprint, points = "
+              "excluded.points, data = excluded.data, saved_at = excluded.saved_at",
+          place));
+  int column = 1;
+  MOCAPDB_RETURN_IF_ERROR(stmt.BindInt64(column++, index.configuration_id));
+  if (parts) MOCAPDB_RETURN_IF_ERROR(stmt.BindInt64(column++, part));
+  MOCAPDB_RETURN_IF_ERROR(stmt.BindText(column++, HexFingerprint(index.fingerprint)));
+  MOCAPDB_RETURN_IF_ERROR(stmt.BindInt64(column++, index.points));
+  MOCAPDB_RETURN_IF_ERROR(stmt.BindBlobStatic(column++, index.data));
+  return stmt.Run();
 }
 
-Result<StoredIndex> Archive::LoadIndex(int64_t configuration_id) const {
-  sqlite3* db = db_.get();
-  const std::string place = Place();
+// `part` < 0: the coarse_index table (no part column).
+Result<StoredIndex> LoadIndexRow(sqlite3* db, const std::string& place, std::string_view table,
+                                 int64_t configuration_id, int part) {
   MOCAPDB_ASSIGN_OR_RETURN(
       Statement stmt,
       Statement::Prepare(db,
-                         "SELECT fingerprint, points, data, saved_at FROM coarse_index WHERE "
-                         "configuration_id = ?1",
+                         "SELECT fingerprint, points, data, saved_at FROM " + std::string(table) +
+                             " WHERE configuration_id = ?1" + (part >= 0 ? " AND part = ?2" : ""),
                          place));
   MOCAPDB_RETURN_IF_ERROR(stmt.BindInt64(1, configuration_id));
+  if (part >= 0) MOCAPDB_RETURN_IF_ERROR(stmt.BindInt64(2, part));
   MOCAPDB_ASSIGN_OR_RETURN(const bool row, stmt.Step());
   if (!row) {
     return Status::NotFound(
-        place, "no stored index for configuration " + std::to_string(configuration_id));
+        place, part >= 0 ? "no stored window index part " + std::to_string(part) +
+                               " for configuration " + std::to_string(configuration_id)
+                         : "no stored index for configuration " + std::to_string(configuration_id));
   }
   StoredIndex out;
   out.configuration_id = configuration_id;
@@ -339,6 +345,53 @@ Result<StoredIndex> Archive::LoadIndex(int64_t configuration_id) const {
   out.data = std::string(stmt.ColumnBlob(2));
   out.saved_at = stmt.ColumnText(3);
   return out;
+}
+
+}  // namespace
+
+Status Archive::SaveIndex(const StoredIndex& index) {
+  MOCAPDB_RETURN_IF_ERROR(CheckWritable());
+  sqlite3* db = db_.get();
+  const std::string place = Place() + ": coarse index";
+  MOCAPDB_ASSIGN_OR_RETURN(Transaction txn,
+                           Transaction::Begin(db, Transaction::Kind::kWrite, place));
+  MOCAPDB_RETURN_IF_ERROR(SaveIndexRow(db, place, "coarse_index", index, -1));
+  return txn.Commit();
+}
+
+Result<StoredIndex> Archive::LoadIndex(int64_t configuration_id) const {
+  return LoadIndexRow(db_.get(), Place(), "coarse_index", configuration_id, -1);
+}
+
+Status Archive::SaveWindowIndex(const std::vector<StoredIndex>& parts) {
+  MOCAPDB_RETURN_IF_ERROR(CheckWritable());
+  sqlite3* db = db_.get();
+  const std::string place = Place() + ": window index";
+  if (parts.empty()) return Status::InvalidArgument(place, "no parts to save");
+  MOCAPDB_ASSIGN_OR_RETURN(Transaction txn,
+                           Transaction::Begin(db, Transaction::Kind::kWrite, place));
+  MOCAPDB_ASSIGN_OR_RETURN(
+      Statement clear,
+      Statement::Prepare(db, "DELETE FROM window_index WHERE configuration_id = ?1", place));
+  MOCAPDB_RETURN_IF_ERROR(clear.BindInt64(1, parts[0].configuration_id));
+  MOCAPDB_RETURN_IF_ERROR(clear.Run());
+  for (size_t i = 0; i < parts.size(); ++i) {
+    if (parts[i].configuration_id != parts[0].configuration_id) {
+      return Status::InvalidArgument(place, "parts of several configurations");
+    }
+    MOCAPDB_RETURN_IF_ERROR(SaveIndexRow(db, place, "window_index", parts[i], static_cast<int>(i)));
+  }
+  return txn.Commit();
+}
+
+Result<StoredIndex> Archive::LoadWindowIndexPart(int64_t configuration_id, int part) const {
+  if (schema_version_ < 4) {
+    // A v3 archive opened read-only (writable opens migrate): it has no window_index table.
+    return Status::NotFound(Place(), "no stored window index part " + std::to_string(part) +
+                                         " for configuration " + std::to_string(configuration_id) +
+                                         " (schema v" + std::to_string(schema_version_) + ")");
+  }
+  return LoadIndexRow(db_.get(), Place(), "window_index", configuration_id, part);
 }
 
 }  // namespace mocapdb

@@ -141,6 +141,31 @@ Status ToV3(sqlite3* db, std::string_view place) {
               place);
 }
 
+// window_index: the serialised window index of one configuration (engine/window_index.h), the
+// coarse filter of partial queries; built on the first partial query that needs it. One row per
+// part, so that a query reads only the part it searches:
+//   part         0: the header (options, PCA, motion table); 1 + s: the windows of scale s
+//   fingerprint  WindowIndex::FingerprintOf the (motion id, summary hash) pairs it holds, the
+//                same in every part of one save (a part with another is stale)
+//   points       windows (part 0: over every scale)
+//   data         the part's bytes (versioned, checksummed)
+// Additive: an archive of v3 lacks only this table, so readers of v3 stay allowed
+// (kOldestReadableSchemaVersion) and see "no stored window index".
+Status ToV4(sqlite3* db, std::string_view place) {
+  return Exec(db, R"sql(
+    CREATE TABLE window_index (
+      configuration_id INTEGER NOT NULL REFERENCES configurations(id) ON DELETE CASCADE,
+      part INTEGER NOT NULL,
+      fingerprint TEXT NOT NULL,
+      points INTEGER NOT NULL,
+      data BLOB NOT NULL,
+      saved_at TEXT NOT NULL,
+      PRIMARY KEY (configuration_id, part)
+    ) STRICT;
+  )sql",
+              place);
+}
+
 struct Migration {
   int to_version;       // the user_version after this step
   const char* summary;  // for error messages
@@ -152,6 +177,7 @@ constexpr Migration kMigrations[] = {
     {1, "core tables", ToV1},
     {2, "lookup indexes", ToV2},
     {3, "stored preparation and coarse index", ToV3},
+    {4, "window index", ToV4},
 };
 static_assert(std::size(kMigrations) == kCurrentSchemaVersion);
 

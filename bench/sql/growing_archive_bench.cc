@@ -28,15 +28,19 @@
 //   5. at 10,000 (--all-measures-at): the same for DTW and AMSS.
 // Then the partial run: --partial long motions (concatenations of 5-10 perturbed clips, the
 // pelvis carried on across the joins), planted 40-frame segments cut from them (with fresh
-// jitter) as queries, partial=true (subsequence alignment, every motion scanned): latency, the
-// planted motion at rank 1 (and in the top 10) at the right frames (+-10), and rank 1 on a copy
-// of the same source clip.
+// jitter) as queries, partial=true (subsequence alignment), each with the window index choosing
+// the candidates (the default, and each --candidates-sweep count) and exact (every motion
+// scanned): window index build and load time, latency, recall@10 of the windowed answer against
+// the exact one, the planted motion at rank 1 (and in the top 10) at the right frames (+-10), and
+// rank 1 on a copy of the same source clip.
 // Baselines in the same process: the exact (exhaustive) answer for every coarse figure.
 //
 // Usage: growing_archive_bench [--sizes=1000,10000,100000] [--queries=100] [--seed=1]
 //          [--dir=/tmp/mocapdb_growbench] [--budget-min=25] [--partial=1000]
 //          [--partial-queries=100] [--slow-queries=100] [--all-measures-at=10000]
 //          [--stream-exact-above=50000] [--candidates-sweep=100,300,1000] [--keep]
+//          [--window-trees=1] [--window-checks=512] [--window-min=16] [--window-segments=4]
+//          [--window-components=8]   (the partial run's window index, SessionOptions::windows)
 // --candidates-sweep reruns each measure's top-10 queries with each candidate count and prints its
 // recall@10 and latency (how the default should grow with the archive).
 // --budget-min caps the wall time of one size's import: the archive stops growing there and the
@@ -67,6 +71,7 @@
 #include "engine/prepare.h"
 #include "engine/prepared_codec.h"
 #include "engine/scorer.h"
+#include "engine/window_index.h"
 #include "importers/labels.h"
 #include "importers/motion_files.h"
 #include "sql/configuration.h"
@@ -104,6 +109,7 @@ struct Args {
   int stream_exact_above = 50000;
   std::vector<int> candidates_sweep;
   bool keep = false;
+  sql::SessionOptions partial_session;  // --window-trees, --window-min, --window-segments, ...
 };
 
 // "1,20,300" -> {1, 20, 300}.
@@ -640,7 +646,8 @@ std::printf(
     import.stored / std::max(1e-9, import.wall_s), import.cpu_s,
     static_cast<long long>(import.failed), import.first_error.c_str(), open_ms, DiskMb(path),
     junction_gap_cm);
-auto session = sql::SearchSession::Open(std::move(Archive::Open(path, {})).value(), {});
+auto session =
+    sql::SearchSession::Open(std::move(Archive::Open(path, {})).value(), args.partial_session);
 if (!session.ok()) {
   std::printf("  open failed: %s\n", std::string(session.status().message()).c_str());
   return;
@@ -687,50 +694,119 @@ auto pieces_for = [&](int64_t id) -> const std::vector<Piece>& {
   return pieces_of.emplace(id, std::move(pieces)).first->second;
 };
 
-std::printf("  %-6s %7s %9s %9s %9s %9s %11s %12s %12s\n", "measure", "queries", "wall_med",
-            "wall_p95", "cpu_med", "cpu_p95", "planted@1", "planted@10", "same_clip@1");
+// The window index: built by the first partial query of a writable session (timed here on its
+// own), then loaded by the next session.
+{
+  const auto t0 = Clock::now();
+  const double c0 = CpuSeconds();
+  const Status built = session->EnsureWindowIndex();
+  const double build_ms = Seconds(t0, Clock::now()) * 1e3, build_cpu = (CpuSeconds() - c0) * 1e3;
+  if (!built.ok()) {
+    std::printf("  window index failed: %s\n", std::string(built.message()).c_str());
+    return;
+  }
+  const int64_t windows = session->window_index()->windows();
+  auto again =
+      sql::SearchSession::Open(std::move(Archive::Open(path, {})).value(), args.partial_session);
+  // What a planted query loads: the header and its scale's part (SQLite read, then decode).
+  {
+    Archive reader = std::move(Archive::Open(path, {})).value();
+    const int scale = engine::WindowScaleOf(args.partial_session.windows, kPlantFrames);
+    const auto r0 = Clock::now();
+    auto header = reader.LoadWindowIndexPart(again->configuration().id, 0);
+    auto part = reader.LoadWindowIndexPart(again->configuration().id, 1 + scale);
+    const auto r1 = Clock::now();
+    auto decoded =
+        engine::WindowIndex::Deserialize(header->data, args.partial_session.windows.index);
+    const Status scale_ok = decoded.ok() ? decoded->LoadScale(scale, part->data) : decoded.status();
+    std::printf(
+        "  a %d-frame query reads the header (%.2f MB) and scale %d (%.1f MB) in %.0f ms, "
+        "decodes them in %.0f ms (%s)\n",
+        kPlantFrames, header->data.size() / 1e6, scale, part->data.size() / 1e6,
+        Seconds(r0, r1) * 1e3, Seconds(r1, Clock::now()) * 1e3, scale_ok.ok() ? "ok" : "failed");
+  }
+  const auto t1 = Clock::now();
+  const Status loaded = again->EnsureWindowIndex();  // every scale
+  std::printf(
+      "  window index: %lld windows of %d motions, built in %.0f ms (cpu %.0f), every scale "
+      "loaded by the next session in %.0f ms (%s); disk now %.1f MB\n",
+      static_cast<long long>(windows), session->window_index()->motions(), build_ms, build_cpu,
+      Seconds(t1, Clock::now()) * 1e3,
+      loaded.ok() ? sql::IndexSourceName(again->window_index_source()) : "failed", DiskMb(path));
+}
+
+// Each query windowed (the default: the window index names the candidates) and exact (every
+// motion scanned); recall@10 of the windowed top 10 against the exact one.
+std::printf("  %-6s %-10s %7s %9s %9s %9s %9s %9s %10s %11s %12s\n", "measure", "candidates",
+            "queries", "wall_med", "wall_p95", "cpu_med", "cpu_p95", "recall@10", "planted@1",
+            "planted@10", "same_clip@1");
+std::vector<int> counts = {0};
+counts.insert(counts.end(), args.candidates_sweep.begin(), args.candidates_sweep.end());
 for (engine::Measure measure :
      {engine::Measure::kAltk, engine::Measure::kDtw, engine::Measure::kAmss}) {
   const size_t limit = measure == engine::Measure::kAltk
                            ? plants.size()
                            : std::min(plants.size(), static_cast<size_t>(args.slow_queries));
-  std::vector<double> wall, cpu;
-  int at1 = 0, at10 = 0, same = 0;
-  for (size_t q = 0; q < limit; ++q) {
-    sql::QueryOptions options;
-    options.measure = measure;
-    options.k = kTopK;
-    options.partial = true;
-    const auto t0 = Clock::now();
-    const double c0 = CpuSeconds();
-    auto r = session->Query(plants[q].clip, options);
-    cpu.push_back((CpuSeconds() - c0) * 1e3);
-    wall.push_back(Seconds(t0, Clock::now()) * 1e3);
-    if (!r.ok() || r->hits.empty()) continue;
-    for (size_t h = 0; h < r->hits.size(); ++h) {
-      const auto& hit = r->hits[h];
-      const bool right = hit.motion_id == plants[q].id &&
-                         std::abs(hit.score.start_frame - plants[q].start) <= kPlantTolerance;
-      if (right) {
-        at1 += h == 0 ? 1 : 0;
-        ++at10;
-        break;
+  std::vector<std::vector<int64_t>> exact_top(limit);
+  for (int pass = -1; pass < static_cast<int>(counts.size()); ++pass) {
+    const bool exact = pass < 0;
+    std::vector<double> wall, cpu;
+    int at1 = 0, at10 = 0, same = 0;
+    double recall = 0;
+    for (size_t q = 0; q < limit; ++q) {
+      sql::QueryOptions options;
+      options.measure = measure;
+      options.k = kTopK;
+      options.partial = true;
+      options.exact = exact;
+      if (!exact) options.candidates = counts[static_cast<size_t>(pass)];
+      const auto t0 = Clock::now();
+      const double c0 = CpuSeconds();
+      auto r = session->Query(plants[q].clip, options);
+      cpu.push_back((CpuSeconds() - c0) * 1e3);
+      wall.push_back(Seconds(t0, Clock::now()) * 1e3);
+      if (!r.ok() || r->hits.empty()) continue;
+      std::vector<int64_t> top;
+      for (const auto& hit : r->hits) top.push_back(hit.motion_id);
+      if (exact) {
+        exact_top[q] = top;
+      } else {
+        int found = 0;
+        for (int64_t id : top) {
+          found += std::count(exact_top[q].begin(), exact_top[q].end(), id) > 0 ? 1 : 0;
+        }
+        recall += static_cast<double>(found) / std::max<size_t>(1, exact_top[q].size());
+      }
+      for (size_t h = 0; h < r->hits.size(); ++h) {
+        const auto& hit = r->hits[h];
+        const bool right = hit.motion_id == plants[q].id &&
+                           std::abs(hit.score.start_frame - plants[q].start) <= kPlantTolerance;
+        if (right) {
+          at1 += h == 0 ? 1 : 0;
+          ++at10;
+          break;
+        }
+      }
+      const auto& top_hit = r->hits[0];
+      const int mid = (top_hit.score.start_frame + top_hit.score.end_frame) / 2;
+      for (const Piece& p : pieces_for(top_hit.motion_id)) {
+        if (mid >= p.first_frame && mid <= p.last_frame) {
+          same += p.source_clip == plants[q].source_clip ? 1 : 0;
+          break;
+        }
       }
     }
-    const auto& top = r->hits[0];
-    const int mid = (top.score.start_frame + top.score.end_frame) / 2;
-    for (const Piece& p : pieces_for(top.motion_id)) {
-      if (mid >= p.first_frame && mid <= p.last_frame) {
-        same += p.source_clip == plants[q].source_clip ? 1 : 0;
-        break;
-      }
-    }
+    const double n = std::max<size_t>(1, limit);
+    const std::string label = exact ? "exact"
+                                    : (counts[static_cast<size_t>(pass)] == 0
+                                           ? "default"
+                                           : std::to_string(counts[static_cast<size_t>(pass)]));
+    const std::string recall_text = exact ? "-" : std::to_string(recall / n).substr(0, 5);
+    std::printf("  %-6s %-10s %7zu %9.1f %9.1f %9.1f %9.1f %9s %10.2f %11.2f %12.2f\n",
+                std::string(engine::MeasureName(measure)).c_str(), label.c_str(), limit,
+                Median(wall), Percentile(wall, 0.95), Median(cpu), Percentile(cpu, 0.95),
+                recall_text.c_str(), at1 / n, at10 / n, same / n);
   }
-  const double n = std::max<size_t>(1, limit);
-  std::printf("  %-6s %7zu %9.1f %9.1f %9.1f %9.1f %11.2f %12.2f %12.2f\n",
-              std::string(engine::MeasureName(measure)).c_str(), limit, Median(wall),
-              Percentile(wall, 0.95), Median(cpu), Percentile(cpu, 0.95), at1 / n, at10 / n,
-              same / n);
 }
 }  // namespace
 
@@ -755,6 +831,16 @@ Args ParseArgs(int argc, char** argv) {
       args.budget_min = std::atof(v->c_str());
     } else if (auto v = value("--partial")) {
       args.partial = std::atoi(v->c_str());
+    } else if (auto v = value("--window-trees")) {
+      args.partial_session.windows.index.trees = std::atoi(v->c_str());
+    } else if (auto v = value("--window-checks")) {
+      args.partial_session.windows.index.checks = std::atoi(v->c_str());
+    } else if (auto v = value("--window-min")) {
+      args.partial_session.windows.min_window = std::atoi(v->c_str());
+    } else if (auto v = value("--window-segments")) {
+      args.partial_session.windows.segments = std::atoi(v->c_str());
+    } else if (auto v = value("--window-components")) {
+      args.partial_session.windows.components = std::atoi(v->c_str());
     } else if (auto v = value("--partial-queries")) {
       args.partial_queries = std::atoi(v->c_str());
     } else if (auto v = value("--slow-queries")) {

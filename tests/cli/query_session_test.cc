@@ -302,7 +302,7 @@ TEST_F(QuerySessionTest, PartialQueryFindsThePieceAtItsFrames) {
     q.partial = true;
     q.k = 3;
     MOCAPDB_ASSERT_OK_AND_ASSIGN(sql::SearchResult r, session.Query(piece, q));
-    EXPECT_FALSE(r.coarse_used);
+    EXPECT_TRUE(r.coarse_used);  // 80 motions pass: the window index names the candidates
     ASSERT_FALSE(r.hits.empty());
     EXPECT_EQ(r.hits[0].motion_id, source);
     // DTW within one frame: the piece's first frame has no predecessor for its root velocity
@@ -332,6 +332,132 @@ TEST_F(QuerySessionTest, PartialQueryFindsThePieceAtItsFrames) {
   MOCAPDB_ASSERT_OK_AND_ASSIGN(sql::SearchResult none, session.Query(longer, q));
   EXPECT_TRUE(none.hits.empty());
   EXPECT_EQ(none.skipped_short, 80);
+}
+
+// The window index of partial queries: built by the first partial query that needs it and
+// saved, loaded (only the query's scale) by the next session, brought up to date after a removal
+// and an addition, rebuilt from damaged parts, and answering as the exhaustive scan does.
+TEST_F(QuerySessionTest, WindowIndexPersistsFollowsChangesAndAnswersAsTheScan) {
+  const int64_t source = ids_.at("demo_wave_normal_003");
+  Motion piece;
+  {
+    MOCAPDB_ASSERT_OK_AND_ASSIGN(sql::SearchSession session, Open());
+    EXPECT_EQ(session.window_index(), nullptr);  // not made before a partial query needs it
+    MOCAPDB_ASSERT_OK_AND_ASSIGN(Motion whole, session.archive().Load(source));
+    MOCAPDB_ASSERT_OK_AND_ASSIGN(piece, SliceFrames(whole, 30, 69));  // 40 frames: windows of 32
+    sql::QueryOptions q;
+    q.partial = true;
+    q.k = 5;
+    q.candidates = 12;
+    MOCAPDB_ASSERT_OK_AND_ASSIGN(sql::SearchResult windowed, session.Query(piece, q));
+    ASSERT_NE(session.window_index(), nullptr);
+    EXPECT_EQ(session.window_index_source(), sql::IndexSource::kRebuilt);
+    EXPECT_EQ(session.window_index_note(), "no stored window index");
+    EXPECT_EQ(session.window_index()->motions(), 80);
+    EXPECT_TRUE(windowed.coarse_used);
+    EXPECT_EQ(windowed.candidates, 12);
+    ASSERT_EQ(windowed.hits.size(), 5u);
+    EXPECT_EQ(windowed.hits[0].motion_id, source);
+    EXPECT_NEAR(windowed.hits[0].score.start_frame, 30, 2);
+    // The exhaustive scan: every windowed hit has its exact score and segment, and the top 3
+    // are the scan's (ranks 4-5 are waves of the same style within 1e-5 of each other).
+    q.exact = true;
+    q.k = 80;
+    MOCAPDB_ASSERT_OK_AND_ASSIGN(sql::SearchResult exact, session.Query(piece, q));
+    EXPECT_FALSE(exact.coarse_used);
+    EXPECT_EQ(exact.candidates, 80);
+    ASSERT_EQ(exact.hits.size(), 80u);
+    std::map<int64_t, engine::MatchScore> by_id;
+    for (const sql::SearchHit& hit : exact.hits) by_id[hit.motion_id] = hit.score;
+    for (size_t i = 0; i < 5; ++i) {
+      const engine::MatchScore& e = by_id.at(windowed.hits[i].motion_id);
+      EXPECT_EQ(windowed.hits[i].score.score, e.score) << "rank " << i + 1;
+      EXPECT_EQ(windowed.hits[i].score.start_frame, e.start_frame) << "rank " << i + 1;
+      if (i < 3) EXPECT_EQ(windowed.hits[i].motion_id, exact.hits[i].motion_id) << "rank " << i + 1;
+    }
+    q.k = 5;
+    // A piece shorter than the smallest window (16 rows) scans.
+    MOCAPDB_ASSERT_OK_AND_ASSIGN(Motion tiny, SliceFrames(whole, 30, 39));
+    q.exact = false;
+    MOCAPDB_ASSERT_OK_AND_ASSIGN(sql::SearchResult scanned, session.Query(tiny, q));
+    EXPECT_FALSE(scanned.coarse_used);
+    EXPECT_EQ(scanned.candidates, 80);
+  }
+  const int64_t config = [&] {
+    auto session = Open(false);
+    return session->configuration().id;
+  }();
+  {
+    MOCAPDB_ASSERT_OK_AND_ASSIGN(Archive archive, Archive::Open(path_, {}));
+    for (int part = 0; part <= 6; ++part) {
+      EXPECT_THAT(archive.LoadWindowIndexPart(config, part).status(), IsOk()) << part;
+    }
+    EXPECT_THAT(archive.LoadWindowIndexPart(config, 7).status(),
+                StatusIs(StatusCode::kNotFound, "no stored window index part 7"));
+  }
+  sql::QueryOptions q;
+  q.partial = true;
+  q.k = 3;
+  q.candidates = 12;
+  {
+    // Read-only: the stored index is used; only the 40-frame query's scale is read.
+    MOCAPDB_ASSERT_OK_AND_ASSIGN(sql::SearchSession session, Open(/*writable=*/false));
+    MOCAPDB_ASSERT_OK_AND_ASSIGN(sql::SearchResult r, session.Query(piece, q));
+    EXPECT_EQ(session.window_index_source(), sql::IndexSource::kLoaded);
+    EXPECT_EQ(session.window_index_note(), "");
+    EXPECT_TRUE(session.window_index()->ScaleLoaded(1));
+    EXPECT_FALSE(session.window_index()->ScaleLoaded(0));
+    EXPECT_FALSE(session.window_index()->ScaleLoaded(2));
+    ASSERT_FALSE(r.hits.empty());
+    EXPECT_EQ(r.hits[0].motion_id, source);
+  }
+  // Remove the source and add a copy of it under a new id: the update finds the copy.
+  {
+    MOCAPDB_ASSERT_OK_AND_ASSIGN(sql::SearchSession session, Open());
+    MOCAPDB_ASSERT_OK_AND_ASSIGN(Motion m, session.archive().Load(source));
+    ASSERT_THAT(session.archive().Remove({source}), IsOk());
+    m.name = "copy";
+    m.source = "/elsewhere/copy.bvh";
+    MOCAPDB_ASSERT_OK_AND_ASSIGN(
+        sql::PreparedForStorage p,
+        sql::PrepareForStorage(m, session.config(), session.configuration().id));
+    ASSERT_THAT(session.archive().Put(m, "copy-hash", p.row).status(), IsOk());
+  }
+  int64_t copy = 0;
+  {
+    MOCAPDB_ASSERT_OK_AND_ASSIGN(sql::SearchSession session, Open());
+    MOCAPDB_ASSERT_OK_AND_ASSIGN(sql::SearchResult r, session.Query(piece, q));
+    EXPECT_EQ(session.window_index_source(), sql::IndexSource::kUpdated);
+    EXPECT_EQ(session.window_index_note(), "fingerprint differs: 1 added, 1 removed, 0 changed");
+    EXPECT_FALSE(session.window_index()->Contains(source));
+    ASSERT_FALSE(r.hits.empty());
+    EXPECT_EQ(r.hits[0].name, "copy");
+    copy = r.hits[0].motion_id;
+  }
+  {
+    // Saved after the update: the next session loads it as it is.
+    MOCAPDB_ASSERT_OK_AND_ASSIGN(sql::SearchSession session, Open());
+    ASSERT_THAT(session.EnsureWindowIndex(), IsOk());
+    EXPECT_EQ(session.window_index_source(), sql::IndexSource::kLoaded);
+    EXPECT_TRUE(session.window_index()->Contains(copy));
+    for (int s = 0; s < 6; ++s) EXPECT_TRUE(session.window_index()->ScaleLoaded(s));
+    // Damage the stored scale the query reads.
+    MOCAPDB_ASSERT_OK_AND_ASSIGN(Archive archive, Archive::Open(path_, {}));
+    std::vector<StoredIndex> parts;
+    for (int part = 0; part <= 6; ++part) {
+      MOCAPDB_ASSERT_OK_AND_ASSIGN(StoredIndex stored, archive.LoadWindowIndexPart(config, part));
+      parts.push_back(std::move(stored));
+    }
+    parts[2].data[parts[2].data.size() / 2] ^= 0x5a;
+    ASSERT_THAT(archive.SaveWindowIndex(parts), IsOk());
+  }
+  MOCAPDB_ASSERT_OK_AND_ASSIGN(sql::SearchSession session, Open());
+  MOCAPDB_ASSERT_OK_AND_ASSIGN(sql::SearchResult r, session.Query(piece, q));
+  EXPECT_EQ(session.window_index_source(), sql::IndexSource::kRebuilt);
+  EXPECT_THAT(session.window_index_note(),
+              ::testing::StartsWith("stored window index is corrupt: window index: scale 1: "));
+  ASSERT_FALSE(r.hits.empty());
+  EXPECT_EQ(r.hits[0].motion_id, copy);
 }
 
 TEST_F(QuerySessionTest, ErrorsSayWhatIsWrong) {

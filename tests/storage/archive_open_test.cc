@@ -61,7 +61,7 @@ TEST(ArchiveOpenTest, MissingFileIsNotFoundUnlessCreating) {
   EXPECT_FALSE(std::filesystem::exists(path));
 
   MOCAPDB_ASSERT_OK_AND_ASSIGN(Archive archive, Archive::Open(path, Create()));
-  EXPECT_EQ(archive.schema_version(), 3);
+  EXPECT_EQ(archive.schema_version(), 4);
   EXPECT_EQ(archive.motion_count(), 0);
   EXPECT_EQ(archive.path(), path);
   sqlite3* db = archive.raw_handle();
@@ -73,11 +73,12 @@ TEST(ArchiveOpenTest, MissingFileIsNotFoundUnlessCreating) {
   EXPECT_EQ(QueryText(db,
                       "SELECT group_concat(name, ' ') FROM (SELECT name FROM sqlite_schema "
                       "WHERE type = 'table' AND name NOT LIKE 'sqlite%' ORDER BY name)"),
-            "coarse_index configurations frames labels meta motions prepared skeletons");
+            "coarse_index configurations frames labels meta motions prepared skeletons "
+            "window_index");
   EXPECT_EQ(QueryText(db,
                       "SELECT group_concat(strict, ' ') FROM (SELECT strict FROM "
                       "pragma_table_list WHERE schema = 'main' AND name NOT LIKE 'sqlite%')"),
-            "1 1 1 1 1 1 1 1");
+            "1 1 1 1 1 1 1 1 1");
 }
 
 TEST(ArchiveOpenTest, ReopenKeepsContent) {
@@ -89,7 +90,7 @@ TEST(ArchiveOpenTest, ReopenKeepsContent) {
   MOCAPDB_ASSERT_OK_AND_ASSIGN(Archive again, Archive::Open(dir / "a.mocapdb", OpenOptions()));
   EXPECT_EQ(again.motion_count(), 1);
   MOCAPDB_ASSERT_OK_AND_ASSIGN(Archive reader, Archive::Open(dir / "a.mocapdb", ReadOnly()));
-  EXPECT_EQ(reader.schema_version(), 3);
+  EXPECT_EQ(reader.schema_version(), 4);
   EXPECT_EQ(reader.motion_count(), 1);
 }
 
@@ -144,7 +145,7 @@ TEST(ArchiveOpenTest, EmptyFileIsInitialisedOnlyWhenCreating) {
               StatusIs(StatusCode::kInvalidArgument, "not a mocapdb archive (an empty database)"));
   EXPECT_EQ(std::filesystem::file_size(path), 0u);
   MOCAPDB_ASSERT_OK_AND_ASSIGN(Archive archive, Archive::Open(path, Create()));
-  EXPECT_EQ(archive.schema_version(), 3);
+  EXPECT_EQ(archive.schema_version(), 4);
 }
 
 TEST(ArchiveOpenTest, NewerSchemaIsRefused) {
@@ -157,7 +158,7 @@ TEST(ArchiveOpenTest, NewerSchemaIsRefused) {
   for (const OpenOptions& options : {OpenOptions(), ReadOnly()}) {
     EXPECT_THAT(Archive::Open(path, options),
                 StatusIs(StatusCode::kNotSupported,
-                         path.string() + ": archive schema v9 is newer than v3"));
+                         path.string() + ": archive schema v9 is newer than v4"));
   }
   RawDb raw(path);
   EXPECT_EQ(QueryText(raw.db, "PRAGMA user_version"), "9");
@@ -257,9 +258,49 @@ TEST(ArchiveMigrationTest, ReadOnlyOpenOfV1AsksForAWritableOpen) {
       Archive::Open(path, ReadOnly()),
       StatusIs(StatusCode::kNotSupported,
                path.string() +
-                   ": archive schema v1 is older than v3: open it writable once to migrate"));
+                   ": archive schema v1 is older than v4: open it writable once to migrate"));
   RawDb raw(path);
   EXPECT_EQ(testing::DumpArchive(raw.db), before);
+}
+
+TEST(ArchiveMigrationTest, V3IsReadAsItIsAndMigratedByAWritableOpen) {
+  // v4 only added the window index table: a read-only open of v3 works and finds no window
+  // index; a writable open adds the table.
+  testing::ScratchDir dir;
+  const auto path = dir / "v3.mocapdb";
+  {
+    MOCAPDB_ASSERT_OK_AND_ASSIGN(Archive archive, Archive::Open(path, Create()));
+    MOCAPDB_ASSERT_OK_AND_ASSIGN(PutResult put, archive.Put(testing::MakeMotion("kept", 3), "k"));
+    EXPECT_EQ(put.id, 1);
+  }
+  {
+    RawDb raw(path);
+    ASSERT_EQ(sqlite3_exec(raw.db, "DROP TABLE window_index; PRAGMA user_version = 3", nullptr,
+                           nullptr, nullptr),
+              SQLITE_OK);
+  }
+  std::string before;
+  {
+    RawDb raw(path);
+    before = testing::DumpArchive(raw.db);
+  }
+  {
+    MOCAPDB_ASSERT_OK_AND_ASSIGN(Archive reader, Archive::Open(path, ReadOnly()));
+    EXPECT_EQ(reader.schema_version(), 3);
+    EXPECT_EQ(reader.motion_count(), 1);
+    EXPECT_THAT(reader.LoadWindowIndexPart(1, 0).status(),
+                StatusIs(StatusCode::kNotFound,
+                         "no stored window index part 0 for configuration 1 (schema v3)"));
+  }
+  {
+    RawDb raw(path);
+    EXPECT_EQ(testing::DumpArchive(raw.db), before);
+  }
+  MOCAPDB_ASSERT_OK_AND_ASSIGN(Archive archive, Archive::Open(path, OpenOptions()));
+  EXPECT_EQ(archive.schema_version(), 4);
+  EXPECT_EQ(QueryText(archive.raw_handle(),
+                      "SELECT count(*) FROM sqlite_schema WHERE name = 'window_index'"),
+            "1");
 }
 
 TEST(ArchiveMigrationTest, WritableOpenMigratesV1AndKeepsItsMotions) {
@@ -268,7 +309,7 @@ TEST(ArchiveMigrationTest, WritableOpenMigratesV1AndKeepsItsMotions) {
   MakeV1Archive(path);
   {
     MOCAPDB_ASSERT_OK_AND_ASSIGN(Archive archive, Archive::Open(path, OpenOptions()));
-    EXPECT_EQ(archive.schema_version(), 3);
+    EXPECT_EQ(archive.schema_version(), 4);
     EXPECT_EQ(QueryText(archive.raw_handle(),
                         "SELECT group_concat(name, ' ') FROM (SELECT name FROM sqlite_schema "
                         "WHERE type = 'index' AND name NOT LIKE 'sqlite%' ORDER BY name)"),
@@ -293,7 +334,7 @@ TEST(ArchiveMigrationTest, WritableOpenMigratesV1AndKeepsItsMotions) {
     EXPECT_EQ(put.id, 2);
   }
   MOCAPDB_ASSERT_OK_AND_ASSIGN(Archive reader, Archive::Open(path, ReadOnly()));
-  EXPECT_EQ(reader.schema_version(), 3);
+  EXPECT_EQ(reader.schema_version(), 4);
   EXPECT_EQ(reader.motion_count(), 2);
 }
 
