@@ -18,6 +18,7 @@
 #include "engine/coarse_index.h"
 #include "engine/prepared_codec.h"
 #include "engine/summary.h"
+#include "engine/window_index.h"
 #include "sql/configuration.h"
 #include "storage/archive_check.h"
 
@@ -143,6 +144,51 @@ Status CheckIndex(const StoredIndex& index, const std::vector<int64_t>& ids,
   return Status::Ok();
 }
 
+Status CheckWindowIndex(const std::vector<StoredIndex>& parts, const std::vector<int64_t>& ids,
+                        const std::vector<std::vector<float>>& summaries, bool* stale,
+                        std::string* note) {
+  const engine::CoarseIndexOptions search = engine::WindowIndexOptions{}.index;
+  Result<engine::WindowIndex> loaded = engine::WindowIndex::Deserialize(parts[0].data, search);
+  if (!loaded.ok()) {
+    return Status::Corruption(
+        "", "stored window index does not decode: " + std::string(loaded.status().message()));
+  }
+  if (static_cast<int>(parts.size()) != 1 + loaded->scales()) {
+    return Status::Corruption("", "stored window index has " + std::to_string(parts.size()) +
+                                      " parts, its header names " +
+                                      std::to_string(1 + loaded->scales()));
+  }
+  for (int s = 0; s < loaded->scales(); ++s) {
+    if (parts[1 + s].fingerprint != parts[0].fingerprint) {
+      return Status::Corruption("", "stored window index scale " + std::to_string(s) +
+                                        " is of another save than its header");
+    }
+    const Status scale = loaded->LoadScale(s, parts[1 + s].data);
+    if (!scale.ok()) {
+      return Status::Corruption(
+          "", "stored window index does not decode: " + std::string(scale.message()));
+    }
+  }
+  if (loaded->Fingerprint() != parts[0].fingerprint) {
+    return Status::Corruption("", "stored window index content disagrees with its fingerprint");
+  }
+  if (loaded->windows() != parts[0].points) {
+    return Status::Corruption("", "stored window index holds " + std::to_string(loaded->windows()) +
+                                      " windows, its row says " + std::to_string(parts[0].points));
+  }
+  std::vector<uint64_t> hashes;
+  for (const auto& summary : summaries) {
+    hashes.push_back(engine::SummaryHash(summary.data(), summary.size()));
+  }
+  if (engine::WindowIndex::FingerprintOf(ids, hashes) != loaded->Fingerprint()) {
+    *stale = true;
+    *note = "stored window index is out of date: it lists " + std::to_string(loaded->motions()) +
+            " motions, the archive has " + std::to_string(ids.size()) +
+            " prepared (the next partial query updates it)";
+  }
+  return Status::Ok();
+}
+
 }  // namespace
 
 int RunCheck(const CheckOptions& options) {
@@ -164,6 +210,7 @@ int RunCheck(const CheckOptions& options) {
     return CheckPreparation(hooks, motion, row);
   };
   check.check_index = CheckIndex;
+  check.check_window_index = CheckWindowIndex;
   Result<CheckReport> report = CheckArchive(*archive, check);
   if (!report.ok()) return Fail(report.status());
 
@@ -184,6 +231,7 @@ int RunCheck(const CheckOptions& options) {
         {"configuration", {{"id", report->configuration_id}, {"key", report->configuration_key}}},
         {"preparations_checked", report->preparations_checked},
         {"index_checked", report->index_checked},
+        {"window_index_checked", report->window_index_checked},
         {"errors", report->errors()},
         {"warnings", report->warnings()},
         {"truncated", report->truncated},

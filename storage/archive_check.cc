@@ -366,6 +366,31 @@ Result<CheckReport> CheckArchive(const Archive& archive, const ArchiveCheckOptio
       }
     }
   }
+
+  // 5. The window index of partial queries, when one is stored (parts 0, 1, ... in order).
+  if (have_config && options.check_window_index) {
+    std::vector<StoredIndex> parts;
+    for (int part = 0;; ++part) {
+      Result<StoredIndex> stored = archive.LoadWindowIndexPart(current->id, part);
+      if (!stored.ok()) {
+        if (!stored.status().IsNotFound()) {
+          findings.Error("window_index", 0, "", std::string(stored.status().message()));
+          parts.clear();
+        }
+        break;
+      }
+      parts.push_back(std::move(stored).value());
+    }
+    if (!parts.empty()) {
+      report.window_index_checked = true;
+      bool stale = false;
+      std::string note;
+      const Status status =
+          options.check_window_index(parts, summary_ids, summaries, &stale, &note);
+      if (!status.ok()) findings.Error("window_index", 0, "", std::string(status.message()));
+      if (status.ok() && stale) findings.Warning("window_index", 0, "", note);
+    }
+  }
   return report;
 }
 

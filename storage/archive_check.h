@@ -45,7 +45,8 @@ enum class CheckSeverity { kError, kWarning };
 struct CheckFinding {
   CheckSeverity severity = CheckSeverity::kError;
   // What was checked, one of: "integrity", "foreign_key", "motion", "frames", "content_hash",
-  // "source", "configuration", "preparation", "index". Stable: scripts may match on it.
+  // "source", "configuration", "preparation", "index", "window_index". Stable: scripts may match on
+  // it.
   std::string check;
   int64_t motion_id = 0;    // the motion concerned; 0 when the finding is about no one motion
   std::string motion_name;  // its name when known
@@ -59,6 +60,7 @@ struct CheckReport {
   std::string configuration_key;       // its key text
   int64_t preparations_checked = 0;    // stored rows of the current configuration examined
   bool index_checked = false;          // a stored index existed and was examined
+  bool window_index_checked = false;   // a stored window index existed and was examined
   std::vector<CheckFinding> findings;  // in check order, then by motion id
   bool truncated = false;              // more than ArchiveCheckOptions::max_findings were found
 
@@ -87,6 +89,13 @@ struct ArchiveCheckOptions {
                        const std::vector<std::vector<float>>& summaries, bool* stale,
                        std::string* stale_note)>
       check_index;
+  // The same for the window index of partial queries, when the current configuration has one:
+  // `parts` are its stored parts in order (part 0, the header, first). A missing window index is
+  // no finding (the first partial query builds it). Findings "window_index".
+  std::function<Status(const std::vector<StoredIndex>& parts, const std::vector<int64_t>& ids,
+                       const std::vector<std::vector<float>>& summaries, bool* stale,
+                       std::string* stale_note)>
+      check_window_index;
   // Re-hash each motion's source file when it still exists and warn when it changed. Default
   // false: source files are outside the archive. Cost: reading every source file.
   bool verify_sources = false;

@@ -173,6 +173,50 @@ TEST_F(CheckCommandTest, StaleIndexIsAWarningOnly) {
   EXPECT_EQ(report["healthy"], true);
 }
 
+TEST_F(CheckCommandTest, WindowIndexIsCheckedWhenStored) {
+  // Not stored after an import: no finding (the first partial query builds it).
+  nlohmann::json report = CheckJson(db_, kExitOk);
+  EXPECT_EQ(report["window_index_checked"], false);
+  EXPECT_TRUE(report["findings"].empty()) << report.dump();
+  // `reindex` builds and saves it.
+  const auto reindex = RunCommand(kMocapdb + " reindex " + ShellQuote(db_) + " --json");
+  ASSERT_EQ(reindex.exit_code, 0) << reindex.err;
+  const nlohmann::json made = nlohmann::json::parse(reindex.out);
+  EXPECT_GT(made["window_points"].get<int>(), 16);
+  report = CheckJson(db_, kExitOk);
+  EXPECT_EQ(report["window_index_checked"], true);
+  EXPECT_TRUE(report["findings"].empty()) << report.dump();
+  // A damaged scale.
+  std::string copy = Damaged(
+      "UPDATE window_index SET data = CAST(substr(data, 1, 100) || x'ff' || substr(data, 102) AS "
+      "BLOB) "
+      "WHERE part = 2");
+  report = CheckJson(copy, kExitCorruption);
+  ASSERT_EQ(report["findings"].size(), 1u) << report.dump();
+  EXPECT_EQ(report["findings"][0]["check"], "window_index");
+  EXPECT_THAT(report["findings"][0]["message"].get<std::string>(),
+              StartsWith("stored window index does not decode: window index: scale 1: "));
+  // A missing part.
+  copy = Damaged("DELETE FROM window_index WHERE part = 6");
+  report = CheckJson(copy, kExitCorruption);
+  ASSERT_EQ(report["findings"].size(), 1u) << report.dump();
+  EXPECT_EQ(report["findings"][0]["message"],
+            "stored window index has 6 parts, its header names 7");
+  // A motion removed behind its back: a warning only.
+  copy = Damaged("PRAGMA foreign_keys = ON; DELETE FROM motions WHERE id = 16");
+  report = CheckJson(copy, kExitOk);
+  bool warned = false;
+  for (const auto& f : report["findings"]) {
+    if (f["check"] != "window_index") continue;
+    warned = true;
+    EXPECT_EQ(f["severity"], "warning");
+    EXPECT_EQ(f["message"],
+              "stored window index is out of date: it lists 16 motions, the archive has 15 "
+              "prepared (the next partial query updates it)");
+  }
+  EXPECT_TRUE(warned) << report.dump();
+}
+
 TEST_F(CheckCommandTest, UnreadableConfigurationKeyIsAnError) {
   const std::string copy = Damaged("UPDATE configurations SET key = 'search=9|nonsense'");
   const nlohmann::json report = CheckJson(copy, kExitCorruption);
