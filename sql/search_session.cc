@@ -470,6 +470,10 @@ int DefaultCandidates(int k, size_t layout_motions) {
   return std::max({kCandidatesFloor, kCandidatesPerK * k, by_size});
 }
 
+int DefaultPartialCandidates(int k, size_t layout_motions) {
+  return 2 * DefaultCandidates(k, layout_motions);
+}
+
 Result<SearchResult> SearchSession::Query(const Motion& clip, const QueryOptions& options,
                                           int64_t exclude_id) {
   const auto start = Clock::now();
@@ -644,8 +648,9 @@ Result<SearchResult> SearchSession::Run(const engine::Prepared& query, const Que
     windowed = windows_ != nullptr;
   }
   if (windowed) {
-    const int want = options.candidates > 0 ? options.candidates
-                                            : DefaultCandidates(options.k, layout_ids->size());
+    const int want = options.candidates > 0
+                         ? options.candidates
+                         : DefaultPartialCandidates(options.k, layout_ids->size());
     std::unordered_set<int64_t> keep;
     if (filtered) keep.insert(passed.begin(), passed.end());
     MOCAPDB_ASSIGN_OR_RETURN(const auto hits,

@@ -86,6 +86,14 @@ inline constexpr double kCandidatesPerSqrtMotion = 2.5;
 // cost (about 0.05-0.1 ms per candidate) grows with the square root of the archive.
 int DefaultCandidates(int k, size_t layout_motions);
 
+// The candidates a partial top-k query takes from the window index when QueryOptions::candidates
+// is 0: twice DefaultCandidates. bench/sql/growing_archive_bench (1,000 long motions, 100
+// planted 40-frame queries, A-LTK) measured recall@10 against the scan 0.943 / 0.981 / 0.998
+// with 100 / 200 / 400 candidates (24.6 / 48.9 / 117 ms against the scan's 203 ms); DTW 0.990 /
+// 0.996 / 1.000. A segment's window distance predicts its alignment score less well than a
+// whole motion's summary predicts its score, hence the larger pool.
+int DefaultPartialCandidates(int k, size_t layout_motions);
+
 struct SessionOptions {
   // The coarse index's search parameters (not part of the configuration). Defaults measured in
   // bench/engine/coarse_index_bench.cc and bench/sql/query_bench.cc: 4 trees, 128 checks.

@@ -612,6 +612,9 @@ TEST(DefaultCandidatesTest, GrowsWithTheSquareRootOfTheArchive) {
   EXPECT_EQ(sql::DefaultCandidates(10, 100000), 791);  // 790.6, rounded up
   EXPECT_EQ(sql::DefaultCandidates(50, 1000), 500);    // 10 per result
   EXPECT_EQ(sql::DefaultCandidates(1, 0), 100);
+  // Partial queries take twice as many from the window index.
+  EXPECT_EQ(sql::DefaultPartialCandidates(10, 1000), 200);
+  EXPECT_EQ(sql::DefaultPartialCandidates(10, 100000), 1582);
 }
 
 }  // namespace
