@@ -42,6 +42,7 @@
 #include <unordered_map>
 
 #include "engine/internal/checksum.h"
+#include "engine/internal/little_endian.h"
 
 namespace mocapdb::engine {
 namespace {
@@ -85,17 +86,8 @@ uint64_t FinishFingerprint(uint64_t sum, size_t count, int dims) {
 
 // --- little-endian byte helpers ---
 
-template <typename T>
-void Put(std::string* out, T v) {
-  out->append(reinterpret_cast<const char*>(&v), sizeof(T));
-}
-
-template <typename T>
-T Get(const char* p) {
-  T v;
-  std::memcpy(&v, p, sizeof(T));
-  return v;
-}
+using internal::Get;
+using internal::Put;
 
 // memcpy that allows empty vectors (whose data() may be null).
 void CopyBytes(void* dst, const char* src, size_t bytes) {

@@ -27,6 +27,7 @@
 #include <unordered_map>
 
 #include "engine/internal/checksum.h"
+#include "engine/internal/little_endian.h"
 #include "engine/pca.h"
 
 namespace mocapdb::engine {
@@ -48,17 +49,8 @@ constexpr int64_t kMaxMotionId = int64_t{1} << 43;
 constexpr int kHitsPerMotion = 4;
 constexpr int kWidenFactor = 4;
 
-template <typename T>
-void Put(std::string* out, T v) {
-  out->append(reinterpret_cast<const char*>(&v), sizeof(T));
-}
-
-template <typename T>
-T Get(const char* p) {
-  T v;
-  std::memcpy(&v, p, sizeof(T));
-  return v;
-}
+using internal::Get;
+using internal::Put;
 
 uint64_t PairHash(int64_t id, uint64_t hash) {
   return internal::Mix(static_cast<uint64_t>(id) * 0x9e3779b97f4a7c15ULL ^ internal::Mix(hash));
