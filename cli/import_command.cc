@@ -3,7 +3,8 @@
 // written to the archive by this thread in input order (SQLite has one writer; each file is one
 // transaction holding the motion AND its prepared row, so a failing file leaves nothing of itself
 // behind and the others go on). Afterwards the coarse index is brought up to date and saved
-// (sql::SearchSession::Open adds the new points to the stored index).
+// (sql::SearchSession::Open adds the new points to the stored index), and so is a stored window
+// index of partial queries.
 #include <algorithm>
 #include <chrono>
 #include <condition_variable>
@@ -251,6 +252,17 @@ int RunImport(const ImportOptions& options) {
   index_json = {{"points", session->index().size()},
                 {"source", sql::IndexSourceName(session->index_source())},
                 {"configuration", session->configuration().id}};
+  // A stored window index (made by partial queries or reindex) is brought up to date as well,
+  // so that the next partial query does not pay for it; none is built here.
+  if (session->archive().LoadWindowIndexPart(session->configuration().id, 0).ok()) {
+    const Status windows = session->EnsureWindowIndex();
+    if (!windows.ok()) {
+      PrintError(std::string(windows.message()));
+      return ExitCodeFor(windows);
+    }
+    index_json["windows"] = session->window_index()->windows();
+    index_json["window_source"] = sql::IndexSourceName(session->window_index_source());
+  }
   if (session->missing() > 0) {
     warnings.push_back(std::to_string(session->missing()) +
                        " motions lack the current configuration's sequences: run `mocapdb "

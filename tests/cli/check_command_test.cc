@@ -186,6 +186,23 @@ TEST_F(CheckCommandTest, WindowIndexIsCheckedWhenStored) {
   report = CheckJson(db_, kExitOk);
   EXPECT_EQ(report["window_index_checked"], true);
   EXPECT_TRUE(report["findings"].empty()) << report.dump();
+  // An import brings the stored window index up to date (one more motion, no stale warning).
+  const auto gen = RunCommand(kMocapdb + " demo-data " + ShellQuote(dir_ / "more") + " --takes 2");
+  ASSERT_EQ(gen.exit_code, 0) << gen.err;
+  fs::path second_take;
+  for (const auto& entry : fs::directory_iterator(dir_ / "more")) {
+    if (entry.path().stem().string().ends_with("_002")) second_take = entry.path();
+  }
+  ASSERT_FALSE(second_take.empty());
+  const auto imp = RunCommand(kMocapdb + " import " + ShellQuote(db_) + " " +
+                              ShellQuote(second_take) + " --json");
+  ASSERT_EQ(imp.exit_code, 0) << imp.err;
+  const nlohmann::json imported = nlohmann::json::parse(imp.out);
+  EXPECT_EQ(imported["index"]["window_source"], "updated");
+  EXPECT_GT(imported["index"]["windows"].get<int>(), made["window_points"].get<int>());
+  report = CheckJson(db_, kExitOk);
+  EXPECT_EQ(report["motions"], 17);
+  EXPECT_TRUE(report["findings"].empty()) << report.dump();
   // A damaged scale.
   std::string copy = Damaged(
       "UPDATE window_index SET data = CAST(substr(data, 1, 100) || x'ff' || substr(data, 102) AS "
@@ -203,7 +220,7 @@ TEST_F(CheckCommandTest, WindowIndexIsCheckedWhenStored) {
   EXPECT_EQ(report["findings"][0]["message"],
             "stored window index has 6 parts, its header names 7");
   // A motion removed behind its back: a warning only.
-  copy = Damaged("PRAGMA foreign_keys = ON; DELETE FROM motions WHERE id = 16");
+  copy = Damaged("PRAGMA foreign_keys = ON; DELETE FROM motions WHERE id = 17");
   report = CheckJson(copy, kExitOk);
   bool warned = false;
   for (const auto& f : report["findings"]) {
@@ -211,7 +228,7 @@ TEST_F(CheckCommandTest, WindowIndexIsCheckedWhenStored) {
     warned = true;
     EXPECT_EQ(f["severity"], "warning");
     EXPECT_EQ(f["message"],
-              "stored window index is out of date: it lists 16 motions, the archive has 15 "
+              "stored window index is out of date: it lists 17 motions, the archive has 16 "
               "prepared (the next partial query updates it)");
   }
   EXPECT_TRUE(warned) << report.dump();
