@@ -136,7 +136,10 @@ int RunQuery(const QueryOptions& options) {
     std::string line = std::string(engine::MeasureName(q.measure)) +
                        ", k = " + std::to_string(q.k) + ": " + std::to_string(r.passed_filter) +
                        " passed the filter, " + std::to_string(r.candidates) + " scored exactly (" +
-                       (r.coarse_used ? "coarse index" : "all") + ")";
+                       (!r.coarse_used    ? "all"
+                        : options.partial ? "window index"
+                                          : "coarse index") +
+                       ")";
     if (!r.comparison.empty() && r.comparison != "rig-only") line += ", " + r.comparison;
     if (r.other_layouts > 0) {
       line += ", " + std::to_string(r.other_layouts) +
