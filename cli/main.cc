@@ -79,6 +79,16 @@ void AddPrepareFlags(CLI::App* cmd, mocapdb::cli::PrepareFlags* f) {
   cmd->add_option("--relation-weight", f->relation_weight,
                   "Append hand-hand and hand-head distances and hand heights, this weight")
       ->group(group);
+  cmd->add_option("--rotation-weight", f->rotation_weight,
+                  "Append joint rotations from the rotation channels with this weight (0 = none)")
+      ->group(group);
+  cmd->add_option("--rotation-joints", f->rotation_joints,
+                  "Whose rotations: a joint group (all, arms, ...) or Name,Name,...")
+      ->group(group);
+  cmd->add_option("--rotation-frame", f->rotation_frame,
+                  "Rotations relative to the parent (local) or in the body's heading frame")
+      ->group(group)
+      ->check(CLI::IsMember({"local", "heading"}));
   cmd->add_flag("--canonical", f->canonical,
                 "Compare on the 19 canonical joints, so that rigs that map to them compare")
       ->group(group);

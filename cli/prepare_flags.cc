@@ -38,6 +38,26 @@ Result<engine::RigTable> TableFromJson(const nlohmann::json& j, std::string_view
   return table;
 }
 
+// A group name, or joint names separated by ','.
+Result<engine::JointSelection> ParseSelection(std::string_view flag, const std::string& text) {
+  engine::JointSelection selection;
+  Result<engine::JointGroup> group = engine::ParseJointGroup(text);
+  if (group.ok()) {
+    selection.group = *group;
+    return selection;
+  }
+  std::stringstream names(text);
+  std::string name;
+  while (std::getline(names, name, ',')) {
+    if (!name.empty()) selection.names.push_back(name);
+  }
+  if (selection.names.empty()) {
+    return Status::InvalidArgument(std::string(flag) + " " + text,
+                                   "expected a group or a comma-separated list of joints");
+  }
+  return selection;
+}
+
 }  // namespace
 
 Result<std::vector<engine::RigTable>> ParseJointMap(std::string_view json_text,
@@ -78,22 +98,19 @@ Result<engine::PrepareOptions> ToPrepareOptions(const PrepareFlags& flags) {
                                    "expected default, paper or positions");
   }
   if (!flags.joints.empty()) {
-    Result<engine::JointGroup> group = engine::ParseJointGroup(flags.joints);
-    if (group.ok()) {
-      options.joints.group = *group;
-      options.joints.names.clear();
-    } else {
-      std::stringstream names(flags.joints);
-      std::string name;
-      options.joints.names.clear();
-      while (std::getline(names, name, ',')) {
-        if (!name.empty()) options.joints.names.push_back(name);
-      }
-      if (options.joints.names.empty()) {
-        return Status::InvalidArgument("--joints " + flags.joints,
-                                       "expected a group or a comma-separated list of joints");
-      }
+    MOCAPDB_ASSIGN_OR_RETURN(options.joints, ParseSelection("--joints", flags.joints));
+  }
+  if (!flags.rotation_joints.empty()) {
+    MOCAPDB_ASSIGN_OR_RETURN(options.rotation_joints,
+                             ParseSelection("--rotation-joints", flags.rotation_joints));
+  }
+  if (!flags.rotation_frame.empty()) {
+    Result<engine::RotationFrame> frame = engine::ParseRotationFrame(flags.rotation_frame);
+    if (!frame.ok()) {
+      return Status::InvalidArgument("--rotation-frame " + flags.rotation_frame,
+                                     "expected local or heading");
     }
+    options.rotation_frame = *frame;
   }
   if (flags.world) options.normalize.root_relative = false;
   if (flags.face_forward) options.normalize.face_forward = true;
@@ -142,7 +159,8 @@ Result<engine::PrepareOptions> ToPrepareOptions(const PrepareFlags& flags) {
       {"--trajectory-weight", flags.trajectory_weight},
       {"--speed-weight", flags.speed_weight},
       {"--hands-weight", flags.hands_weight},
-      {"--relation-weight", flags.relation_weight}};
+      {"--relation-weight", flags.relation_weight},
+      {"--rotation-weight", flags.rotation_weight}};
   for (const auto& [name, w] : weights) {
     if (!std::isfinite(w) || w > 1000) {
       return Status::InvalidArgument(std::string(name) + " " + std::to_string(w),
@@ -157,6 +175,7 @@ Result<engine::PrepareOptions> ToPrepareOptions(const PrepareFlags& flags) {
   if (flags.speed_weight >= 0) options.speed_weight = flags.speed_weight;
   if (flags.hands_weight >= 0) options.hands_weight = flags.hands_weight;
   if (flags.relation_weight >= 0) options.relation_weight = flags.relation_weight;
+  if (flags.rotation_weight >= 0) options.rotation_weight = flags.rotation_weight;
   if (flags.canonical) options.canonical = true;
   if (!flags.gaps.empty()) {
     Result<engine::GapFill> gaps = engine::ParseGapFill(flags.gaps);

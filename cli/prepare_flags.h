@@ -40,6 +40,9 @@ struct PrepareFlags {
   double speed_weight = -1;       // >= 0: weight of the head, wrist and ankle speeds (0 = none)
   double hands_weight = -1;       // >= 0: weight of the hands in the body's frame (0 = none)
   double relation_weight = -1;    // >= 0: weight of the hand distances and heights (0 = none)
+  double rotation_weight = -1;    // >= 0: weight of the appended joint rotations (0 = none)
+  std::string rotation_joints;    // "": the preset's; a group or "Name,Name,...", as `joints`
+  std::string rotation_frame;     // "": the preset's; "local" or "heading"
   bool canonical = false;         // compare on the canonical joints (cross-rig)
   std::string gaps;               // "", "interpolate" (default) or "reject"
   std::string joint_map;          // "" or a user rig table file (JSON); implies canonical

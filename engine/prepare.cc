@@ -32,7 +32,7 @@ Result<float> BodyScaleUnit(const Skeleton& skeleton, const PoseMatrix& position
 
 constexpr char kPlace[] = "prepare";
 constexpr char kKeyPlace[] = "prepare options key";
-constexpr int kKeyVersion = 4;
+constexpr int kKeyVersion = 5;
 // Fields added by version 2; a version 1 key lacks them and gets the values of PositionsPreset.
 constexpr std::string_view kVersion2Fields[] = {"arm_weight", "center", "velocity_weight",
                                                 "trajectory_weight"};
@@ -41,6 +41,9 @@ constexpr std::string_view kVersion3Fields[] = {"canonical", "gaps", "rig_tables
 // Fields added by version 4; older keys lack them and get the values that reproduce version 3.
 constexpr std::string_view kVersion4Fields[] = {"keypoint_spacing", "clip_heading", "speed_weight",
                                                 "hands_weight", "relation_weight"};
+// Fields added by version 5; older keys lack them and get the values that reproduce version 4.
+constexpr std::string_view kVersion5Fields[] = {"rotation_weight", "rotation_joints",
+                                                "rotation_names", "rotation_frame"};
 
 // ----- key text -----
 
@@ -184,6 +187,31 @@ Result<bool> ParseBool(std::string_view field, std::string_view value) {
   return BadValue(field, value);
 }
 
+// Joint names joined by ',', each escaped (the `names` and `rotation_names` fields).
+std::string NamesText(const std::vector<std::string>& names) {
+  std::string out;
+  for (size_t i = 0; i < names.size(); ++i) {
+    if (i > 0) out += ',';
+    out += EscapeName(names[i]);
+  }
+  return out;
+}
+
+Result<std::vector<std::string>> ParseNamesText(const std::string& names) {
+  std::vector<std::string> out;
+  if (names.empty()) return out;
+  size_t p = 0;
+  while (p <= names.size()) {
+    size_t e = names.find(',', p);
+    if (e == std::string::npos) e = names.size();
+    MOCAPDB_ASSIGN_OR_RETURN(std::string name,
+                             UnescapeName(std::string_view(names).substr(p, e - p)));
+    out.push_back(std::move(name));
+    p = e + 1;
+  }
+  return out;
+}
+
 // ----- validation -----
 
 Status CheckFinite(const Skeleton& skeleton, const PoseMatrix& positions,
@@ -315,6 +343,7 @@ PrepareOptions PositionsPreset() {
   o.speed_weight = 0;
   o.hands_weight = 0;
   o.relation_weight = 0;
+  o.rotation_weight = 0;
   return o;
 }
 
@@ -340,23 +369,25 @@ PrepareOptions PaperPreset() {
   o.speed_weight = 0;
   o.hands_weight = 0;
   o.relation_weight = 0;
+  o.rotation_weight = 0;
   return o;
 }
 
 std::string PrepareOptionsKey(const PrepareOptions& o) {
-  std::string names;
-  for (size_t i = 0; i < o.joints.names.size(); ++i) {
-    if (i > 0) names += ',';
-    names += EscapeName(o.joints.names[i]);
-  }
+  const std::string names = NamesText(o.joints.names);
   const auto flag = [](bool b) { return b ? "1" : "0"; };
   // Version 2 text while the version 3 fields have their defaults (stored keys keep their text).
   // Version 3 text while the version 4 fields have their off values, likewise.
-  const bool v4 = o.keypoints.spacing != KeypointSpacing::kDeviation || o.clip_heading ||
+  // Version 4 text while the version 5 fields have their off values (rotation_weight 0 and the
+  // other rotation fields at their defaults).
+  const PrepareOptions defaults;
+  const bool v5 = o.rotation_weight != 0 || o.rotation_joints != defaults.rotation_joints ||
+                  o.rotation_frame != defaults.rotation_frame;
+  const bool v4 = v5 || o.keypoints.spacing != KeypointSpacing::kDeviation || o.clip_heading ||
                   o.speed_weight != 0 || o.hands_weight != 0 || o.relation_weight != 0;
   const bool v3 = v4 || o.canonical || o.gaps != GapFill::kInterpolate || !o.rig_tables.empty();
   std::string key;
-  key += "version=" + std::to_string(v4 ? 4 : v3 ? 3 : 2);
+  key += "version=" + std::to_string(v5 ? 5 : v4 ? 4 : v3 ? 3 : 2);
   key += ";joints=" + std::string(JointGroupName(o.joints.group));
   key += ";names=" + names;
   key += std::string(";root_relative=") + flag(o.normalize.root_relative);
@@ -385,6 +416,12 @@ std::string PrepareOptionsKey(const PrepareOptions& o) {
     key += ";speed_weight=" + FormatDouble(o.speed_weight);
     key += ";hands_weight=" + FormatDouble(o.hands_weight);
     key += ";relation_weight=" + FormatDouble(o.relation_weight);
+  }
+  if (v5) {
+    key += ";rotation_weight=" + FormatDouble(o.rotation_weight);
+    key += ";rotation_joints=" + std::string(JointGroupName(o.rotation_joints.group));
+    key += ";rotation_names=" + NamesText(o.rotation_joints.names);
+    key += ";rotation_frame=" + std::to_string(static_cast<int>(o.rotation_frame));
   }
   return key;
 }
@@ -427,6 +464,8 @@ Result<PrepareOptions> ParsePrepareOptionsKey(std::string_view key) {
     expected.insert(expected.end(), std::begin(kVersion3Fields), std::end(kVersion3Fields));
   if (version >= 4)
     expected.insert(expected.end(), std::begin(kVersion4Fields), std::end(kVersion4Fields));
+  if (version >= 5)
+    expected.insert(expected.end(), std::begin(kVersion5Fields), std::end(kVersion5Fields));
   for (const auto& [name, value] : fields) {
     if (std::find(expected.begin(), expected.end(), name) == expected.end()) {
       return Status::InvalidArgument(kKeyPlace, "unknown field '" + name + "'");
@@ -444,18 +483,7 @@ Result<PrepareOptions> ParsePrepareOptionsKey(std::string_view key) {
   Result<JointGroup> group = ParseJointGroup(get("joints"));
   if (!group.ok()) return BadValue("joints", get("joints"));
   o.joints.group = *group;
-  const std::string& names = get("names");
-  if (!names.empty()) {
-    size_t p = 0;
-    while (p <= names.size()) {
-      size_t e = names.find(',', p);
-      if (e == std::string::npos) e = names.size();
-      MOCAPDB_ASSIGN_OR_RETURN(std::string name,
-                               UnescapeName(std::string_view(names).substr(p, e - p)));
-      o.joints.names.push_back(std::move(name));
-      p = e + 1;
-    }
-  }
+  MOCAPDB_ASSIGN_OR_RETURN(o.joints.names, ParseNamesText(get("names")));
   MOCAPDB_ASSIGN_OR_RETURN(o.normalize.root_relative,
                            ParseBool("root_relative", get("root_relative")));
   MOCAPDB_ASSIGN_OR_RETURN(o.normalize.face_forward,
@@ -501,6 +529,17 @@ Result<PrepareOptions> ParsePrepareOptionsKey(std::string_view key) {
     MOCAPDB_ASSIGN_OR_RETURN(o.relation_weight,
                              ParseDouble("relation_weight", get("relation_weight")));
   }
+  if (version >= 5) {
+    MOCAPDB_ASSIGN_OR_RETURN(o.rotation_weight,
+                             ParseDouble("rotation_weight", get("rotation_weight")));
+    Result<JointGroup> rotation_group = ParseJointGroup(get("rotation_joints"));
+    if (!rotation_group.ok()) return BadValue("rotation_joints", get("rotation_joints"));
+    o.rotation_joints.group = *rotation_group;
+    MOCAPDB_ASSIGN_OR_RETURN(o.rotation_joints.names, ParseNamesText(get("rotation_names")));
+    MOCAPDB_ASSIGN_OR_RETURN(const int frame, ParseInt("rotation_frame", get("rotation_frame")));
+    if (frame < 0 || frame > 1) return BadValue("rotation_frame", get("rotation_frame"));
+    o.rotation_frame = static_cast<RotationFrame>(frame);
+  }
   Status valid = ValidatePrepareOptions(o);
   if (!valid.ok()) return valid.WithContext(kKeyPlace);
   return o;
@@ -527,13 +566,19 @@ Status ValidatePrepareOptions(const PrepareOptions& options) {
   if (center < 0 || center > 2) {
     return Status::InvalidArgument(kPlace, "unknown center mode " + std::to_string(center));
   }
+  const int rotation_frame = static_cast<int>(options.rotation_frame);
+  if (rotation_frame < 0 || rotation_frame > 1) {
+    return Status::InvalidArgument(kPlace,
+                                   "unknown rotation frame " + std::to_string(rotation_frame));
+  }
   const std::pair<const char*, double> weights[] = {
       {"arm_weight", options.arm_weight},
       {"velocity_weight", options.velocity_weight},
       {"trajectory_weight", options.trajectory_weight},
       {"speed_weight", options.speed_weight},
       {"hands_weight", options.hands_weight},
-      {"relation_weight", options.relation_weight}};
+      {"relation_weight", options.relation_weight},
+      {"rotation_weight", options.rotation_weight}};
   for (const auto& [name, w] : weights) {
     if (!WeightOk(w)) {
       return Status::InvalidArgument(
@@ -554,13 +599,27 @@ Result<Prepared> Prepare(const Motion& motion, const PrepareOptions& options) {
                            std::to_string(motion.frame_count) + " frames")
         .WithContext(motion.name);
   }
-  Result<Prepared> out = Prepare(motion.skeleton, motion.positions, motion.frame_rate_hz, options);
+  Result<Prepared> out =
+      Prepare(motion.skeleton, motion.positions, motion.channels, motion.frame_rate_hz, options);
   if (!out.ok() && !motion.name.empty()) return out.status().WithContext(motion.name);
   return out;
 }
 
-Result<Prepared> Prepare(const Skeleton& rig_skeleton, const PoseMatrix& rig_positions,
+bool HasRotationColumns(const Skeleton& skeleton, const PrepareOptions& options) {
+  if (options.rotation_weight <= 0 || options.canonical) return false;
+  Result<std::vector<int>> joints = ResolveJoints(skeleton, options.rotation_joints);
+  return joints.ok() && !RotatedJoints(skeleton, *joints).empty();
+}
+
+Result<Prepared> Prepare(const Skeleton& skeleton, const PoseMatrix& positions,
                          double frame_rate_hz, const PrepareOptions& options) {
+  static const std::vector<double> kNoChannels;
+  return Prepare(skeleton, positions, kNoChannels, frame_rate_hz, options);
+}
+
+Result<Prepared> Prepare(const Skeleton& rig_skeleton, const PoseMatrix& rig_positions,
+                         const std::vector<double>& channels, double frame_rate_hz,
+                         const PrepareOptions& options) {
   MOCAPDB_RETURN_IF_ERROR(ValidatePrepareOptions(options));
   if (rig_positions.cols() != 3 * rig_skeleton.joint_count()) {
     return Status::InvalidArgument(
@@ -586,11 +645,20 @@ Result<Prepared> Prepare(const Skeleton& rig_skeleton, const PoseMatrix& rig_pos
   MOCAPDB_DCHECK(input->cols() == 3 * joint_count, "Prepare: positions do not match");
   Prepared out;
   MOCAPDB_ASSIGN_OR_RETURN(out.joints, ResolveJoints(skeleton, options.joints));
+  // The joints whose rotations are appended (none without channels or rotation channels).
+  std::vector<int> rotated;
+  if (options.rotation_weight > 0 && !options.canonical && !channels.empty()) {
+    MOCAPDB_ASSIGN_OR_RETURN(const std::vector<int> listed,
+                             ResolveJoints(skeleton, options.rotation_joints));
+    rotated = RotatedJoints(skeleton, listed);
+  }
 
   // Every joint whose values reach the output: the selected ones and those normalisation uses.
   std::vector<int> used = out.joints;
   if (options.normalize.root_relative) used.push_back(FindPelvis(skeleton, *input));
-  if (options.normalize.face_forward || options.trajectory_weight > 0) {
+  const bool heading_rotations =
+      !rotated.empty() && options.rotation_frame == RotationFrame::kHeading;
+  if (options.normalize.face_forward || options.trajectory_weight > 0 || heading_rotations) {
     if (options.trajectory_weight > 0) used.push_back(FindPelvis(skeleton, *input));
     for (const auto& [l, r] : {FindHipPair(skeleton), FindShoulderPair(skeleton)}) {
       if (l >= 0) used.push_back(l);
@@ -613,6 +681,16 @@ Result<Prepared> Prepare(const Skeleton& rig_skeleton, const PoseMatrix& rig_pos
     input = &filled;
   }
   MOCAPDB_RETURN_IF_ERROR(CheckFinite(skeleton, *input, used));
+  // The rotations, from the motion's own channels at its own rate (the heading from the
+  // positions before clip_heading turns them, as the channels are).
+  PoseMatrix rotations;
+  if (!rotated.empty()) {
+    Result<PoseMatrix> r = JointRotationColumns(skeleton, channels, *input, rotated,
+                                                options.rotation_frame, options.normalize.up_axis);
+    if (!r.ok()) return r.status().WithContext(kPlace);
+    rotations = std::move(r).value();
+    rotations *= static_cast<float>(options.rotation_weight);
+  }
   PoseMatrix turned;
   if (options.clip_heading) {
     Result<PoseMatrix> r = ClipHeadingRotated(skeleton, *input, options.normalize.up_axis);
@@ -637,6 +715,12 @@ Result<Prepared> Prepare(const Skeleton& rig_skeleton, const PoseMatrix& rig_pos
       Extend(skeleton, src, rate_hz, out.joints, options, std::move(normalized).value());
   if (!extended.ok()) return extended.status().WithContext(kPlace);
   PoseMatrix poses = std::move(extended).value();
+  if (rotations.cols() > 0) {
+    if (resample) rotations = Resampled(rotations, frame_rate_hz, rate_hz);
+    PoseMatrix with(poses.rows(), poses.cols() + rotations.cols());
+    with << poses, rotations;
+    poses = std::move(with);
+  }
 
   const int frames = static_cast<int>(poses.rows());
   std::vector<int> keypoints = SelectKeypoints(poses, options.keypoints);

@@ -23,6 +23,7 @@
 #include "engine/canonical_skeleton.h"
 #include "engine/feature_sequence.h"
 #include "engine/gaps.h"
+#include "engine/joint_rotations.h"
 #include "engine/joint_selection.h"
 #include "engine/keypoints.h"
 #include "engine/local_features.h"
@@ -102,6 +103,21 @@ struct PrepareOptions {
   // (BodyRelations) times this weight: 5 more columns. 0 = none.
   double relation_weight = 0;
 
+  // --- Joint rotations (key version 5; joint_rotations.h). Each default reproduces version 4. ---
+  // > 0: append the rotations of the `rotation_joints` that have rotation channels
+  // (JointRotationColumns in `rotation_frame`, 6 unitless values per joint, each in [-1, 1])
+  // times this weight, after every other column. Only a motion with rotation channels (BVH,
+  // ASF/AMC) gets them: marker data (C3D, TRC, CSV), the Skeleton overload of Prepare without
+  // channels, and `canonical` (the rigs' rest poses differ) leave them out, which gives another
+  // joint layout (sql::PreparationFor says "no joint rotations"). 0 = none. Must be finite and
+  // >= 0. Cost: O(frames * joints) and 6 columns per joint for the scorers.
+  double rotation_weight = 0;
+  // Whose rotations: a group or names, as `joints` (default: all joints of the file).
+  JointSelection rotation_joints;
+  // Relative to the parent (kLocal) or the world rotation in the body's heading frame
+  // (kHeading, default).
+  RotationFrame rotation_frame = RotationFrame::kHeading;
+
   // --- Mixed rigs (key version 3, issue 6). Each default reproduces version 2. ---
   // Compare on the canonical skeleton (canonical_skeleton.h): the positions of the 19 canonical
   // joints are picked first (MapToCanonical with rig_tables), then everything above applies to
@@ -144,7 +160,11 @@ PrepareOptions PositionsPreset();
 // version 4 fields (keypoint_spacing, clip_heading, speed_weight, hands_weight,
 // relation_weight) are off (kDeviation, false, 0, 0, 0) are written as version 3 (or 2), byte
 // for byte; otherwise "version=4;...;rig_tables=;keypoint_spacing=2;clip_heading=0;
-// speed_weight=0;hands_weight=0;relation_weight=0" (the default's key is version 4).
+// speed_weight=0;hands_weight=0;relation_weight=0" (the default's key is version 4). Likewise
+// options whose version 5 fields are off (rotation_weight 0, rotation_joints and rotation_frame
+// at their defaults) are written as version 4 or older; otherwise ";rotation_weight=60;
+// rotation_joints=all;rotation_names=Hand_L,Hand_R;rotation_frame=1" follows (names escaped as
+// `names`).
 // Equal options give equal text; numbers use the shortest text that reads back exactly; joint
 // names are joined by ',' with '%', ',', ';', '=' and control bytes percent-encoded. Persistent:
 // stored in archives, so fields are only ever added (with a new version).
@@ -155,7 +175,8 @@ std::string PrepareOptionsKey(const PrepareOptions& options);
 // center, velocity_weight, trajectory_weight) still parse, with those fields at the values
 // that reproduce version 1's preparation (1, kNone, 0, 0); version 1 and 2 keys give the
 // version 3 fields their defaults (canonical off, kInterpolate, no tables), and keys of versions
-// 1 to 3 give the version 4 fields their off values (kDeviation, no clip heading, weights 0).
+// 1 to 3 give the version 4 fields their off values (kDeviation, no clip heading, weights 0);
+// keys of versions 1 to 4 give rotation_weight 0 and the rotation fields their defaults.
 // InvalidArgument "prepare options key:
 // ..." naming the field for a missing, repeated or unknown field, a bad value or an unsupported
 // version.
@@ -168,7 +189,8 @@ Status ValidatePrepareOptions(const PrepareOptions& options);
 // A motion prepared for comparison.
 struct Prepared {
   // Normalised poses of every frame (DTW and AMSS compare these): 3 * joints.size() position
-  // columns, then the extension columns PrepareOptions asks for (velocities, trajectory).
+  // columns, then the extension columns PrepareOptions asks for (velocities, trajectory, body
+  // frame, the joint rotations last).
   FeatureSequence poses;
   FeatureSequence features;  // A-LTK local features at the keypoints (A-LTK compares these)
   std::vector<int> joints;   // joint indices used, ascending
@@ -193,9 +215,21 @@ const FeatureSequence& SequenceFor(const Prepared& prepared, Measure measure);
 // keypoints, both in the motion's original frames; after resampling, in frames of the new rate
 // (frame_rate_hz and source_frames of both sequences say which). Norms are computed. Cost: O(frames
 // * D * (2t+1)). Stateless, thread-safe.
+// The Motion overload passes the motion's channels; the Skeleton overload without `channels`
+// prepares as for a motion without rotation channels (no rotation columns). `channels` empty
+// means the same; otherwise it must hold frames x skeleton.channel_count() values
+// (InvalidArgument from JointRotationColumns when rotation columns are asked for).
 Result<Prepared> Prepare(const Motion& motion, const PrepareOptions& options);
 Result<Prepared> Prepare(const Skeleton& skeleton, const PoseMatrix& positions,
                          double frame_rate_hz, const PrepareOptions& options);
+Result<Prepared> Prepare(const Skeleton& skeleton, const PoseMatrix& positions,
+                         const std::vector<double>& channels, double frame_rate_hz,
+                         const PrepareOptions& options);
+
+// Whether Prepare with `options` appends rotation columns for a motion of `skeleton` that has
+// its channels: rotation_weight > 0, not canonical, and a joint of rotation_joints with a
+// rotation channel. Cost: as ResolveJoints.
+bool HasRotationColumns(const Skeleton& skeleton, const PrepareOptions& options);
 
 }  // namespace mocapdb::engine
 

@@ -118,6 +118,10 @@ MotionPreparation PreparationFor(const Skeleton& skeleton, const engine::Prepare
       out.comparison += ", no root trajectory";
     }
   }
+  if (out.options.rotation_weight > 0 && !engine::HasRotationColumns(skeleton, out.options)) {
+    out.options.rotation_weight = 0;
+    if (!out.options.canonical) out.comparison += ", no joint rotations";
+  }
   return out;
 }
 

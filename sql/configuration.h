@@ -67,11 +67,13 @@ Result<CurrentConfig> SetConfiguration(Archive* archive, const SearchConfig& con
 // The preparation a motion of `skeleton` gets under `options`, and what it is compared as:
 // a rig that does not map to the canonical joints is prepared on its own joints ("rig-only"
 // instead of "canonical"), and a rig without a left/right hip or shoulder pair (a marker set)
-// without the root trajectory ("..., no root trajectory"). Such motions get another joint layout
-// and are searched among their own kind (search_session.h). Pure; thread-safe.
+// without the root trajectory ("..., no root trajectory"), and a rig without rotation channels
+// among PrepareOptions::rotation_joints (marker data), or any rig compared as canonical, without
+// the joint rotations (", no joint rotations" for the former). Such motions get another joint
+// layout and are searched among their own kind (search_session.h). Pure; thread-safe.
 struct MotionPreparation {
   engine::PrepareOptions options;
-  std::string comparison;  // "canonical", "rig-only" or "rig-only, no root trajectory"
+  std::string comparison;  // "canonical", "rig-only", "rig-only, no root trajectory", ...
 };
 MotionPreparation PreparationFor(const Skeleton& skeleton, const engine::PrepareOptions& options);
 

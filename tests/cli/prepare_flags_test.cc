@@ -83,6 +83,38 @@ TEST(PrepareFlagsTest, BodyFeatureFlags) {
                        "--hands-weight 2000.000000: expected a weight from 0 to 1000"));
 }
 
+TEST(PrepareFlagsTest, RotationFlags) {
+  PrepareFlags f;
+  f.rotation_weight = 40;
+  f.rotation_joints = "Hand_L,,Hand_R";
+  f.rotation_frame = "local";
+  MOCAPDB_ASSERT_OK_AND_ASSIGN(engine::PrepareOptions o, ToPrepareOptions(f));
+  EXPECT_EQ(o.rotation_weight, 40);
+  EXPECT_EQ(o.rotation_joints.group, engine::JointGroup::kAll);
+  EXPECT_EQ(o.rotation_joints.names, (std::vector<std::string>{"Hand_L", "Hand_R"}));
+  EXPECT_EQ(o.rotation_frame, engine::RotationFrame::kLocal);
+  EXPECT_TRUE(o.joints.names.empty());  // --joints is its own flag
+  f.rotation_joints = "Arms";
+  MOCAPDB_ASSERT_OK_AND_ASSIGN(o, ToPrepareOptions(f));
+  EXPECT_EQ(o.rotation_joints.group, engine::JointGroup::kArms);
+  EXPECT_TRUE(o.rotation_joints.names.empty());
+  MOCAPDB_ASSERT_OK_AND_ASSIGN(engine::PrepareOptions d, ToPrepareOptions(PrepareFlags{}));
+  EXPECT_EQ(d.rotation_weight, 0);
+  EXPECT_EQ(d.rotation_frame, engine::RotationFrame::kHeading);
+  f.rotation_joints = ",";
+  EXPECT_THAT(ToPrepareOptions(f),
+              StatusIs(StatusCode::kInvalidArgument,
+                       "--rotation-joints ,: expected a group or a comma-separated list"));
+  f.rotation_joints.clear();
+  f.rotation_frame = "world";
+  EXPECT_THAT(ToPrepareOptions(f), StatusIs(StatusCode::kInvalidArgument,
+                                            "--rotation-frame world: expected local or heading"));
+  f = PrepareFlags{};
+  f.rotation_weight = 1001;
+  EXPECT_THAT(ToPrepareOptions(f), StatusIs(StatusCode::kInvalidArgument,
+                                            "--rotation-weight 1001.000000: expected a weight"));
+}
+
 TEST(PrepareFlagsTest, BadWeights) {
   PrepareFlags f;
   f.trajectory_weight = 5000;

@@ -149,8 +149,8 @@ TEST(PrepareTest, KeyErrors) {
   EXPECT_THAT(ParsePrepareOptionsKey(good + ";speed=2"),
               StatusIs(StatusCode::kInvalidArgument, "unknown field 'speed'"));
   EXPECT_THAT(
-      ParsePrepareOptionsKey(with("version=2", "version=5")),
-      StatusIs(StatusCode::kInvalidArgument, "unsupported version 5 (this build reads 1 to 4)"));
+      ParsePrepareOptionsKey(with("version=2", "version=6")),
+      StatusIs(StatusCode::kInvalidArgument, "unsupported version 6 (this build reads 1 to 5)"));
   // A version 2 key relabelled 3 lacks the version 3 fields.
   EXPECT_THAT(ParsePrepareOptionsKey(with("version=2", "version=3")),
               StatusIs(StatusCode::kInvalidArgument, "missing field 'canonical'"));
@@ -708,6 +708,104 @@ TEST(PrepareBodyFeaturesTest, ColumnsFollowTheTrajectory) {
   speed.speed_weight = 1;
   EXPECT_THAT(Prepare(TestSkeleton(), RandomPoses(3, 5, 1), 30, speed),
               StatusIs(StatusCode::kNotFound, "prepare: body features: canonical skeleton"));
+}
+
+// ----- key version 5: joint rotations -----
+
+TEST(PrepareRotationsTest, Version5KeyTextAndRoundTrip) {
+  // The default keeps its version 4 text: the rotation fields are off.
+  EXPECT_EQ(PrepareOptionsKey(PrepareOptions{}).rfind("version=4;", 0), 0u);
+  PrepareOptions o;
+  o.rotation_weight = 40;
+  EXPECT_EQ(PrepareOptionsKey(o),
+            "version=5;joints=all;names=;root_relative=1;face_forward=0;body_scale=0;"
+            "resample_hz=0;up_axis=1;delta=1;epsilon=0.1;keep_fraction=0.5;literal_rule2=0;"
+            "feature=7;width=0;arm_weight=2;center=0;velocity_weight=0;trajectory_weight=1;"
+            "canonical=0;gaps=0;rig_tables=;keypoint_spacing=2;clip_heading=0;"
+            "speed_weight=0;hands_weight=0;relation_weight=0;rotation_weight=40;"
+            "rotation_joints=all;rotation_names=;rotation_frame=1");
+  PrepareOptions named = o;
+  named.rotation_joints = JointSelection{JointGroup::kArms, {"Hand_L", "a,b"}};
+  named.rotation_frame = RotationFrame::kLocal;
+  // A rotation field off its default is written too, even at weight 0.
+  PrepareOptions local = PositionsPreset();
+  local.rotation_frame = RotationFrame::kLocal;
+  EXPECT_EQ(PrepareOptionsKey(local).rfind("version=5;", 0), 0u);
+  for (const PrepareOptions& options : {o, named, local}) {
+    MOCAPDB_ASSERT_OK_AND_ASSIGN(PrepareOptions back,
+                                 ParsePrepareOptionsKey(PrepareOptionsKey(options)));
+    EXPECT_EQ(back, options);
+  }
+  EXPECT_NE(PrepareOptionsKey(named).find(";rotation_joints=arms;rotation_names=Hand_L,a%2Cb;"
+                                          "rotation_frame=0"),
+            std::string::npos);
+  // Older keys get the off values; a version 4 key relabelled 5 lacks the new fields.
+  std::string v4 = PrepareOptionsKey(PrepareOptions{});
+  MOCAPDB_ASSERT_OK_AND_ASSIGN(PrepareOptions back, ParsePrepareOptionsKey(v4));
+  EXPECT_EQ(back.rotation_weight, 0);
+  EXPECT_EQ(back.rotation_frame, RotationFrame::kHeading);
+  v4.replace(0, 9, "version=5");
+  EXPECT_THAT(ParsePrepareOptionsKey(v4),
+              StatusIs(StatusCode::kInvalidArgument, "missing field 'rotation_weight'"));
+  const std::string good = PrepareOptionsKey(o);
+  const auto with = [&good](const std::string& from, const std::string& to) {
+    std::string k = good;
+    k.replace(k.find(from), from.size(), to);
+    return k;
+  };
+  EXPECT_THAT(ParsePrepareOptionsKey(with("rotation_frame=1", "rotation_frame=2")),
+              StatusIs(StatusCode::kInvalidArgument, "bad value '2' for field 'rotation_frame'"));
+  EXPECT_THAT(
+      ParsePrepareOptionsKey(with("rotation_joints=all", "rotation_joints=wings")),
+      StatusIs(StatusCode::kInvalidArgument, "bad value 'wings' for field 'rotation_joints'"));
+  EXPECT_THAT(ParsePrepareOptionsKey(with("rotation_weight=40", "rotation_weight=-1")),
+              StatusIs(StatusCode::kInvalidArgument, "rotation_weight must be finite and >= 0"));
+  o.rotation_frame = static_cast<RotationFrame>(3);
+  EXPECT_THAT(ValidatePrepareOptions(o),
+              StatusIs(StatusCode::kInvalidArgument, "unknown rotation frame 3"));
+}
+
+TEST_F(PrepareRealDataTest, WalkRotationColumnsFollowEverythingElse) {
+  PrepareOptions o;
+  o.rotation_weight = 3;
+  o.rotation_joints.names = {"Hand_L", "Hand_R", "Hand_R_End"};  // the End Site has no rotation
+  MOCAPDB_ASSERT_OK_AND_ASSIGN(Prepared d, Prepare(motion_, PrepareOptions{}));
+  MOCAPDB_ASSERT_OK_AND_ASSIGN(Prepared r, Prepare(motion_, o));
+  ASSERT_EQ(r.poses.dims(), 66 + 3 + 12);
+  EXPECT_EQ(r.features.dims(), 66 + 3 + 12);
+  EXPECT_EQ(r.poses.features.leftCols(69), d.poses.features);
+  const std::vector<int> hands = {motion_.skeleton.FindJoint("Hand_L"),
+                                  motion_.skeleton.FindJoint("Hand_R")};
+  MOCAPDB_ASSERT_OK_AND_ASSIGN(
+      PoseMatrix rotations,
+      JointRotationColumns(motion_.skeleton, motion_.channels, motion_.positions, hands,
+                           RotationFrame::kHeading, /*up_axis=*/1));
+  EXPECT_TRUE(r.poses.features.rightCols(12).isApprox(3.0f * rotations));
+  EXPECT_TRUE(HasRotationColumns(motion_.skeleton, o));
+  // Without channels (the Skeleton overload), or on the canonical rig: no rotation columns.
+  MOCAPDB_ASSERT_OK_AND_ASSIGN(
+      Prepared no_channels, Prepare(motion_.skeleton, motion_.positions, motion_.frame_rate_hz, o));
+  EXPECT_EQ(no_channels.poses.features, d.poses.features);
+  o.canonical = true;
+  o.rotation_joints.names.clear();
+  MOCAPDB_ASSERT_OK_AND_ASSIGN(Prepared canonical, Prepare(motion_, o));
+  EXPECT_EQ(canonical.poses.dims(), 57 + 3);
+  EXPECT_FALSE(HasRotationColumns(motion_.skeleton, o));
+  // Channels of the wrong length are an error when rotations are asked for.
+  o.canonical = false;
+  const std::vector<double> few(motion_.channels.begin(), motion_.channels.end() - 1);
+  EXPECT_THAT(Prepare(motion_.skeleton, motion_.positions, few, motion_.frame_rate_hz, o),
+              StatusIs(StatusCode::kInvalidArgument, "prepare: joint rotations: "));
+}
+
+TEST(PrepareRotationsTest, MarkerDataHasNoRotationColumns) {
+  // TestSkeleton's joints have no channels (as C3D and TRC markers).
+  PrepareOptions o = Plain();
+  o.rotation_weight = 5;
+  EXPECT_FALSE(HasRotationColumns(TestSkeleton(), o));
+  const PoseMatrix poses = RandomPoses(3, 5, 2);
+  MOCAPDB_ASSERT_OK_AND_ASSIGN(Prepared p, Prepare(TestSkeleton(), poses, 30, o));
+  EXPECT_EQ(p.poses.dims(), 15);
 }
 
 }  // namespace
