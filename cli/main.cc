@@ -86,9 +86,10 @@ void AddPrepareFlags(CLI::App* cmd, mocapdb::cli::PrepareFlags* f) {
                   "Whose rotations: a joint group (all, arms, ...) or Name,Name,...")
       ->group(group);
   cmd->add_option("--rotation-frame", f->rotation_frame,
-                  "Rotations relative to the parent (local) or in the body's heading frame")
+                  "Rotations relative to the parent (local), in the body's heading frame "
+                  "(heading) or relative to the trunk joint of the limb (trunk)")
       ->group(group)
-      ->check(CLI::IsMember({"local", "heading"}));
+      ->check(CLI::IsMember({"local", "heading", "trunk"}));
   cmd->add_flag("--canonical", f->canonical,
                 "Compare on the 19 canonical joints, so that rigs that map to them compare")
       ->group(group);

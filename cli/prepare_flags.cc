@@ -108,7 +108,7 @@ Result<engine::PrepareOptions> ToPrepareOptions(const PrepareFlags& flags) {
     Result<engine::RotationFrame> frame = engine::ParseRotationFrame(flags.rotation_frame);
     if (!frame.ok()) {
       return Status::InvalidArgument("--rotation-frame " + flags.rotation_frame,
-                                     "expected local or heading");
+                                     "expected local, heading or trunk");
     }
     options.rotation_frame = *frame;
   }

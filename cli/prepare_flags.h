@@ -42,7 +42,7 @@ struct PrepareFlags {
   double relation_weight = -1;    // >= 0: weight of the hand distances and heights (0 = none)
   double rotation_weight = -1;    // >= 0: weight of the appended joint rotations (0 = none)
   std::string rotation_joints;    // "": the preset's; a group or "Name,Name,...", as `joints`
-  std::string rotation_frame;     // "": the preset's; "local" or "heading"
+  std::string rotation_frame;     // "": the preset's; "local", "heading" or "trunk"
   bool canonical = false;         // compare on the canonical joints (cross-rig)
   std::string gaps;               // "", "interpolate" (default) or "reject"
   std::string joint_map;          // "" or a user rig table file (JSON); implies canonical

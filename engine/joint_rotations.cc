@@ -66,14 +66,22 @@ void Write(const Eigen::Matrix3d& r, float* out) {
 }  // namespace
 
 std::string_view RotationFrameName(RotationFrame frame) {
-  return frame == RotationFrame::kHeading ? "heading" : "local";
+  switch (frame) {
+    case RotationFrame::kHeading:
+      return "heading";
+    case RotationFrame::kTrunk:
+      return "trunk";
+    default:
+      return "local";
+  }
 }
 
 Result<RotationFrame> ParseRotationFrame(std::string_view name) {
   if (name == "local") return RotationFrame::kLocal;
   if (name == "heading") return RotationFrame::kHeading;
-  return Status::InvalidArgument(
-      kPlace, "unknown rotation frame '" + std::string(name) + "' (expected local or heading)");
+  if (name == "trunk") return RotationFrame::kTrunk;
+  return Status::InvalidArgument(kPlace, "unknown rotation frame '" + std::string(name) +
+                                             "' (expected local, heading or trunk)");
 }
 
 std::vector<int> RotatedJoints(const Skeleton& skeleton, const std::vector<int>& joints) {
@@ -116,12 +124,13 @@ Result<PoseMatrix> JointRotationColumns(const Skeleton& skeleton,
     return Status::InvalidArgument(kPlace,
                                    "up_axis must be 0, 1 or 2, not " + std::to_string(up_axis));
   }
-  if (frame != RotationFrame::kLocal && frame != RotationFrame::kHeading) {
+  if (frame != RotationFrame::kLocal && frame != RotationFrame::kHeading &&
+      frame != RotationFrame::kTrunk) {
     return Status::InvalidArgument(
         kPlace, "unknown rotation frame " + std::to_string(static_cast<int>(frame)));
   }
-  // The joints whose local rotations are needed: the listed ones, and for kHeading their
-  // ancestors too.
+  // The joints whose local rotations are needed: the listed ones, and for kHeading and kTrunk
+  // their ancestors too.
   std::vector<char> needed(static_cast<size_t>(joint_count), 0);
   std::vector<int> offset(static_cast<size_t>(joint_count), 0);
   for (int j = 1; j < joint_count; ++j) {
@@ -133,7 +142,7 @@ Result<PoseMatrix> JointRotationColumns(const Skeleton& skeleton,
                                                  " out of range (" + std::to_string(joint_count) +
                                                  " joints)");
     }
-    for (int a = j; a >= 0; a = frame == RotationFrame::kHeading ? skeleton.joints[a].parent : -1) {
+    for (int a = j; a >= 0; a = frame == RotationFrame::kLocal ? -1 : skeleton.joints[a].parent) {
       needed[a] = 1;
     }
   }
@@ -159,6 +168,17 @@ Result<PoseMatrix> JointRotationColumns(const Skeleton& skeleton,
   Eigen::Vector3d up = Eigen::Vector3d::Zero();
   up[up_axis] = 1.0;
   std::vector<Eigen::Matrix3d> world(static_cast<size_t>(joint_count));
+  // kTrunk: each joint's nearest proper ancestor with two or more children, or -1.
+  std::vector<int> children(static_cast<size_t>(joint_count), 0);
+  for (const Joint& joint : skeleton.joints) {
+    if (joint.parent >= 0) ++children[joint.parent];
+  }
+  std::vector<int> trunk;
+  for (int j : joints) {
+    int a = skeleton.joints[j].parent;
+    while (a >= 0 && children[a] < 2) a = skeleton.joints[a].parent;
+    trunk.push_back(a);
+  }
   for (Eigen::Index f = 0; f < frames; ++f) {
     const double* row = channels.data() + per_frame * static_cast<size_t>(f);
     float* dst = out.row(f).data();
@@ -175,6 +195,15 @@ Result<PoseMatrix> JointRotationColumns(const Skeleton& skeleton,
       const int parent = skeleton.joints[j].parent;
       const Eigen::Matrix3d local = ChannelRotation(skeleton.joints[j], row + offset[j]);
       world[j] = parent >= 0 ? Eigen::Matrix3d(world[parent] * local) : local;
+    }
+    if (frame == RotationFrame::kTrunk) {
+      for (size_t k = 0; k < joints.size(); ++k) {
+        const int t = trunk[k];
+        const Eigen::Matrix3d& w = world[joints[k]];
+        Write(t >= 0 ? Eigen::Matrix3d(world[t].transpose() * w) : w,
+              dst + kRotationColumnsPerJoint * k);
+      }
+      continue;
     }
     const Eigen::Vector3d left = Left(positions, f, sides, up_axis);
     Eigen::Matrix3d heading;  // columns: forward, left, up in world coordinates

@@ -16,6 +16,11 @@
 //   the body's heading frame of that frame (forward, left, up; the heading is the horizontal
 //   part of left hip - right hip as RootVelocityInHeadingFrame takes it). Invariant under turns
 //   about the up axis: a hand held palm down reads the same whichever way the performer faces.
+// - kTrunk: relative to the trunk joint the limb hangs from, the joint's nearest proper ancestor
+//   with two or more children (Bandai: the chest for the hands, arms, neck and head; the hips for
+//   the legs and the spine), i.e. the product of the local rotations below it. Invariant under
+//   the trunk's lean and turn (a hunched or an upright performer's hand reads the same). A joint
+//   without such an ancestor (the root) gives its world rotation.
 // Each rotation is encoded continuously by the first two columns of its matrix (6 values:
 // R(0,0), R(1,0), R(2,0), R(0,1), R(1,1), R(2,1)); the third column is their cross product.
 // Unlike Euler angles or a rotation vector this has no jump anywhere, and its Euclidean distance
@@ -46,10 +51,11 @@ inline constexpr int kRotationColumnsPerJoint = 6;
 enum class RotationFrame : int {
   kLocal = 0,    // relative to the parent joint
   kHeading = 1,  // the world rotation in the body's heading frame
+  kTrunk = 2,    // relative to the trunk joint the limb hangs from
 };
 
-// "local" or "heading"; ParseRotationFrame reads these (InvalidArgument "joint rotations:
-// unknown rotation frame 'X' (expected local or heading)" otherwise).
+// "local", "heading" or "trunk"; ParseRotationFrame reads these (InvalidArgument "joint
+// rotations: unknown rotation frame 'X' (expected local, heading or trunk)" otherwise).
 std::string_view RotationFrameName(RotationFrame frame);
 Result<RotationFrame> ParseRotationFrame(std::string_view name);
 

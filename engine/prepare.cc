@@ -537,7 +537,7 @@ Result<PrepareOptions> ParsePrepareOptionsKey(std::string_view key) {
     o.rotation_joints.group = *rotation_group;
     MOCAPDB_ASSIGN_OR_RETURN(o.rotation_joints.names, ParseNamesText(get("rotation_names")));
     MOCAPDB_ASSIGN_OR_RETURN(const int frame, ParseInt("rotation_frame", get("rotation_frame")));
-    if (frame < 0 || frame > 1) return BadValue("rotation_frame", get("rotation_frame"));
+    if (frame < 0 || frame > 2) return BadValue("rotation_frame", get("rotation_frame"));
     o.rotation_frame = static_cast<RotationFrame>(frame);
   }
   Status valid = ValidatePrepareOptions(o);
@@ -567,7 +567,7 @@ Status ValidatePrepareOptions(const PrepareOptions& options) {
     return Status::InvalidArgument(kPlace, "unknown center mode " + std::to_string(center));
   }
   const int rotation_frame = static_cast<int>(options.rotation_frame);
-  if (rotation_frame < 0 || rotation_frame > 1) {
+  if (rotation_frame < 0 || rotation_frame > 2) {
     return Status::InvalidArgument(kPlace,
                                    "unknown rotation frame " + std::to_string(rotation_frame));
   }

@@ -114,8 +114,8 @@ struct PrepareOptions {
   double rotation_weight = 0;
   // Whose rotations: a group or names, as `joints` (default: all joints of the file).
   JointSelection rotation_joints;
-  // Relative to the parent (kLocal) or the world rotation in the body's heading frame
-  // (kHeading, default).
+  // Relative to the parent (kLocal), the world rotation in the body's heading frame (kHeading,
+  // default) or relative to the trunk joint the limb hangs from (kTrunk).
   RotationFrame rotation_frame = RotationFrame::kHeading;
 
   // --- Mixed rigs (key version 3, issue 6). Each default reproduces version 2. ---

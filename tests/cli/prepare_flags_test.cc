@@ -94,6 +94,9 @@ TEST(PrepareFlagsTest, RotationFlags) {
   EXPECT_EQ(o.rotation_joints.names, (std::vector<std::string>{"Hand_L", "Hand_R"}));
   EXPECT_EQ(o.rotation_frame, engine::RotationFrame::kLocal);
   EXPECT_TRUE(o.joints.names.empty());  // --joints is its own flag
+  f.rotation_frame = "trunk";
+  MOCAPDB_ASSERT_OK_AND_ASSIGN(o, ToPrepareOptions(f));
+  EXPECT_EQ(o.rotation_frame, engine::RotationFrame::kTrunk);
   f.rotation_joints = "Arms";
   MOCAPDB_ASSERT_OK_AND_ASSIGN(o, ToPrepareOptions(f));
   EXPECT_EQ(o.rotation_joints.group, engine::JointGroup::kArms);
@@ -107,8 +110,9 @@ TEST(PrepareFlagsTest, RotationFlags) {
                        "--rotation-joints ,: expected a group or a comma-separated list"));
   f.rotation_joints.clear();
   f.rotation_frame = "world";
-  EXPECT_THAT(ToPrepareOptions(f), StatusIs(StatusCode::kInvalidArgument,
-                                            "--rotation-frame world: expected local or heading"));
+  EXPECT_THAT(ToPrepareOptions(f),
+              StatusIs(StatusCode::kInvalidArgument,
+                       "--rotation-frame world: expected local, heading or trunk"));
   f = PrepareFlags{};
   f.rotation_weight = 1001;
   EXPECT_THAT(ToPrepareOptions(f), StatusIs(StatusCode::kInvalidArgument,

@@ -1,6 +1,6 @@
 // Tests for engine/joint_rotations.h: exact values for hand-checked rotations (90 degrees about
-// one axis, two channels in file order, a parent chain), agreement with forward kinematics,
-// invariance of the heading frame under a turn of the whole motion, and the errors.
+// one axis, two channels in file order, a parent chain, the trunk frame), agreement with forward
+// kinematics, invariance of the heading frame under a turn of the whole motion, and the errors.
 #include "engine/joint_rotations.h"
 
 #include <gmock/gmock.h>
@@ -93,6 +93,25 @@ TEST(JointRotationsTest, HeadingFrameComposesTheChain) {
   ExpectNear(Row(heading, 0), {0, -1, 0, 0, 0, -1, 0, 0, 1, 0, -1, 0});
 }
 
+TEST(JointRotationsTest, TrunkFrameIsRelativeToTheBranchingAncestor) {
+  const Skeleton s = ArmRig();
+  // The hips have three children, the arm one: the hand's trunk joint is the hips, so it reads
+  // Rz(90) Rz(90) = Rz(180) whatever the hips do; the hips, without such an ancestor, read their
+  // world rotation Ry(90) = [[0, 0, 1], [0, 1, 0], [-1, 0, 0]].
+  for (double yaw : {0.0, 90.0}) {
+    const std::vector<double> channels = Frame(yaw, 90, 90, 0);
+    MOCAPDB_ASSERT_OK_AND_ASSIGN(
+        PoseMatrix trunk, JointRotationColumns(s, channels, ComputeWorldPositions(s, channels, 1),
+                                               {4}, RotationFrame::kTrunk, /*up_axis=*/1));
+    ExpectNear(Row(trunk, 0), {-1, 0, 0, 0, -1, 0});
+  }
+  const std::vector<double> turned = Frame(90, 0, 0, 0);
+  MOCAPDB_ASSERT_OK_AND_ASSIGN(
+      PoseMatrix hips, JointRotationColumns(s, turned, ComputeWorldPositions(s, turned, 1), {0},
+                                            RotationFrame::kTrunk, 1));
+  ExpectNear(Row(hips, 0), {0, 0, -1, 0, 1, 0});
+}
+
 TEST(JointRotationsTest, WorldRotationMatchesForwardKinematics) {
   const Skeleton s = ArmRig();
   const std::vector<double> channels = {0.5, 1, -2, 10, 20, 30, 40, -50, 60, 70, -80};
@@ -134,11 +153,13 @@ TEST(JointRotationsTest, RotatedJointsAndFrameNames) {
   EXPECT_THAT(RotatedJoints(s, {5, 4}), ElementsAre(4));
   EXPECT_EQ(RotationFrameName(RotationFrame::kLocal), "local");
   EXPECT_EQ(RotationFrameName(RotationFrame::kHeading), "heading");
+  EXPECT_EQ(RotationFrameName(RotationFrame::kTrunk), "trunk");
   EXPECT_EQ(*ParseRotationFrame("heading"), RotationFrame::kHeading);
+  EXPECT_EQ(*ParseRotationFrame("trunk"), RotationFrame::kTrunk);
   EXPECT_THAT(ParseRotationFrame("world"),
               StatusIs(StatusCode::kInvalidArgument,
-                       "joint rotations: unknown rotation frame 'world' (expected local or "
-                       "heading)"));
+                       "joint rotations: unknown rotation frame 'world' (expected local, "
+                       "heading or trunk)"));
 }
 
 TEST(JointRotationsTest, EdgeCasesAndErrors) {
@@ -166,8 +187,8 @@ TEST(JointRotationsTest, EdgeCasesAndErrors) {
               StatusIs(StatusCode::kInvalidArgument, "joint index 6 out of range (6 joints)"));
   EXPECT_THAT(JointRotationColumns(s, two, p, {3}, RotationFrame::kLocal, 3),
               StatusIs(StatusCode::kInvalidArgument, "up_axis must be 0, 1 or 2, not 3"));
-  EXPECT_THAT(JointRotationColumns(s, two, p, {3}, static_cast<RotationFrame>(2), 1),
-              StatusIs(StatusCode::kInvalidArgument, "unknown rotation frame 2"));
+  EXPECT_THAT(JointRotationColumns(s, two, p, {3}, static_cast<RotationFrame>(3), 1),
+              StatusIs(StatusCode::kInvalidArgument, "unknown rotation frame 3"));
   std::vector<double> nan = two;
   nan[11 + 9] = NAN;  // frame 1, the hand's Zrotation
   EXPECT_THAT(JointRotationColumns(s, nan, p, {4}, RotationFrame::kLocal, 1),

@@ -726,7 +726,7 @@ TEST(PrepareRotationsTest, Version5KeyTextAndRoundTrip) {
             "rotation_joints=all;rotation_names=;rotation_frame=1");
   PrepareOptions named = o;
   named.rotation_joints = JointSelection{JointGroup::kArms, {"Hand_L", "a,b"}};
-  named.rotation_frame = RotationFrame::kLocal;
+  named.rotation_frame = RotationFrame::kTrunk;
   // A rotation field off its default is written too, even at weight 0.
   PrepareOptions local = PositionsPreset();
   local.rotation_frame = RotationFrame::kLocal;
@@ -737,7 +737,7 @@ TEST(PrepareRotationsTest, Version5KeyTextAndRoundTrip) {
     EXPECT_EQ(back, options);
   }
   EXPECT_NE(PrepareOptionsKey(named).find(";rotation_joints=arms;rotation_names=Hand_L,a%2Cb;"
-                                          "rotation_frame=0"),
+                                          "rotation_frame=2"),
             std::string::npos);
   // Older keys get the off values; a version 4 key relabelled 5 lacks the new fields.
   std::string v4 = PrepareOptionsKey(PrepareOptions{});
@@ -753,8 +753,8 @@ TEST(PrepareRotationsTest, Version5KeyTextAndRoundTrip) {
     k.replace(k.find(from), from.size(), to);
     return k;
   };
-  EXPECT_THAT(ParsePrepareOptionsKey(with("rotation_frame=1", "rotation_frame=2")),
-              StatusIs(StatusCode::kInvalidArgument, "bad value '2' for field 'rotation_frame'"));
+  EXPECT_THAT(ParsePrepareOptionsKey(with("rotation_frame=1", "rotation_frame=3")),
+              StatusIs(StatusCode::kInvalidArgument, "bad value '3' for field 'rotation_frame'"));
   EXPECT_THAT(
       ParsePrepareOptionsKey(with("rotation_joints=all", "rotation_joints=wings")),
       StatusIs(StatusCode::kInvalidArgument, "bad value 'wings' for field 'rotation_joints'"));
