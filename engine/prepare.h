@@ -104,6 +104,9 @@ struct PrepareOptions {
   double relation_weight = 0;
 
   // --- Joint rotations (key version 5; joint_rotations.h). Each default reproduces version 4. ---
+  // Measured on the Bandai clips (README.md "Accuracy"): the hands' and head's rotations raise
+  // Experiment 1 (A-LTK 86.5 -> 90.1 % at best, with trajectory_weight 1.5) but lose queries in
+  // Experiment 2 with seed 2, so they stay off by default.
   // > 0: append the rotations of the `rotation_joints` that have rotation channels
   // (JointRotationColumns in `rotation_frame`, 6 unitless values per joint, each in [-1, 1])
   // times this weight, after every other column. Only a motion with rotation channels (BVH,
