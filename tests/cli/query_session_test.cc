@@ -605,6 +605,27 @@ TEST_F(QuerySessionTest, SequenceCacheStaysWithinItsBudget) {
   EXPECT_EQ(empty.cached_bytes(), 0u);
 }
 
+// Joint rotation columns only for rigs that have rotation channels: a marker set of the same
+// joints is prepared without them and searched among its own layout.
+TEST(PreparationForTest, RotationColumnsOnlyForRigsWithRotationChannels) {
+  const std::vector<cli::DemoMotion> demo = cli::MakeDemoMotions(1, 1);
+  const Skeleton& rig = demo[0].motion.skeleton;
+  engine::PrepareOptions options = sql::DefaultSearchConfig().prepare;
+  options.rotation_weight = 10;
+  const sql::MotionPreparation with = sql::PreparationFor(rig, options);
+  EXPECT_EQ(with.options.rotation_weight, 10);
+  EXPECT_EQ(with.comparison.find("no joint rotations"), std::string::npos) << with.comparison;
+  Skeleton markers = rig;
+  for (auto& joint : markers.joints) joint.channels.clear();
+  const sql::MotionPreparation without = sql::PreparationFor(markers, options);
+  EXPECT_EQ(without.options.rotation_weight, 0);
+  EXPECT_THAT(without.comparison, ::testing::EndsWith(", no joint rotations"));
+  // Off by default: nothing said.
+  const sql::MotionPreparation plain =
+      sql::PreparationFor(markers, sql::DefaultSearchConfig().prepare);
+  EXPECT_EQ(plain.comparison.find("rotations"), std::string::npos) << plain.comparison;
+}
+
 TEST(DefaultCandidatesTest, GrowsWithTheSquareRootOfTheArchive) {
   EXPECT_EQ(sql::DefaultCandidates(10, 174), 100);   // the floor
   EXPECT_EQ(sql::DefaultCandidates(10, 1000), 100);  // 2.5 sqrt(1000) = 79.1
