@@ -373,7 +373,9 @@ TEST_F(QuerySessionTest, WindowIndexPersistsFollowsChangesAndAnswersAsTheScan) {
       const engine::MatchScore& e = by_id.at(windowed.hits[i].motion_id);
       EXPECT_EQ(windowed.hits[i].score.score, e.score) << "rank " << i + 1;
       EXPECT_EQ(windowed.hits[i].score.start_frame, e.start_frame) << "rank " << i + 1;
-      if (i < 3) EXPECT_EQ(windowed.hits[i].motion_id, exact.hits[i].motion_id) << "rank " << i + 1;
+      if (i < 3) {
+        EXPECT_EQ(windowed.hits[i].motion_id, exact.hits[i].motion_id) << "rank " << i + 1;
+      }
     }
     q.k = 5;
     // A piece shorter than the smallest window (16 rows) scans.
