@@ -208,30 +208,51 @@ constexpr Eigen::Index kWindowSampleRows = 32768;
 
 }  // namespace
 
-Status SearchSession::BuildWindowIndex() {
-  const int64_t config_id = current_.stored.id;
-  auto decode_chunk = [&](const std::vector<int64_t>& chunk)
-      -> Result<std::vector<std::pair<int64_t, engine::Prepared>>> {
-    MOCAPDB_ASSIGN_OR_RETURN(std::vector<StoredPreparation> rows,
-                             archive_.LoadPreparations(config_id, &chunk, true));
-    std::vector<Result<engine::Prepared>> decoded(rows.size(), Status::Internal("decode"));
-    ParallelFor(rows.size(), 0,
-                [&](size_t i) { decoded[i] = engine::DecodePrepared(rows[i].sequences); });
-    std::vector<std::pair<int64_t, engine::Prepared>> out;
-    for (size_t i = 0; i < rows.size(); ++i) {
-      if (!decoded[i].ok()) {
-        return decoded[i].status().WithContext(archive_.path().string() + ": motion " +
-                                               std::to_string(rows[i].motion_id));
-      }
-      out.emplace_back(rows[i].motion_id, std::move(decoded[i]).value());
+Result<std::vector<std::pair<int64_t, engine::Prepared>>> SearchSession::DecodeStored(
+    const std::vector<int64_t>& ids) const {
+  MOCAPDB_ASSIGN_OR_RETURN(std::vector<StoredPreparation> rows,
+                           archive_.LoadPreparations(current_.stored.id, &ids, true));
+  std::vector<Result<engine::Prepared>> decoded(rows.size(), Status::Internal("decode"));
+  ParallelFor(rows.size(), 0,
+              [&](size_t i) { decoded[i] = engine::DecodePrepared(rows[i].sequences); });
+  std::vector<std::pair<int64_t, engine::Prepared>> out;
+  out.reserve(rows.size());
+  for (size_t i = 0; i < rows.size(); ++i) {
+    if (!decoded[i].ok()) {
+      return decoded[i].status().WithContext(archive_.path().string() + ": motion " +
+                                             std::to_string(rows[i].motion_id));
     }
-    return out;
-  };
-  // The PCA sample: motions spread evenly over the ids.
+    out.emplace_back(rows[i].motion_id, std::move(decoded[i]).value());
+  }
+  return out;
+}
+
+Status SearchSession::DecodeInChunks(
+    const std::vector<int64_t>& ids,
+    const std::function<Status(int64_t, const engine::Prepared&)>& each) const {
+  for (size_t b = 0; b < ids.size(); b += kWindowChunk) {
+    const std::vector<int64_t> chunk(
+        ids.begin() + static_cast<std::ptrdiff_t>(b),
+        ids.begin() + static_cast<std::ptrdiff_t>(std::min(ids.size(), b + kWindowChunk)));
+    MOCAPDB_ASSIGN_OR_RETURN(auto decoded, DecodeStored(chunk));
+    for (const auto& [id, prepared] : decoded) MOCAPDB_RETURN_IF_ERROR(each(id, prepared));
+  }
+  return Status::Ok();
+}
+
+const uint64_t* SearchSession::SummaryHashOf(int64_t id) const {
+  const auto it = std::lower_bound(ids_.begin(), ids_.end(), id);
+  if (it == ids_.end() || *it != id) return nullptr;
+  return &summary_hashes_[static_cast<size_t>(it - ids_.begin())];
+}
+
+Status SearchSession::BuildWindowIndex() {
+  // The PCA sample: motions spread evenly over the ids, their rows thinned evenly to at most
+  // kWindowSampleRows.
   std::vector<int64_t> sample_ids;
   const size_t every = std::max<size_t>(1, ids_.size() / kWindowSampleMotions);
   for (size_t i = 0; i < ids_.size(); i += every) sample_ids.push_back(ids_[i]);
-  MOCAPDB_ASSIGN_OR_RETURN(auto sample, decode_chunk(sample_ids));
+  MOCAPDB_ASSIGN_OR_RETURN(auto sample, DecodeStored(sample_ids));
   Eigen::Index total = 0;
   for (const auto& [id, p] : sample) total += p.poses.length();
   const Eigen::Index stride =
@@ -244,23 +265,14 @@ Status SearchSession::BuildWindowIndex() {
     }
   }
   sample.clear();
-  std::unordered_map<int64_t, uint64_t> hash_of;
-  for (size_t i = 0; i < ids_.size(); ++i) hash_of[ids_[i]] = summary_hashes_[i];
   MOCAPDB_ASSIGN_OR_RETURN(
       engine::WindowIndex built,
       engine::WindowIndex::Build(rows.topRows(std::max<Eigen::Index>(n, 1)), options_.windows,
-                                 [&](const engine::WindowIndex::MotionSink& sink) -> Status {
-                                   for (size_t b = 0; b < ids_.size(); b += kWindowChunk) {
-                                     const std::vector<int64_t> chunk(
-                                         ids_.begin() + static_cast<std::ptrdiff_t>(b),
-                                         ids_.begin() + static_cast<std::ptrdiff_t>(std::min(
-                                                            ids_.size(), b + kWindowChunk)));
-                                     MOCAPDB_ASSIGN_OR_RETURN(auto decoded, decode_chunk(chunk));
-                                     for (const auto& [id, p] : decoded) {
-                                       MOCAPDB_RETURN_IF_ERROR(sink(id, hash_of[id], p.poses));
-                                     }
-                                   }
-                                   return Status::Ok();
+                                 [&](const engine::WindowIndex::MotionSink& sink) {
+                                   return DecodeInChunks(
+                                       ids_, [&](int64_t id, const engine::Prepared& p) {
+                                         return sink(id, *SummaryHashOf(id), p.poses);
+                                       });
                                  }));
   windows_ = std::make_unique<engine::WindowIndex>(std::move(built));
   window_source_ = IndexSource::kRebuilt;
@@ -314,25 +326,26 @@ Status SearchSession::EnsureWindowIndex(int scale) {
       }
     }
   }
+  // Loads the stored scales asked for; damaged ones drop windows_ (rebuilt below).
+  const auto load_scales = [&](int which) -> Status {
+    Status scales = LoadWindowScales(which);
+    if (scales.ok() || !scales.IsCorruption()) return scales;
+    window_note_ = "stored window index is corrupt: " + std::string(scales.message());
+    windows_.reset();
+    return Status::Ok();
+  };
   if (windows_ != nullptr && windows_->Fingerprint() != expected) {
     // Bring it up to date: motions removed, stored again with other frames, or added. Every
     // scale changes, so every scale is loaded first.
-    Status scales = LoadWindowScales(-1);
-    if (!scales.ok()) {
-      if (!scales.IsCorruption()) return scales;
-      window_note_ = "stored window index is corrupt: " + std::string(scales.message());
-      windows_.reset();
-    }
+    MOCAPDB_RETURN_IF_ERROR(load_scales(-1));
   }
   if (windows_ != nullptr && windows_->Fingerprint() != expected) {
-    std::unordered_map<int64_t, uint64_t> now;
-    for (size_t i = 0; i < ids_.size(); ++i) now[ids_[i]] = summary_hashes_[i];
     int removed = 0, redone = 0;
     for (int64_t id : windows_->MotionIds()) {
-      auto it = now.find(id);
-      if (it != now.end() && it->second == windows_->ContentHash(id)) continue;
+      const uint64_t* hash = SummaryHashOf(id);
+      if (hash != nullptr && *hash == windows_->ContentHash(id)) continue;
       MOCAPDB_RETURN_IF_ERROR(windows_->Remove(id));
-      ++(it == now.end() ? removed : redone);
+      ++(hash == nullptr ? removed : redone);
     }
     std::vector<int64_t> add;
     for (int64_t id : ids_) {
@@ -342,29 +355,16 @@ Status SearchSession::EnsureWindowIndex(int scale) {
     if (add.size() * 2 > ids_.size()) {
       windows_.reset();  // mostly new: a fresh build is faster and refits the PCA
     } else {
-      for (size_t b = 0; b < add.size(); b += kWindowChunk) {
-        const std::vector<int64_t> chunk(
-            add.begin() + static_cast<std::ptrdiff_t>(b),
-            add.begin() + static_cast<std::ptrdiff_t>(std::min(add.size(), b + kWindowChunk)));
-        MOCAPDB_ASSIGN_OR_RETURN(auto sequences, Sequences(chunk));
-        for (size_t i = 0; i < chunk.size(); ++i) {
-          MOCAPDB_RETURN_IF_ERROR(windows_->Add(chunk[i], now[chunk[i]], sequences[i]->poses));
-        }
-      }
+      MOCAPDB_RETURN_IF_ERROR(DecodeInChunks(add, [&](int64_t id, const engine::Prepared& p) {
+        return windows_->Add(id, *SummaryHashOf(id), p.poses);
+      }));
       window_source_ = IndexSource::kUpdated;
     }
     window_note_ = "fingerprint differs: " + std::to_string(added) + " added, " +
                    std::to_string(removed) + " removed, " + std::to_string(redone) + " changed";
     changed = true;
   }
-  if (windows_ != nullptr && !changed) {
-    Status scales = LoadWindowScales(scale);
-    if (!scales.ok()) {
-      if (!scales.IsCorruption()) return scales;
-      window_note_ = "stored window index is corrupt: " + std::string(scales.message());
-      windows_.reset();
-    }
-  }
+  if (windows_ != nullptr && !changed) MOCAPDB_RETURN_IF_ERROR(load_scales(scale));
   if (windows_ == nullptr) {
     MOCAPDB_RETURN_IF_ERROR(BuildWindowIndex());
     changed = true;
@@ -413,18 +413,9 @@ Result<std::vector<std::shared_ptr<const engine::Prepared>>> SearchSession::Sequ
     }
   }
   if (!load.empty()) {
-    MOCAPDB_ASSIGN_OR_RETURN(std::vector<StoredPreparation> rows,
-                             archive_.LoadPreparations(current_.stored.id, &load, true));
-    std::vector<Result<engine::Prepared>> decoded(rows.size(), Status::Internal("decode"));
-    ParallelFor(rows.size(), 0,
-                [&](size_t i) { decoded[i] = engine::DecodePrepared(rows[i].sequences); });
-    for (size_t i = 0; i < rows.size(); ++i) {
-      if (!decoded[i].ok()) {
-        return decoded[i].status().WithContext(archive_.path().string() + ": motion " +
-                                               std::to_string(rows[i].motion_id));
-      }
-      loaded[rows[i].motion_id] =
-          std::make_shared<const engine::Prepared>(std::move(decoded[i]).value());
+    MOCAPDB_ASSIGN_OR_RETURN(auto decoded, DecodeStored(load));
+    for (auto& [id, prepared] : decoded) {
+      loaded[id] = std::make_shared<const engine::Prepared>(std::move(prepared));
     }
   }
   std::vector<std::shared_ptr<const engine::Prepared>> out;

@@ -273,6 +273,14 @@ class SearchSession {
   Status SaveIndex();
   // Builds windows_ from every main-layout motion's stored sequences, streamed in chunks.
   Status BuildWindowIndex();
+  // Decodes the stored rows of `ids` (no cache; ids without a row left out), or calls `each`
+  // for them kWindowChunk at a time. Corruption naming a motion.
+  Result<std::vector<std::pair<int64_t, engine::Prepared>>> DecodeStored(
+      const std::vector<int64_t>& ids) const;
+  Status DecodeInChunks(const std::vector<int64_t>& ids,
+                        const std::function<Status(int64_t, const engine::Prepared&)>& each) const;
+  // The SummaryHash of main-layout motion `id` (binary search of ids_), or null when absent.
+  const uint64_t* SummaryHashOf(int64_t id) const;
   // EnsureWindowIndex with only scale `scale` (-1: all) loaded when the stored index is current.
   Status EnsureWindowIndex(int scale);
   // Loads scale `scale` (-1: every scale) of windows_ from the archive. Corruption when a part
