@@ -26,7 +26,7 @@ using storage::internal::Transaction;
 constexpr std::string_view kNowUtc = "strftime('%Y-%m-%dT%H:%M:%SZ', 'now')";
 
 Status MotionNotFound(std::string_view place, int64_t id) {
-  return Status::NotFound(place, "motion " + std::to_string(id));
+  return Status::NotFound(place, "no motion " + std::to_string(id));
 }
 
 // Checks a Motion before anything is written (house rule 10: user input ends in a Status).

@@ -124,7 +124,7 @@ TEST_F(QueryDemoTest, ErrorsHaveClearMessagesAndExitStatuses) {
   EXPECT_NE(r.err.find("-k 0: must be at least 1"), std::string::npos) << r.err;
   r = RunCommand(kMocapdb + " query " + Q(db_) + " --id 999");
   EXPECT_EQ(r.exit_code, kExitNotFound);
-  EXPECT_NE(r.err.find("motion 999"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("no motion 999"), std::string::npos) << r.err;
   r = RunCommand(kMocapdb + " query " + Q(db_) + " --id 1 --where " + Q("contnt = 'walk'"));
   EXPECT_EQ(r.exit_code, kExitInvalidArgument);
   EXPECT_NE(r.err.find("--where: no such column: contnt"), std::string::npos) << r.err;

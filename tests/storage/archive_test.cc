@@ -214,7 +214,7 @@ TEST(ArchiveTest, RemoveIsAllOrNothing) {
   ASSERT_THAT(archive.Put(a, "ha"), IsOk());
   ASSERT_THAT(archive.Put(testing::MakeMotion("b", 2), "hb"), IsOk());
   const std::string before = testing::DumpArchive(archive.raw_handle());
-  EXPECT_THAT(archive.Remove({1, 99, 2}), StatusIs(StatusCode::kNotFound, "motion 99"));
+  EXPECT_THAT(archive.Remove({1, 99, 2}), StatusIs(StatusCode::kNotFound, "no motion 99"));
   EXPECT_EQ(testing::DumpArchive(archive.raw_handle()), before);
   EXPECT_THAT(archive.Remove({}), IsOk());
   EXPECT_EQ(testing::DumpArchive(archive.raw_handle()), before);
@@ -230,8 +230,8 @@ TEST(ArchiveTest, InfoAndLoadOfUnknownIdAreNotFound) {
   testing::ScratchDir dir;
   Archive archive = OpenNew(dir / "a.mocapdb");
   const std::string path = (dir / "a.mocapdb").string();
-  EXPECT_THAT(archive.Info(99), StatusIs(StatusCode::kNotFound, path + ": motion 99"));
-  EXPECT_THAT(archive.Load(99), StatusIs(StatusCode::kNotFound, path + ": motion 99"));
+  EXPECT_THAT(archive.Info(99), StatusIs(StatusCode::kNotFound, path + ": no motion 99"));
+  EXPECT_THAT(archive.Load(99), StatusIs(StatusCode::kNotFound, path + ": no motion 99"));
 }
 
 TEST(ArchiveTest, SetLabelUpserts) {
@@ -244,7 +244,7 @@ TEST(ArchiveTest, SetLabelUpserts) {
   ASSERT_THAT(archive.SetLabel(1, "content", "run"), IsOk());
   MOCAPDB_ASSERT_OK_AND_ASSIGN(MotionInfo info, archive.Info(1));
   EXPECT_EQ(info.labels, (Labels{{"content", "run"}, {"style", "proud"}}));
-  EXPECT_THAT(archive.SetLabel(7, "style", "x"), StatusIs(StatusCode::kNotFound, "motion 7"));
+  EXPECT_THAT(archive.SetLabel(7, "style", "x"), StatusIs(StatusCode::kNotFound, "no motion 7"));
   EXPECT_THAT(archive.SetLabel(1, "", "x"),
               StatusIs(StatusCode::kInvalidArgument, "empty label key"));
 }
