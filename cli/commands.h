@@ -164,6 +164,7 @@ struct EvalOptions {
   int slide = 20;                          // --slide S: sliding window (paper: 20); 0 = the
                                            // subsequence alignment
   int threads = 0;                         // -j/--jobs; 0 = all cores
+  bool mistakes = false;                   // --mistakes: list every wrong answer (text output)
   PrepareFlags prepare;
   OutputOptions output;
 };

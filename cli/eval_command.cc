@@ -52,6 +52,31 @@ std::string ConfusionText(const std::vector<engine::Confusion>& confusions, size
   return text.empty() ? "-" : text;
 }
 
+// Who the motions of an experiment are, for naming its mistakes.
+struct MotionNames {
+  std::vector<int64_t> ids;
+  std::vector<std::string> names;
+};
+
+// Every wrong answer of `r`: the query and the motion whose label was predicted (for
+// composites also the composite's index), in query order.
+nlohmann::json MistakesJson(const engine::ExperimentResult& r,
+                            const std::vector<engine::LabelledMotion>& motions,
+                            const MotionNames& who, bool composite) {
+  nlohmann::json out = nlohmann::json::array();
+  for (size_t i = 0; i < r.query_indices.size(); ++i) {
+    if (r.right[i]) continue;
+    const int q = r.query_indices[i];
+    const int p = r.predicted_motions[i];
+    nlohmann::json m = {{"query_id", who.ids[q]},    {"query", who.names[q]},
+                        {"truth", motions[q].label}, {"predicted_id", who.ids[p]},
+                        {"predicted", who.names[p]}, {"predicted_label", motions[p].label}};
+    if (composite) m["composite"] = r.predictions[i];
+    out.push_back(std::move(m));
+  }
+  return out;
+}
+
 nlohmann::json ResultJson(const engine::ExperimentResult& r) {
   nlohmann::json confusions = nlohmann::json::array();
   for (const engine::Confusion& c : r.confusions) {
@@ -101,7 +126,7 @@ int RunEval(const EvalOptions& options) {
   if (!infos.ok()) return Fail(infos.status());
   std::set<std::string> keys;
   std::vector<engine::LabelledMotion> motions;
-  std::vector<std::string> names;
+  MotionNames who;
   int skipped = 0;
   for (const MotionInfo& info : *infos) {
     for (const auto& [key, value] : info.labels) keys.insert(key);
@@ -116,7 +141,8 @@ int RunEval(const EvalOptions& options) {
     if (!prepared.ok())
       return Fail(prepared.status().WithContext("motion " + std::to_string(info.id)));
     motions.push_back(engine::LabelledMotion{std::move(prepared).value(), label->second});
-    names.push_back(info.name);
+    who.ids.push_back(info.id);
+    who.names.push_back(info.name);
   }
   if (motions.empty()) {
     std::string known;
@@ -157,7 +183,11 @@ int RunEval(const EvalOptions& options) {
   const std::string configuration = engine::PrepareOptionsKey(*prepare_options);
   if (options.output.json) {
     nlohmann::json list = nlohmann::json::array();
-    for (const engine::ExperimentResult& r : results) list.push_back(ResultJson(r));
+    for (const engine::ExperimentResult& r : results) {
+      nlohmann::json m = ResultJson(r);
+      m["mistakes"] = MistakesJson(r, motions, who, composite);
+      list.push_back(std::move(m));
+    }
     nlohmann::json out = {{"experiment", options.experiment},
                           {"label", options.label},
                           {"default_measure", std::string(engine::MeasureName(kDefaultMeasure))},
@@ -192,6 +222,20 @@ int RunEval(const EvalOptions& options) {
                                  : std::string("subsequence alignment"));
     }
     text += "\nconfiguration: " + configuration + "\n" + table.Render();
+    if (options.mistakes) {
+      for (const engine::ExperimentResult& r : results) {
+        const nlohmann::json list = MistakesJson(r, motions, who, composite);
+        text += "\n" + std::string(engine::MeasureName(r.measure)) + ": " +
+                std::to_string(list.size()) + " wrong\n";
+        for (const nlohmann::json& m : list) {
+          text += "  " + m["query"].get<std::string>() + " (" + m["truth"].get<std::string>() +
+                  ") -> " + m["predicted"].get<std::string>() + " (" +
+                  m["predicted_label"].get<std::string>() + ")";
+          if (composite) text += " in composite " + std::to_string(m["composite"].get<int>());
+          text += "\n";
+        }
+      }
+    }
     written = WriteOutput(text, options.output.out);
   }
   return written.ok() ? kExitOk : Fail(written);

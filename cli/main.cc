@@ -203,6 +203,8 @@ int Main(int argc, char** argv) {
       ->check(CLI::Range(0, 100000));
   eval->add_option("-j,--jobs", eval_opts.threads, "Threads (default: all cores)")
       ->check(CLI::Range(0, 256));
+  eval->add_flag("--mistakes", eval_opts.mistakes,
+                 "List every wrong answer under the table (the JSON always has them)");
   AddPrepareFlags(eval, &eval_opts.prepare);
   AddOutputFlags(eval, &eval_opts.output);
 

@@ -84,6 +84,7 @@ void Summarize(const std::vector<std::string>& truth, const std::vector<std::str
     }
   }
   out->accuracy = out->queries > 0 ? static_cast<double>(out->correct) / out->queries : 0.0;
+  out->right = right;
   for (auto& [label, l] : per_label) {
     l.accuracy = static_cast<double>(l.correct) / l.queries;
     out->per_label.push_back(l);
@@ -170,6 +171,7 @@ Result<ExperimentResult> LeaveOneOut(Measure measure, const std::vector<Labelled
     total_us += micros[q];
   }
   out.predictions = best;
+  out.predicted_motions = best;
   out.pairs = static_cast<int64_t>(queries) * (n - 1);
   out.us_per_pair = out.pairs > 0 ? total_us / static_cast<double>(out.pairs) : 0.0;
   Summarize(truth, predicted, right, options.max_confusions, &out);
@@ -316,6 +318,7 @@ Result<ExperimentResult> CompositeExperiment(Measure measure,
     }
     truth.push_back(t);
     predicted.push_back(motions[c.parts[part]].label);
+    out.predicted_motions.push_back(c.parts[part]);
     right.push_back(hit);
     total_us += micros[q];
   }

@@ -87,6 +87,12 @@ struct ExperimentResult {
   // (LeaveOneOut) or composite index (CompositeExperiment).
   std::vector<int> query_indices;
   std::vector<int> predictions;
+  // Per query, in the same order: the motion whose label was predicted (LeaveOneOut: the
+  // prediction; CompositeExperiment: the part of the best composite holding the middle of the
+  // best segment) and whether the query was answered right (CompositeExperiment: some part of
+  // the best composite has the query's label, which may be another part than that motion).
+  std::vector<int> predicted_motions;
+  std::vector<bool> right;
 };
 
 // Experiment 1 over `motions` with `measure` (sequences as SequenceFor picks them).

@@ -81,6 +81,24 @@ void ExpectDocumentedKeys(const nlohmann::json& j) {
     EXPECT_LE(m["accuracy"].get<double>(), 1.0);
     EXPECT_DOUBLE_EQ(m["accuracy"].get<double>(),
                      m["correct"].get<double>() / m["queries"].get<double>());
+    // One entry per wrong answer, naming both motions.
+    ASSERT_TRUE(m["mistakes"].is_array());
+    EXPECT_EQ(m["mistakes"].size(), m["queries"].get<size_t>() - m["correct"].get<size_t>());
+    for (const nlohmann::json& e : m["mistakes"]) {
+      for (const char* key :
+           {"query_id", "query", "truth", "predicted_id", "predicted", "predicted_label"}) {
+        EXPECT_TRUE(e.contains(key)) << key;
+      }
+      EXPECT_NE(e["query_id"], e["predicted_id"]);
+      // Bandai names carry their content: dataset-1_bye_sad_001.
+      EXPECT_NE(e["query"].get<std::string>().find("_" + e["truth"].get<std::string>() + "_"),
+                std::string::npos)
+          << e;
+      EXPECT_NE(e["predicted"].get<std::string>().find(
+                    "_" + e["predicted_label"].get<std::string>() + "_"),
+                std::string::npos)
+          << e;
+    }
   }
 }
 
@@ -98,6 +116,30 @@ TEST_F(BandaiEvalTest, LeaveOneOutDefaultAltkReachesTheFloor) {
   EXPECT_GE(j["measures"][0]["accuracy"].get<double>(), kLooAltkFloor);
   EXPECT_NE(j["configuration"].get<std::string>().find("version=4;"), std::string::npos);
   EXPECT_NE(j["configuration"].get<std::string>().find(";keypoint_spacing=2;"), std::string::npos);
+  for (const nlohmann::json& e : j["measures"][0]["mistakes"]) {
+    EXPECT_NE(e["truth"], e["predicted_label"]) << e;
+    EXPECT_FALSE(e.contains("composite"));
+  }
+}
+
+TEST_F(BandaiEvalTest, MistakesAreListedUnderTheTable) {
+  auto r = RunCommand(kMocapdb + " eval " + Q(db_) + " -q --label content --measure altk");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(r.out.find(" wrong\n"), std::string::npos) << "only with --mistakes";
+  const nlohmann::json j = Eval("--label content --measure altk");
+  ASSERT_FALSE(j.is_null());
+  r = RunCommand(kMocapdb + " eval " + Q(db_) + " -q --label content --measure altk --mistakes");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const nlohmann::json& mistakes = j["measures"][0]["mistakes"];
+  EXPECT_NE(r.out.find("\naltk: " + std::to_string(mistakes.size()) + " wrong\n"),
+            std::string::npos)
+      << r.out;
+  for (const nlohmann::json& e : mistakes) {
+    const std::string line =
+        "  " + e["query"].get<std::string>() + " (" + e["truth"].get<std::string>() + ") -> " +
+        e["predicted"].get<std::string>() + " (" + e["predicted_label"].get<std::string>() + ")\n";
+    EXPECT_NE(r.out.find(line), std::string::npos) << line;
+  }
 }
 
 TEST_F(BandaiEvalTest, CompositesDefaultAltkReachesTheFloor) {
@@ -111,6 +153,14 @@ TEST_F(BandaiEvalTest, CompositesDefaultAltkReachesTheFloor) {
   EXPECT_LE(j["measures"][0]["queries"].get<int>(), 84);
   EXPECT_GE(j["measures"][0]["queries"].get<int>(), 60);
   EXPECT_GE(j["measures"][0]["accuracy"].get<double>(), kCompositeAltkFloor);
+  // A composite answer is wrong when none of its three parts has the query's label: the part
+  // named (the one holding the best segment) has another label, and the composite is named.
+  for (const nlohmann::json& e : j["measures"][0]["mistakes"]) {
+    EXPECT_NE(e["truth"], e["predicted_label"]) << e;
+    ASSERT_TRUE(e.contains("composite")) << e;
+    EXPECT_GE(e["composite"].get<int>(), 0);
+    EXPECT_LT(e["composite"].get<int>(), 30);
+  }
 }
 
 TEST_F(BandaiEvalTest, UnknownLabelKeyIsNamed) {

@@ -80,6 +80,8 @@ TEST(LeaveOneOutTest, HandCheckedNearestNeighbours) {
   EXPECT_EQ(r.measure, Measure::kDtw);
   EXPECT_THAT(r.query_indices, ElementsAre(0, 1, 2, 3));
   EXPECT_THAT(r.predictions, ElementsAre(1, 0, 4, 2));
+  EXPECT_THAT(r.predicted_motions, ElementsAre(1, 0, 4, 2));
+  EXPECT_THAT(r.right, ElementsAre(true, true, false, true));
   EXPECT_EQ(r.queries, 4);
   EXPECT_EQ(r.correct, 3);
   EXPECT_DOUBLE_EQ(r.accuracy, 0.75);
@@ -236,6 +238,9 @@ TEST(CompositeTest, PlantedExactCopyIsFound) {
           ExperimentResult r, CompositeExperiment(Measure(measure), motions, composites, options));
       EXPECT_THAT(r.query_indices, ElementsAre(6)) << MeasureName(measure);
       EXPECT_THAT(r.predictions, ElementsAre(1)) << MeasureName(measure);
+      // The planted copy's segment lies in the middle part, motion 2 itself.
+      EXPECT_THAT(r.predicted_motions, ElementsAre(2)) << MeasureName(measure);
+      EXPECT_THAT(r.right, ElementsAre(true)) << MeasureName(measure);
       EXPECT_EQ(r.correct, 1);
       EXPECT_TRUE(r.confusions.empty());
     }
