@@ -11,12 +11,14 @@
 //     frame differences and normalised again (the cosines of the projected directions);
 //   - AmssBandEstimate: the AMSS DP restricted to a band around the line from the first cell to
 //     the last (|j - i (m-1)/(n-1)| <= half width), each cell's cosine computed only there.
-// Measured (bench/sql/amss_coarse_bench.cc, 3,000 perturbed Bandai copies, 30 queries): 6 axes
-// and a band of 0.1 x the longer length keep recall@10 0.95-0.98 at 250 candidates.
+// Measured (bench/sql/amss_coarse_bench.cc, 10,000 perturbed Bandai copies, 30 queries, exact
+// top 10 by brute force): 8 axes and a band of 0.1 x the longer length give recall@10 0.947 /
+// 0.970 / 0.983 with 250 / 500 / 1,000 candidates, at a third of the exact scan's cells (the
+// pose summary: 0.497 / 0.610 / 0.713).
 // Stateless; every function is pure and thread-safe.
 //
 // Usage:
-//   const PoseMatrix axes = AmssSketchAxes(sample_differences, 6);
+//   const FeatureMatrix axes = AmssSketchAxes(sample_differences, kAmssSketchDims);
 //   const AmssSketchMatrix qa = AmssSketch(query.poses, axes), qb = AmssSketch(motion.poses, axes);
 //   double estimate = AmssBandEstimate(qa, qb, {});
 #ifndef MOCAPDB_ENGINE_AMSS_BAND_H_
@@ -37,8 +39,9 @@ inline constexpr int kAmssSketchDims = 8;
 
 struct AmssBandOptions {
   // Half width of the band as a fraction of the longer sequence's differences, > 0. Default
-  // 0.1: 0.05 lost recall (0.88 against 0.98 at 250 candidates), 0.2 gained little at twice
-  // the cells. Cost: about 2 x fraction of the exact DP's cells.
+  // 0.1: 0.05 lost recall (10,000 motions: 0.770 against 0.947 at 250 candidates, 0.927 against
+  // 0.983 at 1,000); 0.15-0.2 gained 0.01-0.03 at 3,000 motions for 1.5-2x the cells. Cost:
+  // about 2 x fraction of the exact DP's cells (more for very unequal lengths).
   double fraction = 0.1;
   // Lower bound of the half width, in cells (short sequences keep some freedom). Default 4.
   int min_half_width = 4;
