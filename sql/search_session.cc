@@ -118,6 +118,9 @@ Status SearchSession::LoadIndex() {
   summary_hashes_.reserve(main_size);
   windows_.reset();
   window_note_.clear();
+  amss_axes_.clear();
+  amss_sketches_.clear();
+  amss_sketch_bytes_ = 0;
   for (size_t i : by_length.empty() ? std::vector<size_t>{} : by_length[length]) {
     points.row(static_cast<Eigen::Index>(ids_.size())) =
         Eigen::Map<const Eigen::RowVectorXf>(rows[i].summary.data(), length);
@@ -465,6 +468,107 @@ int DefaultPartialCandidates(int k, size_t layout_motions) {
   return 2 * DefaultCandidates(k, layout_motions);
 }
 
+int DefaultAmssCandidates(int k, size_t layout_motions) {
+  return 2 * DefaultCandidates(k, layout_motions);
+}
+
+Result<std::vector<int64_t>> SearchSession::AmssCandidates(const engine::Prepared& query,
+                                                           const std::vector<int64_t>& pool,
+                                                           const std::vector<int64_t>& layout_ids,
+                                                           int want, int threads) {
+  const int dims = query.poses.dims();
+  auto axes = amss_axes_.find(dims);
+  if (axes == amss_axes_.end()) {
+    // The sample: motions spread evenly over the layout's ids, their differences thinned
+    // evenly to at most kWindowSampleRows (as BuildWindowIndex's PCA sample).
+    std::vector<int64_t> sample_ids;
+    const size_t every = std::max<size_t>(1, layout_ids.size() / kWindowSampleMotions);
+    for (size_t i = 0; i < layout_ids.size(); i += every) sample_ids.push_back(layout_ids[i]);
+    MOCAPDB_ASSIGN_OR_RETURN(auto sample, DecodeStored(sample_ids));
+    std::vector<engine::FeatureMatrix> differences;
+    Eigen::Index total = 0;
+    for (const auto& [id, p] : sample) {
+      differences.push_back(engine::FrameDifferences(p.poses));
+      total += differences.back().rows();
+    }
+    const Eigen::Index stride =
+        std::max<Eigen::Index>(1, (total + kWindowSampleRows - 1) / kWindowSampleRows);
+    engine::FeatureMatrix rows((total + stride - 1) / stride, dims);
+    Eigen::Index n = 0, seen = 0;
+    for (const engine::FeatureMatrix& d : differences) {
+      for (Eigen::Index r = 0; r < d.rows(); ++r, ++seen) {
+        if (seen % stride == 0 && n < rows.rows()) rows.row(n++) = d.row(r);
+      }
+    }
+    axes =
+        amss_axes_.emplace(dims, engine::AmssSketchAxes(rows.topRows(n), engine::kAmssSketchDims))
+            .first;
+  }
+  // Sketches the pool lacks: from cached sequences, the rest decoded in chunks without caching
+  // them (a scan of the archive would only flush the sequence cache).
+  std::vector<int64_t> from_cache, from_rows;
+  for (int64_t id : pool) {
+    if (amss_sketches_.count(id) > 0) continue;
+    (cache_.count(id) > 0 ? from_cache : from_rows).push_back(id);
+  }
+  const auto add_sketches = [&](const std::vector<int64_t>& ids,
+                                const std::vector<const engine::FeatureSequence*>& poses) {
+    std::vector<std::shared_ptr<const engine::AmssSketchMatrix>> made(ids.size());
+    ParallelFor(ids.size(), threads, [&](size_t i) {
+      made[i] = std::make_shared<const engine::AmssSketchMatrix>(
+          engine::AmssSketch(*poses[i], axes->second));
+    });
+    for (size_t i = 0; i < ids.size(); ++i) {
+      amss_sketch_bytes_ += static_cast<size_t>(made[i]->size()) * sizeof(float);
+      amss_sketches_[ids[i]] = std::move(made[i]);
+    }
+  };
+  {
+    std::vector<const engine::FeatureSequence*> poses;
+    for (int64_t id : from_cache) poses.push_back(&cache_.at(id).prepared->poses);
+    add_sketches(from_cache, poses);
+  }
+  for (size_t b = 0; b < from_rows.size(); b += kWindowChunk) {
+    const std::vector<int64_t> chunk(from_rows.begin() + static_cast<std::ptrdiff_t>(b),
+                                     from_rows.begin() + static_cast<std::ptrdiff_t>(std::min(
+                                                             from_rows.size(), b + kWindowChunk)));
+    MOCAPDB_ASSIGN_OR_RETURN(auto decoded, DecodeStored(chunk));
+    std::vector<int64_t> ids;
+    std::vector<const engine::FeatureSequence*> poses;
+    for (const auto& [id, p] : decoded) {
+      ids.push_back(id);
+      poses.push_back(&p.poses);
+    }
+    add_sketches(ids, poses);
+  }
+
+  const engine::AmssSketchMatrix q = engine::AmssSketch(query.poses, axes->second);
+  std::vector<const engine::AmssSketchMatrix*> sketches;
+  std::vector<int64_t> ids;
+  for (int64_t id : pool) {
+    auto it = amss_sketches_.find(id);
+    if (it == amss_sketches_.end()) continue;  // no stored row: Sequences reports it later
+    sketches.push_back(it->second.get());
+    ids.push_back(id);
+  }
+  std::vector<double> estimate(ids.size());
+  const engine::AmssBandOptions band;
+  ParallelFor(ids.size(), threads,
+              [&](size_t i) { estimate[i] = engine::AmssBandEstimate(q, *sketches[i], band); });
+  std::vector<size_t> order(ids.size());
+  for (size_t i = 0; i < order.size(); ++i) order[i] = i;
+  const size_t keep = std::min(order.size(), static_cast<size_t>(std::max(want, 0)));
+  std::partial_sort(order.begin(), order.begin() + static_cast<std::ptrdiff_t>(keep), order.end(),
+                    [&](size_t a, size_t b) {
+                      return estimate[a] != estimate[b] ? estimate[a] > estimate[b]
+                                                        : ids[a] < ids[b];
+                    });
+  std::vector<int64_t> out;
+  out.reserve(keep);
+  for (size_t i = 0; i < keep; ++i) out.push_back(ids[order[i]]);
+  return out;
+}
+
 Result<SearchResult> SearchSession::Query(const Motion& clip, const QueryOptions& options,
                                           int64_t exclude_id) {
   const auto start = Clock::now();
@@ -656,6 +760,12 @@ Result<SearchResult> SearchSession::Run(const engine::Prepared& query, const Que
     }
   } else if (options.partial || small) {
     candidates = std::move(passed);
+  } else if (options.measure == engine::Measure::kAmss) {
+    const int want = options.candidates > 0 ? options.candidates
+                                            : DefaultAmssCandidates(options.k, layout_ids->size());
+    MOCAPDB_ASSIGN_OR_RETURN(candidates,
+                             AmssCandidates(query, passed, *layout_ids, want, options.threads));
+    result.coarse_used = true;
   } else {
     const int want = options.candidates > 0 ? options.candidates
                                             : DefaultCandidates(options.k, layout_ids->size());

@@ -20,6 +20,16 @@
 //   few milliseconds (bench/sql/query_bench.cc), so the coarse filter could only lose recall.
 //   Default candidates max(10k, 100, 2.5 sqrt(motions)) (DefaultCandidates): recall@10 = 1.0 on
 //   the Bandai archive for every measure, >= 0.96 on perturbed archives of 10k and 100k.
+// - Whole-motion AMSS queries do not use the summaries either: the pose summary predicts A-LTK
+//   and DTW but not AMSS (recall@10 0.50 at 250 candidates of 10,000 motions; README, Scale).
+//   Instead every passing motion of the layout gets the banded AMSS estimate
+//   (engine/amss_band.h: unit frame differences projected on 8 principal axes of the layout's
+//   frame differences, the AMSS DP in a band of 0.1 x the longer length), and the best
+//   DefaultAmssCandidates are scored exactly. The axes are fitted on the layout's first AMSS
+//   query to a sample of its motions (as the window index's PCA) and the sketches are made
+//   from the stored sequences when first needed, then kept for the session (nothing is stored
+//   in the archive: the axes follow the archive's content, so a new session refits them).
+//   Cost: about a third of the exact scan's DP cells plus the rerank.
 // - Partial queries do not use the whole-motion summaries (a summary of a 1-second piece says
 //   nothing about where it sits in a long motion). When more motions than the small-filter
 //   threshold pass and the query has at least WindowIndexOptions::min_window rows, the window
@@ -58,6 +68,7 @@
 #include <unordered_map>
 #include <vector>
 
+#include "engine/amss_band.h"
 #include "engine/coarse_index.h"
 #include "engine/partial.h"
 #include "engine/prepare.h"
@@ -93,6 +104,13 @@ int DefaultCandidates(int k, size_t layout_motions);
 // 0.996 / 1.000. A segment's window distance predicts its alignment score less well than a
 // whole motion's summary predicts its score, hence the larger pool.
 int DefaultPartialCandidates(int k, size_t layout_motions);
+
+// The candidates a whole-motion AMSS top-k query reranks exactly when QueryOptions::candidates
+// is 0: twice DefaultCandidates, chosen by the banded AMSS estimate (engine/amss_band.h) over
+// every motion that passes the filter. bench/sql/amss_coarse_bench.cc (10,000 perturbed Bandai
+// copies, 30 queries) measured its recall@10 0.947 / 0.970 / 0.983 with 250 / 500 / 1,000
+// candidates (the pose summary: 0.497 / 0.610 / 0.713).
+int DefaultAmssCandidates(int k, size_t layout_motions);
 
 struct SessionOptions {
   // The coarse index's search parameters (not part of the configuration). Defaults measured in
@@ -250,6 +268,10 @@ class SearchSession {
   // 3 added, 0 removed, 1 changed"); empty when loaded as stored.
   const std::string& window_index_note() const { return window_note_; }
 
+  // Motions with an AMSS sketch kept (see the file comment) and the bytes those take.
+  size_t amss_sketches() const { return amss_sketches_.size(); }
+  size_t amss_sketch_bytes() const { return amss_sketch_bytes_; }
+
   // Motions without the current configuration's row (0 = ready to query).
   int64_t missing() const { return missing_; }
   int64_t motion_count() const { return motion_count_; }
@@ -288,6 +310,13 @@ class SearchSession {
   Status LoadWindowScales(int scale);
   // NotSupported "... run `mocapdb reindex`" when motions lack the current configuration's row.
   Status CheckCurrent() const;
+  // The `want` motions of `pool` (all of one layout, `layout_ids`) with the best banded AMSS
+  // estimate for `query`, best first, ties by id; makes the layout's sketch axes and the pool's
+  // missing sketches first. Corruption naming a motion with a damaged row.
+  Result<std::vector<int64_t>> AmssCandidates(const engine::Prepared& query,
+                                              const std::vector<int64_t>& pool,
+                                              const std::vector<int64_t>& layout_ids, int want,
+                                              int threads);
   Result<SearchResult> Run(const engine::Prepared& query, const QueryOptions& options,
                            int64_t exclude_id, double prepare_ms);
   // Decoded sequences of `ids` (from the cache, loading the others). Corruption naming a motion.
@@ -326,6 +355,13 @@ class SearchSession {
     uint64_t last_use = 0;  // cache_tick_ of the last Sequences call that used it
   };
   std::unordered_map<int64_t, CacheEntry> cache_;
+  // AMSS coarse filter: principal axes of the frame differences per layout (values per pose
+  // row), fitted to a sample of that layout's motions on its first AMSS query, and each
+  // motion's sketch once a query needed it (kept apart from the sequence cache: about 6 KB a
+  // motion, and a query reads every passing motion's sketch).
+  std::map<int, engine::FeatureMatrix> amss_axes_;
+  std::unordered_map<int64_t, std::shared_ptr<const engine::AmssSketchMatrix>> amss_sketches_;
+  size_t amss_sketch_bytes_ = 0;
   size_t cache_total_ = 0;
   uint64_t cache_tick_ = 0;
 };

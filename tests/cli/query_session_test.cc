@@ -607,6 +607,53 @@ TEST_F(QuerySessionTest, SequenceCacheStaysWithinItsBudget) {
   EXPECT_EQ(empty.cached_bytes(), 0u);
 }
 
+// AMSS queries choose their candidates by the banded AMSS estimate of every passing motion
+// (not by the pose summary): with a quarter of the archive as candidates the answer is the
+// exhaustive one, every score is exact, the other measures still use the summary index, and
+// a filter restricts the estimate's pool.
+TEST_F(QuerySessionTest, AmssCandidatesByTheBandedEstimateKeepTheExactTopK) {
+  MOCAPDB_ASSERT_OK_AND_ASSIGN(sql::SearchSession session, Open());
+  EXPECT_EQ(session.amss_sketches(), 0u);
+  for (const char* name :
+       {"demo_walk_fast_003", "demo_punch_noisy_005", "demo_squat_big_002", "demo_wave_big_001"}) {
+    SCOPED_TRACE(name);
+    const int64_t query = ids_.at(name);
+    sql::QueryOptions q;
+    q.measure = engine::Measure::kAmss;
+    q.k = 5;
+    q.candidates = 20;
+    MOCAPDB_ASSERT_OK_AND_ASSIGN(sql::SearchResult coarse, session.QueryStored(query, -1, -1, q));
+    EXPECT_TRUE(coarse.coarse_used);
+    EXPECT_EQ(coarse.candidates, 20);
+    const auto expected = Expected(engine::Measure::kAmss, query, 5);
+    ASSERT_EQ(coarse.hits.size(), expected.size());
+    for (size_t i = 0; i < expected.size(); ++i) {
+      EXPECT_EQ(coarse.hits[i].motion_id, expected[i].first) << "rank " << i + 1;
+      EXPECT_EQ(coarse.hits[i].score.score, expected[i].second) << "rank " << i + 1;
+    }
+  }
+  EXPECT_EQ(session.amss_sketches(), 80u);  // every motion once, kept for the next queries
+  EXPECT_GT(session.amss_sketch_bytes(), 0u);
+  // With one candidate, the estimate's best is the only motion scored (not the summary's).
+  sql::QueryOptions one;
+  one.measure = engine::Measure::kAmss;
+  one.k = 1;
+  one.candidates = 1;
+  const int64_t query = ids_.at("demo_walk_normal_001");
+  MOCAPDB_ASSERT_OK_AND_ASSIGN(sql::SearchResult top, session.QueryStored(query, -1, -1, one));
+  ASSERT_EQ(top.hits.size(), 1u);
+  EXPECT_EQ(top.candidates, 1);
+  EXPECT_EQ(top.hits[0].labels.at("content"), "walk");
+  // A filter: only passing motions are estimated and returned.
+  one.where = "name != '" + top.hits[0].name + "'";
+  MOCAPDB_ASSERT_OK_AND_ASSIGN(sql::SearchResult others, session.QueryStored(query, -1, -1, one));
+  EXPECT_EQ(others.passed_filter, 78);
+  EXPECT_TRUE(others.coarse_used);
+  EXPECT_EQ(others.candidates, 1);
+  ASSERT_EQ(others.hits.size(), 1u);
+  EXPECT_NE(others.hits[0].motion_id, top.hits[0].motion_id);
+}
+
 // Joint rotation columns only for rigs that have rotation channels: a marker set of the same
 // joints is prepared without them and searched among its own layout.
 TEST(PreparationForTest, RotationColumnsOnlyForRigsWithRotationChannels) {
