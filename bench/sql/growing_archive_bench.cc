@@ -25,7 +25,9 @@
 //      Above --stream-exact-above motions the exact answer is computed by streaming the stored
 //      rows in chunks (the session caches every decoded sequence, O(archive) memory); at
 //      smaller sizes both are computed once and compared, to show the streamed one is the same.
-//   5. at 10,000 (--all-measures-at): the same for DTW and AMSS.
+//   5. at 10,000 (--all-measures-at, a list of sizes): the same for DTW and AMSS. AMSS's coarse
+//      filter is the banded AMSS estimate over every motion (engine/amss_band.h), not the
+//      summary index, so its coarse time includes making the sketches on its first query.
 // Then the partial run: --partial long motions (concatenations of 5-10 perturbed clips, the
 // pelvis carried on across the joins), planted 40-frame segments cut from them (with fresh
 // jitter) as queries, partial=true (subsequence alignment), each with the window index choosing
@@ -105,7 +107,7 @@ struct Args {
   int partial = 1000;
   int partial_queries = 100;
   int slow_queries = 100;
-  int all_measures_at = 10000;
+  std::vector<int> all_measures_at = {10000};
   int stream_exact_above = 50000;
   std::vector<int> candidates_sweep;
   bool keep = false;
@@ -500,7 +502,7 @@ SizeRow MeasureSize(const fs::path& path, int64_t motions, const ImportStats& im
 
   const bool stream = motions > args.stream_exact_above;
   std::vector<engine::Measure> measures = {engine::Measure::kAltk};
-  if (motions == args.all_measures_at) {
+  if (std::count(args.all_measures_at.begin(), args.all_measures_at.end(), motions) > 0) {
     measures.push_back(engine::Measure::kDtw);
     measures.push_back(engine::Measure::kAmss);
   }
@@ -529,6 +531,10 @@ SizeRow MeasureSize(const fs::path& path, int64_t motions, const ImportStats& im
     char rtext[32];
     std::snprintf(rtext, sizeof(rtext), "%.3f", recall);
     PrintRun("coarse, cold cache", cold, rtext);
+    if (!cold.wall_ms.empty()) {
+      std::printf("  first coarse query of the session: %.0f ms wall, %.0f ms cpu\n",
+                  cold.wall_ms[0], cold.cpu_ms[0]);
+    }
     if (!stream) PrintRun("exact", exact_run, "1 (ref)");
     PrintRun("coarse, warm cache", warm, rtext);
     if (stream) {
@@ -846,7 +852,7 @@ Args ParseArgs(int argc, char** argv) {
     } else if (auto v = value("--slow-queries")) {
       args.slow_queries = std::atoi(v->c_str());
     } else if (auto v = value("--all-measures-at")) {
-      args.all_measures_at = std::atoi(v->c_str());
+      args.all_measures_at = ParseIntList(*v);
     } else if (auto v = value("--stream-exact-above")) {
       args.stream_exact_above = std::atoi(v->c_str());
     } else if (auto v = value("--candidates-sweep")) {
