@@ -11,15 +11,13 @@
 #include <limits>
 #include <vector>
 
+#include "engine/internal/local_cost.h"
 #include "importers/status.h"
 
 namespace mocapdb::engine {
 
 FeatureMatrix FrameDifferences(const FeatureSequence& poses) {
-  const Eigen::Index n = std::max<Eigen::Index>(poses.length() - 1, 0);
-  FeatureMatrix out(n, poses.dims());
-  if (n > 0) out = poses.features.bottomRows(n) - poses.features.topRows(n);
-  return out;
+  return internal::RowDifferences(poses.features);
 }
 
 FeatureMatrix AmssSketchAxes(const Eigen::Ref<const FeatureMatrix>& differences, int count) {
@@ -40,16 +38,8 @@ FeatureMatrix AmssSketchAxes(const Eigen::Ref<const FeatureMatrix>& differences,
 AmssSketchMatrix AmssSketch(const FeatureSequence& poses,
                             const Eigen::Ref<const FeatureMatrix>& axes) {
   MOCAPDB_DCHECK(axes.rows() == poses.dims(), "AmssSketch: axes do not match the pose rows");
-  AmssSketchMatrix out = FrameDifferences(poses) * axes;
-  for (Eigen::Index k = 0; k < out.rows(); ++k) {
-    const float norm = out.row(k).norm();
-    if (norm > 0.0f) {
-      out.row(k) /= norm;
-    } else {
-      out.row(k).setZero();
-    }
-  }
-  return out;
+  const internal::RowMatrixF projected = FrameDifferences(poses) * axes;
+  return internal::NormalizedRows(projected);
 }
 
 namespace {
