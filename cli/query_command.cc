@@ -136,9 +136,10 @@ int RunQuery(const QueryOptions& options) {
     std::string line = std::string(engine::MeasureName(q.measure)) +
                        ", k = " + std::to_string(q.k) + ": " + std::to_string(r.passed_filter) +
                        " passed the filter, " + std::to_string(r.candidates) + " scored exactly (" +
-                       (!r.coarse_used    ? "all"
-                        : options.partial ? "window index"
-                                          : "coarse index") +
+                       (!r.coarse_used                        ? "all"
+                        : options.partial                     ? "window index"
+                        : q.measure == engine::Measure::kAmss ? "banded AMSS estimate"
+                                                              : "coarse index") +
                        ")";
     if (!r.comparison.empty() && r.comparison != "rig-only") line += ", " + r.comparison;
     if (r.other_layouts > 0) {

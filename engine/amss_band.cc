@@ -24,8 +24,10 @@ FeatureMatrix AmssSketchAxes(const Eigen::Ref<const FeatureMatrix>& differences,
   const Eigen::Index d = differences.cols();
   const Eigen::Index r = std::clamp<Eigen::Index>(count, 1, std::max<Eigen::Index>(d, 1));
   if (differences.rows() == 0 || d == 0) return FeatureMatrix::Identity(d, std::min(r, d));
-  const Eigen::MatrixXd second =
-      differences.cast<double>().transpose() * differences.cast<double>();
+  // The product in float (Eigen's vectorised GEMM: 32,768 rows of 69 in a few ms), the
+  // eigensolver in double.
+  const Eigen::MatrixXf product = differences.transpose() * differences;
+  const Eigen::MatrixXd second = product.cast<double>();
   const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eigen(second);
   // Eigenvalues ascend: the last columns are the principal axes.
   FeatureMatrix axes(d, r);

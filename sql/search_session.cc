@@ -763,9 +763,13 @@ Result<SearchResult> SearchSession::Run(const engine::Prepared& query, const Que
   } else if (options.measure == engine::Measure::kAmss) {
     const int want = options.candidates > 0 ? options.candidates
                                             : DefaultAmssCandidates(options.k, layout_ids->size());
-    MOCAPDB_ASSIGN_OR_RETURN(candidates,
-                             AmssCandidates(query, passed, *layout_ids, want, options.threads));
-    result.coarse_used = true;
+    if (static_cast<size_t>(want) >= passed.size()) {
+      candidates = std::move(passed);  // the estimate could only cost time
+    } else {
+      MOCAPDB_ASSIGN_OR_RETURN(candidates,
+                               AmssCandidates(query, passed, *layout_ids, want, options.threads));
+      result.coarse_used = true;
+    }
   } else {
     const int want = options.candidates > 0 ? options.candidates
                                             : DefaultCandidates(options.k, layout_ids->size());

@@ -634,6 +634,14 @@ TEST_F(QuerySessionTest, AmssCandidatesByTheBandedEstimateKeepTheExactTopK) {
   }
   EXPECT_EQ(session.amss_sketches(), 80u);  // every motion once, kept for the next queries
   EXPECT_GT(session.amss_sketch_bytes(), 0u);
+  // As many candidates as passing motions: all of them, without estimating.
+  sql::QueryOptions all;
+  all.measure = engine::Measure::kAmss;
+  all.candidates = 79;
+  MOCAPDB_ASSERT_OK_AND_ASSIGN(sql::SearchResult every,
+                               session.QueryStored(ids_.at("demo_walk_fast_003"), -1, -1, all));
+  EXPECT_FALSE(every.coarse_used);
+  EXPECT_EQ(every.candidates, 79);
   // With one candidate, the estimate's best is the only motion scored (not the summary's).
   sql::QueryOptions one;
   one.measure = engine::Measure::kAmss;
