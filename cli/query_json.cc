@@ -50,6 +50,7 @@ nlohmann::json QueryResultJson(const sql::SearchSession& session, const sql::Que
       {"other_layouts", r.other_layouts},
       {"comparison", r.comparison},
       {"coarse", r.coarse_used},
+      {"coarse_filter", r.coarse_used ? nlohmann::json(r.coarse_filter) : nlohmann::json()},
       {"exact", !r.coarse_used}};
 }
 

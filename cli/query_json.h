@@ -4,7 +4,8 @@
 // view's POST /api/query (cli/web_api.h), so both say the same thing in the same shape:
 // {query, configuration, measure, k, where, partial, results: [{rank, motion_id, name, labels,
 // score, raw_score, start_frame/end_frame (partial), path (when asked)}], timing, passed_filter,
-// candidates, skipped_short, other_layouts, comparison, coarse, exact}.
+// candidates, skipped_short, other_layouts, comparison, coarse, coarse_filter ("coarse index",
+// "window index", "banded AMSS estimate" or null), exact}.
 #ifndef MOCAPDB_CLI_QUERY_JSON_H_
 #define MOCAPDB_CLI_QUERY_JSON_H_
 

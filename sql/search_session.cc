@@ -754,6 +754,7 @@ Result<SearchResult> SearchSession::Run(const engine::Prepared& query, const Que
                              }));
     for (const auto& [id, distance] : hits) candidates.push_back(id);
     result.coarse_used = true;
+    result.coarse_filter = "window index";
     // The window index leaves out motions shorter than the query: counted as the scan would.
     for (int64_t id : passed) {
       if (windows_->Contains(id) && windows_->Rows(id) < query.poses.length()) ++shorter_left_out;
@@ -769,6 +770,7 @@ Result<SearchResult> SearchSession::Run(const engine::Prepared& query, const Que
       MOCAPDB_ASSIGN_OR_RETURN(candidates,
                                AmssCandidates(query, passed, *layout_ids, want, options.threads));
       result.coarse_used = true;
+      result.coarse_filter = "banded AMSS estimate";
     }
   } else {
     const int want = options.candidates > 0 ? options.candidates
@@ -781,6 +783,7 @@ Result<SearchResult> SearchSession::Run(const engine::Prepared& query, const Que
     });
     for (const auto& [id, distance] : hits) candidates.push_back(id);
     result.coarse_used = true;
+    result.coarse_filter = "coarse index";
   }
   result.timing.coarse_ms = MsSince(t);
 

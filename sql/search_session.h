@@ -171,8 +171,11 @@ struct SearchResult {
   // (its own rig's joints), with ", no root trajectory" for rigs without a hip or shoulder pair
   // (sql/configuration.h PreparationFor).
   std::string comparison;
-  bool coarse_used = false;  // the coarse index (or, partial, the window index) chose them
-  int query_frames = 0;      // frames of the prepared query
+  bool coarse_used = false;  // a coarse filter chose the candidates (coarse_filter names it)
+  // Which: "coarse index" (the summaries' FLANN index), "window index" (partial queries) or
+  // "banded AMSS estimate" (whole-motion AMSS); empty when every passing motion was scored.
+  std::string coarse_filter;
+  int query_frames = 0;  // frames of the prepared query
   QueryTiming timing;
 };
 

@@ -75,6 +75,7 @@ TEST_F(QueryDemoTest, JsonSchemaOfTheQueryOutput) {
   EXPECT_EQ(out["measure"], "dtw");
   EXPECT_EQ(out["k"], 5);
   EXPECT_EQ(out["exact"], true);  // 31 motions pass: fewer than max(4k, 64), all reranked
+  EXPECT_TRUE(out["coarse_filter"].is_null());
   EXPECT_EQ(out["candidates"], 31);
   for (const char* key : {"filter_ms", "coarse_ms", "rerank_ms", "total_ms"}) {
     EXPECT_TRUE(out["timing"][key].is_number()) << key;
@@ -205,6 +206,7 @@ TEST(QueryBandaiTest, WalksFiltersAndPartialPieces) {
   auto out = nlohmann::json::parse(r.out);
   EXPECT_EQ(out["results"][0]["name"], "dataset-1_walk_normal_001");  // itself
   EXPECT_EQ(out["exact"], false);  // 174 > 64 motions: the coarse index chose the candidates
+  EXPECT_EQ(out["coarse_filter"], "coarse index");
   for (const auto& hit : out["results"]) {
     EXPECT_EQ(hit["labels"]["content"], "walk") << hit["name"];
   }

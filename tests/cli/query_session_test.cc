@@ -97,6 +97,7 @@ TEST_F(QuerySessionTest, ExactRanksAndScoresEqualTheEngineScorer) {
     q.exact = true;
     MOCAPDB_ASSERT_OK_AND_ASSIGN(sql::SearchResult r, session.QueryStored(query, -1, -1, q));
     EXPECT_FALSE(r.coarse_used);
+    EXPECT_EQ(r.coarse_filter, "");
     EXPECT_EQ(r.passed_filter, 79);
     EXPECT_EQ(r.candidates, 79);
     const auto expected = Expected(measure, query, 5);
@@ -147,6 +148,7 @@ TEST_F(QuerySessionTest, CoarseEqualsExactWhenCandidatesCoverTheArchive) {
     q.candidates = 80;
     MOCAPDB_ASSERT_OK_AND_ASSIGN(sql::SearchResult coarse, session.QueryStored(query, -1, -1, q));
     EXPECT_TRUE(coarse.coarse_used);  // 79 passing > max(4k, 64)
+    EXPECT_EQ(coarse.coarse_filter, "coarse index");
     EXPECT_EQ(coarse.candidates, 79);
     ASSERT_EQ(coarse.hits.size(), exact.hits.size());
     for (size_t i = 0; i < exact.hits.size(); ++i) {
@@ -303,6 +305,7 @@ TEST_F(QuerySessionTest, PartialQueryFindsThePieceAtItsFrames) {
     q.k = 3;
     MOCAPDB_ASSERT_OK_AND_ASSIGN(sql::SearchResult r, session.Query(piece, q));
     EXPECT_TRUE(r.coarse_used);  // 80 motions pass: the window index names the candidates
+    EXPECT_EQ(r.coarse_filter, "window index");
     ASSERT_FALSE(r.hits.empty());
     EXPECT_EQ(r.hits[0].motion_id, source);
     // DTW within one frame: the piece's first frame has no predecessor for its root velocity
@@ -355,6 +358,7 @@ TEST_F(QuerySessionTest, WindowIndexPersistsFollowsChangesAndAnswersAsTheScan) {
     EXPECT_EQ(session.window_index_note(), "no stored window index");
     EXPECT_EQ(session.window_index()->motions(), 80);
     EXPECT_TRUE(windowed.coarse_used);
+    EXPECT_EQ(windowed.coarse_filter, "window index");
     EXPECT_EQ(windowed.candidates, 12);
     ASSERT_EQ(windowed.hits.size(), 5u);
     EXPECT_EQ(windowed.hits[0].motion_id, source);
@@ -365,6 +369,7 @@ TEST_F(QuerySessionTest, WindowIndexPersistsFollowsChangesAndAnswersAsTheScan) {
     q.k = 80;
     MOCAPDB_ASSERT_OK_AND_ASSIGN(sql::SearchResult exact, session.Query(piece, q));
     EXPECT_FALSE(exact.coarse_used);
+    EXPECT_EQ(exact.coarse_filter, "");
     EXPECT_EQ(exact.candidates, 80);
     ASSERT_EQ(exact.hits.size(), 80u);
     std::map<int64_t, engine::MatchScore> by_id;
@@ -383,6 +388,7 @@ TEST_F(QuerySessionTest, WindowIndexPersistsFollowsChangesAndAnswersAsTheScan) {
     q.exact = false;
     MOCAPDB_ASSERT_OK_AND_ASSIGN(sql::SearchResult scanned, session.Query(tiny, q));
     EXPECT_FALSE(scanned.coarse_used);
+    EXPECT_EQ(scanned.coarse_filter, "");
     EXPECT_EQ(scanned.candidates, 80);
   }
   const int64_t config = [&] {
@@ -624,6 +630,7 @@ TEST_F(QuerySessionTest, AmssCandidatesByTheBandedEstimateKeepTheExactTopK) {
     q.candidates = 20;
     MOCAPDB_ASSERT_OK_AND_ASSIGN(sql::SearchResult coarse, session.QueryStored(query, -1, -1, q));
     EXPECT_TRUE(coarse.coarse_used);
+    EXPECT_EQ(coarse.coarse_filter, "banded AMSS estimate");
     EXPECT_EQ(coarse.candidates, 20);
     const auto expected = Expected(engine::Measure::kAmss, query, 5);
     ASSERT_EQ(coarse.hits.size(), expected.size());
@@ -641,6 +648,7 @@ TEST_F(QuerySessionTest, AmssCandidatesByTheBandedEstimateKeepTheExactTopK) {
   MOCAPDB_ASSERT_OK_AND_ASSIGN(sql::SearchResult every,
                                session.QueryStored(ids_.at("demo_walk_fast_003"), -1, -1, all));
   EXPECT_FALSE(every.coarse_used);
+  EXPECT_EQ(every.coarse_filter, "");
   EXPECT_EQ(every.candidates, 79);
   // With one candidate, the estimate's best is the only motion scored (not the summary's).
   sql::QueryOptions one;
@@ -657,6 +665,7 @@ TEST_F(QuerySessionTest, AmssCandidatesByTheBandedEstimateKeepTheExactTopK) {
   MOCAPDB_ASSERT_OK_AND_ASSIGN(sql::SearchResult others, session.QueryStored(query, -1, -1, one));
   EXPECT_EQ(others.passed_filter, 78);
   EXPECT_TRUE(others.coarse_used);
+  EXPECT_EQ(others.coarse_filter, "banded AMSS estimate");
   EXPECT_EQ(others.candidates, 1);
   ASSERT_EQ(others.hits.size(), 1u);
   EXPECT_NE(others.hits[0].motion_id, top.hits[0].motion_id);
