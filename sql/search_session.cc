@@ -211,7 +211,7 @@ constexpr Eigen::Index kWindowSampleRows = 32768;
 
 }  // namespace
 
-Result<std::vector<std::pair<int64_t, engine::Prepared>>> SearchSession::DecodeStored(
+Result<SearchSession::DecodedRows> SearchSession::DecodeStored(
     const std::vector<int64_t>& ids) const {
   MOCAPDB_ASSIGN_OR_RETURN(std::vector<StoredPreparation> rows,
                            archive_.LoadPreparations(current_.stored.id, &ids, true));
@@ -230,17 +230,50 @@ Result<std::vector<std::pair<int64_t, engine::Prepared>>> SearchSession::DecodeS
   return out;
 }
 
-Status SearchSession::DecodeInChunks(
-    const std::vector<int64_t>& ids,
-    const std::function<Status(int64_t, const engine::Prepared&)>& each) const {
+Status SearchSession::DecodeChunks(const std::vector<int64_t>& ids,
+                                   const std::function<Status(const DecodedRows&)>& each) const {
   for (size_t b = 0; b < ids.size(); b += kWindowChunk) {
     const std::vector<int64_t> chunk(
         ids.begin() + static_cast<std::ptrdiff_t>(b),
         ids.begin() + static_cast<std::ptrdiff_t>(std::min(ids.size(), b + kWindowChunk)));
-    MOCAPDB_ASSIGN_OR_RETURN(auto decoded, DecodeStored(chunk));
-    for (const auto& [id, prepared] : decoded) MOCAPDB_RETURN_IF_ERROR(each(id, prepared));
+    MOCAPDB_ASSIGN_OR_RETURN(const DecodedRows decoded, DecodeStored(chunk));
+    MOCAPDB_RETURN_IF_ERROR(each(decoded));
   }
   return Status::Ok();
+}
+
+Status SearchSession::DecodeInChunks(
+    const std::vector<int64_t>& ids,
+    const std::function<Status(int64_t, const engine::Prepared&)>& each) const {
+  return DecodeChunks(ids, [&](const DecodedRows& decoded) {
+    for (const auto& [id, prepared] : decoded) MOCAPDB_RETURN_IF_ERROR(each(id, prepared));
+    return Status::Ok();
+  });
+}
+
+Result<engine::FeatureMatrix> SearchSession::SampleRows(
+    const std::vector<int64_t>& ids, int dims,
+    const std::function<engine::FeatureMatrix(const engine::Prepared&)>& rows_of) const {
+  std::vector<int64_t> sample_ids;
+  const size_t every = std::max<size_t>(1, ids.size() / kWindowSampleMotions);
+  for (size_t i = 0; i < ids.size(); i += every) sample_ids.push_back(ids[i]);
+  std::vector<engine::FeatureMatrix> parts;
+  {
+    MOCAPDB_ASSIGN_OR_RETURN(const DecodedRows sample, DecodeStored(sample_ids));
+    for (const auto& [id, p] : sample) parts.push_back(rows_of(p));
+  }
+  Eigen::Index total = 0;
+  for (const engine::FeatureMatrix& part : parts) total += part.rows();
+  const Eigen::Index stride =
+      std::max<Eigen::Index>(1, (total + kWindowSampleRows - 1) / kWindowSampleRows);
+  engine::FeatureMatrix rows((total + stride - 1) / stride, dims);
+  Eigen::Index n = 0, seen = 0;
+  for (const engine::FeatureMatrix& part : parts) {
+    for (Eigen::Index r = 0; r < part.rows(); ++r, ++seen) {
+      if (seen % stride == 0 && n < rows.rows()) rows.row(n++) = part.row(r);
+    }
+  }
+  return engine::FeatureMatrix(rows.topRows(n));
 }
 
 const uint64_t* SearchSession::SummaryHashOf(int64_t id) const {
@@ -250,33 +283,17 @@ const uint64_t* SearchSession::SummaryHashOf(int64_t id) const {
 }
 
 Status SearchSession::BuildWindowIndex() {
-  // The PCA sample: motions spread evenly over the ids, their rows thinned evenly to at most
-  // kWindowSampleRows.
-  std::vector<int64_t> sample_ids;
-  const size_t every = std::max<size_t>(1, ids_.size() / kWindowSampleMotions);
-  for (size_t i = 0; i < ids_.size(); i += every) sample_ids.push_back(ids_[i]);
-  MOCAPDB_ASSIGN_OR_RETURN(auto sample, DecodeStored(sample_ids));
-  Eigen::Index total = 0;
-  for (const auto& [id, p] : sample) total += p.poses.length();
-  const Eigen::Index stride =
-      std::max<Eigen::Index>(1, (total + kWindowSampleRows - 1) / kWindowSampleRows);
-  Eigen::MatrixXf rows((total + stride - 1) / stride + 1, pose_dims_);
-  Eigen::Index n = 0, seen = 0;
-  for (const auto& [id, p] : sample) {
-    for (Eigen::Index r = 0; r < p.poses.length(); ++r, ++seen) {
-      if (seen % stride == 0 && n < rows.rows()) rows.row(n++) = p.poses.features.row(r);
-    }
-  }
-  sample.clear();
+  MOCAPDB_ASSIGN_OR_RETURN(
+      const engine::FeatureMatrix rows,
+      SampleRows(ids_, pose_dims_, [](const engine::Prepared& p) { return p.poses.features; }));
   MOCAPDB_ASSIGN_OR_RETURN(
       engine::WindowIndex built,
-      engine::WindowIndex::Build(rows.topRows(std::max<Eigen::Index>(n, 1)), options_.windows,
-                                 [&](const engine::WindowIndex::MotionSink& sink) {
-                                   return DecodeInChunks(
-                                       ids_, [&](int64_t id, const engine::Prepared& p) {
-                                         return sink(id, *SummaryHashOf(id), p.poses);
-                                       });
-                                 }));
+      engine::WindowIndex::Build(
+          rows, options_.windows, [&](const engine::WindowIndex::MotionSink& sink) {
+            return DecodeInChunks(ids_, [&](int64_t id, const engine::Prepared& p) {
+              return sink(id, *SummaryHashOf(id), p.poses);
+            });
+          }));
   windows_ = std::make_unique<engine::WindowIndex>(std::move(built));
   window_source_ = IndexSource::kRebuilt;
   return Status::Ok();
@@ -479,30 +496,11 @@ Result<std::vector<int64_t>> SearchSession::AmssCandidates(const engine::Prepare
   const int dims = query.poses.dims();
   auto axes = amss_axes_.find(dims);
   if (axes == amss_axes_.end()) {
-    // The sample: motions spread evenly over the layout's ids, their differences thinned
-    // evenly to at most kWindowSampleRows (as BuildWindowIndex's PCA sample).
-    std::vector<int64_t> sample_ids;
-    const size_t every = std::max<size_t>(1, layout_ids.size() / kWindowSampleMotions);
-    for (size_t i = 0; i < layout_ids.size(); i += every) sample_ids.push_back(layout_ids[i]);
-    MOCAPDB_ASSIGN_OR_RETURN(auto sample, DecodeStored(sample_ids));
-    std::vector<engine::FeatureMatrix> differences;
-    Eigen::Index total = 0;
-    for (const auto& [id, p] : sample) {
-      differences.push_back(engine::FrameDifferences(p.poses));
-      total += differences.back().rows();
-    }
-    const Eigen::Index stride =
-        std::max<Eigen::Index>(1, (total + kWindowSampleRows - 1) / kWindowSampleRows);
-    engine::FeatureMatrix rows((total + stride - 1) / stride, dims);
-    Eigen::Index n = 0, seen = 0;
-    for (const engine::FeatureMatrix& d : differences) {
-      for (Eigen::Index r = 0; r < d.rows(); ++r, ++seen) {
-        if (seen % stride == 0 && n < rows.rows()) rows.row(n++) = d.row(r);
-      }
-    }
-    axes =
-        amss_axes_.emplace(dims, engine::AmssSketchAxes(rows.topRows(n), engine::kAmssSketchDims))
-            .first;
+    MOCAPDB_ASSIGN_OR_RETURN(const engine::FeatureMatrix rows,
+                             SampleRows(layout_ids, dims, [](const engine::Prepared& p) {
+                               return engine::FrameDifferences(p.poses);
+                             }));
+    axes = amss_axes_.emplace(dims, engine::AmssSketchAxes(rows, engine::kAmssSketchDims)).first;
   }
   // Sketches the pool lacks: from cached sequences, the rest decoded in chunks without caching
   // them (a scan of the archive would only flush the sequence cache).
@@ -528,11 +526,7 @@ Result<std::vector<int64_t>> SearchSession::AmssCandidates(const engine::Prepare
     for (int64_t id : from_cache) poses.push_back(&cache_.at(id).prepared->poses);
     add_sketches(from_cache, poses);
   }
-  for (size_t b = 0; b < from_rows.size(); b += kWindowChunk) {
-    const std::vector<int64_t> chunk(from_rows.begin() + static_cast<std::ptrdiff_t>(b),
-                                     from_rows.begin() + static_cast<std::ptrdiff_t>(std::min(
-                                                             from_rows.size(), b + kWindowChunk)));
-    MOCAPDB_ASSIGN_OR_RETURN(auto decoded, DecodeStored(chunk));
+  MOCAPDB_RETURN_IF_ERROR(DecodeChunks(from_rows, [&](const DecodedRows& decoded) {
     std::vector<int64_t> ids;
     std::vector<const engine::FeatureSequence*> poses;
     for (const auto& [id, p] : decoded) {
@@ -540,7 +534,8 @@ Result<std::vector<int64_t>> SearchSession::AmssCandidates(const engine::Prepare
       poses.push_back(&p.poses);
     }
     add_sketches(ids, poses);
-  }
+    return Status::Ok();
+  }));
 
   const engine::AmssSketchMatrix q = engine::AmssSketch(query.poses, axes->second);
   std::vector<const engine::AmssSketchMatrix*> sketches;

@@ -298,12 +298,20 @@ class SearchSession {
   Status SaveIndex();
   // Builds windows_ from every main-layout motion's stored sequences, streamed in chunks.
   Status BuildWindowIndex();
-  // Decodes the stored rows of `ids` (no cache; ids without a row left out), or calls `each`
-  // for them kWindowChunk at a time. Corruption naming a motion.
-  Result<std::vector<std::pair<int64_t, engine::Prepared>>> DecodeStored(
-      const std::vector<int64_t>& ids) const;
+  using DecodedRows = std::vector<std::pair<int64_t, engine::Prepared>>;
+  // Decodes the stored rows of `ids` (no cache; ids without a row left out), or hands them to
+  // `each` kWindowChunk at a time (DecodeChunks: a chunk per call; DecodeInChunks: a motion per
+  // call). Corruption naming a motion.
+  Result<DecodedRows> DecodeStored(const std::vector<int64_t>& ids) const;
+  Status DecodeChunks(const std::vector<int64_t>& ids,
+                      const std::function<Status(const DecodedRows&)>& each) const;
   Status DecodeInChunks(const std::vector<int64_t>& ids,
                         const std::function<Status(int64_t, const engine::Prepared&)>& each) const;
+  // A PCA sample: the rows `rows_of` gives (`dims` columns) for motions spread evenly over `ids`
+  // (kWindowSampleMotions of them), thinned evenly to at most kWindowSampleRows rows.
+  Result<engine::FeatureMatrix> SampleRows(
+      const std::vector<int64_t>& ids, int dims,
+      const std::function<engine::FeatureMatrix(const engine::Prepared&)>& rows_of) const;
   // The SummaryHash of main-layout motion `id` (binary search of ids_), or null when absent.
   const uint64_t* SummaryHashOf(int64_t id) const;
   // EnsureWindowIndex with only scale `scale` (-1: all) loaded when the stored index is current.
