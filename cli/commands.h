@@ -161,6 +161,7 @@ struct EvalOptions {
   std::string experiment = "loo";          // loo (Experiment 1) | composite (Experiment 2)
   int composites = 30;                     // --composites N
   unsigned long long seed = 1;             // --seed S for the composites
+  int seeds = 1;                           // --seeds N: Experiment 2 with seeds S .. S + N - 1
   int slide = 20;                          // --slide S: sliding window (paper: 20); 0 = the
                                            // subsequence alignment
   int threads = 0;                         // -j/--jobs; 0 = all cores

@@ -60,9 +60,11 @@ struct MotionNames {
 
 // Every wrong answer of `r`: the query and the motion whose label was predicted (for
 // composites also the composite's index), in query order.
+// `seed_of` (repeated composites): the seed of each pooled answer, added as "seed"; empty: none.
 nlohmann::json MistakesJson(const engine::ExperimentResult& r,
                             const std::vector<engine::LabelledMotion>& motions,
-                            const MotionNames& who, bool composite) {
+                            const MotionNames& who, bool composite,
+                            const std::vector<uint64_t>& seed_of = {}) {
   nlohmann::json out = nlohmann::json::array();
   for (size_t i = 0; i < r.query_indices.size(); ++i) {
     if (r.right[i]) continue;
@@ -72,6 +74,7 @@ nlohmann::json MistakesJson(const engine::ExperimentResult& r,
                         {"truth", motions[q].label}, {"predicted_id", who.ids[p]},
                         {"predicted", who.names[p]}, {"predicted_label", motions[p].label}};
     if (composite) m["composite"] = r.predictions[i];
+    if (i < seed_of.size()) m["seed"] = seed_of[i];
     out.push_back(std::move(m));
   }
   return out;
@@ -99,6 +102,30 @@ nlohmann::json ResultJson(const engine::ExperimentResult& r) {
           {"per_label", std::move(per_label)}};
 }
 
+// The seed of each of `rep`'s pooled answers, in their order.
+std::vector<uint64_t> SeedOfAnswers(const engine::RepeatedExperiment& rep) {
+  std::vector<uint64_t> out;
+  for (size_t i = 0; i < rep.runs.size(); ++i) {
+    out.insert(out.end(), rep.runs[i].query_indices.size(), rep.seeds[i]);
+  }
+  return out;
+}
+
+nlohmann::json SpreadJson(const engine::RepeatedExperiment& rep) {
+  nlohmann::json per_seed = nlohmann::json::array();
+  for (size_t i = 0; i < rep.runs.size(); ++i) {
+    per_seed.push_back({{"seed", rep.seeds[i]},
+                        {"accuracy", rep.runs[i].accuracy},
+                        {"queries", rep.runs[i].queries},
+                        {"correct", rep.runs[i].correct}});
+  }
+  return {{"mean_accuracy", rep.mean_accuracy},
+          {"sd_accuracy", rep.sd_accuracy},
+          {"min_accuracy", rep.min_accuracy},
+          {"max_accuracy", rep.max_accuracy},
+          {"per_seed", std::move(per_seed)}};
+}
+
 }  // namespace
 
 int RunEval(const EvalOptions& options) {
@@ -115,6 +142,15 @@ int RunEval(const EvalOptions& options) {
   if (options.slide < 0) {
     return Fail(Status::InvalidArgument("--slide " + std::to_string(options.slide),
                                         "expected 0 (subsequence) or a positive slide"));
+  }
+  if (options.seeds < 1) {
+    return Fail(
+        Status::InvalidArgument("--seeds " + std::to_string(options.seeds), "expected at least 1"));
+  }
+  if (options.seeds > 1 && options.experiment != "composite") {
+    return Fail(Status::InvalidArgument("--seeds " + std::to_string(options.seeds),
+                                        "only Experiment 2 (--experiment composite) draws with "
+                                        "seeds; leave-one-out has nothing to repeat"));
   }
   if (options.label.empty()) return Fail(Status::InvalidArgument("--label", "give a label key"));
   Result<engine::PrepareOptions> prepare_options = ToPrepareOptions(options.prepare);
@@ -162,16 +198,29 @@ int RunEval(const EvalOptions& options) {
   } else {
     experiment.partial = {engine::PartialMode::kSubsequence, 20};
   }
+  const bool repeated = options.seeds > 1;
   std::vector<engine::Composite> composites;
-  if (composite) {
+  if (composite && !repeated) {
     Result<std::vector<engine::Composite>> built =
         engine::BuildComposites(motions, options.composites, options.seed);
     if (!built.ok()) return Fail(built.status());
     composites = std::move(built).value();
   }
+  std::vector<uint64_t> seed_list;
+  for (int i = 0; i < options.seeds; ++i) seed_list.push_back(options.seed + i);
 
+  // Per measure: the result (pooled over the seeds when repeated) and, repeated, every run.
   std::vector<engine::ExperimentResult> results;
+  std::vector<engine::RepeatedExperiment> spreads;
   for (engine::Measure measure : *measures) {
+    if (repeated) {
+      Result<engine::RepeatedExperiment> rep = engine::RepeatedCompositeExperiment(
+          measure, motions, options.composites, seed_list, experiment);
+      if (!rep.ok()) return Fail(rep.status().WithContext("eval --label " + options.label));
+      results.push_back(rep->pooled);
+      spreads.push_back(std::move(rep).value());
+      continue;
+    }
     Result<engine::ExperimentResult> r =
         composite ? engine::CompositeExperiment(measure, motions, composites, experiment)
                   : engine::LeaveOneOut(measure, motions, experiment);
@@ -183,9 +232,11 @@ int RunEval(const EvalOptions& options) {
   const std::string configuration = engine::PrepareOptionsKey(*prepare_options);
   if (options.output.json) {
     nlohmann::json list = nlohmann::json::array();
-    for (const engine::ExperimentResult& r : results) {
-      nlohmann::json m = ResultJson(r);
-      m["mistakes"] = MistakesJson(r, motions, who, composite);
+    for (size_t i = 0; i < results.size(); ++i) {
+      nlohmann::json m = ResultJson(results[i]);
+      m["mistakes"] = MistakesJson(results[i], motions, who, composite,
+                                   repeated ? SeedOfAnswers(spreads[i]) : std::vector<uint64_t>{});
+      if (repeated) m["seeds"] = SpreadJson(spreads[i]);
       list.push_back(std::move(m));
     }
     nlohmann::json out = {{"experiment", options.experiment},
@@ -198,33 +249,62 @@ int RunEval(const EvalOptions& options) {
     if (composite) {
       out["composites"] = options.composites;
       out["seed"] = options.seed;
+      out["seeds"] = options.seeds;
       out["mode"] = options.slide > 0 ? "window" : "subsequence";
       out["slide"] = options.slide;
     }
     written = WriteJson(out, options.output.out);
   } else {
-    Table table({"measure", "accuracy_%", "correct/queries", "us/pair", "top confusions"},
-                {1, 2, 3});
-    for (const engine::ExperimentResult& r : results) {
-      table.AddRow({std::string(engine::MeasureName(r.measure)),
-                    FormatNumber(100.0 * r.accuracy, 1),
-                    std::to_string(r.correct) + "/" + std::to_string(r.queries),
-                    FormatNumber(r.us_per_pair, 1), ConfusionText(r.confusions, 3)});
+    std::vector<std::string> columns = {"measure", "accuracy_%", "correct/queries", "us/pair",
+                                        "top confusions"};
+    std::vector<int> right_aligned = {1, 2, 3};
+    if (repeated) {  // the pooled accuracy, then its spread over the seeds
+      columns.insert(columns.begin() + 2, {"mean_%", "sd", "min-max_%"});
+      right_aligned = {1, 2, 3, 4, 5, 6};
+    }
+    Table table(columns, right_aligned);
+    for (size_t i = 0; i < results.size(); ++i) {
+      const engine::ExperimentResult& r = results[i];
+      std::vector<std::string> row = {
+          std::string(engine::MeasureName(r.measure)), FormatNumber(100.0 * r.accuracy, 1),
+          std::to_string(r.correct) + "/" + std::to_string(r.queries),
+          FormatNumber(r.us_per_pair, 1), ConfusionText(r.confusions, 3)};
+      if (repeated) {
+        const engine::RepeatedExperiment& rep = spreads[i];
+        row.insert(row.begin() + 2, {FormatNumber(100.0 * rep.mean_accuracy, 1),
+                                     FormatNumber(100.0 * rep.sd_accuracy, 1),
+                                     FormatNumber(100.0 * rep.min_accuracy, 1) + "-" +
+                                         FormatNumber(100.0 * rep.max_accuracy, 1)});
+      }
+      table.AddRow(row);
     }
     std::string text =
         std::string(composite ? "Experiment 2 (composites)" : "Experiment 1 (leave-one-out 1-NN)") +
         ", label " + options.label + ", " + std::to_string(motions.size()) + " motions";
     if (skipped > 0) text += " (" + std::to_string(skipped) + " without the label skipped)";
     if (composite) {
-      text += ", " + std::to_string(options.composites) + " composites, seed " +
-              std::to_string(options.seed) + ", " +
+      text += ", " + std::to_string(options.composites) + " composites, " +
+              (repeated ? "seeds " + std::to_string(options.seed) + "-" +
+                              std::to_string(options.seed + options.seeds - 1)
+                        : "seed " + std::to_string(options.seed)) +
+              ", " +
               (options.slide > 0 ? "window slide " + std::to_string(options.slide)
                                  : std::string("subsequence alignment"));
     }
     text += "\nconfiguration: " + configuration + "\n" + table.Render();
+    for (const engine::RepeatedExperiment& rep : spreads) {
+      text += "\n" + std::string(engine::MeasureName(rep.pooled.measure)) + " per seed:";
+      for (const engine::ExperimentResult& run : rep.runs) {
+        text += " " + FormatNumber(100.0 * run.accuracy, 1);
+      }
+    }
+    if (!spreads.empty()) text += "\n";
     if (options.mistakes) {
-      for (const engine::ExperimentResult& r : results) {
-        const nlohmann::json list = MistakesJson(r, motions, who, composite);
+      for (size_t i = 0; i < results.size(); ++i) {
+        const engine::ExperimentResult& r = results[i];
+        const nlohmann::json list =
+            MistakesJson(r, motions, who, composite,
+                         repeated ? SeedOfAnswers(spreads[i]) : std::vector<uint64_t>{});
         text += "\n" + std::string(engine::MeasureName(r.measure)) + ": " +
                 std::to_string(list.size()) + " wrong\n";
         for (const nlohmann::json& m : list) {
@@ -232,6 +312,7 @@ int RunEval(const EvalOptions& options) {
                   ") -> " + m["predicted"].get<std::string>() + " (" +
                   m["predicted_label"].get<std::string>() + ")";
           if (composite) text += " in composite " + std::to_string(m["composite"].get<int>());
+          if (m.contains("seed")) text += " of seed " + std::to_string(m["seed"].get<uint64_t>());
           text += "\n";
         }
       }

@@ -198,6 +198,9 @@ int Main(int argc, char** argv) {
   eval->add_option("--composites", eval_opts.composites, "Number of composites (default 30)")
       ->check(CLI::Range(1, 100000));
   eval->add_option("--seed", eval_opts.seed, "Seed for drawing the composites");
+  eval->add_option("--seeds", eval_opts.seeds,
+                   "Composites only: repeat with seeds S .. S + N - 1 and report the spread")
+      ->check(CLI::Range(1, 10000));
   eval->add_option("--slide", eval_opts.slide,
                    "Sliding window slide in frames (paper: 20); 0 = subsequence alignment")
       ->check(CLI::Range(0, 100000));

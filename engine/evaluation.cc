@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <functional>
 #include <map>
 #include <random>
@@ -326,6 +327,57 @@ Result<ExperimentResult> CompositeExperiment(Measure measure,
   out.pairs = static_cast<int64_t>(queries) * k;
   out.us_per_pair = out.pairs > 0 ? total_us / static_cast<double>(out.pairs) : 0.0;
   Summarize(truth, predicted, right, options.max_confusions, &out);
+  return out;
+}
+
+Result<RepeatedExperiment> RepeatedCompositeExperiment(Measure measure,
+                                                       const std::vector<LabelledMotion>& motions,
+                                                       int count,
+                                                       const std::vector<uint64_t>& seeds,
+                                                       const ExperimentOptions& options) {
+  if (seeds.empty()) return Status::InvalidArgument(kCompositePlace, "no seed");
+  RepeatedExperiment out;
+  out.seeds = seeds;
+  ExperimentResult& pooled = out.pooled;
+  pooled.measure = measure;
+  std::vector<std::string> truth, predicted;
+  double total_us = 0;
+  for (uint64_t seed : seeds) {
+    const std::string context = "seed " + std::to_string(seed);
+    Result<std::vector<Composite>> composites = BuildComposites(motions, count, seed);
+    if (!composites.ok()) return composites.status().WithContext(context);
+    Result<ExperimentResult> run = CompositeExperiment(measure, motions, *composites, options);
+    if (!run.ok()) return run.status().WithContext(context);
+    for (size_t i = 0; i < run->query_indices.size(); ++i) {
+      truth.push_back(motions[run->query_indices[i]].label);
+      predicted.push_back(motions[run->predicted_motions[i]].label);
+    }
+    pooled.query_indices.insert(pooled.query_indices.end(), run->query_indices.begin(),
+                                run->query_indices.end());
+    pooled.predictions.insert(pooled.predictions.end(), run->predictions.begin(),
+                              run->predictions.end());
+    pooled.predicted_motions.insert(pooled.predicted_motions.end(), run->predicted_motions.begin(),
+                                    run->predicted_motions.end());
+    pooled.right.insert(pooled.right.end(), run->right.begin(), run->right.end());
+    pooled.pairs += run->pairs;
+    total_us += run->us_per_pair * static_cast<double>(run->pairs);
+    out.runs.push_back(std::move(run).value());
+  }
+  pooled.us_per_pair = pooled.pairs > 0 ? total_us / static_cast<double>(pooled.pairs) : 0.0;
+  const std::vector<bool> right = pooled.right;
+  Summarize(truth, predicted, right, options.max_confusions, &pooled);
+
+  double sum = 0, squares = 0;
+  out.min_accuracy = out.max_accuracy = out.runs.front().accuracy;
+  for (const ExperimentResult& r : out.runs) {
+    sum += r.accuracy;
+    squares += r.accuracy * r.accuracy;
+    out.min_accuracy = std::min(out.min_accuracy, r.accuracy);
+    out.max_accuracy = std::max(out.max_accuracy, r.accuracy);
+  }
+  const double n = static_cast<double>(out.runs.size());
+  out.mean_accuracy = sum / n;
+  out.sd_accuracy = std::sqrt(std::max(0.0, squares / n - out.mean_accuracy * out.mean_accuracy));
   return out;
 }
 

@@ -139,6 +139,34 @@ Result<ExperimentResult> CompositeExperiment(Measure measure,
                                              const std::vector<Composite>& composites,
                                              const ExperimentOptions& options);
 
+// Experiment 2 repeated with new composites for each seed: one composite draw can move the
+// accuracy by several points (the Bandai Namco clips: sd 3-4 points over 20 seeds), so a figure
+// worth comparing is the distribution over seeds.
+struct RepeatedExperiment {
+  std::vector<uint64_t> seeds;         // in run order
+  std::vector<ExperimentResult> runs;  // one per seed, as CompositeExperiment returns it
+  // Every run's queries together: queries, correct and pairs summed, accuracy = correct /
+  // queries over all runs, us_per_pair over all pairs, confusions and per-label figures over all
+  // answers; query_indices, predictions, predicted_motions and right concatenated in run order.
+  ExperimentResult pooled;
+  // Over the runs' accuracies (fractions 0-1): mean, standard deviation (population: divided by
+  // the number of runs; 0 for one run), smallest and largest.
+  double mean_accuracy = 0;
+  double sd_accuracy = 0;
+  double min_accuracy = 0;
+  double max_accuracy = 0;
+};
+
+// CompositeExperiment on BuildComposites(motions, count, seed) for every seed of `seeds`.
+// Errors: InvalidArgument "composites: no seed" for an empty list; any error of BuildComposites
+// or CompositeExperiment with the seed in its context ("seed 3: composites: only built ...").
+// Cost: one CompositeExperiment per seed.
+Result<RepeatedExperiment> RepeatedCompositeExperiment(Measure measure,
+                                                       const std::vector<LabelledMotion>& motions,
+                                                       int count,
+                                                       const std::vector<uint64_t>& seeds,
+                                                       const ExperimentOptions& options);
+
 }  // namespace mocapdb::engine
 
 #endif  // MOCAPDB_ENGINE_EVALUATION_H_

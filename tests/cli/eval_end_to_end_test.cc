@@ -4,6 +4,8 @@
 // (unknown label key, labels with fewer than 2 motions, a bad --measure) with their messages.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <nlohmann/json.hpp>
 #include <string>
@@ -161,6 +163,54 @@ TEST_F(BandaiEvalTest, CompositesDefaultAltkReachesTheFloor) {
     EXPECT_GE(e["composite"].get<int>(), 0);
     EXPECT_LT(e["composite"].get<int>(), 30);
   }
+}
+
+TEST_F(BandaiEvalTest, SeedsReportTheSpreadOfTheRuns) {
+  const std::string base = "--label content --measure altk --experiment composite --composites 10";
+  const nlohmann::json j = Eval(base + " --seed 4 --seeds 2");
+  ASSERT_FALSE(j.is_null());
+  ExpectDocumentedKeys(j);
+  EXPECT_EQ(j["seed"], 4);
+  EXPECT_EQ(j["seeds"], 2);
+  const nlohmann::json& m = j["measures"][0];
+  const nlohmann::json& runs = m["seeds"]["per_seed"];
+  ASSERT_EQ(runs.size(), 2u);
+  EXPECT_EQ(runs[0]["seed"], 4);
+  EXPECT_EQ(runs[1]["seed"], 5);
+  // Each run is the single experiment of its seed.
+  for (const nlohmann::json& run : runs) {
+    const nlohmann::json one = Eval(base + " --seed " + std::to_string(run["seed"].get<int>()));
+    ASSERT_FALSE(one.is_null());
+    EXPECT_EQ(run["correct"], one["measures"][0]["correct"]) << run;
+    EXPECT_EQ(run["queries"], one["measures"][0]["queries"]) << run;
+  }
+  // Pooled counts, and mean / population sd / range of the two accuracies.
+  const double a = runs[0]["accuracy"].get<double>(), b = runs[1]["accuracy"].get<double>();
+  EXPECT_EQ(m["correct"].get<int>(), runs[0]["correct"].get<int>() + runs[1]["correct"].get<int>());
+  EXPECT_EQ(m["queries"].get<int>(), runs[0]["queries"].get<int>() + runs[1]["queries"].get<int>());
+  EXPECT_NEAR(m["seeds"]["mean_accuracy"].get<double>(), (a + b) / 2, 1e-12);
+  EXPECT_NEAR(m["seeds"]["sd_accuracy"].get<double>(), std::abs(a - b) / 2, 1e-9);
+  EXPECT_DOUBLE_EQ(m["seeds"]["min_accuracy"].get<double>(), std::min(a, b));
+  EXPECT_DOUBLE_EQ(m["seeds"]["max_accuracy"].get<double>(), std::max(a, b));
+  for (const nlohmann::json& e : m["mistakes"]) {
+    ASSERT_TRUE(e.contains("seed")) << e;
+    EXPECT_TRUE(e["seed"] == 4 || e["seed"] == 5) << e;
+    EXPECT_LT(e["composite"].get<int>(), 10) << e;
+  }
+
+  // The table shows the spread and every run.
+  auto r = RunCommand(kMocapdb + " eval " + Q(db_) + " -q " + base + " --seed 4 --seeds 2");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("10 composites, seeds 4-5, window slide 20"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("mean_%   sd  min-max_%"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("altk per seed: "), std::string::npos) << r.out;
+
+  // Leave-one-out has no seed to repeat.
+  r = RunCommand(kMocapdb + " eval " + Q(db_) + " --label content --seeds 3");
+  EXPECT_EQ(r.exit_code, kExitInvalidArgument);
+  EXPECT_NE(r.err.find("--seeds 3: only Experiment 2 (--experiment composite) draws with seeds"),
+            std::string::npos)
+      << r.err;
 }
 
 TEST_F(BandaiEvalTest, UnknownLabelKeyIsNamed) {

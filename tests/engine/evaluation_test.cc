@@ -7,6 +7,8 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <random>
 #include <set>
 #include <string>
@@ -293,6 +295,91 @@ TEST(CompositeTest, Errors) {
   const std::vector<Composite> all = {Concatenate(three, {0, 1, 2})};
   EXPECT_THAT(CompositeExperiment(Measure::kDtw, three, all, {}),
               StatusIs(StatusCode::kInvalidArgument, "composites: no query"));
+}
+
+TEST(RepeatedCompositeTest, PoolsTheRunsOfEachSeed) {
+  const std::vector<LabelledMotion> motions = Generated(6, 5, 11);
+  ExperimentOptions options;
+  options.partial = {PartialMode::kSlidingWindow, 4};
+  options.max_confusions = 100;
+  const std::vector<uint64_t> seeds = {3, 1, 2};
+  MOCAPDB_ASSERT_OK_AND_ASSIGN(
+      RepeatedExperiment rep,
+      RepeatedCompositeExperiment(Measure::kDtw, motions, 5, seeds, options));
+  EXPECT_EQ(rep.seeds, seeds);
+  ASSERT_EQ(rep.runs.size(), 3u);
+  int queries = 0, correct = 0;
+  int64_t pairs = 0;
+  std::vector<int> predictions;
+  std::vector<double> accuracies;
+  for (size_t i = 0; i < seeds.size(); ++i) {
+    // Each run is the single experiment of its seed.
+    MOCAPDB_ASSERT_OK_AND_ASSIGN(std::vector<Composite> composites,
+                                 BuildComposites(motions, 5, seeds[i]));
+    MOCAPDB_ASSERT_OK_AND_ASSIGN(ExperimentResult one,
+                                 CompositeExperiment(Measure::kDtw, motions, composites, options));
+    EXPECT_EQ(rep.runs[i].predictions, one.predictions) << seeds[i];
+    EXPECT_EQ(rep.runs[i].correct, one.correct) << seeds[i];
+    queries += one.queries;
+    correct += one.correct;
+    pairs += one.pairs;
+    predictions.insert(predictions.end(), one.predictions.begin(), one.predictions.end());
+    accuracies.push_back(one.accuracy);
+  }
+  EXPECT_EQ(rep.pooled.queries, queries);
+  EXPECT_EQ(rep.pooled.correct, correct);
+  EXPECT_EQ(rep.pooled.pairs, pairs);
+  EXPECT_DOUBLE_EQ(rep.pooled.accuracy, static_cast<double>(correct) / queries);
+  EXPECT_EQ(rep.pooled.predictions, predictions);
+  EXPECT_EQ(rep.pooled.right.size(), static_cast<size_t>(queries));
+  int confused = 0;
+  for (const Confusion& c : rep.pooled.confusions) confused += c.count;
+  EXPECT_EQ(confused, queries - correct);
+  int per_label = 0;
+  for (const LabelAccuracy& l : rep.pooled.per_label) per_label += l.queries;
+  EXPECT_EQ(per_label, queries);
+  const double mean = (accuracies[0] + accuracies[1] + accuracies[2]) / 3;
+  double var = 0;
+  for (double a : accuracies) var += (a - mean) * (a - mean) / 3;
+  EXPECT_NEAR(rep.mean_accuracy, mean, 1e-12);
+  EXPECT_NEAR(rep.sd_accuracy, std::sqrt(var), 1e-9);
+  EXPECT_DOUBLE_EQ(rep.min_accuracy, *std::min_element(accuracies.begin(), accuracies.end()));
+  EXPECT_DOUBLE_EQ(rep.max_accuracy, *std::max_element(accuracies.begin(), accuracies.end()));
+}
+
+TEST(RepeatedCompositeTest, ConstantMotionsAreAlwaysFound) {
+  // Labels a, b, c of constant motions 0 / 10 / 20 and a fourth label d at 100, three motions
+  // each; one composite per seed. The queries are the motions left out of the composite whose
+  // label it holds; DTW finds a query's own value whenever its label is in the composite, so
+  // every run is right for every query: mean 1, sd 0.
+  std::vector<LabelledMotion> motions;
+  const std::vector<std::pair<std::string, float>> labels = {
+      {"a", 0}, {"b", 10}, {"c", 20}, {"d", 100}};
+  for (const auto& [label, value] : labels) {
+    for (int k = 0; k < 3; ++k) motions.push_back(Constant(value, label, 6));
+  }
+  MOCAPDB_ASSERT_OK_AND_ASSIGN(RepeatedExperiment rep,
+                               RepeatedCompositeExperiment(Measure::kDtw, motions, 1, {1, 2}, {}));
+  ASSERT_EQ(rep.runs.size(), 2u);
+  for (const ExperimentResult& r : rep.runs) {
+    // One composite of three labels: their other 2 + 2 + 2 motions are the queries.
+    EXPECT_EQ(r.queries, 6);
+    EXPECT_EQ(r.correct, 6);
+  }
+  EXPECT_EQ(rep.pooled.queries, 12);
+  EXPECT_DOUBLE_EQ(rep.mean_accuracy, 1.0);
+  EXPECT_DOUBLE_EQ(rep.sd_accuracy, 0.0);
+  EXPECT_DOUBLE_EQ(rep.min_accuracy, 1.0);
+  EXPECT_TRUE(rep.pooled.confusions.empty());
+}
+
+TEST(RepeatedCompositeTest, Errors) {
+  const std::vector<LabelledMotion> motions = Generated(3, 2, 1);
+  EXPECT_THAT(RepeatedCompositeExperiment(Measure::kAltk, motions, 1, {}, {}),
+              StatusIs(StatusCode::kInvalidArgument, "composites: no seed"));
+  // Two composites cannot be built from three labels of two motions: the seed is named.
+  EXPECT_THAT(RepeatedCompositeExperiment(Measure::kAltk, motions, 2, {7}, {}),
+              StatusIs(StatusCode::kInvalidArgument, "seed 7: composites: only built 1 of 2"));
 }
 
 }  // namespace
