@@ -5,6 +5,7 @@
 #include <string>
 #include <vector>
 
+#include "engine/internal/dinkelbach.h"
 #include "engine/internal/dp.h"
 #include "engine/internal/local_cost.h"
 
@@ -56,34 +57,22 @@ MatchScore SlidingWindow(Measure measure, const FeatureSequence& query,
 }
 
 // Open-begin/open-end alignment of the whole query against a free segment of the motion.
-// `maximize` selects the Dinkelbach mean criterion, else minimum summed cost.
+// `maximize` selects the Dinkelbach mean criterion (internal/dinkelbach.h), else minimum summed
+// cost.
 internal::DpResult Subsequence(const internal::RowMatrixF& cost, bool maximize, double* mean_out) {
+  if (maximize) {
+    return internal::DinkelbachSubsequence(cost, kMaxDinkelbachPasses, cost.minCoeff(),
+                                           /*want_path=*/true, mean_out);
+  }
   const int n = static_cast<int>(cost.rows()), m = static_cast<int>(cost.cols());
   internal::MatrixRows rows(cost);
   internal::DpSpec spec;
-  spec.maximize = maximize;
   spec.border = internal::Border::kFreeColumns;
   spec.end = internal::End::kBestLastRow;
   spec.want_path = true;
-  if (!maximize) {
-    internal::DpResult dp = internal::RunDp(n, m, spec, rows);
-    *mean_out = dp.value / dp.cells;
-    return dp;
-  }
-  double lambda = cost.minCoeff();
-  internal::DpResult best;
-  for (int pass = 0; pass < kMaxDinkelbachPasses; ++pass) {
-    spec.offset = lambda;
-    internal::DpResult dp = internal::RunDp(n, m, spec, rows);
-    const double raw = dp.value + lambda * dp.cells;  // the path's own sum of similarities
-    const double mean = raw / dp.cells;
-    if (pass > 0 && mean <= lambda) break;
-    dp.value = raw;
-    best = std::move(dp);
-    lambda = mean;
-  }
-  *mean_out = lambda;
-  return best;
+  internal::DpResult dp = internal::RunDp(n, m, spec, rows);
+  *mean_out = dp.value / dp.cells;
+  return dp;
 }
 
 }  // namespace
