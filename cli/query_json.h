@@ -5,7 +5,7 @@
 // {query, configuration, measure, k, where, partial, results: [{rank, motion_id, name, labels,
 // score, raw_score, start_frame/end_frame (partial), path (when asked)}], timing, passed_filter,
 // candidates, skipped_short, other_layouts, comparison, coarse, coarse_filter ("coarse index",
-// "window index", "banded AMSS estimate" or null), exact}.
+// "window index", "banded AMSS estimate", "subsequence AMSS estimate" or null), exact}.
 #ifndef MOCAPDB_CLI_QUERY_JSON_H_
 #define MOCAPDB_CLI_QUERY_JSON_H_
 

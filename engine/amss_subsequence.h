@@ -11,7 +11,16 @@
 // in the cosines (8 of the pose's 69 dimensions) and, with few passes, the last steps of the
 // ratio's convergence (the estimate is a lower bound of the sketch optimum: the mean of a real
 // path).
-// Measured: see MEASURED below (bench/sql/growing_archive_bench.cc, the partial run).
+// MEASURED (bench/sql/growing_archive_bench.cc, the partial run: 1,000 long motions of 5-10
+// perturbed Bandai clips, 100 planted 40-frame queries, top 10 against the exhaustive exact
+// scan in the same run, 2 cores shared with other jobs): the window index 0.333; this estimate
+// with 200 candidates (DefaultPartialAmssCandidates there) and the first lambda the least cell:
+// 1 / 2 / 3 passes 0.154 / 0.219 / 0.495; first lambda 0.5: 1 pass 0.965, 2 passes 0.996;
+// first lambda 0.8: 1 pass 0.989 (100 candidates 0.979), 2 passes 0.996; 0.9: 1 pass 0.970;
+// 20 passes (from 0.5 or 0.8) 0.996; stride 2: 0.53-0.56. CPU per query (median): exact scan
+// 687 ms, 1 pass from 0.8 with 200 / 100 candidates 279 / 165 ms (wall 165 / 86 ms against
+// 686), 2 passes 313 ms; the window index with the same 200 reranked took 152 ms, so the
+// estimate over 1,000 motions costs roughly 130 ms and the exact rerank the rest.
 // Stateless; every function is pure and thread-safe.
 //
 // Usage:

@@ -489,10 +489,14 @@ int DefaultAmssCandidates(int k, size_t layout_motions) {
   return 2 * DefaultCandidates(k, layout_motions);
 }
 
-Result<std::vector<int64_t>> SearchSession::AmssCandidates(const engine::Prepared& query,
-                                                           const std::vector<int64_t>& pool,
-                                                           const std::vector<int64_t>& layout_ids,
-                                                           int want, int threads) {
+int DefaultPartialAmssCandidates(int k, size_t layout_motions) {
+  return 2 * DefaultCandidates(k, layout_motions);
+}
+
+Result<std::vector<int64_t>> SearchSession::AmssCandidates(
+    const engine::Prepared& query, const std::vector<int64_t>& pool,
+    const std::vector<int64_t>& layout_ids, int want, int threads,
+    const engine::AmssSubsequenceOptions* partial, int* shorter_left_out) {
   const int dims = query.poses.dims();
   auto axes = amss_axes_.find(dims);
   if (axes == amss_axes_.end()) {
@@ -543,13 +547,19 @@ Result<std::vector<int64_t>> SearchSession::AmssCandidates(const engine::Prepare
   for (int64_t id : pool) {
     auto it = amss_sketches_.find(id);
     if (it == amss_sketches_.end()) continue;  // no stored row: Sequences reports it later
+    if (partial != nullptr && it->second->rows() < q.rows()) {
+      ++*shorter_left_out;  // shorter than the query: the scan would skip it
+      continue;
+    }
     sketches.push_back(it->second.get());
     ids.push_back(id);
   }
   std::vector<double> estimate(ids.size());
   const engine::AmssBandOptions band;
-  ParallelFor(ids.size(), threads,
-              [&](size_t i) { estimate[i] = engine::AmssBandEstimate(q, *sketches[i], band); });
+  ParallelFor(ids.size(), threads, [&](size_t i) {
+    estimate[i] = partial != nullptr ? engine::AmssSubsequenceEstimate(q, *sketches[i], *partial)
+                                     : engine::AmssBandEstimate(q, *sketches[i], band);
+  });
   std::vector<size_t> order(ids.size());
   for (size_t i = 0; i < order.size(); ++i) order[i] = i;
   const size_t keep = std::min(order.size(), static_cast<size_t>(std::max(want, 0)));
@@ -730,7 +740,11 @@ Result<SearchResult> SearchSession::Run(const engine::Prepared& query, const Que
       static_cast<size_t>(std::max(kAllMotionsFloor, kAllMotionsPerK * options.k));
   const bool small = options.exact || passed.size() <= all_limit;
   int shorter_left_out = 0;  // partial: motions the window index left out for their length
-  bool windowed = options.partial && !small && layout_index == index_.get() &&
+  // Partial AMSS: the subsequence estimate on the sketches, not the window index (which does not
+  // predict AMSS ranks 2-10; engine/amss_subsequence.h).
+  const bool amss_estimate = options.partial && options.measure == engine::Measure::kAmss &&
+                             options.partial_amss_filter == PartialAmssFilter::kSubsequenceEstimate;
+  bool windowed = options.partial && !amss_estimate && !small && layout_index == index_.get() &&
                   query.poses.length() >= options_.windows.min_window;
   if (windowed) {
     MOCAPDB_RETURN_IF_ERROR(
@@ -754,6 +768,19 @@ Result<SearchResult> SearchSession::Run(const engine::Prepared& query, const Que
     for (int64_t id : passed) {
       if (windows_->Contains(id) && windows_->Rows(id) < query.poses.length()) ++shorter_left_out;
     }
+  } else if (amss_estimate && !small) {
+    const int want = options.candidates > 0
+                         ? options.candidates
+                         : DefaultPartialAmssCandidates(options.k, layout_ids->size());
+    if (static_cast<size_t>(want) >= passed.size()) {
+      candidates = std::move(passed);  // the estimate could only cost time
+    } else {
+      MOCAPDB_ASSIGN_OR_RETURN(candidates,
+                               AmssCandidates(query, passed, *layout_ids, want, options.threads,
+                                              &options.partial_amss, &shorter_left_out));
+      result.coarse_used = true;
+      result.coarse_filter = "subsequence AMSS estimate";
+    }
   } else if (options.partial || small) {
     candidates = std::move(passed);
   } else if (options.measure == engine::Measure::kAmss) {
@@ -762,8 +789,8 @@ Result<SearchResult> SearchSession::Run(const engine::Prepared& query, const Que
     if (static_cast<size_t>(want) >= passed.size()) {
       candidates = std::move(passed);  // the estimate could only cost time
     } else {
-      MOCAPDB_ASSIGN_OR_RETURN(candidates,
-                               AmssCandidates(query, passed, *layout_ids, want, options.threads));
+      MOCAPDB_ASSIGN_OR_RETURN(candidates, AmssCandidates(query, passed, *layout_ids, want,
+                                                          options.threads, nullptr, nullptr));
       result.coarse_used = true;
       result.coarse_filter = "banded AMSS estimate";
     }

@@ -40,6 +40,14 @@
 //   brought up to date with Add / Remove when motions changed, built from the stored sequences
 //   otherwise) and saved when the session is writable; bench/sql/growing_archive_bench measures
 //   its recall against the scan.
+// - Partial AMSS queries do not use the window index (it finds the planted segment but does not
+//   predict AMSS ranks 2-10: recall@10 0.18-0.35 at 1,000 long motions): when more motions than
+//   the small-filter threshold pass, every passing motion of the layout gets the subsequence
+//   AMSS estimate on its sketch (engine/amss_subsequence.h: PartialMatch's criterion on the
+//   8-dimensional sketches above, a few Dinkelbach passes), motions with fewer sketch rows than
+//   the query are left out (counted in skipped_short), and the best
+//   DefaultPartialAmssCandidates are aligned exactly. QueryOptions::partial_amss_filter keeps
+//   the window index available for comparison.
 // - The index is persisted per configuration (Archive::SaveIndex) with the fingerprint of the
 //   summaries it holds. Open compares it with CoarseIndex::FingerprintOf the stored summaries:
 //   equal -> the stored trees are loaded; different (motions imported or removed since) -> the
@@ -69,6 +77,7 @@
 #include <vector>
 
 #include "engine/amss_band.h"
+#include "engine/amss_subsequence.h"
 #include "engine/coarse_index.h"
 #include "engine/partial.h"
 #include "engine/prepare.h"
@@ -112,6 +121,11 @@ int DefaultPartialCandidates(int k, size_t layout_motions);
 // candidates (the pose summary: 0.497 / 0.610 / 0.713).
 int DefaultAmssCandidates(int k, size_t layout_motions);
 
+// The candidates a partial AMSS top-k query reranks exactly when QueryOptions::candidates is 0,
+// chosen by the subsequence AMSS estimate (engine/amss_subsequence.h) over every motion that
+// passes the filter: twice DefaultCandidates (measured: see engine/amss_subsequence.h).
+int DefaultPartialAmssCandidates(int k, size_t layout_motions);
+
 struct SessionOptions {
   // The coarse index's search parameters (not part of the configuration). Defaults measured in
   // bench/engine/coarse_index_bench.cc and bench/sql/query_bench.cc: 4 trees, 128 checks.
@@ -131,6 +145,12 @@ struct SessionOptions {
 enum class IndexSource { kLoaded, kUpdated, kRebuilt };
 const char* IndexSourceName(IndexSource source);  // "loaded", "updated", "rebuilt"
 
+// The coarse filter of partial AMSS queries (QueryOptions::partial_amss_filter).
+enum class PartialAmssFilter {
+  kSubsequenceEstimate,  // engine/amss_subsequence.h over every passing motion (the default)
+  kWindowIndex,          // the window index of A-LTK and DTW (kept for comparison: low recall)
+};
+
 struct QueryOptions {
   engine::Measure measure = engine::Measure::kAltk;
   int k = 10;            // results, >= 1
@@ -141,6 +161,10 @@ struct QueryOptions {
   bool exact = false;      // skip the coarse filter: rerank every motion passing the filter
   bool want_path = false;  // alignment paths in the hits
   int threads = 0;         // 0 = all cores
+  // Partial AMSS queries on large filter results only: which coarse filter names the candidates
+  // (see the file comment) and the estimate's Dinkelbach passes.
+  PartialAmssFilter partial_amss_filter = PartialAmssFilter::kSubsequenceEstimate;
+  engine::AmssSubsequenceOptions partial_amss;
 };
 
 struct SearchHit {
@@ -172,8 +196,9 @@ struct SearchResult {
   // (sql/configuration.h PreparationFor).
   std::string comparison;
   bool coarse_used = false;  // a coarse filter chose the candidates (coarse_filter names it)
-  // Which: "coarse index" (the summaries' FLANN index), "window index" (partial queries) or
-  // "banded AMSS estimate" (whole-motion AMSS); empty when every passing motion was scored.
+  // Which: "coarse index" (the summaries' FLANN index), "window index" (partial A-LTK / DTW),
+  // "banded AMSS estimate" (whole-motion AMSS) or "subsequence AMSS estimate" (partial AMSS);
+  // empty when every passing motion was scored.
   std::string coarse_filter;
   int query_frames = 0;  // frames of the prepared query
   QueryTiming timing;
@@ -323,11 +348,15 @@ class SearchSession {
   Status CheckCurrent() const;
   // The `want` motions of `pool` (all of one layout, `layout_ids`) with the best banded AMSS
   // estimate for `query`, best first, ties by id; makes the layout's sketch axes and the pool's
-  // missing sketches first. Corruption naming a motion with a damaged row.
+  // missing sketches first. With `partial` the estimate is the subsequence one
+  // (engine/amss_subsequence.h) and motions with fewer sketch rows than the query are left out
+  // and counted in *shorter_left_out. Corruption naming a motion with a damaged row.
   Result<std::vector<int64_t>> AmssCandidates(const engine::Prepared& query,
                                               const std::vector<int64_t>& pool,
                                               const std::vector<int64_t>& layout_ids, int want,
-                                              int threads);
+                                              int threads,
+                                              const engine::AmssSubsequenceOptions* partial,
+                                              int* shorter_left_out);
   Result<SearchResult> Run(const engine::Prepared& query, const QueryOptions& options,
                            int64_t exclude_id, double prepare_ms);
   // Decoded sequences of `ids` (from the cache, loading the others). Corruption naming a motion.

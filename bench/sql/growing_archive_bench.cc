@@ -34,8 +34,13 @@
 // the candidates (the default, and each --candidates-sweep count) and exact (every motion
 // scanned): window index build and load time, latency, recall@10 of the windowed answer against
 // the exact one, the planted motion at rank 1 (and in the top 10) at the right frames (+-10), and
-// rank 1 on a copy of the same source clip.
-// Baselines in the same process: the exact (exhaustive) answer for every coarse figure.
+// rank 1 on a copy of the same source clip. For AMSS the window index ("window") is compared, in
+// the same run, with the subsequence AMSS estimate on the sketches (engine/amss_subsequence.h,
+// "est pP [lL] [sS] N": at most P Dinkelbach passes from a first lambda L (default the least
+// cell), rows thinned by S, N candidates reranked exactly; --amss-passes, --amss-candidates,
+// --amss-lambdas, --amss-strides), the session's
+// default for partial AMSS; the first estimate query, which makes every motion's sketch, is timed
+// apart. Baselines in the same process: the exact (exhaustive) answer for every coarse figure.
 //
 // Usage: growing_archive_bench [--sizes=1000,10000,100000] [--queries=100] [--seed=1]
 //          [--dir=/tmp/mocapdb_growbench] [--budget-min=25] [--partial=1000]
@@ -43,6 +48,10 @@
 //          [--stream-exact-above=50000] [--candidates-sweep=100,300,1000] [--keep]
 //          [--window-trees=1] [--window-checks=512] [--window-min=16] [--window-segments=4]
 //          [--window-components=8]   (the partial run's window index, SessionOptions::windows)
+//          [--amss-passes=1,2,3] [--amss-candidates=0,100,400] [--amss-lambdas=-1]
+//          [--amss-strides=1]
+//          [--partial-measures=altk,dtw,amss]
+//          [--reuse-partial]   (with --keep: reuse the partial archive of an earlier run)
 // --candidates-sweep reruns each measure's top-10 queries with each candidate count and prints its
 // recall@10 and latency (how the default should grow with the archive).
 // --budget-min caps the wall time of one size's import: the archive stops growing there and the
@@ -111,6 +120,14 @@ struct Args {
   int stream_exact_above = 50000;
   std::vector<int> candidates_sweep;
   bool keep = false;
+  bool reuse_partial = false;  // --reuse-partial: keep an existing partial archive of that size
+  // The partial run's AMSS coarse filters: the subsequence estimate with each pass count at
+  // each candidate count (0 = DefaultPartialAmssCandidates), beside the window index.
+  std::vector<int> amss_passes = {1, 2, 3};
+  std::vector<int> amss_candidates = {0, 100, 400};
+  std::vector<int> amss_strides = {1};             // AmssSubsequenceOptions::stride values
+  std::vector<double> amss_lambdas = {-1.0};       // AmssSubsequenceOptions::initial_lambda values
+  std::string partial_measures = "altk,dtw,amss";  // --partial-measures: the partial run's
   sql::SessionOptions partial_session;  // --window-trees, --window-min, --window-segments, ...
 };
 
@@ -609,13 +626,25 @@ void PartialRun(const Clips& clips, const Args& args) {
       "%d-frame segments\n",
       args.partial, kPlantFrames);
   const fs::path path = args.dir / "partial.mocapdb";
-  for (const char* s : {"", "-wal", "-shm"}) fs::remove(path.string() + s);
+  std::vector<int64_t> ids;
+  if (args.reuse_partial && fs::exists(path)) {
+    // The archive of an earlier run with --keep (same --seed and --partial): its ids in
+    // import order are those ImportRange returned.
+    Archive archive = std::move(Archive::Open(path, {})).value();
+    ids = archive.ListIds().value();
+    if (static_cast<int>(ids.size()) != args.partial) ids.clear();
+    std::printf("  reusing %s: %zu motions%s\n", path.c_str(), ids.size(),
+                ids.empty() ? " (wrong size: rebuilt)" : "");
+  }
+  const bool reused = !ids.empty();
+  if (!reused) {
+    for (const char* s : {"", "-wal", "-shm"}) fs::remove(path.string() + s);
+  }
   OpenOptions create;
   create.create_if_missing = true;
-  std::vector<int64_t> ids;
   ImportStats import;
   double junction_gap_cm = 0;
-  {
+  if (!reused) {
     Archive archive = std::move(Archive::Open(path, create)).value();
     const sql::CurrentConfig config = *sql::EnsureCurrentConfiguration(&archive, true);
     import = ImportRange(
@@ -743,21 +772,67 @@ auto pieces_for = [&](int64_t id) -> const std::vector<Piece>& {
 
 // Each query windowed (the default: the window index names the candidates) and exact (every
 // motion scanned); recall@10 of the windowed top 10 against the exact one.
-std::printf("  %-6s %-10s %7s %9s %9s %9s %9s %9s %10s %11s %12s\n", "measure", "candidates",
+std::printf("  %-6s %-16s %7s %9s %9s %9s %9s %9s %10s %11s %12s\n", "measure", "candidates",
             "queries", "wall_med", "wall_p95", "cpu_med", "cpu_p95", "recall@10", "planted@1",
             "planted@10", "same_clip@1");
-std::vector<int> counts = {0};
-counts.insert(counts.end(), args.candidates_sweep.begin(), args.candidates_sweep.end());
+// AMSS: the window index ("window"), then the subsequence estimate ("est pP": P Dinkelbach
+// passes) at each candidate count; each row's coarse filter is checked on every query.
+struct Run {
+  std::string label;
+  int candidates = 0;
+  sql::PartialAmssFilter filter = sql::PartialAmssFilter::kWindowIndex;
+  int passes = 0;
+  double lambda = -1.0;
+  int stride = 1;
+};
 for (engine::Measure measure :
      {engine::Measure::kAltk, engine::Measure::kDtw, engine::Measure::kAmss}) {
+  if (args.partial_measures.find(engine::MeasureName(measure)) == std::string::npos) continue;
   const size_t limit = measure == engine::Measure::kAltk
                            ? plants.size()
                            : std::min(plants.size(), static_cast<size_t>(args.slow_queries));
+  std::vector<Run> runs;
+  runs.push_back({"exact", -1, sql::PartialAmssFilter::kWindowIndex, 0, -1.0});
+  const bool amss = measure == engine::Measure::kAmss;
+  std::vector<int> counts = {0};
+  counts.insert(counts.end(), args.candidates_sweep.begin(), args.candidates_sweep.end());
+  for (int c : counts) {
+    runs.push_back({(amss ? "window " : "") + (c == 0 ? std::string("default") : std::to_string(c)),
+                    c, sql::PartialAmssFilter::kWindowIndex, 0, -1.0});
+  }
+  if (amss && limit > 0) {
+    // The first estimate query makes every motion's sketch (kept by the session): timed apart.
+    sql::QueryOptions warm;
+    warm.measure = measure;
+    warm.k = kTopK;
+    warm.partial = true;
+    const auto t0 = Clock::now();
+    const double c0 = CpuSeconds();
+    auto r = session->Query(plants[0].clip, warm);
+    std::printf(
+        "  amss: the first estimate query (axes and %zu sketches made) took %.0f ms (cpu %.0f), "
+        "coarse filter \"%s\"\n",
+        session->amss_sketches(), Seconds(t0, Clock::now()) * 1e3, (CpuSeconds() - c0) * 1e3,
+        r.ok() ? r->coarse_filter.c_str() : "failed");
+    for (int stride : args.amss_strides) {
+      for (double lambda : args.amss_lambdas) {
+        for (int p : args.amss_passes) {
+          for (int c : args.amss_candidates) {
+            const std::string start = lambda < 0 ? "" : Fmt(" l%.2f", lambda, 0);
+            const std::string thin = stride == 1 ? "" : " s" + std::to_string(stride);
+            runs.push_back({"est p" + std::to_string(p) + start + thin + " " +
+                                (c == 0 ? std::string("default") : std::to_string(c)),
+                            c, sql::PartialAmssFilter::kSubsequenceEstimate, p, lambda, stride});
+          }
+        }
+      }
+    }
+  }
   std::vector<std::vector<int64_t>> exact_top(limit);
-  for (int pass = -1; pass < static_cast<int>(counts.size()); ++pass) {
-    const bool exact = pass < 0;
+  for (const Run& run : runs) {
+    const bool exact = run.candidates < 0;
     std::vector<double> wall, cpu;
-    int at1 = 0, at10 = 0, same = 0;
+    int at1 = 0, at10 = 0, same = 0, wrong_filter = 0;
     double recall = 0;
     for (size_t q = 0; q < limit; ++q) {
       sql::QueryOptions options;
@@ -765,13 +840,22 @@ for (engine::Measure measure :
       options.k = kTopK;
       options.partial = true;
       options.exact = exact;
-      if (!exact) options.candidates = counts[static_cast<size_t>(pass)];
+      if (!exact) options.candidates = run.candidates;
+      options.partial_amss_filter = run.filter;
+      if (run.passes > 0) options.partial_amss.passes = run.passes;
+      options.partial_amss.initial_lambda = run.lambda;
+      options.partial_amss.stride = run.stride;
       const auto t0 = Clock::now();
       const double c0 = CpuSeconds();
       auto r = session->Query(plants[q].clip, options);
       cpu.push_back((CpuSeconds() - c0) * 1e3);
       wall.push_back(Seconds(t0, Clock::now()) * 1e3);
       if (!r.ok() || r->hits.empty()) continue;
+      if (!exact) {
+        const bool estimate = run.filter == sql::PartialAmssFilter::kSubsequenceEstimate && amss;
+        const std::string& want = estimate ? "subsequence AMSS estimate" : "window index";
+        wrong_filter += r->coarse_filter == want ? 0 : 1;
+      }
       std::vector<int64_t> top;
       for (const auto& hit : r->hits) top.push_back(hit.motion_id);
       if (exact) {
@@ -803,15 +887,14 @@ for (engine::Measure measure :
       }
     }
     const double n = std::max<size_t>(1, limit);
-    const std::string label = exact ? "exact"
-                                    : (counts[static_cast<size_t>(pass)] == 0
-                                           ? "default"
-                                           : std::to_string(counts[static_cast<size_t>(pass)]));
     const std::string recall_text = exact ? "-" : std::to_string(recall / n).substr(0, 5);
-    std::printf("  %-6s %-10s %7zu %9.1f %9.1f %9.1f %9.1f %9s %10.2f %11.2f %12.2f\n",
-                std::string(engine::MeasureName(measure)).c_str(), label.c_str(), limit,
+    std::printf("  %-6s %-16s %7zu %9.1f %9.1f %9.1f %9.1f %9s %10.2f %11.2f %12.2f%s\n",
+                std::string(engine::MeasureName(measure)).c_str(), run.label.c_str(), limit,
                 Median(wall), Percentile(wall, 0.95), Median(cpu), Percentile(cpu, 0.95),
-                recall_text.c_str(), at1 / n, at10 / n, same / n);
+                recall_text.c_str(), at1 / n, at10 / n, same / n,
+                wrong_filter > 0
+                    ? Fmt("  (%.0f queries not filtered as labelled)", wrong_filter, 0).c_str()
+                    : "");
   }
 }
 }  // namespace
@@ -859,6 +942,23 @@ Args ParseArgs(int argc, char** argv) {
       args.candidates_sweep = ParseIntList(*v);
     } else if (a == "--keep") {
       args.keep = true;
+    } else if (a == "--reuse-partial") {
+      args.reuse_partial = true;
+    } else if (auto v = value("--amss-passes")) {
+      args.amss_passes = ParseIntList(*v);
+    } else if (auto v = value("--amss-strides")) {
+      args.amss_strides = ParseIntList(*v);
+    } else if (auto v = value("--amss-candidates")) {
+      args.amss_candidates = ParseIntList(*v);
+    } else if (auto v = value("--amss-lambdas")) {
+      args.amss_lambdas.clear();
+      for (size_t at = 0; at <= v->size();) {
+        const size_t comma = std::min(v->find(',', at), v->size());
+        args.amss_lambdas.push_back(std::atof(v->substr(at, comma - at).c_str()));
+        at = comma + 1;
+      }
+    } else if (auto v = value("--partial-measures")) {
+      args.partial_measures = *v;
     } else {
       std::fprintf(stderr, "growing_archive_bench: unknown argument %s\n", a.c_str());
       std::exit(2);
