@@ -123,7 +123,10 @@ int DefaultAmssCandidates(int k, size_t layout_motions);
 
 // The candidates a partial AMSS top-k query reranks exactly when QueryOptions::candidates is 0,
 // chosen by the subsequence AMSS estimate (engine/amss_subsequence.h) over every motion that
-// passes the filter: twice DefaultCandidates (measured: see engine/amss_subsequence.h).
+// passes the filter: twice DefaultCandidates. bench/sql/growing_archive_bench (long motions,
+// planted 40-frame queries, recall@10 against the scan) measured 0.989 with these 200 at 1,000
+// motions (100: 0.979) and 0.996 with these 274 at 3,000 (100: 0.992); the window index 0.333
+// and 0.212.
 int DefaultPartialAmssCandidates(int k, size_t layout_motions);
 
 struct SessionOptions {

@@ -127,7 +127,7 @@ struct Args {
   std::vector<int> amss_candidates = {0, 100, 400};
   std::vector<int> amss_strides = {1};             // AmssSubsequenceOptions::stride values
   std::vector<double> amss_lambdas = {-1.0};       // AmssSubsequenceOptions::initial_lambda values
-  std::string partial_measures = "altk,dtw,amss";  // --partial-measures: the partial run's
+  std::string partial_measures = "altk,dtw,amss";  // the partial run's measures (names)
   sql::SessionOptions partial_session;  // --window-trees, --window-min, --window-segments, ...
 };
 

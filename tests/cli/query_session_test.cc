@@ -671,6 +671,75 @@ TEST_F(QuerySessionTest, AmssCandidatesByTheBandedEstimateKeepTheExactTopK) {
   EXPECT_NE(others.hits[0].motion_id, top.hits[0].motion_id);
 }
 
+// Partial AMSS queries choose their candidates by the subsequence AMSS estimate on the sketches
+// of every passing motion (not by the window index, which A-LTK and DTW keep): 80 motions pass
+// (more than the all-motions limit of 64 for k = 5), 20 candidates are scored exactly, and the
+// top 5 is the exhaustive scan's, ids and scores; the window index is still there on request.
+TEST_F(QuerySessionTest, PartialAmssCandidatesByTheSubsequenceEstimateKeepTheExactTopK) {
+  MOCAPDB_ASSERT_OK_AND_ASSIGN(sql::SearchSession session, Open());
+  const std::pair<const char*, int> pieces[] = {{"demo_squat_normal_002", 20},
+                                                {"demo_walk_fast_003", 5},
+                                                {"demo_punch_noisy_005", 30},
+                                                {"demo_wave_big_001", 10}};
+  for (const auto& [name, first] : pieces) {
+    SCOPED_TRACE(name);
+    MOCAPDB_ASSERT_OK_AND_ASSIGN(Motion whole, session.archive().Load(ids_.at(name)));
+    MOCAPDB_ASSERT_OK_AND_ASSIGN(Motion piece, SliceFrames(whole, first, first + 29));
+    sql::QueryOptions q;
+    q.measure = engine::Measure::kAmss;
+    q.partial = true;
+    q.k = 5;
+    q.candidates = 20;
+    MOCAPDB_ASSERT_OK_AND_ASSIGN(sql::SearchResult coarse, session.Query(piece, q));
+    EXPECT_TRUE(coarse.coarse_used);
+    EXPECT_EQ(coarse.coarse_filter, "subsequence AMSS estimate");
+    EXPECT_EQ(coarse.passed_filter, 80);
+    EXPECT_EQ(coarse.candidates, 20);
+    q.exact = true;
+    MOCAPDB_ASSERT_OK_AND_ASSIGN(sql::SearchResult exact, session.Query(piece, q));
+    EXPECT_FALSE(exact.coarse_used);
+    EXPECT_EQ(exact.coarse_filter, "");
+    EXPECT_EQ(exact.candidates + exact.skipped_short, 80);
+    EXPECT_EQ(coarse.skipped_short, exact.skipped_short);
+    ASSERT_EQ(coarse.hits.size(), exact.hits.size());
+    ASSERT_EQ(exact.hits.size(), 5u);
+    EXPECT_EQ(exact.hits[0].motion_id, ids_.at(name));  // the piece's own motion
+    for (size_t i = 0; i < exact.hits.size(); ++i) {
+      EXPECT_EQ(coarse.hits[i].motion_id, exact.hits[i].motion_id) << "rank " << i + 1;
+      EXPECT_EQ(coarse.hits[i].score.score, exact.hits[i].score.score) << "rank " << i + 1;
+      EXPECT_EQ(coarse.hits[i].score.start_frame, exact.hits[i].score.start_frame);
+    }
+    // The window index on request (kept for comparison), and for A-LTK as before.
+    q.exact = false;
+    q.partial_amss_filter = sql::PartialAmssFilter::kWindowIndex;
+    MOCAPDB_ASSERT_OK_AND_ASSIGN(sql::SearchResult windowed, session.Query(piece, q));
+    EXPECT_EQ(windowed.coarse_filter, "window index");
+    q.partial_amss_filter = sql::PartialAmssFilter::kSubsequenceEstimate;
+    q.measure = engine::Measure::kAltk;
+    MOCAPDB_ASSERT_OK_AND_ASSIGN(sql::SearchResult altk, session.Query(piece, q));
+    EXPECT_EQ(altk.coarse_filter, "window index");
+  }
+  EXPECT_EQ(session.amss_sketches(), 80u);  // every motion once, kept for the next queries
+  // With one candidate the estimate's best is the piece's own motion; a filter restricts the pool.
+  MOCAPDB_ASSERT_OK_AND_ASSIGN(Motion whole, session.archive().Load(ids_.at("demo_squat_big_002")));
+  MOCAPDB_ASSERT_OK_AND_ASSIGN(Motion piece, SliceFrames(whole, 10, 39));
+  sql::QueryOptions one;
+  one.measure = engine::Measure::kAmss;
+  one.partial = true;
+  one.k = 1;
+  one.candidates = 1;
+  MOCAPDB_ASSERT_OK_AND_ASSIGN(sql::SearchResult top, session.Query(piece, one));
+  ASSERT_EQ(top.hits.size(), 1u);
+  EXPECT_EQ(top.candidates, 1);
+  EXPECT_EQ(top.hits[0].motion_id, ids_.at("demo_squat_big_002"));
+  one.where = "name != 'demo_squat_big_002'";
+  MOCAPDB_ASSERT_OK_AND_ASSIGN(sql::SearchResult others, session.Query(piece, one));
+  EXPECT_EQ(others.passed_filter, 79);
+  EXPECT_EQ(others.coarse_filter, "subsequence AMSS estimate");
+  ASSERT_EQ(others.hits.size(), 1u);
+  EXPECT_NE(others.hits[0].motion_id, ids_.at("demo_squat_big_002"));
+}
+
 // Joint rotation columns only for rigs that have rotation channels: a marker set of the same
 // joints is prepared without them and searched among its own layout.
 TEST(PreparationForTest, RotationColumnsOnlyForRigsWithRotationChannels) {
