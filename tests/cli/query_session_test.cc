@@ -673,8 +673,11 @@ TEST_F(QuerySessionTest, AmssCandidatesByTheBandedEstimateKeepTheExactTopK) {
 
 // Partial AMSS queries choose their candidates by the subsequence AMSS estimate on the sketches
 // of every passing motion (not by the window index, which A-LTK and DTW keep): 80 motions pass
-// (more than the all-motions limit of 64 for k = 5), 20 candidates are scored exactly, and the
-// top 5 is the exhaustive scan's, ids and scores; the window index is still there on request.
+// (more than the all-motions limit of 64 for k = 5), 16 candidates are scored exactly, and the
+// top 5 is the exhaustive scan's, ids, scores and segments. (When this test was written the
+// window index with the same 16 candidates missed ranks 3-5 of several of these pieces, and the
+// estimate with 10-14 candidates missed rank 5 of one.) The window index is still there on
+// request.
 TEST_F(QuerySessionTest, PartialAmssCandidatesByTheSubsequenceEstimateKeepTheExactTopK) {
   MOCAPDB_ASSERT_OK_AND_ASSIGN(sql::SearchSession session, Open());
   const std::pair<const char*, int> pieces[] = {{"demo_squat_normal_002", 20},
@@ -689,12 +692,12 @@ TEST_F(QuerySessionTest, PartialAmssCandidatesByTheSubsequenceEstimateKeepTheExa
     q.measure = engine::Measure::kAmss;
     q.partial = true;
     q.k = 5;
-    q.candidates = 20;
+    q.candidates = 16;
     MOCAPDB_ASSERT_OK_AND_ASSIGN(sql::SearchResult coarse, session.Query(piece, q));
     EXPECT_TRUE(coarse.coarse_used);
     EXPECT_EQ(coarse.coarse_filter, "subsequence AMSS estimate");
     EXPECT_EQ(coarse.passed_filter, 80);
-    EXPECT_EQ(coarse.candidates, 20);
+    EXPECT_EQ(coarse.candidates, 16);
     q.exact = true;
     MOCAPDB_ASSERT_OK_AND_ASSIGN(sql::SearchResult exact, session.Query(piece, q));
     EXPECT_FALSE(exact.coarse_used);
