@@ -739,7 +739,7 @@ Result<SearchResult> SearchSession::Run(const engine::Prepared& query, const Que
   const size_t all_limit =
       static_cast<size_t>(std::max(kAllMotionsFloor, kAllMotionsPerK * options.k));
   const bool small = options.exact || passed.size() <= all_limit;
-  int shorter_left_out = 0;  // partial: motions the window index left out for their length
+  int shorter_left_out = 0;  // partial: motions the window index or the estimate left out (length)
   // Partial AMSS: the subsequence estimate on the sketches, not the window index (which does not
   // predict AMSS ranks 2-10; engine/amss_subsequence.h).
   const bool amss_estimate = options.partial && options.measure == engine::Measure::kAmss &&
