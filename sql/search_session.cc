@@ -507,12 +507,14 @@ Result<std::vector<int64_t>> SearchSession::AmssCandidates(
     axes = amss_axes_.emplace(dims, engine::AmssSketchAxes(rows, engine::kAmssSketchDims)).first;
   }
   // Sketches the pool lacks: from cached sequences, the rest decoded in chunks without caching
-  // them (a scan of the archive would only flush the sequence cache).
+  // them (a scan of the archive would only flush the sequence cache). They are kept for the next
+  // queries while SessionOptions::amss_sketch_bytes allows, else only for this one (`made_now`).
   std::vector<int64_t> from_cache, from_rows;
   for (int64_t id : pool) {
     if (amss_sketches_.count(id) > 0) continue;
     (cache_.count(id) > 0 ? from_cache : from_rows).push_back(id);
   }
+  std::unordered_map<int64_t, std::shared_ptr<const engine::AmssSketchMatrix>> made_now;
   const auto add_sketches = [&](const std::vector<int64_t>& ids,
                                 const std::vector<const engine::FeatureSequence*>& poses) {
     std::vector<std::shared_ptr<const engine::AmssSketchMatrix>> made(ids.size());
@@ -521,8 +523,13 @@ Result<std::vector<int64_t>> SearchSession::AmssCandidates(
           engine::AmssSketch(*poses[i], axes->second));
     });
     for (size_t i = 0; i < ids.size(); ++i) {
-      amss_sketch_bytes_ += static_cast<size_t>(made[i]->size()) * sizeof(float);
-      amss_sketches_[ids[i]] = std::move(made[i]);
+      const size_t bytes = static_cast<size_t>(made[i]->size()) * sizeof(float);
+      if (amss_sketch_bytes_ + bytes <= options_.amss_sketch_bytes) {
+        amss_sketch_bytes_ += bytes;
+        amss_sketches_[ids[i]] = std::move(made[i]);
+      } else {
+        made_now[ids[i]] = std::move(made[i]);
+      }
     }
   };
   {
@@ -546,7 +553,10 @@ Result<std::vector<int64_t>> SearchSession::AmssCandidates(
   std::vector<int64_t> ids;
   for (int64_t id : pool) {
     auto it = amss_sketches_.find(id);
-    if (it == amss_sketches_.end()) continue;  // no stored row: Sequences reports it later
+    if (it == amss_sketches_.end()) {
+      it = made_now.find(id);
+      if (it == made_now.end()) continue;  // no stored row: Sequences reports it later
+    }
     if (partial != nullptr && it->second->rows() < q.rows()) {
       ++*shorter_left_out;  // shorter than the query: the scan would skip it
       continue;

@@ -142,6 +142,11 @@ struct SessionOptions {
   // queries do not decode the same rows again while memory stays bounded on a large archive
   // (about 90 KB per Bandai motion: the default holds about 10,000). 0 = keep none.
   size_t cache_bytes = size_t{1} << 30;
+  // AMSS sketches (engine/amss_band.h, about 6 KB per Bandai motion, 48 KB per long motion of
+  // 1,500 frames) kept between AMSS queries. Beyond it the sketches a query lacks are made for
+  // that query and dropped, so memory stays bounded on a large archive at the price of decoding
+  // those motions again. Default 512 MiB (about 90,000 Bandai motions). 0 = keep none.
+  size_t amss_sketch_bytes = size_t{512} << 20;
 };
 
 // How the index got into memory on Open (or after Reindex).
@@ -300,6 +305,8 @@ class SearchSession {
   const std::string& window_index_note() const { return window_note_; }
 
   // Motions with an AMSS sketch kept (see the file comment) and the bytes those take.
+  // AMSS sketches kept for the next queries, and their bytes (at most
+  // SessionOptions::amss_sketch_bytes).
   size_t amss_sketches() const { return amss_sketches_.size(); }
   size_t amss_sketch_bytes() const { return amss_sketch_bytes_; }
 

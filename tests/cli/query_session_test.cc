@@ -613,6 +613,56 @@ TEST_F(QuerySessionTest, SequenceCacheStaysWithinItsBudget) {
   EXPECT_EQ(empty.cached_bytes(), 0u);
 }
 
+// The AMSS sketches kept between queries stay within SessionOptions::amss_sketch_bytes (the
+// ones beyond it are made for the query and dropped), and the answers do not depend on it:
+// whole-motion and partial AMSS queries through both estimates.
+TEST_F(QuerySessionTest, AmssSketchesStayWithinTheirBudget) {
+  MOCAPDB_ASSERT_OK_AND_ASSIGN(sql::SearchSession unbounded, Open());
+  sql::QueryOptions whole;
+  whole.measure = engine::Measure::kAmss;
+  whole.k = 5;
+  whole.candidates = 20;
+  sql::QueryOptions partial = whole;
+  partial.partial = true;
+  partial.candidates = 16;
+  const int64_t query = ids_.at("demo_punch_noisy_005");
+  MOCAPDB_ASSERT_OK_AND_ASSIGN(sql::SearchResult a, unbounded.QueryStored(query, -1, -1, whole));
+  MOCAPDB_ASSERT_OK_AND_ASSIGN(sql::SearchResult pa, unbounded.QueryStored(query, 10, 40, partial));
+  ASSERT_EQ(unbounded.amss_sketches(), 79u);  // every motion but the query
+  const size_t all_bytes = unbounded.amss_sketch_bytes();
+  for (size_t budget : {all_bytes / 8, size_t{0}}) {
+    SCOPED_TRACE(budget);
+    OpenOptions read;
+    MOCAPDB_ASSERT_OK_AND_ASSIGN(Archive archive, Archive::Open(path_, read));
+    sql::SessionOptions small;
+    small.amss_sketch_bytes = budget;
+    MOCAPDB_ASSERT_OK_AND_ASSIGN(sql::SearchSession bounded,
+                                 sql::SearchSession::Open(std::move(archive), small));
+    for (int round = 0; round < 2; ++round) {  // the second round reuses what was kept
+      MOCAPDB_ASSERT_OK_AND_ASSIGN(sql::SearchResult b, bounded.QueryStored(query, -1, -1, whole));
+      MOCAPDB_ASSERT_OK_AND_ASSIGN(sql::SearchResult pb,
+                                   bounded.QueryStored(query, 10, 40, partial));
+      EXPECT_EQ(b.coarse_filter, "banded AMSS estimate");
+      EXPECT_EQ(pb.coarse_filter, "subsequence AMSS estimate");
+      for (const auto& [x, y] : {std::pair{&a, &b}, std::pair{&pa, &pb}}) {
+        ASSERT_EQ(x->hits.size(), y->hits.size());
+        for (size_t i = 0; i < x->hits.size(); ++i) {
+          EXPECT_EQ(x->hits[i].motion_id, y->hits[i].motion_id) << "rank " << i + 1;
+          EXPECT_EQ(x->hits[i].score.score, y->hits[i].score.score) << "rank " << i + 1;
+          EXPECT_EQ(x->hits[i].score.start_frame, y->hits[i].score.start_frame);
+        }
+      }
+      EXPECT_LE(bounded.amss_sketch_bytes(), budget);
+      if (budget == 0) {
+        EXPECT_EQ(bounded.amss_sketches(), 0u);
+      } else {
+        EXPECT_GT(bounded.amss_sketches(), 0u);
+        EXPECT_LT(bounded.amss_sketches(), 79u);
+      }
+    }
+  }
+}
+
 // AMSS queries choose their candidates by the banded AMSS estimate of every passing motion
 // (not by the pose summary): with a quarter of the archive as candidates the answer is the
 // exhaustive one, every score is exact, the other measures still use the summary index, and
