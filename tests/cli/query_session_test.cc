@@ -730,6 +730,14 @@ TEST_F(QuerySessionTest, AmssCandidatesByTheBandedEstimateKeepTheExactTopK) {
 // request.
 TEST_F(QuerySessionTest, PartialAmssCandidatesByTheSubsequenceEstimateKeepTheExactTopK) {
   MOCAPDB_ASSERT_OK_AND_ASSIGN(sql::SearchSession session, Open());
+  const auto partial_amss = [](int k, int candidates) {
+    sql::QueryOptions q;
+    q.measure = engine::Measure::kAmss;
+    q.partial = true;
+    q.k = k;
+    q.candidates = candidates;
+    return q;
+  };
   const std::pair<const char*, int> pieces[] = {{"demo_squat_normal_002", 20},
                                                 {"demo_walk_fast_003", 5},
                                                 {"demo_punch_noisy_005", 30},
@@ -738,11 +746,7 @@ TEST_F(QuerySessionTest, PartialAmssCandidatesByTheSubsequenceEstimateKeepTheExa
     SCOPED_TRACE(name);
     MOCAPDB_ASSERT_OK_AND_ASSIGN(Motion whole, session.archive().Load(ids_.at(name)));
     MOCAPDB_ASSERT_OK_AND_ASSIGN(Motion piece, SliceFrames(whole, first, first + 29));
-    sql::QueryOptions q;
-    q.measure = engine::Measure::kAmss;
-    q.partial = true;
-    q.k = 5;
-    q.candidates = 16;
+    sql::QueryOptions q = partial_amss(5, 16);
     MOCAPDB_ASSERT_OK_AND_ASSIGN(sql::SearchResult coarse, session.Query(piece, q));
     EXPECT_TRUE(coarse.coarse_used);
     EXPECT_EQ(coarse.coarse_filter, "subsequence AMSS estimate");
@@ -776,11 +780,7 @@ TEST_F(QuerySessionTest, PartialAmssCandidatesByTheSubsequenceEstimateKeepTheExa
   // With one candidate the estimate's best is the piece's own motion; a filter restricts the pool.
   MOCAPDB_ASSERT_OK_AND_ASSIGN(Motion whole, session.archive().Load(ids_.at("demo_squat_big_002")));
   MOCAPDB_ASSERT_OK_AND_ASSIGN(Motion piece, SliceFrames(whole, 10, 39));
-  sql::QueryOptions one;
-  one.measure = engine::Measure::kAmss;
-  one.partial = true;
-  one.k = 1;
-  one.candidates = 1;
+  sql::QueryOptions one = partial_amss(1, 1);
   MOCAPDB_ASSERT_OK_AND_ASSIGN(sql::SearchResult top, session.Query(piece, one));
   ASSERT_EQ(top.hits.size(), 1u);
   EXPECT_EQ(top.candidates, 1);
