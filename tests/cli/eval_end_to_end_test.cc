@@ -25,8 +25,8 @@ using mocapdb::testing::kMocapdb;
 const std::string kPattern = "'{dataset}_{content}_{style}_{take}'";
 
 // Measured with the default configuration (README.md); floors leave a small margin.
-// Measured: 86.5 % (148/171) and 92.6 % (75/81); the target of issue 4 for Experiment 1 (95 %)
-// is not reached (README.md says what was tried).
+// Measured: 86.5 % (148/171) and 92.6 % (75/81, seed 1; seeds 1-20 average 89.4 %); the target
+// of issue 4 for Experiment 1 (95 %) is not reached (README.md says what was tried).
 constexpr double kLooAltkFloor = 0.84;
 constexpr double kCompositeAltkFloor = 0.90;
 
