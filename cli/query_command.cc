@@ -136,7 +136,7 @@ int RunQuery(const QueryOptions& options) {
     std::string line = std::string(engine::MeasureName(q.measure)) +
                        ", k = " + std::to_string(q.k) + ": " + std::to_string(r.passed_filter) +
                        " passed the filter, " + std::to_string(r.candidates) + " scored exactly (" +
-                       (r.coarse_used ? r.coarse_filter : std::string("all")) + ")";
+                       (r.coarse_used() ? r.coarse_filter : std::string("all")) + ")";
     if (!r.comparison.empty() && r.comparison != "rig-only") line += ", " + r.comparison;
     if (r.other_layouts > 0) {
       line += ", " + std::to_string(r.other_layouts) +

@@ -49,9 +49,9 @@ nlohmann::json QueryResultJson(const sql::SearchSession& session, const sql::Que
       {"skipped_short", r.skipped_short},
       {"other_layouts", r.other_layouts},
       {"comparison", r.comparison},
-      {"coarse", r.coarse_used},
-      {"coarse_filter", r.coarse_used ? nlohmann::json(r.coarse_filter) : nlohmann::json()},
-      {"exact", !r.coarse_used}};
+      {"coarse", r.coarse_used()},
+      {"coarse_filter", r.coarse_used() ? nlohmann::json(r.coarse_filter) : nlohmann::json()},
+      {"exact", !r.coarse_used()}};
 }
 
 }  // namespace mocapdb::cli

@@ -772,38 +772,29 @@ Result<SearchResult> SearchSession::Run(const engine::Prepared& query, const Que
                                return id != exclude_id && (!filtered || keep.count(id) > 0);
                              }));
     for (const auto& [id, distance] : hits) candidates.push_back(id);
-    result.coarse_used = true;
     result.coarse_filter = "window index";
     // The window index leaves out motions shorter than the query: counted as the scan would.
     for (int64_t id : passed) {
       if (windows_->Contains(id) && windows_->Rows(id) < query.poses.length()) ++shorter_left_out;
     }
-  } else if (amss_estimate && !small) {
-    const int want = options.candidates > 0
-                         ? options.candidates
-                         : DefaultPartialAmssCandidates(options.k, layout_ids->size());
+  } else if (!small && options.measure == engine::Measure::kAmss &&
+             (amss_estimate || !options.partial)) {
+    // AMSS: an estimate of every passing motion (the summaries do not predict AMSS), the
+    // subsequence one for partial queries, the banded one for whole motions.
+    const int want = options.candidates > 0 ? options.candidates
+                     : options.partial ? DefaultPartialAmssCandidates(options.k, layout_ids->size())
+                                       : DefaultAmssCandidates(options.k, layout_ids->size());
     if (static_cast<size_t>(want) >= passed.size()) {
       candidates = std::move(passed);  // the estimate could only cost time
     } else {
-      MOCAPDB_ASSIGN_OR_RETURN(candidates,
-                               AmssCandidates(query, passed, *layout_ids, want, options.threads,
-                                              &options.partial_amss, &shorter_left_out));
-      result.coarse_used = true;
-      result.coarse_filter = "subsequence AMSS estimate";
+      MOCAPDB_ASSIGN_OR_RETURN(
+          candidates,
+          AmssCandidates(query, passed, *layout_ids, want, options.threads,
+                         options.partial ? &options.partial_amss : nullptr, &shorter_left_out));
+      result.coarse_filter = options.partial ? "subsequence AMSS estimate" : "banded AMSS estimate";
     }
   } else if (options.partial || small) {
     candidates = std::move(passed);
-  } else if (options.measure == engine::Measure::kAmss) {
-    const int want = options.candidates > 0 ? options.candidates
-                                            : DefaultAmssCandidates(options.k, layout_ids->size());
-    if (static_cast<size_t>(want) >= passed.size()) {
-      candidates = std::move(passed);  // the estimate could only cost time
-    } else {
-      MOCAPDB_ASSIGN_OR_RETURN(candidates, AmssCandidates(query, passed, *layout_ids, want,
-                                                          options.threads, nullptr, nullptr));
-      result.coarse_used = true;
-      result.coarse_filter = "banded AMSS estimate";
-    }
   } else {
     const int want = options.candidates > 0 ? options.candidates
                                             : DefaultCandidates(options.k, layout_ids->size());
@@ -814,7 +805,6 @@ Result<SearchResult> SearchSession::Run(const engine::Prepared& query, const Que
       return id != exclude_id && (!filtered || keep.count(id) > 0);
     });
     for (const auto& [id, distance] : hits) candidates.push_back(id);
-    result.coarse_used = true;
     result.coarse_filter = "coarse index";
   }
   result.timing.coarse_ms = MsSince(t);

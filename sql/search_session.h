@@ -203,11 +203,12 @@ struct SearchResult {
   // (its own rig's joints), with ", no root trajectory" for rigs without a hip or shoulder pair
   // (sql/configuration.h PreparationFor).
   std::string comparison;
-  bool coarse_used = false;  // a coarse filter chose the candidates (coarse_filter names it)
   // Which: "coarse index" (the summaries' FLANN index), "window index" (partial A-LTK / DTW),
   // "banded AMSS estimate" (whole-motion AMSS) or "subsequence AMSS estimate" (partial AMSS);
   // empty when every passing motion was scored.
   std::string coarse_filter;
+  // A coarse filter chose the candidates (coarse_filter names it).
+  bool coarse_used() const { return !coarse_filter.empty(); }
   int query_frames = 0;  // frames of the prepared query
   QueryTiming timing;
 };

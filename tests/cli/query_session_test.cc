@@ -96,7 +96,7 @@ TEST_F(QuerySessionTest, ExactRanksAndScoresEqualTheEngineScorer) {
     q.k = 5;
     q.exact = true;
     MOCAPDB_ASSERT_OK_AND_ASSIGN(sql::SearchResult r, session.QueryStored(query, -1, -1, q));
-    EXPECT_FALSE(r.coarse_used);
+    EXPECT_FALSE(r.coarse_used());
     EXPECT_EQ(r.coarse_filter, "");
     EXPECT_EQ(r.passed_filter, 79);
     EXPECT_EQ(r.candidates, 79);
@@ -147,7 +147,7 @@ TEST_F(QuerySessionTest, CoarseEqualsExactWhenCandidatesCoverTheArchive) {
     q.exact = false;
     q.candidates = 80;
     MOCAPDB_ASSERT_OK_AND_ASSIGN(sql::SearchResult coarse, session.QueryStored(query, -1, -1, q));
-    EXPECT_TRUE(coarse.coarse_used);  // 79 passing > max(4k, 64)
+    EXPECT_TRUE(coarse.coarse_used());  // 79 passing > max(4k, 64)
     EXPECT_EQ(coarse.coarse_filter, "coarse index");
     EXPECT_EQ(coarse.candidates, 79);
     ASSERT_EQ(coarse.hits.size(), exact.hits.size());
@@ -304,7 +304,7 @@ TEST_F(QuerySessionTest, PartialQueryFindsThePieceAtItsFrames) {
     q.partial = true;
     q.k = 3;
     MOCAPDB_ASSERT_OK_AND_ASSIGN(sql::SearchResult r, session.Query(piece, q));
-    EXPECT_TRUE(r.coarse_used);  // 80 motions pass: the window index names the candidates
+    EXPECT_TRUE(r.coarse_used());  // 80 motions pass: the window index names the candidates
     EXPECT_EQ(r.coarse_filter, "window index");
     ASSERT_FALSE(r.hits.empty());
     EXPECT_EQ(r.hits[0].motion_id, source);
@@ -357,7 +357,7 @@ TEST_F(QuerySessionTest, WindowIndexPersistsFollowsChangesAndAnswersAsTheScan) {
     EXPECT_EQ(session.window_index_source(), sql::IndexSource::kRebuilt);
     EXPECT_EQ(session.window_index_note(), "no stored window index");
     EXPECT_EQ(session.window_index()->motions(), 80);
-    EXPECT_TRUE(windowed.coarse_used);
+    EXPECT_TRUE(windowed.coarse_used());
     EXPECT_EQ(windowed.coarse_filter, "window index");
     EXPECT_EQ(windowed.candidates, 12);
     ASSERT_EQ(windowed.hits.size(), 5u);
@@ -368,7 +368,7 @@ TEST_F(QuerySessionTest, WindowIndexPersistsFollowsChangesAndAnswersAsTheScan) {
     q.exact = true;
     q.k = 80;
     MOCAPDB_ASSERT_OK_AND_ASSIGN(sql::SearchResult exact, session.Query(piece, q));
-    EXPECT_FALSE(exact.coarse_used);
+    EXPECT_FALSE(exact.coarse_used());
     EXPECT_EQ(exact.coarse_filter, "");
     EXPECT_EQ(exact.candidates, 80);
     ASSERT_EQ(exact.hits.size(), 80u);
@@ -387,7 +387,7 @@ TEST_F(QuerySessionTest, WindowIndexPersistsFollowsChangesAndAnswersAsTheScan) {
     MOCAPDB_ASSERT_OK_AND_ASSIGN(Motion tiny, SliceFrames(whole, 30, 39));
     q.exact = false;
     MOCAPDB_ASSERT_OK_AND_ASSIGN(sql::SearchResult scanned, session.Query(tiny, q));
-    EXPECT_FALSE(scanned.coarse_used);
+    EXPECT_FALSE(scanned.coarse_used());
     EXPECT_EQ(scanned.coarse_filter, "");
     EXPECT_EQ(scanned.candidates, 80);
   }
@@ -679,7 +679,7 @@ TEST_F(QuerySessionTest, AmssCandidatesByTheBandedEstimateKeepTheExactTopK) {
     q.k = 5;
     q.candidates = 20;
     MOCAPDB_ASSERT_OK_AND_ASSIGN(sql::SearchResult coarse, session.QueryStored(query, -1, -1, q));
-    EXPECT_TRUE(coarse.coarse_used);
+    EXPECT_TRUE(coarse.coarse_used());
     EXPECT_EQ(coarse.coarse_filter, "banded AMSS estimate");
     EXPECT_EQ(coarse.candidates, 20);
     const auto expected = Expected(engine::Measure::kAmss, query, 5);
@@ -697,7 +697,7 @@ TEST_F(QuerySessionTest, AmssCandidatesByTheBandedEstimateKeepTheExactTopK) {
   all.candidates = 79;
   MOCAPDB_ASSERT_OK_AND_ASSIGN(sql::SearchResult every,
                                session.QueryStored(ids_.at("demo_walk_fast_003"), -1, -1, all));
-  EXPECT_FALSE(every.coarse_used);
+  EXPECT_FALSE(every.coarse_used());
   EXPECT_EQ(every.coarse_filter, "");
   EXPECT_EQ(every.candidates, 79);
   // With one candidate, the estimate's best is the only motion scored (not the summary's).
@@ -714,7 +714,7 @@ TEST_F(QuerySessionTest, AmssCandidatesByTheBandedEstimateKeepTheExactTopK) {
   one.where = "name != '" + top.hits[0].name + "'";
   MOCAPDB_ASSERT_OK_AND_ASSIGN(sql::SearchResult others, session.QueryStored(query, -1, -1, one));
   EXPECT_EQ(others.passed_filter, 78);
-  EXPECT_TRUE(others.coarse_used);
+  EXPECT_TRUE(others.coarse_used());
   EXPECT_EQ(others.coarse_filter, "banded AMSS estimate");
   EXPECT_EQ(others.candidates, 1);
   ASSERT_EQ(others.hits.size(), 1u);
@@ -748,13 +748,13 @@ TEST_F(QuerySessionTest, PartialAmssCandidatesByTheSubsequenceEstimateKeepTheExa
     MOCAPDB_ASSERT_OK_AND_ASSIGN(Motion piece, SliceFrames(whole, first, first + 29));
     sql::QueryOptions q = partial_amss(5, 16);
     MOCAPDB_ASSERT_OK_AND_ASSIGN(sql::SearchResult coarse, session.Query(piece, q));
-    EXPECT_TRUE(coarse.coarse_used);
+    EXPECT_TRUE(coarse.coarse_used());
     EXPECT_EQ(coarse.coarse_filter, "subsequence AMSS estimate");
     EXPECT_EQ(coarse.passed_filter, 80);
     EXPECT_EQ(coarse.candidates, 16);
     q.exact = true;
     MOCAPDB_ASSERT_OK_AND_ASSIGN(sql::SearchResult exact, session.Query(piece, q));
-    EXPECT_FALSE(exact.coarse_used);
+    EXPECT_FALSE(exact.coarse_used());
     EXPECT_EQ(exact.coarse_filter, "");
     EXPECT_EQ(exact.candidates + exact.skipped_short, 80);
     EXPECT_EQ(coarse.skipped_short, exact.skipped_short);
