@@ -177,7 +177,7 @@ int RunExport(const ExportOptions& options) {
     out["last_frame"] = last;
     out["joint_names"] = std::move(joints);
     out["positions"] = std::move(frames);
-    text = out.dump() + "\n";
+    text = out.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace) + "\n";
   }
   Status written = WriteOutput(text, options.out);
   return written.ok() ? kExitOk : Fail(written);

@@ -108,7 +108,7 @@ std::string Render(const std::vector<ResultSet>& sets, const SqlOptions& options
         for (size_t c = 0; c < row.size(); ++c) object[set.columns[c]] = JsonValue(row[c]);
         rows.push_back(std::move(object));
       }
-      text += rows.dump(2) + "\n";
+      text += rows.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) + "\n";
     } else if (options.csv) {
       if (s > 0) text += "\n";
       for (size_t c = 0; c < set.columns.size(); ++c) {

@@ -16,6 +16,7 @@
 #include <string>
 #include <vector>
 
+#include "importers/clean_name.h"
 #include "importers/internal/marker_names.h"
 
 namespace mocapdb {
@@ -195,6 +196,7 @@ Status ReadParameters(const Decoder& d, std::string_view source, size_t start, s
                                 "the file");
     }
     const std::string name = Upper(Trim(d.Text(pos + 2, n)));
+    const std::string shown = CleanName(name);  // messages carry no raw bytes of a damaged file
     const std::int16_t next = d.I16(offset_at);
     const size_t body = offset_at + 2;
     size_t own_end = 0;  // where the record ends by its own description length, 0 if unknown
@@ -207,18 +209,18 @@ Status ReadParameters(const Decoder& d, std::string_view source, size_t start, s
       p.name = name;
       if (!d.Has(body, 2)) {
         return Status::Corruption(Place(source, body),
-                                  "parameter " + name + " runs past the end of the file");
+                                  "parameter " + shown + " runs past the end of the file");
       }
       p.type = static_cast<std::int8_t>(d.Byte(body));
       const int dim_count = d.Byte(body + 1);
       if (p.type != -1 && p.type != 1 && p.type != 2 && p.type != 4) {
-        return Status::Corruption(Place(source, body), "parameter " + name + " has unknown type " +
+        return Status::Corruption(Place(source, body), "parameter " + shown + " has unknown type " +
                                                            std::to_string(p.type));
       }
       if (dim_count > 7 || !d.Has(body + 2, static_cast<size_t>(dim_count))) {
         return Status::Corruption(
             Place(source, body + 1),
-            "parameter " + name + " has a bad dimension count " + std::to_string(dim_count));
+            "parameter " + shown + " has a bad dimension count " + std::to_string(dim_count));
       }
       size_t elements = 1;
       for (int k = 0; k < dim_count; ++k) {
@@ -230,7 +232,7 @@ Status ReadParameters(const Decoder& d, std::string_view source, size_t start, s
       const size_t element_bytes = static_cast<size_t>(std::abs(p.type));
       if (elements > d.size() || !d.Has(p.data_offset, elements * element_bytes)) {
         return Status::Corruption(Place(source, p.data_offset),
-                                  "parameter " + name + " data (" +
+                                  "parameter " + shown + " data (" +
                                       std::to_string(elements * element_bytes) +
                                       " bytes) runs past the end of the file");
       }
@@ -241,7 +243,7 @@ Status ReadParameters(const Decoder& d, std::string_view source, size_t start, s
     if (next == 0) break;  // the last record
     if (next < 0) {
       return Status::Corruption(Place(source, offset_at),
-                                "parameter " + name + " points backwards to the next record");
+                                "parameter " + shown + " points backwards to the next record");
     }
     pos = offset_at + static_cast<size_t>(next);
     if (pos >= end && own_end != 0 && own_end < end) {
@@ -307,6 +309,15 @@ Result<Motion> ParseC3d(std::string_view bytes, std::string_view source_name) {
 
   const size_t points = static_cast<size_t>(params.Count("POINT", "USED").value_or(header_points));
   if (points == 0) {
+    // Some writers (Vicon Nexus, Visual3D) store joint angles in a ROTATION group and no points.
+    if (const auto rotations = params.Count("ROTATION", "USED"); rotations && *rotations > 0) {
+      return Status::NotSupported(
+          Place(source_name, 2),
+          "no 3-D points, only rotations (ROTATION:USED = " +
+              std::to_string(static_cast<int>(*rotations)) +
+              "): mocapdb compares joint positions, and a C3D file's rotations come without the "
+              "skeleton's bone lengths");
+    }
     return Status::NotSupported(Place(source_name, 2),
                                 "no 3-D points (POINT:USED and header word 2 are 0): an "
                                 "analog-only file is not a motion");

@@ -55,7 +55,8 @@ namespace mocapdb {
 //    has 40000"), a processor type other than 84/85/86, no frame rate anywhere;
 //  - InvalidArgument: a second header byte other than 0x50 (not a C3D file), last frame before
 //    first frame;
-//  - NotSupported: no 3-D points (an analog-only file).
+//  - NotSupported: no 3-D points: "only rotations (ROTATION:USED = 19)" when the file's data is
+//    the ROTATION group's, else "an analog-only file is not a motion".
 // Cost: O(bytes) time; memory O(frames * points) plus the parameters.
 Result<Motion> ParseC3d(std::string_view bytes, std::string_view source_name);
 

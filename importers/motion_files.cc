@@ -15,6 +15,7 @@
 #include "importers/asf_amc_reader.h"
 #include "importers/bvh_reader.h"
 #include "importers/c3d_reader.h"
+#include "importers/clean_name.h"
 #include "importers/trc_reader.h"
 
 namespace mocapdb {
@@ -267,6 +268,7 @@ Result<Motion> ParseMotion(std::string_view bytes, const fs::path& path,
   if (!motion.ok()) return motion;
   motion->name = path.stem().string();
   motion->source = path.string();
+  CleanNames(&*motion);
   return motion;
 }
 

@@ -225,7 +225,8 @@ void LabelsFunction(sqlite3_context* ctx, int, sqlite3_value** argv) {
                   nullptr,
                   [&](sqlite3_stmt* stmt) { labels[ColumnText(stmt, 0)] = ColumnText(stmt, 1); });
   if (!s.ok()) return Fail(ctx, s);
-  const std::string text = labels.dump();
+  // replace, not throw: an exception must not unwind through SQLite's frames.
+  const std::string text = labels.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
   sqlite3_result_text(ctx, text.data(), static_cast<int>(text.size()), SQLITE_TRANSIENT);
 }
 

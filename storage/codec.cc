@@ -96,7 +96,9 @@ std::string EncodeSkeleton(const Skeleton& skeleton) {
                       {"end_site", joint.end_site}});
   }
   const nlohmann::json doc = {{"version", kSkeletonTextVersion}, {"joints", std::move(joints)}};
-  return doc.dump();
+  // Names are clean UTF-8 by the importers' rule (importers/clean_name.h); a Motion made in code
+  // with other bytes gets U+FFFD for them rather than an exception through Put.
+  return doc.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
 }
 
 Result<Skeleton> DecodeSkeleton(std::string_view text, std::string_view place) {

@@ -280,6 +280,14 @@ TEST(C3dReaderTest, HostileCountsAreBoundedErrors) {
   EXPECT_THAT(ParseC3d(w.File(0, 8, 1, 1, 1.0f, 3, 30.0f, "", data), "h.c3d"),
               StatusIs(StatusCode::kNotSupported,
                        "h.c3d: byte 2: no 3-D points (POINT:USED and header word 2 are 0)"));
+  // Issue 24: a file of rotations only (the ROTATION group) is named as such, not analog-only.
+  EXPECT_THAT(ParseC3d(w.File(0, 0, 1, 1, 1.0f, 3, 30.0f,
+                              w.Group(1, "POINT") + w.Param(1, "USED", 2, {}, w.I16(0)) +
+                                  w.Group(2, "ROTATION") + w.Param(2, "USED", 2, {}, w.I16(19)),
+                              data),
+                       "r.c3d"),
+              StatusIs(StatusCode::kNotSupported,
+                       "r.c3d: byte 2: no 3-D points, only rotations (ROTATION:USED = 19)"));
   std::string not_c3d(600, 'x');
   EXPECT_THAT(ParseC3d(not_c3d, "h.c3d"),
               StatusIs(StatusCode::kInvalidArgument, "h.c3d: byte 1: not a C3D file"));
