@@ -63,6 +63,20 @@ bool HasGaps(const PoseMatrix& positions, const std::vector<int>& joints) {
   return false;
 }
 
+std::vector<int> JointsWithoutValidFrame(const PoseMatrix& positions) {
+  std::vector<int> dead;
+  if (positions.rows() == 0) return dead;
+  for (Eigen::Index j = 0; 3 * j + 2 < positions.cols(); ++j) {
+    for (int a = 0; a < 3; ++a) {
+      if (positions.col(3 * j + a).array().isNaN().all()) {
+        dead.push_back(static_cast<int>(j));
+        break;
+      }
+    }
+  }
+  return dead;
+}
+
 Result<int> FillGaps(const Skeleton& skeleton, const std::vector<int>& joints,
                      PoseMatrix* positions) {
   MOCAPDB_DCHECK(positions->cols() == 3 * skeleton.joint_count(),

@@ -34,6 +34,11 @@ Result<GapFill> ParseGapFill(std::string_view name);
 // Cost: O(frames * joints.size()), stops at the first NaN.
 bool HasGaps(const PoseMatrix& positions, const std::vector<int>& joints);
 
+// Joints (ascending) with a coordinate that is NaN in every frame: markers the capture never saw
+// (a TRC or C3D file with dead columns). Prepare leaves them out under kInterpolate. None for a
+// motion without frames. Cost: O(frames * joints), stops early per joint.
+std::vector<int> JointsWithoutValidFrame(const PoseMatrix& positions);
+
 // Fills the NaN values of `joints` in `*positions` (frames x 3*joints of `skeleton`) in place by
 // kInterpolate's rule; returns how many values it filled (0 leaves `*positions` unchanged).
 // Value at frame f between valid frames a < f < b: v_a + (v_b - v_a) * (f - a) / (b - a), in

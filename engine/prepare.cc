@@ -323,6 +323,39 @@ Result<PoseMatrix> Extend(const Skeleton& skeleton, const PoseMatrix& positions,
   return out;
 }
 
+// The rig without the joints `dead` (ascending): parents re-pointed to the nearest kept
+// ancestor, positions without their columns, and `kept` the original index of each kept joint.
+struct LiveRig {
+  Skeleton skeleton;
+  PoseMatrix positions;
+  std::vector<int> kept;
+};
+LiveRig WithoutJoints(const Skeleton& skeleton, const PoseMatrix& positions,
+                      const std::vector<int>& dead) {
+  LiveRig out;
+  std::vector<int> new_index(skeleton.joint_count(), -1);
+  for (int j = 0, d = 0; j < skeleton.joint_count(); ++j) {
+    if (d < static_cast<int>(dead.size()) && dead[d] == j) {
+      ++d;
+      continue;
+    }
+    new_index[j] = static_cast<int>(out.kept.size());
+    out.kept.push_back(j);
+  }
+  for (int j : out.kept) {
+    Joint joint = skeleton.joints[j];
+    int parent = joint.parent;
+    while (parent >= 0 && new_index[parent] < 0) parent = skeleton.joints[parent].parent;
+    joint.parent = parent >= 0 ? new_index[parent] : -1;
+    out.skeleton.joints.push_back(std::move(joint));
+  }
+  out.positions.resize(positions.rows(), 3 * static_cast<Eigen::Index>(out.kept.size()));
+  for (size_t k = 0; k < out.kept.size(); ++k) {
+    out.positions.middleCols(3 * k, 3) = positions.middleCols(3 * out.kept[k], 3);
+  }
+  return out;
+}
+
 }  // namespace
 
 PrepareOptions PositionsPreset() {
@@ -626,6 +659,28 @@ Result<Prepared> Prepare(const Skeleton& rig_skeleton, const PoseMatrix& rig_pos
         kPlace, "positions have " + std::to_string(rig_positions.cols()) +
                     " columns, the skeleton's " + std::to_string(rig_skeleton.joint_count()) +
                     " joints need " + std::to_string(3 * rig_skeleton.joint_count()));
+  }
+  // Dead joints (markers the capture never saw) are left out: see prepare.h.
+  if (options.gaps == GapFill::kInterpolate && options.joints.names.empty() && !options.canonical) {
+    const std::vector<int> dead = JointsWithoutValidFrame(rig_positions);
+    if (!dead.empty()) {
+      if (static_cast<int>(dead.size()) == rig_skeleton.joint_count()) {
+        return Status::InvalidArgument(kPlace, "no joint has a valid frame (all " +
+                                                   std::to_string(dead.size()) +
+                                                   " joints are gaps in every frame)");
+      }
+      const LiveRig live = WithoutJoints(rig_skeleton, rig_positions, dead);
+      const bool dead_channels = std::any_of(dead.begin(), dead.end(), [&](int j) {
+        return !rig_skeleton.joints[j].channels.empty();
+      });
+      static const std::vector<double> kNoChannels;
+      MOCAPDB_ASSIGN_OR_RETURN(
+          Prepared out, Prepare(live.skeleton, live.positions,
+                                dead_channels ? kNoChannels : channels, frame_rate_hz, options));
+      for (int& j : out.joints) j = live.kept[j];
+      for (int j : dead) out.left_out.push_back(rig_skeleton.joints[j].name);
+      return out;
+    }
   }
   // The canonical rig replaces the motion's own one before anything else looks at it.
   PoseMatrix canonical_positions;

@@ -197,6 +197,9 @@ struct Prepared {
   FeatureSequence poses;
   FeatureSequence features;  // A-LTK local features at the keypoints (A-LTK compares these)
   std::vector<int> joints;   // joint indices used, ascending
+  // Names of the joints left out because no frame holds a value for them (dead markers; see
+  // Prepare). Not stored with the sequences: empty after DecodePrepared.
+  std::vector<std::string> left_out;
 };
 
 // The sequence a measure compares: features for kAltk, poses for kDtw and kAmss.
@@ -208,8 +211,8 @@ const FeatureSequence& SequenceFor(const Prepared& prepared, Measure measure);
 // Errors, all InvalidArgument with place "prepare" (the Motion overload adds the motion's name):
 // bad options; 0 frames; a frame rate <= 0 or not finite; positions whose shape does not match
 // the skeleton; with kReject, NaN in a selected joint or in a joint normalisation uses (pelvis,
-// hips), "frame 12, joint Head: NaN"; with kInterpolate, such a joint with no valid frame
-// ("gaps: joint X has no valid frame ..."); inf in such a joint (either policy); face_forward
+// hips), "frame 12, joint Head: NaN"; with kInterpolate, an explicitly named joint with no valid
+// frame ("gaps: joint X has no valid frame ..."); inf in such a joint (either policy); face_forward
 // without hips or shoulders; body_scale with zero height.
 // NotFound from ResolveJoints; trajectory_weight > 0 or clip_heading without hips or shoulders
 // (InvalidArgument); speed_weight, hands_weight or relation_weight > 0 on a rig without a
@@ -218,6 +221,13 @@ const FeatureSequence& SequenceFor(const Prepared& prepared, Measure measure);
 // keypoints, both in the motion's original frames; after resampling, in frames of the new rate
 // (frame_rate_hz and source_frames of both sequences say which). Norms are computed. Cost: O(frames
 // * D * (2t+1)). Stateless, thread-safe.
+// Dead joints (issue 24): with kInterpolate and a joint group (no explicit names), on the rig's
+// own joints (not canonical), joints with a coordinate missing in every frame
+// (JointsWithoutValidFrame: markers a capture never saw) are left out before anything else, as
+// if the rig did not have them; Prepared::left_out names them and Prepared::joints keeps the
+// rig's indices. Rotation columns are then only kept when no dead joint has channels. When no
+// joint is left: InvalidArgument "no joint has a valid frame (all N joints are gaps in every
+// frame)".
 // The Motion overload passes the motion's channels; the Skeleton overload without `channels`
 // prepares as for a motion without rotation channels (no rotation columns). `channels` empty
 // means the same; otherwise it must hold frames x skeleton.channel_count() values

@@ -153,17 +153,53 @@ TEST(GapsTest, PreparePolicies) {
   MOCAPDB_ASSERT_OK_AND_ASSIGN(Prepared want, Prepare(s, by_hand, 30, fill));
   EXPECT_EQ(filled.poses.features, want.poses.features);
   EXPECT_EQ(filled.features.features, want.features.features);
-  // A joint that is never seen cannot be filled; an unselected one does not matter.
+  // A joint that is never seen cannot be filled: named explicitly it is an error; an unselected
+  // one does not matter.
   p.col(4).setConstant(NAN);
-  EXPECT_THAT(Prepare(s, p, 30, fill),
+  PrepareOptions named = fill;
+  named.joints.names = {"Hips", "M1"};
+  EXPECT_THAT(Prepare(s, p, 30, named),
               StatusIs(StatusCode::kInvalidArgument,
                        "prepare: gaps: joint M1 has no valid frame (all 4 frames are gaps)"));
-  fill.joints.names = {"Hips"};
-  EXPECT_THAT(Prepare(s, p, 30, fill), IsOk());
+  named.joints.names = {"Hips"};
+  EXPECT_THAT(Prepare(s, p, 30, named), IsOk());
   // Infinity stays an error under either policy.
   by_hand(2, 0) = INFINITY;
   EXPECT_THAT(Prepare(s, by_hand, 30, PositionsPreset()),
               StatusIs(StatusCode::kInvalidArgument, "prepare: frame 2, joint Hips: inf"));
+}
+
+// Issue 24: under a joint group, joints that no frame holds (dead markers) are left out as if
+// the rig lacked them, named in left_out, with the rig's own indices in joints; a motion with no
+// live joint is refused.
+TEST(GapsTest, DeadJointsAreLeftOut) {
+  Skeleton s = Chain(4);
+  s.joints[0].name = "Hips";
+  for (Joint& j : s.joints) j.parent = -1;  // a marker set
+  PoseMatrix p(3, 12);
+  p << 0, 0, 0, NAN, NAN, NAN, 1, 1, 1, NAN, 0, 0,   //
+      0, 1, 0, NAN, NAN, NAN, 2, NAN, 2, NAN, 0, 0,  //
+      0, 2, 0, NAN, NAN, NAN, 3, 3, 3, NAN, 0, 0;
+  EXPECT_EQ(JointsWithoutValidFrame(p), (std::vector<int>{1, 3}));
+  const PrepareOptions options = PositionsPreset();
+  MOCAPDB_ASSERT_OK_AND_ASSIGN(Prepared got, Prepare(s, p, 30, options));
+  EXPECT_EQ(got.joints, (std::vector<int>{0, 2}));
+  EXPECT_EQ(got.left_out, (std::vector<std::string>{"M1", "M3"}));
+  // The same as the rig of the live joints, with M2's gap filled.
+  Skeleton live;
+  live.joints = {s.joints[0], s.joints[2]};
+  PoseMatrix q(3, 6);
+  q << 0, 0, 0, 1, 1, 1, 0, 1, 0, 2, 2, 2, 0, 2, 0, 3, 3, 3;
+  MOCAPDB_ASSERT_OK_AND_ASSIGN(Prepared want, Prepare(live, q, 30, options));
+  EXPECT_EQ(got.poses.features, want.poses.features);
+  EXPECT_EQ(got.features.features, want.features.features);
+  EXPECT_TRUE(want.left_out.empty());
+  // Nothing usable left.
+  p.setConstant(NAN);
+  EXPECT_THAT(Prepare(s, p, 30, options),
+              StatusIs(StatusCode::kInvalidArgument,
+                       "prepare: no joint has a valid frame (all 4 joints are gaps in every "
+                       "frame)"));
 }
 
 // The real walk with every joint missing for 10 frames: preparation succeeds, the frames outside
