@@ -1,46 +1,29 @@
-// `mocapdb import DB PATH...`: files are read, hashed, parsed, labelled and prepared for the
-// archive's current search configuration (sequences and summary vector) on worker threads, and
-// written to the archive by this thread in input order (SQLite has one writer; each file is one
-// transaction holding the motion AND its prepared row, so a failing file leaves nothing of itself
-// behind and the others go on). Afterwards the coarse index is brought up to date and saved
-// (sql::SearchSession::Open adds the new points to the stored index), and so is a stored window
-// index of partial queries.
+// `mocapdb import DB PATH...`: the files go through sql::ImportFiles (parsed and prepared on
+// worker threads, stored in input order, each file one transaction: a failing file leaves nothing
+// of itself behind and the others go on), with a progress bar and the summary. Afterwards the
+// coarse index is brought up to date and saved (sql::SearchSession::Open adds the new points to
+// the stored index), and so is a stored window index of partial queries.
 #include <algorithm>
 #include <chrono>
-#include <condition_variable>
 #include <filesystem>
 #include <map>
-#include <mutex>
 #include <nlohmann/json.hpp>
-#include <optional>
 #include <thread>
 
 #include "cli/commands.h"
 #include "cli/exit_codes.h"
 #include "cli/output.h"
 #include "cli/progress.h"
-#include "importers/labels.h"
 #include "importers/motion_files.h"
 #include "sql/configuration.h"
+#include "sql/import_batch.h"
 #include "sql/search_session.h"
 #include "storage/archive.h"
-#include "storage/content_hash.h"
 
 namespace mocapdb::cli {
 namespace {
 
 namespace fs = std::filesystem;
-
-// One file after the worker's part: a motion ready to store, or why not.
-struct ParsedFile {
-  Status status;
-  Motion motion;
-  std::string hash;
-  StoredPreparation preparation;  // for the archive's current configuration
-  std::vector<std::string> warnings;
-  std::string format;    // what the content said it is ("bvh", "c3d", ...)
-  std::string skeleton;  // AMC: the ASF file used
-};
 
 Result<Labels> ParseTags(const std::vector<std::string>& tags) {
   Labels out;
@@ -52,109 +35,6 @@ Result<Labels> ParseTags(const std::vector<std::string>& tags) {
     out[tag.substr(0, eq)] = tag.substr(eq + 1);
   }
   return out;
-}
-
-ParsedFile ParseOne(const fs::path& path, const ImportOptions& options, const Labels& tags,
-                    const sql::CurrentConfig& config) {
-  ParsedFile out;
-  Result<std::string> bytes = ReadFileBytes(path);
-  if (!bytes.ok()) {
-    out.status = bytes.status();
-    return out;
-  }
-  out.hash = ContentHash(*bytes);
-  const MotionFormat format = DetectFormat(*bytes, path);
-  out.format = std::string(MotionFormatName(format));
-  if (format == MotionFormat::kAsfAmc) {
-    Result<fs::path> asf = FindAsfForAmc(path, options.parse);
-    if (asf.ok()) out.skeleton = asf->string();
-  }
-  Result<Motion> motion = ParseMotion(*bytes, path, options.parse);
-  if (!motion.ok()) {
-    out.status = motion.status();
-    return out;
-  }
-  out.motion = std::move(motion).value();
-  std::error_code ec;
-  const fs::path absolute = fs::weakly_canonical(path, ec);
-  out.motion.source = ec ? path.string() : absolute.string();
-
-  Labels labels;
-  if (!options.labels_pattern.empty()) {
-    Result<Labels> from_name = LabelsFromPattern(options.labels_pattern, path.stem().string());
-    if (!from_name.ok()) {
-      out.status = from_name.status().WithContext(path.string());
-      return out;
-    }
-    labels = std::move(from_name).value();
-  }
-  if (options.sidecars) {
-    Result<std::optional<SidecarLabels>> sidecar = ReadSidecarLabels(path, labels);
-    if (!sidecar.ok()) {
-      out.status = sidecar.status();
-      return out;
-    }
-    if (sidecar->has_value()) {
-      for (const auto& [key, value] : (*sidecar)->labels) labels[key] = value;
-      for (const std::string& w : (*sidecar)->warnings) out.warnings.push_back(w);
-    }
-  }
-  for (const auto& [key, value] : tags) labels[key] = value;
-  for (const auto& [key, value] : out.motion.labels) labels.emplace(key, value);
-  out.motion.labels = std::move(labels);
-  Result<sql::PreparedForStorage> prepared =
-      sql::PrepareForStorage(out.motion, config.config, config.stored.id);
-  if (!prepared.ok()) {
-    out.status = prepared.status().WithContext(path.string());
-    return out;
-  }
-  out.preparation = std::move(prepared->row);
-  return out;
-}
-
-// Parses files on `jobs` threads, handing them to `consume` in input order. At most `window`
-// parsed files wait in memory, so a large import does not hold the whole archive at once.
-template <typename Consume>
-void ParseInOrder(const std::vector<fs::path>& files, const ImportOptions& options,
-                  const Labels& tags, const sql::CurrentConfig& config, int jobs, Consume consume) {
-  const size_t window = static_cast<size_t>(jobs) * 2;
-  std::vector<std::optional<ParsedFile>> slots(files.size());
-  std::mutex mu;
-  std::condition_variable cv;
-  size_t next = 0;      // next file a worker takes
-  size_t consumed = 0;  // files handed to `consume`
-  auto worker = [&] {
-    for (;;) {
-      size_t i;
-      {
-        std::unique_lock lock(mu);
-        cv.wait(lock, [&] { return next >= files.size() || next < consumed + window; });
-        if (next >= files.size()) return;
-        i = next++;
-      }
-      ParsedFile parsed = ParseOne(files[i], options, tags, config);
-      {
-        std::lock_guard lock(mu);
-        slots[i] = std::move(parsed);
-      }
-      cv.notify_all();
-    }
-  };
-  std::vector<std::thread> threads;
-  for (int t = 0; t < jobs; ++t) threads.emplace_back(worker);
-  for (size_t i = 0; i < files.size(); ++i) {
-    ParsedFile parsed;
-    {
-      std::unique_lock lock(mu);
-      cv.wait(lock, [&] { return slots[i].has_value(); });
-      parsed = std::move(*slots[i]);
-      slots[i].reset();
-      consumed = i + 1;
-    }
-    cv.notify_all();
-    consume(i, parsed);
-  }
-  for (std::thread& t : threads) t.join();
 }
 
 const char* PutKindName(PutKind kind) {
@@ -212,34 +92,35 @@ int RunImport(const ImportOptions& options) {
   nlohmann::json failures = nlohmann::json::array();
   ProgressBar progress("import", static_cast<int64_t>(found->motions.size()),
                        !options.output.quiet);
-  ParseInOrder(found->motions, options, *tags, *config, jobs, [&](size_t i, ParsedFile& parsed) {
-    const std::string path = found->motions[i].string();
-    for (const std::string& w : parsed.warnings) warnings.push_back(path + ": " + w);
-    if (!parsed.format.empty()) formats[parsed.format]++;
-    Status status = parsed.status;
-    if (status.ok()) {
-      Result<PutResult> put = archive->Put(parsed.motion, parsed.hash, parsed.preparation);
-      if (put.ok()) {
-        counts[static_cast<int>(put->kind)]++;
-        nlohmann::json entry = {{"path", path},
-                                {"status", PutKindName(put->kind)},
-                                {"motion_id", put->id},
-                                {"name", parsed.motion.name},
-                                {"frames", parsed.motion.frame_count},
-                                {"format", parsed.format}};
-        if (!parsed.skeleton.empty()) entry["skeleton"] = parsed.skeleton;
-        if (!put->note.empty()) entry["note"] = put->note;
-        files.push_back(std::move(entry));
-      } else {
-        status = put.status().WithContext(path);
-      }
-    }
-    if (!status.ok()) {
-      failures.push_back({{"path", path}, {"error", std::string(status.message())}});
-      files.push_back({{"path", path}, {"status", "failed"}, {"error", status.message()}});
-    }
-    progress.Update(static_cast<int64_t>(i + 1), found->motions[i].filename().string());
-  });
+  sql::ImportBatchOptions batch;
+  batch.parse = options.parse;
+  batch.labels_pattern = options.labels_pattern;
+  batch.sidecars = options.sidecars;
+  batch.tags = *tags;
+  batch.jobs = jobs;
+  sql::ImportFiles(&*archive, *config, found->motions, batch,
+                   [&](size_t i, const sql::ImportedFile& file) {
+                     const std::string path = file.path.string();
+                     for (const std::string& w : file.warnings) warnings.push_back(w);
+                     if (!file.format.empty()) formats[file.format]++;
+                     if (file.status.ok()) {
+                       counts[static_cast<int>(file.kind)]++;
+                       nlohmann::json entry = {{"path", path},
+                                               {"status", PutKindName(file.kind)},
+                                               {"motion_id", file.motion_id},
+                                               {"name", file.name},
+                                               {"frames", file.frames},
+                                               {"format", file.format}};
+                       if (!file.skeleton.empty()) entry["skeleton"] = file.skeleton;
+                       if (!file.note.empty()) entry["note"] = file.note;
+                       files.push_back(std::move(entry));
+                     } else {
+                       const std::string error(file.status.message());
+                       failures.push_back({{"path", path}, {"error", error}});
+                       files.push_back({{"path", path}, {"status", "failed"}, {"error", error}});
+                     }
+                     progress.Update(static_cast<int64_t>(i + 1), file.path.filename().string());
+                   });
   progress.Finish();
 
   // The coarse index: the session adds the new motions' points to the stored index and saves it.

@@ -16,6 +16,7 @@
 #include "engine/scorer.h"
 #include "importers/motion_files.h"
 #include "sql/configuration.h"
+#include "sql/import_batch.h"
 #include "storage/content_hash.h"
 
 namespace mocapdb::cli {
@@ -286,7 +287,10 @@ ApiResponse WebApi::ImportUpload(std::string_view upload, std::string_view body)
                                                       : "updated";
   Status reopened = Reopen();
   if (!reopened.ok()) return ErrorResponse(reopened);
-  return Ok({{"id", put->id}, {"status", kind}, {"note", put->note}});
+  json out = {{"id", put->id}, {"status", kind}, {"note", put->note}};
+  const std::string left_out = sql::LeftOutWarning(prepared->prepared, motion.joint_count());
+  if (!left_out.empty()) out["warnings"] = json::array({entry->motion.name + ": " + left_out});
+  return Ok(std::move(out));
 }
 
 ApiResponse WebApi::Query(std::string_view body) {

@@ -1,8 +1,8 @@
 // End-to-end: every file of ../shared/data/samples imported into one archive with the default
 // configuration. The faulty files fail alone with their messages; the marker captures (C3D, TRC)
-// are stored with their gaps and searched among their own rig (no root trajectory: a marker set
-// has no hip pair); `check` finds the mixed archive healthy; a C3D capture finds its other
-// encodings first.
+// are stored with their gaps (Gait.trc without its dead markers) and searched among their own rig
+// (no root trajectory: a marker set has no hip pair); `check` finds the mixed archive healthy; a
+// C3D capture finds its other encodings first.
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
@@ -35,7 +35,7 @@ TEST(FormatsEndToEndTest, EverySampleFileIntoOneArchive) {
   EXPECT_EQ(summary["files"], 22);
   EXPECT_EQ(summary["formats"],
             nlohmann::json({{"asf/amc", 1}, {"bvh", 1}, {"c3d", 17}, {"trc", 3}}));
-  EXPECT_EQ(summary["inserted"], 19);
+  EXPECT_EQ(summary["inserted"], 20);
   std::set<std::string> failed;
   for (const auto& f : summary["failures"]) {
     failed.insert(std::filesystem::path(f["path"].get<std::string>()).filename().string());
@@ -43,14 +43,22 @@ TEST(FormatsEndToEndTest, EverySampleFileIntoOneArchive) {
     if (error.find("Empty.c3d") != std::string::npos) {
       EXPECT_THAT(error,
                   HasSubstr("byte 0: file of 0 bytes is shorter than the 512-byte C3D header"));
-    } else if (error.find("Truncated.trc") != std::string::npos) {
-      EXPECT_THAT(error, HasSubstr("Truncated.trc:3: expected the header values line"));
     } else {
-      EXPECT_THAT(error, HasSubstr("Gait.trc"));
-      EXPECT_THAT(error, HasSubstr("has no valid frame"));
+      EXPECT_THAT(error, HasSubstr("Truncated.trc:3: expected the header values line"));
     }
   }
-  EXPECT_EQ(failed, std::set<std::string>({"Empty.c3d", "Gait.trc", "Truncated.trc"}));
+  EXPECT_EQ(failed, std::set<std::string>({"Empty.c3d", "Truncated.trc"}));
+  // Issue 24: Gait.trc's 13 dead marker columns (of 105) are left out with a warning; the motion is
+  // stored.
+  bool gait_warned = false;
+  for (const auto& w : summary["warnings"]) {
+    const std::string text = w;
+    if (text.find("Gait.trc") == std::string::npos) continue;
+    gait_warned = true;
+    EXPECT_THAT(text,
+                HasSubstr("left out 13 of 105 joints with no valid frame: marker_35, marker_38"));
+  }
+  EXPECT_TRUE(gait_warned) << summary["warnings"];
   for (const auto& r : summary["results"]) {
     if (r["status"] == "inserted" && r["format"] == "asf/amc") {
       EXPECT_THAT(r["skeleton"].get<std::string>(), HasSubstr("02.asf"));

@@ -1,0 +1,96 @@
+// File: sql/import_batch.h
+//
+// Importing a batch of motion files into an archive: each file is read, hashed, parsed
+// (importers/motion_files.h), labelled (file name pattern, sidecar, tags) and prepared for the
+// archive's current configuration (PrepareForStorage) on worker threads, then stored by one
+// thread in input order (SQLite has one writer), each file in one transaction holding the motion
+// and its prepared row. Shared by `mocapdb import`; `serve`'s upload stores one file the same way.
+//
+// Decisions (issue 24: one bad file must never end a batch):
+// - Whatever a file holds, its outcome is a value: a Status naming the file, never an exception
+//   and never an abort. An exception escaping a parser, the preparation or the store (a defect)
+//   becomes that file's Internal error "<path>: unexpected error: <what>", and the batch goes on.
+// - The workers are oneTBB's parallel_pipeline (parse stage parallel, store stage serial in
+//   order, at most 2 x jobs files in flight), so every worker has finished when ImportFiles
+//   returns, on every path.
+// - A file that fails leaves nothing of itself in the archive (Archive::Put is one transaction).
+//
+// Thread safety: ImportFiles uses `archive` from one pipeline thread at a time; the caller must
+// not use it concurrently. `on_file` runs on that thread, in input order.
+#ifndef MOCAPDB_SQL_IMPORT_BATCH_H_
+#define MOCAPDB_SQL_IMPORT_BATCH_H_
+
+#include <cstdint>
+#include <filesystem>
+#include <functional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "importers/motion.h"
+#include "importers/motion_files.h"
+#include "importers/status.h"
+#include "sql/configuration.h"
+#include "storage/archive.h"
+
+namespace mocapdb::sql {
+
+struct ImportBatchOptions {
+  ParseOptions parse;          // AMC frame rate and skeleton
+  std::string labels_pattern;  // labels from the file stem ('{dataset}_{content}_...'); "" = none
+  bool sidecars = true;        // labels from NAME.json beside the file
+  Labels tags;                 // applied to every file, over the others
+  int jobs = 1;                // parsing threads, >= 1
+  // Test hook (tests/sql/import_batch_test.cc): called on the worker before file i is read; an
+  // exception it throws stands for a defect in that file's parse. Empty in production.
+  std::function<void(size_t)> before_parse;
+};
+
+// What became of one file.
+struct ImportedFile {
+  std::filesystem::path path;
+  Status status;                      // OK, or why nothing of the file was stored (names the file)
+  PutKind kind = PutKind::kInserted;  // when status is OK
+  int64_t motion_id = 0;              // when status is OK
+  std::string name;                   // the motion's name (when parsed)
+  int frames = 0;
+  std::string format;    // what the content is ("bvh", "c3d", ...), empty when unreadable
+  std::string skeleton;  // AMC: the ASF file used
+  std::string note;      // Archive::Put's note (an update, a skip)
+  std::vector<std::string> warnings;  // sidecar warnings, joints left out ("<path>: ...")
+};
+
+// One file's worker part on its bytes: hash, parse, label (sidecar read from beside `path` when
+// options.sidecars) and prepare for `config`. Every failure is a Status in outcome (naming the
+// file); what to store is set when outcome.status is OK. Exceptions of a defect are not caught
+// here (ImportFiles catches them; the fuzz targets want to see them). Thread-safe.
+struct PreparedFile {
+  ImportedFile outcome;
+  Motion motion;
+  std::string hash;
+  StoredPreparation preparation;
+};
+PreparedFile PrepareFileBytes(std::string_view bytes, const std::filesystem::path& path,
+                              const ImportBatchOptions& options, const CurrentConfig& config);
+
+// Stores a prepared file (one transaction: Archive::Put) and fills outcome's kind, motion_id and
+// note, or its status with Put's error naming the file. REQUIRES file->outcome.status.ok().
+void StorePreparedFile(Archive* archive, PreparedFile* file);
+
+// Imports `files` into `archive` prepared for `config`, calling `on_file` with each outcome in
+// input order as soon as it is stored (may be empty). Every file gets an outcome; the returned
+// vector holds them all in input order. Never fails as a whole: per-file errors are in the
+// outcomes. REQUIRES options.jobs >= 1. Cost: parse and prepare on `jobs` threads, one write
+// transaction per file.
+std::vector<ImportedFile> ImportFiles(
+    Archive* archive, const CurrentConfig& config, const std::vector<std::filesystem::path>& files,
+    const ImportBatchOptions& options,
+    const std::function<void(size_t, const ImportedFile&)>& on_file);
+
+// The warning for joints that Prepare left out ("left out 33 of 66 joints with no valid frame:
+// marker_34, marker_35, ..."; at most 8 names listed), or "" when none were.
+std::string LeftOutWarning(const engine::Prepared& prepared, int joint_count);
+
+}  // namespace mocapdb::sql
+
+#endif  // MOCAPDB_SQL_IMPORT_BATCH_H_

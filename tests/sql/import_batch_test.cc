@@ -1,0 +1,202 @@
+// Tests of sql/import_batch.h (issue 24: one bad file must never end a batch): a batch of
+// seeded mutants of the real C3D, TRC and BVH files of ../shared/data with good files between
+// them imports every good file and names every bad one, and no file fails by an exception
+// (that would be a defect the catch-all hid); a worker that throws mid-batch fails its file
+// alone; Gait.trc is stored without its dead markers.
+#include "sql/import_batch.h"
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <set>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "fuzz/mutations.h"
+#include "importers/motion_files.h"
+#include "sql/search_session.h"
+#include "tests/testing/run_command.h"
+#include "tests/testing/status_matchers.h"
+
+namespace mocapdb::sql {
+namespace {
+
+namespace fs = std::filesystem;
+using ::mocapdb::testing::StatusIs;
+using ::mocapdb::testing::TempDir;
+using ::testing::HasSubstr;
+
+const fs::path kData = MOCAPDB_SHARED_DATA;
+
+void Write(const fs::path& path, const std::string& bytes) {
+  std::ofstream out(path, std::ios::binary);
+  out << bytes;
+}
+
+struct Batch {
+  Archive archive;
+  CurrentConfig config;
+};
+
+Batch OpenBatch(const TempDir& dir) {
+  OpenOptions open;
+  open.create_if_missing = true;
+  Result<Archive> archive = Archive::Open(dir / "batch.db", open);
+  EXPECT_TRUE(archive.ok()) << archive.status().message();
+  Result<CurrentConfig> config = EnsureCurrentConfiguration(&*archive, true);
+  EXPECT_TRUE(config.ok()) << config.status().message();
+  return {std::move(archive).value(), std::move(config).value()};
+}
+
+TEST(ImportBatchTest, MutatedFilesBetweenGoodOnes) {
+  const fs::path c3d = kData / "samples/c3d/C3DSamples";
+  const fs::path bandai = kData / "bandai-namco-1/data";
+  if (!fs::exists(c3d) || !fs::exists(bandai)) GTEST_SKIP() << "no data at " << kData;
+  std::vector<fs::path> originals;
+  for (const auto& e : fs::recursive_directory_iterator(c3d)) {
+    if (e.path().extension() == ".c3d" && fs::file_size(e.path()) > 1024) {
+      originals.push_back(e.path());
+    }
+  }
+  std::sort(originals.begin(), originals.end());
+  originals.push_back(kData / "samples/c3d/TRCSamples/MOTEK/T.trc");
+  originals.push_back(bandai / "dataset-1_walk_active_001.bvh");
+  std::vector<fs::path> good_sources;
+  for (const char* name : {"dataset-1_bow_active_001", "dataset-1_run_active_001",
+                           "dataset-1_dash_sad_001", "dataset-1_kick_normal_001"}) {
+    good_sources.push_back(bandai / (std::string(name) + ".bvh"));
+  }
+
+  TempDir dir;
+  std::vector<fs::path> files;
+  std::set<fs::path> good;
+  uint64_t seed = 1;
+  for (const fs::path& original : originals) {
+    const Result<std::string> bytes = ReadFileBytes(original);
+    ASSERT_TRUE(bytes.ok()) << bytes.status().message();
+    for (int k = 0; k < 4; ++k, ++seed) {
+      std::string what;
+      const std::string mutant = fuzz::Mutate(*bytes, seed, &what);
+      const fs::path path = dir.path() / (std::to_string(files.size()) + "_" +
+                                          original.stem().string() + original.extension().string());
+      Write(path, mutant);
+      files.push_back(path);
+      // A good file between every few bad ones.
+      if (seed % 3 == 0) {
+        const fs::path source = good_sources[(seed / 3) % good_sources.size()];
+        const fs::path copy =
+            dir.path() / (std::to_string(files.size()) + "_good_" + source.filename().string());
+        fs::copy_file(source, copy);
+        files.push_back(copy);
+        good.insert(copy);
+      }
+    }
+  }
+  Batch batch = OpenBatch(dir);
+  ImportBatchOptions options;
+  options.jobs = 2;
+  size_t calls = 0;
+  const std::vector<ImportedFile> outcomes = ImportFiles(
+      &batch.archive, batch.config, files, options, [&](size_t i, const ImportedFile& file) {
+        EXPECT_EQ(i, calls++);  // in input order
+        EXPECT_EQ(file.path, files[i]);
+      });
+  ASSERT_EQ(outcomes.size(), files.size());
+  EXPECT_EQ(calls, files.size());
+  int stored = 0;
+  int failed = 0;
+  std::set<int64_t> ids;
+  for (size_t i = 0; i < outcomes.size(); ++i) {
+    const ImportedFile& file = outcomes[i];
+    SCOPED_TRACE(file.path.filename().string());
+    if (good.count(file.path) > 0) {
+      EXPECT_TRUE(file.status.ok()) << file.status.message();
+    }
+    if (file.status.ok()) {
+      ++stored;
+      if (file.kind != PutKind::kSkipped) ids.insert(file.motion_id);
+    } else {
+      ++failed;
+      EXPECT_THAT(std::string(file.status.message()), HasSubstr(file.path.string()));
+      EXPECT_THAT(std::string(file.status.message()), ::testing::Not(HasSubstr("unexpected")));
+    }
+  }
+  // Most mutants break the file; a few (a changed label, a trailing truncation inside padding)
+  // leave a readable one.
+  EXPECT_GT(failed, static_cast<int>(files.size() / 4));
+  EXPECT_GT(stored, static_cast<int>(good.size()));
+  MOCAPDB_ASSERT_OK_AND_ASSIGN(int64_t count, batch.archive.MotionCount());
+  EXPECT_EQ(count, static_cast<int64_t>(ids.size()));
+  // The archive answers queries afterwards.
+  MOCAPDB_ASSERT_OK_AND_ASSIGN(SearchSession session,
+                               SearchSession::Open(std::move(batch.archive), {}));
+  const int64_t walk_copy =
+      outcomes[std::distance(files.begin(), std::find(files.begin(), files.end(), *good.begin()))]
+          .motion_id;
+  QueryOptions query;
+  query.k = 3;
+  MOCAPDB_ASSERT_OK_AND_ASSIGN(SearchResult result, session.QueryStored(walk_copy, -1, -1, query));
+  EXPECT_FALSE(result.hits.empty());
+}
+
+TEST(ImportBatchTest, WorkerThatThrowsFailsItsFileAlone) {
+  const fs::path bandai = kData / "bandai-namco-1/data";
+  if (!fs::exists(bandai)) GTEST_SKIP() << "no data at " << bandai;
+  std::vector<fs::path> files;
+  for (const char* name :
+       {"dataset-1_bow_active_001", "dataset-1_run_active_001", "dataset-1_dash_sad_001",
+        "dataset-1_kick_normal_001", "dataset-1_walk_active_001"}) {
+    files.push_back(bandai / (std::string(name) + ".bvh"));
+  }
+  TempDir dir;
+  Batch batch = OpenBatch(dir);
+  ImportBatchOptions options;
+  options.jobs = 2;
+  options.before_parse = [](size_t i) {
+    if (i == 1) throw std::runtime_error("injected fault");
+    if (i == 3) throw 42;  // not even a std::exception
+  };
+  const std::vector<ImportedFile> outcomes =
+      ImportFiles(&batch.archive, batch.config, files, options, {});
+  ASSERT_EQ(outcomes.size(), 5u);
+  EXPECT_THAT(
+      outcomes[1].status,
+      StatusIs(StatusCode::kInternal, files[1].string() + ": unexpected error: injected fault"));
+  EXPECT_THAT(
+      outcomes[3].status,
+      StatusIs(StatusCode::kInternal, files[3].string() + ": unexpected error: unknown exception"));
+  for (size_t i : {0u, 2u, 4u}) {
+    EXPECT_TRUE(outcomes[i].status.ok()) << outcomes[i].status.message();
+    EXPECT_EQ(outcomes[i].kind, PutKind::kInserted);
+  }
+  MOCAPDB_ASSERT_OK_AND_ASSIGN(int64_t count, batch.archive.MotionCount());
+  EXPECT_EQ(count, 3);
+}
+
+TEST(ImportBatchTest, GaitTrcIsStoredWithoutItsDeadMarkers) {
+  const fs::path gait = kData / "samples/c3d/TRCSamples/Gait.trc";
+  if (!fs::exists(gait)) GTEST_SKIP() << "no data at " << gait;
+  TempDir dir;
+  Batch batch = OpenBatch(dir);
+  ImportBatchOptions options;
+  const std::vector<ImportedFile> outcomes =
+      ImportFiles(&batch.archive, batch.config, {gait}, options, {});
+  ASSERT_EQ(outcomes.size(), 1u);
+  ASSERT_TRUE(outcomes[0].status.ok()) << outcomes[0].status.message();
+  ASSERT_EQ(outcomes[0].warnings.size(), 1u);
+  EXPECT_EQ(outcomes[0].warnings[0],
+            gait.string() +
+                ": left out 13 of 105 joints with no valid frame: marker_35, marker_38, "
+                "marker_39, marker_44, marker_49, marker_54, marker_55, marker_59, ...");
+  MOCAPDB_ASSERT_OK_AND_ASSIGN(SearchSession session,
+                               SearchSession::Open(std::move(batch.archive), {}));
+  MOCAPDB_ASSERT_OK_AND_ASSIGN(auto prepared, session.StoredSequences(outcomes[0].motion_id));
+  EXPECT_EQ(prepared->joints.size(), 92u);
+  EXPECT_EQ(prepared->poses.dims(), 3 * 92);
+}
+
+}  // namespace
+}  // namespace mocapdb::sql
