@@ -2,7 +2,8 @@
 # scripts/fuzz.sh [SECONDS] [TARGET...]: builds the libFuzzer targets of fuzz/ with clang
 # (AddressSanitizer, UndefinedBehaviorSanitizer, leak detection) and runs each for SECONDS
 # (default 60). TARGETs default to all of bvh_reader importers labels motion_filter
-# prepared_codec.
+# prepared_codec bvh_import c3d_import trc_import (the last three: the whole import path,
+# fuzz/import_path.h).
 # Seeds: fuzz/corpus/<target> (small hand-written files) and, made here at run time in the build
 # folder (never in the repository), small inputs derived from ../shared/data: the Bandai Namco
 # hierarchies with their first frames and the CMU sample for bvh_reader, the Bandai sidecar
@@ -20,7 +21,7 @@ SECONDS_PER_TARGET="${1:-60}"
 shift || true
 TARGETS=("$@")
 if [ ${#TARGETS[@]} -eq 0 ]; then
-  TARGETS=(bvh_reader importers labels motion_filter prepared_codec)
+  TARGETS=(bvh_reader importers labels motion_filter prepared_codec bvh_import c3d_import trc_import)
 fi
 BUILD="${MOCAPDB_FUZZ_BUILD:-$ROOT/build-fuzz}"
 DATA="${MOCAPDB_SHARED_DATA:-$ROOT/../shared/data}"
@@ -47,7 +48,7 @@ cmake --build "$BUILD" -j"$JOBS" --target "${build_targets[@]}"
 SEEDS="$BUILD/fuzz-seeds"
 rm -rf "$SEEDS"
 mkdir -p "$SEEDS/bvh_reader" "$SEEDS/importers" "$SEEDS/labels" "$SEEDS/motion_filter" \
-  "$SEEDS/prepared_codec"
+  "$SEEDS/prepared_codec" "$SEEDS/bvh_import" "$SEEDS/c3d_import" "$SEEDS/trc_import"
 if [ -d "$DATA/bandai-namco-1/data" ]; then
   n=0
   for f in "$DATA"/bandai-namco-1/data/*.bvh; do
@@ -81,8 +82,14 @@ if [ -d "$DATA/samples/c3d" ]; then
   done < <(find "$DATA/samples/c3d" -name '*.trc' -size -64k)
   while IFS= read -r f; do
     { printf '\001'; cat "$f"; } >"$SEEDS/importers/c3d_$(basename "$f")"
+    cp "$f" "$SEEDS/c3d_import/$(basename "$f")"
   done < <(find "$DATA/samples/c3d" -name '*.c3d' -size -64k)
+  while IFS= read -r f; do
+    cp "$f" "$SEEDS/trc_import/$(basename "$f")"
+  done < <(find "$DATA/samples/c3d" -name '*.trc')
 fi
+# The whole-path BVH target starts from the shortened Bandai clips of bvh_reader.
+cp "$SEEDS"/bvh_reader/* "$SEEDS/bvh_import/" 2>/dev/null || true
 
 status=0
 summary=""
