@@ -4,8 +4,9 @@
 // 10: validate once, then compute). It selects joints (joint_selection.h), normalises the poses
 // (normalize.h), picks A-LTK keypoints (keypoints.h) and computes local features at them
 // (local_features.h), and returns both the normalised pose sequence of every frame (DTW, AMSS)
-// and the feature sequence at the keypoints (A-LTK). PrepareOptionsKey names a configuration as
-// stable text, so an archive can store which configuration its prepared sequences were made with.
+// and the feature sequence at the keypoints (A-LTK). PrepareOptionsKey (prepare_options_key.h,
+// included here) names a configuration as stable text, so an archive can store which
+// configuration its prepared sequences were made with.
 //
 // Usage:
 //   MOCAPDB_ASSIGN_OR_RETURN(engine::Prepared p, engine::Prepare(motion,
@@ -28,6 +29,7 @@
 #include "engine/keypoints.h"
 #include "engine/local_features.h"
 #include "engine/normalize.h"
+#include "engine/prepare_options_key.h"
 #include "engine/score.h"
 #include "importers/motion.h"
 #include "importers/status.h"
@@ -150,40 +152,6 @@ PrepareOptions PaperPreset();
 // defaults): root-relative positions of all joints, half the frames kept, feature (7), t = 0,
 // no pose row extensions.
 PrepareOptions PositionsPreset();
-
-// Canonical, stable text of `options`, e.g.
-// "version=2;joints=all;names=;root_relative=1;face_forward=0;body_scale=0;resample_hz=0;
-// up_axis=1;delta=1;epsilon=0.1;keep_fraction=0.5;literal_rule2=0;feature=7;width=0;
-// arm_weight=1;center=0;velocity_weight=0;trajectory_weight=0" (one line). Options whose
-// version 3 fields (canonical, gaps, rig_tables) have their defaults are written as version 2,
-// byte for byte as before those fields existed, so stored keys keep their text; otherwise
-// "version=3;...;trajectory_weight=1;canonical=1;gaps=0;rig_tables=" follows, where rig_tables
-// is "rig:canonical+joint+canonical+joint..." per table, tables joined by ',', each part
-// percent-encoded ('%', ',', ';', '=', ':', '+', '|' and control bytes). Likewise options whose
-// version 4 fields (keypoint_spacing, clip_heading, speed_weight, hands_weight,
-// relation_weight) are off (kDeviation, false, 0, 0, 0) are written as version 3 (or 2), byte
-// for byte; otherwise "version=4;...;rig_tables=;keypoint_spacing=2;clip_heading=0;
-// speed_weight=0;hands_weight=0;relation_weight=0" (the default's key is version 4). Likewise
-// options whose version 5 fields are off (rotation_weight 0, rotation_joints and rotation_frame
-// at their defaults) are written as version 4 or older; otherwise ";rotation_weight=60;
-// rotation_joints=all;rotation_names=Hand_L,Hand_R;rotation_frame=1" follows (names escaped as
-// `names`).
-// Equal options give equal text; numbers use the shortest text that reads back exactly; joint
-// names are joined by ',' with '%', ',', ';', '=' and control bytes percent-encoded. Persistent:
-// stored in archives, so fields are only ever added (with a new version).
-std::string PrepareOptionsKey(const PrepareOptions& options);
-
-// The inverse of PrepareOptionsKey: ParsePrepareOptionsKey(PrepareOptionsKey(o)) == o. Every
-// field of the key's version must appear exactly once. Version 1 keys (without arm_weight,
-// center, velocity_weight, trajectory_weight) still parse, with those fields at the values
-// that reproduce version 1's preparation (1, kNone, 0, 0); version 1 and 2 keys give the
-// version 3 fields their defaults (canonical off, kInterpolate, no tables), and keys of versions
-// 1 to 3 give the version 4 fields their off values (kDeviation, no clip heading, weights 0);
-// keys of versions 1 to 4 give rotation_weight 0 and the rotation fields their defaults.
-// InvalidArgument "prepare options key:
-// ..." naming the field for a missing, repeated or unknown field, a bad value or an unsupported
-// version.
-Result<PrepareOptions> ParsePrepareOptionsKey(std::string_view key);
 
 // InvalidArgument for out-of-range options (normalize, keypoints, width, feature kind, a
 // negative or non-finite weight).
