@@ -35,8 +35,8 @@ void AddPrepareFlags(CLI::App* cmd, mocapdb::cli::PrepareFlags* f) {
   cmd->add_option("--resample", f->resample_hz, "Resample to this frame rate (Hz); 0 = keep")
       ->group(group);
   cmd->add_option("--keep-fraction", f->keep_fraction,
-                  "Keep about this fraction of frames as "
-                  "A-LTK keypoints (0, 1]")
+                  "Keep about this fraction of frames as A-LTK keypoints, in [0, 1] (0: use "
+                  "the --delta/--epsilon thresholds)")
       ->group(group);
   cmd->add_option("--delta", f->delta, "Absolute rule-1 keypoint threshold (paper: 1.0)")
       ->group(group);

@@ -116,15 +116,15 @@ Result<engine::PrepareOptions> ToPrepareOptions(const PrepareFlags& flags) {
   if (flags.face_forward) options.normalize.face_forward = true;
   if (flags.body_scale) options.normalize.body_scale = true;
   if (flags.resample_hz >= 0) options.normalize.resample_hz = flags.resample_hz;
-  if (flags.keep_fraction >= 0) {
-    if (flags.keep_fraction == 0 || flags.keep_fraction > 1) {
-      return Status::InvalidArgument("--keep-fraction " + std::to_string(flags.keep_fraction),
-                                     "expected a fraction in (0, 1]");
-    }
+  // Negative: not given. Anything else (NaN too) meets the engine's one rule.
+  const bool keep_fraction_given = !(flags.keep_fraction < 0);
+  if (keep_fraction_given) {
+    Status valid = engine::ValidateKeepFraction(flags.keep_fraction);
+    if (!valid.ok()) return valid.WithContext("--keep-fraction");
     options.keypoints.keep_fraction = flags.keep_fraction;
   }
   if (flags.delta >= 0 || flags.epsilon >= 0) {
-    if (flags.keep_fraction >= 0) {
+    if (keep_fraction_given) {
       return Status::InvalidArgument("--keep-fraction",
                                      "give either a kept fraction or --delta/--epsilon, not both");
     }

@@ -25,7 +25,7 @@ struct PrepareFlags {
   bool face_forward = false;   // rotate each frame to face +Z about the vertical axis
   bool body_scale = false;     // divide by body height
   double resample_hz = -1;     // < 0: keep the preset's; 0: the motion's own rate
-  double keep_fraction = -1;   // < 0: keep the preset's; (0, 1]: keep about this fraction
+  double keep_fraction = -1;   // < 0: keep the preset's; [0, 1]: kept fraction, 0 = thresholds
   double delta = -1;           // >= 0: absolute rule-1 threshold (sets keep_fraction to 0)
   double epsilon = -1;         // >= 0: absolute rule-2 threshold (sets keep_fraction to 0)
   bool literal_rule2 = false;  // the paper's printed rule-2 formula

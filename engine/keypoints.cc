@@ -16,6 +16,14 @@ bool NonNegativeFinite(double v) { return std::isfinite(v) && v >= 0; }
 
 }  // namespace
 
+Status ValidateKeepFraction(double keep_fraction) {
+  if (!(keep_fraction >= 0 && keep_fraction <= 1)) {
+    return Status::InvalidArgument(
+        kPlace, "keep_fraction must be in [0, 1], not " + std::to_string(keep_fraction));
+  }
+  return Status::Ok();
+}
+
 Status ValidateKeypointOptions(const KeypointOptions& options) {
   if (!NonNegativeFinite(options.delta)) {
     return Status::InvalidArgument(kPlace,
@@ -29,11 +37,7 @@ Status ValidateKeypointOptions(const KeypointOptions& options) {
   if (spacing < 0 || spacing > 2) {
     return Status::InvalidArgument(kPlace, "unknown keypoint spacing " + std::to_string(spacing));
   }
-  if (!(options.keep_fraction >= 0 && options.keep_fraction <= 1)) {
-    return Status::InvalidArgument(
-        kPlace, "keep_fraction must be in [0, 1], not " + std::to_string(options.keep_fraction));
-  }
-  return Status::Ok();
+  return ValidateKeepFraction(options.keep_fraction);
 }
 
 std::vector<int> SelectKeypoints(const Eigen::Ref<const PoseMatrix>& poses,
@@ -41,8 +45,9 @@ std::vector<int> SelectKeypoints(const Eigen::Ref<const PoseMatrix>& poses,
   const int n = static_cast<int>(poses.rows());
   std::vector<int> kept;
   if (n == 0) return kept;
-  const double fraction =
-      std::clamp(std::isnan(options.keep_fraction) ? 0.0 : options.keep_fraction, 0.0, 1.0);
+  MOCAPDB_DCHECK(ValidateKeepFraction(options.keep_fraction).ok(),
+                 "SelectKeypoints: keep_fraction outside [0, 1]: validate the options first");
+  const double fraction = options.keep_fraction;
   if (n <= 2 || fraction >= 1) {
     kept.resize(n);
     std::iota(kept.begin(), kept.end(), 0);

@@ -64,13 +64,20 @@ struct KeypointOptions {
   bool operator==(const KeypointOptions&) const = default;
 };
 
+// The one rule for KeypointOptions::keep_fraction, wherever the value comes from (options in
+// code, a stored options key, the CLI's --keep-fraction): in [0, 1], NaN excluded (0 = use the
+// delta and epsilon thresholds; (0, 1] = keep about that fraction of the frames).
+// InvalidArgument "keypoints: keep_fraction must be in [0, 1], not 1.500000" otherwise.
+Status ValidateKeepFraction(double keep_fraction);
+
 // InvalidArgument "keypoints: ..." for delta or epsilon negative or not finite, keep_fraction
-// outside [0, 1], or an unknown spacing.
+// outside [0, 1] (ValidateKeepFraction), or an unknown spacing.
 Status ValidateKeypointOptions(const KeypointOptions& options);
 
 // Frame indices kept, ascending, the first (0) and the last (n - 1) always included.
-// 0 frames -> {}; 1 frame -> {0}; 2 frames -> {0, 1}. REQUIRES valid options (out-of-range
-// keep_fraction is clamped to [0, 1]). Cost: O(n * cols) time, O(n) memory. Thread-safe.
+// 0 frames -> {}; 1 frame -> {0}; 2 frames -> {0, 1}. REQUIRES valid options
+// (ValidateKeypointOptions; a keep_fraction that ValidateKeepFraction rejects is a programmer
+// error: MOCAPDB_DCHECK). Cost: O(n * cols) time, O(n) memory. Thread-safe.
 std::vector<int> SelectKeypoints(const Eigen::Ref<const PoseMatrix>& poses,
                                  const KeypointOptions& options);
 

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 
@@ -48,6 +49,31 @@ TEST(PrepareFlagsTest, ExtensionFlagsOverrideThePreset) {
   // Unset (negative) flags keep the preset's values.
   MOCAPDB_ASSERT_OK_AND_ASSIGN(engine::PrepareOptions d, ToPrepareOptions(PrepareFlags{}));
   EXPECT_EQ(d.arm_weight, engine::PrepareOptions{}.arm_weight);
+}
+
+// Issue 16: --keep-fraction meets the engine's one rule (engine::ValidateKeepFraction): [0, 1],
+// 0 = the thresholds, NaN and values outside refused with the flag named.
+TEST(PrepareFlagsTest, KeepFractionFollowsTheEngineRule) {
+  PrepareFlags f;
+  f.keep_fraction = 1;
+  MOCAPDB_ASSERT_OK_AND_ASSIGN(engine::PrepareOptions o, ToPrepareOptions(f));
+  EXPECT_EQ(o.keypoints.keep_fraction, 1);
+  f.keep_fraction = 0;
+  MOCAPDB_ASSERT_OK_AND_ASSIGN(o, ToPrepareOptions(f));
+  EXPECT_EQ(o.keypoints.keep_fraction, 0);
+  EXPECT_EQ(o.keypoints.delta, engine::KeypointOptions{}.delta);
+  for (double bad : {1.5, static_cast<double>(NAN)}) {
+    f.keep_fraction = bad;
+    EXPECT_THAT(ToPrepareOptions(f),
+                StatusIs(StatusCode::kInvalidArgument,
+                         "--keep-fraction: keypoints: keep_fraction must be in [0, 1], not "))
+        << bad;
+  }
+  f.keep_fraction = 0.5;
+  f.delta = 1;
+  EXPECT_THAT(ToPrepareOptions(f),
+              StatusIs(StatusCode::kInvalidArgument,
+                       "--keep-fraction: give either a kept fraction or --delta/--epsilon"));
 }
 
 TEST(PrepareFlagsTest, BodyFeatureFlags) {

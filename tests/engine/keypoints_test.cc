@@ -156,6 +156,21 @@ TEST(KeypointsTest, FractionGivesTheRequestedCountOnRandomSeries) {
   }
 }
 
+// Issue 16: the one keep_fraction rule, its edges included.
+TEST(KeypointsTest, ValidateKeepFraction) {
+  EXPECT_THAT(ValidateKeepFraction(0), IsOk());
+  EXPECT_THAT(ValidateKeepFraction(1), IsOk());
+  EXPECT_THAT(ValidateKeepFraction(0.5), IsOk());
+  EXPECT_THAT(ValidateKeepFraction(-0.1),
+              StatusIs(StatusCode::kInvalidArgument,
+                       "keypoints: keep_fraction must be in [0, 1], not -0.100000"));
+  EXPECT_THAT(ValidateKeepFraction(1.5),
+              StatusIs(StatusCode::kInvalidArgument,
+                       "keypoints: keep_fraction must be in [0, 1], not 1.500000"));
+  EXPECT_THAT(ValidateKeepFraction(NAN),
+              StatusIs(StatusCode::kInvalidArgument, "keypoints: keep_fraction must be in [0, 1]"));
+}
+
 TEST(KeypointsTest, ValidateOptions) {
   EXPECT_THAT(ValidateKeypointOptions(KeypointOptions{}), IsOk());
   EXPECT_THAT(ValidateKeypointOptions(Thresholds(-1, 0.1)),
