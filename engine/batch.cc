@@ -1,9 +1,7 @@
-// Batch scoring on oneTBB: see batch.h.
+// Batch scoring on oneTBB (engine/parallel.h): see batch.h.
 #include "engine/batch.h"
 
-#include <tbb/blocked_range.h>
-#include <tbb/parallel_for.h>
-#include <tbb/task_arena.h>
+#include "engine/parallel.h"
 
 namespace mocapdb::engine {
 
@@ -14,17 +12,7 @@ std::vector<MatchScore> ScoreBatch(Measure measure, const FeatureSequence& query
   auto score_one = [&](size_t i) {
     if (candidates[i] != nullptr) out[i] = ScoreSequences(measure, query, *candidates[i], options);
   };
-  if (threads == 1 || candidates.size() < 2) {
-    for (size_t i = 0; i < candidates.size(); ++i) score_one(i);
-    return out;
-  }
-  tbb::task_arena arena(threads <= 0 ? tbb::task_arena::automatic : threads);
-  arena.execute([&] {
-    tbb::parallel_for(tbb::blocked_range<size_t>(0, candidates.size(), 1),
-                      [&](const tbb::blocked_range<size_t>& r) {
-                        for (size_t i = r.begin(); i != r.end(); ++i) score_one(i);
-                      });
-  });
+  ParallelFor(candidates.size(), threads, score_one);
   return out;
 }
 

@@ -2,10 +2,6 @@
 // construction and why results do not depend on the thread count.
 #include "engine/evaluation.h"
 
-#include <tbb/blocked_range.h>
-#include <tbb/parallel_for.h>
-#include <tbb/task_arena.h>
-
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -16,26 +12,14 @@
 #include <string>
 #include <utility>
 
+#include "engine/parallel.h"
+
 namespace mocapdb::engine {
 namespace {
 
 constexpr char kLooPlace[] = "leave-one-out";
 constexpr char kCompositePlace[] = "composites";
 constexpr int kPartsPerComposite = 3;
-
-// Runs body(i) for i in [0, n) on at most `threads` threads (0 = all cores, 1 = this thread).
-void ParallelFor(int n, int threads, const std::function<void(int)>& body) {
-  if (threads == 1 || n < 2) {
-    for (int i = 0; i < n; ++i) body(i);
-    return;
-  }
-  tbb::task_arena arena(threads <= 0 ? tbb::task_arena::automatic : threads);
-  arena.execute([&] {
-    tbb::parallel_for(tbb::blocked_range<int>(0, n, 1), [&](const tbb::blocked_range<int>& r) {
-      for (int i = r.begin(); i != r.end(); ++i) body(i);
-    });
-  });
-}
 
 // A uniform draw from [0, n) by rejection: the same on every platform, unlike the library's
 // distributions. REQUIRES n > 0.
@@ -140,7 +124,8 @@ Result<ExperimentResult> LeaveOneOut(Measure measure, const std::vector<Labelled
   const int queries = static_cast<int>(out.query_indices.size());
   std::vector<int> best(queries, -1);
   std::vector<double> micros(queries, 0.0);
-  ParallelFor(queries, options.threads, [&](int q) {
+  ParallelFor(static_cast<size_t>(queries), options.threads, [&](size_t qi) {
+    const int q = static_cast<int>(qi);
     const int i = out.query_indices[q];
     const FeatureSequence& query = SequenceFor(motions[i].prepared, measure);
     double best_score = 0;
@@ -270,7 +255,8 @@ Result<ExperimentResult> CompositeExperiment(Measure measure,
   std::vector<int> best_frame(queries, 0);  // middle frame of the best segment
   std::vector<double> micros(queries, 0.0);
   std::vector<Status> errors(queries);
-  ParallelFor(queries, options.threads, [&](int q) {
+  ParallelFor(static_cast<size_t>(queries), options.threads, [&](size_t qi) {
+    const int q = static_cast<int>(qi);
     const FeatureSequence& query = SequenceFor(motions[out.query_indices[q]].prepared, measure);
     double best_score = 0;
     double us = 0;

@@ -2,11 +2,10 @@
 # search: configuration, stored sequences, coarse index, query pipeline) and the SQL surface
 # over it (functions and the `similar` table). Every .cc here; sql/extension/ builds the
 # loadable SQLite extension libmocapdb_sqlite.so from the same library.
-find_package(TBB REQUIRED CONFIG)
 file(GLOB MOCAPDB_SQL_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cc)
 add_library(mocapdb_sql ${MOCAPDB_SQL_SOURCES})
 target_link_libraries(mocapdb_sql PUBLIC mocapdb_storage mocapdb_engine mocapdb_importers
-                      PRIVATE TBB::tbb SQLite::SQLite3 nlohmann_json::nlohmann_json)
+                      PRIVATE SQLite::SQLite3 nlohmann_json::nlohmann_json)
 
 # A MODULE (dlopen-only) library: SQLite loads it by path; the static libraries above are built
 # position-independent for it (top-level CMakeLists.txt).

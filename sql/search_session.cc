@@ -1,10 +1,6 @@
 // The search pipeline over an archive: see search_session.h.
 #include "sql/search_session.h"
 
-#include <tbb/blocked_range.h>
-#include <tbb/parallel_for.h>
-#include <tbb/task_arena.h>
-
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -13,6 +9,7 @@
 #include <utility>
 
 #include "engine/batch.h"
+#include "engine/parallel.h"
 #include "engine/prepared_codec.h"
 #include "engine/summary.h"
 
@@ -28,22 +25,6 @@ double MsSince(Clock::time_point start) {
 // Values per pose dimension in a summary vector.
 int SummaryBlocks(const engine::SummaryOptions& summary) {
   return engine::SummaryLength(summary, 1);
-}
-
-// Runs body(i) for i in [0, n) on `threads` threads (0 = all cores).
-template <typename Body>
-void ParallelFor(size_t n, int threads, const Body& body) {
-  if (n == 0) return;
-  if (threads == 1 || n == 1) {
-    for (size_t i = 0; i < n; ++i) body(i);
-    return;
-  }
-  tbb::task_arena arena(threads > 0 ? threads : tbb::task_arena::automatic);
-  arena.execute([&] {
-    tbb::parallel_for(tbb::blocked_range<size_t>(0, n), [&](const tbb::blocked_range<size_t>& r) {
-      for (size_t i = r.begin(); i != r.end(); ++i) body(i);
-    });
-  });
 }
 
 }  // namespace
@@ -216,8 +197,8 @@ Result<SearchSession::DecodedRows> SearchSession::DecodeStored(
   MOCAPDB_ASSIGN_OR_RETURN(std::vector<StoredPreparation> rows,
                            archive_.LoadPreparations(current_.stored.id, &ids, true));
   std::vector<Result<engine::Prepared>> decoded(rows.size(), Status::Internal("decode"));
-  ParallelFor(rows.size(), 0,
-              [&](size_t i) { decoded[i] = engine::DecodePrepared(rows[i].sequences); });
+  engine::ParallelFor(rows.size(), 0,
+                      [&](size_t i) { decoded[i] = engine::DecodePrepared(rows[i].sequences); });
   std::vector<std::pair<int64_t, engine::Prepared>> out;
   out.reserve(rows.size());
   for (size_t i = 0; i < rows.size(); ++i) {
@@ -518,7 +499,7 @@ Result<std::vector<int64_t>> SearchSession::AmssCandidates(
   const auto add_sketches = [&](const std::vector<int64_t>& ids,
                                 const std::vector<const engine::FeatureSequence*>& poses) {
     std::vector<std::shared_ptr<const engine::AmssSketchMatrix>> made(ids.size());
-    ParallelFor(ids.size(), threads, [&](size_t i) {
+    engine::ParallelFor(ids.size(), threads, [&](size_t i) {
       made[i] = std::make_shared<const engine::AmssSketchMatrix>(
           engine::AmssSketch(*poses[i], axes->second));
     });
@@ -566,7 +547,7 @@ Result<std::vector<int64_t>> SearchSession::AmssCandidates(
   }
   std::vector<double> estimate(ids.size());
   const engine::AmssBandOptions band;
-  ParallelFor(ids.size(), threads, [&](size_t i) {
+  engine::ParallelFor(ids.size(), threads, [&](size_t i) {
     estimate[i] = partial != nullptr ? engine::AmssSubsequenceEstimate(q, *sketches[i], *partial)
                                      : engine::AmssBandEstimate(q, *sketches[i], band);
   });
@@ -821,7 +802,7 @@ Result<SearchResult> SearchSession::Run(const engine::Prepared& query, const Que
     scores.resize(candidates.size());
     const int query_frames = q.source_frames > 0 ? q.source_frames : q.frames.back() + 1;
     std::vector<Status> errors(candidates.size());
-    ParallelFor(candidates.size(), options.threads, [&](size_t i) {
+    engine::ParallelFor(candidates.size(), options.threads, [&](size_t i) {
       const engine::FeatureSequence& m = engine::SequenceFor(*sequences[i], options.measure);
       const int frames = m.source_frames > 0 ? m.source_frames : m.frames.back() + 1;
       if (frames < query_frames || m.empty()) {
@@ -896,7 +877,7 @@ Result<ReindexReport> SearchSession::Reindex(const ReindexOptions& options) {
     std::vector<Result<Motion>> motions;
     for (size_t i = begin; i < end; ++i) motions.push_back(archive_.Load(missing[i]));
     std::vector<Result<PreparedForStorage>> prepared(motions.size(), Status::Internal("reindex"));
-    ParallelFor(motions.size(), options.threads, [&](size_t i) {
+    engine::ParallelFor(motions.size(), options.threads, [&](size_t i) {
       if (!motions[i].ok()) {
         prepared[i] = motions[i].status();
         return;
