@@ -13,11 +13,6 @@
 namespace mocapdb::cli {
 namespace {
 
-int Fail(const Status& status) {
-  PrintError(std::string(status.message()));
-  return ExitCodeFor(status);
-}
-
 std::string MotionsTable(const std::vector<MotionInfo>& motions) {
   Table table({"id", "name", "format", "frames", "fps", "duration_s", "joints", "labels"},
               {0, 3, 4, 5, 6});

@@ -25,11 +25,6 @@
 namespace mocapdb::cli {
 namespace {
 
-int Fail(const Status& status) {
-  PrintError(std::string(status.message()));
-  return ExitCodeFor(status);
-}
-
 // Values stored as float32 and re-derived from float32 positions: equal up to rounding.
 bool Close(float a, float b) {
   return std::fabs(a - b) <= 1e-4f * (1.0f + std::max(std::fabs(a), std::fabs(b)));

@@ -205,6 +205,12 @@ int RunRender(const RenderOptions& options);
 // Prints "mocapdb: <message>" to standard error.
 void PrintError(const std::string& message);
 
+// How a command ends on an error: prints the status's message as PrintError does and returns
+// its exit status from the one table (exit_codes.h: ExitCodeFor), e.g.
+// `if (!archive.ok()) return Fail(archive.status());`. REQUIRES !status.ok() (an OK status
+// would print "mocapdb: " and return kExitOk). Thread-safe as fprintf is.
+int Fail(const Status& status);
+
 }  // namespace mocapdb::cli
 
 #endif  // MOCAPDB_CLI_COMMANDS_H_

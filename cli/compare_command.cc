@@ -14,11 +14,6 @@
 namespace mocapdb::cli {
 namespace {
 
-int Fail(const Status& status) {
-  PrintError(std::string(status.message()));
-  return ExitCodeFor(status);
-}
-
 nlohmann::json ClipJson(const Clip& clip, const engine::Prepared& prepared) {
   return {{"name", clip.motion.name},          {"source", clip.motion.source},
           {"frames", clip.motion.frame_count}, {"first_frame", clip.first_frame},

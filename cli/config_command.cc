@@ -15,11 +15,6 @@
 namespace mocapdb::cli {
 namespace {
 
-int Fail(const Status& status) {
-  PrintError(std::string(status.message()));
-  return ExitCodeFor(status);
-}
-
 Result<sql::SearchConfig> ConfigFromFlags(const ConfigOptions& options) {
   sql::SearchConfig config = sql::DefaultSearchConfig();
   if (options.reset) return config;

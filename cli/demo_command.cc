@@ -17,25 +17,20 @@ int RunDemoData(const DemoDataOptions& options) {
   if (options.takes < 1 || options.takes > 100) {
     Status s =
         Status::InvalidArgument("--takes " + std::to_string(options.takes), "expected 1 to 100");
-    PrintError(std::string(s.message()));
-    return ExitCodeFor(s);
+    return Fail(s);
   }
   std::error_code ec;
   fs::create_directories(options.folder, ec);
   if (ec) {
     Status s = Status::IOError(options.folder, ec.message());
-    PrintError(std::string(s.message()));
-    return ExitCodeFor(s);
+    return Fail(s);
   }
   nlohmann::json files = nlohmann::json::array();
   int total_frames = 0;
   for (const DemoMotion& d : MakeDemoMotions(options.seed, options.takes)) {
     const fs::path path = fs::path(options.folder) / (d.motion.name + ".bvh");
     Status written = WriteOutput(WriteBvh(d.motion, 0, d.motion.frame_count - 1), path.string());
-    if (!written.ok()) {
-      PrintError(std::string(written.message()));
-      return ExitCodeFor(written);
-    }
+    if (!written.ok()) return Fail(written);
     total_frames += d.motion.frame_count;
     files.push_back({{"path", path.string()},
                      {"content", d.content},
@@ -51,10 +46,7 @@ int RunDemoData(const DemoDataOptions& options) {
                           std::to_string(total_frames) + " frames) to " + options.folder + "\n",
                       options.output.out);
   }
-  if (!out.ok()) {
-    PrintError(std::string(out.message()));
-    return ExitCodeFor(out);
-  }
+  if (!out.ok()) return Fail(out);
   return kExitOk;
 }
 

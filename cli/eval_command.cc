@@ -21,11 +21,6 @@ namespace {
 // The measure a query uses when none is named (A-LTK: the paper's, and the cheapest).
 constexpr engine::Measure kDefaultMeasure = engine::Measure::kAltk;
 
-int Fail(const Status& status) {
-  PrintError(std::string(status.message()));
-  return ExitCodeFor(status);
-}
-
 Result<std::vector<engine::Measure>> ParseMeasures(const std::string& text) {
   std::vector<engine::Measure> out;
   std::stringstream in(text);

@@ -1,5 +1,9 @@
-// Status code -> exit status: see exit_codes.h.
+// Status code -> exit status (exit_codes.h), and Fail (commands.h), which prints and maps.
 #include "cli/exit_codes.h"
+
+#include <string>
+
+#include "cli/commands.h"
 
 namespace mocapdb::cli {
 
@@ -23,6 +27,11 @@ int ExitCodeFor(const Status& status) {
       return kExitInternal;
   }
   return kExitInternal;
+}
+
+int Fail(const Status& status) {
+  PrintError(std::string(status.message()));
+  return ExitCodeFor(status);
 }
 
 }  // namespace mocapdb::cli

@@ -16,15 +16,6 @@
 #include "sql/search_session.h"
 
 namespace mocapdb::cli {
-namespace {
-
-int Fail(const Status& status) {
-  PrintError(std::string(status.message()));
-  return ExitCodeFor(status);
-}
-
-}  // namespace
-
 int RunQuery(const QueryOptions& options) {
   if (options.k < 1) {
     return Fail(Status::InvalidArgument("-k " + std::to_string(options.k), "must be at least 1"));

@@ -11,15 +11,6 @@
 #include "sql/search_session.h"
 
 namespace mocapdb::cli {
-namespace {
-
-int Fail(const Status& status) {
-  PrintError(std::string(status.message()));
-  return ExitCodeFor(status);
-}
-
-}  // namespace
-
 int RunReindex(const ReindexOptions& options) {
   Result<Archive> archive = OpenArchiveForCommand(options.archive, /*writable=*/true);
   if (!archive.ok()) return Fail(archive.status());

@@ -32,10 +32,7 @@ int RunServe(const ServeOptions& options) {
   api_options.writable = options.write;
   api_options.max_upload_bytes = static_cast<size_t>(std::llround(options.max_upload_mb * 1048576));
   Result<std::unique_ptr<WebApi>> api = WebApi::Open(options.archive, api_options);
-  if (!api.ok()) {
-    PrintError(std::string(api.status().message()));
-    return ExitCodeFor(api.status());
-  }
+  if (!api.ok()) return Fail(api.status());
   WebServerOptions server_options;
   server_options.host = options.host;
   server_options.port = options.port;
@@ -46,10 +43,7 @@ int RunServe(const ServeOptions& options) {
         "API only; pass --web DIR");
   }
   Result<std::unique_ptr<WebServer>> server = WebServer::Start(api->get(), server_options);
-  if (!server.ok()) {
-    PrintError(std::string(server.status().message()));
-    return ExitCodeFor(server.status());
-  }
+  if (!server.ok()) return Fail(server.status());
   std::fprintf(stderr, "mocapdb: serving %s on %s%s\n", options.archive.c_str(),
                (*server)->url().c_str(), options.write ? " (writable)" : " (read-only)");
   std::fflush(stderr);

@@ -21,11 +21,6 @@
 namespace mocapdb::cli {
 namespace {
 
-int Fail(const Status& status) {
-  PrintError(std::string(status.message()));
-  return ExitCodeFor(status);
-}
-
 struct Value {
   int type = SQLITE_NULL;
   int64_t integer = 0;
