@@ -22,7 +22,7 @@ int RunQuery(const QueryOptions& options) {
   }
   if (options.candidates < 0) {
     return Fail(Status::InvalidArgument("--candidates " + std::to_string(options.candidates),
-                                        "must be at least 1"));
+                                        "must be 0 (the default count) or more"));
   }
   if (options.clip.empty() == (options.id == 0)) {
     return Fail(Status::InvalidArgument("query", "give either a CLIP file or --id ID"));

@@ -123,6 +123,13 @@ TEST_F(QueryDemoTest, ErrorsHaveClearMessagesAndExitStatuses) {
   auto r = RunCommand(kMocapdb + " query " + Q(db_) + " --id 1 -k 0");
   EXPECT_EQ(r.exit_code, kExitInvalidArgument);
   EXPECT_NE(r.err.find("-k 0: must be at least 1"), std::string::npos) << r.err;
+  // Issue 16: the message says the rule (0 is the default count, so it is accepted).
+  r = RunCommand(kMocapdb + " query " + Q(db_) + " --id 1 --candidates -1");
+  EXPECT_EQ(r.exit_code, kExitInvalidArgument);
+  EXPECT_NE(r.err.find("--candidates -1: must be 0 (the default count) or more"), std::string::npos)
+      << r.err;
+  r = RunCommand(kMocapdb + " query " + Q(db_) + " --id 1 --candidates 0 -k 1");
+  EXPECT_EQ(r.exit_code, 0) << r.err;
   r = RunCommand(kMocapdb + " query " + Q(db_) + " --id 999");
   EXPECT_EQ(r.exit_code, kExitNotFound);
   EXPECT_NE(r.err.find("no motion 999"), std::string::npos) << r.err;
