@@ -32,7 +32,8 @@ nlohmann::json QueryResultJson(const sql::SearchSession& session, const sql::Que
   }
   return {
       {"query", std::move(query_json)},
-      {"configuration", {{"id", session.configuration().id}, {"key", session.configuration().key}}},
+      {"configuration",
+       {{"id", session.stored_configuration().id}, {"key", session.stored_configuration().key}}},
       {"measure", std::string(engine::MeasureName(q.measure))},
       {"k", q.k},
       {"where", q.where},

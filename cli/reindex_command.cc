@@ -28,18 +28,18 @@ int RunReindex(const ReindexOptions& options) {
   }
   Status written;
   if (options.output.json) {
-    nlohmann::json out = {
-        {"archive", options.archive},
-        {"configuration",
-         {{"id", session->configuration().id}, {"key", session->configuration().key}}},
-        {"motions", report->motions},
-        {"up_to_date", report->up_to_date},
-        {"prepared", report->prepared},
-        {"failed", report->failures.size()},
-        {"failures", report->failures},
-        {"index_points", report->index_points},
-        {"window_points", report->window_points},
-        {"seconds", report->seconds}};
+    nlohmann::json out = {{"archive", options.archive},
+                          {"configuration",
+                           {{"id", session->stored_configuration().id},
+                            {"key", session->stored_configuration().key}}},
+                          {"motions", report->motions},
+                          {"up_to_date", report->up_to_date},
+                          {"prepared", report->prepared},
+                          {"failed", report->failures.size()},
+                          {"failures", report->failures},
+                          {"index_points", report->index_points},
+                          {"window_points", report->window_points},
+                          {"seconds", report->seconds}};
     written = WriteJson(out, options.output.out);
   } else {
     char line[256];

@@ -181,13 +181,14 @@ ApiResponse WebApi::Archive() {
   if (!values.ok()) return ErrorResponse(values.status());
   json labels = json::object();
   for (const auto& [key, list] : *values) labels[key] = list;
-  return Ok({{"path", path_},
-             {"motions", *count},
-             {"read_only", !options_.writable},
-             {"ready", session_.missing() == 0},
-             {"configuration",
-              {{"id", session_.configuration().id}, {"key", session_.configuration().key}}},
-             {"labels", std::move(labels)}});
+  return Ok(
+      {{"path", path_},
+       {"motions", *count},
+       {"read_only", !options_.writable},
+       {"ready", session_.missing() == 0},
+       {"configuration",
+        {{"id", session_.stored_configuration().id}, {"key", session_.stored_configuration().key}}},
+       {"labels", std::move(labels)}});
 }
 
 ApiResponse WebApi::Motions(std::string_view where, int64_t limit, int64_t offset) {
@@ -277,7 +278,7 @@ ApiResponse WebApi::ImportUpload(std::string_view upload, std::string_view body)
     }
   }
   Result<sql::PreparedForStorage> prepared =
-      sql::PrepareForStorage(motion, session_.config(), session_.configuration().id);
+      sql::PrepareForStorage(motion, session_.search_config(), session_.stored_configuration().id);
   if (!prepared.ok()) return ErrorResponse(prepared.status());
   Result<PutResult> put = session_.archive().Put(motion, entry->content_hash, prepared->row);
   if (!put.ok()) return ErrorResponse(put.status());

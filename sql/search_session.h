@@ -314,8 +314,14 @@ class SearchSession {
   // Motions without the current configuration's row (0 = ready to query).
   int64_t missing() const { return missing_; }
   int64_t motion_count() const { return motion_count_; }
-  const Configuration& configuration() const { return current_.stored; }
-  const SearchConfig& config() const { return current_.config; }
+  // The current configuration as the archive stores it: its row (id, key text, created_at).
+  const Configuration& stored_configuration() const { return current_.stored; }
+  // What the current configuration asks for: the preparation and summary options that rows of
+  // stored_configuration().id were made with and a query is prepared with.
+  const SearchConfig& search_config() const { return current_.config; }
+  // Deprecated: stored_configuration(). Kept only while cli/import_command.cc (being changed
+  // for issue 24) still calls it; remove once that file moves to the new name.
+  const Configuration& configuration() const { return stored_configuration(); }
   // Coordinates per pose of the stored sequences (3 x joints); 0 when nothing is stored.
   int pose_dims() const { return pose_dims_; }
   const engine::CoarseIndex& index() const { return *index_; }

@@ -171,7 +171,7 @@ TEST_F(QuerySessionTest, StaleConfigurationIsRefusedUntilReindexed) {
   int64_t first_config = 0;
   {
     MOCAPDB_ASSERT_OK_AND_ASSIGN(sql::SearchSession session, Open());
-    first_config = session.configuration().id;
+    first_config = session.stored_configuration().id;
     sql::SearchConfig other = sql::DefaultSearchConfig();
     other.prepare.keypoints.keep_fraction = 0.25;
     MOCAPDB_ASSERT_OK_AND_ASSIGN(sql::CurrentConfig set,
@@ -185,7 +185,7 @@ TEST_F(QuerySessionTest, StaleConfigurationIsRefusedUntilReindexed) {
       session.QueryStored(query, -1, -1, {}).status(),
       StatusIs(StatusCode::kNotSupported,
                "80 of 80 motions have no prepared sequences for the current configuration " +
-                   std::to_string(session.configuration().id) + ": run `mocapdb reindex " +
+                   std::to_string(session.stored_configuration().id) + ": run `mocapdb reindex " +
                    path_.string() + "`"));
   int64_t calls = 0;
   sql::ReindexOptions reindex;
@@ -225,7 +225,7 @@ TEST_F(QuerySessionTest, IndexPersistsAcrossReopenAndFollowsAddAndRemove) {
     EXPECT_EQ(session.index_source(), sql::IndexSource::kLoaded);
     EXPECT_EQ(session.index().size(), 80);
     MOCAPDB_ASSERT_OK_AND_ASSIGN(auto stored,
-                                 session.archive().LoadIndex(session.configuration().id));
+                                 session.archive().LoadIndex(session.stored_configuration().id));
     EXPECT_EQ(stored.fingerprint, session.index().Fingerprint());
     EXPECT_EQ(stored.points, 80);
   }
@@ -253,7 +253,7 @@ TEST_F(QuerySessionTest, IndexPersistsAcrossReopenAndFollowsAddAndRemove) {
     m.source = "/elsewhere/added.bvh";
     MOCAPDB_ASSERT_OK_AND_ASSIGN(
         sql::PreparedForStorage p,
-        sql::PrepareForStorage(m, session.config(), session.configuration().id));
+        sql::PrepareForStorage(m, session.search_config(), session.stored_configuration().id));
     ASSERT_THAT(session.archive().Put(m, "added-hash", p.row).status(), IsOk());
   }
   MOCAPDB_ASSERT_OK_AND_ASSIGN(sql::SearchSession session, Open());
@@ -270,7 +270,8 @@ TEST_F(QuerySessionTest, CorruptIndexBlobIsRebuiltNotLoaded) {
   StoredIndex stored;
   {
     MOCAPDB_ASSERT_OK_AND_ASSIGN(sql::SearchSession session, Open());
-    MOCAPDB_ASSERT_OK_AND_ASSIGN(stored, session.archive().LoadIndex(session.configuration().id));
+    MOCAPDB_ASSERT_OK_AND_ASSIGN(stored,
+                                 session.archive().LoadIndex(session.stored_configuration().id));
     // Same fingerprint (so it looks current), damaged bytes in the middle of the blob.
     stored.data[stored.data.size() / 2] ^= 0x5a;
     ASSERT_THAT(session.archive().SaveIndex(stored), IsOk());
@@ -393,7 +394,7 @@ TEST_F(QuerySessionTest, WindowIndexPersistsFollowsChangesAndAnswersAsTheScan) {
   }
   const int64_t config = [&] {
     auto session = Open(false);
-    return session->configuration().id;
+    return session->stored_configuration().id;
   }();
   {
     MOCAPDB_ASSERT_OK_AND_ASSIGN(Archive archive, Archive::Open(path_, {}));
@@ -428,7 +429,7 @@ TEST_F(QuerySessionTest, WindowIndexPersistsFollowsChangesAndAnswersAsTheScan) {
     m.source = "/elsewhere/copy.bvh";
     MOCAPDB_ASSERT_OK_AND_ASSIGN(
         sql::PreparedForStorage p,
-        sql::PrepareForStorage(m, session.config(), session.configuration().id));
+        sql::PrepareForStorage(m, session.search_config(), session.stored_configuration().id));
     ASSERT_THAT(session.archive().Put(m, "copy-hash", p.row).status(), IsOk());
   }
   int64_t copy = 0;
