@@ -9,6 +9,7 @@
 
 #include "cli/exit_codes.h"
 #include "tests/testing/run_command.h"
+#include "tests/testing/shared_data.h"
 
 namespace mocapdb::cli {
 namespace {
@@ -194,7 +195,7 @@ TEST_F(DemoArchiveTest, InfoShowsSkeleton) {
 
 // The real data: all 174 BVH files of Bandai Namco dataset 1.
 TEST(BandaiArchiveTest, ImportsAllWithLabelCounts) {
-  if (!fs::exists(kBandai)) GTEST_SKIP() << "reference data not found at " << kBandai;
+  MOCAPDB_REQUIRE_SHARED_DATA(kBandai);
   TempDir dir;
   const std::string db = dir / "bandai.db";
   auto imp = RunCommand(kMocapdb + " import " + Q(db) + " " + Q(kBandai) + " --labels " + kPattern +

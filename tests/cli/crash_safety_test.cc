@@ -29,6 +29,7 @@
 
 #include "storage/content_hash.h"
 #include "tests/testing/run_command.h"
+#include "tests/testing/shared_data.h"
 
 namespace mocapdb::cli {
 namespace {
@@ -128,7 +129,7 @@ nlohmann::json CheckHealthy(const std::string& db, const std::vector<std::string
 class CrashSafetyTest : public ::testing::Test {
  protected:
   void SetUp() override {
-    if (!fs::is_directory(kBandai)) GTEST_SKIP() << "no Bandai Namco data at " << kBandai;
+    MOCAPDB_REQUIRE_SHARED_DATA(kBandai);
     for (const auto& entry : fs::directory_iterator(kBandai)) {
       if (entry.path().extension() == ".bvh") files_.push_back(entry.path());
     }

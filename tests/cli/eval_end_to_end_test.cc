@@ -12,6 +12,7 @@
 
 #include "cli/exit_codes.h"
 #include "tests/testing/run_command.h"
+#include "tests/testing/shared_data.h"
 
 namespace mocapdb::cli {
 namespace {
@@ -51,9 +52,7 @@ class BandaiEvalTest : public ::testing::Test {
     delete dir_;
     dir_ = nullptr;
   }
-  void SetUp() override {
-    if (!fs::exists(kBandai)) GTEST_SKIP() << "no Bandai Namco data at " << kBandai;
-  }
+  void SetUp() override { MOCAPDB_REQUIRE_SHARED_DATA(kBandai); }
 
   static nlohmann::json Eval(const std::string& args) {
     auto r = RunCommand(kMocapdb + " eval " + Q(db_) + " --json -q " + args);

@@ -12,6 +12,7 @@
 #include <string>
 
 #include "tests/testing/run_command.h"
+#include "tests/testing/shared_data.h"
 
 namespace mocapdb::cli {
 namespace {
@@ -26,7 +27,7 @@ const std::string kSamples = std::string(MOCAPDB_SHARED_DATA) + "/samples";
 std::string Q(const std::string& s) { return mocapdb::testing::ShellQuote(s); }
 
 TEST(FormatsEndToEndTest, EverySampleFileIntoOneArchive) {
-  if (!std::filesystem::exists(kSamples)) GTEST_SKIP() << "no samples at " << kSamples;
+  MOCAPDB_REQUIRE_SHARED_DATA(kSamples);
   TempDir dir;
   const std::string db = dir / "samples.db";
   auto imp = RunCommand(kMocapdb + " import " + Q(db) + " " + Q(kSamples) + " -q --json");
@@ -78,7 +79,7 @@ TEST(FormatsEndToEndTest, EverySampleFileIntoOneArchive) {
 // Export keeps to what is true: an AMC or a marker capture is not written as BVH (their channels
 // are ASF dofs or absent); CSV of positions works for both.
 TEST(FormatsEndToEndTest, ExportOfOtherFormats) {
-  if (!std::filesystem::exists(kSamples)) GTEST_SKIP() << "no samples at " << kSamples;
+  MOCAPDB_REQUIRE_SHARED_DATA(kSamples);
   TempDir dir;
   const std::string db = dir / "two.db";
   auto imp = RunCommand(kMocapdb + " import " + Q(db) + " " + Q(kSamples + "/asf_amc/02_01.amc") +

@@ -16,6 +16,7 @@
 #include <thread>
 
 #include "tests/testing/run_command.h"
+#include "tests/testing/shared_data.h"
 
 namespace mocapdb::cli {
 namespace {
@@ -118,7 +119,7 @@ TEST_F(HostileEnvironmentTest, ReadOnlyFileSystemReadsAndRefusesWrites) {
 // Readers during an import of the 174 Bandai clips: every run succeeds, the motion count only
 // grows, and no motion is ever visible without its prepared row (each file is one transaction).
 TEST_F(HostileEnvironmentTest, ReadersRunWhileAnImportWrites) {
-  if (!std::filesystem::exists(kBandai)) GTEST_SKIP() << "no Bandai Namco data at " << kBandai;
+  MOCAPDB_REQUIRE_SHARED_DATA(kBandai);
   const std::string db = dir_ / "busy.db";
   auto seed = RunCommand(kMocapdb + " import " + Q(db) + " " + Q(bvh_) + " -q");
   ASSERT_EQ(seed.exit_code, 0) << seed.err;

@@ -10,6 +10,7 @@
 
 #include "cli/exit_codes.h"
 #include "tests/testing/run_command.h"
+#include "tests/testing/shared_data.h"
 
 namespace mocapdb::cli {
 namespace {
@@ -195,9 +196,7 @@ TEST_F(QueryDemoTest, ConfigChangeNeedsReindexThenQueriesWork) {
 }
 
 TEST(QueryBandaiTest, WalksFiltersAndPartialPieces) {
-  if (!std::filesystem::is_directory(kBandai)) {
-    GTEST_SKIP() << "reference data not found at " << kBandai;
-  }
+  MOCAPDB_REQUIRE_SHARED_DATA(kBandai);
   TempDir dir;
   const std::string db = dir / "bandai.db";
   auto imp = RunCommand(kMocapdb + " import " + Q(db) + " " + Q(kBandai) + " --labels " + kPattern +

@@ -16,6 +16,7 @@
 #include "importers/bvh_writer.h"
 #include "tests/testing/demo_archive.h"
 #include "tests/testing/run_command.h"
+#include "tests/testing/shared_data.h"
 
 namespace mocapdb {
 namespace {
@@ -238,6 +239,7 @@ TEST_F(WebApiTest, RealClipPosesDropTheStageRoot) {
   // sent as a gap and its child (Hips) as a root, so the page draws no bone to the origin.
   const std::string file =
       std::string(MOCAPDB_SHARED_DATA) + "/bandai-namco-1/data/dataset-1_walk_angry_001.bvh";
+  MOCAPDB_REQUIRE_SHARED_DATA(file);
   auto api = Api();
   const cli::ApiResponse up = api->Upload(testing::ReadWholeFile(file), "walk.bvh");
   ASSERT_EQ(up.status, 200) << up.body.dump();

@@ -16,6 +16,7 @@
 #include "engine/joint_selection.h"
 #include "importers/asf_amc_reader.h"
 #include "importers/motion_files.h"
+#include "tests/testing/shared_data.h"
 #include "tests/testing/status_matchers.h"
 
 namespace mocapdb::engine {
@@ -48,11 +49,6 @@ std::vector<std::string> NamesOf(const RigTable& table) {
 Result<Motion> ReadData(const std::filesystem::path& relative) {
   return ReadMotionFile(kData / relative);
 }
-
-#define MOCAPDB_SKIP_WITHOUT_DATA()                                               \
-  if (!std::filesystem::exists(kData)) {                                          \
-    GTEST_SKIP() << "shared data folder " << kData << " is absent: test skipped"; \
-  }
 
 TEST(CanonicalSkeletonTest, NamesAreUniqueAndParseBack) {
   std::set<std::string> names;
@@ -224,7 +220,7 @@ TEST(CanonicalSkeletonTest, CanonicalSkeletonWorksWithJointGroups) {
 }
 
 TEST(CanonicalSkeletonTest, RealRigsAreDetected) {
-  MOCAPDB_SKIP_WITHOUT_DATA();
+  MOCAPDB_REQUIRE_SHARED_DATA(kData);
   const std::pair<const char*, const char*> files[] = {
       {"bandai-namco-1/data/dataset-1_walk_normal_001.bvh", "bandai-namco"},
       {"samples/bvh/131_01.bvh", "cmu-bvh"},
@@ -255,7 +251,7 @@ TEST(CanonicalSkeletonTest, RealRigsAreDetected) {
 // The ASF reader puts each joint at the END of its bone: the canonical distances between
 // neighbouring limb joints must equal the lengths of the bones between them.
 TEST(CanonicalSkeletonTest, AsfLimbSegmentsAreTheBoneLengths) {
-  MOCAPDB_SKIP_WITHOUT_DATA();
+  MOCAPDB_REQUIRE_SHARED_DATA(kData);
   MOCAPDB_ASSERT_OK_AND_ASSIGN(std::string asf_text,
                                ReadFileBytes(kData / "samples/asf_amc/02.asf"));
   MOCAPDB_ASSERT_OK_AND_ASSIGN(AsfSkeleton asf, ParseAsf(asf_text, "02.asf"));

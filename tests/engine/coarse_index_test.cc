@@ -19,6 +19,7 @@
 #include "engine/prepare.h"
 #include "engine/summary.h"
 #include "importers/motion_files.h"
+#include "tests/testing/shared_data.h"
 #include "tests/testing/status_matchers.h"
 
 namespace mocapdb::engine {
@@ -414,9 +415,7 @@ TEST(CoarseIndexTest, ConcurrentKnnAgreesWithSerialKnn) {
 TEST(CoarseIndexTest, RealBandaiSummariesFindThemselvesAndSurviveARoundTrip) {
   const std::filesystem::path dir =
       std::filesystem::path(MOCAPDB_SHARED_DATA) / "bandai-namco-1" / "data";
-  if (!std::filesystem::is_directory(dir)) {
-    GTEST_SKIP() << "reference data not found at " << dir.string();
-  }
+  MOCAPDB_REQUIRE_SHARED_DATA(dir);
   std::vector<std::filesystem::path> files;
   for (const auto& entry : std::filesystem::directory_iterator(dir)) {
     if (entry.path().extension() == ".bvh") files.push_back(entry.path());

@@ -21,6 +21,7 @@
 #include "engine/prepare.h"
 #include "engine/scorer.h"
 #include "importers/motion_files.h"
+#include "tests/testing/shared_data.h"
 #include "tests/testing/status_matchers.h"
 
 namespace mocapdb::engine {
@@ -77,7 +78,7 @@ class CrossRigTest : public ::testing::Test {
     clips_ = nullptr;
   }
   void SetUp() override {
-    if (!std::filesystem::exists(kBandai)) GTEST_SKIP() << kBandai << " is absent: test skipped";
+    MOCAPDB_REQUIRE_SHARED_DATA(kBandai);
     ASSERT_EQ(clips_->size(), 174u) << "every Bandai clip reads and maps canonically";
   }
 

@@ -14,6 +14,7 @@
 
 #include "engine/prepare.h"
 #include "importers/motion_files.h"
+#include "tests/testing/shared_data.h"
 #include "tests/testing/status_matchers.h"
 
 namespace mocapdb::engine {
@@ -169,7 +170,7 @@ TEST(GapsTest, PreparePolicies) {
 // The real walk with every joint missing for 10 frames: preparation succeeds, the frames outside
 // the hole are untouched, and the hole is bridged smoothly (measured: see the bound).
 TEST(GapsTest, BandaiWalkWithAHole) {
-  if (!std::filesystem::exists(kData)) GTEST_SKIP() << kData << " is absent: test skipped";
+  MOCAPDB_REQUIRE_SHARED_DATA(kData);
   MOCAPDB_ASSERT_OK_AND_ASSIGN(
       Motion walk, ReadMotionFile(kData / "bandai-namco-1/data/dataset-1_walk_normal_001.bvh"));
   Motion holed = walk;
@@ -203,7 +204,7 @@ TEST(GapsTest, BandaiWalkWithAHole) {
 // around its gap (or equals the held end value).
 TEST(GapsTest, RealC3dCaptureWithGaps) {
   const std::filesystem::path file = kData / "samples/c3d/C3DSamples/c3d.org/sample01/Eb015pi.c3d";
-  if (!std::filesystem::exists(file)) GTEST_SKIP() << file << " is absent: test skipped";
+  MOCAPDB_REQUIRE_SHARED_DATA(file);
   MOCAPDB_ASSERT_OK_AND_ASSIGN(Motion m, ReadMotionFile(file));
   const int gaps = static_cast<int>(m.positions.array().isNaN().count());
   ASSERT_GT(gaps, 0);

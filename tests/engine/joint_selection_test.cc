@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "importers/bvh_reader.h"
+#include "tests/testing/shared_data.h"
 #include "tests/testing/status_matchers.h"
 
 namespace mocapdb::engine {
@@ -24,15 +25,14 @@ using ::testing::ElementsAreArray;
 
 const std::string kData = MOCAPDB_SHARED_DATA;
 
-// Reads and parses a BVH file of the shared data; the test is skipped when the folder is absent.
-#define LOAD_BVH_OR_SKIP(motion, relative)                      \
-  const std::string path_##motion = kData + "/" + (relative);   \
-  if (!std::filesystem::exists(path_##motion)) {                \
-    GTEST_SKIP() << "shared data not found: " << path_##motion; \
-  }                                                             \
-  std::ifstream in_##motion(path_##motion, std::ios::binary);   \
-  std::stringstream text_##motion;                              \
-  text_##motion << in_##motion.rdbuf();                         \
+// Reads and parses a BVH file of the shared data; the test is skipped when the file is absent
+// (failed under CI: MOCAPDB_REQUIRE_SHARED_DATA).
+#define LOAD_BVH_OR_SKIP(motion, relative)                    \
+  const std::string path_##motion = kData + "/" + (relative); \
+  MOCAPDB_REQUIRE_SHARED_DATA(path_##motion);                 \
+  std::ifstream in_##motion(path_##motion, std::ios::binary); \
+  std::stringstream text_##motion;                            \
+  text_##motion << in_##motion.rdbuf();                       \
   MOCAPDB_ASSERT_OK_AND_ASSIGN(Motion motion, ParseBvh(text_##motion.str(), path_##motion))
 
 std::vector<std::string> Names(const Skeleton& skeleton, const std::vector<int>& joints) {

@@ -18,6 +18,7 @@
 #include "importers/bvh_reader.h"
 #endif
 #include "tests/engine/reference_scorers.h"
+#include "tests/testing/shared_data.h"
 #include "tests/testing/status_matchers.h"
 
 namespace mocapdb::engine {
@@ -167,7 +168,7 @@ TEST(PartialTest, BadInputsAreErrors) {
 TEST(PartialTest, FindsARealClipInsideAConcatenationOfThree) {
   const std::filesystem::path dir =
       std::filesystem::path(MOCAPDB_SHARED_DATA) / "bandai-namco-1" / "data";
-  if (!std::filesystem::exists(dir)) GTEST_SKIP() << "no reference data at " << dir;
+  MOCAPDB_REQUIRE_SHARED_DATA(dir);
   std::vector<FeatureSequence> clips;
   for (const char* name : {"dataset-1_walk_normal_001.bvh", "dataset-1_bow_normal_001.bvh",
                            "dataset-1_run_normal_001.bvh"}) {

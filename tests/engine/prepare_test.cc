@@ -15,6 +15,7 @@
 
 #include "engine/body_features.h"
 #include "importers/bvh_reader.h"
+#include "tests/testing/shared_data.h"
 #include "tests/testing/status_matchers.h"
 
 namespace mocapdb::engine {
@@ -429,7 +430,7 @@ class PrepareRealDataTest : public ::testing::Test {
  protected:
   void SetUp() override {
     const std::string path = kData + "/bandai-namco-1/data/dataset-1_walk_normal_001.bvh";
-    if (!std::filesystem::exists(path)) GTEST_SKIP() << "shared data not found: " << path;
+    MOCAPDB_REQUIRE_SHARED_DATA(path);
     std::ifstream in(path, std::ios::binary);
     std::stringstream text;
     text << in.rdbuf();

@@ -13,6 +13,7 @@
 #include <sstream>
 
 #include "importers/bvh_reader.h"
+#include "tests/testing/shared_data.h"
 #include "tests/testing/status_matchers.h"
 
 namespace mocapdb::engine {
@@ -83,7 +84,7 @@ TEST(PreparedCodecTest, RoundTripOfEmptyFeatures) {
 TEST(PreparedCodecTest, RealWalkRoundTrip) {
   const std::string path =
       std::string(MOCAPDB_SHARED_DATA) + "/bandai-namco-1/data/dataset-1_walk_normal_001.bvh";
-  if (!std::filesystem::exists(path)) GTEST_SKIP() << "shared data not found: " << path;
+  MOCAPDB_REQUIRE_SHARED_DATA(path);
   std::ifstream in(path, std::ios::binary);
   std::stringstream text;
   text << in.rdbuf();

@@ -16,6 +16,7 @@
 #include <sstream>
 #include <string>
 
+#include "tests/testing/shared_data.h"
 #include "tests/testing/status_matchers.h"
 
 namespace mocapdb {
@@ -270,9 +271,7 @@ TEST(AmcReaderTest, HostileFrameCountIsBoundedByTheText) {
 
 class CmuWalkTest : public ::testing::Test {
  protected:
-  void SetUp() override {
-    if (!fs::exists(kAsfAmcDir)) GTEST_SKIP() << "shared data folder absent: " << kAsfAmcDir;
-  }
+  void SetUp() override { MOCAPDB_REQUIRE_SHARED_DATA(kAsfAmcDir); }
 };
 
 TEST_F(CmuWalkTest, BoneLengthsFeetAndTravel) {

@@ -14,6 +14,7 @@
 #include "importers/bvh_reader.h"
 #include "importers/labels.h"
 #include "importers/motion_files.h"
+#include "tests/testing/shared_data.h"
 #include "tests/testing/status_matchers.h"
 
 namespace mocapdb {
@@ -23,9 +24,6 @@ namespace fs = std::filesystem;
 
 const fs::path kBandai = fs::path(MOCAPDB_SHARED_DATA) / "bandai-namco-1/data";
 const fs::path kCmu = fs::path(MOCAPDB_SHARED_DATA) / "samples/bvh/131_01.bvh";
-
-#define SKIP_WITHOUT(path) \
-  if (!fs::exists(path)) GTEST_SKIP() << "reference data not found: " << (path)
 
 double BoneLength(const Motion& m, int frame, int joint) {
   const int parent = m.skeleton.joints[joint].parent;
@@ -71,7 +69,7 @@ void ExpectConstantBoneLengths(const Motion& m, double relative) {
 }
 
 TEST(BandaiNamcoTest, All174ClipsParseWithOneSkeleton) {
-  SKIP_WITHOUT(kBandai);
+  MOCAPDB_REQUIRE_SHARED_DATA(kBandai);
   MOCAPDB_ASSERT_OK_AND_ASSIGN(FoundFiles found, FindMotionFiles({kBandai}));
   ASSERT_EQ(found.motions.size(), 174u);
   int total_frames = 0;
@@ -89,14 +87,14 @@ TEST(BandaiNamcoTest, All174ClipsParseWithOneSkeleton) {
 }
 
 TEST(BandaiNamcoTest, OrphanSidecarIsFound) {
-  SKIP_WITHOUT(kBandai);
+  MOCAPDB_REQUIRE_SHARED_DATA(kBandai);
   MOCAPDB_ASSERT_OK_AND_ASSIGN(FoundFiles found, FindMotionFiles({kBandai}));
   EXPECT_THAT(found.orphan_sidecars,
               ::testing::ElementsAre(kBandai / "dataset-1_dance-long_normal_001.json"));
 }
 
 TEST(BandaiNamcoTest, FileNameLabelsGiveTheDocumentedCounts) {
-  SKIP_WITHOUT(kBandai);
+  MOCAPDB_REQUIRE_SHARED_DATA(kBandai);
   MOCAPDB_ASSERT_OK_AND_ASSIGN(FoundFiles found, FindMotionFiles({kBandai}));
   std::map<std::string, int> contents, styles;
   int sidecars = 0;
@@ -127,7 +125,7 @@ TEST(BandaiNamcoTest, FileNameLabelsGiveTheDocumentedCounts) {
 }
 
 TEST(BandaiNamcoTest, WalkMatchesPhysicalFacts) {
-  SKIP_WITHOUT(kBandai);
+  MOCAPDB_REQUIRE_SHARED_DATA(kBandai);
   MOCAPDB_ASSERT_OK_AND_ASSIGN(Motion m, ReadMotionFile(kBandai / "dataset-1_walk_normal_001.bvh"));
   ASSERT_EQ(m.frame_count, 195);
   int named = 0;
@@ -180,7 +178,7 @@ TEST(BandaiNamcoTest, WalkMatchesPhysicalFacts) {
 }
 
 TEST(BandaiNamcoTest, BowKeepsTheToesOnTheFloor) {
-  SKIP_WITHOUT(kBandai);
+  MOCAPDB_REQUIRE_SHARED_DATA(kBandai);
   MOCAPDB_ASSERT_OK_AND_ASSIGN(Motion m, ReadMotionFile(kBandai / "dataset-1_bow_normal_001.bvh"));
   for (const char* name : {"Toes_L", "Toes_R"}) {
     const int t = m.skeleton.FindJoint(name);
@@ -194,7 +192,7 @@ TEST(BandaiNamcoTest, BowKeepsTheToesOnTheFloor) {
 }
 
 TEST(CmuSampleTest, ParsesThe31JointRig) {
-  SKIP_WITHOUT(kCmu);
+  MOCAPDB_REQUIRE_SHARED_DATA(kCmu);
   MOCAPDB_ASSERT_OK_AND_ASSIGN(Motion m, ReadMotionFile(kCmu));
   EXPECT_DOUBLE_EQ(m.frame_rate_hz, 120.0);
   EXPECT_EQ(m.frame_count, 994);

@@ -9,6 +9,7 @@
 
 #include "importers/bvh_reader.h"
 #include "importers/motion_files.h"
+#include "tests/testing/shared_data.h"
 #include "tests/testing/status_matchers.h"
 
 namespace mocapdb {
@@ -104,7 +105,7 @@ TEST(BvhWriterTest, SkeletonNotInDepthFirstOrderIsReordered) {
 TEST(BvhWriterTest, RoundTripOfRealFile) {
   const std::filesystem::path path = std::filesystem::path(MOCAPDB_SHARED_DATA) /
                                      "bandai-namco-1/data/dataset-1_walk_normal_001.bvh";
-  if (!std::filesystem::exists(path)) GTEST_SKIP() << "reference data not found: " << path;
+  MOCAPDB_REQUIRE_SHARED_DATA(path);
   MOCAPDB_ASSERT_OK_AND_ASSIGN(Motion m, ReadMotionFile(path));
   MOCAPDB_ASSERT_OK_AND_ASSIGN(Motion back, ParseBvh(WriteBvh(m, 0, m.frame_count - 1), "w.bvh"));
   EXPECT_EQ(back.frame_count, m.frame_count);

@@ -18,6 +18,7 @@
 #include <string>
 #include <vector>
 
+#include "tests/testing/shared_data.h"
 #include "tests/testing/status_matchers.h"
 
 namespace mocapdb {
@@ -302,7 +303,7 @@ double LargestStep(const Motion& m) {
 
 // sample01: one capture in six encodings.
 TEST(C3dReaderTest, Sample01SixEncodingsAgree) {
-  if (!fs::exists(kC3dDir)) GTEST_SKIP() << "shared data folder absent: " << kC3dDir;
+  MOCAPDB_REQUIRE_SHARED_DATA(kC3dDir);
   const fs::path dir = kC3dDir / "c3d.org/sample01";
   MOCAPDB_ASSERT_OK_AND_ASSIGN(Motion ref, ParseC3d(Slurp(dir / "Eb015pi.c3d"), "Eb015pi.c3d"));
   EXPECT_EQ(ref.frame_count, 450);
@@ -344,7 +345,7 @@ TEST(C3dReaderTest, Sample01SixEncodingsAgree) {
 }
 
 TEST(C3dReaderTest, Sample02EncodingsAgree) {
-  if (!fs::exists(kC3dDir)) GTEST_SKIP() << "shared data folder absent: " << kC3dDir;
+  MOCAPDB_REQUIRE_SHARED_DATA(kC3dDir);
   const fs::path dir = kC3dDir / "c3d.org/sample02";
   MOCAPDB_ASSERT_OK_AND_ASSIGN(Motion ref, ParseC3d(Slurp(dir / "pc_real.c3d"), "pc_real.c3d"));
   EXPECT_EQ(ref.frame_count, 89);
@@ -373,7 +374,7 @@ TEST(C3dReaderTest, Sample02EncodingsAgree) {
 }
 
 TEST(C3dReaderTest, Sample08HeaderPointersFollowed) {
-  if (!fs::exists(kC3dDir)) GTEST_SKIP() << "shared data folder absent: " << kC3dDir;
+  MOCAPDB_REQUIRE_SHARED_DATA(kC3dDir);
   MOCAPDB_ASSERT_OK_AND_ASSIGN(
       Motion ref, ParseC3d(Slurp(kC3dDir / "c3d.org/sample01/Eb015pi.c3d"), "Eb015pi.c3d"));
   for (const char* name : {"TESTAPI", "TESTBPI"}) {
@@ -393,7 +394,7 @@ TEST(C3dReaderTest, Sample08HeaderPointersFollowed) {
 
 // Dance.c3d and golfswing.c3d store POINT:DATA_START 0: the header's block 8 is used.
 TEST(C3dReaderTest, Sample13DataStartRecoveredFromHeader) {
-  if (!fs::exists(kC3dDir)) GTEST_SKIP() << "shared data folder absent: " << kC3dDir;
+  MOCAPDB_REQUIRE_SHARED_DATA(kC3dDir);
   const fs::path dir = kC3dDir / "c3d.org/sample13";
   MOCAPDB_ASSERT_OK_AND_ASSIGN(Motion dance, ParseC3d(Slurp(dir / "Dance.c3d"), "Dance.c3d"));
   EXPECT_EQ(dance.frame_count, 499);
@@ -416,7 +417,7 @@ TEST(C3dReaderTest, Sample13DataStartRecoveredFromHeader) {
 }
 
 TEST(C3dReaderTest, OthersEmptyCubeAndMissingDescriptionByte) {
-  if (!fs::exists(kC3dDir)) GTEST_SKIP() << "shared data folder absent: " << kC3dDir;
+  MOCAPDB_REQUIRE_SHARED_DATA(kC3dDir);
   const fs::path dir = kC3dDir / "others";
   EXPECT_THAT(ParseC3d(Slurp(dir / "Empty.c3d"), "Empty.c3d"),
               StatusIs(StatusCode::kCorruption,
@@ -443,7 +444,7 @@ TEST(C3dReaderTest, OthersEmptyCubeAndMissingDescriptionByte) {
 }
 
 TEST(C3dReaderTest, TruncatedCopiesAreCorruptionNamingFileAndByte) {
-  if (!fs::exists(kC3dDir)) GTEST_SKIP() << "shared data folder absent: " << kC3dDir;
+  MOCAPDB_REQUIRE_SHARED_DATA(kC3dDir);
   const std::string full = Slurp(kC3dDir / "c3d.org/sample01/Eb015pi.c3d");
   const fs::path tmp = fs::temp_directory_path() /
                        ("mocapdb_c3d_truncated_" +

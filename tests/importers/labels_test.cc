@@ -10,6 +10,7 @@
 #include <fstream>
 #include <string>
 
+#include "tests/testing/shared_data.h"
 #include "tests/testing/status_matchers.h"
 
 namespace mocapdb {
@@ -177,7 +178,7 @@ TEST_F(SidecarTest, Errors) {
 TEST(SidecarRealDataTest, BandaiNamcoBowGetsTheFileNamesContent) {
   const fs::path motion =
       fs::path(MOCAPDB_SHARED_DATA) / "bandai-namco-1/data/dataset-1_bow_active_001.bvh";
-  if (!fs::exists(motion)) GTEST_SKIP() << "reference data not found: " << motion;
+  MOCAPDB_REQUIRE_SHARED_DATA(motion);
   MOCAPDB_ASSERT_OK_AND_ASSIGN(Labels known, LabelsFromPattern("{dataset}_{content}_{style}_{take}",
                                                                motion.stem().string()));
   MOCAPDB_ASSERT_OK_AND_ASSIGN(auto s, ReadSidecarLabels(motion, known));

@@ -9,6 +9,7 @@
 #include <filesystem>
 #include <fstream>
 
+#include "tests/testing/shared_data.h"
 #include "tests/testing/status_matchers.h"
 
 namespace mocapdb {
@@ -107,7 +108,7 @@ TEST(DetectFormatTest, EveryFormatFromContentWhateverTheExtension) {
 
 TEST(DetectFormatTest, RealSamples) {
   const fs::path samples = fs::path(MOCAPDB_SHARED_DATA) / "samples";
-  if (!fs::exists(samples)) GTEST_SKIP() << "shared data folder absent: " << samples;
+  MOCAPDB_REQUIRE_SHARED_DATA(samples);
   auto detect = [&](const fs::path& relative) {
     const fs::path p = samples / relative;
     Result<std::string> bytes = ReadFileBytes(p);
@@ -214,7 +215,7 @@ TEST_F(MotionFilesTest, ParseMotionReadsAmcWithItsSkeletonAndRate) {
 
 TEST(MotionFilesRealDataTest, EveryFormatThroughTheRegistry) {
   const fs::path samples = fs::path(MOCAPDB_SHARED_DATA) / "samples";
-  if (!fs::exists(samples)) GTEST_SKIP() << "shared data folder absent: " << samples;
+  MOCAPDB_REQUIRE_SHARED_DATA(samples);
   MOCAPDB_ASSERT_OK_AND_ASSIGN(Motion amc, ReadMotionFile(samples / "asf_amc/02_01.amc"));
   EXPECT_EQ(amc.format, "asf/amc");
   EXPECT_EQ(amc.frame_count, 343);

@@ -11,6 +11,7 @@
 #include <sstream>
 #include <string>
 
+#include "tests/testing/shared_data.h"
 #include "tests/testing/status_matchers.h"
 
 namespace mocapdb {
@@ -132,7 +133,7 @@ TEST(TrcReaderTest, HostileShapeIsBoundedByTheText) {
 }
 
 TEST(TrcReaderTest, GaitSample) {
-  if (!fs::exists(kTrcDir)) GTEST_SKIP() << "shared data folder absent: " << kTrcDir;
+  MOCAPDB_REQUIRE_SHARED_DATA(kTrcDir);
   MOCAPDB_ASSERT_OK_AND_ASSIGN(Motion m, ParseTrc(Slurp(kTrcDir / "Gait.trc"), "Gait.trc"));
   EXPECT_EQ(m.frame_count, 487);
   EXPECT_EQ(m.frame_rate_hz, 100.0);
@@ -155,7 +156,7 @@ TEST(TrcReaderTest, GaitSample) {
 }
 
 TEST(TrcReaderTest, MotekTPose) {
-  if (!fs::exists(kTrcDir)) GTEST_SKIP() << "shared data folder absent: " << kTrcDir;
+  MOCAPDB_REQUIRE_SHARED_DATA(kTrcDir);
   MOCAPDB_ASSERT_OK_AND_ASSIGN(Motion m, ParseTrc(Slurp(kTrcDir / "MOTEK/T.trc"), "T.trc"));
   EXPECT_EQ(m.frame_count, 89);
   EXPECT_EQ(m.frame_rate_hz, 30.0);
@@ -171,7 +172,7 @@ TEST(TrcReaderTest, MotekTPose) {
 }
 
 TEST(TrcReaderTest, TruncatedSampleIsAnErrorNamingTheLine) {
-  if (!fs::exists(kTrcDir)) GTEST_SKIP() << "shared data folder absent: " << kTrcDir;
+  MOCAPDB_REQUIRE_SHARED_DATA(kTrcDir);
   EXPECT_THAT(
       ParseTrc(Slurp(kTrcDir / "Truncated.trc"), "Truncated.trc"),
       StatusIs(StatusCode::kInvalidArgument, "Truncated.trc:3: expected the header values line"));

@@ -14,6 +14,7 @@
 #include "storage/archive.h"
 #include "storage/content_hash.h"
 #include "tests/storage/archive_test_util.h"
+#include "tests/testing/shared_data.h"
 #include "tests/testing/status_matchers.h"
 
 namespace mocapdb {
@@ -39,9 +40,7 @@ Labels LabelsFromStem(const std::string& stem) {
 }
 
 TEST(ArchiveBvhTest, RealClipsRoundTripAndReimportIsSkipped) {
-  if (!std::filesystem::is_directory(kDataDir)) {
-    GTEST_SKIP() << "reference data not found at " << kDataDir;
-  }
+  MOCAPDB_REQUIRE_SHARED_DATA(kDataDir);
   std::vector<Clip> clips;
   for (const auto& entry : std::filesystem::directory_iterator(kDataDir)) {
     if (entry.path().extension() != ".bvh") continue;
