@@ -6,10 +6,11 @@
 // content hash, frames and prepared row (the only warnings allowed are about the coarse index,
 // which the next session updates). The next import finishes the job: 174 motions, no finding at
 // all. Then the same for `mocapdb reindex` after a `mocapdb config` change: after each kill
-// the prepared rows of the current configuration only grow (when a run finished before its
-// kill, a further configuration is set), and the last reindex completes them.
-// Bounded: each import kill comes 30-800 ms after the start (about 5 s of killed runs); the
-// reindex kills come within the time one full reindex of a copy took (measured first); plus one
+// the prepared rows of the current configuration only grow (when at most one write batch is
+// left, a further configuration is set first), and the last reindex completes them. Every reindex
+// kill must happen (issue 16): each comes at a random moment within the time one full reindex
+// of a copy took (measured first) or right after the run's first commit, whichever is sooner.
+// Bounded: each import kill comes 30-800 ms after the start (about 5 s of killed runs); plus one
 // full import and one full reindex: 10 s in a release build, under a minute with sanitizers.
 #include <fcntl.h>
 #include <gtest/gtest.h>
@@ -21,6 +22,7 @@
 #include <algorithm>
 #include <chrono>
 #include <filesystem>
+#include <functional>
 #include <nlohmann/json.hpp>
 #include <random>
 #include <string>
@@ -44,6 +46,8 @@ using mocapdb::testing::kBandai;
 using mocapdb::testing::kMocapdb;
 constexpr int kKills = 12;
 constexpr int kReindexKills = 6;
+// Motions per reindex write transaction (sql::ReindexOptions::batch, the command's default).
+constexpr int kReindexBatch = 64;
 
 // Starts mocapdb with `args` (no shell: the pid is mocapdb's own), output discarded.
 pid_t Start(const std::vector<std::string>& args) {
@@ -65,8 +69,10 @@ pid_t Start(const std::vector<std::string>& args) {
   return pid;
 }
 
-// Runs mocapdb with `args`, SIGKILLs it after `delay` unless it ended before. True when killed.
-bool RunAndKill(const std::vector<std::string>& args, std::chrono::milliseconds delay) {
+// Runs mocapdb with `args`, SIGKILLs it after `delay`, or as soon as `kill_now` (when given,
+// polled every few milliseconds) says so, unless it ended before. True when killed.
+bool RunAndKill(const std::vector<std::string>& args, std::chrono::milliseconds delay,
+                const std::function<bool()>& kill_now = {}) {
   const pid_t pid = Start(args);
   EXPECT_GT(pid, 0);
   const auto deadline = std::chrono::steady_clock::now() + delay;
@@ -76,11 +82,29 @@ bool RunAndKill(const std::vector<std::string>& args, std::chrono::milliseconds 
       EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << "ended with " << status;
       return false;
     }
+    if (kill_now && kill_now()) break;
     std::this_thread::sleep_for(std::chrono::milliseconds(2));
   }
   ::kill(pid, SIGKILL);
   ::waitpid(pid, &status, 0);
   return WIFSIGNALED(status) && WTERMSIG(status) == SIGKILL;
+}
+
+// The integer that `sql` gives on the archive at `db_path`, or -1 when it cannot be read right
+// now (a reader may meet a writer's WAL recovery): for polling a running command.
+int64_t CountOrMinusOne(const std::string& db_path, const std::string& sql) {
+  sqlite3* db = nullptr;
+  int64_t out = -1;
+  if (sqlite3_open_v2(db_path.c_str(), &db, SQLITE_OPEN_READONLY, nullptr) == SQLITE_OK) {
+    sqlite3_stmt* stmt = nullptr;
+    if (sqlite3_prepare_v2(db, sql.c_str(), -1, &stmt, nullptr) == SQLITE_OK &&
+        sqlite3_step(stmt) == SQLITE_ROW) {
+      out = sqlite3_column_int64(stmt, 0);
+    }
+    sqlite3_finalize(stmt);
+  }
+  sqlite3_close(db);
+  return out;
 }
 
 std::vector<std::string> Column(const std::string& db_path, const std::string& sql) {
@@ -230,9 +254,10 @@ TEST_F(CrashSafetyTest, KilledImportsAndReindexesLeaveACompleteArchive) {
   int reindex_killed = 0;
   double arm_weight = 1;
   for (int k = 0; k < kReindexKills; ++k) {
-    if (prepared_before == 174) {
-      // The last run finished before its kill: a further configuration gives the next kill a
-      // whole reindex to interrupt. Steps of 0.1 from 1 never reach the default's arm weight 2
+    if (174 - prepared_before <= kReindexBatch) {
+      // At most one write transaction left: a further configuration gives the next kill a
+      // whole reindex to interrupt (so that a kill after the run's first commit still finds it
+      // preparing the next batch). Steps of 0.1 from 1 never reach the default's arm weight 2
       // (a configuration import already prepared).
       arm_weight += 0.1;
       const auto next = RunCommand(kMocapdb + " config " + ShellQuote(db_) + " -q --arm-weight " +
@@ -241,11 +266,22 @@ TEST_F(CrashSafetyTest, KilledImportsAndReindexesLeaveACompleteArchive) {
       prepared_before = std::stoi(Column(db_, current_prepared).at(0));
       ASSERT_EQ(prepared_before, 0);
     }
+    // The kill comes at a random moment within a full reindex's time, or right after the run's
+    // first commit if that comes sooner: then at least one batch is still to prepare, so the
+    // kill always finds the run working, however fast or slow this machine is today.
     const int delay = reindex_delay_ms(random);
-    reindex_killed +=
-        RunAndKill({"reindex", db_, "-q", "-j", "2"}, std::chrono::milliseconds(delay));
+    bool after_commit = false;
+    const int64_t before_run = prepared_before;
+    const bool killed =
+        RunAndKill({"reindex", db_, "-q", "-j", "2"}, std::chrono::milliseconds(delay), [&] {
+          after_commit = CountOrMinusOne(db_, current_prepared) > before_run;
+          return after_commit;
+        });
+    reindex_killed += killed;
     const std::string when =
-        "reindex kill " + std::to_string(k + 1) + " at " + std::to_string(delay) + " ms";
+        "reindex kill " + std::to_string(k + 1) + " at " +
+        (after_commit ? std::string("its first commit") : std::to_string(delay) + " ms");
+    EXPECT_TRUE(killed) << when << ": the reindex ended before its kill";
     EXPECT_EQ(Column(db_, "PRAGMA integrity_check"), std::vector<std::string>{"ok"}) << when;
     EXPECT_EQ(Column(db_, "SELECT count(*) FROM motions"), std::vector<std::string>{"174"});
     const int prepared_now = std::stoi(Column(db_, current_prepared).at(0));
@@ -254,6 +290,7 @@ TEST_F(CrashSafetyTest, KilledImportsAndReindexesLeaveACompleteArchive) {
     CheckHealthy(db_, {"preparation", "index"}, /*full=*/false, when);
   }
   RecordProperty("reindex_kills", reindex_killed);
+  EXPECT_EQ(reindex_killed, kReindexKills) << "every reindex must be killed while it works";
   const auto reindex = RunCommand(kMocapdb + " reindex " + ShellQuote(db_) + " -q");
   ASSERT_EQ(reindex.exit_code, 0) << reindex.err;
   EXPECT_EQ(Column(db_, current_prepared), std::vector<std::string>{"174"});
