@@ -75,7 +75,8 @@ nlohmann::json MistakesJson(const engine::ExperimentResult& r,
   return out;
 }
 
-nlohmann::json ResultJson(const engine::ExperimentResult& r) {
+// `composite` adds Experiment 2's strict criterion and the chance levels of both.
+nlohmann::json ResultJson(const engine::ExperimentResult& r, bool composite) {
   nlohmann::json confusions = nlohmann::json::array();
   for (const engine::Confusion& c : r.confusions) {
     confusions.push_back({{"truth", c.truth}, {"predicted", c.predicted}, {"count", c.count}});
@@ -87,14 +88,21 @@ nlohmann::json ResultJson(const engine::ExperimentResult& r) {
                          {"correct", l.correct},
                          {"accuracy", l.accuracy}});
   }
-  return {{"measure", std::string(engine::MeasureName(r.measure))},
-          {"accuracy", r.accuracy},
-          {"queries", r.queries},
-          {"correct", r.correct},
-          {"pairs", r.pairs},
-          {"us_per_pair", r.us_per_pair},
-          {"confusions", std::move(confusions)},
-          {"per_label", std::move(per_label)}};
+  nlohmann::json out = {{"measure", std::string(engine::MeasureName(r.measure))},
+                        {"accuracy", r.accuracy},
+                        {"queries", r.queries},
+                        {"correct", r.correct},
+                        {"pairs", r.pairs},
+                        {"us_per_pair", r.us_per_pair},
+                        {"confusions", std::move(confusions)},
+                        {"per_label", std::move(per_label)}};
+  if (composite) {
+    out["strict_accuracy"] = r.strict_accuracy;
+    out["strict_correct"] = r.strict_correct;
+    out["chance_accuracy"] = r.chance_accuracy;
+    out["strict_chance_accuracy"] = r.strict_chance_accuracy;
+  }
+  return out;
 }
 
 // The seed of each of `rep`'s pooled answers, in their order.
@@ -112,7 +120,9 @@ nlohmann::json SpreadJson(const engine::RepeatedExperiment& rep) {
     per_seed.push_back({{"seed", rep.seeds[i]},
                         {"accuracy", rep.runs[i].accuracy},
                         {"queries", rep.runs[i].queries},
-                        {"correct", rep.runs[i].correct}});
+                        {"correct", rep.runs[i].correct},
+                        {"strict_accuracy", rep.runs[i].strict_accuracy},
+                        {"strict_correct", rep.runs[i].strict_correct}});
   }
   return {{"mean_accuracy", rep.mean_accuracy},
           {"sd_accuracy", rep.sd_accuracy},
@@ -228,7 +238,7 @@ int RunEval(const EvalOptions& options) {
   if (options.output.json) {
     nlohmann::json list = nlohmann::json::array();
     for (size_t i = 0; i < results.size(); ++i) {
-      nlohmann::json m = ResultJson(results[i]);
+      nlohmann::json m = ResultJson(results[i], composite);
       m["mistakes"] = MistakesJson(results[i], motions, who, composite,
                                    repeated ? SeedOfAnswers(spreads[i]) : std::vector<uint64_t>{});
       if (repeated) m["seeds"] = SpreadJson(spreads[i]);
@@ -252,11 +262,14 @@ int RunEval(const EvalOptions& options) {
   } else {
     std::vector<std::string> columns = {"measure", "accuracy_%", "correct/queries", "us/pair",
                                         "top confusions"};
-    std::vector<int> right_aligned = {1, 2, 3};
+    if (composite) {  // the strict criterion and the chance level of each, after the counts
+      columns.insert(columns.begin() + 3, {"strict_%", "chance_%", "strict_chance_%"});
+    }
     if (repeated) {  // the pooled accuracy, then its spread over the seeds
       columns.insert(columns.begin() + 2, {"mean_%", "sd", "min-max_%"});
-      right_aligned = {1, 2, 3, 4, 5, 6};
     }
+    std::vector<int> right_aligned;  // every column but the measure and the confusions
+    for (int c = 1; c + 1 < static_cast<int>(columns.size()); ++c) right_aligned.push_back(c);
     Table table(columns, right_aligned);
     for (size_t i = 0; i < results.size(); ++i) {
       const engine::ExperimentResult& r = results[i];
@@ -264,6 +277,11 @@ int RunEval(const EvalOptions& options) {
           std::string(engine::MeasureName(r.measure)), FormatNumber(100.0 * r.accuracy, 1),
           std::to_string(r.correct) + "/" + std::to_string(r.queries),
           FormatNumber(r.us_per_pair, 1), ConfusionText(r.confusions, 3)};
+      if (composite) {
+        row.insert(row.begin() + 3, {FormatNumber(100.0 * r.strict_accuracy, 1),
+                                     FormatNumber(100.0 * r.chance_accuracy, 1),
+                                     FormatNumber(100.0 * r.strict_chance_accuracy, 1)});
+      }
       if (repeated) {
         const engine::RepeatedExperiment& rep = spreads[i];
         row.insert(row.begin() + 2, {FormatNumber(100.0 * rep.mean_accuracy, 1),

@@ -84,6 +84,47 @@ void Summarize(const std::vector<std::string>& truth, const std::vector<std::str
   }
 }
 
+// Frames shared by the inclusive frame ranges [a0, a1] and [b0, b1].
+int Overlap(int a0, int a1, int b0, int b1) {
+  return std::max(0, std::min(a1, b1) - std::max(a0, b0) + 1);
+}
+
+// Whether more than half of the frames start..end (inclusive) lie in first..last.
+bool MostlyInside(int start, int end, int first, int last) {
+  return 2 * Overlap(start, end, first, last) > end - start + 1;
+}
+
+// The first and last frame of part `p` of `c`, a composite of `frames` frames.
+std::pair<int, int> PartFrames(const Composite& c, size_t p, int frames) {
+  const int next = p + 1 < c.starts.size() ? c.starts[p + 1] : frames;
+  return {c.starts[p], next - 1};
+}
+
+// The strict criterion (ExperimentResult::strict_right) for the segment start..end of `c`.
+bool StrictlyRight(const Composite& c, int frames, int start, int end,
+                   const std::vector<LabelledMotion>& motions, const std::string& label) {
+  for (size_t p = 0; p < c.parts.size(); ++p) {
+    if (motions[c.parts[p]].label != label) continue;
+    const auto [first, last] = PartFrames(c, p, frames);
+    if (MostlyInside(start, end, first, last)) return true;
+  }
+  return false;
+}
+
+// The chance that a segment of `query_frames` frames at a uniformly random start in `c` (of
+// `frames` frames) is strictly right: see ExperimentResult::strict_chance_accuracy. A query
+// longer than the composite is matched against all of it. Cost: O(frames).
+double StrictChance(const Composite& c, int frames, int query_frames,
+                    const std::vector<LabelledMotion>& motions, const std::string& label) {
+  if (query_frames >= frames) return StrictlyRight(c, frames, 0, frames - 1, motions, label);
+  const int positions = frames - query_frames + 1;
+  int hits = 0;
+  for (int start = 0; start < positions; ++start) {
+    hits += StrictlyRight(c, frames, start, start + query_frames - 1, motions, label);
+  }
+  return static_cast<double>(hits) / positions;
+}
+
 void Append(FeatureSequence* to, const FeatureSequence& from, int frame_offset) {
   const Eigen::Index rows = to->features.rows();
   if (rows == 0) {
@@ -252,7 +293,8 @@ Result<ExperimentResult> CompositeExperiment(Measure measure,
   const int queries = static_cast<int>(out.query_indices.size());
   const int k = static_cast<int>(composites.size());
   std::vector<int> best(queries, -1);
-  std::vector<int> best_frame(queries, 0);  // middle frame of the best segment
+  std::vector<int> best_start(queries, 0);  // the best segment's frames in its composite
+  std::vector<int> best_end(queries, 0);
   std::vector<double> micros(queries, 0.0);
   std::vector<Status> errors(queries);
   ParallelFor(static_cast<size_t>(queries), options.threads, [&](size_t qi) {
@@ -281,7 +323,8 @@ Result<ExperimentResult> CompositeExperiment(Measure measure,
       if (best[q] < 0 || s.score > best_score) {  // strict: ties keep the lower index
         best[q] = c;
         best_score = s.score;
-        best_frame[q] = (s.start_frame + s.end_frame) / 2;
+        best_start[q] = s.start_frame;
+        best_end[q] = s.end_frame;
       }
     }
     micros[q] = us;
@@ -292,27 +335,49 @@ Result<ExperimentResult> CompositeExperiment(Measure measure,
 
   std::vector<std::string> truth, predicted;
   std::vector<bool> right;
-  double total_us = 0;
+  double total_us = 0, chance = 0, strict_chance = 0;
   for (int q = 0; q < queries; ++q) {
     const std::string& t = motions[out.query_indices[q]].label;
     const Composite& c = composites[best[q]];
+    const int frames = FrameLength(SequenceFor(c.prepared, measure));
     bool hit = false;
     for (int p : c.parts) hit = hit || motions[p].label == t;
     // The predicted label: the part holding the middle of the best segment.
+    const int middle = (best_start[q] + best_end[q]) / 2;
     int part = 0;
     for (size_t s = 0; s < c.starts.size(); ++s) {
-      if (best_frame[q] >= c.starts[s]) part = static_cast<int>(s);
+      if (middle >= c.starts[s]) part = static_cast<int>(s);
     }
     truth.push_back(t);
     predicted.push_back(motions[c.parts[part]].label);
     out.predicted_motions.push_back(c.parts[part]);
     right.push_back(hit);
+    const bool strict = StrictlyRight(c, frames, best_start[q], best_end[q], motions, t);
+    out.strict_right.push_back(strict);
+    out.strict_correct += strict;
     total_us += micros[q];
+    // What a random answer gets for this query, over every composite.
+    const int query_frames =
+        FrameLength(SequenceFor(motions[out.query_indices[q]].prepared, measure));
+    double holds = 0, inside = 0;
+    for (const Composite& other : composites) {
+      bool has = false;
+      for (int p : other.parts) has = has || motions[p].label == t;
+      if (!has) continue;
+      holds += 1;
+      inside += StrictChance(other, FrameLength(SequenceFor(other.prepared, measure)), query_frames,
+                             motions, t);
+    }
+    chance += holds / k;
+    strict_chance += inside / k;
   }
   out.predictions = best;
   out.pairs = static_cast<int64_t>(queries) * k;
   out.us_per_pair = out.pairs > 0 ? total_us / static_cast<double>(out.pairs) : 0.0;
   Summarize(truth, predicted, right, options.max_confusions, &out);
+  out.strict_accuracy = static_cast<double>(out.strict_correct) / queries;
+  out.chance_accuracy = chance / queries;
+  out.strict_chance_accuracy = strict_chance / queries;
   return out;
 }
 
@@ -327,7 +392,7 @@ Result<RepeatedExperiment> RepeatedCompositeExperiment(Measure measure,
   ExperimentResult& pooled = out.pooled;
   pooled.measure = measure;
   std::vector<std::string> truth, predicted;
-  double total_us = 0;
+  double total_us = 0, chance = 0, strict_chance = 0;  // chance levels weighted by queries
   for (uint64_t seed : seeds) {
     const std::string context = "seed " + std::to_string(seed);
     Result<std::vector<Composite>> composites = BuildComposites(motions, count, seed);
@@ -345,6 +410,11 @@ Result<RepeatedExperiment> RepeatedCompositeExperiment(Measure measure,
     pooled.predicted_motions.insert(pooled.predicted_motions.end(), run->predicted_motions.begin(),
                                     run->predicted_motions.end());
     pooled.right.insert(pooled.right.end(), run->right.begin(), run->right.end());
+    pooled.strict_right.insert(pooled.strict_right.end(), run->strict_right.begin(),
+                               run->strict_right.end());
+    pooled.strict_correct += run->strict_correct;
+    chance += run->chance_accuracy * run->queries;
+    strict_chance += run->strict_chance_accuracy * run->queries;
     pooled.pairs += run->pairs;
     total_us += run->us_per_pair * static_cast<double>(run->pairs);
     out.runs.push_back(std::move(run).value());
@@ -352,6 +422,11 @@ Result<RepeatedExperiment> RepeatedCompositeExperiment(Measure measure,
   pooled.us_per_pair = pooled.pairs > 0 ? total_us / static_cast<double>(pooled.pairs) : 0.0;
   const std::vector<bool> right = pooled.right;
   Summarize(truth, predicted, right, options.max_confusions, &pooled);
+  if (pooled.queries > 0) {
+    pooled.strict_accuracy = static_cast<double>(pooled.strict_correct) / pooled.queries;
+    pooled.chance_accuracy = chance / pooled.queries;
+    pooled.strict_chance_accuracy = strict_chance / pooled.queries;
+  }
 
   double sum = 0, squares = 0;
   out.min_accuracy = out.max_accuracy = out.runs.front().accuracy;

@@ -11,7 +11,12 @@
 //   labels, `count` times, drawn by a seeded generator; CompositeExperiment queries every motion
 //   that is in no composite and whose label appears in some composite (so no query sits inside a
 //   composite) against every composite with PartialMatch; a query is right when its best
-//   composite (ties: the lower composite index) holds a motion of its label.
+//   composite (ties: the lower composite index) holds a motion of its label (the paper's
+//   criterion), and strictly right when, moreover, its best segment lies mostly inside that
+//   motion: more than half of the segment's frames fall in the part of the query's label. Each
+//   criterion comes with its chance level, the expected accuracy of a scorer that answers at
+//   random (ExperimentResult::chance_accuracy, strict_chance_accuracy), so a figure can be read
+//   against what guessing gives with the same composites.
 //
 // Composites concatenate PREPARED rows: the normalised pose rows of the three parts one after
 // the other, and their A-LTK feature rows with frames shifted by the parts before them. So every
@@ -93,6 +98,22 @@ struct ExperimentResult {
   // the best composite has the query's label, which may be another part than that motion).
   std::vector<int> predicted_motions;
   std::vector<bool> right;
+
+  // Experiment 2 only (CompositeExperiment; zero and empty for LeaveOneOut).
+  // The strict criterion: right, and the best segment (its frames start_frame..end_frame in the
+  // best composite; the whole composite for a query longer than it) has more than half of its
+  // frames inside the part of the query's label. Per query in the same order as `right`.
+  std::vector<bool> strict_right;
+  int strict_correct = 0;
+  double strict_accuracy = 0;  // strict_correct / queries, 0 when there is no query
+  // Chance levels, means over the queries: chance_accuracy is the expected accuracy of a scorer
+  // that picks one of the composites uniformly at random (per query: the share of composites
+  // holding a motion of its label); strict_chance_accuracy that of a scorer that also picks, in
+  // that composite, a segment of the query's frame length at a uniformly random start frame
+  // (0 .. composite frames - query frames; the whole composite for a longer query), counted
+  // when the strict criterion holds for it.
+  double chance_accuracy = 0;
+  double strict_chance_accuracy = 0;
 };
 
 // Experiment 1 over `motions` with `measure` (sequences as SequenceFor picks them).
@@ -128,9 +149,12 @@ Composite Concatenate(const std::vector<LabelledMotion>& motions, const std::vec
 Result<std::vector<Composite>> BuildComposites(const std::vector<LabelledMotion>& motions,
                                                int count, uint64_t seed);
 
-// Experiment 2 of `measure` over `composites` (from BuildComposites on the same motions).
+// Experiment 2 of `measure` over `composites` (from BuildComposites on the same motions, or
+// Concatenate of three motions of three labels each, no motion in two composites).
 // A query longer (in frames) than a composite is scored against the whole composite with
 // ScoreSequences instead of PartialMatch (PartialMatch needs a motion at least as long).
+// Reports both criteria and their chance levels (ExperimentResult). Frame lengths are the
+// measure's sequences' source_frames (FeatureSequence).
 // Errors: InvalidArgument "composites: no query ..." when every motion of the composites' labels
 // is inside a composite; InvalidArgument for a bad slide; dimension mismatch as LeaveOneOut.
 // Cost: queries x composites partial matches, divided over the threads.
@@ -145,9 +169,11 @@ Result<ExperimentResult> CompositeExperiment(Measure measure,
 struct RepeatedExperiment {
   std::vector<uint64_t> seeds;         // in run order
   std::vector<ExperimentResult> runs;  // one per seed, as CompositeExperiment returns it
-  // Every run's queries together: queries, correct and pairs summed, accuracy = correct /
-  // queries over all runs, us_per_pair over all pairs, confusions and per-label figures over all
-  // answers; query_indices, predictions, predicted_motions and right concatenated in run order.
+  // Every run's queries together: queries, correct, strict_correct and pairs summed, accuracy =
+  // correct / queries and strict_accuracy likewise over all runs, the chance levels as means
+  // over all runs' queries, us_per_pair over all pairs, confusions and per-label figures over
+  // all answers; query_indices, predictions, predicted_motions, right and strict_right
+  // concatenated in run order.
   ExperimentResult pooled;
   // Over the runs' accuracies (fractions 0-1): mean, standard deviation (population: divided by
   // the number of runs; 0 for one run), smallest and largest.

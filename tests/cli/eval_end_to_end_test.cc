@@ -1,6 +1,7 @@
 // End-to-end tests of `mocapdb eval`: both experiments on the 174 Bandai Namco clips with the
 // default configuration, checked against accuracy floors (the measured figures of README.md's
-// "Accuracy" section minus a small margin) and for the documented JSON keys; and the error cases
+// "Accuracy" section minus a small margin) and for the documented JSON keys (the strict criterion
+// and the chance levels of Experiment 2 included); and the error cases
 // (unknown label key, labels with fewer than 2 motions, a bad --measure) with their messages.
 #include <gtest/gtest.h>
 
@@ -154,6 +155,22 @@ TEST_F(BandaiEvalTest, CompositesDefaultAltkReachesTheFloor) {
   EXPECT_LE(j["measures"][0]["queries"].get<int>(), 84);
   EXPECT_GE(j["measures"][0]["queries"].get<int>(), 60);
   EXPECT_GE(j["measures"][0]["accuracy"].get<double>(), kCompositeAltkFloor);
+  // Issue 16: the strict criterion and both chance levels (README.md, `eval`). The strict
+  // answers are a subset of the right ones, and each figure stands far above its chance level
+  // (3 labels of 17 per composite: a random composite holds the query's label about 1 time in
+  // 6, a random segment inside its motion less often).
+  const nlohmann::json& m = j["measures"][0];
+  for (const char* key :
+       {"strict_accuracy", "strict_correct", "chance_accuracy", "strict_chance_accuracy"}) {
+    ASSERT_TRUE(m.contains(key)) << key;
+  }
+  EXPECT_LE(m["strict_correct"].get<int>(), m["correct"].get<int>());
+  EXPECT_DOUBLE_EQ(m["strict_accuracy"].get<double>(),
+                   m["strict_correct"].get<double>() / m["queries"].get<double>());
+  EXPECT_GT(m["chance_accuracy"].get<double>(), 0.0);
+  EXPECT_LT(m["chance_accuracy"].get<double>(), 0.5);
+  EXPECT_LT(m["strict_chance_accuracy"].get<double>(), m["chance_accuracy"].get<double>());
+  EXPECT_GT(m["strict_accuracy"].get<double>(), 2 * m["strict_chance_accuracy"].get<double>());
   // A composite answer is wrong when none of its three parts has the query's label: the part
   // named (the one holding the best segment) has another label, and the composite is named.
   for (const nlohmann::json& e : j["measures"][0]["mistakes"]) {
@@ -202,6 +219,10 @@ TEST_F(BandaiEvalTest, SeedsReportTheSpreadOfTheRuns) {
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_NE(r.out.find("10 composites, seeds 4-5, window slide 20"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("mean_%   sd  min-max_%"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("strict_%  chance_%  strict_chance_%"), std::string::npos) << r.out;
+  for (const nlohmann::json& run : runs) {
+    EXPECT_LE(run["strict_correct"].get<int>(), run["correct"].get<int>()) << run;
+  }
   EXPECT_NE(r.out.find("altk per seed: "), std::string::npos) << r.out;
 
   // Leave-one-out has no seed to repeat.

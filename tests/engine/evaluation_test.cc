@@ -1,7 +1,9 @@
 // Tests for engine/evaluation.h: Experiment 1 on hand-checked 1-D sets (exact accuracy, ties,
 // confusions, per-label figures), composites (construction, determinism by seed, no query inside
-// a composite, a planted exact copy found by every measure), thread-count independence on
-// generated sets, and the error cases with their text.
+// a composite, planted exact copies found by every measure among several composites, so that a
+// scorer blind to the sequences fails, the strict criterion and the chance levels on a
+// hand-checked case), thread-count independence on generated sets, and the error cases with
+// their text.
 #include "engine/evaluation.h"
 
 #include <gmock/gmock.h>
@@ -249,6 +251,88 @@ TEST(CompositeTest, PlantedExactCopyIsFound) {
   }
 }
 
+// Issue 16: three composites, and each query (an exact copy of a part) has its label in exactly
+// one of them, at a different index each time, and at a different position in its composite
+// (middle, last, first). Every measure in both modes must name each query's composite, part and
+// segment; a scorer that ignores the sequences (a constant score picks composite 0 for every
+// query, with its first segment) gets 1 of 3 right and none strictly right, and a random one
+// gets all three right with probability 1/27.
+TEST(CompositeTest, SeveralCompositesEachQueryFindsItsOwn) {
+  std::vector<LabelledMotion> motions;
+  for (int i = 0; i < 9; ++i) {
+    motions.push_back(FromRows(RandomWalk(25 + i, 3, 70 + i), "l" + std::to_string(i)));
+  }
+  motions.push_back(motions[1]);  // 9: middle of composite 0
+  motions.push_back(motions[5]);  // 10: last part of composite 1
+  motions.push_back(motions[6]);  // 11: first part of composite 2
+  const std::vector<Composite> composites = {Concatenate(motions, {0, 1, 2}),
+                                             Concatenate(motions, {3, 4, 5}),
+                                             Concatenate(motions, {6, 7, 8})};
+  for (Measure measure : {Measure::kAltk, Measure::kDtw, Measure::kAmss}) {
+    for (PartialMode mode : {PartialMode::kSlidingWindow, PartialMode::kSubsequence}) {
+      ExperimentOptions options;
+      options.partial = {mode, 1};
+      MOCAPDB_ASSERT_OK_AND_ASSIGN(ExperimentResult r,
+                                   CompositeExperiment(measure, motions, composites, options));
+      const std::string what =
+          std::string(MeasureName(measure)) + (mode == PartialMode::kSubsequence ? " sub" : " win");
+      EXPECT_THAT(r.query_indices, ElementsAre(9, 10, 11)) << what;
+      EXPECT_THAT(r.predictions, ElementsAre(0, 1, 2)) << what;
+      EXPECT_THAT(r.predicted_motions, ElementsAre(1, 5, 6)) << what;
+      EXPECT_THAT(r.right, ElementsAre(true, true, true)) << what;
+      EXPECT_THAT(r.strict_right, ElementsAre(true, true, true)) << what;
+      EXPECT_EQ(r.correct, 3) << what;
+      EXPECT_EQ(r.strict_correct, 3) << what;
+      // Each label is in one composite of three.
+      EXPECT_DOUBLE_EQ(r.chance_accuracy, 1.0 / 3) << what;
+      EXPECT_GT(r.strict_chance_accuracy, 0.0) << what;
+      EXPECT_LT(r.strict_chance_accuracy, r.chance_accuracy) << what;
+    }
+  }
+}
+
+// Issue 16: the strict criterion and both chance levels on a hand-checked case (DTW, window slide
+// 1, constant 1-D motions: a window's DTW score is minus its mean distance per path cell).
+//   composite 0: d (6 frames at 100), e (6 at 110), f (2 at 120)   frames 0-5, 6-11, 12-13
+//   composite 1: a (6 at 0), b (2 at 10), c (6 at 20)              frames 0-5, 6-7, 8-13
+//   composite 2: g (4 at 200), a (4 at 0), h (4 at 220)            frames 0-3, 4-7, 8-11
+// Queries: qa (label a, 4 frames at 0): exact in composite 1 at 0-3 (the earliest of the exact
+// windows; composite 2's exact window ties and loses to the lower index): right, strictly right.
+// qb (label b, 6 frames at 10): composite 1 (its windows cost 10 per cell off b, every other
+// window more), right, but no 6 frames lie mostly inside b's 2: not strictly right.
+// qd (label d, 4 frames at 10): composite 1 near b (mean cost < 10; composite 2's frames at 0 cost
+// 10, d's 90): wrong. A constant scorer would answer composite 0 for all: only qd right.
+// Chance: qa's label is in 2 of 3 composites, qb's and qd's in 1: (2/3 + 1/3 + 1/3) / 3 = 4/9.
+// Strict chance: of a 4-frame segment's 11 starts in a 14-frame composite, 4 (0-3) put 3 or more
+// frames in frames 0-5; of its 9 starts in composite 2, 3 (3-5) put 3 or more in frames 4-7;
+// 6 frames are never mostly inside 2: qa (4/11 + 3/9) / 3 = 23/99, qb 0, qd (4/11) / 3 = 4/33;
+// mean (23/99 + 0 + 12/99) / 3 = 35/297.
+TEST(CompositeTest, StrictCriterionAndChanceLevelsHandChecked) {
+  const std::vector<LabelledMotion> motions = {
+      Constant(100, "d", 6), Constant(110, "e", 6), Constant(120, "f", 2),  // 0-2
+      Constant(0, "a", 6),   Constant(10, "b", 2),  Constant(20, "c", 6),   // 3-5
+      Constant(200, "g", 4), Constant(0, "a", 4),   Constant(220, "h", 4),  // 6-8
+      Constant(0, "a", 4),   Constant(10, "b", 6),  Constant(10, "d", 4)};  // 9-11: queries
+  const std::vector<Composite> composites = {Concatenate(motions, {0, 1, 2}),
+                                             Concatenate(motions, {3, 4, 5}),
+                                             Concatenate(motions, {6, 7, 8})};
+  ExperimentOptions options;
+  options.partial = {PartialMode::kSlidingWindow, 1};
+  MOCAPDB_ASSERT_OK_AND_ASSIGN(ExperimentResult r,
+                               CompositeExperiment(Measure::kDtw, motions, composites, options));
+  EXPECT_THAT(r.query_indices, ElementsAre(9, 10, 11));
+  EXPECT_THAT(r.predictions, ElementsAre(1, 1, 1));
+  EXPECT_EQ(r.predicted_motions[0], 3);  // qa's segment 0-3 lies in a
+  EXPECT_THAT(r.right, ElementsAre(true, true, false));
+  EXPECT_THAT(r.strict_right, ElementsAre(true, false, false));
+  EXPECT_EQ(r.correct, 2);
+  EXPECT_EQ(r.strict_correct, 1);
+  EXPECT_DOUBLE_EQ(r.accuracy, 2.0 / 3);
+  EXPECT_DOUBLE_EQ(r.strict_accuracy, 1.0 / 3);
+  EXPECT_NEAR(r.chance_accuracy, 4.0 / 9, 1e-12);
+  EXPECT_NEAR(r.strict_chance_accuracy, 35.0 / 297, 1e-12);
+}
+
 TEST(CompositeTest, ResultsDoNotDependOnThreads) {
   const std::vector<LabelledMotion> motions = Generated(6, 5, 11);
   MOCAPDB_ASSERT_OK_AND_ASSIGN(std::vector<Composite> composites, BuildComposites(motions, 5, 1));
@@ -276,6 +360,11 @@ TEST(CompositeTest, QueryLongerThanEveryCompositeIsScoredWhole) {
                                CompositeExperiment(Measure::kDtw, motions, composites, {}));
   EXPECT_THAT(r.query_indices, ElementsAre(3));
   EXPECT_EQ(r.correct, 1);
+  // The segment is the whole composite (9 frames): a's 3 are not most of it. A random choice
+  // of the one composite is right; its one "segment" is never strictly right.
+  EXPECT_THAT(r.strict_right, ElementsAre(false));
+  EXPECT_DOUBLE_EQ(r.chance_accuracy, 1.0);
+  EXPECT_DOUBLE_EQ(r.strict_chance_accuracy, 0.0);
 }
 
 TEST(CompositeTest, Errors) {
@@ -348,25 +437,50 @@ TEST(RepeatedCompositeTest, PoolsTheRunsOfEachSeed) {
 }
 
 TEST(RepeatedCompositeTest, ConstantMotionsAreAlwaysFound) {
-  // Labels a, b, c of constant motions 0 / 10 / 20 and a fourth label d at 100, three motions
-  // each; one composite per seed. The queries are the motions left out of the composite whose
-  // label it holds; DTW finds a query's own value whenever its label is in the composite, so
-  // every run is right for every query: mean 1, sd 0.
+  // Labels a, b, c, d of constant motions 0 / 10 / 20 / 100, four motions each; two composites
+  // per seed (issue 16: with one, any scorer is right). The queries are the motions outside the
+  // composites whose label one holds; DTW with a slide of 1 finds a query's own value, exactly
+  // and inside its part, in every composite holding its label, so every run is right and
+  // strictly right for every query: mean 1, sd 0. Each seed's draw leaves some query whose label
+  // only the second composite holds, which a scorer blind to the sequences (always composite 0)
+  // gets wrong.
   std::vector<LabelledMotion> motions;
   const std::vector<std::pair<std::string, float>> labels = {
       {"a", 0}, {"b", 10}, {"c", 20}, {"d", 100}};
   for (const auto& [label, value] : labels) {
-    for (int k = 0; k < 3; ++k) motions.push_back(Constant(value, label, 6));
+    for (int k = 0; k < 4; ++k) motions.push_back(Constant(value, label, 6));
   }
-  MOCAPDB_ASSERT_OK_AND_ASSIGN(RepeatedExperiment rep,
-                               RepeatedCompositeExperiment(Measure::kDtw, motions, 1, {1, 2}, {}));
-  ASSERT_EQ(rep.runs.size(), 2u);
-  for (const ExperimentResult& r : rep.runs) {
-    // One composite of three labels: their other 2 + 2 + 2 motions are the queries.
-    EXPECT_EQ(r.queries, 6);
-    EXPECT_EQ(r.correct, 6);
+  ExperimentOptions options;
+  options.partial = {PartialMode::kSlidingWindow, 1};
+  const std::vector<uint64_t> seeds = {1, 3};  // seed 2 draws the same labels twice
+  MOCAPDB_ASSERT_OK_AND_ASSIGN(
+      RepeatedExperiment rep,
+      RepeatedCompositeExperiment(Measure::kDtw, motions, 2, seeds, options));
+  ASSERT_EQ(rep.runs.size(), seeds.size());
+  int queries = 0;
+  for (size_t i = 0; i < seeds.size(); ++i) {
+    const ExperimentResult& r = rep.runs[i];
+    EXPECT_GE(r.queries, 6);  // 16 motions, 6 inside, of 3 or 4 labels
+    EXPECT_EQ(r.correct, r.queries);
+    EXPECT_EQ(r.strict_correct, r.queries);
+    queries += r.queries;
+    MOCAPDB_ASSERT_OK_AND_ASSIGN(std::vector<Composite> composites,
+                                 BuildComposites(motions, 2, seeds[i]));
+    int only_in_second = 0;
+    for (int q : r.query_indices) {
+      bool in_first = false;
+      for (int p : composites[0].parts) in_first = in_first || motions[p].label == motions[q].label;
+      only_in_second += !in_first;
+    }
+    EXPECT_GT(only_in_second, 0) << "seed " << seeds[i] << ": composite 0 would answer all";
+    EXPECT_LT(r.chance_accuracy, 1.0) << "seed " << seeds[i];
   }
-  EXPECT_EQ(rep.pooled.queries, 12);
+  EXPECT_EQ(rep.pooled.queries, queries);
+  EXPECT_EQ(rep.pooled.strict_correct, queries);
+  EXPECT_DOUBLE_EQ(rep.pooled.strict_accuracy, 1.0);
+  double weighted_chance = 0;
+  for (const ExperimentResult& r : rep.runs) weighted_chance += r.chance_accuracy * r.queries;
+  EXPECT_NEAR(rep.pooled.chance_accuracy, weighted_chance / queries, 1e-12);
   EXPECT_DOUBLE_EQ(rep.mean_accuracy, 1.0);
   EXPECT_DOUBLE_EQ(rep.sd_accuracy, 0.0);
   EXPECT_DOUBLE_EQ(rep.min_accuracy, 1.0);
