@@ -35,13 +35,13 @@ inline std::string MissingSharedDataMessage(const std::filesystem::path& path) {
 
 }  // namespace mocapdb::testing
 
-// Skips the current test when `path` (a file or folder of the shared data) does not exist; under
-// CI (RunningUnderCi) fails it instead, with the same message plus "CI=true: the shared data must
-// be present". Returns from the enclosing function either way, so use it in a TEST body or in
+// Skips the current test when `required_path` (a file or folder of the shared data) does not exist;
+// under CI (RunningUnderCi) fails it instead, with the same message plus "CI=true: the shared data
+// must be present". Returns from the enclosing function either way, so use it in a TEST body or in
 // SetUp (gtest then does not run the body after a skip or a fatal failure in SetUp).
-#define MOCAPDB_REQUIRE_SHARED_DATA(path)                                                    \
+#define MOCAPDB_REQUIRE_SHARED_DATA(required_path)                                           \
   do {                                                                                       \
-    const std::filesystem::path mocapdb_required_path_(path);                                \
+    const std::filesystem::path mocapdb_required_path_(required_path);                       \
     if (!std::filesystem::exists(mocapdb_required_path_)) {                                  \
       if (::mocapdb::testing::RunningUnderCi()) {                                            \
         GTEST_FAIL() << ::mocapdb::testing::MissingSharedDataMessage(mocapdb_required_path_) \
