@@ -18,9 +18,23 @@ export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1
 export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
 ctest --test-dir "$build" -j2 --output-on-failure
 # The scorers pick an AVX2+FMA kernel at run time where the CPU has one; run their tests once
-# more on the portable path so that both are covered on every machine.
-MOCAPDB_SCORER_ISA=portable "$build/tests/engine_tests" \
-  --gtest_filter='Altk*:Dtw*:Amss*:Partial*:Batch*:Scorer*:Evaluation*' --gtest_brief=1
+# more on the portable path so that both are covered on every machine: the suites of the
+# scorers, their kernels and the experiments (engine/evaluation.h). Each suite named must exist
+# in engine_tests (a renamed suite would otherwise drop out of this run without a word).
+portable_suites=(AltkTest AmssTest AmssBandTest AmssSketchTest AmssSubsequenceEstimateTest
+  DtwTest DtwLowerBoundsTest DpTest LocalMatrixTest PartialTest BatchTest ScorerTest
+  LeaveOneOutTest CompositeTest RepeatedCompositeTest)
+portable_filter=""
+for suite in "${portable_suites[@]}"; do
+  listed="$("$build/tests/engine_tests" --gtest_list_tests --gtest_filter="$suite.*")"
+  if ! grep -q '^  ' <<<"$listed"; then
+    echo "scripts/test.sh: engine_tests has no test in suite $suite (portable-path rerun)" >&2
+    exit 1
+  fi
+  portable_filter+="${portable_filter:+:}$suite.*"
+done
+MOCAPDB_SCORER_ISA=portable "$build/tests/engine_tests" --gtest_filter="$portable_filter" \
+  --gtest_brief=1
 # The browser view end to end: the demo archive served by this build's mocapdb, the page driven
 # in Debian's headless Chromium (the script installs Chromium and playwright-core if missing).
 bash "$root/scripts/web_test.sh" "$build/cli/mocapdb" "$build/web-screenshot.png"
