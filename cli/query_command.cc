@@ -16,22 +16,13 @@
 #include "sql/search_session.h"
 
 namespace mocapdb::cli {
-namespace {
-
-int Fail(const Status& status) {
-  PrintError(std::string(status.message()));
-  return ExitCodeFor(status);
-}
-
-}  // namespace
-
 int RunQuery(const QueryOptions& options) {
   if (options.k < 1) {
     return Fail(Status::InvalidArgument("-k " + std::to_string(options.k), "must be at least 1"));
   }
   if (options.candidates < 0) {
     return Fail(Status::InvalidArgument("--candidates " + std::to_string(options.candidates),
-                                        "must be at least 1"));
+                                        "must be 0 (the default count) or more"));
   }
   if (options.clip.empty() == (options.id == 0)) {
     return Fail(Status::InvalidArgument("query", "give either a CLIP file or --id ID"));

@@ -10,6 +10,7 @@
 
 #include "cli/exit_codes.h"
 #include "tests/testing/run_command.h"
+#include "tests/testing/shared_data.h"
 
 namespace mocapdb::cli {
 namespace {
@@ -123,6 +124,13 @@ TEST_F(QueryDemoTest, ErrorsHaveClearMessagesAndExitStatuses) {
   auto r = RunCommand(kMocapdb + " query " + Q(db_) + " --id 1 -k 0");
   EXPECT_EQ(r.exit_code, kExitInvalidArgument);
   EXPECT_NE(r.err.find("-k 0: must be at least 1"), std::string::npos) << r.err;
+  // Issue 16: the message says the rule (0 is the default count, so it is accepted).
+  r = RunCommand(kMocapdb + " query " + Q(db_) + " --id 1 --candidates -1");
+  EXPECT_EQ(r.exit_code, kExitInvalidArgument);
+  EXPECT_NE(r.err.find("--candidates -1: must be 0 (the default count) or more"), std::string::npos)
+      << r.err;
+  r = RunCommand(kMocapdb + " query " + Q(db_) + " --id 1 --candidates 0 -k 1");
+  EXPECT_EQ(r.exit_code, 0) << r.err;
   r = RunCommand(kMocapdb + " query " + Q(db_) + " --id 999");
   EXPECT_EQ(r.exit_code, kExitNotFound);
   EXPECT_NE(r.err.find("no motion 999"), std::string::npos) << r.err;
@@ -188,9 +196,7 @@ TEST_F(QueryDemoTest, ConfigChangeNeedsReindexThenQueriesWork) {
 }
 
 TEST(QueryBandaiTest, WalksFiltersAndPartialPieces) {
-  if (!std::filesystem::is_directory(kBandai)) {
-    GTEST_SKIP() << "reference data not found at " << kBandai;
-  }
+  MOCAPDB_REQUIRE_SHARED_DATA(kBandai);
   TempDir dir;
   const std::string db = dir / "bandai.db";
   auto imp = RunCommand(kMocapdb + " import " + Q(db) + " " + Q(kBandai) + " --labels " + kPattern +
