@@ -1,5 +1,8 @@
-// Status code -> exit status (exit_codes.h), and Fail (commands.h), which prints and maps.
+// Status code -> exit status (exit_codes.h), and PrintError and Fail (commands.h): the one place
+// a command prints an error.
 #include "cli/exit_codes.h"
+
+#include <cstdio>
 
 #include <string>
 
@@ -27,6 +30,10 @@ int ExitCodeFor(const Status& status) {
       return kExitInternal;
   }
   return kExitInternal;
+}
+
+void PrintError(const std::string& message) {
+  std::fprintf(stderr, "mocapdb: %s\n", message.c_str());
 }
 
 int Fail(const Status& status) {

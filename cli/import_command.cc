@@ -54,29 +54,17 @@ const char* PutKindName(PutKind kind) {
 int RunImport(const ImportOptions& options) {
   const auto start = std::chrono::steady_clock::now();
   Result<Labels> tags = ParseTags(options.tags);
-  if (!tags.ok()) {
-    PrintError(std::string(tags.status().message()));
-    return ExitCodeFor(tags.status());
-  }
+  if (!tags.ok()) return Fail(tags.status());
   std::vector<fs::path> inputs(options.paths.begin(), options.paths.end());
   Result<FoundFiles> found = FindMotionFiles(inputs);
-  if (!found.ok()) {
-    PrintError(std::string(found.status().message()));
-    return ExitCodeFor(found.status());
-  }
+  if (!found.ok()) return Fail(found.status());
   OpenOptions open_options;
   open_options.create_if_missing = true;
   Result<Archive> archive = Archive::Open(options.archive, open_options);
-  if (!archive.ok()) {
-    PrintError(std::string(archive.status().message()));
-    return ExitCodeFor(archive.status());
-  }
+  if (!archive.ok()) return Fail(archive.status());
 
   Result<sql::CurrentConfig> config = sql::EnsureCurrentConfiguration(&*archive, true);
-  if (!config.ok()) {
-    PrintError(std::string(config.status().message()));
-    return ExitCodeFor(config.status());
-  }
+  if (!config.ok()) return Fail(config.status());
 
   std::vector<std::string> warnings;
   for (const fs::path& orphan : found->orphan_sidecars) {
@@ -126,21 +114,15 @@ int RunImport(const ImportOptions& options) {
   // The coarse index: the session adds the new motions' points to the stored index and saves it.
   nlohmann::json index_json;
   Result<sql::SearchSession> session = sql::SearchSession::Open(std::move(archive).value(), {});
-  if (!session.ok()) {
-    PrintError(std::string(session.status().message()));
-    return ExitCodeFor(session.status());
-  }
+  if (!session.ok()) return Fail(session.status());
   index_json = {{"points", session->index().size()},
                 {"source", sql::IndexSourceName(session->index_source())},
-                {"configuration", session->configuration().id}};
+                {"configuration", session->stored_configuration().id}};
   // A stored window index (made by partial queries or reindex) is brought up to date as well,
   // so that the next partial query does not pay for it; none is built here.
-  if (session->archive().LoadWindowIndexPart(session->configuration().id, 0).ok()) {
+  if (session->archive().LoadWindowIndexPart(session->stored_configuration().id, 0).ok()) {
     const Status windows = session->EnsureWindowIndex();
-    if (!windows.ok()) {
-      PrintError(std::string(windows.message()));
-      return ExitCodeFor(windows);
-    }
+    if (!windows.ok()) return Fail(windows);
     index_json["windows"] = session->window_index()->windows();
     index_json["window_source"] = sql::IndexSourceName(session->window_index_source());
   }
@@ -183,15 +165,8 @@ int RunImport(const ImportOptions& options) {
                   counts[0], counts[1], counts[2], failed, seconds);
     write_status = WriteOutput(line, options.output.out);
   }
-  if (!write_status.ok()) {
-    PrintError(std::string(write_status.message()));
-    return ExitCodeFor(write_status);
-  }
+  if (!write_status.ok()) return Fail(write_status);
   return failed > 0 ? kExitSomeFailed : kExitOk;
-}
-
-void PrintError(const std::string& message) {
-  std::fprintf(stderr, "mocapdb: %s\n", message.c_str());
 }
 
 }  // namespace mocapdb::cli

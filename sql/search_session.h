@@ -319,9 +319,6 @@ class SearchSession {
   // What the current configuration asks for: the preparation and summary options that rows of
   // stored_configuration().id were made with and a query is prepared with.
   const SearchConfig& search_config() const { return current_.config; }
-  // Deprecated: stored_configuration(). Kept only while cli/import_command.cc (being changed
-  // for issue 24) still calls it; remove once that file moves to the new name.
-  const Configuration& configuration() const { return stored_configuration(); }
   // Coordinates per pose of the stored sequences (3 x joints); 0 when nothing is stored.
   int pose_dims() const { return pose_dims_; }
   const engine::CoarseIndex& index() const { return *index_; }
