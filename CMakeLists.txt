@@ -1,6 +1,6 @@
 # mocapdb: a motion capture archive and similarity search engine.
 # Layout and layering: ../shared/DESIGN.md. Each folder is one library target that links only
-# downward: cli -> sql -> storage, engine -> importers' motion model.
+# downward: cli -> sql -> search -> storage, engine -> importers -> model.
 cmake_minimum_required(VERSION 3.25)
 project(mocapdb VERSION 0.1.0 LANGUAGES CXX)
 
@@ -53,7 +53,7 @@ set(MOCAPDB_SHARED_DATA "${CMAKE_CURRENT_SOURCE_DIR}/../shared/data" CACHE PATH
 # Every folder's code is included as "folder/file.h" from the repository root.
 set(MOCAPDB_ROOT_INCLUDE ${CMAKE_CURRENT_SOURCE_DIR})
 
-foreach(part importers engine storage sql cli)
+foreach(part model importers engine storage search sql cli)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${part}/CMakeLists.txt)
     add_subdirectory(${part})
   endif()

@@ -2,10 +2,11 @@
 set(MOCAPDB_BENCH_LINKS_importers mocapdb_importers)
 set(MOCAPDB_BENCH_LINKS_engine mocapdb_engine mocapdb_importers)
 set(MOCAPDB_BENCH_LINKS_storage mocapdb_storage mocapdb_importers)
+set(MOCAPDB_BENCH_LINKS_search mocapdb_search)
 set(MOCAPDB_BENCH_LINKS_sql mocapdb_sql)
 set(MOCAPDB_BENCH_LINKS_cli mocapdb_cli_lib)
 
-foreach(part importers engine storage sql cli)
+foreach(part model importers engine storage search sql cli)
   file(GLOB part_benches CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${part}/*_bench.cc)
   foreach(src ${part_benches})
     set(links_ok TRUE)

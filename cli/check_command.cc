@@ -19,7 +19,7 @@
 #include "engine/prepared_codec.h"
 #include "engine/summary.h"
 #include "engine/window_index.h"
-#include "sql/configuration.h"
+#include "search/configuration.h"
 #include "storage/archive_check.h"
 
 namespace mocapdb::cli {
@@ -53,7 +53,7 @@ std::string CompareSequences(const char* what, const engine::FeatureSequence& st
 }
 
 struct Hooks {
-  sql::SearchConfig config;
+  search::SearchConfig config;
   bool config_ok = false;
   bool quick = false;
 };
@@ -73,8 +73,8 @@ Status CheckPreparation(const Hooks& hooks, const Motion& motion, const StoredPr
                                       " values per pose) give " + std::to_string(expected));
   }
   if (hooks.quick) return Status::Ok();
-  Result<sql::PreparedForStorage> fresh =
-      sql::PrepareForStorage(motion, hooks.config, row.configuration_id);
+  Result<search::PreparedForStorage> fresh =
+      search::PrepareForStorage(motion, hooks.config, row.configuration_id);
   if (!fresh.ok()) {
     return Status::Corruption("",
                               "the motion no longer prepares with the current "
@@ -195,7 +195,7 @@ int RunCheck(const CheckOptions& options) {
   ArchiveCheckOptions check;
   check.verify_sources = options.sources;
   check.check_configuration = [&hooks](const Configuration& configuration) {
-    Result<sql::SearchConfig> parsed = sql::ParseConfigurationKey(configuration.key);
+    Result<search::SearchConfig> parsed = search::ParseConfigurationKey(configuration.key);
     if (!parsed.ok()) return parsed.status();
     hooks.config = *parsed;
     hooks.config_ok = true;

@@ -98,7 +98,7 @@ struct QueryOptions {
   std::string where;     // SQL filter, as for list
   bool partial = false;  // best segment of each motion
   int slide = 0;         // > 0: the paper's sliding window; 0: subsequence alignment
-  int candidates = 0;    // coarse candidates; 0 = sql::DefaultCandidates
+  int candidates = 0;    // coarse candidates; 0 = search::DefaultCandidates
   bool exact = false;    // rerank everything passing the filter
   bool path = false;     // include alignment paths
   bool reindex = false;  // reindex first when the archive lacks current sequences

@@ -10,13 +10,13 @@
 #include "cli/exit_codes.h"
 #include "cli/motion_json.h"
 #include "cli/output.h"
-#include "sql/configuration.h"
+#include "search/configuration.h"
 
 namespace mocapdb::cli {
 namespace {
 
-Result<sql::SearchConfig> ConfigFromFlags(const ConfigOptions& options) {
-  sql::SearchConfig config = sql::DefaultSearchConfig();
+Result<search::SearchConfig> ConfigFromFlags(const ConfigOptions& options) {
+  search::SearchConfig config = search::DefaultSearchConfig();
   if (options.reset) return config;
   MOCAPDB_ASSIGN_OR_RETURN(config.prepare, ToPrepareOptions(options.prepare));
   if (options.summary == "statistics") {
@@ -45,13 +45,13 @@ int RunConfig(const ConfigOptions& options) {
     archive = OpenArchiveForCommand(options.archive, /*writable=*/false);
   }
   if (!archive.ok()) return Fail(archive.status());
-  Result<sql::CurrentConfig> before = sql::EnsureCurrentConfiguration(&*archive, !change);
+  Result<search::CurrentConfig> before = search::EnsureCurrentConfiguration(&*archive, !change);
   bool changed = false;
   if (change) {
-    Result<sql::SearchConfig> wanted = ConfigFromFlags(options);
+    Result<search::SearchConfig> wanted = ConfigFromFlags(options);
     if (!wanted.ok()) return Fail(wanted.status());
     changed = !before.ok() || !(before->config == *wanted);
-    Result<sql::CurrentConfig> set = sql::SetConfiguration(&*archive, *wanted);
+    Result<search::CurrentConfig> set = search::SetConfiguration(&*archive, *wanted);
     if (!set.ok()) return Fail(set.status());
   } else if (!before.ok()) {
     return Fail(before.status());
@@ -60,7 +60,7 @@ int RunConfig(const ConfigOptions& options) {
   if (!current.ok()) return Fail(current.status());
   Result<std::vector<Configuration>> all = archive->Configurations();
   if (!all.ok()) return Fail(all.status());
-  Result<sql::SearchConfig> parsed = sql::ParseConfigurationKey(current->key);
+  Result<search::SearchConfig> parsed = search::ParseConfigurationKey(current->key);
   if (!parsed.ok()) return Fail(parsed.status());
   const int64_t motions = archive->motion_count();
   const int64_t missing = motions - current->prepared;
@@ -81,7 +81,7 @@ int RunConfig(const ConfigOptions& options) {
                            {{"id", current->id},
                             {"key", current->key},
                             {"prepare", engine::PrepareOptionsKey(parsed->prepare)},
-                            {"summary", sql::SummaryName(parsed->summary)},
+                            {"summary", search::SummaryName(parsed->summary)},
                             {"created_at", current->created_at}}},
                           {"changed", changed},
                           {"motions", motions},
@@ -93,7 +93,7 @@ int RunConfig(const ConfigOptions& options) {
     std::string text = "configuration " + std::to_string(current->id) +
                        (changed ? " (now current)" : " (current)") + "\n" +
                        "  prepare: " + engine::PrepareOptionsKey(parsed->prepare) + "\n" +
-                       "  summary: " + sql::SummaryName(parsed->summary) + "\n" +
+                       "  summary: " + search::SummaryName(parsed->summary) + "\n" +
                        "  motions: " + std::to_string(motions) + ", prepared " +
                        std::to_string(current->prepared) + ", missing " + std::to_string(missing) +
                        "\n";

@@ -12,7 +12,7 @@
 #include <string>
 #include <vector>
 
-#include "importers/motion.h"
+#include "model/motion.h"
 
 namespace mocapdb::cli {
 

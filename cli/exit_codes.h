@@ -5,7 +5,7 @@
 #ifndef MOCAPDB_CLI_EXIT_CODES_H_
 #define MOCAPDB_CLI_EXIT_CODES_H_
 
-#include "importers/status.h"
+#include "model/status.h"
 
 namespace mocapdb::cli {
 

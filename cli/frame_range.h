@@ -8,7 +8,7 @@
 #include <string_view>
 #include <utility>
 
-#include "importers/status.h"
+#include "model/status.h"
 
 namespace mocapdb::cli {
 

@@ -1,7 +1,7 @@
-// `mocapdb import DB PATH...`: the files go through sql::ImportFiles (parsed and prepared on
+// `mocapdb import DB PATH...`: the files go through search::ImportFiles (parsed and prepared on
 // worker threads, stored in input order, each file one transaction: a failing file leaves nothing
 // of itself behind and the others go on), with a progress bar and the summary. Afterwards the
-// coarse index is brought up to date and saved (sql::SearchSession::Open adds the new points to
+// coarse index is brought up to date and saved (search::SearchSession::Open adds the new points to
 // the stored index), and so is a stored window index of partial queries.
 #include <algorithm>
 #include <chrono>
@@ -15,9 +15,9 @@
 #include "cli/output.h"
 #include "cli/progress.h"
 #include "importers/motion_files.h"
-#include "sql/configuration.h"
-#include "sql/import_batch.h"
-#include "sql/search_session.h"
+#include "search/configuration.h"
+#include "search/import_batch.h"
+#include "search/search_session.h"
 #include "storage/archive.h"
 
 namespace mocapdb::cli {
@@ -63,7 +63,7 @@ int RunImport(const ImportOptions& options) {
   Result<Archive> archive = Archive::Open(options.archive, open_options);
   if (!archive.ok()) return Fail(archive.status());
 
-  Result<sql::CurrentConfig> config = sql::EnsureCurrentConfiguration(&*archive, true);
+  Result<search::CurrentConfig> config = search::EnsureCurrentConfiguration(&*archive, true);
   if (!config.ok()) return Fail(config.status());
 
   std::vector<std::string> warnings;
@@ -80,14 +80,14 @@ int RunImport(const ImportOptions& options) {
   nlohmann::json failures = nlohmann::json::array();
   ProgressBar progress("import", static_cast<int64_t>(found->motions.size()),
                        !options.output.quiet);
-  sql::ImportBatchOptions batch;
+  search::ImportBatchOptions batch;
   batch.parse = options.parse;
   batch.labels_pattern = options.labels_pattern;
   batch.sidecars = options.sidecars;
   batch.tags = *tags;
   batch.jobs = jobs;
-  sql::ImportFiles(&*archive, *config, found->motions, batch,
-                   [&](size_t i, const sql::ImportedFile& file) {
+  search::ImportFiles(&*archive, *config, found->motions, batch,
+                   [&](size_t i, const search::ImportedFile& file) {
                      const std::string path = file.path.string();
                      for (const std::string& w : file.warnings) warnings.push_back(w);
                      if (!file.format.empty()) formats[file.format]++;
@@ -113,10 +113,10 @@ int RunImport(const ImportOptions& options) {
 
   // The coarse index: the session adds the new motions' points to the stored index and saves it.
   nlohmann::json index_json;
-  Result<sql::SearchSession> session = sql::SearchSession::Open(std::move(archive).value(), {});
+  Result<search::SearchSession> session = search::SearchSession::Open(std::move(archive).value(), {});
   if (!session.ok()) return Fail(session.status());
   index_json = {{"points", session->index().size()},
-                {"source", sql::IndexSourceName(session->index_source())},
+                {"source", search::IndexSourceName(session->index_source())},
                 {"configuration", session->stored_configuration().id}};
   // A stored window index (made by partial queries or reindex) is brought up to date as well,
   // so that the next partial query does not pay for it; none is built here.
@@ -124,7 +124,7 @@ int RunImport(const ImportOptions& options) {
     const Status windows = session->EnsureWindowIndex();
     if (!windows.ok()) return Fail(windows);
     index_json["windows"] = session->window_index()->windows();
-    index_json["window_source"] = sql::IndexSourceName(session->window_index_source());
+    index_json["window_source"] = search::IndexSourceName(session->window_index_source());
   }
   if (session->missing() > 0) {
     warnings.push_back(std::to_string(session->missing()) +

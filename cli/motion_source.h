@@ -7,8 +7,8 @@
 
 #include <string>
 
-#include "importers/motion.h"
-#include "importers/status.h"
+#include "model/motion.h"
+#include "model/status.h"
 
 namespace mocapdb::cli {
 

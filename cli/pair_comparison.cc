@@ -5,7 +5,7 @@
 
 namespace mocapdb::cli {
 
-Result<PairComparison> ComparePair(sql::SearchSession& session, const engine::Prepared& query,
+Result<PairComparison> ComparePair(search::SearchSession& session, const engine::Prepared& query,
                                    int first_frame, int64_t match, engine::Measure measure,
                                    const engine::PartialOptions* partial, int max_cells) {
   PairComparison out;

@@ -11,7 +11,7 @@
 
 #include "engine/local_matrix.h"
 #include "engine/partial.h"
-#include "sql/search_session.h"
+#include "search/search_session.h"
 
 namespace mocapdb::cli {
 
@@ -26,7 +26,7 @@ struct PairComparison {
 // Compares prepared `query` (its frame 0 is the clip's frame `first_frame`) with stored motion
 // `match` by `measure`, the best segment when `partial` is not null; the matrix pooled to at most
 // `max_cells` per side. SearchSession::Compare's errors.
-Result<PairComparison> ComparePair(sql::SearchSession& session, const engine::Prepared& query,
+Result<PairComparison> ComparePair(search::SearchSession& session, const engine::Prepared& query,
                                    int first_frame, int64_t match, engine::Measure measure,
                                    const engine::PartialOptions* partial, int max_cells);
 

@@ -17,7 +17,7 @@
 #include <string>
 
 #include "cli/pair_comparison.h"
-#include "importers/motion.h"
+#include "model/motion.h"
 
 namespace mocapdb::cli {
 

@@ -14,7 +14,7 @@
 #include <vector>
 
 #include "engine/prepare.h"
-#include "importers/status.h"
+#include "model/status.h"
 
 namespace mocapdb::cli {
 

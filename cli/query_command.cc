@@ -1,4 +1,4 @@
-// `mocapdb query DB CLIP`: the similarity search of issue 4 through sql::SearchSession. The query
+// `mocapdb query DB CLIP`: the similarity search of issue 4 through search::SearchSession. The query
 // clip is a motion file or a stored motion (--id), optionally cut with --frames; results come as a
 // table (rank, id, name, labels, score, segment) or as JSON. An archive lacking the current
 // configuration's sequences is refused with a pointer to `mocapdb reindex DB`, or reindexed first
@@ -13,7 +13,7 @@
 #include "cli/output.h"
 #include "cli/query_json.h"
 #include "importers/motion_files.h"
-#include "sql/search_session.h"
+#include "search/search_session.h"
 
 namespace mocapdb::cli {
 int RunQuery(const QueryOptions& options) {
@@ -38,13 +38,13 @@ int RunQuery(const QueryOptions& options) {
     archive = OpenArchiveForCommand(options.archive, /*writable=*/false);
   }
   if (!archive.ok()) return Fail(archive.status());
-  sql::SessionOptions session_options;
+  search::SessionOptions session_options;
   session_options.writable = writable;
-  Result<sql::SearchSession> session =
-      sql::SearchSession::Open(std::move(archive).value(), session_options);
+  Result<search::SearchSession> session =
+      search::SearchSession::Open(std::move(archive).value(), session_options);
   if (!session.ok()) return Fail(session.status());
   if (options.reindex && session->missing() > 0) {
-    Result<sql::ReindexReport> report = session->Reindex({});
+    Result<search::ReindexReport> report = session->Reindex({});
     if (!report.ok()) return Fail(report.status());
     if (!options.output.quiet) {
       std::fprintf(stderr, "mocapdb: reindexed %lld motions in %.2f s\n",
@@ -52,7 +52,7 @@ int RunQuery(const QueryOptions& options) {
     }
   }
 
-  sql::QueryOptions q;
+  search::QueryOptions q;
   q.measure = *measure;
   q.k = options.k;
   q.where = options.where;
@@ -66,7 +66,7 @@ int RunQuery(const QueryOptions& options) {
   q.want_path = options.path;
 
   nlohmann::json query_json;
-  Result<sql::SearchResult> result = Status::Internal("query");
+  Result<search::SearchResult> result = Status::Internal("query");
   int first_frame = 0;
   if (options.id != 0) {
     Result<MotionInfo> info = session->archive().Info(options.id);
@@ -104,7 +104,7 @@ int RunQuery(const QueryOptions& options) {
   }
   if (!result.ok()) return Fail(result.status());
 
-  const sql::SearchResult& r = *result;
+  const search::SearchResult& r = *result;
   Status written;
   if (options.output.json) {
     nlohmann::json out = QueryResultJson(*session, q, r, std::move(query_json), first_frame);
@@ -114,7 +114,7 @@ int RunQuery(const QueryOptions& options) {
     if (options.partial) header.push_back("segment");
     Table table(header, {0, 1, 4});
     int rank = 1;
-    for (const sql::SearchHit& hit : r.hits) {
+    for (const search::SearchHit& hit : r.hits) {
       std::vector<std::string> row = {std::to_string(rank++), std::to_string(hit.motion_id),
                                       hit.name, FormatLabels(hit.labels),
                                       FormatNumber(hit.score.score, 4)};

@@ -9,12 +9,12 @@ nlohmann::json LabelsJson(const Labels& labels) {
   return out;
 }
 
-nlohmann::json QueryResultJson(const sql::SearchSession& session, const sql::QueryOptions& q,
-                               const sql::SearchResult& r, nlohmann::json query_json,
+nlohmann::json QueryResultJson(const search::SearchSession& session, const search::QueryOptions& q,
+                               const search::SearchResult& r, nlohmann::json query_json,
                                int first_frame) {
   nlohmann::json results = nlohmann::json::array();
   int rank = 1;
-  for (const sql::SearchHit& hit : r.hits) {
+  for (const search::SearchHit& hit : r.hits) {
     nlohmann::json entry = {{"rank", rank++},           {"motion_id", hit.motion_id},
                             {"name", hit.name},         {"labels", LabelsJson(hit.labels)},
                             {"score", hit.score.score}, {"raw_score", hit.score.raw_score}};

@@ -11,7 +11,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "sql/search_session.h"
+#include "search/search_session.h"
 
 namespace mocapdb::cli {
 
@@ -20,8 +20,8 @@ nlohmann::json LabelsJson(const Labels& labels);
 
 // `query_json` describes the query clip; `first_frame` is where the query's frames start in its
 // own clip (path query frames are shifted by it so that they number the clip's frames).
-nlohmann::json QueryResultJson(const sql::SearchSession& session, const sql::QueryOptions& q,
-                               const sql::SearchResult& r, nlohmann::json query_json,
+nlohmann::json QueryResultJson(const search::SearchSession& session, const search::QueryOptions& q,
+                               const search::SearchResult& r, nlohmann::json query_json,
                                int first_frame);
 
 }  // namespace mocapdb::cli

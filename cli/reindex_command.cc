@@ -8,19 +8,19 @@
 #include "cli/motion_json.h"
 #include "cli/output.h"
 #include "cli/progress.h"
-#include "sql/search_session.h"
+#include "search/search_session.h"
 
 namespace mocapdb::cli {
 int RunReindex(const ReindexOptions& options) {
   Result<Archive> archive = OpenArchiveForCommand(options.archive, /*writable=*/true);
   if (!archive.ok()) return Fail(archive.status());
-  Result<sql::SearchSession> session = sql::SearchSession::Open(std::move(archive).value(), {});
+  Result<search::SearchSession> session = search::SearchSession::Open(std::move(archive).value(), {});
   if (!session.ok()) return Fail(session.status());
   ProgressBar progress("reindex", session->missing(), !options.output.quiet);
-  sql::ReindexOptions reindex;
+  search::ReindexOptions reindex;
   reindex.threads = options.jobs;
   reindex.progress = [&](int64_t done, int64_t) { progress.Update(done); };
-  Result<sql::ReindexReport> report = session->Reindex(reindex);
+  Result<search::ReindexReport> report = session->Reindex(reindex);
   progress.Finish();
   if (!report.ok()) return Fail(report.status());
   if (!options.output.quiet) {

@@ -13,7 +13,7 @@
 #include "cli/pictures.h"
 #include "engine/scorer.h"
 #include "importers/motion_files.h"
-#include "sql/search_session.h"
+#include "search/search_session.h"
 
 namespace mocapdb::cli {
 namespace {
@@ -35,10 +35,10 @@ int RunRender(const RenderOptions& options) {
   }
   Result<Archive> archive = OpenArchiveForCommand(options.archive, /*writable=*/false);
   if (!archive.ok()) return Fail(archive.status());
-  sql::SessionOptions session_options;
+  search::SessionOptions session_options;
   session_options.writable = false;
-  Result<sql::SearchSession> session =
-      sql::SearchSession::Open(std::move(archive).value(), session_options);
+  Result<search::SearchSession> session =
+      search::SearchSession::Open(std::move(archive).value(), session_options);
   if (!session.ok()) return Fail(session.status());
 
   // The query clip: a file when one exists at that path, else a stored motion.
@@ -88,12 +88,12 @@ int RunRender(const RenderOptions& options) {
     if (!info.ok()) return Fail(info.status().WithContext("--match"));
     match_id = info->id;
   } else {
-    sql::QueryOptions q;
+    search::QueryOptions q;
     q.measure = *measure;
     q.k = 1;
     q.partial = options.partial;
     q.partial_options = partial;
-    Result<sql::SearchResult> best = Status::Internal("render");
+    Result<search::SearchResult> best = Status::Internal("render");
     if (query_id != 0) {
       best = session->QueryStored(query_id, whole_stored ? -1 : first, whole_stored ? -1 : last, q);
     } else {

@@ -15,8 +15,8 @@
 #include "engine/partial.h"
 #include "engine/scorer.h"
 #include "importers/motion_files.h"
-#include "sql/configuration.h"
-#include "sql/import_batch.h"
+#include "search/configuration.h"
+#include "search/import_batch.h"
 #include "storage/content_hash.h"
 
 namespace mocapdb::cli {
@@ -145,24 +145,24 @@ ApiResponse ErrorResponse(const Status& status) {
   return Error(HttpStatusFor(status.code()), std::string(status.message()));
 }
 
-WebApi::WebApi(std::string path, WebApiOptions options, sql::SearchSession session)
+WebApi::WebApi(std::string path, WebApiOptions options, search::SearchSession session)
     : path_(std::move(path)), options_(options), session_(std::move(session)) {}
 
-Result<sql::SearchSession> WebApi::OpenSession(const std::string& path, bool writable) {
+Result<search::SearchSession> WebApi::OpenSession(const std::string& path, bool writable) {
   MOCAPDB_ASSIGN_OR_RETURN(mocapdb::Archive archive, OpenArchiveForCommand(path, writable));
-  sql::SessionOptions session_options;
+  search::SessionOptions session_options;
   session_options.writable = writable;
-  return sql::SearchSession::Open(std::move(archive), session_options);
+  return search::SearchSession::Open(std::move(archive), session_options);
 }
 
 Result<std::unique_ptr<WebApi>> WebApi::Open(const std::string& path,
                                              const WebApiOptions& options) {
-  MOCAPDB_ASSIGN_OR_RETURN(sql::SearchSession session, OpenSession(path, options.writable));
+  MOCAPDB_ASSIGN_OR_RETURN(search::SearchSession session, OpenSession(path, options.writable));
   return std::unique_ptr<WebApi>(new WebApi(path, options, std::move(session)));
 }
 
 Status WebApi::Reopen() {
-  MOCAPDB_ASSIGN_OR_RETURN(sql::SearchSession session, OpenSession(path_, options_.writable));
+  MOCAPDB_ASSIGN_OR_RETURN(search::SearchSession session, OpenSession(path_, options_.writable));
   session_ = std::move(session);
   return Status::Ok();
 }
@@ -278,8 +278,8 @@ ApiResponse WebApi::ImportUpload(std::string_view upload, std::string_view body)
       motion.labels[key] = value.get<std::string>();
     }
   }
-  Result<sql::PreparedForStorage> prepared =
-      sql::PrepareForStorage(motion, session_.search_config(), session_.stored_configuration().id);
+  Result<search::PreparedForStorage> prepared =
+      search::PrepareForStorage(motion, session_.search_config(), session_.stored_configuration().id);
   if (!prepared.ok()) return ErrorResponse(prepared.status());
   Result<PutResult> put = session_.archive().Put(motion, entry->content_hash, prepared->row);
   if (!put.ok()) return ErrorResponse(put.status());
@@ -289,7 +289,7 @@ ApiResponse WebApi::ImportUpload(std::string_view upload, std::string_view body)
   Status reopened = Reopen();
   if (!reopened.ok()) return ErrorResponse(reopened);
   json out = {{"id", put->id}, {"status", kind}, {"note", put->note}};
-  const std::string left_out = sql::LeftOutWarning(prepared->prepared, motion.joint_count());
+  const std::string left_out = search::LeftOutWarning(prepared->prepared, motion.joint_count());
   if (!left_out.empty()) out["warnings"] = json::array({entry->motion.name + ": " + left_out});
   return Ok(std::move(out));
 }
@@ -301,7 +301,7 @@ ApiResponse WebApi::Query(std::string_view body) {
   const Fields fields(*request);
   std::string error, measure_name = "altk", frames;
   int64_t k = 10, slide = 0, candidates = 0;
-  sql::QueryOptions q;
+  search::QueryOptions q;
   if (!fields.String("measure", &measure_name, &error) || !fields.Int("k", &k, &error) ||
       !fields.String("where", &q.where, &error) || !fields.Bool("partial", &q.partial, &error) ||
       !fields.Int("slide", &slide, &error) || !fields.Int("candidates", &candidates, &error) ||
@@ -336,7 +336,7 @@ ApiResponse WebApi::Query(std::string_view body) {
   if (!ref_fields.Int("id", &id, &error) || !ref_fields.String("upload", &upload, &error)) {
     return Error(400, "query: " + error);
   }
-  Result<sql::SearchResult> result = Status::Internal("query");
+  Result<search::SearchResult> result = Status::Internal("query");
   json query_json;
   int first_frame = 0;
   if (id != 0) {

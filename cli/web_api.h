@@ -29,8 +29,8 @@
 #include <string_view>
 
 #include "engine/prepare.h"
-#include "importers/motion.h"
-#include "sql/search_session.h"
+#include "model/motion.h"
+#include "search/search_session.h"
 
 namespace mocapdb::cli {
 
@@ -92,16 +92,16 @@ class WebApi {
     mocapdb::Motion motion;
     std::string content_hash;  // of the uploaded bytes, as `import` hashes a file
   };
-  WebApi(std::string path, WebApiOptions options, sql::SearchSession session);
+  WebApi(std::string path, WebApiOptions options, search::SearchSession session);
   // The archive at `path` and a search session on it (the errors of both Opens).
-  static Result<sql::SearchSession> OpenSession(const std::string& path, bool writable);
+  static Result<search::SearchSession> OpenSession(const std::string& path, bool writable);
   Status Reopen();
   const UploadEntry* FindUpload(std::string_view id) const;
 
   std::mutex mu_;
   std::string path_;
   WebApiOptions options_;
-  sql::SearchSession session_;
+  search::SearchSession session_;
   std::list<UploadEntry> uploads_;  // newest last
   int64_t next_upload_ = 1;
 };

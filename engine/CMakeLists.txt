@@ -5,5 +5,5 @@ find_package(TBB REQUIRED CONFIG)
 find_library(MOCAPDB_LZ4_LIBRARY NAMES lz4 REQUIRED)
 file(GLOB MOCAPDB_ENGINE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cc)
 add_library(mocapdb_engine ${MOCAPDB_ENGINE_SOURCES})
-target_link_libraries(mocapdb_engine PUBLIC mocapdb_motion Eigen3::Eigen PRIVATE TBB::tbb Threads::Threads
+target_link_libraries(mocapdb_engine PUBLIC mocapdb_model Eigen3::Eigen PRIVATE TBB::tbb Threads::Threads
                       flann::flann_cpp ${MOCAPDB_LZ4_LIBRARY})

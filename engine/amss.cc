@@ -9,7 +9,7 @@
 
 #include "engine/internal/dp.h"
 #include "engine/internal/local_cost.h"
-#include "importers/status.h"
+#include "model/status.h"
 
 namespace mocapdb::engine {
 namespace {

@@ -12,7 +12,7 @@
 #include <vector>
 
 #include "engine/internal/local_cost.h"
-#include "importers/status.h"
+#include "model/status.h"
 
 namespace mocapdb::engine {
 

@@ -7,7 +7,7 @@
 
 #include "engine/internal/dinkelbach.h"
 #include "engine/internal/local_cost.h"
-#include "importers/status.h"
+#include "model/status.h"
 
 namespace mocapdb::engine {
 namespace {

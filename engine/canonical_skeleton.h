@@ -46,8 +46,8 @@
 #include <string_view>
 #include <vector>
 
-#include "importers/motion.h"
-#include "importers/status.h"
+#include "model/motion.h"
+#include "model/status.h"
 
 namespace mocapdb::engine {
 

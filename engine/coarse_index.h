@@ -40,7 +40,7 @@
 #include <utility>
 #include <vector>
 
-#include "importers/status.h"
+#include "model/status.h"
 
 namespace mocapdb::engine {
 

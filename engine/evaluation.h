@@ -39,7 +39,7 @@
 #include "engine/prepare.h"
 #include "engine/score.h"
 #include "engine/scorer.h"
-#include "importers/status.h"
+#include "model/status.h"
 
 namespace mocapdb::engine {
 

@@ -14,7 +14,7 @@
 #include <Eigen/Core>
 #include <vector>
 
-#include "importers/motion.h"
+#include "model/motion.h"
 
 namespace mocapdb::engine {
 

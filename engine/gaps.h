@@ -1,7 +1,7 @@
 // File: engine/gaps.h
 //
 // Gaps in joint positions (issue 6): marker data (C3D, TRC) loses markers for some frames, and the
-// importers store those values as NaN, never as zeros (importers/motion.h). Before comparison the
+// importers store those values as NaN, never as zeros (model/motion.h). Before comparison the
 // engine either fills them or refuses the motion, as PrepareOptions::gaps says:
 //   kInterpolate  per coordinate, linear interpolation in time between the nearest valid frames
 //                 before and after; a gap at the start or the end holds the nearest valid value.
@@ -15,8 +15,8 @@
 #include <string_view>
 #include <vector>
 
-#include "importers/motion.h"
-#include "importers/status.h"
+#include "model/motion.h"
+#include "model/status.h"
 
 namespace mocapdb::engine {
 

@@ -31,8 +31,8 @@
 #include <Eigen/Core>
 #include <vector>
 
-#include "importers/motion.h"
-#include "importers/status.h"
+#include "model/motion.h"
+#include "model/status.h"
 
 namespace mocapdb::engine {
 

@@ -16,8 +16,8 @@
 #include <vector>
 
 #include "engine/feature_sequence.h"
-#include "importers/motion.h"
-#include "importers/status.h"
+#include "model/motion.h"
+#include "model/status.h"
 
 namespace mocapdb::engine {
 

@@ -1,7 +1,7 @@
 // File: engine/parallel.h
 //
 // ParallelFor: the one loop over an index range on a oneTBB task arena, shared by batch scoring
-// (batch.h), the experiments (evaluation.h) and the search session (sql/search_session.h), so
+// (batch.h), the experiments (evaluation.h) and the search session (search/search_session.h), so
 // that "how many threads" means the same everywhere: 0 = all cores, 1 = the calling thread
 // only, n = at most n threads.
 #ifndef MOCAPDB_ENGINE_PARALLEL_H_

@@ -24,7 +24,7 @@
 #include "engine/feature_sequence.h"
 #include "engine/score.h"
 #include "engine/scorer.h"
-#include "importers/status.h"
+#include "model/status.h"
 
 namespace mocapdb::engine {
 

@@ -18,7 +18,7 @@
 #include <string>
 #include <string_view>
 
-#include "importers/status.h"
+#include "model/status.h"
 
 namespace mocapdb::engine {
 

@@ -31,8 +31,8 @@
 #include "engine/normalize.h"
 #include "engine/prepare_options_key.h"
 #include "engine/score.h"
-#include "importers/motion.h"
-#include "importers/status.h"
+#include "model/motion.h"
+#include "model/status.h"
 
 namespace mocapdb::engine {
 
@@ -114,7 +114,7 @@ struct PrepareOptions {
   // times this weight, after every other column. Only a motion with rotation channels (BVH,
   // ASF/AMC) gets them: marker data (C3D, TRC, CSV), the Skeleton overload of Prepare without
   // channels, and `canonical` (the rigs' rest poses differ) leave them out, which gives another
-  // joint layout (sql::PreparationFor says "no joint rotations"). 0 = none. Must be finite and
+  // joint layout (search::PreparationFor says "no joint rotations"). 0 = none. Must be finite and
   // >= 0. Cost: O(frames * joints) and 6 columns per joint for the scorers.
   double rotation_weight = 0;
   // Whose rotations: a group or names, as `joints` (default: all joints of the file).

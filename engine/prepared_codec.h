@@ -27,7 +27,7 @@
 #include <string_view>
 
 #include "engine/prepare.h"
-#include "importers/status.h"
+#include "model/status.h"
 
 namespace mocapdb::engine {
 

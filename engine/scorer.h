@@ -17,7 +17,7 @@
 #include "engine/dtw.h"
 #include "engine/feature_sequence.h"
 #include "engine/score.h"
-#include "importers/status.h"
+#include "model/status.h"
 
 namespace mocapdb::engine {
 

@@ -23,7 +23,7 @@
 #include <cstdint>
 
 #include "engine/feature_sequence.h"
-#include "importers/status.h"
+#include "model/status.h"
 
 namespace mocapdb::engine {
 

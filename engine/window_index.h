@@ -46,7 +46,7 @@
 
 #include "engine/coarse_index.h"
 #include "engine/feature_sequence.h"
-#include "importers/status.h"
+#include "model/status.h"
 
 namespace mocapdb::engine {
 

@@ -11,9 +11,9 @@ set(MOCAPDB_FUZZ_LINKS_labels mocapdb_importers)
 set(MOCAPDB_FUZZ_LINKS_importers mocapdb_importers)
 set(MOCAPDB_FUZZ_LINKS_motion_filter mocapdb_storage mocapdb_importers)
 set(MOCAPDB_FUZZ_LINKS_prepared_codec mocapdb_engine)
-set(MOCAPDB_FUZZ_LINKS_bvh_import mocapdb_sql)
-set(MOCAPDB_FUZZ_LINKS_c3d_import mocapdb_sql)
-set(MOCAPDB_FUZZ_LINKS_trc_import mocapdb_sql)
+set(MOCAPDB_FUZZ_LINKS_bvh_import mocapdb_search)
+set(MOCAPDB_FUZZ_LINKS_c3d_import mocapdb_search)
+set(MOCAPDB_FUZZ_LINKS_trc_import mocapdb_search)
 
 # The replay's inputs beyond fuzz/corpus/<name>: "paths | extensions | mutants per file".
 set(data ${MOCAPDB_SHARED_DATA})

@@ -2,7 +2,7 @@
 //
 // The whole import path for the per-format fuzz targets (issue 24): what `mocapdb import` does
 // with one file, on arbitrary bytes, then a query. For each of the default and the canonical
-// configuration: sql::PrepareFileBytes (parse, labels, prepare) -> sql::StorePreparedFile into
+// configuration: search::PrepareFileBytes (parse, labels, prepare) -> search::StorePreparedFile into
 // an in-memory archive, with a second motion made of the first half of the frames so that a
 // query has a candidate -> a search session -> a top-3 query with the stored motion under every
 // measure, and a partial query with the half. Any input must end in an OK result or an error
@@ -18,9 +18,9 @@
 #include <string>
 #include <string_view>
 
-#include "sql/configuration.h"
-#include "sql/import_batch.h"
-#include "sql/search_session.h"
+#include "search/configuration.h"
+#include "search/import_batch.h"
+#include "search/search_session.h"
 #include "storage/archive.h"
 #include "storage/content_hash.h"
 
@@ -41,16 +41,16 @@ inline void RunImportPath(const uint8_t* data, size_t size, const char* file_nam
     open.create_if_missing = true;
     Result<Archive> archive = Archive::Open(":memory:", open);
     if (!archive.ok()) std::abort();
-    sql::SearchConfig config = sql::DefaultSearchConfig();
+    search::SearchConfig config = search::DefaultSearchConfig();
     config.prepare.canonical = canonical;
-    Result<sql::CurrentConfig> current = sql::SetConfiguration(&*archive, config);
+    Result<search::CurrentConfig> current = search::SetConfiguration(&*archive, config);
     if (!current.ok()) std::abort();
-    sql::ImportBatchOptions options;
+    search::ImportBatchOptions options;
     options.sidecars = false;  // nothing beside an in-memory input
-    sql::PreparedFile file = sql::PrepareFileBytes(bytes, file_name, options, *current);
+    search::PreparedFile file = search::PrepareFileBytes(bytes, file_name, options, *current);
     CheckNamed(file.outcome.status, file_name);
     if (!file.outcome.status.ok()) continue;
-    sql::StorePreparedFile(&*archive, &file);
+    search::StorePreparedFile(&*archive, &file);
     CheckNamed(file.outcome.status, file_name);
     if (!file.outcome.status.ok()) continue;
     const int64_t id = file.outcome.motion_id;
@@ -60,8 +60,8 @@ inline void RunImportPath(const uint8_t* data, size_t size, const char* file_nam
       if (!half.ok()) std::abort();
       half->name += "_half";
       half->source += "#half";
-      Result<sql::PreparedForStorage> prepared =
-          sql::PrepareForStorage(*half, current->config, current->stored.id);
+      Result<search::PreparedForStorage> prepared =
+          search::PrepareForStorage(*half, current->config, current->stored.id);
       if (prepared.ok()) {
         Result<PutResult> put =
             archive->Put(*half, ContentHash(std::string(bytes) + "#half"), prepared->row);
@@ -69,16 +69,16 @@ inline void RunImportPath(const uint8_t* data, size_t size, const char* file_nam
         half_id = put->id;
       }
     }
-    sql::SessionOptions session_options;
-    Result<sql::SearchSession> session =
-        sql::SearchSession::Open(std::move(archive).value(), session_options);
+    search::SessionOptions session_options;
+    Result<search::SearchSession> session =
+        search::SearchSession::Open(std::move(archive).value(), session_options);
     if (!session.ok()) std::abort();
     for (const engine::Measure measure :
          {engine::Measure::kAltk, engine::Measure::kDtw, engine::Measure::kAmss}) {
-      sql::QueryOptions query;
+      search::QueryOptions query;
       query.measure = measure;
       query.k = 3;
-      Result<sql::SearchResult> result = session->QueryStored(id, -1, -1, query);
+      Result<search::SearchResult> result = session->QueryStored(id, -1, -1, query);
       if (!result.ok() && result.status().message().empty()) std::abort();
       if (half_id != 0) {
         query.partial = true;

@@ -5,7 +5,7 @@
 // or a truncation; for text formats (BVH, TRC, AMC), a number replaced by a hostile one, a byte
 // made non-UTF-8 or a control character, a line dropped, or a truncation. Used by the fuzz
 // targets' replay driver (fuzz/replay_main.cc: mutants of each corpus file in CI) and by the
-// batch-import tests (tests/sql/import_batch_test.cc). Header-only; deterministic: the same
+// batch-import tests (tests/search/import_batch_test.cc). Header-only; deterministic: the same
 // (bytes, seed) gives the same mutant on every machine (std::mt19937_64's output is specified;
 // no std distribution is used). Stateless, thread-safe.
 #ifndef MOCAPDB_FUZZ_MUTATIONS_H_

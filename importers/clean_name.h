@@ -11,7 +11,7 @@
 #include <string>
 #include <string_view>
 
-#include "importers/motion.h"
+#include "model/motion.h"
 
 namespace mocapdb {
 

@@ -7,7 +7,7 @@
 #include <cmath>
 #include <numbers>
 
-#include "importers/status.h"
+#include "model/status.h"
 
 namespace mocapdb {
 namespace {

@@ -16,7 +16,7 @@
 
 #include <vector>
 
-#include "importers/motion.h"
+#include "model/motion.h"
 
 namespace mocapdb {
 

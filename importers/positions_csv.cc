@@ -4,7 +4,7 @@
 #include <charconv>
 #include <cmath>
 
-#include "importers/status.h"
+#include "model/status.h"
 
 namespace mocapdb {
 namespace {

@@ -7,7 +7,7 @@
 
 #include <string>
 
-#include "importers/motion.h"
+#include "model/motion.h"
 
 namespace mocapdb {
 

@@ -27,8 +27,8 @@
 
 #include <string_view>
 
-#include "importers/motion.h"
-#include "importers/status.h"
+#include "model/motion.h"
+#include "model/status.h"
 
 namespace mocapdb {
 

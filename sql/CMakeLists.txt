@@ -4,9 +4,8 @@
 # loadable SQLite extension libmocapdb_sqlite.so from the same library.
 file(GLOB MOCAPDB_SQL_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cc)
 add_library(mocapdb_sql ${MOCAPDB_SQL_SOURCES})
-find_package(TBB REQUIRED CONFIG)  # import_batch.cc: oneTBB's parallel_pipeline
-target_link_libraries(mocapdb_sql PUBLIC mocapdb_storage mocapdb_engine mocapdb_importers
-                      PRIVATE TBB::tbb SQLite::SQLite3 nlohmann_json::nlohmann_json)
+target_link_libraries(mocapdb_sql PUBLIC mocapdb_search
+                      PRIVATE SQLite::SQLite3 nlohmann_json::nlohmann_json)
 
 # A MODULE (dlopen-only) library: SQLite loads it by path; the static libraries above are built
 # position-independent for it (top-level CMakeLists.txt).

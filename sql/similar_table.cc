@@ -57,7 +57,7 @@ struct Table {
 
 struct Cursor {
   sqlite3_vtab_cursor base{};
-  std::vector<SearchHit> hits;
+  std::vector<search::SearchHit> hits;
   bool partial = false;
   bool with_path = false;
   size_t row = 0;
@@ -149,7 +149,7 @@ Status RunQuery(FunctionContext* context, int mask, sqlite3_value** argv, Cursor
   for (int a = 0, next = 0; a < kArguments; ++a) {
     if (mask & (1 << a)) arg[a] = argv[next++];
   }
-  QueryOptions options;
+  search::QueryOptions options;
   if (arg[kMeasure - kFirstArgument]) {
     MOCAPDB_ASSIGN_OR_RETURN(options.measure, MeasureArg(arg[kMeasure - kFirstArgument], kName, 1));
   }
@@ -201,9 +201,9 @@ Status RunQuery(FunctionContext* context, int mask, sqlite3_value** argv, Cursor
   cursor->partial = options.partial;
   cursor->with_path = options.want_path;
 
-  MOCAPDB_ASSIGN_OR_RETURN(SearchSession * session, context->Session());
+  MOCAPDB_ASSIGN_OR_RETURN(search::SearchSession * session, context->Session());
   sqlite3_value* query = arg[0];
-  Result<SearchResult> result = Status::Internal("similar");
+  Result<search::SearchResult> result = Status::Internal("similar");
   if (sqlite3_value_numeric_type(query) == SQLITE_INTEGER) {
     result = session->QueryStored(sqlite3_value_int64(query), -1, -1, options);
   } else if (sqlite3_value_type(query) == SQLITE_TEXT) {
@@ -267,7 +267,7 @@ std::string PathJson(const std::vector<std::pair<int, int>>& path) {
 
 int ColumnValue(sqlite3_vtab_cursor* cur, sqlite3_context* ctx, int column) {
   auto* cursor = reinterpret_cast<Cursor*>(cur);
-  const SearchHit& hit = cursor->hits[cursor->row];
+  const search::SearchHit& hit = cursor->hits[cursor->row];
   switch (column) {
     case kRank:
       sqlite3_result_int64(ctx, static_cast<int64_t>(cursor->row) + 1);

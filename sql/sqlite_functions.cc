@@ -34,7 +34,7 @@ std::string Argument(const char* function, int index, const char* what) {
 
 }  // namespace
 
-Result<SearchSession*> FunctionContext::Session() {
+Result<search::SearchSession*> FunctionContext::Session() {
   MOCAPDB_ASSIGN_OR_RETURN(const int64_t version, PragmaInteger(db_, "PRAGMA main.data_version"));
   const int64_t changes = sqlite3_total_changes64(db_);
   if (session_ && version == data_version_ && changes == total_changes_) return session_.get();
@@ -48,10 +48,10 @@ Result<SearchSession*> FunctionContext::Session() {
   OpenOptions open;
   open.read_only = true;
   MOCAPDB_ASSIGN_OR_RETURN(Archive archive, Archive::Open(file, open));
-  SessionOptions options;
+  search::SessionOptions options;
   options.writable = false;
-  MOCAPDB_ASSIGN_OR_RETURN(SearchSession session, SearchSession::Open(std::move(archive), options));
-  session_ = std::make_unique<SearchSession>(std::move(session));
+  MOCAPDB_ASSIGN_OR_RETURN(search::SearchSession session, search::SearchSession::Open(std::move(archive), options));
+  session_ = std::make_unique<search::SearchSession>(std::move(session));
   data_version_ = version;
   total_changes_ = changes;
   return session_.get();
@@ -165,7 +165,7 @@ void SimilarityFunction(sqlite3_context* ctx, int argc, sqlite3_value** argv) {
     }
     if (partial) partial->slide = static_cast<int>(*slide);
   }
-  Result<SearchSession*> session = ContextOf(ctx)->Session();
+  Result<search::SearchSession*> session = ContextOf(ctx)->Session();
   if (!session.ok()) return Fail(ctx, session.status().WithContext(kName));
   Result<engine::MatchScore> score =
       (*session)->CompareStored(*a, *b, measure, partial ? &*partial : nullptr);

@@ -21,7 +21,7 @@
 //
 // Decisions:
 // - The search side opens its own read-only connection to the main database's file (an
-//   sql::SearchSession, so results equal `mocapdb query`'s), lazily on first use and again
+//   search::SearchSession, so results equal `mocapdb query`'s), lazily on first use and again
 //   whenever the archive changed (PRAGMA data_version for other connections' commits,
 //   sqlite3_total_changes for this connection's). label()/labels() read the calling connection.
 // - Errors are SQL errors with the function's name and the value at fault, e.g.
@@ -32,7 +32,7 @@
 #ifndef MOCAPDB_SQL_SQLITE_FUNCTIONS_H_
 #define MOCAPDB_SQL_SQLITE_FUNCTIONS_H_
 
-#include "importers/status.h"
+#include "model/status.h"
 
 struct sqlite3;
 

@@ -7,5 +7,5 @@ if(NOT MOCAPDB_STORAGE_SOURCES)
 endif()
 add_library(mocapdb_storage ${MOCAPDB_STORAGE_SOURCES})
 target_include_directories(mocapdb_storage PRIVATE ${XXHASH_INCLUDE_DIR})
-target_link_libraries(mocapdb_storage PUBLIC mocapdb_motion PRIVATE SQLite::SQLite3 ${XXHASH_LIBRARY}
+target_link_libraries(mocapdb_storage PUBLIC mocapdb_model PRIVATE SQLite::SQLite3 ${XXHASH_LIBRARY}
                       nlohmann_json::nlohmann_json)

@@ -28,8 +28,8 @@
 #include <string_view>
 #include <vector>
 
-#include "importers/motion.h"
-#include "importers/status.h"
+#include "model/motion.h"
+#include "model/status.h"
 
 struct sqlite3;  // SQLite's connection type; sqlite3.h stays out of headers (house rule 2)
 
@@ -188,7 +188,7 @@ class Archive {
   // The stored index of `configuration_id`, or NotFound "<path>: no stored index for
   // configuration 3". The bytes are returned as stored; checking them is the reader's job.
   Result<StoredIndex> LoadIndex(int64_t configuration_id) const;
-  // The window index of partial queries (sql/search_session.h), in parts (schema.cc): replaces
+  // The window index of partial queries (search/search_session.h), in parts (schema.cc): replaces
   // every stored part of the configuration by `parts` (part i = parts[i], all with one
   // configuration_id and fingerprint) in ONE transaction. NotSupported when read-only;
   // InvalidArgument for an unknown configuration or no parts.

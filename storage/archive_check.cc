@@ -319,7 +319,7 @@ Result<CheckReport> CheckArchive(const Archive& archive, const ArchiveCheckOptio
     all_summaries.push_back(stored.summary);
   }
   // Motions of several joint layouts (rigs) are allowed: the persisted index holds the largest
-  // layout's (the one with most motions; the shortest summary on ties), as sql::SearchSession
+  // layout's (the one with most motions; the shortest summary on ties), as search::SearchSession
   // builds it; the others are indexed in memory when a session opens.
   std::map<size_t, size_t> layout_sizes;
   for (const auto& summary : all_summaries) ++layout_sizes[summary.size()];

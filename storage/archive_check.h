@@ -14,7 +14,7 @@
 //      hook) its decoded content against the stored summaries.
 // storage/ cannot decode prepared sequences or FLANN indexes (engine/ is not below it), so those
 // checks are hooks the caller supplies (cli/check_command.cc wires engine::DecodePrepared,
-// sql::PrepareForStorage and engine::CoarseIndex). Without hooks the storage-level checks still
+// search::PrepareForStorage and engine::CoarseIndex). Without hooks the storage-level checks still
 // run.
 //
 // Severity: an error is damage (exit 5 in the CLI); a warning is a state the next writer repairs
@@ -32,8 +32,8 @@
 #include <string>
 #include <vector>
 
-#include "importers/motion.h"
-#include "importers/status.h"
+#include "model/motion.h"
+#include "model/status.h"
 #include "storage/archive.h"
 
 namespace mocapdb {

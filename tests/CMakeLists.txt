@@ -10,16 +10,15 @@ target_compile_definitions(mocapdb_testing INTERFACE
   MOCAPDB_BINARY_DIR="${CMAKE_BINARY_DIR}")
 
 # folder -> the targets its tests link
-set(MOCAPDB_TEST_LINKS_importers mocapdb_motion)
-if(TARGET mocapdb_importers)
-  list(APPEND MOCAPDB_TEST_LINKS_importers mocapdb_importers)
-endif()
+set(MOCAPDB_TEST_LINKS_model mocapdb_model)
+set(MOCAPDB_TEST_LINKS_importers mocapdb_importers)
 set(MOCAPDB_TEST_LINKS_engine mocapdb_engine mocapdb_importers)
 set(MOCAPDB_TEST_LINKS_storage mocapdb_storage mocapdb_importers)
+set(MOCAPDB_TEST_LINKS_search mocapdb_search)
 set(MOCAPDB_TEST_LINKS_sql mocapdb_sql)
 set(MOCAPDB_TEST_LINKS_cli mocapdb_cli_lib nlohmann_json::nlohmann_json PkgConfig::HTTPLIB PkgConfig::CAIRO)
 
-foreach(part importers engine storage sql cli)
+foreach(part model importers engine storage search sql cli)
   file(GLOB part_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${part}/*_test.cc)
   set(links_ok TRUE)
   foreach(t ${MOCAPDB_TEST_LINKS_${part}})

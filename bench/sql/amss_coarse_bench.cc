@@ -45,7 +45,7 @@
 #include "engine/summary.h"
 #include "importers/labels.h"
 #include "importers/motion_files.h"
-#include "sql/configuration.h"
+#include "search/configuration.h"
 
 namespace {
 
@@ -165,11 +165,11 @@ int main(int argc, char** argv) {
     auto m = ReadMotionFile(file);
     if (m.ok()) clips.push_back(std::move(m).value());
   }
-  const sql::SearchConfig config = sql::DefaultSearchConfig();
+  const search::SearchConfig config = search::DefaultSearchConfig();
   const int n_clips = static_cast<int>(clips.size());
   const bench::PerturbOptions perturb;
   auto prepare = [&](const Motion& m) {
-    return *engine::Prepare(m, sql::PreparationFor(m.skeleton, config.prepare).options);
+    return *engine::Prepare(m, search::PreparationFor(m.skeleton, config.prepare).options);
   };
   auto t0 = Clock::now();
   std::vector<engine::Prepared> archive(copies);

@@ -10,9 +10,9 @@
 // positions by forward kinematics), copy i from clip i mod 174. ONE archive grows through the
 // sizes (1k, then 9k more, ...), as a real archive does. Runs, for each size:
 //   1. import: the CLI's path (cli/import_command.cc): workers make the motion (here: perturb
-//      instead of read + parse) and its row with sql::PrepareForStorage; this thread stores each
+//      instead of read + parse) and its row with search::PrepareForStorage; this thread stores each
 //      motion with its prepared row in ONE Archive::Put transaction, in order; then
-//      sql::SearchSession::Open brings the coarse index up to date and saves it. Reported:
+//      search::SearchSession::Open brings the coarse index up to date and saves it. Reported:
 //      motions/s (wall), CPU s per motion, the Put share, and the index update (Open) time.
 //   2. index: a fresh engine::CoarseIndex::Build over the stored summaries (FLANN only), and
 //      the reopen time of a session whose stored index is current ("loaded").
@@ -85,8 +85,8 @@
 #include "engine/window_index.h"
 #include "importers/labels.h"
 #include "importers/motion_files.h"
-#include "sql/configuration.h"
-#include "sql/search_session.h"
+#include "search/configuration.h"
+#include "search/search_session.h"
 #include "storage/archive.h"
 #include "storage/content_hash.h"
 
@@ -128,7 +128,7 @@ struct Args {
   std::vector<int> amss_strides = {1};             // AmssSubsequenceOptions::stride values
   std::vector<double> amss_lambdas = {-1.0};       // AmssSubsequenceOptions::initial_lambda values
   std::string partial_measures = "altk,dtw,amss";  // the partial run's measures (names)
-  sql::SessionOptions partial_session;  // --window-trees, --window-min, --window-segments, ...
+  search::SessionOptions partial_session;  // --window-trees, --window-min, --window-segments, ...
 };
 
 // "1,20,300" -> {1, 20, 300}.
@@ -237,7 +237,7 @@ std::string HashOf(const Motion& m) {
 // at most 2 x workers items in memory (the CLI's ParseInOrder). Stops taking new items once
 // `budget_s` of wall time has passed.
 template <typename Make>
-ImportStats ImportRange(Archive* archive, const sql::CurrentConfig& config, int64_t from,
+ImportStats ImportRange(Archive* archive, const search::CurrentConfig& config, int64_t from,
                         int64_t to, double budget_s, Make make,
                         std::vector<int64_t>* stored_ids = nullptr) {
   ImportStats stats;
@@ -262,7 +262,7 @@ ImportStats ImportRange(Archive* archive, const sql::CurrentConfig& config, int6
       Item item;
       item.motion = make(i);
       item.hash = HashOf(item.motion);
-      auto prepared = sql::PrepareForStorage(item.motion, config.config, config.stored.id);
+      auto prepared = search::PrepareForStorage(item.motion, config.config, config.stored.id);
       if (prepared.ok()) {
         item.row = std::move(prepared->row);
       } else {
@@ -326,8 +326,8 @@ struct QueryRun {
   std::string first_error;
 };
 
-QueryRun RunQueries(sql::SearchSession* session, const std::vector<Motion>& queries,
-                    const sql::QueryOptions& options, size_t limit) {
+QueryRun RunQueries(search::SearchSession* session, const std::vector<Motion>& queries,
+                    const search::QueryOptions& options, size_t limit) {
   QueryRun run;
   const size_t n = std::min(limit, queries.size());
   for (size_t i = 0; i < n; ++i) {
@@ -374,7 +374,7 @@ double RecallAt(const std::vector<std::vector<int64_t>>& truth,
 // The exhaustive top-k of every query, streaming the stored rows `chunk` motions at a time
 // (memory O(chunk), not O(archive)); ties by id as in SearchSession. Wall seconds in *seconds.
 std::vector<std::vector<int64_t>> StreamedExact(const Archive& archive,
-                                                const sql::CurrentConfig& config,
+                                                const search::CurrentConfig& config,
                                                 const std::vector<Motion>& queries, size_t limit,
                                                 engine::Measure measure, double* seconds) {
   const auto t0 = Clock::now();
@@ -420,7 +420,7 @@ std::vector<std::vector<int64_t>> StreamedExact(const Archive& archive,
 }
 
 // Fraction of top-k hits whose content label equals the query's.
-double ContentPrecision(sql::SearchSession* session, const std::vector<Motion>& queries,
+double ContentPrecision(search::SearchSession* session, const std::vector<Motion>& queries,
                         const std::vector<std::vector<int64_t>>& hits) {
   double sum = 0;
   int count = 0;
@@ -479,16 +479,16 @@ SizeRow MeasureSize(const fs::path& path, int64_t motions, const ImportStats& im
   {
     auto archive = Archive::Open(path, {});
     const auto t0 = Clock::now();
-    auto session = sql::SearchSession::Open(std::move(archive).value(), {});
+    auto session = search::SearchSession::Open(std::move(archive).value(), {});
     row.update_ms = Seconds(t0, Clock::now()) * 1e3;
     if (!session.ok()) {
       std::printf("  session open failed: %s\n", std::string(session.status().message()).c_str());
       return row;
     }
-    row.update_source = sql::IndexSourceName(session->index_source());
+    row.update_source = search::IndexSourceName(session->index_source());
     if (!session->index_note().empty()) row.update_source += " (" + session->index_note() + ")";
     // A fresh FLANN build over the stored summaries.
-    const sql::CurrentConfig config{session->stored_configuration(), session->search_config()};
+    const search::CurrentConfig config{session->stored_configuration(), session->search_config()};
     auto rows = session->archive().LoadPreparations(config.stored.id, nullptr, false);
     if (rows.ok() && !rows->empty()) {
       std::vector<int64_t> ids;
@@ -508,14 +508,14 @@ SizeRow MeasureSize(const fs::path& path, int64_t motions, const ImportStats& im
 
   auto archive = Archive::Open(path, {});
   const auto t0 = Clock::now();
-  auto session = sql::SearchSession::Open(std::move(archive).value(), {});
+  auto session = search::SearchSession::Open(std::move(archive).value(), {});
   row.reopen_ms = Seconds(t0, Clock::now()) * 1e3;
-  const sql::CurrentConfig config{session->stored_configuration(), session->search_config()};
+  const search::CurrentConfig config{session->stored_configuration(), session->search_config()};
   std::printf(
       "  index update on open: %.0f ms (%s); fresh FLANN build: %.0f ms; reopen (%s): "
       "%.0f ms; disk %.1f MB\n",
       row.update_ms, row.update_source.c_str(), row.build_ms,
-      sql::IndexSourceName(session->index_source()), row.reopen_ms, row.disk_mb);
+      search::IndexSourceName(session->index_source()), row.reopen_ms, row.disk_mb);
 
   const bool stream = motions > args.stream_exact_above;
   std::vector<engine::Measure> measures = {engine::Measure::kAltk};
@@ -528,7 +528,7 @@ SizeRow MeasureSize(const fs::path& path, int64_t motions, const ImportStats& im
     const size_t limit = altk ? queries.size() : static_cast<size_t>(args.slow_queries);
     std::printf("  %s, %zu top-10 queries (ms):\n",
                 std::string(engine::MeasureName(measure)).c_str(), std::min(limit, queries.size()));
-    sql::QueryOptions coarse;
+    search::QueryOptions coarse;
     coarse.measure = measure;
     coarse.k = kTopK;
     const QueryRun cold = RunQueries(&*session, queries, coarse, limit);
@@ -538,7 +538,7 @@ SizeRow MeasureSize(const fs::path& path, int64_t motions, const ImportStats& im
     if (stream) {
       truth = StreamedExact(session->archive(), config, queries, limit, measure, &stream_s);
     } else {
-      sql::QueryOptions exact = coarse;
+      search::QueryOptions exact = coarse;
       exact.exact = true;
       exact_run = RunQueries(&*session, queries, exact, limit);
       truth = exact_run.hits;
@@ -582,7 +582,7 @@ SizeRow MeasureSize(const fs::path& path, int64_t motions, const ImportStats& im
       std::printf("  content precision@10 (coarse): %.3f\n", row.precision);
     }
     for (int c : args.candidates_sweep) {
-      sql::QueryOptions swept = coarse;
+      search::QueryOptions swept = coarse;
       swept.candidates = c;
       const QueryRun run = RunQueries(&*session, queries, swept, limit);
       std::printf(
@@ -646,7 +646,7 @@ void PartialRun(const Clips& clips, const Args& args) {
   double junction_gap_cm = 0;
   if (!reused) {
     Archive archive = std::move(Archive::Open(path, create)).value();
-    const sql::CurrentConfig config = *sql::EnsureCurrentConfiguration(&archive, true);
+    const search::CurrentConfig config = *search::EnsureCurrentConfiguration(&archive, true);
     import = ImportRange(
         &archive, config, 0, args.partial, args.budget_min * 60,
         [&](int64_t i) { return MakeLong(clips, i, args.seed).motion;
@@ -666,7 +666,7 @@ double open_ms = 0;
 {
   // The import path's index build, then every connection closes (checkpoint) for the size.
   const auto t0 = Clock::now();
-  auto first = sql::SearchSession::Open(std::move(Archive::Open(path, {})).value(), {});
+  auto first = search::SearchSession::Open(std::move(Archive::Open(path, {})).value(), {});
   open_ms = Seconds(t0, Clock::now()) * 1e3;
   if (!first.ok()) {
     std::printf("  open failed: %s\n", std::string(first.status().message()).c_str());
@@ -682,7 +682,7 @@ std::printf(
     static_cast<long long>(import.failed), import.first_error.c_str(), open_ms, DiskMb(path),
     junction_gap_cm);
 auto session =
-    sql::SearchSession::Open(std::move(Archive::Open(path, {})).value(), args.partial_session);
+    search::SearchSession::Open(std::move(Archive::Open(path, {})).value(), args.partial_session);
 if (!session.ok()) {
   std::printf("  open failed: %s\n", std::string(session.status().message()).c_str());
   return;
@@ -742,7 +742,7 @@ auto pieces_for = [&](int64_t id) -> const std::vector<Piece>& {
   }
   const int64_t windows = session->window_index()->windows();
   auto again =
-      sql::SearchSession::Open(std::move(Archive::Open(path, {})).value(), args.partial_session);
+      search::SearchSession::Open(std::move(Archive::Open(path, {})).value(), args.partial_session);
   // What a planted query loads: the header and its scale's part (SQLite read, then decode).
   {
     Archive reader = std::move(Archive::Open(path, {})).value();
@@ -767,7 +767,7 @@ auto pieces_for = [&](int64_t id) -> const std::vector<Piece>& {
       "loaded by the next session in %.0f ms (%s); disk now %.1f MB\n",
       static_cast<long long>(windows), session->window_index()->motions(), build_ms, build_cpu,
       Seconds(t1, Clock::now()) * 1e3,
-      loaded.ok() ? sql::IndexSourceName(again->window_index_source()) : "failed", DiskMb(path));
+      loaded.ok() ? search::IndexSourceName(again->window_index_source()) : "failed", DiskMb(path));
 }
 
 // Each query windowed (the default: the window index names the candidates) and exact (every
@@ -780,7 +780,7 @@ std::printf("  %-6s %-16s %7s %9s %9s %9s %9s %9s %10s %11s %12s\n", "measure", 
 struct Run {
   std::string label;
   int candidates = 0;
-  sql::PartialAmssFilter filter = sql::PartialAmssFilter::kWindowIndex;
+  search::PartialAmssFilter filter = search::PartialAmssFilter::kWindowIndex;
   int passes = 0;
   double lambda = -1.0;
   int stride = 1;
@@ -792,17 +792,17 @@ for (engine::Measure measure :
                            ? plants.size()
                            : std::min(plants.size(), static_cast<size_t>(args.slow_queries));
   std::vector<Run> runs;
-  runs.push_back({"exact", -1, sql::PartialAmssFilter::kWindowIndex, 0, -1.0});
+  runs.push_back({"exact", -1, search::PartialAmssFilter::kWindowIndex, 0, -1.0});
   const bool amss = measure == engine::Measure::kAmss;
   std::vector<int> counts = {0};
   counts.insert(counts.end(), args.candidates_sweep.begin(), args.candidates_sweep.end());
   for (int c : counts) {
     runs.push_back({(amss ? "window " : "") + (c == 0 ? std::string("default") : std::to_string(c)),
-                    c, sql::PartialAmssFilter::kWindowIndex, 0, -1.0});
+                    c, search::PartialAmssFilter::kWindowIndex, 0, -1.0});
   }
   if (amss && limit > 0) {
     // The first estimate query makes every motion's sketch (kept by the session): timed apart.
-    sql::QueryOptions warm;
+    search::QueryOptions warm;
     warm.measure = measure;
     warm.k = kTopK;
     warm.partial = true;
@@ -822,7 +822,7 @@ for (engine::Measure measure :
             const std::string thin = stride == 1 ? "" : " s" + std::to_string(stride);
             runs.push_back({"est p" + std::to_string(p) + start + thin + " " +
                                 (c == 0 ? std::string("default") : std::to_string(c)),
-                            c, sql::PartialAmssFilter::kSubsequenceEstimate, p, lambda, stride});
+                            c, search::PartialAmssFilter::kSubsequenceEstimate, p, lambda, stride});
           }
         }
       }
@@ -835,7 +835,7 @@ for (engine::Measure measure :
     int at1 = 0, at10 = 0, same = 0, wrong_filter = 0;
     double recall = 0;
     for (size_t q = 0; q < limit; ++q) {
-      sql::QueryOptions options;
+      search::QueryOptions options;
       options.measure = measure;
       options.k = kTopK;
       options.partial = true;
@@ -852,7 +852,7 @@ for (engine::Measure measure :
       wall.push_back(Seconds(t0, Clock::now()) * 1e3);
       if (!r.ok() || r->hits.empty()) continue;
       if (!exact) {
-        const bool estimate = run.filter == sql::PartialAmssFilter::kSubsequenceEstimate && amss;
+        const bool estimate = run.filter == search::PartialAmssFilter::kSubsequenceEstimate && amss;
         const std::string& want = estimate ? "subsequence AMSS estimate" : "window index";
         wrong_filter += r->coarse_filter == want ? 0 : 1;
       }
@@ -1018,7 +1018,7 @@ int main(int argc, char** argv) {
       ImportStats import;
       {
         Archive archive = std::move(Archive::Open(path, create)).value();
-        const sql::CurrentConfig config = *sql::EnsureCurrentConfiguration(&archive, true);
+        const search::CurrentConfig config = *search::EnsureCurrentConfiguration(&archive, true);
         import = ImportRange(&archive, config, have, size, args.budget_min * 60, make_copy);
         have = archive.motion_count();
       }

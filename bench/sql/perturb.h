@@ -35,7 +35,7 @@
 #include <vector>
 
 #include "importers/forward_kinematics.h"
-#include "importers/motion.h"
+#include "model/motion.h"
 
 namespace mocapdb::bench {
 

@@ -1,6 +1,6 @@
 // File: bench/sql/query_bench.cc
 //
-// The search pipeline (sql/search_session.h) on the 174 Bandai Namco clips. Figures only, never
+// The search pipeline (search/search_session.h) on the 174 Bandai Namco clips. Figures only, never
 // pass/fail (house rule 15). Runs, in this order:
 //   1. designs: which summary vector the coarse filter should use. For each design at equal
 //      length (PAA over 5 segments vs per-dimension statistics: 5 x 66 = 330 values; plus PAA 8,
@@ -37,8 +37,8 @@
 #include "engine/summary.h"
 #include "importers/labels.h"
 #include "importers/motion_files.h"
-#include "sql/configuration.h"
-#include "sql/search_session.h"
+#include "search/configuration.h"
+#include "search/search_session.h"
 #include "storage/archive.h"
 
 namespace {
@@ -197,24 +197,24 @@ void Pipeline(const std::vector<Motion>& motions, const std::filesystem::path& f
     OpenOptions create;
     create.create_if_missing = true;
     Archive archive = std::move(Archive::Open(path, create)).value();
-    const sql::CurrentConfig config = *sql::EnsureCurrentConfiguration(&archive, true);
+    const search::CurrentConfig config = *search::EnsureCurrentConfiguration(&archive, true);
     for (const Motion& m : motions) {
-      auto p = sql::PrepareForStorage(m, config.config, config.stored.id);
+      auto p = search::PrepareForStorage(m, config.config, config.stored.id);
       (void)archive.Put(m, m.name, p->row);
     }
   }
   const auto t1 = Clock::now();
-  auto session = sql::SearchSession::Open(std::move(Archive::Open(path, {})).value(), {});
+  auto session = search::SearchSession::Open(std::move(Archive::Open(path, {})).value(), {});
   if (!session.ok()) {
     std::printf("open failed: %s\n", std::string(session.status().message()).c_str());
     return;
   }
   std::printf("import with preparation: %.2f s; session open (index %s): %.1f ms\n",
-              Ms(t0, t1) / 1000, sql::IndexSourceName(session->index_source()),
+              Ms(t0, t1) / 1000, search::IndexSourceName(session->index_source()),
               Ms(t1, Clock::now()));
   const auto t2 = Clock::now();
-  auto reopened = sql::SearchSession::Open(std::move(Archive::Open(path, {})).value(), {});
-  std::printf("reopen (index %s): %.1f ms\n", sql::IndexSourceName(reopened->index_source()),
+  auto reopened = search::SearchSession::Open(std::move(Archive::Open(path, {})).value(), {});
+  std::printf("reopen (index %s): %.1f ms\n", search::IndexSourceName(reopened->index_source()),
               Ms(t2, Clock::now()));
   const int n = static_cast<int>(motions.size());
   std::printf("%-8s %-7s %10s %10s %10s %10s\n", "measure", "mode", "median_ms", "p95_ms",
@@ -224,11 +224,11 @@ void Pipeline(const std::vector<Motion>& motions, const std::filesystem::path& f
     double recall = 0, scored = 0, scored_exact = 0;
     int count = 0;
     // Warm the sequence cache once so both modes read decoded sequences from memory.
-    sql::QueryOptions warm;
+    search::QueryOptions warm;
     warm.exact = true;
     (void)session->QueryStored(1, -1, -1, warm);
     for (int id = 1; id <= n; id += quick ? 4 : 1) {
-      sql::QueryOptions q;
+      search::QueryOptions q;
       q.measure = measure;
       auto a = Clock::now();
       auto coarse = session->QueryStored(id, -1, -1, q);
@@ -264,7 +264,7 @@ void Pipeline(const std::vector<Motion>& motions, const std::filesystem::path& f
       if (m.frame_count < 60) continue;
       const int start = m.frame_count / 3;
       auto piece = SliceFrames(m, start, start + 29);
-      sql::QueryOptions q;
+      search::QueryOptions q;
       q.measure = measure;
       q.partial = true;
       q.k = 5;

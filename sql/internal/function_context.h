@@ -15,8 +15,8 @@
 
 #include "engine/partial.h"
 #include "engine/score.h"
-#include "importers/status.h"
-#include "sql/search_session.h"
+#include "model/status.h"
+#include "search/search_session.h"
 
 namespace mocapdb::sql::internal {
 
@@ -29,11 +29,11 @@ class FunctionContext {
   sqlite3* db() const { return db_; }
   // The session on the main database's file, current with its last commit. NotSupported when
   // the main database is not a file (":memory:"); the archive's and the session's Open errors.
-  Result<SearchSession*> Session();
+  Result<search::SearchSession*> Session();
 
  private:
   sqlite3* db_;
-  std::unique_ptr<SearchSession> session_;
+  std::unique_ptr<search::SearchSession> session_;
   int64_t data_version_ = -1;
   int64_t total_changes_ = -1;
 };

@@ -14,7 +14,7 @@
 #include <string_view>
 #include <vector>
 
-#include "importers/status.h"
+#include "model/status.h"
 #include "storage/internal/statement.h"
 
 namespace mocapdb::storage::internal {

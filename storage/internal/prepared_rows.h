@@ -10,7 +10,7 @@
 #include <string_view>
 #include <vector>
 
-#include "importers/status.h"
+#include "model/status.h"
 #include "storage/archive.h"
 
 struct sqlite3;

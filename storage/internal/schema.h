@@ -24,7 +24,7 @@
 
 #include <string_view>
 
-#include "importers/status.h"
+#include "model/status.h"
 
 struct sqlite3;
 

@@ -14,7 +14,7 @@
 #include <string_view>
 #include <utility>
 
-#include "importers/status.h"
+#include "model/status.h"
 
 struct sqlite3;
 struct sqlite3_stmt;

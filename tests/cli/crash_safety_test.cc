@@ -46,7 +46,7 @@ using mocapdb::testing::kBandai;
 using mocapdb::testing::kMocapdb;
 constexpr int kKills = 12;
 constexpr int kReindexKills = 6;
-// Motions per reindex write transaction (sql::ReindexOptions::batch, the command's default).
+// Motions per reindex write transaction (search::ReindexOptions::batch, the command's default).
 constexpr int kReindexBatch = 64;
 
 // Starts mocapdb with `args` (no shell: the pid is mocapdb's own), output discarded.

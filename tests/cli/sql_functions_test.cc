@@ -20,8 +20,8 @@
 #include "engine/prepared_codec.h"
 #include "engine/scorer.h"
 #include "importers/bvh_writer.h"
-#include "sql/configuration.h"
-#include "sql/search_session.h"
+#include "search/configuration.h"
+#include "search/search_session.h"
 #include "sql/sqlite_functions.h"
 #include "storage/archive.h"
 #include "tests/testing/demo_archive.h"
@@ -95,14 +95,14 @@ class SqlFunctionsTest : public ::testing::Test {
     return rows;
   }
 
-  Result<sql::SearchSession> Session() { return testing::OpenReadOnlySession(path_); }
+  Result<search::SearchSession> Session() { return testing::OpenReadOnlySession(path_); }
 
   int64_t Id(const std::string& name) const { return ids_.at(name); }
 
   static std::vector<cli::DemoMotion>* demo_;
   mocapdb::testing::TempDir dir_;
   std::filesystem::path path_;
-  sql::CurrentConfig config_;
+  search::CurrentConfig config_;
   std::map<std::string, int64_t> ids_;
   std::map<int64_t, engine::Prepared> prepared_;
   sqlite3* db_ = nullptr;
@@ -148,21 +148,21 @@ TEST_F(SqlFunctionsTest, SimilarityEqualsTheEngineOnStoredSequences) {
 }
 
 TEST_F(SqlFunctionsTest, SimilarEqualsTheSessionQueryForEveryMeasureAndMode) {
-  MOCAPDB_ASSERT_OK_AND_ASSIGN(sql::SearchSession session, Session());
+  MOCAPDB_ASSERT_OK_AND_ASSIGN(search::SearchSession session, Session());
   const int64_t query = Id("demo_squat_big_002");
   for (engine::Measure measure :
        {engine::Measure::kAltk, engine::Measure::kDtw, engine::Measure::kAmss}) {
     for (const char* mode : {"whole", "subsequence", "window"}) {
       const std::string name(engine::MeasureName(measure));
       SCOPED_TRACE(name + " " + mode);
-      sql::QueryOptions q;
+      search::QueryOptions q;
       q.measure = measure;
       q.k = 4;
       q.partial = std::string(mode) != "whole";
       q.partial_options.mode = std::string(mode) == "window" ? engine::PartialMode::kSlidingWindow
                                                              : engine::PartialMode::kSubsequence;
       q.partial_options.slide = 7;
-      MOCAPDB_ASSERT_OK_AND_ASSIGN(sql::SearchResult expected,
+      MOCAPDB_ASSERT_OK_AND_ASSIGN(search::SearchResult expected,
                                    session.QueryStored(query, -1, -1, q));
       const Rows rows = Query(
           "SELECT rank, motion_id, name, score, raw_score, start_frame, end_frame FROM similar(" +
@@ -170,7 +170,7 @@ TEST_F(SqlFunctionsTest, SimilarEqualsTheSessionQueryForEveryMeasureAndMode) {
       ASSERT_EQ(rows.size(), expected.hits.size()) << error_;
       ASSERT_FALSE(rows.empty());
       for (size_t i = 0; i < rows.size(); ++i) {
-        const sql::SearchHit& hit = expected.hits[i];
+        const search::SearchHit& hit = expected.hits[i];
         EXPECT_EQ(rows[i][0].integer, int64_t(i) + 1);
         EXPECT_EQ(rows[i][1].integer, hit.motion_id);
         EXPECT_EQ(rows[i][2].text, hit.name);
@@ -333,8 +333,8 @@ TEST_F(SqlFunctionsTest, SeesMotionsAddedByAnotherConnection) {
     copy.source = "added_later.bvh";  // a new source: not an update of the first motion
     copy.positions *= 1.01f;          // different content, so not a duplicate
     for (double& v : copy.channels) v *= 1.01;
-    MOCAPDB_ASSERT_OK_AND_ASSIGN(sql::PreparedForStorage p,
-                                 sql::PrepareForStorage(copy, config_.config, config_.stored.id));
+    MOCAPDB_ASSERT_OK_AND_ASSIGN(search::PreparedForStorage p,
+                                 search::PrepareForStorage(copy, config_.config, config_.stored.id));
     ASSERT_THAT(archive.Put(copy, copy.name, p.row).status(), testing::IsOk());
   }
   const Rows after = Query("SELECT count(*) FROM similar(" + q + ", 'altk', 1000)");

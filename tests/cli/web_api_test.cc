@@ -42,7 +42,7 @@ class WebApiTest : public ::testing::Test {
     EXPECT_TRUE(api.ok()) << api.status().ToString();
     return api.ok() ? std::move(api).value() : nullptr;
   }
-  Result<sql::SearchSession> Session() { return testing::OpenReadOnlySession(path_); }
+  Result<search::SearchSession> Session() { return testing::OpenReadOnlySession(path_); }
   int64_t Id(const std::string& name) const { return archive_.ids.at(name); }
   std::string Bvh(const std::string& name) const {
     for (const cli::DemoMotion& d : *demo_) {
@@ -97,7 +97,7 @@ TEST_F(WebApiTest, PosesAreTheStoredPositions) {
   const int64_t id = Id("demo_wave_big_002");
   const cli::ApiResponse r = api->StoredPoses(id);
   ASSERT_EQ(r.status, 200);
-  MOCAPDB_ASSERT_OK_AND_ASSIGN(sql::SearchSession session, Session());
+  MOCAPDB_ASSERT_OK_AND_ASSIGN(search::SearchSession session, Session());
   MOCAPDB_ASSERT_OK_AND_ASSIGN(Motion motion, session.archive().Load(id));
   EXPECT_EQ(r.body["frames"], motion.frame_count);
   EXPECT_EQ(r.body["up"], "y");
@@ -119,12 +119,12 @@ TEST_F(WebApiTest, QueryEqualsTheSessionWithPaths) {
   cli::ApiResponse r =
       api->Query(json({{"query", {{"id", id}}}, {"measure", "dtw"}, {"k", 5}}).dump());
   ASSERT_EQ(r.status, 200) << r.body.dump();
-  MOCAPDB_ASSERT_OK_AND_ASSIGN(sql::SearchSession session, Session());
-  sql::QueryOptions q;
+  MOCAPDB_ASSERT_OK_AND_ASSIGN(search::SearchSession session, Session());
+  search::QueryOptions q;
   q.measure = engine::Measure::kDtw;
   q.k = 5;
   q.want_path = true;
-  MOCAPDB_ASSERT_OK_AND_ASSIGN(sql::SearchResult expected, session.QueryStored(id, -1, -1, q));
+  MOCAPDB_ASSERT_OK_AND_ASSIGN(search::SearchResult expected, session.QueryStored(id, -1, -1, q));
   ASSERT_EQ(r.body["results"].size(), expected.hits.size());
   for (size_t i = 0; i < expected.hits.size(); ++i) {
     const json& hit = r.body["results"][i];

@@ -17,7 +17,7 @@
 #include <string>
 #include <vector>
 
-#include "importers/motion.h"
+#include "model/motion.h"
 
 namespace mocapdb::testing {
 

@@ -16,15 +16,15 @@
 
 #include "cli/demo_motions.h"
 #include "engine/prepared_codec.h"
-#include "sql/configuration.h"
-#include "sql/search_session.h"
+#include "search/configuration.h"
+#include "search/search_session.h"
 #include "storage/archive.h"
 #include "tests/testing/status_matchers.h"
 
 namespace mocapdb::testing {
 
 struct DemoArchive {
-  sql::CurrentConfig config;
+  search::CurrentConfig config;
   std::map<std::string, int64_t> ids;            // by motion name
   std::map<int64_t, engine::Prepared> prepared;  // as stored, decoded
 };
@@ -37,14 +37,14 @@ inline void WriteDemoArchive(const std::filesystem::path& path,
   OpenOptions create;
   create.create_if_missing = true;
   MOCAPDB_ASSERT_OK_AND_ASSIGN(Archive archive, Archive::Open(path, create));
-  MOCAPDB_ASSERT_OK_AND_ASSIGN(out->config, sql::EnsureCurrentConfiguration(&archive, true));
+  MOCAPDB_ASSERT_OK_AND_ASSIGN(out->config, search::EnsureCurrentConfiguration(&archive, true));
   for (const cli::DemoMotion& d : demo) {
     Motion m = d.motion;
     m.labels = {{"content", d.content}, {"style", d.style}};
     if (with_take) m.labels["take"] = std::to_string(d.take);
     MOCAPDB_ASSERT_OK_AND_ASSIGN(
-        sql::PreparedForStorage p,
-        sql::PrepareForStorage(m, out->config.config, out->config.stored.id));
+        search::PreparedForStorage p,
+        search::PrepareForStorage(m, out->config.config, out->config.stored.id));
     MOCAPDB_ASSERT_OK_AND_ASSIGN(PutResult put, archive.Put(m, m.name, p.row));
     out->ids[m.name] = put.id;
     MOCAPDB_ASSERT_OK_AND_ASSIGN(out->prepared[put.id], engine::DecodePrepared(p.row.sequences));
@@ -52,13 +52,13 @@ inline void WriteDemoArchive(const std::filesystem::path& path,
 }
 
 // A read-only search session on the archive at `path`.
-inline Result<sql::SearchSession> OpenReadOnlySession(const std::filesystem::path& path) {
+inline Result<search::SearchSession> OpenReadOnlySession(const std::filesystem::path& path) {
   OpenOptions options;
   options.read_only = true;
   MOCAPDB_ASSIGN_OR_RETURN(Archive archive, Archive::Open(path, options));
-  sql::SessionOptions session;
+  search::SessionOptions session;
   session.writable = false;
-  return sql::SearchSession::Open(std::move(archive), session);
+  return search::SearchSession::Open(std::move(archive), session);
 }
 
 }  // namespace mocapdb::testing

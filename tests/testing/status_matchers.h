@@ -7,7 +7,7 @@
 
 #include <string>
 
-#include "importers/status.h"
+#include "model/status.h"
 
 namespace mocapdb::testing {
 

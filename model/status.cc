@@ -1,5 +1,5 @@
 // Status and Result<T>: see status.h.
-#include "importers/status.h"
+#include "model/status.h"
 
 #include <cstdio>
 #include <cstdlib>

@@ -1,5 +1,5 @@
 // Importing a batch of files: see import_batch.h.
-#include "sql/import_batch.h"
+#include "search/import_batch.h"
 
 #include <oneapi/tbb/parallel_pipeline.h>
 #include <oneapi/tbb/task_arena.h>
@@ -12,7 +12,7 @@
 #include "importers/labels.h"
 #include "storage/content_hash.h"
 
-namespace mocapdb::sql {
+namespace mocapdb::search {
 namespace {
 
 namespace fs = std::filesystem;
@@ -184,4 +184,4 @@ std::vector<ImportedFile> ImportFiles(
   return outcomes;
 }
 
-}  // namespace mocapdb::sql
+}  // namespace mocapdb::search

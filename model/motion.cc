@@ -1,9 +1,9 @@
 // The motion model: see motion.h.
-#include "importers/motion.h"
+#include "model/motion.h"
 
 #include <string>
 
-#include "importers/status.h"
+#include "model/status.h"
 
 namespace mocapdb {
 

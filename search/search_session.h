@@ -1,4 +1,4 @@
-// File: sql/search_session.h
+// File: search/search_session.h
 //
 // An archive opened for search (DESIGN.md, Search; issue 4): the current configuration, the
 // stored summaries and the coarse index over them, the decoded prepared sequences of the motions
@@ -64,8 +64,8 @@
 //   MOCAPDB_ASSIGN_OR_RETURN(SearchSession session, SearchSession::Open(std::move(archive), {}));
 //   QueryOptions q;  q.k = 5;  q.where = "style = 'sad'";
 //   MOCAPDB_ASSIGN_OR_RETURN(SearchResult r, session.QueryStored(12, -1, -1, q));
-#ifndef MOCAPDB_SQL_SEARCH_SESSION_H_
-#define MOCAPDB_SQL_SEARCH_SESSION_H_
+#ifndef MOCAPDB_SEARCH_SEARCH_SESSION_H_
+#define MOCAPDB_SEARCH_SEARCH_SESSION_H_
 
 #include <Eigen/Core>
 #include <cstdint>
@@ -84,12 +84,12 @@
 #include "engine/score.h"
 #include "engine/scorer.h"
 #include "engine/window_index.h"
-#include "importers/motion.h"
-#include "importers/status.h"
-#include "sql/configuration.h"
+#include "model/motion.h"
+#include "model/status.h"
+#include "search/configuration.h"
 #include "storage/archive.h"
 
-namespace mocapdb::sql {
+namespace mocapdb::search {
 
 // Documented thresholds of the pipeline (see the file comment).
 inline constexpr int kAllMotionsFloor = 64;  // filters leaving <= max(4k, 64): rerank all
@@ -201,7 +201,7 @@ struct SearchResult {
   int other_layouts = 0;
   // How the query was compared: "canonical" (on the canonical joints, across rigs), "rig-only"
   // (its own rig's joints), with ", no root trajectory" for rigs without a hip or shoulder pair
-  // (sql/configuration.h PreparationFor).
+  // (search/configuration.h PreparationFor).
   std::string comparison;
   // Which: "coarse index" (the summaries' FLANN index), "window index" (partial A-LTK / DTW),
   // "banded AMSS estimate" (whole-motion AMSS) or "subsequence AMSS estimate" (partial AMSS);
@@ -420,6 +420,6 @@ class SearchSession {
   uint64_t cache_tick_ = 0;
 };
 
-}  // namespace mocapdb::sql
+}  // namespace mocapdb::search
 
-#endif  // MOCAPDB_SQL_SEARCH_SESSION_H_
+#endif  // MOCAPDB_SEARCH_SEARCH_SESSION_H_

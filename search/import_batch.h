@@ -1,4 +1,4 @@
-// File: sql/import_batch.h
+// File: search/import_batch.h
 //
 // Importing a batch of motion files into an archive: each file is read, hashed, parsed
 // (importers/motion_files.h), labelled (file name pattern, sidecar, tags) and prepared for the
@@ -17,8 +17,8 @@
 //
 // Thread safety: ImportFiles uses `archive` from one pipeline thread at a time; the caller must
 // not use it concurrently. `on_file` runs on that thread, in input order.
-#ifndef MOCAPDB_SQL_IMPORT_BATCH_H_
-#define MOCAPDB_SQL_IMPORT_BATCH_H_
+#ifndef MOCAPDB_SEARCH_IMPORT_BATCH_H_
+#define MOCAPDB_SEARCH_IMPORT_BATCH_H_
 
 #include <cstdint>
 #include <filesystem>
@@ -27,13 +27,13 @@
 #include <string_view>
 #include <vector>
 
-#include "importers/motion.h"
+#include "model/motion.h"
 #include "importers/motion_files.h"
-#include "importers/status.h"
-#include "sql/configuration.h"
+#include "model/status.h"
+#include "search/configuration.h"
 #include "storage/archive.h"
 
-namespace mocapdb::sql {
+namespace mocapdb::search {
 
 struct ImportBatchOptions {
   ParseOptions parse;          // AMC frame rate and skeleton
@@ -41,7 +41,7 @@ struct ImportBatchOptions {
   bool sidecars = true;        // labels from NAME.json beside the file
   Labels tags;                 // applied to every file, over the others
   int jobs = 1;                // parsing threads, >= 1
-  // Test hook (tests/sql/import_batch_test.cc): called on the worker before file i is read; an
+  // Test hook (tests/search/import_batch_test.cc): called on the worker before file i is read; an
   // exception it throws stands for a defect in that file's parse. Empty in production.
   std::function<void(size_t)> before_parse;
 };
@@ -91,6 +91,6 @@ std::vector<ImportedFile> ImportFiles(
 // marker_34, marker_35, ..."; at most 8 names listed), or "" when none were.
 std::string LeftOutWarning(const engine::Prepared& prepared, int joint_count);
 
-}  // namespace mocapdb::sql
+}  // namespace mocapdb::search
 
-#endif  // MOCAPDB_SQL_IMPORT_BATCH_H_
+#endif  // MOCAPDB_SEARCH_IMPORT_BATCH_H_

@@ -1,4 +1,4 @@
-// File: importers/motion.h
+// File: model/motion.h
 //
 // The motion model every layer shares: a Skeleton (joints with names, parents, rest offsets and
 // channel layouts) and a Motion (frame rate, raw channel values per frame, and the world position
@@ -10,8 +10,8 @@
 // their own (flag `end_site`, no channels), so hands, feet and head ends have positions too.
 // A missing value (a gap in marker data) is NaN in `positions`; importers of complete formats
 // never produce NaN. Plain data: copyable, thread-compatible.
-#ifndef MOCAPDB_IMPORTERS_MOTION_H_
-#define MOCAPDB_IMPORTERS_MOTION_H_
+#ifndef MOCAPDB_MODEL_MOTION_H_
+#define MOCAPDB_MODEL_MOTION_H_
 
 #include <Eigen/Core>
 #include <array>
@@ -93,4 +93,4 @@ Result<Motion> SliceFrames(const Motion& motion, int first, int last);
 
 }  // namespace mocapdb
 
-#endif  // MOCAPDB_IMPORTERS_MOTION_H_
+#endif  // MOCAPDB_MODEL_MOTION_H_

@@ -1,5 +1,5 @@
 // Search configurations: see configuration.h.
-#include "sql/configuration.h"
+#include "search/configuration.h"
 
 #include <charconv>
 
@@ -7,7 +7,7 @@
 #include "engine/joint_selection.h"
 #include "engine/prepared_codec.h"
 
-namespace mocapdb::sql {
+namespace mocapdb::search {
 namespace {
 
 constexpr std::string_view kPlace = "configuration key";
@@ -138,4 +138,4 @@ Result<PreparedForStorage> PrepareForStorage(const Motion& motion, const SearchC
   return out;
 }
 
-}  // namespace mocapdb::sql
+}  // namespace mocapdb::search

@@ -1,4 +1,4 @@
-// Tests of the search pipeline (sql/search_session.h) on a small generated archive: the demo
+// Tests of the search pipeline (search/search_session.h) on a small generated archive: the demo
 // motions (cli/demo_motions.h, 4 contents x 4 styles x 5 takes = 80 motions) imported through the
 // archive API with their prepared rows. Checks exact ranks and scores against
 // engine::ScoreSequences on the same prepared sequences, filters leaving zero, one or all motions,
@@ -15,8 +15,8 @@
 #include "cli/demo_motions.h"
 #include "engine/prepared_codec.h"
 #include "engine/scorer.h"
-#include "sql/configuration.h"
-#include "sql/search_session.h"
+#include "search/configuration.h"
+#include "search/search_session.h"
 #include "storage/archive.h"
 #include "tests/testing/demo_archive.h"
 #include "tests/testing/run_command.h"
@@ -42,18 +42,18 @@ class QuerySessionTest : public ::testing::Test {
     path_ = dir_ / "demo.mocapdb";
     testing::DemoArchive archive;
     ASSERT_NO_FATAL_FAILURE(testing::WriteDemoArchive(path_, *demo_, /*with_take=*/true, &archive));
-    EXPECT_EQ(archive.config.config, sql::DefaultSearchConfig());
+    EXPECT_EQ(archive.config.config, search::DefaultSearchConfig());
     ids_ = archive.ids;
     prepared_ = std::move(archive.prepared);
   }
 
-  Result<sql::SearchSession> Open(bool writable = true) {
+  Result<search::SearchSession> Open(bool writable = true) {
     OpenOptions options;
     options.read_only = !writable;
     MOCAPDB_ASSIGN_OR_RETURN(Archive archive, Archive::Open(path_, options));
-    sql::SessionOptions session;
+    search::SessionOptions session;
     session.writable = writable;
-    return sql::SearchSession::Open(std::move(archive), session);
+    return search::SearchSession::Open(std::move(archive), session);
   }
 
   // The exhaustive answer computed here with the engine directly.
@@ -83,7 +83,7 @@ class QuerySessionTest : public ::testing::Test {
 std::vector<cli::DemoMotion>* QuerySessionTest::demo_ = nullptr;
 
 TEST_F(QuerySessionTest, ExactRanksAndScoresEqualTheEngineScorer) {
-  MOCAPDB_ASSERT_OK_AND_ASSIGN(sql::SearchSession session, Open());
+  MOCAPDB_ASSERT_OK_AND_ASSIGN(search::SearchSession session, Open());
   EXPECT_EQ(session.motion_count(), 80);
   EXPECT_EQ(session.missing(), 0);
   EXPECT_EQ(session.pose_dims(), 3 * 21 + 3);  // 21 joints and the root trajectory
@@ -91,11 +91,11 @@ TEST_F(QuerySessionTest, ExactRanksAndScoresEqualTheEngineScorer) {
   for (engine::Measure measure :
        {engine::Measure::kAltk, engine::Measure::kDtw, engine::Measure::kAmss}) {
     SCOPED_TRACE(std::string(engine::MeasureName(measure)));
-    sql::QueryOptions q;
+    search::QueryOptions q;
     q.measure = measure;
     q.k = 5;
     q.exact = true;
-    MOCAPDB_ASSERT_OK_AND_ASSIGN(sql::SearchResult r, session.QueryStored(query, -1, -1, q));
+    MOCAPDB_ASSERT_OK_AND_ASSIGN(search::SearchResult r, session.QueryStored(query, -1, -1, q));
     EXPECT_FALSE(r.coarse_used());
     EXPECT_EQ(r.coarse_filter, "");
     EXPECT_EQ(r.passed_filter, 79);
@@ -112,41 +112,41 @@ TEST_F(QuerySessionTest, ExactRanksAndScoresEqualTheEngineScorer) {
 }
 
 TEST_F(QuerySessionTest, FiltersLeavingZeroOneOrAllMotions) {
-  MOCAPDB_ASSERT_OK_AND_ASSIGN(sql::SearchSession session, Open());
+  MOCAPDB_ASSERT_OK_AND_ASSIGN(search::SearchSession session, Open());
   const int64_t query = ids_.at("demo_squat_big_002");
-  sql::QueryOptions q;
+  search::QueryOptions q;
   q.k = 100;
   q.where = "content = 'nothing'";
-  MOCAPDB_ASSERT_OK_AND_ASSIGN(sql::SearchResult none, session.QueryStored(query, -1, -1, q));
+  MOCAPDB_ASSERT_OK_AND_ASSIGN(search::SearchResult none, session.QueryStored(query, -1, -1, q));
   EXPECT_EQ(none.passed_filter, 0);
   EXPECT_TRUE(none.hits.empty());
   q.where = "name = 'demo_wave_big_001'";
-  MOCAPDB_ASSERT_OK_AND_ASSIGN(sql::SearchResult one, session.QueryStored(query, -1, -1, q));
+  MOCAPDB_ASSERT_OK_AND_ASSIGN(search::SearchResult one, session.QueryStored(query, -1, -1, q));
   ASSERT_EQ(one.hits.size(), 1u);
   EXPECT_EQ(one.hits[0].motion_id, ids_.at("demo_wave_big_001"));
   EXPECT_EQ(one.hits[0].name, "demo_wave_big_001");
   EXPECT_EQ(one.hits[0].labels.at("style"), "big");
   q.where = "";
-  MOCAPDB_ASSERT_OK_AND_ASSIGN(sql::SearchResult all, session.QueryStored(query, -1, -1, q));
+  MOCAPDB_ASSERT_OK_AND_ASSIGN(search::SearchResult all, session.QueryStored(query, -1, -1, q));
   EXPECT_EQ(all.hits.size(), 79u);  // everything but the query motion
   q.where = "style = 'fast'";
   q.k = 3;
-  MOCAPDB_ASSERT_OK_AND_ASSIGN(sql::SearchResult fast, session.QueryStored(query, -1, -1, q));
+  MOCAPDB_ASSERT_OK_AND_ASSIGN(search::SearchResult fast, session.QueryStored(query, -1, -1, q));
   EXPECT_EQ(fast.passed_filter, 20);
-  for (const sql::SearchHit& hit : fast.hits) EXPECT_EQ(hit.labels.at("style"), "fast");
+  for (const search::SearchHit& hit : fast.hits) EXPECT_EQ(hit.labels.at("style"), "fast");
 }
 
 TEST_F(QuerySessionTest, CoarseEqualsExactWhenCandidatesCoverTheArchive) {
-  MOCAPDB_ASSERT_OK_AND_ASSIGN(sql::SearchSession session, Open());
+  MOCAPDB_ASSERT_OK_AND_ASSIGN(search::SearchSession session, Open());
   for (const char* name : {"demo_walk_fast_003", "demo_punch_noisy_005"}) {
     const int64_t query = ids_.at(name);
-    sql::QueryOptions q;
+    search::QueryOptions q;
     q.k = 5;
     q.exact = true;
-    MOCAPDB_ASSERT_OK_AND_ASSIGN(sql::SearchResult exact, session.QueryStored(query, -1, -1, q));
+    MOCAPDB_ASSERT_OK_AND_ASSIGN(search::SearchResult exact, session.QueryStored(query, -1, -1, q));
     q.exact = false;
     q.candidates = 80;
-    MOCAPDB_ASSERT_OK_AND_ASSIGN(sql::SearchResult coarse, session.QueryStored(query, -1, -1, q));
+    MOCAPDB_ASSERT_OK_AND_ASSIGN(search::SearchResult coarse, session.QueryStored(query, -1, -1, q));
     EXPECT_TRUE(coarse.coarse_used());  // 79 passing > max(4k, 64)
     EXPECT_EQ(coarse.coarse_filter, "coarse index");
     EXPECT_EQ(coarse.candidates, 79);
@@ -156,9 +156,9 @@ TEST_F(QuerySessionTest, CoarseEqualsExactWhenCandidatesCoverTheArchive) {
       EXPECT_EQ(coarse.hits[i].score.score, exact.hits[i].score.score);
     }
     q.candidates = 10;  // fewer candidates: each hit is still exactly scored
-    MOCAPDB_ASSERT_OK_AND_ASSIGN(sql::SearchResult few, session.QueryStored(query, -1, -1, q));
+    MOCAPDB_ASSERT_OK_AND_ASSIGN(search::SearchResult few, session.QueryStored(query, -1, -1, q));
     EXPECT_EQ(few.candidates, 10);
-    for (const sql::SearchHit& hit : few.hits) {
+    for (const search::SearchHit& hit : few.hits) {
       EXPECT_EQ(hit.score.score,
                 engine::ScoreSequences(engine::Measure::kAltk, prepared_[query].features,
                                        prepared_[hit.motion_id].features, {})
@@ -170,15 +170,15 @@ TEST_F(QuerySessionTest, CoarseEqualsExactWhenCandidatesCoverTheArchive) {
 TEST_F(QuerySessionTest, StaleConfigurationIsRefusedUntilReindexed) {
   int64_t first_config = 0;
   {
-    MOCAPDB_ASSERT_OK_AND_ASSIGN(sql::SearchSession session, Open());
+    MOCAPDB_ASSERT_OK_AND_ASSIGN(search::SearchSession session, Open());
     first_config = session.stored_configuration().id;
-    sql::SearchConfig other = sql::DefaultSearchConfig();
+    search::SearchConfig other = search::DefaultSearchConfig();
     other.prepare.keypoints.keep_fraction = 0.25;
-    MOCAPDB_ASSERT_OK_AND_ASSIGN(sql::CurrentConfig set,
-                                 sql::SetConfiguration(&session.archive(), other));
+    MOCAPDB_ASSERT_OK_AND_ASSIGN(search::CurrentConfig set,
+                                 search::SetConfiguration(&session.archive(), other));
     EXPECT_NE(set.stored.id, first_config);
   }
-  MOCAPDB_ASSERT_OK_AND_ASSIGN(sql::SearchSession session, Open());
+  MOCAPDB_ASSERT_OK_AND_ASSIGN(search::SearchSession session, Open());
   EXPECT_EQ(session.missing(), 80);
   const int64_t query = ids_.at("demo_wave_normal_001");
   EXPECT_THAT(
@@ -188,41 +188,41 @@ TEST_F(QuerySessionTest, StaleConfigurationIsRefusedUntilReindexed) {
                    std::to_string(session.stored_configuration().id) + ": run `mocapdb reindex " +
                    path_.string() + "`"));
   int64_t calls = 0;
-  sql::ReindexOptions reindex;
+  search::ReindexOptions reindex;
   reindex.batch = 32;
   reindex.progress = [&](int64_t done, int64_t total) {
     ++calls;
     EXPECT_EQ(total, 80);
     EXPECT_LE(done, total);
   };
-  MOCAPDB_ASSERT_OK_AND_ASSIGN(sql::ReindexReport report, session.Reindex(reindex));
+  MOCAPDB_ASSERT_OK_AND_ASSIGN(search::ReindexReport report, session.Reindex(reindex));
   EXPECT_EQ(report.prepared, 80);
   EXPECT_EQ(report.up_to_date, 0);
   EXPECT_TRUE(report.failures.empty());
   EXPECT_EQ(report.index_points, 80);
   EXPECT_EQ(calls, 3);  // 32 + 32 + 16
   EXPECT_EQ(session.missing(), 0);
-  MOCAPDB_ASSERT_OK_AND_ASSIGN(sql::SearchResult r, session.QueryStored(query, -1, -1, {}));
+  MOCAPDB_ASSERT_OK_AND_ASSIGN(search::SearchResult r, session.QueryStored(query, -1, -1, {}));
   EXPECT_EQ(r.hits.size(), 10u);
   // Old configuration rows are kept (stale) and reused when switching back.
   MOCAPDB_ASSERT_OK_AND_ASSIGN(auto old_rows,
                                session.archive().LoadPreparations(first_config, nullptr, false));
   EXPECT_EQ(old_rows.size(), 80u);
   MOCAPDB_ASSERT_OK_AND_ASSIGN(
-      sql::CurrentConfig back,
-      sql::SetConfiguration(&session.archive(), sql::DefaultSearchConfig()));
+      search::CurrentConfig back,
+      search::SetConfiguration(&session.archive(), search::DefaultSearchConfig()));
   EXPECT_EQ(back.stored.id, first_config);
 }
 
 TEST_F(QuerySessionTest, IndexPersistsAcrossReopenAndFollowsAddAndRemove) {
   {
-    MOCAPDB_ASSERT_OK_AND_ASSIGN(sql::SearchSession session, Open());
-    EXPECT_EQ(session.index_source(), sql::IndexSource::kRebuilt);
+    MOCAPDB_ASSERT_OK_AND_ASSIGN(search::SearchSession session, Open());
+    EXPECT_EQ(session.index_source(), search::IndexSource::kRebuilt);
     EXPECT_EQ(session.index_note(), "no stored index");
   }
   {
-    MOCAPDB_ASSERT_OK_AND_ASSIGN(sql::SearchSession session, Open(/*writable=*/false));
-    EXPECT_EQ(session.index_source(), sql::IndexSource::kLoaded);
+    MOCAPDB_ASSERT_OK_AND_ASSIGN(search::SearchSession session, Open(/*writable=*/false));
+    EXPECT_EQ(session.index_source(), search::IndexSource::kLoaded);
     EXPECT_EQ(session.index().size(), 80);
     MOCAPDB_ASSERT_OK_AND_ASSIGN(auto stored,
                                  session.archive().LoadIndex(session.stored_configuration().id));
@@ -235,41 +235,41 @@ TEST_F(QuerySessionTest, IndexPersistsAcrossReopenAndFollowsAddAndRemove) {
     ASSERT_THAT(archive.Remove({removed}), IsOk());
   }
   {
-    MOCAPDB_ASSERT_OK_AND_ASSIGN(sql::SearchSession session, Open());
-    EXPECT_EQ(session.index_source(), sql::IndexSource::kUpdated);
+    MOCAPDB_ASSERT_OK_AND_ASSIGN(search::SearchSession session, Open());
+    EXPECT_EQ(session.index_source(), search::IndexSource::kUpdated);
     EXPECT_EQ(session.index_note(), "fingerprint differs: 0 added, 1 removed");
     EXPECT_EQ(session.index().size(), 79);
     EXPECT_FALSE(session.index().Contains(removed));
-    sql::QueryOptions q;
+    search::QueryOptions q;
     q.k = 100;
     q.candidates = 100;
-    MOCAPDB_ASSERT_OK_AND_ASSIGN(sql::SearchResult r,
+    MOCAPDB_ASSERT_OK_AND_ASSIGN(search::SearchResult r,
                                  session.QueryStored(ids_.at("demo_walk_big_001"), -1, -1, q));
-    for (const sql::SearchHit& hit : r.hits) EXPECT_NE(hit.motion_id, removed);
+    for (const search::SearchHit& hit : r.hits) EXPECT_NE(hit.motion_id, removed);
     EXPECT_EQ(r.hits.size(), 78u);
     // Add one back (a new id) with its row.
     Motion m = (*demo_)[0].motion;
     m.name = "added";
     m.source = "/elsewhere/added.bvh";
     MOCAPDB_ASSERT_OK_AND_ASSIGN(
-        sql::PreparedForStorage p,
-        sql::PrepareForStorage(m, session.search_config(), session.stored_configuration().id));
+        search::PreparedForStorage p,
+        search::PrepareForStorage(m, session.search_config(), session.stored_configuration().id));
     ASSERT_THAT(session.archive().Put(m, "added-hash", p.row).status(), IsOk());
   }
-  MOCAPDB_ASSERT_OK_AND_ASSIGN(sql::SearchSession session, Open());
-  EXPECT_EQ(session.index_source(), sql::IndexSource::kUpdated);
+  MOCAPDB_ASSERT_OK_AND_ASSIGN(search::SearchSession session, Open());
+  EXPECT_EQ(session.index_source(), search::IndexSource::kUpdated);
   EXPECT_EQ(session.index_note(), "fingerprint differs: 1 added, 0 removed");
   EXPECT_EQ(session.index().size(), 80);
   MOCAPDB_ASSERT_OK_AND_ASSIGN(Archive again, Archive::Open(path_, {}));
-  MOCAPDB_ASSERT_OK_AND_ASSIGN(sql::SearchSession reopened,
-                               sql::SearchSession::Open(std::move(again), {}));
-  EXPECT_EQ(reopened.index_source(), sql::IndexSource::kLoaded);
+  MOCAPDB_ASSERT_OK_AND_ASSIGN(search::SearchSession reopened,
+                               search::SearchSession::Open(std::move(again), {}));
+  EXPECT_EQ(reopened.index_source(), search::IndexSource::kLoaded);
 }
 
 TEST_F(QuerySessionTest, CorruptIndexBlobIsRebuiltNotLoaded) {
   StoredIndex stored;
   {
-    MOCAPDB_ASSERT_OK_AND_ASSIGN(sql::SearchSession session, Open());
+    MOCAPDB_ASSERT_OK_AND_ASSIGN(search::SearchSession session, Open());
     MOCAPDB_ASSERT_OK_AND_ASSIGN(stored,
                                  session.archive().LoadIndex(session.stored_configuration().id));
     // Same fingerprint (so it looks current), damaged bytes in the middle of the blob.
@@ -277,34 +277,34 @@ TEST_F(QuerySessionTest, CorruptIndexBlobIsRebuiltNotLoaded) {
     ASSERT_THAT(session.archive().SaveIndex(stored), IsOk());
   }
   {
-    MOCAPDB_ASSERT_OK_AND_ASSIGN(sql::SearchSession session, Open());
-    EXPECT_EQ(session.index_source(), sql::IndexSource::kRebuilt);
+    MOCAPDB_ASSERT_OK_AND_ASSIGN(search::SearchSession session, Open());
+    EXPECT_EQ(session.index_source(), search::IndexSource::kRebuilt);
     EXPECT_THAT(session.index_note(), ::testing::StartsWith("stored index is corrupt: "));
     EXPECT_EQ(session.index().size(), 80);
-    MOCAPDB_ASSERT_OK_AND_ASSIGN(sql::SearchResult r,
+    MOCAPDB_ASSERT_OK_AND_ASSIGN(search::SearchResult r,
                                  session.QueryStored(ids_.at("demo_walk_normal_001"), -1, -1, {}));
     EXPECT_EQ(r.hits.size(), 10u);
     stored.data.resize(10);  // truncated
     ASSERT_THAT(session.archive().SaveIndex(stored), IsOk());
   }
-  MOCAPDB_ASSERT_OK_AND_ASSIGN(sql::SearchSession session, Open());
-  EXPECT_EQ(session.index_source(), sql::IndexSource::kRebuilt);
-  MOCAPDB_ASSERT_OK_AND_ASSIGN(sql::SearchSession loaded, Open());
-  EXPECT_EQ(loaded.index_source(), sql::IndexSource::kLoaded);  // the rebuilt one was saved
+  MOCAPDB_ASSERT_OK_AND_ASSIGN(search::SearchSession session, Open());
+  EXPECT_EQ(session.index_source(), search::IndexSource::kRebuilt);
+  MOCAPDB_ASSERT_OK_AND_ASSIGN(search::SearchSession loaded, Open());
+  EXPECT_EQ(loaded.index_source(), search::IndexSource::kLoaded);  // the rebuilt one was saved
 }
 
 TEST_F(QuerySessionTest, PartialQueryFindsThePieceAtItsFrames) {
-  MOCAPDB_ASSERT_OK_AND_ASSIGN(sql::SearchSession session, Open());
+  MOCAPDB_ASSERT_OK_AND_ASSIGN(search::SearchSession session, Open());
   const int64_t source = ids_.at("demo_squat_normal_002");
   MOCAPDB_ASSERT_OK_AND_ASSIGN(Motion whole, session.archive().Load(source));
   MOCAPDB_ASSERT_OK_AND_ASSIGN(Motion piece, SliceFrames(whole, 20, 49));
   for (engine::Measure measure : {engine::Measure::kDtw, engine::Measure::kAltk}) {
     SCOPED_TRACE(std::string(engine::MeasureName(measure)));
-    sql::QueryOptions q;
+    search::QueryOptions q;
     q.measure = measure;
     q.partial = true;
     q.k = 3;
-    MOCAPDB_ASSERT_OK_AND_ASSIGN(sql::SearchResult r, session.Query(piece, q));
+    MOCAPDB_ASSERT_OK_AND_ASSIGN(search::SearchResult r, session.Query(piece, q));
     EXPECT_TRUE(r.coarse_used());  // 80 motions pass: the window index names the candidates
     EXPECT_EQ(r.coarse_filter, "window index");
     ASSERT_FALSE(r.hits.empty());
@@ -315,13 +315,13 @@ TEST_F(QuerySessionTest, PartialQueryFindsThePieceAtItsFrames) {
     EXPECT_NEAR(r.hits[0].score.end_frame, 49, measure == engine::Measure::kDtw ? 1 : 2);
   }
   // With the sliding window of slide 10 the window starting at 20 is among those tried.
-  sql::QueryOptions q;
+  search::QueryOptions q;
   q.measure = engine::Measure::kDtw;
   q.partial = true;
   q.partial_options.mode = engine::PartialMode::kSlidingWindow;
   q.partial_options.slide = 10;
   q.k = 1;
-  MOCAPDB_ASSERT_OK_AND_ASSIGN(sql::SearchResult r, session.Query(piece, q));
+  MOCAPDB_ASSERT_OK_AND_ASSIGN(search::SearchResult r, session.Query(piece, q));
   ASSERT_EQ(r.hits.size(), 1u);
   EXPECT_EQ(r.hits[0].motion_id, source);
   EXPECT_EQ(r.hits[0].score.start_frame, 20);
@@ -333,7 +333,7 @@ TEST_F(QuerySessionTest, PartialQueryFindsThePieceAtItsFrames) {
   longer.positions.resize(longer.frame_count, whole.positions.cols());
   longer.positions << whole.positions, twice.positions;
   longer.channels.insert(longer.channels.end(), whole.channels.begin(), whole.channels.end());
-  MOCAPDB_ASSERT_OK_AND_ASSIGN(sql::SearchResult none, session.Query(longer, q));
+  MOCAPDB_ASSERT_OK_AND_ASSIGN(search::SearchResult none, session.Query(longer, q));
   EXPECT_TRUE(none.hits.empty());
   EXPECT_EQ(none.skipped_short, 80);
 }
@@ -345,17 +345,17 @@ TEST_F(QuerySessionTest, WindowIndexPersistsFollowsChangesAndAnswersAsTheScan) {
   const int64_t source = ids_.at("demo_wave_normal_003");
   Motion piece;
   {
-    MOCAPDB_ASSERT_OK_AND_ASSIGN(sql::SearchSession session, Open());
+    MOCAPDB_ASSERT_OK_AND_ASSIGN(search::SearchSession session, Open());
     EXPECT_EQ(session.window_index(), nullptr);  // not made before a partial query needs it
     MOCAPDB_ASSERT_OK_AND_ASSIGN(Motion whole, session.archive().Load(source));
     MOCAPDB_ASSERT_OK_AND_ASSIGN(piece, SliceFrames(whole, 30, 69));  // 40 frames: windows of 32
-    sql::QueryOptions q;
+    search::QueryOptions q;
     q.partial = true;
     q.k = 5;
     q.candidates = 12;
-    MOCAPDB_ASSERT_OK_AND_ASSIGN(sql::SearchResult windowed, session.Query(piece, q));
+    MOCAPDB_ASSERT_OK_AND_ASSIGN(search::SearchResult windowed, session.Query(piece, q));
     ASSERT_NE(session.window_index(), nullptr);
-    EXPECT_EQ(session.window_index_source(), sql::IndexSource::kRebuilt);
+    EXPECT_EQ(session.window_index_source(), search::IndexSource::kRebuilt);
     EXPECT_EQ(session.window_index_note(), "no stored window index");
     EXPECT_EQ(session.window_index()->motions(), 80);
     EXPECT_TRUE(windowed.coarse_used());
@@ -368,13 +368,13 @@ TEST_F(QuerySessionTest, WindowIndexPersistsFollowsChangesAndAnswersAsTheScan) {
     // are the scan's (ranks 4-5 are waves of the same style within 1e-5 of each other).
     q.exact = true;
     q.k = 80;
-    MOCAPDB_ASSERT_OK_AND_ASSIGN(sql::SearchResult exact, session.Query(piece, q));
+    MOCAPDB_ASSERT_OK_AND_ASSIGN(search::SearchResult exact, session.Query(piece, q));
     EXPECT_FALSE(exact.coarse_used());
     EXPECT_EQ(exact.coarse_filter, "");
     EXPECT_EQ(exact.candidates, 80);
     ASSERT_EQ(exact.hits.size(), 80u);
     std::map<int64_t, engine::MatchScore> by_id;
-    for (const sql::SearchHit& hit : exact.hits) by_id[hit.motion_id] = hit.score;
+    for (const search::SearchHit& hit : exact.hits) by_id[hit.motion_id] = hit.score;
     for (size_t i = 0; i < 5; ++i) {
       const engine::MatchScore& e = by_id.at(windowed.hits[i].motion_id);
       EXPECT_EQ(windowed.hits[i].score.score, e.score) << "rank " << i + 1;
@@ -387,7 +387,7 @@ TEST_F(QuerySessionTest, WindowIndexPersistsFollowsChangesAndAnswersAsTheScan) {
     // A piece shorter than the smallest window (16 rows) scans.
     MOCAPDB_ASSERT_OK_AND_ASSIGN(Motion tiny, SliceFrames(whole, 30, 39));
     q.exact = false;
-    MOCAPDB_ASSERT_OK_AND_ASSIGN(sql::SearchResult scanned, session.Query(tiny, q));
+    MOCAPDB_ASSERT_OK_AND_ASSIGN(search::SearchResult scanned, session.Query(tiny, q));
     EXPECT_FALSE(scanned.coarse_used());
     EXPECT_EQ(scanned.coarse_filter, "");
     EXPECT_EQ(scanned.candidates, 80);
@@ -404,15 +404,15 @@ TEST_F(QuerySessionTest, WindowIndexPersistsFollowsChangesAndAnswersAsTheScan) {
     EXPECT_THAT(archive.LoadWindowIndexPart(config, 7).status(),
                 StatusIs(StatusCode::kNotFound, "no stored window index part 7"));
   }
-  sql::QueryOptions q;
+  search::QueryOptions q;
   q.partial = true;
   q.k = 3;
   q.candidates = 12;
   {
     // Read-only: the stored index is used; only the 40-frame query's scale is read.
-    MOCAPDB_ASSERT_OK_AND_ASSIGN(sql::SearchSession session, Open(/*writable=*/false));
-    MOCAPDB_ASSERT_OK_AND_ASSIGN(sql::SearchResult r, session.Query(piece, q));
-    EXPECT_EQ(session.window_index_source(), sql::IndexSource::kLoaded);
+    MOCAPDB_ASSERT_OK_AND_ASSIGN(search::SearchSession session, Open(/*writable=*/false));
+    MOCAPDB_ASSERT_OK_AND_ASSIGN(search::SearchResult r, session.Query(piece, q));
+    EXPECT_EQ(session.window_index_source(), search::IndexSource::kLoaded);
     EXPECT_EQ(session.window_index_note(), "");
     EXPECT_TRUE(session.window_index()->ScaleLoaded(1));
     EXPECT_FALSE(session.window_index()->ScaleLoaded(0));
@@ -422,21 +422,21 @@ TEST_F(QuerySessionTest, WindowIndexPersistsFollowsChangesAndAnswersAsTheScan) {
   }
   // Remove the source and add a copy of it under a new id: the update finds the copy.
   {
-    MOCAPDB_ASSERT_OK_AND_ASSIGN(sql::SearchSession session, Open());
+    MOCAPDB_ASSERT_OK_AND_ASSIGN(search::SearchSession session, Open());
     MOCAPDB_ASSERT_OK_AND_ASSIGN(Motion m, session.archive().Load(source));
     ASSERT_THAT(session.archive().Remove({source}), IsOk());
     m.name = "copy";
     m.source = "/elsewhere/copy.bvh";
     MOCAPDB_ASSERT_OK_AND_ASSIGN(
-        sql::PreparedForStorage p,
-        sql::PrepareForStorage(m, session.search_config(), session.stored_configuration().id));
+        search::PreparedForStorage p,
+        search::PrepareForStorage(m, session.search_config(), session.stored_configuration().id));
     ASSERT_THAT(session.archive().Put(m, "copy-hash", p.row).status(), IsOk());
   }
   int64_t copy = 0;
   {
-    MOCAPDB_ASSERT_OK_AND_ASSIGN(sql::SearchSession session, Open());
-    MOCAPDB_ASSERT_OK_AND_ASSIGN(sql::SearchResult r, session.Query(piece, q));
-    EXPECT_EQ(session.window_index_source(), sql::IndexSource::kUpdated);
+    MOCAPDB_ASSERT_OK_AND_ASSIGN(search::SearchSession session, Open());
+    MOCAPDB_ASSERT_OK_AND_ASSIGN(search::SearchResult r, session.Query(piece, q));
+    EXPECT_EQ(session.window_index_source(), search::IndexSource::kUpdated);
     EXPECT_EQ(session.window_index_note(), "fingerprint differs: 1 added, 1 removed, 0 changed");
     EXPECT_FALSE(session.window_index()->Contains(source));
     ASSERT_FALSE(r.hits.empty());
@@ -445,9 +445,9 @@ TEST_F(QuerySessionTest, WindowIndexPersistsFollowsChangesAndAnswersAsTheScan) {
   }
   {
     // Saved after the update: the next session loads it as it is.
-    MOCAPDB_ASSERT_OK_AND_ASSIGN(sql::SearchSession session, Open());
+    MOCAPDB_ASSERT_OK_AND_ASSIGN(search::SearchSession session, Open());
     ASSERT_THAT(session.EnsureWindowIndex(), IsOk());
-    EXPECT_EQ(session.window_index_source(), sql::IndexSource::kLoaded);
+    EXPECT_EQ(session.window_index_source(), search::IndexSource::kLoaded);
     EXPECT_TRUE(session.window_index()->Contains(copy));
     for (int s = 0; s < 6; ++s) EXPECT_TRUE(session.window_index()->ScaleLoaded(s));
     // Damage the stored scale the query reads.
@@ -460,9 +460,9 @@ TEST_F(QuerySessionTest, WindowIndexPersistsFollowsChangesAndAnswersAsTheScan) {
     parts[2].data[parts[2].data.size() / 2] ^= 0x5a;
     ASSERT_THAT(archive.SaveWindowIndex(parts), IsOk());
   }
-  MOCAPDB_ASSERT_OK_AND_ASSIGN(sql::SearchSession session, Open());
-  MOCAPDB_ASSERT_OK_AND_ASSIGN(sql::SearchResult r, session.Query(piece, q));
-  EXPECT_EQ(session.window_index_source(), sql::IndexSource::kRebuilt);
+  MOCAPDB_ASSERT_OK_AND_ASSIGN(search::SearchSession session, Open());
+  MOCAPDB_ASSERT_OK_AND_ASSIGN(search::SearchResult r, session.Query(piece, q));
+  EXPECT_EQ(session.window_index_source(), search::IndexSource::kRebuilt);
   EXPECT_THAT(session.window_index_note(),
               ::testing::StartsWith("stored window index is corrupt: window index: scale 1: "));
   ASSERT_FALSE(r.hits.empty());
@@ -470,9 +470,9 @@ TEST_F(QuerySessionTest, WindowIndexPersistsFollowsChangesAndAnswersAsTheScan) {
 }
 
 TEST_F(QuerySessionTest, ErrorsSayWhatIsWrong) {
-  MOCAPDB_ASSERT_OK_AND_ASSIGN(sql::SearchSession session, Open());
+  MOCAPDB_ASSERT_OK_AND_ASSIGN(search::SearchSession session, Open());
   const int64_t query = ids_.at("demo_walk_normal_001");
-  sql::QueryOptions q;
+  search::QueryOptions q;
   q.measure = engine::Measure::kAmss;
   EXPECT_THAT(session.QueryStored(query, 5, 5, q).status(),
               StatusIs(StatusCode::kInvalidArgument,
@@ -513,8 +513,8 @@ TEST_F(QuerySessionTest, RigsOfAnotherJointLayoutAreSearchedAmongTheirOwn) {
   std::vector<int64_t> small_ids;
   {
     MOCAPDB_ASSERT_OK_AND_ASSIGN(Archive archive, Archive::Open(path_, {}));
-    MOCAPDB_ASSERT_OK_AND_ASSIGN(sql::CurrentConfig config,
-                                 sql::EnsureCurrentConfiguration(&archive, true));
+    MOCAPDB_ASSERT_OK_AND_ASSIGN(search::CurrentConfig config,
+                                 search::EnsureCurrentConfiguration(&archive, true));
     for (int k = 0; k < 6; ++k) {
       Motion small;
       small.name = "small_" + std::to_string(k);
@@ -532,34 +532,34 @@ TEST_F(QuerySessionTest, RigsOfAnotherJointLayoutAreSearchedAmongTheirOwn) {
         small.positions(f, 3) = 9 + std::sin(0.2f * static_cast<float>(f * (k + 1)));
         small.positions(f, 6) = -9;
       }
-      MOCAPDB_ASSERT_OK_AND_ASSIGN(sql::PreparedForStorage p,
-                                   sql::PrepareForStorage(small, config.config, config.stored.id));
+      MOCAPDB_ASSERT_OK_AND_ASSIGN(search::PreparedForStorage p,
+                                   search::PrepareForStorage(small, config.config, config.stored.id));
       MOCAPDB_ASSERT_OK_AND_ASSIGN(PutResult put, archive.Put(small, small.name, p.row));
       small_ids.push_back(put.id);
     }
   }
-  MOCAPDB_ASSERT_OK_AND_ASSIGN(sql::SearchSession session, Open());
+  MOCAPDB_ASSERT_OK_AND_ASSIGN(search::SearchSession session, Open());
   EXPECT_EQ(session.motion_count(), 86);
   EXPECT_EQ(session.index().size(), 80);  // the main (largest) layout's persisted index
-  sql::QueryOptions q;
+  search::QueryOptions q;
   q.k = 10;
   for (engine::Measure measure :
        {engine::Measure::kAltk, engine::Measure::kDtw, engine::Measure::kAmss}) {
     SCOPED_TRACE(std::string(engine::MeasureName(measure)));
     q.measure = measure;
-    MOCAPDB_ASSERT_OK_AND_ASSIGN(sql::SearchResult small,
+    MOCAPDB_ASSERT_OK_AND_ASSIGN(search::SearchResult small,
                                  session.QueryStored(small_ids[2], -1, -1, q));
     ASSERT_EQ(small.hits.size(), 5u);  // the other small motions only
-    for (const sql::SearchHit& hit : small.hits) EXPECT_EQ(hit.name.rfind("small_", 0), 0u);
+    for (const search::SearchHit& hit : small.hits) EXPECT_EQ(hit.name.rfind("small_", 0), 0u);
     EXPECT_EQ(small.other_layouts, 80);
-    MOCAPDB_ASSERT_OK_AND_ASSIGN(sql::SearchResult demo,
+    MOCAPDB_ASSERT_OK_AND_ASSIGN(search::SearchResult demo,
                                  session.QueryStored(ids_.at("demo_walk_big_001"), -1, -1, q));
     ASSERT_EQ(demo.hits.size(), 10u);
-    for (const sql::SearchHit& hit : demo.hits) EXPECT_EQ(hit.name.rfind("demo_", 0), 0u);
+    for (const search::SearchHit& hit : demo.hits) EXPECT_EQ(hit.name.rfind("demo_", 0), 0u);
     EXPECT_EQ(demo.other_layouts, 6);
   }
   q.where = "name LIKE 'small_%' OR name = 'demo_wave_big_001'";
-  MOCAPDB_ASSERT_OK_AND_ASSIGN(sql::SearchResult filtered,
+  MOCAPDB_ASSERT_OK_AND_ASSIGN(search::SearchResult filtered,
                                session.QueryStored(small_ids[0], -1, -1, q));
   EXPECT_EQ(filtered.hits.size(), 5u);
   EXPECT_EQ(filtered.other_layouts, 1);  // the demo motion passing the filter
@@ -577,20 +577,20 @@ TEST_F(QuerySessionTest, RigsOfAnotherJointLayoutAreSearchedAmongTheirOwn) {
 // The decoded-sequence cache stays within its budget (least recently used dropped first) and
 // results do not depend on it.
 TEST_F(QuerySessionTest, SequenceCacheStaysWithinItsBudget) {
-  MOCAPDB_ASSERT_OK_AND_ASSIGN(sql::SearchSession unbounded, Open());
+  MOCAPDB_ASSERT_OK_AND_ASSIGN(search::SearchSession unbounded, Open());
   OpenOptions read;
   MOCAPDB_ASSERT_OK_AND_ASSIGN(Archive archive, Archive::Open(path_, read));
-  sql::SessionOptions small;
+  search::SessionOptions small;
   small.cache_bytes = 200'000;  // a few demo motions
-  MOCAPDB_ASSERT_OK_AND_ASSIGN(sql::SearchSession bounded,
-                               sql::SearchSession::Open(std::move(archive), small));
-  sql::QueryOptions q;
+  MOCAPDB_ASSERT_OK_AND_ASSIGN(search::SearchSession bounded,
+                               search::SearchSession::Open(std::move(archive), small));
+  search::QueryOptions q;
   q.exact = true;
   q.k = 7;
   for (const char* name : {"demo_walk_fast_003", "demo_squat_big_001", "demo_walk_fast_003"}) {
-    MOCAPDB_ASSERT_OK_AND_ASSIGN(sql::SearchResult a,
+    MOCAPDB_ASSERT_OK_AND_ASSIGN(search::SearchResult a,
                                  unbounded.QueryStored(ids_.at(name), -1, -1, q));
-    MOCAPDB_ASSERT_OK_AND_ASSIGN(sql::SearchResult b,
+    MOCAPDB_ASSERT_OK_AND_ASSIGN(search::SearchResult b,
                                  bounded.QueryStored(ids_.at(name), -1, -1, q));
     ASSERT_EQ(a.hits.size(), b.hits.size());
     for (size_t i = 0; i < a.hits.size(); ++i) {
@@ -602,12 +602,12 @@ TEST_F(QuerySessionTest, SequenceCacheStaysWithinItsBudget) {
     EXPECT_LT(bounded.cached_motions(), 80u);
     EXPECT_EQ(unbounded.cached_motions(), 80u);  // every motion was scored once
   }
-  sql::SessionOptions none;
+  search::SessionOptions none;
   none.cache_bytes = 0;
   MOCAPDB_ASSERT_OK_AND_ASSIGN(Archive again, Archive::Open(path_, read));
-  MOCAPDB_ASSERT_OK_AND_ASSIGN(sql::SearchSession empty,
-                               sql::SearchSession::Open(std::move(again), none));
-  MOCAPDB_ASSERT_OK_AND_ASSIGN(sql::SearchResult r,
+  MOCAPDB_ASSERT_OK_AND_ASSIGN(search::SearchSession empty,
+                               search::SearchSession::Open(std::move(again), none));
+  MOCAPDB_ASSERT_OK_AND_ASSIGN(search::SearchResult r,
                                empty.QueryStored(ids_.at("demo_wave_big_002"), -1, -1, q));
   EXPECT_EQ(r.hits.size(), 7u);
   EXPECT_EQ(empty.cached_motions(), 0u);
@@ -618,30 +618,30 @@ TEST_F(QuerySessionTest, SequenceCacheStaysWithinItsBudget) {
 // ones beyond it are made for the query and dropped), and the answers do not depend on it:
 // whole-motion and partial AMSS queries through both estimates.
 TEST_F(QuerySessionTest, AmssSketchesStayWithinTheirBudget) {
-  MOCAPDB_ASSERT_OK_AND_ASSIGN(sql::SearchSession unbounded, Open());
-  sql::QueryOptions whole;
+  MOCAPDB_ASSERT_OK_AND_ASSIGN(search::SearchSession unbounded, Open());
+  search::QueryOptions whole;
   whole.measure = engine::Measure::kAmss;
   whole.k = 5;
   whole.candidates = 20;
-  sql::QueryOptions partial = whole;
+  search::QueryOptions partial = whole;
   partial.partial = true;
   partial.candidates = 16;
   const int64_t query = ids_.at("demo_punch_noisy_005");
-  MOCAPDB_ASSERT_OK_AND_ASSIGN(sql::SearchResult a, unbounded.QueryStored(query, -1, -1, whole));
-  MOCAPDB_ASSERT_OK_AND_ASSIGN(sql::SearchResult pa, unbounded.QueryStored(query, 10, 40, partial));
+  MOCAPDB_ASSERT_OK_AND_ASSIGN(search::SearchResult a, unbounded.QueryStored(query, -1, -1, whole));
+  MOCAPDB_ASSERT_OK_AND_ASSIGN(search::SearchResult pa, unbounded.QueryStored(query, 10, 40, partial));
   ASSERT_EQ(unbounded.amss_sketches(), 79u);  // every motion but the query
   const size_t all_bytes = unbounded.amss_sketch_bytes();
   for (size_t budget : {all_bytes / 8, size_t{0}}) {
     SCOPED_TRACE(budget);
     OpenOptions read;
     MOCAPDB_ASSERT_OK_AND_ASSIGN(Archive archive, Archive::Open(path_, read));
-    sql::SessionOptions small;
+    search::SessionOptions small;
     small.amss_sketch_bytes = budget;
-    MOCAPDB_ASSERT_OK_AND_ASSIGN(sql::SearchSession bounded,
-                                 sql::SearchSession::Open(std::move(archive), small));
+    MOCAPDB_ASSERT_OK_AND_ASSIGN(search::SearchSession bounded,
+                                 search::SearchSession::Open(std::move(archive), small));
     for (int round = 0; round < 2; ++round) {  // the second round reuses what was kept
-      MOCAPDB_ASSERT_OK_AND_ASSIGN(sql::SearchResult b, bounded.QueryStored(query, -1, -1, whole));
-      MOCAPDB_ASSERT_OK_AND_ASSIGN(sql::SearchResult pb,
+      MOCAPDB_ASSERT_OK_AND_ASSIGN(search::SearchResult b, bounded.QueryStored(query, -1, -1, whole));
+      MOCAPDB_ASSERT_OK_AND_ASSIGN(search::SearchResult pb,
                                    bounded.QueryStored(query, 10, 40, partial));
       EXPECT_EQ(b.coarse_filter, "banded AMSS estimate");
       EXPECT_EQ(pb.coarse_filter, "subsequence AMSS estimate");
@@ -669,17 +669,17 @@ TEST_F(QuerySessionTest, AmssSketchesStayWithinTheirBudget) {
 // exhaustive one, every score is exact, the other measures still use the summary index, and
 // a filter restricts the estimate's pool.
 TEST_F(QuerySessionTest, AmssCandidatesByTheBandedEstimateKeepTheExactTopK) {
-  MOCAPDB_ASSERT_OK_AND_ASSIGN(sql::SearchSession session, Open());
+  MOCAPDB_ASSERT_OK_AND_ASSIGN(search::SearchSession session, Open());
   EXPECT_EQ(session.amss_sketches(), 0u);
   for (const char* name :
        {"demo_walk_fast_003", "demo_punch_noisy_005", "demo_squat_big_002", "demo_wave_big_001"}) {
     SCOPED_TRACE(name);
     const int64_t query = ids_.at(name);
-    sql::QueryOptions q;
+    search::QueryOptions q;
     q.measure = engine::Measure::kAmss;
     q.k = 5;
     q.candidates = 20;
-    MOCAPDB_ASSERT_OK_AND_ASSIGN(sql::SearchResult coarse, session.QueryStored(query, -1, -1, q));
+    MOCAPDB_ASSERT_OK_AND_ASSIGN(search::SearchResult coarse, session.QueryStored(query, -1, -1, q));
     EXPECT_TRUE(coarse.coarse_used());
     EXPECT_EQ(coarse.coarse_filter, "banded AMSS estimate");
     EXPECT_EQ(coarse.candidates, 20);
@@ -693,27 +693,27 @@ TEST_F(QuerySessionTest, AmssCandidatesByTheBandedEstimateKeepTheExactTopK) {
   EXPECT_EQ(session.amss_sketches(), 80u);  // every motion once, kept for the next queries
   EXPECT_GT(session.amss_sketch_bytes(), 0u);
   // As many candidates as passing motions: all of them, without estimating.
-  sql::QueryOptions all;
+  search::QueryOptions all;
   all.measure = engine::Measure::kAmss;
   all.candidates = 79;
-  MOCAPDB_ASSERT_OK_AND_ASSIGN(sql::SearchResult every,
+  MOCAPDB_ASSERT_OK_AND_ASSIGN(search::SearchResult every,
                                session.QueryStored(ids_.at("demo_walk_fast_003"), -1, -1, all));
   EXPECT_FALSE(every.coarse_used());
   EXPECT_EQ(every.coarse_filter, "");
   EXPECT_EQ(every.candidates, 79);
   // With one candidate, the estimate's best is the only motion scored (not the summary's).
-  sql::QueryOptions one;
+  search::QueryOptions one;
   one.measure = engine::Measure::kAmss;
   one.k = 1;
   one.candidates = 1;
   const int64_t query = ids_.at("demo_walk_normal_001");
-  MOCAPDB_ASSERT_OK_AND_ASSIGN(sql::SearchResult top, session.QueryStored(query, -1, -1, one));
+  MOCAPDB_ASSERT_OK_AND_ASSIGN(search::SearchResult top, session.QueryStored(query, -1, -1, one));
   ASSERT_EQ(top.hits.size(), 1u);
   EXPECT_EQ(top.candidates, 1);
   EXPECT_EQ(top.hits[0].labels.at("content"), "walk");
   // A filter: only passing motions are estimated and returned.
   one.where = "name != '" + top.hits[0].name + "'";
-  MOCAPDB_ASSERT_OK_AND_ASSIGN(sql::SearchResult others, session.QueryStored(query, -1, -1, one));
+  MOCAPDB_ASSERT_OK_AND_ASSIGN(search::SearchResult others, session.QueryStored(query, -1, -1, one));
   EXPECT_EQ(others.passed_filter, 78);
   EXPECT_TRUE(others.coarse_used());
   EXPECT_EQ(others.coarse_filter, "banded AMSS estimate");
@@ -730,9 +730,9 @@ TEST_F(QuerySessionTest, AmssCandidatesByTheBandedEstimateKeepTheExactTopK) {
 // estimate with 10-14 candidates missed rank 5 of one.) The window index is still there on
 // request.
 TEST_F(QuerySessionTest, PartialAmssCandidatesByTheSubsequenceEstimateKeepTheExactTopK) {
-  MOCAPDB_ASSERT_OK_AND_ASSIGN(sql::SearchSession session, Open());
+  MOCAPDB_ASSERT_OK_AND_ASSIGN(search::SearchSession session, Open());
   const auto partial_amss = [](int k, int candidates) {
-    sql::QueryOptions q;
+    search::QueryOptions q;
     q.measure = engine::Measure::kAmss;
     q.partial = true;
     q.k = k;
@@ -747,14 +747,14 @@ TEST_F(QuerySessionTest, PartialAmssCandidatesByTheSubsequenceEstimateKeepTheExa
     SCOPED_TRACE(name);
     MOCAPDB_ASSERT_OK_AND_ASSIGN(Motion whole, session.archive().Load(ids_.at(name)));
     MOCAPDB_ASSERT_OK_AND_ASSIGN(Motion piece, SliceFrames(whole, first, first + 29));
-    sql::QueryOptions q = partial_amss(5, 16);
-    MOCAPDB_ASSERT_OK_AND_ASSIGN(sql::SearchResult coarse, session.Query(piece, q));
+    search::QueryOptions q = partial_amss(5, 16);
+    MOCAPDB_ASSERT_OK_AND_ASSIGN(search::SearchResult coarse, session.Query(piece, q));
     EXPECT_TRUE(coarse.coarse_used());
     EXPECT_EQ(coarse.coarse_filter, "subsequence AMSS estimate");
     EXPECT_EQ(coarse.passed_filter, 80);
     EXPECT_EQ(coarse.candidates, 16);
     q.exact = true;
-    MOCAPDB_ASSERT_OK_AND_ASSIGN(sql::SearchResult exact, session.Query(piece, q));
+    MOCAPDB_ASSERT_OK_AND_ASSIGN(search::SearchResult exact, session.Query(piece, q));
     EXPECT_FALSE(exact.coarse_used());
     EXPECT_EQ(exact.coarse_filter, "");
     EXPECT_EQ(exact.candidates + exact.skipped_short, 80);
@@ -769,25 +769,25 @@ TEST_F(QuerySessionTest, PartialAmssCandidatesByTheSubsequenceEstimateKeepTheExa
     }
     // The window index on request (kept for comparison), and for A-LTK as before.
     q.exact = false;
-    q.partial_amss_filter = sql::PartialAmssFilter::kWindowIndex;
-    MOCAPDB_ASSERT_OK_AND_ASSIGN(sql::SearchResult windowed, session.Query(piece, q));
+    q.partial_amss_filter = search::PartialAmssFilter::kWindowIndex;
+    MOCAPDB_ASSERT_OK_AND_ASSIGN(search::SearchResult windowed, session.Query(piece, q));
     EXPECT_EQ(windowed.coarse_filter, "window index");
-    q.partial_amss_filter = sql::PartialAmssFilter::kSubsequenceEstimate;
+    q.partial_amss_filter = search::PartialAmssFilter::kSubsequenceEstimate;
     q.measure = engine::Measure::kAltk;
-    MOCAPDB_ASSERT_OK_AND_ASSIGN(sql::SearchResult altk, session.Query(piece, q));
+    MOCAPDB_ASSERT_OK_AND_ASSIGN(search::SearchResult altk, session.Query(piece, q));
     EXPECT_EQ(altk.coarse_filter, "window index");
   }
   EXPECT_EQ(session.amss_sketches(), 80u);  // every motion once, kept for the next queries
   // With one candidate the estimate's best is the piece's own motion; a filter restricts the pool.
   MOCAPDB_ASSERT_OK_AND_ASSIGN(Motion whole, session.archive().Load(ids_.at("demo_squat_big_002")));
   MOCAPDB_ASSERT_OK_AND_ASSIGN(Motion piece, SliceFrames(whole, 10, 39));
-  sql::QueryOptions one = partial_amss(1, 1);
-  MOCAPDB_ASSERT_OK_AND_ASSIGN(sql::SearchResult top, session.Query(piece, one));
+  search::QueryOptions one = partial_amss(1, 1);
+  MOCAPDB_ASSERT_OK_AND_ASSIGN(search::SearchResult top, session.Query(piece, one));
   ASSERT_EQ(top.hits.size(), 1u);
   EXPECT_EQ(top.candidates, 1);
   EXPECT_EQ(top.hits[0].motion_id, ids_.at("demo_squat_big_002"));
   one.where = "name != 'demo_squat_big_002'";
-  MOCAPDB_ASSERT_OK_AND_ASSIGN(sql::SearchResult others, session.Query(piece, one));
+  MOCAPDB_ASSERT_OK_AND_ASSIGN(search::SearchResult others, session.Query(piece, one));
   EXPECT_EQ(others.passed_filter, 79);
   EXPECT_EQ(others.coarse_filter, "subsequence AMSS estimate");
   ASSERT_EQ(others.hits.size(), 1u);
@@ -799,32 +799,32 @@ TEST_F(QuerySessionTest, PartialAmssCandidatesByTheSubsequenceEstimateKeepTheExa
 TEST(PreparationForTest, RotationColumnsOnlyForRigsWithRotationChannels) {
   const std::vector<cli::DemoMotion> demo = cli::MakeDemoMotions(1, 1);
   const Skeleton& rig = demo[0].motion.skeleton;
-  engine::PrepareOptions options = sql::DefaultSearchConfig().prepare;
+  engine::PrepareOptions options = search::DefaultSearchConfig().prepare;
   options.rotation_weight = 10;
-  const sql::MotionPreparation with = sql::PreparationFor(rig, options);
+  const search::MotionPreparation with = search::PreparationFor(rig, options);
   EXPECT_EQ(with.options.rotation_weight, 10);
   EXPECT_EQ(with.comparison.find("no joint rotations"), std::string::npos) << with.comparison;
   Skeleton markers = rig;
   for (auto& joint : markers.joints) joint.channels.clear();
-  const sql::MotionPreparation without = sql::PreparationFor(markers, options);
+  const search::MotionPreparation without = search::PreparationFor(markers, options);
   EXPECT_EQ(without.options.rotation_weight, 0);
   EXPECT_THAT(without.comparison, ::testing::EndsWith(", no joint rotations"));
   // Off by default: nothing said.
-  const sql::MotionPreparation plain =
-      sql::PreparationFor(markers, sql::DefaultSearchConfig().prepare);
+  const search::MotionPreparation plain =
+      search::PreparationFor(markers, search::DefaultSearchConfig().prepare);
   EXPECT_EQ(plain.comparison.find("rotations"), std::string::npos) << plain.comparison;
 }
 
 TEST(DefaultCandidatesTest, GrowsWithTheSquareRootOfTheArchive) {
-  EXPECT_EQ(sql::DefaultCandidates(10, 174), 100);   // the floor
-  EXPECT_EQ(sql::DefaultCandidates(10, 1000), 100);  // 2.5 sqrt(1000) = 79.1
-  EXPECT_EQ(sql::DefaultCandidates(10, 10000), 250);
-  EXPECT_EQ(sql::DefaultCandidates(10, 100000), 791);  // 790.6, rounded up
-  EXPECT_EQ(sql::DefaultCandidates(50, 1000), 500);    // 10 per result
-  EXPECT_EQ(sql::DefaultCandidates(1, 0), 100);
+  EXPECT_EQ(search::DefaultCandidates(10, 174), 100);   // the floor
+  EXPECT_EQ(search::DefaultCandidates(10, 1000), 100);  // 2.5 sqrt(1000) = 79.1
+  EXPECT_EQ(search::DefaultCandidates(10, 10000), 250);
+  EXPECT_EQ(search::DefaultCandidates(10, 100000), 791);  // 790.6, rounded up
+  EXPECT_EQ(search::DefaultCandidates(50, 1000), 500);    // 10 per result
+  EXPECT_EQ(search::DefaultCandidates(1, 0), 100);
   // Partial queries take twice as many from the window index.
-  EXPECT_EQ(sql::DefaultPartialCandidates(10, 1000), 200);
-  EXPECT_EQ(sql::DefaultPartialCandidates(10, 100000), 1582);
+  EXPECT_EQ(search::DefaultPartialCandidates(10, 1000), 200);
+  EXPECT_EQ(search::DefaultPartialCandidates(10, 100000), 1582);
 }
 
 }  // namespace

@@ -1,9 +1,9 @@
-// Tests of sql/import_batch.h (issue 24: one bad file must never end a batch): a batch of
+// Tests of search/import_batch.h (issue 24: one bad file must never end a batch): a batch of
 // seeded mutants of the real C3D, TRC and BVH files of ../shared/data with good files between
 // them imports every good file and names every bad one, and no file fails by an exception
 // (that would be a defect the catch-all hid); a worker that throws mid-batch fails its file
 // alone; Gait.trc is stored without its dead markers.
-#include "sql/import_batch.h"
+#include "search/import_batch.h"
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
@@ -17,11 +17,11 @@
 
 #include "fuzz/mutations.h"
 #include "importers/motion_files.h"
-#include "sql/search_session.h"
+#include "search/search_session.h"
 #include "tests/testing/run_command.h"
 #include "tests/testing/status_matchers.h"
 
-namespace mocapdb::sql {
+namespace mocapdb::search {
 namespace {
 
 namespace fs = std::filesystem;
@@ -199,4 +199,4 @@ TEST(ImportBatchTest, GaitTrcIsStoredWithoutItsDeadMarkers) {
 }
 
 }  // namespace
-}  // namespace mocapdb::sql
+}  // namespace mocapdb::search

@@ -1,5 +1,5 @@
-// Tests for importers/status.h.
-#include "importers/status.h"
+// Tests for model/status.h.
+#include "model/status.h"
 
 #include <gtest/gtest.h>
 

@@ -1,4 +1,4 @@
-// File: importers/status.h
+// File: model/status.h
 //
 // Status and Result<T>: expected failures as values (house rule 7). A Status is one null pointer
 // when OK; an error carries a code and a two-part message, the place ("walk.bvh:212") and the
@@ -11,8 +11,8 @@
 //   if (!m.ok()) return m.status().WithContext("import");
 //   MOCAPDB_ASSIGN_OR_RETURN(Motion motion, ReadBvhFile(path));
 //   MOCAPDB_RETURN_IF_ERROR(archive.Put(motion));
-#ifndef MOCAPDB_IMPORTERS_STATUS_H_
-#define MOCAPDB_IMPORTERS_STATUS_H_
+#ifndef MOCAPDB_MODEL_STATUS_H_
+#define MOCAPDB_MODEL_STATUS_H_
 
 #include <memory>
 #include <optional>
@@ -170,4 +170,4 @@ void Result<T>::Check() const {
       ::mocapdb::internal::DieOnFailedCheck(__FILE__, __LINE__, #condition, (message)); \
   } while (false)
 
-#endif  // MOCAPDB_IMPORTERS_STATUS_H_
+#endif  // MOCAPDB_MODEL_STATUS_H_

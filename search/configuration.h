@@ -1,4 +1,4 @@
-// File: sql/configuration.h
+// File: search/configuration.h
 //
 // A search configuration: how every stored motion is prepared (engine::PrepareOptions) and
 // summarised for the coarse index (engine::SummaryOptions). Its canonical text is the key of the
@@ -15,8 +15,8 @@
 // The default summary (DefaultSearchConfig) was chosen by recall@10 of the coarse filter on the
 // Bandai Namco archive (bench/sql/query_bench.cc, table in the report and sql/README.md).
 // Stateless; every function is thread-safe.
-#ifndef MOCAPDB_SQL_CONFIGURATION_H_
-#define MOCAPDB_SQL_CONFIGURATION_H_
+#ifndef MOCAPDB_SEARCH_CONFIGURATION_H_
+#define MOCAPDB_SEARCH_CONFIGURATION_H_
 
 #include <Eigen/Core>
 #include <string>
@@ -24,11 +24,11 @@
 
 #include "engine/prepare.h"
 #include "engine/summary.h"
-#include "importers/motion.h"
-#include "importers/status.h"
+#include "model/motion.h"
+#include "model/status.h"
 #include "storage/archive.h"
 
-namespace mocapdb::sql {
+namespace mocapdb::search {
 
 struct SearchConfig {
   engine::PrepareOptions prepare;  // default: engine::PrepareOptions{}
@@ -87,6 +87,6 @@ struct PreparedForStorage {
 Result<PreparedForStorage> PrepareForStorage(const Motion& motion, const SearchConfig& config,
                                              int64_t configuration_id);
 
-}  // namespace mocapdb::sql
+}  // namespace mocapdb::search
 
-#endif  // MOCAPDB_SQL_CONFIGURATION_H_
+#endif  // MOCAPDB_SEARCH_CONFIGURATION_H_

@@ -1,5 +1,5 @@
 // The search pipeline over an archive: see search_session.h.
-#include "sql/search_session.h"
+#include "search/search_session.h"
 
 #include <algorithm>
 #include <chrono>
@@ -13,7 +13,7 @@
 #include "engine/prepared_codec.h"
 #include "engine/summary.h"
 
-namespace mocapdb::sql {
+namespace mocapdb::search {
 namespace {
 
 using Clock = std::chrono::steady_clock;
@@ -910,4 +910,4 @@ Result<ReindexReport> SearchSession::Reindex(const ReindexOptions& options) {
   return report;
 }
 
-}  // namespace mocapdb::sql
+}  // namespace mocapdb::search
