@@ -157,8 +157,8 @@ TEST_F(BandaiEvalTest, CompositesDefaultAltkReachesTheFloor) {
   EXPECT_GE(j["measures"][0]["accuracy"].get<double>(), kCompositeAltkFloor);
   // Issue 16: the strict criterion and both chance levels (README.md, `eval`). The strict
   // answers are a subset of the right ones, and each figure stands far above its chance level
-  // (3 labels of 17 per composite: a random composite holds the query's label about 1 time in
-  // 6, a random segment inside its motion less often).
+  // (measured, seed 1: strict 88.9 %; a random composite holds the query's label 25.5 % of the
+  // time, a random segment lies mostly inside its motion 9.5 %).
   const nlohmann::json& m = j["measures"][0];
   for (const char* key :
        {"strict_accuracy", "strict_correct", "chance_accuracy", "strict_chance_accuracy"}) {
