@@ -27,8 +27,8 @@
 #include <string_view>
 #include <vector>
 
-#include "model/motion.h"
 #include "importers/motion_files.h"
+#include "model/motion.h"
 #include "model/status.h"
 #include "search/configuration.h"
 #include "storage/archive.h"
