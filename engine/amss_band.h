@@ -5,16 +5,15 @@
 // vectors: AMSS compares frame-to-frame difference directions along its best path, and with the
 // default preparation most of a difference's length sits in the three root-velocity columns,
 // whose frame-to-frame changes are dominated by capture jitter; no summary of poses or of
-// difference directions (PAA, moments, landmarks) predicted its top 10 (README, Scale). Two
+// difference directions (PAA, moments, landmarks) predicted its top 10 (engine/README.md,
+// Decisions). Two
 // approximations that keep its per-frame differences:
 //   - AmssSketch: the unit differences projected on a few principal axes of the archive's
 //     frame differences and normalised again (the cosines of the projected directions);
 //   - AmssBandEstimate: the AMSS DP restricted to a band around the line from the first cell to
 //     the last (|j - i (m-1)/(n-1)| <= half width), each cell's cosine computed only there.
-// Measured (bench/sql/amss_coarse_bench.cc, 10,000 perturbed Bandai copies, 30 queries, exact
-// top 10 by brute force): 8 axes and a band of 0.1 x the longer length give recall@10 0.947 /
-// 0.970 / 0.983 with 250 / 500 / 1,000 candidates, at a third of the exact scan's cells (the
-// pose summary: 0.497 / 0.610 / 0.713).
+// The search uses 8 axes and a band of 0.1 x the longer length; their measured recall and cost
+// are in engine/README.md, Decisions (bench/sql/amss_coarse_bench.cc).
 // Stateless; every function is pure and thread-safe.
 //
 // Usage:
@@ -39,9 +38,9 @@ inline constexpr int kAmssSketchDims = 8;
 
 struct AmssBandOptions {
   // Half width of the band as a fraction of the longer sequence's differences, > 0. Default
-  // 0.1: 0.05 lost recall (10,000 motions: 0.770 against 0.947 at 250 candidates, 0.927 against
-  // 0.983 at 1,000); 0.15-0.2 gained 0.01-0.03 at 3,000 motions for 1.5-2x the cells. Cost:
-  // about 2 x fraction of the exact DP's cells (more for very unequal lengths).
+  // 0.1: narrower lost recall, wider gained little for more cells (engine/README.md,
+  // Decisions). Cost: about 2 x fraction of the exact DP's cells (more for very unequal
+  // lengths).
   double fraction = 0.1;
   // Lower bound of the half width, in cells (short sequences keep some freedom). Default 4.
   int min_half_width = 4;

@@ -6,21 +6,13 @@
 // the 8-dimensional sketches of amss_band.h (unit frame differences projected on the archive's
 // principal axes and normalised again) instead of the full differences, with at most a few
 // Dinkelbach passes. Why not the window index (window_index.h) as for A-LTK and DTW: pose
-// windows find the planted segment first but do not predict AMSS ranks 2-10 (recall@10 0.18-0.35
-// at 1,000 long motions). The estimate keeps AMSS's own criterion; what it drops is precision
+// windows find the planted segment first but do not predict AMSS ranks 2-10 (engine/README.md,
+// Decisions). The estimate keeps AMSS's own criterion; what it drops is precision
 // in the cosines (8 of the pose's 69 dimensions) and, with few passes, the last steps of the
 // ratio's convergence (the estimate is a lower bound of the sketch optimum: the mean of a real
 // path).
-// MEASURED (bench/sql/growing_archive_bench.cc, the partial run: 1,000 long motions of 5-10
-// perturbed Bandai clips, 100 planted 40-frame queries, top 10 against the exhaustive exact
-// scan in the same run, 2 cores shared with other jobs): the window index 0.333; this estimate
-// with 200 candidates (DefaultPartialAmssCandidates there) and the first lambda the least cell:
-// 1 / 2 / 3 passes 0.154 / 0.219 / 0.495; first lambda 0.5: 1 pass 0.965, 2 passes 0.996;
-// first lambda 0.8: 1 pass 0.989 (100 candidates 0.979), 2 passes 0.996; 0.9: 1 pass 0.970;
-// 20 passes (from 0.5 or 0.8) 0.996; stride 2: 0.53-0.56. CPU per query (median): exact scan
-// 687 ms, 1 pass from 0.8 with 200 / 100 candidates 279 / 165 ms (wall 165 / 86 ms against
-// 686), 2 passes 313 ms; the window index with the same 200 reranked took 152 ms, so the
-// estimate over 1,000 motions costs roughly 130 ms and the exact rerank the rest.
+// The defaults (one pass from lambda 0.8, stride 1) and their measured recall and cost against
+// the exact scan: engine/README.md, Decisions (bench/sql/growing_archive_bench.cc, partial run).
 // Stateless; every function is pure and thread-safe.
 //
 // Usage:
@@ -38,18 +30,20 @@ namespace mocapdb::engine {
 struct AmssSubsequenceOptions {
   // Dinkelbach passes at most, >= 1 (clamped). Each costs one O(nm) DP over the n x m cells;
   // the loop also stops when the mean no longer rises. PartialMatch runs up to
-  // kMaxDinkelbachPasses (3 to 6 in practice). Default 1, with initial_lambda 0.8: see MEASURED.
+  // kMaxDinkelbachPasses (3 to 6 in practice). Default 1, with initial_lambda 0.8
+  // (engine/README.md, Decisions).
   int passes = 1;
   // The first pass's lambda (the offset subtracted from every cell). Negative: the least cell
   // (as PartialMatch: the first pass maximises the plain sum, a path over most of a long
-  // motion, whose mean is far below the best segment's; 2 passes from there measured recall@10
-  // 0.22, 3 passes 0.50). Any start works (Dinkelbach climbs from the first path's mean); one
-  // at or above the scores of good matches makes one pass enough: the first path is then the
-  // best short segment. Default 0.8 (MEASURED).
+  // motion, whose mean is far below the best segment's, so it needs several passes). Any start
+  // works (Dinkelbach climbs from the first path's mean); one at or above the scores of good
+  // matches makes one pass enough: the first path is then the best short segment. Default 0.8
+  // (engine/README.md, Decisions).
   double initial_lambda = 0.8;
   // Time thinning, >= 1 (clamped): each run of `stride` consecutive rows of both inputs is
   // summed and normalised again (the mean direction over `stride` frame differences) before the
-  // alignment, so the cells drop by stride^2. Default 1: stride 2 measured recall@10 0.55.
+  // alignment, so the cells drop by stride^2. Default 1: stride 2 lost recall (engine/README.md,
+  // Decisions).
   int stride = 1;
 };
 

@@ -1,7 +1,7 @@
 // File: engine/body_features.h
 //
 // Columns that describe the body in its own frame, for PrepareOptions' pose row extensions (key
-// version 4; README.md "Accuracy" has the measurements). Root-relative positions are expressed
+// version 4; docs/accuracy.md has the measurements). Root-relative positions are expressed
 // in the world's axes, so the same gesture by a performer who stands turned by 40 degrees gives
 // other coordinates, and an arm's gesture is mixed with the trunk's lean; these columns are
 // invariant under rotations about the up axis and translations of the whole motion:

@@ -57,15 +57,14 @@ struct CoarseIndexOptions {
   // rebuilt on load.
   bool serialize_trees = true;
 
-  // Performance (measured in bench/engine/coarse_index_bench.cc).
+  // Performance (measured in bench/engine/coarse_index_bench.cc; engine/README.md, Decisions).
   // Randomised kd-trees, 1..64. More trees: higher recall per check, build time and memory x trees.
   // With checks == kExactChecks one tree is built whatever this says (FLANN's exact search reads
   // only the first).
   int trees = 4;
   // Leaves examined per query, >= 1, or kExactChecks for an exact answer (a full kd-tree search).
-  // Recall and query time both grow with it. Measured (bench, clustered synthetic summaries,
-  // k = 50, 4 trees): 128 gives recall@50 0.60-0.88, 512 gives 0.94-1.00 at 1k-100k points and
-  // 7x brute-force speed at 100k; below about 10k points brute force is as fast. Keep it >= 10 k.
+  // Recall and query time both grow with it; the default's measured recall and speed against
+  // brute force: engine/README.md, Decisions. Keep it >= 10 k.
   int checks = 512;
   // Seeds std::rand, which FLANN's tree building uses (see the file comment for what it cannot
   // fix).

@@ -164,8 +164,8 @@ Result<ExperimentResult> CompositeExperiment(Measure measure,
                                              const ExperimentOptions& options);
 
 // Experiment 2 repeated with new composites for each seed: one composite draw can move the
-// accuracy by several points (the Bandai Namco clips: sd 3-4 points over 20 seeds), so a figure
-// worth comparing is the distribution over seeds.
+// accuracy by several points (engine/README.md, Decisions), so a figure worth comparing is the
+// distribution over seeds.
 struct RepeatedExperiment {
   std::vector<uint64_t> seeds;         // in run order
   std::vector<ExperimentResult> runs;  // one per seed, as CompositeExperiment returns it

@@ -1,7 +1,7 @@
 // File: engine/joint_rotations.h
 //
 // Joint rotation columns from a motion's rotation channels, for PrepareOptions' pose row
-// extensions (key version 5; README.md "Accuracy" has the measurements). Joint positions leave
+// extensions (key version 5; docs/accuracy.md has the measurements). Joint positions leave
 // out what turns a joint about its own bone and, where an End Site has zero length (163 of the
 // 174 Bandai Namco files), the orientation of the hands, head and toes: "fingers up" and "fingers
 // forward" give the same wrist position. The rotation channels carry it.

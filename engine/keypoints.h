@@ -22,7 +22,7 @@
 // of largest deviation. The last two keep the time structure of the whole motion (a held pose
 // keeps its share of keypoints); slots also keep keypoints on the motion's own features, so a
 // piece cut from a clip gets mostly the clip's keypoints, as with rule 1, and finds its source
-// in a partial query. Slots are PrepareOptions' default (measured: README.md "Accuracy").
+// in a partial query. Slots are PrepareOptions' default (measured: engine/README.md, Decisions).
 //
 // Stateless, thread-safe.
 #ifndef MOCAPDB_ENGINE_KEYPOINTS_H_

@@ -43,18 +43,18 @@ inline constexpr int kMaxFeatureWidth = 1000;
 enum class CenterMode : int { kNone = 0, kMean = 1, kFirstFrame = 2 };
 
 struct PrepareOptions {
-  // Default: the measured best on the Bandai Namco clips (README.md "Accuracy"): root-relative
-  // positions of all joints, half the frames kept (one per slot of time), feature (7) at t = 0, arm
-  // joints weighted 2, the root trajectory appended with weight 1. PositionsPreset() is the
-  // plain version 1 default, PaperPreset() the paper's configuration.
+  // Default: the measured best on the Bandai Namco clips (engine/README.md, Decisions):
+  // root-relative positions of all joints, half the frames kept (one per slot of time), feature
+  // (7) at t = 0, arm joints weighted 2, the root trajectory appended with weight 1.
+  // PositionsPreset() is the plain version 1 default, PaperPreset() the paper's configuration.
   JointSelection joints;       // which joints (default: all joints of the file but End Sites)
   NormalizeOptions normalize;  // default: root-relative only (measured best)
   // Default: half the frames, one per equal slot of time (KeypointSpacing::kSlots): measured
-  // better than rule 1's ranking over the whole clip and as good as every frame (README.md
-  // "Accuracy"). PositionsPreset keeps rule 1's ranking.
+  // better than rule 1's ranking over the whole clip and as good as every frame (engine/README.md,
+  // Decisions). PositionsPreset keeps rule 1's ranking.
   KeypointOptions keypoints{.keep_fraction = 0.5, .spacing = KeypointSpacing::kSlots};
   // Local feature of A-LTK (paper: (7), the pose itself at t = 0; (8), (9) measured no better at
-  // 3-10x the cost).
+  // a higher cost: engine/README.md, Decisions).
   FeatureKind feature = FeatureKind::kPositions;
   // t, the half width of the local feature window, 0..kMaxFeatureWidth (paper: 0). Feature
   // dimension grows as (2t+1) D.
@@ -67,8 +67,8 @@ struct PrepareOptions {
   // the selected ones, so hand gestures weigh more against the trunk and legs. 1 = unweighted;
   // must be finite and >= 0; no effect on a rig without arm joints. Cost: O(frames * D).
   // Default 2: measured best on the Bandai clips in both experiments (5 fixes more gesture
-  // confusions in Experiment 1 but loses in Experiment 2; README.md "Accuracy"); 1 reproduces
-  // version 1.
+  // confusions in Experiment 1 but loses in Experiment 2; engine/README.md, Decisions); 1
+  // reproduces version 1.
   double arm_weight = 2;
   // Subtract a reference pose of the motion itself from every position row (per dimension):
   // its mean pose (kMean) or its first frame (kFirstFrame), so the rows say how the body moves
@@ -84,13 +84,13 @@ struct PrepareOptions {
   // forward, leftward and upward speed, units/s) times this weight: 3 more columns. This is the
   // root trajectory that root-relative positions drop (walk vs walk-back vs run). Needs a left
   // and right hip or shoulder joint. 0 = none (version 1). Must be finite and >= 0. Default 1:
-  // measured best with arm_weight 2 (it fixes most run/walk confusions; README.md).
+  // measured best with arm_weight 2 (it fixes most run/walk confusions; engine/README.md).
   double trajectory_weight = 1;
 
   // --- Body-frame columns (key version 4; body_features.h). Each default reproduces version
   // 3. ---
-  // Measured on the Bandai clips, none of them beats the default (README.md "Accuracy"): they
-  // stay as options so that those measurements can be repeated.
+  // Measured on the Bandai clips, none of them beats the default (engine/README.md, Decisions):
+  // they stay as options so that those measurements can be repeated.
   // Turn the whole clip about the up axis so that its mean heading faces forward
   // (ClipHeadingRotated), before everything else. Default off (measured to hurt: the captures'
   // facing direction is informative, walk-right vs walk). Cost: O(frames * joints).
@@ -106,9 +106,8 @@ struct PrepareOptions {
   double relation_weight = 0;
 
   // --- Joint rotations (key version 5; joint_rotations.h). Each default reproduces version 4. ---
-  // Measured on the Bandai clips (README.md "Accuracy"): the hands' and head's rotations raise
-  // Experiment 1 (A-LTK 86.5 -> 90.1 % at best, with trajectory_weight 1.5) but lose queries in
-  // Experiment 2 with seed 2, so they stay off by default.
+  // Measured on the Bandai clips (engine/README.md, Decisions): the hands' and head's rotations
+  // raise Experiment 1 but lose queries in Experiment 2 with seed 2, so they stay off by default.
   // > 0: append the rotations of the `rotation_joints` that have rotation channels
   // (JointRotationColumns in `rotation_frame`, 6 unitless values per joint, each in [-1, 1])
   // times this weight, after every other column. Only a motion with rotation channels (BVH,

@@ -65,11 +65,9 @@ struct WindowIndexOptions {
   int segments = 4;
   // Principal components kept per pose row, >= 1 (at most the pose dimension).
   int components = 8;
-  // Search parameters of each scale's kd-trees (not stored: given again to Deserialize). One
-  // tree: bench/sql/growing_archive_bench (1,000 long motions, 40-frame planted queries, A-LTK,
-  // 100 candidates) measured recall@10 0.950 with 1 tree and 8 components, 0.955 / 0.950 / 0.942
-  // with 4 trees and 12 / 8 / 6 components, while a query's scale part shrank from 18.4 MB (4
-  // trees, 12 components) to 10.9 MB.
+  // Search parameters of each scale's kd-trees (not stored: given again to Deserialize). Default
+  // one tree: about the recall of four with a smaller stored part per scale (measured with the
+  // default components: engine/README.md, Decisions).
   CoarseIndexOptions index = OneTree();
 
   static CoarseIndexOptions OneTree() {

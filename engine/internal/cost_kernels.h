@@ -10,8 +10,7 @@
 //   multiply-add) over `b` packed in panels of 16 rows, transposed (PackPanels). The functions
 //   carry __attribute__((target("avx2,fma"))), so the rest of the binary stays portable
 //   (Release builds use -O2 without -march); they run only when __builtin_cpu_supports says
-//   the CPU has both. Measured in bench/engine/scorers_bench.cc (about 2x the Eigen SSE GEMM
-//   throughput on a 32 x 66 x 183 block).
+//   the CPU has both. Measured in bench/engine/scorers_bench.cc (engine/README.md, Decisions).
 // - kPortable: one Eigen product per block (SSE2 on x86-64), then the epilogue with Eigen array
 //   operations. Always compiled; the only path on other CPUs and compilers.
 // Setting the environment variable MOCAPDB_SCORER_ISA=portable before the first score forces the

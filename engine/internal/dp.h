@@ -310,7 +310,7 @@ DpResult RunDpImpl(int n, int m, const DpSpec& spec, CostRows& cost) {
 }
 
 // Which form runs: the step codes when the path is wanted or fit the per-thread buffer (walking
-// them back is cheaper than carrying counts: 1.25 vs 1.6 ns per cell, BM_DpSteps/BM_DpCounted),
+// them back is cheaper than carrying counts, BM_DpSteps/BM_DpCounted; engine/README.md, Decisions),
 // the counted form for larger score-only pairs, so that memory stays O(m) beyond 4 MiB a thread.
 template <class CostRows>
 DpResult RunDp(int n, int m, const DpSpec& spec, CostRows& cost) {
