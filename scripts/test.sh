@@ -6,6 +6,7 @@
 set -euo pipefail
 root="$(cd "$(dirname "$0")/.." && pwd)"
 bash "$root/scripts/install-deps.sh"
+bash "$root/scripts/check_layers.sh"
 build="$root/build-test"
 # Release (-O2 -DNDEBUG) without -g: debug info made the sanitizer build about a quarter slower
 # to compile and link; sanitizer reports still name the functions (symbols are kept).

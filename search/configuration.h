@@ -12,8 +12,8 @@
 //   (kind "paa" with segments, or "statistics"). The summary part is found from the end, so a
 //   joint name containing '|' inside the prepare part cannot confuse the parser.
 //
-// The default summary (DefaultSearchConfig) was chosen by recall@10 of the coarse filter on the
-// Bandai Namco archive (bench/sql/query_bench.cc, table in the report and sql/README.md).
+// The default summary (DefaultSearchConfig) was chosen by the coarse filter's recall on the
+// Bandai Namco archive (bench/sql/query_bench.cc; search/README.md).
 // Stateless; every function is thread-safe.
 #ifndef MOCAPDB_SEARCH_CONFIGURATION_H_
 #define MOCAPDB_SEARCH_CONFIGURATION_H_
