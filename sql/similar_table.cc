@@ -1,5 +1,7 @@
-// The `similar` eponymous virtual table of sql/sqlite_functions.h: a table-valued function whose
-// hidden columns are the arguments of a `mocapdb query` and whose rows are its ranked hits.
+// The `similar` and `similar_stats` eponymous virtual tables of sql/sqlite_functions.h: table-
+// valued functions whose hidden columns are the arguments of a `mocapdb query`; similar's rows are
+// its ranked hits, similar_stats's one row is what the query compared and left out (the counts the
+// CLI prints under its table), so that a result of fewer than k rows, or of none, says why.
 #include <sqlite3.h>
 
 #include <array>
@@ -14,7 +16,8 @@
 namespace mocapdb::sql::internal {
 namespace {
 
-// Result columns, then the hidden argument columns in the order of the function's arguments.
+// similar's result columns, then the hidden argument columns in the order of the function's
+// arguments. The counts (passed_filter .. coarse_filter) repeat on every row.
 enum Column : int {
   kRank,
   kMotionId,
@@ -24,6 +27,11 @@ enum Column : int {
   kStartFrame,
   kEndFrame,
   kPath,
+  kPassedFilter,
+  kScored,
+  kSkippedShort,
+  kOtherLayouts,
+  kCoarseFilter,
   kQuery,  // first argument
   kMeasure,
   kK,
@@ -40,24 +48,46 @@ constexpr int kArguments = kColumnCount - kFirstArgument;
 constexpr std::array<const char*, kArguments> kArgumentNames = {
     "query", "measure", "k", "mode", "slide", "filter", "candidates", "exact", "with_path"};
 
+// similar_stats's result columns; its hidden arguments follow, as similar's.
+enum StatsColumn : int {
+  kStatsHits,
+  kStatsPassedFilter,
+  kStatsScored,
+  kStatsSkippedShort,
+  kStatsOtherLayouts,
+  kStatsCoarseFilter,
+  kStatsComparison,
+  kStatsFirstArgument,
+};
+
+// The hidden argument columns close both schemas, in the same order.
 constexpr const char* kSchema =
     "CREATE TABLE x(rank INTEGER, motion_id INTEGER, name TEXT, score REAL, raw_score REAL, "
-    "start_frame INTEGER, end_frame INTEGER, path TEXT, query HIDDEN, measure HIDDEN, k HIDDEN, "
-    "mode HIDDEN, slide HIDDEN, filter HIDDEN, candidates HIDDEN, exact HIDDEN, "
+    "start_frame INTEGER, end_frame INTEGER, path TEXT, passed_filter INTEGER, scored INTEGER, "
+    "skipped_short INTEGER, other_layouts INTEGER, coarse_filter TEXT, query HIDDEN, "
+    "measure HIDDEN, k HIDDEN, mode HIDDEN, slide HIDDEN, filter HIDDEN, candidates HIDDEN, "
+    "exact HIDDEN, with_path HIDDEN)";
+constexpr const char* kStatsSchema =
+    "CREATE TABLE x(hits INTEGER, passed_filter INTEGER, scored INTEGER, skipped_short INTEGER, "
+    "other_layouts INTEGER, coarse_filter TEXT, comparison TEXT, query HIDDEN, measure HIDDEN, "
+    "k HIDDEN, mode HIDDEN, slide HIDDEN, filter HIDDEN, candidates HIDDEN, exact HIDDEN, "
     "with_path HIDDEN)";
 
 constexpr const char* kUsage =
-    "similar(query [, measure [, k [, mode [, slide [, filter [, candidates [, exact "
+    "(query [, measure [, k [, mode [, slide [, filter [, candidates [, exact "
     "[, with_path]]]]]]]])";
 
 struct Table {
   sqlite3_vtab base{};  // first: SQLite casts between the two
   FunctionContext* context = nullptr;
+  bool stats = false;  // similar_stats: one row of counts
+  const char* name() const { return stats ? "similar_stats" : "similar"; }
+  int first_argument() const { return stats ? kStatsFirstArgument : kFirstArgument; }
 };
 
 struct Cursor {
   sqlite3_vtab_cursor base{};
-  std::vector<SearchHit> hits;
+  SearchResult result;  // the hits and the counts
   bool partial = false;
   bool with_path = false;
   size_t row = 0;
@@ -68,13 +98,22 @@ void SetError(sqlite3_vtab* vtab, const std::string& message) {
   vtab->zErrMsg = sqlite3_mprintf("%s", message.c_str());
 }
 
-int Connect(sqlite3* db, void* aux, int, const char* const*, sqlite3_vtab** out, char**) {
-  const int rc = sqlite3_declare_vtab(db, kSchema);
+int ConnectAs(bool stats, sqlite3* db, void* aux, sqlite3_vtab** out) {
+  const int rc = sqlite3_declare_vtab(db, stats ? kStatsSchema : kSchema);
   if (rc != SQLITE_OK) return rc;
   auto* table = new Table;
   table->context = static_cast<FunctionContext*>(aux);
+  table->stats = stats;
   *out = &table->base;
   return SQLITE_OK;
+}
+
+int Connect(sqlite3* db, void* aux, int, const char* const*, sqlite3_vtab** out, char**) {
+  return ConnectAs(false, db, aux, out);
+}
+
+int ConnectStats(sqlite3* db, void* aux, int, const char* const*, sqlite3_vtab** out, char**) {
+  return ConnectAs(true, db, aux, out);
 }
 
 int Disconnect(sqlite3_vtab* vtab) {
@@ -86,16 +125,19 @@ int Disconnect(sqlite3_vtab* vtab) {
 // value is not available yet (a join order) is refused with SQLITE_CONSTRAINT, so that the
 // planner picks another order. idxNum: bit a set = argument a is passed, in argv order.
 int BestIndex(sqlite3_vtab* vtab, sqlite3_index_info* info) {
+  const Table& table = *reinterpret_cast<Table*>(vtab);
+  const int first = table.first_argument();
+  const std::string usage = std::string(table.name()) + kUsage;
   std::array<int, kArguments> constraint;
   constraint.fill(-1);
   bool unusable = false;
   for (int i = 0; i < info->nConstraint; ++i) {
     const auto& c = info->aConstraint[i];
-    if (c.iColumn < kFirstArgument) continue;  // result columns: SQLite filters them itself
-    const int a = c.iColumn - kFirstArgument;
+    if (c.iColumn < first) continue;  // result columns: SQLite filters them itself
+    const int a = c.iColumn - first;
     if (c.op != SQLITE_INDEX_CONSTRAINT_EQ) {
-      SetError(vtab, std::string("similar: the argument column '") + kArgumentNames[a] +
-                         "' takes '=' only (it is an argument of " + kUsage + ")");
+      SetError(vtab, std::string(table.name()) + ": the argument column '" + kArgumentNames[a] +
+                         "' takes '=' only (it is an argument of " + usage + ")");
       return SQLITE_ERROR;
     }
     if (!c.usable) {
@@ -106,7 +148,7 @@ int BestIndex(sqlite3_vtab* vtab, sqlite3_index_info* info) {
   }
   if (constraint[0] < 0) {
     if (unusable) return SQLITE_CONSTRAINT;
-    SetError(vtab, std::string("similar: the query argument is required: ") + kUsage +
+    SetError(vtab, std::string(table.name()) + ": the query argument is required: " + usage +
                        ", with query a motion id, a motion name or a motion file's path");
     return SQLITE_ERROR;
   }
@@ -120,14 +162,14 @@ int BestIndex(sqlite3_vtab* vtab, sqlite3_index_info* info) {
   }
   info->idxNum = mask;
   // Hits come out best first: that is ORDER BY rank or ORDER BY score DESC.
-  if (info->nOrderBy == 1) {
+  if (info->nOrderBy == 1 && !table.stats) {
     const auto& o = info->aOrderBy[0];
     if ((o.iColumn == kRank && !o.desc) || (o.iColumn == kScore && o.desc)) {
       info->orderByConsumed = 1;
     }
   }
   info->estimatedCost = 1000;
-  info->estimatedRows = 10;
+  info->estimatedRows = table.stats ? 1 : 10;
   return SQLITE_OK;
 }
 
@@ -143,6 +185,7 @@ int Close(sqlite3_vtab_cursor* cur) {
 }
 
 // Runs the query of the arguments into the cursor's hits.
+// Argument errors name similar() for either table (the same arguments, one reader).
 Status RunQuery(FunctionContext* context, int mask, sqlite3_value** argv, Cursor* cursor) {
   constexpr const char* kName = "similar";
   std::array<sqlite3_value*, kArguments> arg{};
@@ -229,14 +272,14 @@ Status RunQuery(FunctionContext* context, int mask, sqlite3_value** argv, Cursor
         "must be a motion id, a motion name or a file path, got " + DescribeValue(query));
   }
   if (!result.ok()) return result.status();
-  cursor->hits = std::move(result->hits);
+  cursor->result = std::move(result).value();
   return Status::Ok();
 }
 
 int Filter(sqlite3_vtab_cursor* cur, int mask, const char*, int, sqlite3_value** argv) {
   auto* cursor = reinterpret_cast<Cursor*>(cur);
   auto* table = reinterpret_cast<Table*>(cur->pVtab);
-  cursor->hits.clear();
+  cursor->result = SearchResult();
   cursor->row = 0;
   Status status = RunQuery(table->context, mask, argv, cursor);
   if (!status.ok()) {
@@ -253,7 +296,8 @@ int Next(sqlite3_vtab_cursor* cur) {
 
 int Eof(sqlite3_vtab_cursor* cur) {
   auto* cursor = reinterpret_cast<Cursor*>(cur);
-  return cursor->row >= cursor->hits.size();
+  const bool stats = reinterpret_cast<Table*>(cur->pVtab)->stats;
+  return cursor->row >= (stats ? 1 : cursor->result.hits.size());
 }
 
 std::string PathJson(const std::vector<std::pair<int, int>>& path) {
@@ -265,9 +309,47 @@ std::string PathJson(const std::vector<std::pair<int, int>>& path) {
   return out + ']';
 }
 
+// coarse_filter as SQL: the filter's name, NULL when every passing motion was scored.
+void CoarseFilterValue(sqlite3_context* ctx, const SearchResult& r) {
+  if (!r.coarse_used()) return sqlite3_result_null(ctx);
+  sqlite3_result_text(ctx, r.coarse_filter.c_str(), -1, SQLITE_TRANSIENT);
+}
+
+int StatsColumnValue(const Cursor& cursor, sqlite3_context* ctx, int column) {
+  const SearchResult& r = cursor.result;
+  switch (column) {
+    case kStatsHits:
+      sqlite3_result_int64(ctx, static_cast<int64_t>(r.hits.size()));
+      break;
+    case kStatsPassedFilter:
+      sqlite3_result_int(ctx, r.passed_filter);
+      break;
+    case kStatsScored:
+      sqlite3_result_int(ctx, r.candidates);
+      break;
+    case kStatsSkippedShort:
+      sqlite3_result_int(ctx, r.skipped_short);
+      break;
+    case kStatsOtherLayouts:
+      sqlite3_result_int(ctx, r.other_layouts);
+      break;
+    case kStatsCoarseFilter:
+      CoarseFilterValue(ctx, r);
+      break;
+    case kStatsComparison:
+      sqlite3_result_text(ctx, r.comparison.c_str(), -1, SQLITE_TRANSIENT);
+      break;
+    default:
+      sqlite3_result_null(ctx);  // the hidden arguments read back as NULL
+  }
+  return SQLITE_OK;
+}
+
 int ColumnValue(sqlite3_vtab_cursor* cur, sqlite3_context* ctx, int column) {
   auto* cursor = reinterpret_cast<Cursor*>(cur);
-  const SearchHit& hit = cursor->hits[cursor->row];
+  if (reinterpret_cast<Table*>(cur->pVtab)->stats) return StatsColumnValue(*cursor, ctx, column);
+  const SearchHit& hit = cursor->result.hits[cursor->row];
+  const SearchResult& r = cursor->result;
   switch (column) {
     case kRank:
       sqlite3_result_int64(ctx, static_cast<int64_t>(cursor->row) + 1);
@@ -301,6 +383,21 @@ int ColumnValue(sqlite3_vtab_cursor* cur, sqlite3_context* ctx, int column) {
         sqlite3_result_null(ctx);
       }
       break;
+    case kPassedFilter:
+      sqlite3_result_int(ctx, r.passed_filter);
+      break;
+    case kScored:
+      sqlite3_result_int(ctx, r.candidates);
+      break;
+    case kSkippedShort:
+      sqlite3_result_int(ctx, r.skipped_short);
+      break;
+    case kOtherLayouts:
+      sqlite3_result_int(ctx, r.other_layouts);
+      break;
+    case kCoarseFilter:
+      CoarseFilterValue(ctx, r);
+      break;
     default:
       sqlite3_result_null(ctx);  // the hidden arguments read back as NULL
   }
@@ -312,11 +409,11 @@ int Rowid(sqlite3_vtab_cursor* cur, sqlite3_int64* rowid) {
   return SQLITE_OK;
 }
 
-sqlite3_module MakeModule() {
+sqlite3_module MakeModule(bool stats) {
   sqlite3_module m{};
   m.iVersion = 0;
   m.xCreate = nullptr;  // eponymous only: no CREATE VIRTUAL TABLE
-  m.xConnect = Connect;
+  m.xConnect = stats ? ConnectStats : Connect;
   m.xBestIndex = BestIndex;
   m.xDisconnect = Disconnect;
   m.xDestroy = Disconnect;
@@ -330,13 +427,18 @@ sqlite3_module MakeModule() {
   return m;
 }
 
-const sqlite3_module kModule = MakeModule();
+const sqlite3_module kModule = MakeModule(false);
+const sqlite3_module kStatsModule = MakeModule(true);
 
 }  // namespace
 
 int RegisterSimilarTable(sqlite3* db, FunctionContext* context) {
-  return sqlite3_create_module_v2(db, "similar", &kModule, context,
-                                  [](void* p) { delete static_cast<FunctionContext*>(p); });
+  // `similar` owns the context (SQLite frees it also when this registration fails); the tables
+  // never use it after their connection closes, so `similar_stats` may share it.
+  const int rc = sqlite3_create_module_v2(db, "similar", &kModule, context,
+                                          [](void* p) { delete static_cast<FunctionContext*>(p); });
+  if (rc != SQLITE_OK) return rc;
+  return sqlite3_create_module_v2(db, "similar_stats", &kStatsModule, context, nullptr);
 }
 
 }  // namespace mocapdb::sql::internal

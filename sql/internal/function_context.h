@@ -49,8 +49,8 @@ Result<std::optional<engine::PartialMode>> ModeArg(sqlite3_value* v, const char*
 // A value as it reads in a message: NULL, 42, 1.5, text 'abc', a blob of 12 bytes.
 std::string DescribeValue(sqlite3_value* v);
 
-// Registers the `similar` eponymous virtual table (sql/similar_table.cc) using `context`,
-// which the module frees when the connection closes.
+// Registers the `similar` and `similar_stats` eponymous virtual tables (sql/similar_table.cc)
+// using `context`, which the `similar` module frees when the connection closes.
 int RegisterSimilarTable(sqlite3* db, FunctionContext* context);
 
 }  // namespace mocapdb::sql::internal

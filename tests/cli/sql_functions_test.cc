@@ -9,6 +9,8 @@
 #include <gtest/gtest.h>
 #include <sqlite3.h>
 
+#include <algorithm>
+#include <cmath>
 #include <fstream>
 #include <map>
 #include <nlohmann/json.hpp>
@@ -251,6 +253,160 @@ TEST_F(SqlFunctionsTest, QueryByNameAndByFile) {
   EXPECT_TRUE(missing.empty());
 }
 
+// Issue 16: fewer than k rows say why, as `mocapdb query` prints it under its table: the counts
+// repeat on every row of similar(), and similar_stats() gives them in one row, also when
+// similar() returns none.
+TEST_F(SqlFunctionsTest, SimilarSaysWhyFewerThanKRowsCameBack) {
+  const std::string q = std::to_string(Id("demo_wave_normal_001"));
+  // A filter: 12 fast motions pass (the query is not one), all scored (no coarse filter: NULL).
+  const Rows fast = Query(
+      "SELECT rank, passed_filter, scored, skipped_short, other_layouts, coarse_filter FROM "
+      "similar(" +
+      q + ", 'altk', 20, 'whole', 20, 'style = ''fast''')");
+  ASSERT_EQ(fast.size(), 12u) << error_;
+  for (size_t i = 0; i < fast.size(); ++i) {
+    EXPECT_EQ(fast[i][0].integer, int64_t(i) + 1);
+    EXPECT_EQ(fast[i][1].integer, 12);
+    EXPECT_EQ(fast[i][2].integer, 12);
+    EXPECT_EQ(fast[i][3].integer, 0);
+    EXPECT_EQ(fast[i][4].integer, 0);
+    EXPECT_EQ(fast[i][5].type, SQLITE_NULL);
+  }
+  MOCAPDB_ASSERT_OK_AND_ASSIGN(sql::SearchSession session, Session());
+  sql::QueryOptions options;
+  options.k = 20;
+  options.where = "style = 'fast'";
+  MOCAPDB_ASSERT_OK_AND_ASSIGN(sql::SearchResult expected,
+                               session.QueryStored(Id("demo_wave_normal_001"), -1, -1, options));
+  const std::string stats_columns =
+      "SELECT hits, passed_filter, scored, skipped_short, other_layouts, coarse_filter, "
+      "comparison FROM similar_stats";
+  Rows stats = Query(stats_columns + "(" + q + ", 'altk', 20, 'whole', 20, 'style = ''fast''')");
+  ASSERT_EQ(stats.size(), 1u) << error_;
+  EXPECT_EQ(stats[0][0].integer, 12);
+  EXPECT_EQ(stats[0][1].integer, 12);
+  EXPECT_EQ(stats[0][2].integer, 12);
+  EXPECT_EQ(stats[0][3].integer, 0);
+  EXPECT_EQ(stats[0][4].integer, 0);
+  EXPECT_EQ(stats[0][5].type, SQLITE_NULL);
+  EXPECT_EQ(stats[0][6].text, expected.comparison);
+  EXPECT_FALSE(stats[0][6].text.empty());
+
+  // No motion passes: similar() has no row to carry the counts, similar_stats() does.
+  const std::string none = ", 'altk', 10, 'whole', 20, 'style = ''none''')";
+  EXPECT_TRUE(Query("SELECT * FROM similar(" + q + none).empty());
+  EXPECT_EQ(error_, "");
+  stats = Query(stats_columns + "(" + q + none);
+  ASSERT_EQ(stats.size(), 1u) << error_;
+  EXPECT_EQ(stats[0][0].integer, 0);
+  EXPECT_EQ(stats[0][1].integer, 0);
+  EXPECT_EQ(stats[0][2].integer, 0);
+  EXPECT_EQ(stats[0][3].integer, 0);
+  EXPECT_EQ(stats[0][4].integer, 0);
+  EXPECT_EQ(stats[0][5].type, SQLITE_NULL);
+
+  // Partial with the longest motion as the query: every shorter motion is skipped.
+  int64_t longest = 0;
+  int longest_frames = 0;
+  for (const auto& [id, prepared] : prepared_) {
+    if (prepared.poses.source_frames > longest_frames) {
+      longest = id;
+      longest_frames = prepared.poses.source_frames;
+    }
+  }
+  int shorter = 0;
+  for (const auto& [id, prepared] : prepared_) {
+    shorter += prepared.poses.source_frames < longest_frames ? 1 : 0;
+  }
+  ASSERT_GT(shorter, 0);
+  const int others = static_cast<int>(prepared_.size()) - 1;
+  const std::string l = std::to_string(longest);
+  stats = Query(stats_columns + "(" + l + ", 'dtw', 100, 'subsequence')");
+  ASSERT_EQ(stats.size(), 1u) << error_;
+  EXPECT_EQ(stats[0][0].integer, others - shorter);
+  EXPECT_EQ(stats[0][1].integer, others);
+  EXPECT_EQ(stats[0][2].integer, others - shorter);
+  EXPECT_EQ(stats[0][3].integer, shorter);
+  EXPECT_EQ(stats[0][4].integer, 0);
+  const Rows partial =
+      Query("SELECT count(*), min(skipped_short), max(skipped_short) FROM similar(" + l +
+            ", 'dtw', 100, 'subsequence')");
+  ASSERT_EQ(partial.size(), 1u) << error_;
+  EXPECT_EQ(partial[0][0].integer, others - shorter);
+  if (others > shorter) {
+    EXPECT_EQ(partial[0][1].integer, shorter);
+    EXPECT_EQ(partial[0][2].integer, shorter);
+  }
+  // similarity() of such a pair is an error saying why, not a silent NULL.
+  const int64_t short_one = std::find_if(prepared_.begin(), prepared_.end(), [&](const auto& p) {
+                              return p.second.poses.source_frames < longest_frames;
+                            })->first;
+  EXPECT_TRUE(
+      Query("SELECT similarity(" + l + ", " + std::to_string(short_one) + ", 'dtw', 'subsequence')")
+          .empty());
+  EXPECT_THAT(error_,
+              HasSubstr("similarity: motions " + l + " and " + std::to_string(short_one) + ": "));
+  EXPECT_THAT(error_, HasSubstr(": partial matching needs a motion at least as long"));
+}
+
+// Issue 16: motions of another joint layout (another rig) are counted in other_layouts, on every
+// row and in similar_stats(); similarity() across layouts is an error naming both.
+TEST_F(SqlFunctionsTest, SimilarCountsOtherLayouts) {
+  std::vector<int64_t> small_ids;
+  {
+    MOCAPDB_ASSERT_OK_AND_ASSIGN(Archive archive, Archive::Open(path_, {}));
+    for (int k = 0; k < 2; ++k) {
+      Motion small;  // a 3-joint rig (as in query_session_test.cc)
+      small.name = "small_" + std::to_string(k);
+      small.source = small.name + ".bvh";
+      small.format = "bvh";
+      small.frame_rate_hz = 30;
+      small.frame_count = 20;
+      small.skeleton.joints.push_back({"Hips", -1, {0, 0, 0}, {}, false});
+      small.skeleton.joints.push_back({"LeftUpLeg", 0, {9, 0, 0}, {}, false});
+      small.skeleton.joints.push_back({"RightUpLeg", 0, {-9, 0, 0}, {}, false});
+      small.positions = PoseMatrix::Zero(20, 9);
+      for (int f = 0; f < 20; ++f) {
+        const float step = (1.0f + 0.3f * static_cast<float>(k)) * static_cast<float>(f);
+        for (int j = 0; j < 3; ++j) small.positions(f, 3 * j + 2) = step;
+        small.positions(f, 3) = 9 + std::sin(0.2f * static_cast<float>(f * (k + 1)));
+        small.positions(f, 6) = -9;
+      }
+      MOCAPDB_ASSERT_OK_AND_ASSIGN(
+          sql::PreparedForStorage p,
+          sql::PrepareForStorage(small, config_.config, config_.stored.id));
+      MOCAPDB_ASSERT_OK_AND_ASSIGN(PutResult put, archive.Put(small, small.name, p.row));
+      small_ids.push_back(put.id);
+    }
+  }
+  const int demo = static_cast<int>(demo_->size());
+  const std::string q = std::to_string(Id("demo_walk_big_001"));
+  const Rows rows =
+      Query("SELECT passed_filter, scored, other_layouts FROM similar(" + q + ", 'altk', 100)");
+  ASSERT_EQ(rows.size(), size_t(demo - 1)) << error_;
+  for (const auto& row : rows) {
+    EXPECT_EQ(row[0].integer, demo - 1);
+    EXPECT_EQ(row[1].integer, demo - 1);
+    EXPECT_EQ(row[2].integer, 2);
+  }
+  const std::string s = std::to_string(small_ids[0]);
+  const Rows small = Query("SELECT motion_id, other_layouts FROM similar(" + s + ", 'dtw', 10)");
+  ASSERT_EQ(small.size(), 1u) << error_;  // the other small motion only
+  EXPECT_EQ(small[0][0].integer, small_ids[1]);
+  EXPECT_EQ(small[0][1].integer, demo);
+  const Rows stats =
+      Query("SELECT hits, passed_filter, other_layouts FROM similar_stats WHERE query = " + s +
+            " AND measure = 'dtw' AND k = 10");
+  ASSERT_EQ(stats.size(), 1u) << error_;
+  EXPECT_EQ(stats[0][0].integer, 1);
+  EXPECT_EQ(stats[0][1].integer, 1);
+  EXPECT_EQ(stats[0][2].integer, demo);
+  EXPECT_TRUE(Query("SELECT similarity(" + s + ", " + q + ", 'dtw')").empty());
+  EXPECT_EQ(error_, "similarity: motions " + s + " and " + q +
+                        ": different joint layouts (12 and 66 values per pose): motions of "
+                        "different rigs are not comparable");
+}
+
 TEST_F(SqlFunctionsTest, LabelAndLabels) {
   const std::string id = std::to_string(Id("demo_walk_big_002"));
   Rows rows = Query("SELECT label(" + id + ", 'content'), label(" + id + ", 'nothing'), labels(" +
@@ -294,6 +450,12 @@ TEST_F(SqlFunctionsTest, BadArgumentsAreSqlErrors) {
        "NULL"},
       {"SELECT * FROM similar(1, 'altk', 5, 'whole', 20, 'no_such_column = 1')", "no_such_column"},
       {"SELECT * FROM similar(99999)", "motion 99999"},
+      {"SELECT * FROM similar_stats",
+       "similar_stats: the query argument is required: similar_stats(query [, measure"},
+      {"SELECT * FROM similar_stats(1) WHERE k > 3",
+       "similar_stats: the argument column 'k' takes '=' only"},
+      {"SELECT * FROM similar_stats(1, 'altk', 0)",
+       "similar(): argument 3 (k): must be between 1 and 1000000, got 0"},
   };
   for (const Case& c : cases) {
     SCOPED_TRACE(c.sql);
