@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # Installs the packages, builds everything with AddressSanitizer and UBSan, and runs every test
 # (including the end-to-end runs on ../shared/data). This is what CI runs (.ci/run).
-# Benchmarks are left out here (timings under sanitizers mean nothing); scripts/demo.sh builds
-# them in Release.
+# The benchmarks are compiled here too (under the sanitizers and -Werror, so that none can rot
+# unnoticed) but never run: ctest does not know them, and timings under sanitizers mean nothing;
+# scripts/demo.sh builds them in Release to run them.
 set -euo pipefail
 root="$(cd "$(dirname "$0")/.." && pwd)"
 bash "$root/scripts/install-deps.sh"
@@ -13,7 +14,7 @@ build="$root/build-test"
 # its cache.
 export CCACHE_BASEDIR="$root" CCACHE_NOHASHDIR=1
 bash "$root/scripts/build.sh" "$build" -DCMAKE_BUILD_TYPE=Release -DMOCAPDB_SANITIZE=ON \
-  -DMOCAPDB_WERROR=ON -DMOCAPDB_BUILD_BENCH=OFF
+  -DMOCAPDB_WERROR=ON -DMOCAPDB_BUILD_BENCH=ON
 export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1
 export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
 ctest --test-dir "$build" -j2 --output-on-failure
