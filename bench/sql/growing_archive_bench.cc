@@ -9,11 +9,13 @@
 // (bench/sql/perturb.h: trimming, speed change, time warp, yaw about Y, jitter; labels kept;
 // positions by forward kinematics), copy i from clip i mod 174. ONE archive grows through the
 // sizes (1k, then 9k more, ...), as a real archive does. Runs, for each size:
-//   1. import: the CLI's path (cli/import_command.cc): workers make the motion (here: perturb
-//      instead of read + parse) and its row with sql::PrepareForStorage; this thread stores each
-//      motion with its prepared row in ONE Archive::Put transaction, in order; then
-//      sql::SearchSession::Open brings the coarse index up to date and saves it. Reported:
-//      motions/s (wall), CPU s per motion, the Put share, and the index update (Open) time.
+//   1. import: the real import path, that of `mocapdb import DIR`: the copies are written as BVH
+//      files (importers/bvh_writer.h, <content>_<style>_<i>.bvh, 1,000 at a time; untimed,
+//      reported apart as gen_s) and sql::ImportFiles (sql/import_batch.h) reads, parses, hashes,
+//      labels (from the file name) and prepares them on every core and stores each in ONE
+//      Archive::Put transaction, in order; then sql::SearchSession::Open brings the coarse index
+//      up to date and saves it. Reported: motions/s (wall of ImportFiles only), CPU ms per
+//      motion, the file writing time, and the index update (Open) time.
 //   2. index: a fresh engine::CoarseIndex::Build over the stored summaries (FLANN only), and
 //      the reopen time of a session whose stored index is current ("loaded").
 //   3. disk: the .db plus -wal after every connection closed (SQLite checkpoints on close).
@@ -62,18 +64,17 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <condition_variable>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <map>
-#include <mutex>
 #include <optional>
 #include <set>
 #include <string>
 #include <thread>
+#include <utility>
 #include <vector>
 
 #include "bench/sql/perturb.h"
@@ -83,12 +84,13 @@
 #include "engine/prepared_codec.h"
 #include "engine/scorer.h"
 #include "engine/window_index.h"
+#include "importers/bvh_writer.h"
 #include "importers/labels.h"
 #include "importers/motion_files.h"
 #include "sql/configuration.h"
+#include "sql/import_batch.h"
 #include "sql/search_session.h"
 #include "storage/archive.h"
-#include "storage/content_hash.h"
 
 namespace {
 
@@ -208,111 +210,69 @@ Clips LoadClips(const fs::path& data) {
   return clips;
 }
 
-// --- Import through the CLI's path -----------------------------------------------------------
-
-struct Item {
-  Status status;
-  Motion motion;
-  std::string hash;
-  StoredPreparation row;
-};
+// --- Import through the real import path ------------------------------------------------------
 
 struct ImportStats {
   int64_t attempted = 0;
   int64_t stored = 0;
   int64_t failed = 0;
-  double wall_s = 0;
-  double cpu_s = 0;
-  double put_s = 0;  // this thread inside Archive::Put
+  double wall_s = 0;      // inside sql::ImportFiles only
+  double cpu_s = 0;       // process CPU inside sql::ImportFiles
+  double generate_s = 0;  // making and writing the BVH files (not part of the import)
   bool budget_hit = false;
   std::string first_error;
 };
 
-std::string HashOf(const Motion& m) {
-  return ContentHash(std::string_view(reinterpret_cast<const char*>(m.channels.data()),
-                                      m.channels.size() * sizeof(double)));
-}
-
-// Makes items [from, to) with `make` on worker threads and stores them in order on this thread,
-// at most 2 x workers items in memory (the CLI's ParseInOrder). Stops taking new items once
-// `budget_s` of wall time has passed.
+// Imports copies [from, to) made by `make` (a motion and the file stem to write it as) the way
+// `mocapdb import` does: each chunk of kImportChunk copies is written as BVH files to `folder`
+// (importers/bvh_writer.h; untimed), then sql::ImportFiles reads, parses, hashes, labels
+// (`labels_pattern` on the stem), prepares and stores them (timed), and the files are removed.
+// Stops after the chunk during which `budget_s` of import time has passed. The stored ids are
+// appended to *stored_ids in input order.
 template <typename Make>
 ImportStats ImportRange(Archive* archive, const sql::CurrentConfig& config, int64_t from,
-                        int64_t to, double budget_s, Make make,
+                        int64_t to, double budget_s, const fs::path& folder,
+                        const std::string& labels_pattern, Make make,
                         std::vector<int64_t>* stored_ids = nullptr) {
+  constexpr int64_t kImportChunk = 1000;  // files on disk at a time (about 100 MB of BVH)
   ImportStats stats;
-  const auto t0 = Clock::now();
-  const double c0 = CpuSeconds();
-  const int jobs = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-  const size_t window = static_cast<size_t>(jobs) * 2;
-  std::map<int64_t, Item> ready;
-  std::mutex mu;
-  std::condition_variable cv;
-  int64_t next = from, consumed = from, end = to;
-  auto worker = [&] {
-    for (;;) {
-      int64_t i;
-      {
-        std::unique_lock lock(mu);
-        cv.wait(lock,
-                [&] { return next >= end || next < consumed + static_cast<int64_t>(window); });
-        if (next >= end) return;
-        i = next++;
-      }
-      Item item;
-      item.motion = make(i);
-      item.hash = HashOf(item.motion);
-      auto prepared = sql::PrepareForStorage(item.motion, config.config, config.stored.id);
-      if (prepared.ok()) {
-        item.row = std::move(prepared->row);
-      } else {
-        item.status = prepared.status();
-      }
-      {
-        std::lock_guard lock(mu);
-        ready.emplace(i, std::move(item));
-      }
-      cv.notify_all();
+  sql::ImportBatchOptions options;
+  options.labels_pattern = labels_pattern;
+  options.sidecars = false;
+  options.jobs = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  fs::create_directories(folder);
+  for (int64_t begin = from; begin < to && !stats.budget_hit; begin += kImportChunk) {
+    const int64_t end = std::min(to, begin + kImportChunk);
+    const auto g0 = Clock::now();
+    std::vector<fs::path> files;
+    for (int64_t i = begin; i < end; ++i) {
+      const auto [motion, stem] = make(i);
+      files.push_back(folder / (stem + ".bvh"));
+      std::ofstream(files.back(), std::ios::binary) << WriteBvh(motion, 0, motion.frame_count - 1);
     }
-  };
-  std::vector<std::thread> threads;
-  for (int t = 0; t < jobs; ++t) threads.emplace_back(worker);
-  for (int64_t i = from;; ++i) {
-    Item item;
-    {
-      std::unique_lock lock(mu);
-      if (i >= end) break;
-      cv.wait(lock, [&] { return ready.count(i) > 0; });
-      item = std::move(ready[i]);
-      ready.erase(i);
-      consumed = i + 1;
-      if (!stats.budget_hit && Seconds(t0, Clock::now()) > budget_s) {
-        stats.budget_hit = true;
-        end = std::max(next, i + 1);  // finish what the workers already took
-      }
-    }
-    cv.notify_all();
-    ++stats.attempted;
-    Status status = item.status;
-    if (status.ok()) {
-      const auto p0 = Clock::now();
-      auto put = archive->Put(item.motion, item.hash, item.row);
-      stats.put_s += Seconds(p0, Clock::now());
-      if (put.ok()) {
+    stats.generate_s += Seconds(g0, Clock::now());
+    const auto t0 = Clock::now();
+    const double c0 = CpuSeconds();
+    const std::vector<sql::ImportedFile> outcomes =
+        sql::ImportFiles(archive, config, files, options, nullptr);
+    stats.wall_s += Seconds(t0, Clock::now());
+    stats.cpu_s += CpuSeconds() - c0;
+    for (const sql::ImportedFile& file : outcomes) {
+      ++stats.attempted;
+      if (file.status.ok() && file.kind == PutKind::kInserted) {
         ++stats.stored;
-        if (stored_ids) stored_ids->push_back(put->id);
+        if (stored_ids) stored_ids->push_back(file.motion_id);
       } else {
-        status = put.status();
+        ++stats.failed;
+        if (stats.first_error.empty()) {
+          stats.first_error = file.status.ok() ? file.path.string() + ": " + file.note
+                                               : std::string(file.status.message());
+        }
       }
     }
-    if (!status.ok()) {
-      ++stats.failed;
-      if (stats.first_error.empty()) stats.first_error = std::string(status.message());
-    }
+    for (const fs::path& file : files) fs::remove(file);
+    if (stats.wall_s > budget_s) stats.budget_hit = end < to;
   }
-  for (auto& t : threads) t.join();
-  stats.wall_s = Seconds(t0, Clock::now());
-  stats.cpu_s = CpuSeconds() - c0;
   return stats;
 }
 
@@ -457,7 +417,7 @@ void PrintRun(const char* label, const QueryRun& run, const std::string& recall)
 // One row of the final table.
 struct SizeRow {
   int64_t motions = 0;
-  double import_rate = 0, cpu_per_motion_ms = 0, put_share = 0;
+  double import_rate = 0, cpu_per_motion_ms = 0, generate_s = 0;
   double update_ms = 0;
   std::string update_source;
   double build_ms = 0, reopen_ms = 0, disk_mb = 0;
@@ -473,7 +433,7 @@ SizeRow MeasureSize(const fs::path& path, int64_t motions, const ImportStats& im
   row.motions = motions;
   row.import_rate = import.stored / std::max(1e-9, import.wall_s);
   row.cpu_per_motion_ms = 1e3 * import.cpu_s / std::max<int64_t>(1, import.attempted);
-  row.put_share = import.put_s / std::max(1e-9, import.wall_s);
+  row.generate_s = import.generate_s;
 
   // The index update of the import path.
   {
@@ -647,256 +607,259 @@ void PartialRun(const Clips& clips, const Args& args) {
   if (!reused) {
     Archive archive = std::move(Archive::Open(path, create)).value();
     const sql::CurrentConfig config = *sql::EnsureCurrentConfiguration(&archive, true);
-    import = ImportRange(
-        &archive, config, 0, args.partial, args.budget_min * 60,
-        [&](int64_t i) { return MakeLong(clips, i, args.seed).motion;
-  }, &ids);
-}
-{
-  // The joins: the pelvis must carry on (ground plane) from one piece to the next.
-  const LongMotion sample = MakeLong(clips, 0, args.seed);
-  for (size_t p = 1; p < sample.pieces.size(); ++p) {
-    const int a = sample.pieces[p].first_frame - 1, b = a + 1, j = 3 * clips.pelvis;
-    const double dx = sample.motion.positions(b, j) - sample.motion.positions(a, j);
-    const double dz = sample.motion.positions(b, j + 2) - sample.motion.positions(a, j + 2);
-    junction_gap_cm = std::max(junction_gap_cm, std::hypot(dx, dz));
+    auto make_long = [&](int64_t i) {
+      return std::pair(MakeLong(clips, i, args.seed).motion, "long-" + std::to_string(i));
+    };
+    import = ImportRange(&archive, config, 0, args.partial, args.budget_min * 60,
+                         args.dir / "partial_files", "", make_long, &ids);
   }
-}
-double open_ms = 0;
-{
-  // The import path's index build, then every connection closes (checkpoint) for the size.
-  const auto t0 = Clock::now();
-  auto first = sql::SearchSession::Open(std::move(Archive::Open(path, {})).value(), {});
-  open_ms = Seconds(t0, Clock::now()) * 1e3;
-  if (!first.ok()) {
-    std::printf("  open failed: %s\n", std::string(first.status().message()).c_str());
-    return;
-  }
-}
-std::printf(
-    "  import: %lld motions in %.1f s (%.1f motions/s, cpu %.1f s), failed %lld %s; "
-    "index build on open %.0f ms; disk %.1f MB; largest pelvis step at a join "
-    "(sample): %.1f cm\n",
-    static_cast<long long>(import.stored), import.wall_s,
-    import.stored / std::max(1e-9, import.wall_s), import.cpu_s,
-    static_cast<long long>(import.failed), import.first_error.c_str(), open_ms, DiskMb(path),
-    junction_gap_cm);
-auto session =
-    sql::SearchSession::Open(std::move(Archive::Open(path, {})).value(), args.partial_session);
-if (!session.ok()) {
-  std::printf("  open failed: %s\n", std::string(session.status().message()).c_str());
-  return;
-}
-
-// Planted queries: a random stored long motion, a random piece of >= 40 frames, a random
-// start inside it; the 40 frames with fresh 0.3 cm jitter of every joint (positions only:
-// a query clip is never stored).
-struct Plant {
-  Motion clip;
-  int64_t id;
-  int start;
-  int source_clip;
-};
-std::vector<Plant> plants;
-std::map<int64_t, std::vector<Piece>> pieces_of;  // by motion id, for the source-clip check
-bench::Rng rng(bench::SeedFor(kPlantStream, args.seed));
-for (int q = 0; q < args.partial_queries && !ids.empty(); ++q) {
-  const int64_t index = rng.Below(static_cast<int>(ids.size()));
-  const LongMotion lm = MakeLong(clips, index, args.seed);
-  std::vector<const Piece*> fit;
-  for (const Piece& p : lm.pieces) {
-    if (p.last_frame - p.first_frame + 1 >= kPlantFrames) fit.push_back(&p);
-  }
-  if (fit.empty()) continue;
-  const Piece& piece = *fit[rng.Below(static_cast<int>(fit.size()))];
-  const int start =
-      piece.first_frame + rng.Below(piece.last_frame - piece.first_frame + 2 - kPlantFrames);
-  auto clip = SliceFrames(lm.motion, start, start + kPlantFrames - 1);
-  for (int f = 0; f < clip->frame_count; ++f) {
-    for (int c = 0; c < clip->positions.cols(); ++c) {
-      clip->positions(f, c) += static_cast<float>(0.3 * rng.Normal());
+  {
+    // The joins: the pelvis must carry on (ground plane) from one piece to the next.
+    const LongMotion sample = MakeLong(clips, 0, args.seed);
+    for (size_t p = 1; p < sample.pieces.size(); ++p) {
+      const int a = sample.pieces[p].first_frame - 1, b = a + 1, j = 3 * clips.pelvis;
+      const double dx = sample.motion.positions(b, j) - sample.motion.positions(a, j);
+      const double dz = sample.motion.positions(b, j + 2) - sample.motion.positions(a, j + 2);
+      junction_gap_cm = std::max(junction_gap_cm, std::hypot(dx, dz));
     }
   }
-  plants.push_back({std::move(clip).value(), ids[index], start, piece.source_clip});
-}
-// Pieces of every motion that appears in a result (regenerated on demand; deterministic).
-auto pieces_for = [&](int64_t id) -> const std::vector<Piece>& {
-  auto it = pieces_of.find(id);
-  if (it != pieces_of.end()) return it->second;
-  const auto pos = std::find(ids.begin(), ids.end(), id);
-  std::vector<Piece> pieces;
-  if (pos != ids.end()) pieces = MakeLong(clips, pos - ids.begin(), args.seed).pieces;
-  return pieces_of.emplace(id, std::move(pieces)).first->second;
-};
-
-// The window index: built by the first partial query of a writable session (timed here on its
-// own), then loaded by the next session.
-{
-  const auto t0 = Clock::now();
-  const double c0 = CpuSeconds();
-  const Status built = session->EnsureWindowIndex();
-  const double build_ms = Seconds(t0, Clock::now()) * 1e3, build_cpu = (CpuSeconds() - c0) * 1e3;
-  if (!built.ok()) {
-    std::printf("  window index failed: %s\n", std::string(built.message()).c_str());
+  double open_ms = 0;
+  {
+    // The import path's index build, then every connection closes (checkpoint) for the size.
+    const auto t0 = Clock::now();
+    auto first = sql::SearchSession::Open(std::move(Archive::Open(path, {})).value(), {});
+    open_ms = Seconds(t0, Clock::now()) * 1e3;
+    if (!first.ok()) {
+      std::printf("  open failed: %s\n", std::string(first.status().message()).c_str());
+      return;
+    }
+  }
+  std::printf(
+      "  import: %lld motions in %.1f s (%.1f motions/s, cpu %.1f s), failed %lld %s; "
+      "index build on open %.0f ms; disk %.1f MB; largest pelvis step at a join "
+      "(sample): %.1f cm\n",
+      static_cast<long long>(import.stored), import.wall_s,
+      import.stored / std::max(1e-9, import.wall_s), import.cpu_s,
+      static_cast<long long>(import.failed), import.first_error.c_str(), open_ms, DiskMb(path),
+      junction_gap_cm);
+  auto session =
+      sql::SearchSession::Open(std::move(Archive::Open(path, {})).value(), args.partial_session);
+  if (!session.ok()) {
+    std::printf("  open failed: %s\n", std::string(session.status().message()).c_str());
     return;
   }
-  const int64_t windows = session->window_index()->windows();
-  auto again =
-      sql::SearchSession::Open(std::move(Archive::Open(path, {})).value(), args.partial_session);
-  // What a planted query loads: the header and its scale's part (SQLite read, then decode).
-  {
-    Archive reader = std::move(Archive::Open(path, {})).value();
-    const int scale = engine::WindowScaleOf(args.partial_session.windows, kPlantFrames);
-    const auto r0 = Clock::now();
-    auto header = reader.LoadWindowIndexPart(again->configuration().id, 0);
-    auto part = reader.LoadWindowIndexPart(again->configuration().id, 1 + scale);
-    const auto r1 = Clock::now();
-    auto decoded =
-        engine::WindowIndex::Deserialize(header->data, args.partial_session.windows.index);
-    const Status scale_ok = decoded.ok() ? decoded->LoadScale(scale, part->data) : decoded.status();
-    std::printf(
-        "  a %d-frame query reads the header (%.2f MB) and scale %d (%.1f MB) in %.0f ms, "
-        "decodes them in %.0f ms (%s)\n",
-        kPlantFrames, header->data.size() / 1e6, scale, part->data.size() / 1e6,
-        Seconds(r0, r1) * 1e3, Seconds(r1, Clock::now()) * 1e3, scale_ok.ok() ? "ok" : "failed");
-  }
-  const auto t1 = Clock::now();
-  const Status loaded = again->EnsureWindowIndex();  // every scale
-  std::printf(
-      "  window index: %lld windows of %d motions, built in %.0f ms (cpu %.0f), every scale "
-      "loaded by the next session in %.0f ms (%s); disk now %.1f MB\n",
-      static_cast<long long>(windows), session->window_index()->motions(), build_ms, build_cpu,
-      Seconds(t1, Clock::now()) * 1e3,
-      loaded.ok() ? sql::IndexSourceName(again->window_index_source()) : "failed", DiskMb(path));
-}
 
-// Each query windowed (the default: the window index names the candidates) and exact (every
-// motion scanned); recall@10 of the windowed top 10 against the exact one.
-std::printf("  %-6s %-16s %7s %9s %9s %9s %9s %9s %10s %11s %12s\n", "measure", "candidates",
-            "queries", "wall_med", "wall_p95", "cpu_med", "cpu_p95", "recall@10", "planted@1",
-            "planted@10", "same_clip@1");
-// AMSS: the window index ("window"), then the subsequence estimate ("est pP": P Dinkelbach
-// passes) at each candidate count; each row's coarse filter is checked on every query.
-struct Run {
-  std::string label;
-  int candidates = 0;
-  sql::PartialAmssFilter filter = sql::PartialAmssFilter::kWindowIndex;
-  int passes = 0;
-  double lambda = -1.0;
-  int stride = 1;
-};
-for (engine::Measure measure :
-     {engine::Measure::kAltk, engine::Measure::kDtw, engine::Measure::kAmss}) {
-  if (args.partial_measures.find(engine::MeasureName(measure)) == std::string::npos) continue;
-  const size_t limit = measure == engine::Measure::kAltk
-                           ? plants.size()
-                           : std::min(plants.size(), static_cast<size_t>(args.slow_queries));
-  std::vector<Run> runs;
-  runs.push_back({"exact", -1, sql::PartialAmssFilter::kWindowIndex, 0, -1.0});
-  const bool amss = measure == engine::Measure::kAmss;
-  std::vector<int> counts = {0};
-  counts.insert(counts.end(), args.candidates_sweep.begin(), args.candidates_sweep.end());
-  for (int c : counts) {
-    runs.push_back({(amss ? "window " : "") + (c == 0 ? std::string("default") : std::to_string(c)),
-                    c, sql::PartialAmssFilter::kWindowIndex, 0, -1.0});
+  // Planted queries: a random stored long motion, a random piece of >= 40 frames, a random
+  // start inside it; the 40 frames with fresh 0.3 cm jitter of every joint (positions only:
+  // a query clip is never stored).
+  struct Plant {
+    Motion clip;
+    int64_t id;
+    int start;
+    int source_clip;
+  };
+  std::vector<Plant> plants;
+  std::map<int64_t, std::vector<Piece>> pieces_of;  // by motion id, for the source-clip check
+  bench::Rng rng(bench::SeedFor(kPlantStream, args.seed));
+  for (int q = 0; q < args.partial_queries && !ids.empty(); ++q) {
+    const int64_t index = rng.Below(static_cast<int>(ids.size()));
+    const LongMotion lm = MakeLong(clips, index, args.seed);
+    std::vector<const Piece*> fit;
+    for (const Piece& p : lm.pieces) {
+      if (p.last_frame - p.first_frame + 1 >= kPlantFrames) fit.push_back(&p);
+    }
+    if (fit.empty()) continue;
+    const Piece& piece = *fit[rng.Below(static_cast<int>(fit.size()))];
+    const int start =
+        piece.first_frame + rng.Below(piece.last_frame - piece.first_frame + 2 - kPlantFrames);
+    auto clip = SliceFrames(lm.motion, start, start + kPlantFrames - 1);
+    for (int f = 0; f < clip->frame_count; ++f) {
+      for (int c = 0; c < clip->positions.cols(); ++c) {
+        clip->positions(f, c) += static_cast<float>(0.3 * rng.Normal());
+      }
+    }
+    plants.push_back({std::move(clip).value(), ids[index], start, piece.source_clip});
   }
-  if (amss && limit > 0) {
-    // The first estimate query makes every motion's sketch (kept by the session): timed apart.
-    sql::QueryOptions warm;
-    warm.measure = measure;
-    warm.k = kTopK;
-    warm.partial = true;
+  // Pieces of every motion that appears in a result (regenerated on demand; deterministic).
+  auto pieces_for = [&](int64_t id) -> const std::vector<Piece>& {
+    auto it = pieces_of.find(id);
+    if (it != pieces_of.end()) return it->second;
+    const auto pos = std::find(ids.begin(), ids.end(), id);
+    std::vector<Piece> pieces;
+    if (pos != ids.end()) pieces = MakeLong(clips, pos - ids.begin(), args.seed).pieces;
+    return pieces_of.emplace(id, std::move(pieces)).first->second;
+  };
+
+  // The window index: built by the first partial query of a writable session (timed here on its
+  // own), then loaded by the next session.
+  {
     const auto t0 = Clock::now();
     const double c0 = CpuSeconds();
-    auto r = session->Query(plants[0].clip, warm);
+    const Status built = session->EnsureWindowIndex();
+    const double build_ms = Seconds(t0, Clock::now()) * 1e3, build_cpu = (CpuSeconds() - c0) * 1e3;
+    if (!built.ok()) {
+      std::printf("  window index failed: %s\n", std::string(built.message()).c_str());
+      return;
+    }
+    const int64_t windows = session->window_index()->windows();
+    auto again =
+        sql::SearchSession::Open(std::move(Archive::Open(path, {})).value(), args.partial_session);
+    // What a planted query loads: the header and its scale's part (SQLite read, then decode).
+    {
+      Archive reader = std::move(Archive::Open(path, {})).value();
+      const int scale = engine::WindowScaleOf(args.partial_session.windows, kPlantFrames);
+      const auto r0 = Clock::now();
+      auto header = reader.LoadWindowIndexPart(again->configuration().id, 0);
+      auto part = reader.LoadWindowIndexPart(again->configuration().id, 1 + scale);
+      const auto r1 = Clock::now();
+      auto decoded =
+          engine::WindowIndex::Deserialize(header->data, args.partial_session.windows.index);
+      const Status scale_ok =
+          decoded.ok() ? decoded->LoadScale(scale, part->data) : decoded.status();
+      std::printf(
+          "  a %d-frame query reads the header (%.2f MB) and scale %d (%.1f MB) in %.0f ms, "
+          "decodes them in %.0f ms (%s)\n",
+          kPlantFrames, header->data.size() / 1e6, scale, part->data.size() / 1e6,
+          Seconds(r0, r1) * 1e3, Seconds(r1, Clock::now()) * 1e3, scale_ok.ok() ? "ok" : "failed");
+    }
+    const auto t1 = Clock::now();
+    const Status loaded = again->EnsureWindowIndex();  // every scale
     std::printf(
-        "  amss: the first estimate query (axes and %zu sketches made) took %.0f ms (cpu %.0f), "
-        "coarse filter \"%s\"\n",
-        session->amss_sketches(), Seconds(t0, Clock::now()) * 1e3, (CpuSeconds() - c0) * 1e3,
-        r.ok() ? r->coarse_filter.c_str() : "failed");
-    for (int stride : args.amss_strides) {
-      for (double lambda : args.amss_lambdas) {
-        for (int p : args.amss_passes) {
-          for (int c : args.amss_candidates) {
-            const std::string start = lambda < 0 ? "" : Fmt(" l%.2f", lambda, 0);
-            const std::string thin = stride == 1 ? "" : " s" + std::to_string(stride);
-            runs.push_back({"est p" + std::to_string(p) + start + thin + " " +
-                                (c == 0 ? std::string("default") : std::to_string(c)),
-                            c, sql::PartialAmssFilter::kSubsequenceEstimate, p, lambda, stride});
+        "  window index: %lld windows of %d motions, built in %.0f ms (cpu %.0f), every scale "
+        "loaded by the next session in %.0f ms (%s); disk now %.1f MB\n",
+        static_cast<long long>(windows), session->window_index()->motions(), build_ms, build_cpu,
+        Seconds(t1, Clock::now()) * 1e3,
+        loaded.ok() ? sql::IndexSourceName(again->window_index_source()) : "failed", DiskMb(path));
+  }
+
+  // Each query windowed (the default: the window index names the candidates) and exact (every
+  // motion scanned); recall@10 of the windowed top 10 against the exact one.
+  std::printf("  %-6s %-16s %7s %9s %9s %9s %9s %9s %10s %11s %12s\n", "measure", "candidates",
+              "queries", "wall_med", "wall_p95", "cpu_med", "cpu_p95", "recall@10", "planted@1",
+              "planted@10", "same_clip@1");
+  // AMSS: the window index ("window"), then the subsequence estimate ("est pP": P Dinkelbach
+  // passes) at each candidate count; each row's coarse filter is checked on every query.
+  struct Run {
+    std::string label;
+    int candidates = 0;
+    sql::PartialAmssFilter filter = sql::PartialAmssFilter::kWindowIndex;
+    int passes = 0;
+    double lambda = -1.0;
+    int stride = 1;
+  };
+  for (engine::Measure measure :
+       {engine::Measure::kAltk, engine::Measure::kDtw, engine::Measure::kAmss}) {
+    if (args.partial_measures.find(engine::MeasureName(measure)) == std::string::npos) continue;
+    const size_t limit = measure == engine::Measure::kAltk
+                             ? plants.size()
+                             : std::min(plants.size(), static_cast<size_t>(args.slow_queries));
+    std::vector<Run> runs;
+    runs.push_back({"exact", -1, sql::PartialAmssFilter::kWindowIndex, 0, -1.0});
+    const bool amss = measure == engine::Measure::kAmss;
+    std::vector<int> counts = {0};
+    counts.insert(counts.end(), args.candidates_sweep.begin(), args.candidates_sweep.end());
+    for (int c : counts) {
+      runs.push_back(
+          {(amss ? "window " : "") + (c == 0 ? std::string("default") : std::to_string(c)), c,
+           sql::PartialAmssFilter::kWindowIndex, 0, -1.0});
+    }
+    if (amss && limit > 0) {
+      // The first estimate query makes every motion's sketch (kept by the session): timed apart.
+      sql::QueryOptions warm;
+      warm.measure = measure;
+      warm.k = kTopK;
+      warm.partial = true;
+      const auto t0 = Clock::now();
+      const double c0 = CpuSeconds();
+      auto r = session->Query(plants[0].clip, warm);
+      std::printf(
+          "  amss: the first estimate query (axes and %zu sketches made) took %.0f ms (cpu %.0f), "
+          "coarse filter \"%s\"\n",
+          session->amss_sketches(), Seconds(t0, Clock::now()) * 1e3, (CpuSeconds() - c0) * 1e3,
+          r.ok() ? r->coarse_filter.c_str() : "failed");
+      for (int stride : args.amss_strides) {
+        for (double lambda : args.amss_lambdas) {
+          for (int p : args.amss_passes) {
+            for (int c : args.amss_candidates) {
+              const std::string start = lambda < 0 ? "" : Fmt(" l%.2f", lambda, 0);
+              const std::string thin = stride == 1 ? "" : " s" + std::to_string(stride);
+              runs.push_back({"est p" + std::to_string(p) + start + thin + " " +
+                                  (c == 0 ? std::string("default") : std::to_string(c)),
+                              c, sql::PartialAmssFilter::kSubsequenceEstimate, p, lambda, stride});
+            }
           }
         }
       }
     }
-  }
-  std::vector<std::vector<int64_t>> exact_top(limit);
-  for (const Run& run : runs) {
-    const bool exact = run.candidates < 0;
-    std::vector<double> wall, cpu;
-    int at1 = 0, at10 = 0, same = 0, wrong_filter = 0;
-    double recall = 0;
-    for (size_t q = 0; q < limit; ++q) {
-      sql::QueryOptions options;
-      options.measure = measure;
-      options.k = kTopK;
-      options.partial = true;
-      options.exact = exact;
-      if (!exact) options.candidates = run.candidates;
-      options.partial_amss_filter = run.filter;
-      if (run.passes > 0) options.partial_amss.passes = run.passes;
-      options.partial_amss.initial_lambda = run.lambda;
-      options.partial_amss.stride = run.stride;
-      const auto t0 = Clock::now();
-      const double c0 = CpuSeconds();
-      auto r = session->Query(plants[q].clip, options);
-      cpu.push_back((CpuSeconds() - c0) * 1e3);
-      wall.push_back(Seconds(t0, Clock::now()) * 1e3);
-      if (!r.ok() || r->hits.empty()) continue;
-      if (!exact) {
-        const bool estimate = run.filter == sql::PartialAmssFilter::kSubsequenceEstimate && amss;
-        const std::string& want = estimate ? "subsequence AMSS estimate" : "window index";
-        wrong_filter += r->coarse_filter == want ? 0 : 1;
-      }
-      std::vector<int64_t> top;
-      for (const auto& hit : r->hits) top.push_back(hit.motion_id);
-      if (exact) {
-        exact_top[q] = top;
-      } else {
-        int found = 0;
-        for (int64_t id : top) {
-          found += std::count(exact_top[q].begin(), exact_top[q].end(), id) > 0 ? 1 : 0;
+    std::vector<std::vector<int64_t>> exact_top(limit);
+    for (const Run& run : runs) {
+      const bool exact = run.candidates < 0;
+      std::vector<double> wall, cpu;
+      int at1 = 0, at10 = 0, same = 0, wrong_filter = 0;
+      double recall = 0;
+      for (size_t q = 0; q < limit; ++q) {
+        sql::QueryOptions options;
+        options.measure = measure;
+        options.k = kTopK;
+        options.partial = true;
+        options.exact = exact;
+        if (!exact) options.candidates = run.candidates;
+        options.partial_amss_filter = run.filter;
+        if (run.passes > 0) options.partial_amss.passes = run.passes;
+        options.partial_amss.initial_lambda = run.lambda;
+        options.partial_amss.stride = run.stride;
+        const auto t0 = Clock::now();
+        const double c0 = CpuSeconds();
+        auto r = session->Query(plants[q].clip, options);
+        cpu.push_back((CpuSeconds() - c0) * 1e3);
+        wall.push_back(Seconds(t0, Clock::now()) * 1e3);
+        if (!r.ok() || r->hits.empty()) continue;
+        if (!exact) {
+          const bool estimate = run.filter == sql::PartialAmssFilter::kSubsequenceEstimate && amss;
+          const std::string& want = estimate ? "subsequence AMSS estimate" : "window index";
+          wrong_filter += r->coarse_filter == want ? 0 : 1;
         }
-        recall += static_cast<double>(found) / std::max<size_t>(1, exact_top[q].size());
-      }
-      for (size_t h = 0; h < r->hits.size(); ++h) {
-        const auto& hit = r->hits[h];
-        const bool right = hit.motion_id == plants[q].id &&
-                           std::abs(hit.score.start_frame - plants[q].start) <= kPlantTolerance;
-        if (right) {
-          at1 += h == 0 ? 1 : 0;
-          ++at10;
-          break;
+        std::vector<int64_t> top;
+        for (const auto& hit : r->hits) top.push_back(hit.motion_id);
+        if (exact) {
+          exact_top[q] = top;
+        } else {
+          int found = 0;
+          for (int64_t id : top) {
+            found += std::count(exact_top[q].begin(), exact_top[q].end(), id) > 0 ? 1 : 0;
+          }
+          recall += static_cast<double>(found) / std::max<size_t>(1, exact_top[q].size());
+        }
+        for (size_t h = 0; h < r->hits.size(); ++h) {
+          const auto& hit = r->hits[h];
+          const bool right = hit.motion_id == plants[q].id &&
+                             std::abs(hit.score.start_frame - plants[q].start) <= kPlantTolerance;
+          if (right) {
+            at1 += h == 0 ? 1 : 0;
+            ++at10;
+            break;
+          }
+        }
+        const auto& top_hit = r->hits[0];
+        const int mid = (top_hit.score.start_frame + top_hit.score.end_frame) / 2;
+        for (const Piece& p : pieces_for(top_hit.motion_id)) {
+          if (mid >= p.first_frame && mid <= p.last_frame) {
+            same += p.source_clip == plants[q].source_clip ? 1 : 0;
+            break;
+          }
         }
       }
-      const auto& top_hit = r->hits[0];
-      const int mid = (top_hit.score.start_frame + top_hit.score.end_frame) / 2;
-      for (const Piece& p : pieces_for(top_hit.motion_id)) {
-        if (mid >= p.first_frame && mid <= p.last_frame) {
-          same += p.source_clip == plants[q].source_clip ? 1 : 0;
-          break;
-        }
-      }
+      const double n = std::max<size_t>(1, limit);
+      const std::string recall_text = exact ? "-" : std::to_string(recall / n).substr(0, 5);
+      std::printf("  %-6s %-16s %7zu %9.1f %9.1f %9.1f %9.1f %9s %10.2f %11.2f %12.2f%s\n",
+                  std::string(engine::MeasureName(measure)).c_str(), run.label.c_str(), limit,
+                  Median(wall), Percentile(wall, 0.95), Median(cpu), Percentile(cpu, 0.95),
+                  recall_text.c_str(), at1 / n, at10 / n, same / n,
+                  wrong_filter > 0
+                      ? Fmt("  (%.0f queries not filtered as labelled)", wrong_filter, 0).c_str()
+                      : "");
     }
-    const double n = std::max<size_t>(1, limit);
-    const std::string recall_text = exact ? "-" : std::to_string(recall / n).substr(0, 5);
-    std::printf("  %-6s %-16s %7zu %9.1f %9.1f %9.1f %9.1f %9s %10.2f %11.2f %12.2f%s\n",
-                std::string(engine::MeasureName(measure)).c_str(), run.label.c_str(), limit,
-                Median(wall), Percentile(wall, 0.95), Median(cpu), Percentile(cpu, 0.95),
-                recall_text.c_str(), at1 / n, at10 / n, same / n,
-                wrong_filter > 0
-                    ? Fmt("  (%.0f queries not filtered as labelled)", wrong_filter, 0).c_str()
-                    : "");
   }
-}
 }  // namespace
 
 Args ParseArgs(int argc, char** argv) {
@@ -989,11 +952,15 @@ int main(int argc, char** argv) {
   fs::create_directories(args.dir);
   const int64_t n_clips = static_cast<int64_t>(clips.motions.size());
   const bench::PerturbOptions perturb;
+  // Copy i as a BVH file named <content>_<style>_<i>.bvh, labelled from its name on import.
   auto make_copy = [&](int64_t i) {
-    return bench::PerturbClip(clips.motions[i % n_clips], perturb,
-                              bench::SeedFor(kArchiveStream ^ (args.seed << 8), i),
-                              std::to_string(i))
-        .motion;
+    Motion copy =
+        bench::PerturbClip(clips.motions[i % n_clips], perturb,
+                           bench::SeedFor(kArchiveStream ^ (args.seed << 8), i), std::to_string(i))
+            .motion;
+    std::string stem =
+        copy.labels["content"] + "_" + copy.labels["style"] + "_" + std::to_string(i);
+    return std::pair(std::move(copy), std::move(stem));
   };
   std::vector<Motion> queries;
   for (int q = 0; q < args.queries; ++q) {
@@ -1019,15 +986,16 @@ int main(int argc, char** argv) {
       {
         Archive archive = std::move(Archive::Open(path, create)).value();
         const sql::CurrentConfig config = *sql::EnsureCurrentConfiguration(&archive, true);
-        import = ImportRange(&archive, config, have, size, args.budget_min * 60, make_copy);
+        import = ImportRange(&archive, config, have, size, args.budget_min * 60,
+                             args.dir / "import_files", "{content}_{style}_{copy}", make_copy);
         have = archive.motion_count();
       }
       std::printf(
-          "  import %lld motions: %.1f s wall, %.1f s cpu (%.1f motions/s; Put %.0f %% "
-          "of wall), failed %lld%s%s\n",
+          "  import %lld motions (BVH files through sql::ImportFiles): %.1f s wall, %.1f s cpu "
+          "(%.1f motions/s; writing the files took %.1f s more, not counted), failed %lld%s%s\n",
           static_cast<long long>(import.stored), import.wall_s, import.cpu_s,
-          import.stored / std::max(1e-9, import.wall_s),
-          100 * import.put_s / std::max(1e-9, import.wall_s), static_cast<long long>(import.failed),
+          import.stored / std::max(1e-9, import.wall_s), import.generate_s,
+          static_cast<long long>(import.failed),
           import.first_error.empty() ? "" : (": " + import.first_error).c_str(),
           import.budget_hit ? " -- time budget reached, archive stops here" : "");
       rows.push_back(MeasureSize(path, have, import, queries, args));
@@ -1042,13 +1010,13 @@ int main(int argc, char** argv) {
   std::printf("\n== summary (A-LTK, top-10, %d queries; ms are medians unless p95)\n",
               args.queries);
   std::printf("%8s %9s %8s %6s %10s %9s %9s %9s %9s %9s %9s %9s %9s %8s %7s\n", "motions",
-              "import/s", "cpu_ms/m", "put%", "update_ms", "build_ms", "disk_MB", "cold_ms",
+              "import/s", "cpu_ms/m", "gen_s", "update_ms", "build_ms", "disk_MB", "cold_ms",
               "warm_ms", "warm_p95", "cpu_ms", "exact_ms", "exact_p95", "recall", "prec");
   for (const SizeRow& r : rows) {
     std::printf(
-        "%8lld %9.1f %8.1f %6.0f %10.0f %9.0f %9.1f %9.2f %9.2f %9.2f %9.2f %9s %9s "
+        "%8lld %9.1f %8.1f %6.1f %10.0f %9.0f %9.1f %9.2f %9.2f %9.2f %9.2f %9s %9s "
         "%8.3f %7.3f\n",
-        static_cast<long long>(r.motions), r.import_rate, r.cpu_per_motion_ms, 100 * r.put_share,
+        static_cast<long long>(r.motions), r.import_rate, r.cpu_per_motion_ms, r.generate_s,
         r.update_ms, r.build_ms, r.disk_mb, r.coarse_cold_med, r.coarse_warm_med, r.coarse_warm_p95,
         r.coarse_cpu_med, r.exact_med < 0 ? "stream" : Fmt("%.1f", r.exact_med, 0).c_str(),
         r.exact_p95 < 0 ? "stream" : Fmt("%.1f", r.exact_p95, 0).c_str(), r.recall, r.precision);
