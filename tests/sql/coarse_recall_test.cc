@@ -21,7 +21,8 @@
 //
 // Measured at 2,000 motions (see the floors below, each just under its measured mean). A test
 // whose floor fails has lost recall: look at the candidate source named in the case first.
-// Cost: about a minute under AddressSanitizer on 2 cores (building the archive is about half).
+// Cost: 70-80 s under AddressSanitizer on 2 shared cores (the archive 11-15 s of it; the exact
+// scans of DTW and AMSS most of the rest).
 #include <gtest/gtest.h>
 
 #include <algorithm>
