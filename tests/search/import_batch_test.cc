@@ -19,6 +19,7 @@
 #include "importers/motion_files.h"
 #include "search/search_session.h"
 #include "tests/testing/run_command.h"
+#include "tests/testing/shared_data.h"
 #include "tests/testing/status_matchers.h"
 
 namespace mocapdb::search {
@@ -54,7 +55,8 @@ Batch OpenBatch(const TempDir& dir) {
 TEST(ImportBatchTest, MutatedFilesBetweenGoodOnes) {
   const fs::path c3d = kData / "samples/c3d/C3DSamples";
   const fs::path bandai = kData / "bandai-namco-1/data";
-  if (!fs::exists(c3d) || !fs::exists(bandai)) GTEST_SKIP() << "no data at " << kData;
+  MOCAPDB_REQUIRE_SHARED_DATA(c3d);
+  MOCAPDB_REQUIRE_SHARED_DATA(bandai);
   std::vector<fs::path> originals;
   for (const auto& e : fs::recursive_directory_iterator(c3d)) {
     if (e.path().extension() == ".c3d" && fs::file_size(e.path()) > 1024) {
@@ -144,7 +146,7 @@ TEST(ImportBatchTest, MutatedFilesBetweenGoodOnes) {
 
 TEST(ImportBatchTest, WorkerThatThrowsFailsItsFileAlone) {
   const fs::path bandai = kData / "bandai-namco-1/data";
-  if (!fs::exists(bandai)) GTEST_SKIP() << "no data at " << bandai;
+  MOCAPDB_REQUIRE_SHARED_DATA(bandai);
   std::vector<fs::path> files;
   for (const char* name :
        {"dataset-1_bow_active_001", "dataset-1_run_active_001", "dataset-1_dash_sad_001",
@@ -178,7 +180,7 @@ TEST(ImportBatchTest, WorkerThatThrowsFailsItsFileAlone) {
 
 TEST(ImportBatchTest, GaitTrcIsStoredWithoutItsDeadMarkers) {
   const fs::path gait = kData / "samples/c3d/TRCSamples/Gait.trc";
-  if (!fs::exists(gait)) GTEST_SKIP() << "no data at " << gait;
+  MOCAPDB_REQUIRE_SHARED_DATA(gait);
   TempDir dir;
   Batch batch = OpenBatch(dir);
   ImportBatchOptions options;
