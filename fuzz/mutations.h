@@ -25,6 +25,12 @@ namespace internal {
 
 inline size_t Below(std::mt19937_64& rng, size_t n) { return n == 0 ? 0 : rng() % n; }
 
+inline void Truncate(std::string* bytes, std::mt19937_64& rng, std::string* what) {
+  const size_t keep = Below(rng, bytes->size());
+  bytes->resize(keep);
+  *what = "truncated to " + std::to_string(keep) + " bytes";
+}
+
 inline bool LooksLikeC3d(std::string_view bytes) {
   return bytes.size() >= 512 && static_cast<unsigned char>(bytes[1]) == 0x50;
 }
@@ -64,12 +70,9 @@ inline std::string MutateC3d(std::string bytes, std::mt19937_64& rng, std::strin
       *what = std::to_string(n) + " label bytes";
       break;
     }
-    default: {
-      const size_t keep = Below(rng, bytes.size());
-      bytes.resize(keep);
-      *what = "truncated to " + std::to_string(keep) + " bytes";
+    default:
+      Truncate(&bytes, rng, what);
       break;
-    }
   }
   return bytes;
 }
@@ -108,12 +111,9 @@ inline std::string MutateText(std::string bytes, std::mt19937_64& rng, std::stri
       *what = "line at byte " + std::to_string(from) + " dropped";
       break;
     }
-    default: {
-      const size_t keep = Below(rng, bytes.size());
-      bytes.resize(keep);
-      *what = "truncated to " + std::to_string(keep) + " bytes";
+    default:
+      Truncate(&bytes, rng, what);
       break;
-    }
   }
   return bytes;
 }

@@ -448,7 +448,7 @@ SizeRow MeasureSize(const fs::path& path, int64_t motions, const ImportStats& im
     row.update_source = search::IndexSourceName(session->index_source());
     if (!session->index_note().empty()) row.update_source += " (" + session->index_note() + ")";
     // A fresh FLANN build over the stored summaries.
-    const search::CurrentConfig config{session->configuration(), session->config()};
+    const search::CurrentConfig config{session->stored_configuration(), session->search_config()};
     auto rows = session->archive().LoadPreparations(config.stored.id, nullptr, false);
     if (rows.ok() && !rows->empty()) {
       std::vector<int64_t> ids;
@@ -470,7 +470,7 @@ SizeRow MeasureSize(const fs::path& path, int64_t motions, const ImportStats& im
   const auto t0 = Clock::now();
   auto session = search::SearchSession::Open(std::move(archive).value(), {});
   row.reopen_ms = Seconds(t0, Clock::now()) * 1e3;
-  const search::CurrentConfig config{session->configuration(), session->config()};
+  const search::CurrentConfig config{session->stored_configuration(), session->search_config()};
   std::printf(
       "  index update on open: %.0f ms (%s); fresh FLANN build: %.0f ms; reopen (%s): "
       "%.0f ms; disk %.1f MB\n",
@@ -709,8 +709,8 @@ void PartialRun(const Clips& clips, const Args& args) {
       Archive reader = std::move(Archive::Open(path, {})).value();
       const int scale = engine::WindowScaleOf(args.partial_session.windows, kPlantFrames);
       const auto r0 = Clock::now();
-      auto header = reader.LoadWindowIndexPart(again->configuration().id, 0);
-      auto part = reader.LoadWindowIndexPart(again->configuration().id, 1 + scale);
+      auto header = reader.LoadWindowIndexPart(again->stored_configuration().id, 0);
+      auto part = reader.LoadWindowIndexPart(again->stored_configuration().id, 1 + scale);
       const auto r1 = Clock::now();
       auto decoded =
           engine::WindowIndex::Deserialize(header->data, args.partial_session.windows.index);

@@ -28,6 +28,7 @@
 #include "storage/archive.h"
 #include "tests/testing/demo_archive.h"
 #include "tests/testing/run_command.h"
+#include "tests/testing/small_rig.h"
 #include "tests/testing/status_matchers.h"
 
 namespace mocapdb {
@@ -356,22 +357,7 @@ TEST_F(SqlFunctionsTest, SimilarCountsOtherLayouts) {
   {
     MOCAPDB_ASSERT_OK_AND_ASSIGN(Archive archive, Archive::Open(path_, {}));
     for (int k = 0; k < 2; ++k) {
-      Motion small;  // a 3-joint rig (as in query_session_test.cc)
-      small.name = "small_" + std::to_string(k);
-      small.source = small.name + ".bvh";
-      small.format = "bvh";
-      small.frame_rate_hz = 30;
-      small.frame_count = 20;
-      small.skeleton.joints.push_back({"Hips", -1, {0, 0, 0}, {}, false});
-      small.skeleton.joints.push_back({"LeftUpLeg", 0, {9, 0, 0}, {}, false});
-      small.skeleton.joints.push_back({"RightUpLeg", 0, {-9, 0, 0}, {}, false});
-      small.positions = PoseMatrix::Zero(20, 9);
-      for (int f = 0; f < 20; ++f) {
-        const float step = (1.0f + 0.3f * static_cast<float>(k)) * static_cast<float>(f);
-        for (int j = 0; j < 3; ++j) small.positions(f, 3 * j + 2) = step;
-        small.positions(f, 3) = 9 + std::sin(0.2f * static_cast<float>(f * (k + 1)));
-        small.positions(f, 6) = -9;
-      }
+      const Motion small = mocapdb::testing::SmallRigMotion(k);
       MOCAPDB_ASSERT_OK_AND_ASSIGN(
           search::PreparedForStorage p,
           search::PrepareForStorage(small, config_.config, config_.stored.id));
@@ -495,8 +481,9 @@ TEST_F(SqlFunctionsTest, SeesMotionsAddedByAnotherConnection) {
     copy.source = "added_later.bvh";  // a new source: not an update of the first motion
     copy.positions *= 1.01f;          // different content, so not a duplicate
     for (double& v : copy.channels) v *= 1.01;
-    MOCAPDB_ASSERT_OK_AND_ASSIGN(search::PreparedForStorage p,
-                                 search::PrepareForStorage(copy, config_.config, config_.stored.id));
+    MOCAPDB_ASSERT_OK_AND_ASSIGN(
+        search::PreparedForStorage p,
+        search::PrepareForStorage(copy, config_.config, config_.stored.id));
     ASSERT_THAT(archive.Put(copy, copy.name, p.row).status(), testing::IsOk());
   }
   const Rows after = Query("SELECT count(*) FROM similar(" + q + ", 'altk', 1000)");

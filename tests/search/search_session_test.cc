@@ -5,6 +5,8 @@
 // coarse == exact when the candidates cover the archive, stale configurations and reindex, index
 // persistence across reopen and after add/remove (fingerprints), a corrupted index blob, partial
 // queries, and the error messages. Lives in tests/cli because it uses the CLI's demo generator.
+#include "search/search_session.h"
+
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
@@ -16,10 +18,10 @@
 #include "engine/prepared_codec.h"
 #include "engine/scorer.h"
 #include "search/configuration.h"
-#include "search/search_session.h"
 #include "storage/archive.h"
 #include "tests/testing/demo_archive.h"
 #include "tests/testing/run_command.h"
+#include "tests/testing/small_rig.h"
 #include "tests/testing/status_matchers.h"
 
 namespace mocapdb {
@@ -146,7 +148,8 @@ TEST_F(QuerySessionTest, CoarseEqualsExactWhenCandidatesCoverTheArchive) {
     MOCAPDB_ASSERT_OK_AND_ASSIGN(search::SearchResult exact, session.QueryStored(query, -1, -1, q));
     q.exact = false;
     q.candidates = 80;
-    MOCAPDB_ASSERT_OK_AND_ASSIGN(search::SearchResult coarse, session.QueryStored(query, -1, -1, q));
+    MOCAPDB_ASSERT_OK_AND_ASSIGN(search::SearchResult coarse,
+                                 session.QueryStored(query, -1, -1, q));
     EXPECT_TRUE(coarse.coarse_used());  // 79 passing > max(4k, 64)
     EXPECT_EQ(coarse.coarse_filter, "coarse index");
     EXPECT_EQ(coarse.candidates, 79);
@@ -516,24 +519,10 @@ TEST_F(QuerySessionTest, RigsOfAnotherJointLayoutAreSearchedAmongTheirOwn) {
     MOCAPDB_ASSERT_OK_AND_ASSIGN(search::CurrentConfig config,
                                  search::EnsureCurrentConfiguration(&archive, true));
     for (int k = 0; k < 6; ++k) {
-      Motion small;
-      small.name = "small_" + std::to_string(k);
-      small.source = small.name + ".bvh";
-      small.format = "bvh";
-      small.frame_rate_hz = 30;
-      small.frame_count = 20;
-      small.skeleton.joints.push_back({"Hips", -1, {0, 0, 0}, {}, false});
-      small.skeleton.joints.push_back({"LeftUpLeg", 0, {9, 0, 0}, {}, false});
-      small.skeleton.joints.push_back({"RightUpLeg", 0, {-9, 0, 0}, {}, false});
-      small.positions = PoseMatrix::Zero(20, 9);
-      for (int f = 0; f < 20; ++f) {
-        const float step = (1.0f + 0.3f * static_cast<float>(k)) * static_cast<float>(f);
-        for (int j = 0; j < 3; ++j) small.positions(f, 3 * j + 2) = step;
-        small.positions(f, 3) = 9 + std::sin(0.2f * static_cast<float>(f * (k + 1)));
-        small.positions(f, 6) = -9;
-      }
-      MOCAPDB_ASSERT_OK_AND_ASSIGN(search::PreparedForStorage p,
-                                   search::PrepareForStorage(small, config.config, config.stored.id));
+      const Motion small = mocapdb::testing::SmallRigMotion(k);
+      MOCAPDB_ASSERT_OK_AND_ASSIGN(
+          search::PreparedForStorage p,
+          search::PrepareForStorage(small, config.config, config.stored.id));
       MOCAPDB_ASSERT_OK_AND_ASSIGN(PutResult put, archive.Put(small, small.name, p.row));
       small_ids.push_back(put.id);
     }
@@ -628,7 +617,8 @@ TEST_F(QuerySessionTest, AmssSketchesStayWithinTheirBudget) {
   partial.candidates = 16;
   const int64_t query = ids_.at("demo_punch_noisy_005");
   MOCAPDB_ASSERT_OK_AND_ASSIGN(search::SearchResult a, unbounded.QueryStored(query, -1, -1, whole));
-  MOCAPDB_ASSERT_OK_AND_ASSIGN(search::SearchResult pa, unbounded.QueryStored(query, 10, 40, partial));
+  MOCAPDB_ASSERT_OK_AND_ASSIGN(search::SearchResult pa,
+                               unbounded.QueryStored(query, 10, 40, partial));
   ASSERT_EQ(unbounded.amss_sketches(), 79u);  // every motion but the query
   const size_t all_bytes = unbounded.amss_sketch_bytes();
   for (size_t budget : {all_bytes / 8, size_t{0}}) {
@@ -640,7 +630,8 @@ TEST_F(QuerySessionTest, AmssSketchesStayWithinTheirBudget) {
     MOCAPDB_ASSERT_OK_AND_ASSIGN(search::SearchSession bounded,
                                  search::SearchSession::Open(std::move(archive), small));
     for (int round = 0; round < 2; ++round) {  // the second round reuses what was kept
-      MOCAPDB_ASSERT_OK_AND_ASSIGN(search::SearchResult b, bounded.QueryStored(query, -1, -1, whole));
+      MOCAPDB_ASSERT_OK_AND_ASSIGN(search::SearchResult b,
+                                   bounded.QueryStored(query, -1, -1, whole));
       MOCAPDB_ASSERT_OK_AND_ASSIGN(search::SearchResult pb,
                                    bounded.QueryStored(query, 10, 40, partial));
       EXPECT_EQ(b.coarse_filter, "banded AMSS estimate");
@@ -679,7 +670,8 @@ TEST_F(QuerySessionTest, AmssCandidatesByTheBandedEstimateKeepTheExactTopK) {
     q.measure = engine::Measure::kAmss;
     q.k = 5;
     q.candidates = 20;
-    MOCAPDB_ASSERT_OK_AND_ASSIGN(search::SearchResult coarse, session.QueryStored(query, -1, -1, q));
+    MOCAPDB_ASSERT_OK_AND_ASSIGN(search::SearchResult coarse,
+                                 session.QueryStored(query, -1, -1, q));
     EXPECT_TRUE(coarse.coarse_used());
     EXPECT_EQ(coarse.coarse_filter, "banded AMSS estimate");
     EXPECT_EQ(coarse.candidates, 20);
@@ -713,7 +705,8 @@ TEST_F(QuerySessionTest, AmssCandidatesByTheBandedEstimateKeepTheExactTopK) {
   EXPECT_EQ(top.hits[0].labels.at("content"), "walk");
   // A filter: only passing motions are estimated and returned.
   one.where = "name != '" + top.hits[0].name + "'";
-  MOCAPDB_ASSERT_OK_AND_ASSIGN(search::SearchResult others, session.QueryStored(query, -1, -1, one));
+  MOCAPDB_ASSERT_OK_AND_ASSIGN(search::SearchResult others,
+                               session.QueryStored(query, -1, -1, one));
   EXPECT_EQ(others.passed_filter, 78);
   EXPECT_TRUE(others.coarse_used());
   EXPECT_EQ(others.coarse_filter, "banded AMSS estimate");
