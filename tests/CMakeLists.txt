@@ -15,7 +15,7 @@ set(MOCAPDB_TEST_LINKS_importers mocapdb_importers)
 set(MOCAPDB_TEST_LINKS_engine mocapdb_engine mocapdb_importers)
 set(MOCAPDB_TEST_LINKS_storage mocapdb_storage mocapdb_importers)
 set(MOCAPDB_TEST_LINKS_search mocapdb_search mocapdb_cli_lib)  # the demo motions (cli/demo_motions.h)
-set(MOCAPDB_TEST_LINKS_sql mocapdb_sql)
+set(MOCAPDB_TEST_LINKS_sql mocapdb_sql mocapdb_cli_lib SQLite::SQLite3)  # cli: the demo motions
 set(MOCAPDB_TEST_LINKS_cli mocapdb_cli_lib nlohmann_json::nlohmann_json PkgConfig::HTTPLIB PkgConfig::CAIRO)
 
 foreach(part model importers engine storage search sql cli)

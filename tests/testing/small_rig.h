@@ -1,7 +1,7 @@
 // Test helper: the k-th motion of a tiny 3-joint rig (Hips with a left and a right hip, 20 frames
 // at 30 Hz, walking forward at a speed that grows with k, the left hip swaying), a joint layout no
 // real file has, for the tests of queries across layouts (tests/search/search_session_test.cc,
-// tests/cli/sql_functions_test.cc). Header-only.
+// tests/sql/sql_functions_test.cc). Header-only.
 #ifndef MOCAPDB_TESTS_TESTING_SMALL_RIG_H_
 #define MOCAPDB_TESTS_TESTING_SMALL_RIG_H_
 
