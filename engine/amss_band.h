@@ -13,7 +13,7 @@
 //   - AmssBandEstimate: the AMSS DP restricted to a band around the line from the first cell to
 //     the last (|j - i (m-1)/(n-1)| <= half width), each cell's cosine computed only there.
 // The search uses 8 axes and a band of 0.1 x the longer length; their measured recall and cost
-// are in engine/README.md, Decisions (bench/sql/amss_coarse_bench.cc).
+// are in engine/README.md, Decisions (bench/search/amss_coarse_bench.cc).
 // Stateless; every function is pure and thread-safe.
 //
 // Usage:

@@ -12,7 +12,7 @@
 // ratio's convergence (the estimate is a lower bound of the sketch optimum: the mean of a real
 // path).
 // The defaults (one pass from lambda 0.8, stride 1) and their measured recall and cost against
-// the exact scan: engine/README.md, Decisions (bench/sql/growing_archive_bench.cc, partial run).
+// the exact scan: engine/README.md, Decisions (bench/search/growing_archive_bench.cc, partial run).
 // Stateless; every function is pure and thread-safe.
 //
 // Usage:

@@ -13,7 +13,7 @@
 //   joint name containing '|' inside the prepare part cannot confuse the parser.
 //
 // The default summary (DefaultSearchConfig) was chosen by the coarse filter's recall on the
-// Bandai Namco archive (bench/sql/query_bench.cc; search/README.md).
+// Bandai Namco archive (bench/search/query_bench.cc; search/README.md).
 // Stateless; every function is thread-safe.
 #ifndef MOCAPDB_SEARCH_CONFIGURATION_H_
 #define MOCAPDB_SEARCH_CONFIGURATION_H_

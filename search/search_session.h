@@ -62,7 +62,7 @@ class WindowIndexSource;
 
 struct SessionOptions {
   // The coarse index's search parameters (not part of the configuration): 4 trees, 128 checks
-  // (chosen by bench/engine/coarse_index_bench.cc and bench/sql/query_bench.cc).
+  // (chosen by bench/engine/coarse_index_bench.cc and bench/search/query_bench.cc).
   engine::CoarseIndexOptions index;
   // The window index of partial queries (its `index` field: the search parameters of its trees).
   engine::WindowIndexOptions windows;

@@ -1,12 +1,12 @@
 // Recall of the coarse filters (issue 16, "Checks behind the figures"): every candidate source
 // the search session chooses by default is checked against the exhaustive exact answer, so that
 // the recall figures of search/search_session.h and the README are guarded by a test, not only by
-// bench/sql/growing_archive_bench.
+// bench/search/growing_archive_bench.
 //
 // The archive: kArchiveMotions perturbed copies of the Bandai Namco clips of at most
 // kMaxClipFrames frames (158 of the 174: the 16 longer ones would make more than half of the
 // exhaustive scans' cost, which grows with the product of the lengths) with the bench's
-// perturbation (bench/sql/perturb.h: trim, speed, time warp, yaw, jitter), copy i from clip i mod
+// perturbation (bench/search/perturb.h: trim, speed, time warp, yaw, jitter), copy i from clip i mod
 // 158 with a fixed seed, prepared with the default configuration (PrepareForStorage on two
 // threads) and stored with Archive::Put in a temporary file, once for the whole suite
 // (SetUpTestSuite). The queries are never stored:
@@ -37,7 +37,7 @@
 #include <thread>
 #include <vector>
 
-#include "bench/sql/perturb.h"
+#include "bench/search/perturb.h"
 #include "importers/motion_files.h"
 #include "search/configuration.h"
 #include "search/search_session.h"

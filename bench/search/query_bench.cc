@@ -1,4 +1,4 @@
-// File: bench/sql/query_bench.cc
+// File: bench/search/query_bench.cc
 //
 // The search pipeline (search/search_session.h) on the 174 Bandai Namco clips. Figures only, never
 // pass/fail (house rule 15). Runs, in this order:

@@ -1,7 +1,7 @@
-// File: bench/sql/perturb.h
+// File: bench/search/perturb.h
 //
 // Realistic, seeded perturbations of real BVH clips, for benchmarks that need archives far larger
-// than the 174 Bandai Namco files (bench/sql/growing_archive_bench.cc). A perturbed copy keeps its
+// than the 174 Bandai Namco files (bench/search/growing_archive_bench.cc). A perturbed copy keeps its
 // source's labels and skeleton and is made in CHANNEL space, then its joint world positions are
 // recomputed by forward kinematics, so channels and positions stay consistent (Archive::Put
 // stores both). The perturbations, in this order:
@@ -24,8 +24,8 @@
 // Determinism: Rng below is std::mt19937_64 (its output is fixed by the standard) with our own
 // uniform and Box-Muller normal draws (std::*_distribution are implementation-defined), so a
 // seed gives the same copy on every platform. Stateless; every function is thread-safe.
-#ifndef MOCAPDB_BENCH_SQL_PERTURB_H_
-#define MOCAPDB_BENCH_SQL_PERTURB_H_
+#ifndef MOCAPDB_BENCH_SEARCH_PERTURB_H_
+#define MOCAPDB_BENCH_SEARCH_PERTURB_H_
 
 #include <algorithm>
 #include <cmath>
@@ -269,4 +269,4 @@ inline Piece AppendClip(Motion* long_motion, const Motion& next, int pelvis, int
 
 }  // namespace mocapdb::bench
 
-#endif  // MOCAPDB_BENCH_SQL_PERTURB_H_
+#endif  // MOCAPDB_BENCH_SEARCH_PERTURB_H_

@@ -1,7 +1,7 @@
-// File: bench/sql/amss_coarse_bench.cc
+// File: bench/search/amss_coarse_bench.cc
 //
 // Which coarse filter predicts AMSS? An in-memory experiment (no archive): perturbed copies of
-// the 174 Bandai Namco clips (bench/sql/perturb.h, the growing-archive bench's seed streams)
+// the 174 Bandai Namco clips (bench/search/perturb.h, the growing-archive bench's seed streams)
 // prepared with the archive's default configuration, held-out perturbed queries, the exhaustive
 // exact AMSS top 10 of each by brute force (the baseline, same process), and the recall@10 of
 // the candidate sets that each design chooses at equal candidate counts (100 ... 2,500):
@@ -37,7 +37,7 @@
 #include <thread>
 #include <vector>
 
-#include "bench/sql/perturb.h"
+#include "bench/search/perturb.h"
 #include "engine/amss_band.h"
 #include "engine/batch.h"
 #include "engine/prepare.h"

@@ -1,4 +1,4 @@
-// File: bench/sql/growing_archive_bench.cc
+// File: bench/search/growing_archive_bench.cc
 //
 // The growing-archive benchmark of issue 4 ("Benchmarks"): how import, the coarse index, disk
 // use and query latency scale from 1,000 to 100,000 motions. Figures only, never pass/fail
@@ -6,7 +6,7 @@
 // builds gigabytes once and measures many things on it).
 //
 // The archive is made from the 174 Bandai Namco clips by seeded perturbation in channel space
-// (bench/sql/perturb.h: trimming, speed change, time warp, yaw about Y, jitter; labels kept;
+// (bench/search/perturb.h: trimming, speed change, time warp, yaw about Y, jitter; labels kept;
 // positions by forward kinematics), copy i from clip i mod 174. ONE archive grows through the
 // sizes (1k, then 9k more, ...), as a real archive does. Runs, for each size:
 //   1. import: the real import path, that of `mocapdb import DIR`: the copies are written as BVH
@@ -77,7 +77,7 @@
 #include <utility>
 #include <vector>
 
-#include "bench/sql/perturb.h"
+#include "bench/search/perturb.h"
 #include "engine/batch.h"
 #include "engine/coarse_index.h"
 #include "engine/prepare.h"
