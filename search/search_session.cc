@@ -20,6 +20,11 @@ double MsSince(Clock::time_point start) {
   return std::chrono::duration<double, std::milli>(Clock::now() - start).count();
 }
 
+// A --where filter was given (a blank one means every motion).
+bool HasFilter(const QueryOptions& options) {
+  return options.where.find_first_not_of(" \t\r\n") != std::string::npos;
+}
+
 }  // namespace
 
 SearchSession::SearchSession(Archive archive, SessionOptions options, CurrentConfig current)
@@ -183,7 +188,7 @@ Result<std::vector<int64_t>> SearchSession::Filter(const Layout& layout,
                                                    const QueryOptions& options, int64_t exclude_id,
                                                    SearchResult* result) const {
   std::vector<int64_t> passed;
-  if (options.where.find_first_not_of(" \t\r\n") != std::string::npos) {
+  if (HasFilter(options)) {
     MOCAPDB_ASSIGN_OR_RETURN(std::vector<int64_t> listed, store_->archive().ListIds(options.where));
     for (int64_t id : listed) {
       const bool of_layout = layout.index->Contains(id);
@@ -254,7 +259,7 @@ Result<SearchResult> SearchSession::Run(const engine::Prepared& query, const Que
     request.options = &options;
     request.layout = layout;
     request.passed = &passed;
-    request.filtered = options.where.find_first_not_of(" \t\r\n") != std::string::npos;
+    request.filtered = HasFilter(options);
     request.exclude_id = exclude_id;
     request.want = options.candidates > 0 ? options.candidates
                                           : source->DefaultCount(options.k, layout->ids.size());
