@@ -13,7 +13,7 @@ list(REMOVE_ITEM MOCAPDB_CLI_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/main.cc)
 add_library(mocapdb_cli_lib ${MOCAPDB_CLI_SOURCES})
 target_link_libraries(mocapdb_cli_lib PUBLIC mocapdb_sql mocapdb_storage mocapdb_engine mocapdb_importers
                       nlohmann_json::nlohmann_json Threads::Threads
-                      PRIVATE PkgConfig::HTTPLIB PkgConfig::CAIRO PkgConfig::FONTCONFIG)
+                      PRIVATE PkgConfig::HTTPLIB PkgConfig::CAIRO PkgConfig::FONTCONFIG PkgConfig::LIBPQ)
 # Where `serve` finds the front end in a build tree (web/CMakeLists.txt builds it there).
 set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/web_server.cc PROPERTIES
                             COMPILE_DEFINITIONS MOCAPDB_WEB_BUILD_DIR="${CMAKE_BINARY_DIR}/web")

@@ -2,9 +2,11 @@
 // (cli/commands.h has the contract). The archive is checked by Archive::Open first, so a missing,
 // foreign or newer file gets the same message as every other command; the SQL then runs on a
 // plain connection of its own, opened read-only unless --write.
+#include <libpq-fe.h>
 #include <sqlite3.h>
 
 #include <cctype>
+#include <cstdlib>
 #include <cstdio>
 #include <nlohmann/json.hpp>
 #include <string>
@@ -229,9 +231,120 @@ Status RunScript(sqlite3* db, const SqlOptions& options, bool wrapped, std::vect
 
 int Exec(sqlite3* db, const char* sql) { return sqlite3_exec(db, sql, nullptr, nullptr, nullptr); }
 
+// A PostgreSQL value (text format) as the cell SQLite would give for it: integers and floating
+// point as numbers, booleans as 1/0, bytea as a blob, everything else as its text.
+Value PostgresValue(const PGresult* result, int row, int column) {
+  Value v;
+  if (PQgetisnull(result, row, column)) return v;
+  const char* text = PQgetvalue(result, row, column);
+  switch (PQftype(result, column)) {
+    case 20:  // int8
+    case 21:  // int2
+    case 23:  // int4
+      v.type = SQLITE_INTEGER;
+      v.integer = std::strtoll(text, nullptr, 10);
+      return v;
+    case 700:   // float4
+    case 701:   // float8
+    case 1700:  // numeric
+      v.type = SQLITE_FLOAT;
+      v.real = std::strtod(text, nullptr);
+      return v;
+    case 16:  // bool
+      v.type = SQLITE_INTEGER;
+      v.integer = text[0] == 't';
+      return v;
+    case 17: {  // bytea, "\x..." in text format
+      size_t length = 0;
+      unsigned char* bytes =
+          PQunescapeBytea(reinterpret_cast<const unsigned char*>(text), &length);
+      v.type = SQLITE_BLOB;
+      if (bytes != nullptr) v.text.assign(reinterpret_cast<const char*>(bytes), length);
+      PQfreemem(bytes);
+      return v;
+    }
+    default:
+      v.type = SQLITE_TEXT;
+      v.text.assign(text, static_cast<size_t>(PQgetlength(result, row, column)));
+      return v;
+  }
+}
+
+// The script on a PostgreSQL archive's connection, sent as one simple query: the server runs
+// its statements in one implicit transaction (all or nothing) unless the script controls its
+// own, and returns one result per statement. Unqualified names find the archive's tables
+// (schema mocapdb) first, then the user's (public).
+Status RunPostgresScript(PGconn* conn, const SqlOptions& options, std::vector<ResultSet>* sets,
+                         int64_t* changes) {
+  PGresult* path = PQexec(conn, "SET search_path = mocapdb, public");
+  PQclear(path);
+  if (PQsendQuery(conn, options.sql.c_str()) == 0) {
+    return Status::IOError(options.archive, PQerrorMessage(conn));
+  }
+  Status failure;
+  int number = 0;
+  while (PGresult* result = PQgetResult(conn)) {
+    ++number;
+    const ExecStatusType status = PQresultStatus(result);
+    if (status == PGRES_TUPLES_OK && failure.ok()) {
+      ResultSet set;
+      for (int c = 0; c < PQnfields(result); ++c) set.columns.push_back(PQfname(result, c));
+      for (int r = 0; r < PQntuples(result); ++r) {
+        std::vector<Value> row;
+        for (int c = 0; c < PQnfields(result); ++c) row.push_back(PostgresValue(result, r, c));
+        set.rows.push_back(std::move(row));
+      }
+      sets->push_back(std::move(set));
+    } else if (status == PGRES_COMMAND_OK && failure.ok()) {
+      *changes += std::strtoll(PQcmdTuples(result), nullptr, 10);
+    } else if (failure.ok() && status != PGRES_EMPTY_QUERY) {
+      const char* state = PQresultErrorField(result, PG_DIAG_SQLSTATE);
+      const char* primary = PQresultErrorField(result, PG_DIAG_MESSAGE_PRIMARY);
+      const std::string sqlstate = state != nullptr ? state : "";
+      std::string message = "statement " + std::to_string(number) + ": " +
+                            (primary != nullptr ? primary : PQerrorMessage(conn));
+      if (sqlstate == "25006" && !options.write) {
+        message += " (mocapdb sql opens the archive read-only; pass --write to change it)";
+      }
+      if (sqlstate.starts_with("08") || PQstatus(conn) == CONNECTION_BAD) {
+        failure = Status::IOError(options.archive, message);
+      } else if (sqlstate == "40001" || sqlstate == "40P01" || sqlstate == "55P03") {
+        failure = Status::Busy(options.archive, message);
+      } else {
+        failure = Status::InvalidArgument("sql", message);
+      }
+    }
+    PQclear(result);
+  }
+  return failure;
+}
+
+int RunPostgresSql(const SqlOptions& options) {
+  Result<Archive> archive = OpenArchiveForCommand(options.archive, options.write);
+  if (!archive.ok()) return Fail(archive.status());
+  auto* conn = static_cast<PGconn*>(archive->postgres_handle());
+  std::vector<ResultSet> sets;
+  int64_t changes = 0;
+  const Status status = RunPostgresScript(conn, options, &sets, &changes);
+  if (!status.ok()) {
+    if (options.write) {
+      return Fail(Status(status.code(), status.message(),
+                         "nothing was changed (the script was rolled back)"));
+    }
+    return Fail(status);
+  }
+  if (options.write && !options.output.quiet && !options.output.json) {
+    std::fprintf(stderr, "%lld row%s changed\n", static_cast<long long>(changes),
+                 changes == 1 ? "" : "s");
+  }
+  Status written = WriteOutput(Render(sets, options), options.output.out);
+  return written.ok() ? kExitOk : Fail(written);
+}
+
 }  // namespace
 
 int RunSql(const SqlOptions& options) {
+  if (IsPostgresLocation(options.archive)) return RunPostgresSql(options);
   {
     // The same checks and messages as every command (missing, foreign, newer, corrupt file).
     Result<Archive> archive = OpenArchiveForCommand(options.archive, options.write);

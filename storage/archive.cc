@@ -1,203 +1,29 @@
-// The archive in SQLite: see archive.h. Reads run in a read transaction (one WAL snapshot),
-// writes in one BEGIN IMMEDIATE transaction whose RAII guard rolls back on any early return.
+// Archive: the backend-neutral handle of archive.h. Open tells a PostgreSQL location from a
+// path and opens the backend; every other method forwards to it (internal/backend.h).
 #include "storage/archive.h"
 
-#include <sqlite3.h>
+#include <libpq-fe.h>
 
-#include <algorithm>
 #include <charconv>
-#include <cmath>
-#include <cstdio>
 #include <utility>
 
-#include "storage/content_hash.h"
-#include "storage/internal/codec.h"
-#include "storage/internal/motion_filter.h"
-#include "storage/internal/prepared_rows.h"
-#include "storage/internal/schema.h"
-#include "storage/internal/statement.h"
+#include "storage/internal/backend.h"
+#include "storage/internal/postgres_backend.h"
+#include "storage/internal/sqlite_backend.h"
 
 namespace mocapdb {
-namespace {
 
-using storage::internal::Statement;
-using storage::internal::Transaction;
-
-constexpr std::string_view kNowUtc = "strftime('%Y-%m-%dT%H:%M:%SZ', 'now')";
-
-Status MotionNotFound(std::string_view place, int64_t id) {
-  return Status::NotFound(place, "no motion " + std::to_string(id));
-}
-
-// Checks a Motion before anything is written (house rule 10: user input ends in a Status).
-Status ValidateForPut(const Motion& motion, std::string_view content_hash) {
-  const std::string place = motion.name.empty() ? "motion" : motion.name;
-  const auto bad = [&](const std::string& fault) { return Status::InvalidArgument(place, fault); };
-  if (content_hash.empty()) return bad("empty content hash");
-  if (!std::isfinite(motion.frame_rate_hz) || motion.frame_rate_hz <= 0) {
-    char rate[32];
-    std::snprintf(rate, sizeof(rate), "%g", motion.frame_rate_hz);
-    return bad("frame rate " + std::string(rate) + " Hz is not positive");
-  }
-  if (motion.frame_count < 0) return bad("negative frame count");
-  const Skeleton& skeleton = motion.skeleton;
-  if (skeleton.joints.empty()) return bad("the skeleton has no joints");
-  for (int j = 0; j < skeleton.joint_count(); ++j) {
-    const Joint& joint = skeleton.joints[j];
-    if (joint.parent < -1 || joint.parent >= j) {
-      return bad("joint " + joint.name + " has parent " + std::to_string(joint.parent) +
-                 ", which does not precede it");
-    }
-    for (double v : joint.offset) {
-      if (!std::isfinite(v)) return bad("joint " + joint.name + " has a non-finite offset");
-    }
-  }
-  const int64_t cols = 3 * static_cast<int64_t>(skeleton.joint_count());
-  if (motion.positions.rows() != motion.frame_count || motion.positions.cols() != cols) {
-    return bad("positions are " + std::to_string(motion.positions.rows()) + " x " +
-               std::to_string(motion.positions.cols()) + ", expected " +
-               std::to_string(motion.frame_count) + " x " + std::to_string(cols));
-  }
-  const size_t expected_channels =
-      static_cast<size_t>(motion.frame_count) * static_cast<size_t>(skeleton.channel_count());
-  if (motion.channels.size() != expected_channels) {
-    return bad("channels hold " + std::to_string(motion.channels.size()) + " values, expected " +
-               std::to_string(motion.frame_count) + " x " +
-               std::to_string(skeleton.channel_count()) + " = " +
-               std::to_string(expected_channels));
-  }
-  for (const auto& [key, value] : motion.labels) {
-    if (key.empty()) return bad("a label has an empty key");
-  }
-  return Status::Ok();
-}
-
-constexpr std::string_view kInfoColumns =
-    "id, name, source, format, content_hash, frame_rate_hz, frame_count, joint_count, "
-    "duration_s, skeleton_id, imported_at";
-
-// Reads MotionInfo rows with two statements prepared once; no transaction of its own.
-class InfoReader {
- public:
-  static Result<InfoReader> Create(sqlite3* db, std::string_view place) {
-    MOCAPDB_ASSIGN_OR_RETURN(
-        Statement row,
-        Statement::Prepare(
-            db, "SELECT " + std::string(kInfoColumns) + " FROM motions WHERE id = ?1", place));
-    MOCAPDB_ASSIGN_OR_RETURN(
-        Statement labels,
-        Statement::Prepare(db, "SELECT key, value FROM labels WHERE motion_id = ?1 ORDER BY key",
-                           place));
-    return InfoReader(std::string(place), std::move(row), std::move(labels));
-  }
-
-  // NotFound "<place>: motion <id>" when there is no such motion.
-  Result<MotionInfo> Read(int64_t id) {
-    row_.Reset();
-    labels_.Reset();
-    MOCAPDB_RETURN_IF_ERROR(row_.BindInt64(1, id));
-    MOCAPDB_ASSIGN_OR_RETURN(const bool found, row_.Step());
-    if (!found) return MotionNotFound(place_, id);
-    MotionInfo info;
-    info.id = row_.ColumnInt64(0);
-    info.name = row_.ColumnText(1);
-    info.source = row_.ColumnText(2);
-    info.format = row_.ColumnText(3);
-    info.content_hash = row_.ColumnText(4);
-    info.frame_rate_hz = row_.ColumnDouble(5);
-    info.frame_count = static_cast<int>(row_.ColumnInt64(6));
-    info.joint_count = static_cast<int>(row_.ColumnInt64(7));
-    info.duration_s = row_.ColumnDouble(8);
-    info.skeleton_id = row_.ColumnInt64(9);
-    info.imported_at = row_.ColumnText(10);
-    MOCAPDB_RETURN_IF_ERROR(labels_.BindInt64(1, id));
-    while (true) {
-      MOCAPDB_ASSIGN_OR_RETURN(const bool row, labels_.Step());
-      if (!row) break;
-      info.labels.emplace(labels_.ColumnText(0), labels_.ColumnText(1));
-    }
-    return info;
-  }
-
- private:
-  InfoReader(std::string place, Statement row, Statement labels)
-      : place_(std::move(place)), row_(std::move(row)), labels_(std::move(labels)) {}
-  std::string place_;
-  Statement row_;
-  Statement labels_;
-};
-
-Result<std::vector<int64_t>> RunFilter(sqlite3* db, std::string_view where_sql,
-                                       std::string_view place) {
-  MOCAPDB_ASSIGN_OR_RETURN(Statement stmt,
-                           storage::internal::CompileMotionFilter(db, where_sql, place));
-  std::vector<int64_t> ids;
-  while (true) {
-    Result<bool> row = stmt.Step();
-    // A filter that compiles may still fail while running (e.g. a runtime function error):
-    // that is the user's expression too.
-    if (!row.ok()) return Status::InvalidArgument("--where", sqlite3_errmsg(db));
-    if (!*row) break;
-    ids.push_back(stmt.ColumnInt64(0));
-  }
-  return ids;
-}
-
-// Deletes skeletons that no motion uses any more. Uses motions_by_skeleton.
-Status DeleteOrphanSkeletons(sqlite3* db, std::string_view place) {
-  return storage::internal::Exec(db,
-                                 "DELETE FROM skeletons WHERE NOT EXISTS "
-                                 "(SELECT 1 FROM motions WHERE motions.skeleton_id = skeletons.id)",
-                                 place);
-}
-
-// Stores the skeleton row if new; returns its id.
-Result<int64_t> UpsertSkeleton(sqlite3* db, const Skeleton& skeleton, std::string_view place) {
-  const std::string text = storage::internal::EncodeSkeleton(skeleton);
-  const std::string hash = ContentHash(text);
-  MOCAPDB_ASSIGN_OR_RETURN(Statement insert,
-                           Statement::Prepare(db,
-                                              "INSERT INTO skeletons (hash, joint_count, "
-                                              "channel_count, definition) VALUES (?1, ?2, ?3, ?4) "
-                                              "ON CONFLICT (hash) DO NOTHING",
-                                              place));
-  MOCAPDB_RETURN_IF_ERROR(insert.BindText(1, hash));
-  MOCAPDB_RETURN_IF_ERROR(insert.BindInt64(2, skeleton.joint_count()));
-  MOCAPDB_RETURN_IF_ERROR(insert.BindInt64(3, skeleton.channel_count()));
-  MOCAPDB_RETURN_IF_ERROR(insert.BindText(4, text));
-  MOCAPDB_RETURN_IF_ERROR(insert.Run());
-  MOCAPDB_ASSIGN_OR_RETURN(
-      Statement select,
-      Statement::Prepare(db, "SELECT id, definition FROM skeletons WHERE hash = ?1", place));
-  MOCAPDB_RETURN_IF_ERROR(select.BindText(1, hash));
-  MOCAPDB_ASSIGN_OR_RETURN(const bool found, select.Step());
-  if (!found) return Status::Internal(place, "skeleton row vanished after insert");
-  if (select.ColumnText(1) != text) {
-    return Status::Internal(place, "two different skeletons share the hash " + hash);
-  }
-  return select.ColumnInt64(0);
-}
-
-}  // namespace
-
-void Archive::Closer::operator()(sqlite3* db) const { sqlite3_close_v2(db); }
-
-Archive::Archive(std::filesystem::path path, std::unique_ptr<sqlite3, Closer> db, bool read_only,
-                 int schema_version)
-    : path_(std::move(path)),
-      db_(std::move(db)),
-      read_only_(read_only),
-      schema_version_(schema_version) {}
-
-Archive::Archive(Archive&& other) noexcept = default;
-Archive& Archive::operator=(Archive&& other) noexcept = default;
-Archive::~Archive() = default;
-
-std::string Archive::Place() const { return path_.string(); }
-
-Status Archive::CheckWritable() const {
-  if (read_only_) return Status::NotSupported(Place(), "archive opened read-only");
-  return Status::Ok();
+bool IsPostgresLocation(std::string_view location) {
+  if (location.starts_with("postgresql://") || location.starts_with("postgres://")) return true;
+  // libpq's keyword/value form: "service=team", "host=db port=5433 dbname=mocap". A path that
+  // happens to hold '=' ("take=2.mocapdb") names no libpq keyword, so libpq's parser refuses it.
+  if (location.find('=') == std::string_view::npos) return false;
+  char* error = nullptr;
+  PQconninfoOption* options = PQconninfoParse(std::string(location).c_str(), &error);
+  PQfreemem(error);
+  if (options == nullptr) return false;
+  PQconninfoFree(options);
+  return true;
 }
 
 std::string ImmutableArchiveUri(const std::filesystem::path& path) {
@@ -216,442 +42,99 @@ std::string ImmutableArchiveUri(const std::filesystem::path& path) {
   return uri + "?immutable=1";
 }
 
+namespace storage::internal {
+
+bool ParseMotionId(std::string_view id_or_name, int64_t* id) {
+  const char* end = id_or_name.data() + id_or_name.size();
+  const auto [ptr, ec] = std::from_chars(id_or_name.data(), end, *id);
+  return !id_or_name.empty() && ec == std::errc() && ptr == end;
+}
+
+}  // namespace storage::internal
+
+Archive::Archive(std::filesystem::path path, std::unique_ptr<storage::internal::Backend> backend)
+    : path_(std::move(path)), backend_(std::move(backend)) {}
+Archive::Archive(Archive&& other) noexcept = default;
+Archive& Archive::operator=(Archive&& other) noexcept = default;
+Archive::~Archive() = default;
+
 Result<Archive> Archive::Open(const std::filesystem::path& path, const OpenOptions& options) {
-  const std::string place = path.string();
-  std::error_code error;
-  const bool exists = std::filesystem::exists(path, error);
-  if (!exists && (!options.create_if_missing || options.read_only)) {
-    return Status::NotFound(place, "no such archive");
+  const std::string location = path.string();
+  if (IsPostgresLocation(location)) {
+    std::string display;
+    MOCAPDB_ASSIGN_OR_RETURN(std::unique_ptr<storage::internal::Backend> backend,
+                             storage::internal::PostgresBackend::Open(location, options, &display));
+    return Archive(display, std::move(backend));
   }
-  const int flags = SQLITE_OPEN_NOMUTEX |
-                    (options.read_only ? SQLITE_OPEN_READONLY
-                                       : SQLITE_OPEN_READWRITE |
-                                             (options.create_if_missing ? SQLITE_OPEN_CREATE : 0));
-  sqlite3* raw = nullptr;
-  int rc = sqlite3_open_v2(place.c_str(), &raw, flags, nullptr);
-  std::unique_ptr<sqlite3, Closer> db(raw);  // closes even a failed open
-  if (rc != SQLITE_OK) return storage::internal::SqliteStatus(raw, rc, place);
-
-  // Recognise the file. The first read fails with NOTADB on a file that is not SQLite, and with
-  // CANTOPEN on a read-only file system (a WAL archive's reader must create PATH-shm): a
-  // read-only open then reads the file as immutable, which needs no -shm, provided no -wal file
-  // holds commits the main file lacks.
-  int64_t objects = 0;
-  for (bool immutable : {false, true}) {
-    if (immutable) {
-      const std::string uri = ImmutableArchiveUri(path);
-      db.reset();
-      raw = nullptr;
-      rc = sqlite3_open_v2(uri.c_str(), &raw, flags | SQLITE_OPEN_URI, nullptr);
-      db.reset(raw);
-      if (rc != SQLITE_OK) return storage::internal::SqliteStatus(raw, rc, place);
-    }
-    sqlite3_busy_timeout(raw, std::max(0, options.busy_timeout_ms));
-    // Connection settings only: nothing below writes to the file until it is recognised.
-    MOCAPDB_RETURN_IF_ERROR(storage::internal::Exec(raw, "PRAGMA foreign_keys = ON", place));
-    Result<Statement> count = Statement::Prepare(raw, "SELECT count(*) FROM sqlite_schema", place);
-    Result<bool> row = count.ok() ? count->Step() : Result<bool>(count.status());
-    if (row.ok()) {
-      objects = count->ColumnInt64(0);
-      break;
-    }
-    const int code = sqlite3_errcode(raw) & 0xff;
-    if (code == SQLITE_NOTADB) {
-      return Status::Corruption(place, "not a mocapdb archive: file is not a database");
-    }
-    const bool wal_pending = std::filesystem::exists(place + "-wal", error);
-    if (code != SQLITE_CANTOPEN || !options.read_only || immutable || wal_pending) {
-      if (code == SQLITE_CANTOPEN) {
-        return Status::IOError(
-            place, std::string(sqlite3_errmsg(raw)) +
-                       (options.read_only ? (wal_pending ? " (a read-only file system holding an "
-                                                           "unfinished -wal file)"
-                                                         : "")
-                                          : " (is the file or its folder read-only? writing needs "
-                                            "both writable)"));
-      }
-      return row.status();
-    }
-  }
-  MOCAPDB_ASSIGN_OR_RETURN(int version, storage::internal::ReadSchemaVersion(raw, place));
-  const std::string current = "v" + std::to_string(storage::internal::kCurrentSchemaVersion);
-  if (objects == 0 && version == 0) {
-    // A new (or zero-byte) database: ours to initialise, but only when asked to create.
-    if (!options.create_if_missing) {
-      return Status::InvalidArgument(place, "not a mocapdb archive (an empty database)");
-    }
-    if (options.read_only) {
-      return Status::NotSupported(place, "an empty database cannot be initialised read-only");
-    }
-  } else {
-    MOCAPDB_ASSIGN_OR_RETURN(Statement meta,
-                             Statement::Prepare(raw,
-                                                "SELECT count(*) FROM sqlite_schema WHERE type = "
-                                                "'table' AND name = 'meta'",
-                                                place));
-    MOCAPDB_ASSIGN_OR_RETURN(const bool meta_row, meta.Step());
-    bool ours = meta_row && meta.ColumnInt64(0) == 1;
-    if (ours) {
-      Result<Statement> format =
-          Statement::Prepare(raw, "SELECT value FROM meta WHERE key = 'format'", place);
-      Result<bool> format_row = format.ok() ? format->Step() : Result<bool>(false);
-      ours = format_row.ok() && *format_row &&
-             format->ColumnText(0) == storage::internal::kArchiveFormatName;
-    }
-    if (!ours) {
-      return Status::InvalidArgument(
-          place, "not a mocapdb archive (a SQLite database without meta.format = '" +
-                     std::string(storage::internal::kArchiveFormatName) + "')");
-    }
-    if (version > storage::internal::kCurrentSchemaVersion) {
-      return Status::NotSupported(
-          place, "archive schema v" + std::to_string(version) + " is newer than " + current +
-                     ", the newest this program knows: use a newer mocapdb");
-    }
-    if (version < storage::internal::kOldestReadableSchemaVersion && options.read_only) {
-      return Status::NotSupported(place, "archive schema v" + std::to_string(version) +
-                                             " is older than " + current +
-                                             ": open it writable once to migrate");
-    }
-  }
-
-  if (!options.read_only) {
-    // WAL: readers never block the writer or each other, and each read sees one snapshot.
-    // synchronous = NORMAL: in WAL mode a commit is durable against a crash of the program and
-    // the archive can never be corrupted; a power loss may lose the last commits before the next
-    // checkpoint. Every motion can be imported again from its source (content hashes make that
-    // idempotent), so the several-fold faster commits are worth it over FULL.
-    MOCAPDB_ASSIGN_OR_RETURN(Statement wal,
-                             Statement::Prepare(raw, "PRAGMA journal_mode = WAL", place));
-    MOCAPDB_RETURN_IF_ERROR(wal.Run());
-    MOCAPDB_RETURN_IF_ERROR(storage::internal::Exec(raw, "PRAGMA synchronous = NORMAL", place));
-    MOCAPDB_RETURN_IF_ERROR(storage::internal::MigrateToCurrent(raw, place));
-    MOCAPDB_ASSIGN_OR_RETURN(version, storage::internal::ReadSchemaVersion(raw, place));
-  }
-  return Archive(path, std::move(db), options.read_only, version);
+  MOCAPDB_ASSIGN_OR_RETURN(std::unique_ptr<storage::internal::Backend> backend,
+                           storage::internal::SqliteBackend::Open(path, options));
+  return Archive(path, std::move(backend));
 }
 
 Result<PutResult> Archive::Put(const Motion& motion, std::string_view content_hash) {
-  return PutImpl(motion, content_hash, nullptr);
+  return backend_->Put(motion, content_hash, nullptr);
 }
-
 Result<PutResult> Archive::Put(const Motion& motion, std::string_view content_hash,
                                const StoredPreparation& preparation) {
-  return PutImpl(motion, content_hash, &preparation);
+  return backend_->Put(motion, content_hash, &preparation);
 }
-
-Result<PutResult> Archive::PutImpl(const Motion& motion, std::string_view content_hash,
-                                   const StoredPreparation* preparation) {
-  MOCAPDB_RETURN_IF_ERROR(CheckWritable());
-  MOCAPDB_RETURN_IF_ERROR(ValidateForPut(motion, content_hash));
-  sqlite3* db = db_.get();
-  const std::string place = Place() + ": put " + motion.name;
-  // Encode before taking the write lock: the lock is held only for SQLite's work.
-  const std::string positions = storage::internal::EncodePositions(motion.positions);
-  const std::string channels = storage::internal::EncodeChannels(motion.channels);
-
-  MOCAPDB_ASSIGN_OR_RETURN(Transaction txn,
-                           Transaction::Begin(db, Transaction::Kind::kWrite, place));
-  {
-    MOCAPDB_ASSIGN_OR_RETURN(
-        Statement same,
-        Statement::Prepare(db, "SELECT id, name FROM motions WHERE content_hash = ?1", place));
-    MOCAPDB_RETURN_IF_ERROR(same.BindText(1, content_hash));
-    MOCAPDB_ASSIGN_OR_RETURN(const bool found, same.Step());
-    if (found) {
-      PutResult result;
-      result.id = same.ColumnInt64(0);
-      result.kind = PutKind::kSkipped;
-      result.note =
-          "same content as motion " + std::to_string(result.id) + " (" + same.ColumnText(1) + ")";
-      return result;  // nothing written; the guard ends the transaction
-    }
-  }
-  int64_t id = 0;
-  if (!motion.source.empty()) {
-    MOCAPDB_ASSIGN_OR_RETURN(
-        Statement by_source,
-        Statement::Prepare(db, "SELECT id FROM motions WHERE source = ?1 ORDER BY id LIMIT 1",
-                           place));
-    MOCAPDB_RETURN_IF_ERROR(by_source.BindText(1, motion.source));
-    MOCAPDB_ASSIGN_OR_RETURN(const bool found, by_source.Step());
-    if (found) id = by_source.ColumnInt64(0);
-  }
-  const bool update = id != 0;
-  MOCAPDB_ASSIGN_OR_RETURN(const int64_t skeleton_id, UpsertSkeleton(db, motion.skeleton, place));
-
-  const std::string sql =
-      update ? "UPDATE motions SET name = ?1, format = ?3, content_hash = ?4, frame_rate_hz = ?5, "
-               "frame_count = ?6, joint_count = ?7, channel_count = ?8, duration_s = ?9, "
-               "skeleton_id = ?10, imported_at = " +
-                   std::string(kNowUtc) + " WHERE id = ?11 AND source = ?2 RETURNING id"
-             : "INSERT INTO motions (name, source, format, content_hash, frame_rate_hz, "
-               "frame_count, joint_count, channel_count, duration_s, skeleton_id, imported_at) "
-               "VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, " +
-                   std::string(kNowUtc) + ") RETURNING id";
-  {
-    MOCAPDB_ASSIGN_OR_RETURN(Statement write, Statement::Prepare(db, sql, place));
-    MOCAPDB_RETURN_IF_ERROR(write.BindText(1, motion.name));
-    MOCAPDB_RETURN_IF_ERROR(write.BindText(2, motion.source));
-    MOCAPDB_RETURN_IF_ERROR(write.BindText(3, motion.format));
-    MOCAPDB_RETURN_IF_ERROR(write.BindText(4, content_hash));
-    MOCAPDB_RETURN_IF_ERROR(write.BindDouble(5, motion.frame_rate_hz));
-    MOCAPDB_RETURN_IF_ERROR(write.BindInt64(6, motion.frame_count));
-    MOCAPDB_RETURN_IF_ERROR(write.BindInt64(7, motion.joint_count()));
-    MOCAPDB_RETURN_IF_ERROR(write.BindInt64(8, motion.skeleton.channel_count()));
-    MOCAPDB_RETURN_IF_ERROR(write.BindDouble(9, motion.duration_s()));
-    MOCAPDB_RETURN_IF_ERROR(write.BindInt64(10, skeleton_id));
-    if (update) MOCAPDB_RETURN_IF_ERROR(write.BindInt64(11, id));
-    MOCAPDB_ASSIGN_OR_RETURN(const bool row, write.Step());
-    if (!row) return Status::Internal(place, "the motion row was not written");
-    id = write.ColumnInt64(0);
-    MOCAPDB_RETURN_IF_ERROR(write.Run());  // finish the statement (RETURNING)
-  }
-  {
-    MOCAPDB_ASSIGN_OR_RETURN(
-        Statement frames,
-        Statement::Prepare(db,
-                           "INSERT INTO frames (motion_id, positions, channels) VALUES (?1, ?2, "
-                           "?3) ON CONFLICT (motion_id) DO UPDATE SET positions = "
-                           "excluded.positions, channels = excluded.channels",
-                           place));
-    MOCAPDB_RETURN_IF_ERROR(frames.BindInt64(1, id));
-    MOCAPDB_RETURN_IF_ERROR(frames.BindBlobStatic(2, positions));
-    MOCAPDB_RETURN_IF_ERROR(frames.BindBlobStatic(3, channels));
-    MOCAPDB_RETURN_IF_ERROR(frames.Run());
-  }
-  if (update) {
-    MOCAPDB_ASSIGN_OR_RETURN(
-        Statement clear, Statement::Prepare(db, "DELETE FROM labels WHERE motion_id = ?1", place));
-    MOCAPDB_RETURN_IF_ERROR(clear.BindInt64(1, id));
-    MOCAPDB_RETURN_IF_ERROR(clear.Run());
-  }
-  {
-    MOCAPDB_ASSIGN_OR_RETURN(
-        Statement label,
-        Statement::Prepare(db, "INSERT INTO labels (motion_id, key, value) VALUES (?1, ?2, ?3)",
-                           place));
-    MOCAPDB_RETURN_IF_ERROR(label.BindInt64(1, id));
-    for (const auto& [key, value] : motion.labels) {
-      label.Reset();
-      MOCAPDB_RETURN_IF_ERROR(label.BindText(2, key));
-      MOCAPDB_RETURN_IF_ERROR(label.BindText(3, value));
-      MOCAPDB_RETURN_IF_ERROR(label.Run());
-    }
-  }
-  if (update) {
-    // Derived rows were made from the old frames: none of them is valid any more.
-    MOCAPDB_ASSIGN_OR_RETURN(
-        Statement clear,
-        Statement::Prepare(db, "DELETE FROM prepared WHERE motion_id = ?1", place));
-    MOCAPDB_RETURN_IF_ERROR(clear.BindInt64(1, id));
-    MOCAPDB_RETURN_IF_ERROR(clear.Run());
-  }
-  if (preparation != nullptr) {
-    StoredPreparation row = *preparation;
-    row.motion_id = id;
-    MOCAPDB_RETURN_IF_ERROR(storage::internal::WritePreparation(db, row, place));
-  }
-  if (update) MOCAPDB_RETURN_IF_ERROR(DeleteOrphanSkeletons(db, place));
-  MOCAPDB_RETURN_IF_ERROR(txn.Commit());
-  PutResult result;
-  result.id = id;
-  result.kind = update ? PutKind::kUpdated : PutKind::kInserted;
-  return result;
+Result<Configuration> Archive::SetCurrentConfiguration(std::string_view key) {
+  return backend_->SetCurrentConfiguration(key);
 }
-
+Result<Configuration> Archive::CurrentConfiguration() const {
+  return backend_->CurrentConfiguration();
+}
+Result<std::vector<Configuration>> Archive::Configurations() const {
+  return backend_->Configurations();
+}
+Status Archive::PutPreparations(const std::vector<StoredPreparation>& rows) {
+  return backend_->PutPreparations(rows);
+}
+Result<std::vector<int64_t>> Archive::MissingPreparations(int64_t configuration_id) const {
+  return backend_->MissingPreparations(configuration_id);
+}
+Result<std::vector<StoredPreparation>> Archive::LoadPreparations(int64_t configuration_id,
+                                                                 const std::vector<int64_t>* ids,
+                                                                 bool with_sequences) const {
+  return backend_->LoadPreparations(configuration_id, ids, with_sequences);
+}
+Status Archive::SaveIndex(const StoredIndex& index) { return backend_->SaveIndex(index); }
+Result<StoredIndex> Archive::LoadIndex(int64_t configuration_id) const {
+  return backend_->LoadIndex(configuration_id);
+}
+Status Archive::SaveWindowIndex(const std::vector<StoredIndex>& parts) {
+  return backend_->SaveWindowIndex(parts);
+}
+Result<StoredIndex> Archive::LoadWindowIndexPart(int64_t configuration_id, int part) const {
+  return backend_->LoadWindowIndexPart(configuration_id, part);
+}
 Result<std::vector<MotionInfo>> Archive::List(std::string_view where_sql) const {
-  sqlite3* db = db_.get();
-  const std::string place = Place();
-  MOCAPDB_ASSIGN_OR_RETURN(Transaction txn,
-                           Transaction::Begin(db, Transaction::Kind::kRead, place));
-  MOCAPDB_ASSIGN_OR_RETURN(const std::vector<int64_t> ids, RunFilter(db, where_sql, place));
-  MOCAPDB_ASSIGN_OR_RETURN(InfoReader reader, InfoReader::Create(db, place));
-  std::vector<MotionInfo> infos;
-  infos.reserve(ids.size());
-  for (int64_t id : ids) {
-    MOCAPDB_ASSIGN_OR_RETURN(MotionInfo info, reader.Read(id));
-    infos.push_back(std::move(info));
-  }
-  return infos;
+  return backend_->List(where_sql);
 }
-
 Result<std::vector<int64_t>> Archive::ListIds(std::string_view where_sql) const {
-  MOCAPDB_ASSIGN_OR_RETURN(Transaction txn,
-                           Transaction::Begin(db_.get(), Transaction::Kind::kRead, Place()));
-  return RunFilter(db_.get(), where_sql, Place());
+  return backend_->ListIds(where_sql);
 }
-
 Result<std::map<std::string, std::vector<std::string>>> Archive::LabelValues() const {
-  const std::string place = Place();
-  MOCAPDB_ASSIGN_OR_RETURN(Transaction txn,
-                           Transaction::Begin(db_.get(), Transaction::Kind::kRead, place));
-  MOCAPDB_ASSIGN_OR_RETURN(
-      Statement stmt,
-      Statement::Prepare(db_.get(), "SELECT DISTINCT key, value FROM labels ORDER BY key, value",
-                         place));
-  std::map<std::string, std::vector<std::string>> out;
-  while (true) {
-    MOCAPDB_ASSIGN_OR_RETURN(bool row, stmt.Step());
-    if (!row) break;
-    out[stmt.ColumnText(0)].push_back(stmt.ColumnText(1));
-  }
-  return out;
+  return backend_->LabelValues();
 }
-
-Result<int64_t> Archive::MotionCount() const {
-  const std::string place = Place();
-  MOCAPDB_ASSIGN_OR_RETURN(Transaction txn,
-                           Transaction::Begin(db_.get(), Transaction::Kind::kRead, place));
-  MOCAPDB_ASSIGN_OR_RETURN(Statement stmt,
-                           Statement::Prepare(db_.get(), "SELECT count(*) FROM motions", place));
-  MOCAPDB_ASSIGN_OR_RETURN(bool row, stmt.Step());
-  return row ? stmt.ColumnInt64(0) : 0;
-}
-
-Result<MotionInfo> Archive::Info(int64_t id) const {
-  MOCAPDB_ASSIGN_OR_RETURN(Transaction txn,
-                           Transaction::Begin(db_.get(), Transaction::Kind::kRead, Place()));
-  MOCAPDB_ASSIGN_OR_RETURN(InfoReader reader, InfoReader::Create(db_.get(), Place()));
-  return reader.Read(id);
-}
-
+Result<int64_t> Archive::MotionCount() const { return backend_->MotionCount(); }
+Result<MotionInfo> Archive::Info(int64_t id) const { return backend_->Info(id); }
 Result<MotionInfo> Archive::Resolve(std::string_view id_or_name) const {
-  sqlite3* db = db_.get();
-  const std::string place = Place();
-  MOCAPDB_ASSIGN_OR_RETURN(Transaction txn,
-                           Transaction::Begin(db, Transaction::Kind::kRead, place));
-  MOCAPDB_ASSIGN_OR_RETURN(InfoReader reader, InfoReader::Create(db, place));
-  int64_t id = 0;
-  const char* end = id_or_name.data() + id_or_name.size();
-  const auto [ptr, ec] = std::from_chars(id_or_name.data(), end, id);
-  if (!id_or_name.empty() && ec == std::errc() && ptr == end) {
-    Result<MotionInfo> by_id = reader.Read(id);
-    if (by_id.ok() || !by_id.status().IsNotFound()) return by_id;
-  }
-  MOCAPDB_ASSIGN_OR_RETURN(
-      Statement by_name,
-      Statement::Prepare(db, "SELECT id FROM motions WHERE name = ?1 ORDER BY id", place));
-  MOCAPDB_RETURN_IF_ERROR(by_name.BindText(1, id_or_name));
-  std::vector<int64_t> ids;
-  while (true) {
-    MOCAPDB_ASSIGN_OR_RETURN(const bool row, by_name.Step());
-    if (!row) break;
-    ids.push_back(by_name.ColumnInt64(0));
-  }
-  const std::string quoted = "\"" + std::string(id_or_name) + "\"";
-  if (ids.empty()) return Status::NotFound(place, "no motion with id or name " + quoted);
-  if (ids.size() > 1) {
-    std::string list;
-    for (int64_t each : ids) list += (list.empty() ? "" : ", ") + std::to_string(each);
-    return Status::InvalidArgument(place, "name " + quoted + " is ambiguous: motions " + list);
-  }
-  return reader.Read(ids[0]);
+  return backend_->Resolve(id_or_name);
 }
-
-Result<Motion> Archive::Load(int64_t id) const {
-  sqlite3* db = db_.get();
-  const std::string place = Place();
-  MOCAPDB_ASSIGN_OR_RETURN(Transaction txn,
-                           Transaction::Begin(db, Transaction::Kind::kRead, place));
-  MOCAPDB_ASSIGN_OR_RETURN(
-      Statement stmt,
-      Statement::Prepare(db,
-                         "SELECT m.name, m.source, m.format, m.frame_rate_hz, m.frame_count, "
-                         "m.joint_count, m.channel_count, s.definition, f.positions, f.channels "
-                         "FROM motions AS m JOIN skeletons AS s ON s.id = m.skeleton_id "
-                         "LEFT JOIN frames AS f ON f.motion_id = m.id WHERE m.id = ?1",
-                         place));
-  MOCAPDB_RETURN_IF_ERROR(stmt.BindInt64(1, id));
-  MOCAPDB_ASSIGN_OR_RETURN(const bool found, stmt.Step());
-  if (!found) return MotionNotFound(place, id);
-  const std::string where = place + ": motion " + std::to_string(id);
-  Motion motion;
-  motion.name = stmt.ColumnText(0);
-  motion.source = stmt.ColumnText(1);
-  motion.format = stmt.ColumnText(2);
-  motion.frame_rate_hz = stmt.ColumnDouble(3);
-  const int64_t frames = stmt.ColumnInt64(4);
-  const int64_t joints = stmt.ColumnInt64(5);
-  const int64_t channel_count = stmt.ColumnInt64(6);
-  MOCAPDB_ASSIGN_OR_RETURN(motion.skeleton,
-                           storage::internal::DecodeSkeleton(stmt.ColumnText(7), where));
-  if (motion.skeleton.joint_count() != joints || motion.skeleton.channel_count() != channel_count) {
-    return Status::Corruption(where,
-                              "the skeleton has " + std::to_string(motion.skeleton.joint_count()) +
-                                  " joints and " + std::to_string(motion.skeleton.channel_count()) +
-                                  " channels, the row says " + std::to_string(joints) + " and " +
-                                  std::to_string(channel_count));
-  }
-  if (stmt.ColumnIsNull(8) || frames < 0) return Status::Corruption(where, "no frames row");
-  motion.frame_count = static_cast<int>(frames);
-  MOCAPDB_ASSIGN_OR_RETURN(
-      motion.positions, storage::internal::DecodePositions(stmt.ColumnBlob(8), motion.frame_count,
-                                                           static_cast<int>(3 * joints), where));
-  MOCAPDB_ASSIGN_OR_RETURN(
-      motion.channels, storage::internal::DecodeChannels(
-                           stmt.ColumnBlob(9), static_cast<size_t>(frames * channel_count), where));
-  MOCAPDB_ASSIGN_OR_RETURN(InfoReader reader, InfoReader::Create(db, place));
-  MOCAPDB_ASSIGN_OR_RETURN(MotionInfo info, reader.Read(id));
-  motion.labels = std::move(info.labels);
-  return motion;
-}
-
-Status Archive::Remove(const std::vector<int64_t>& ids) {
-  MOCAPDB_RETURN_IF_ERROR(CheckWritable());
-  if (ids.empty()) return Status::Ok();
-  std::vector<int64_t> unique = ids;
-  std::sort(unique.begin(), unique.end());
-  unique.erase(std::unique(unique.begin(), unique.end()), unique.end());
-  sqlite3* db = db_.get();
-  const std::string place = Place();
-  MOCAPDB_ASSIGN_OR_RETURN(Transaction txn,
-                           Transaction::Begin(db, Transaction::Kind::kWrite, place));
-  MOCAPDB_ASSIGN_OR_RETURN(
-      Statement remove,
-      Statement::Prepare(db, "DELETE FROM motions WHERE id = ?1 RETURNING id", place));
-  for (int64_t id : unique) {
-    remove.Reset();
-    MOCAPDB_RETURN_IF_ERROR(remove.BindInt64(1, id));
-    MOCAPDB_ASSIGN_OR_RETURN(const bool removed, remove.Step());
-    if (!removed) return MotionNotFound(place, id);  // rolls back the ones before
-    MOCAPDB_RETURN_IF_ERROR(remove.Run());
-  }
-  MOCAPDB_RETURN_IF_ERROR(DeleteOrphanSkeletons(db, place));
-  return txn.Commit();
-}
-
+Result<Motion> Archive::Load(int64_t id) const { return backend_->Load(id); }
+Status Archive::Remove(const std::vector<int64_t>& ids) { return backend_->Remove(ids); }
 Status Archive::SetLabel(int64_t id, std::string_view key, std::string_view value) {
-  MOCAPDB_RETURN_IF_ERROR(CheckWritable());
-  const std::string place = Place();
-  if (key.empty()) return Status::InvalidArgument(place, "empty label key");
-  sqlite3* db = db_.get();
-  MOCAPDB_ASSIGN_OR_RETURN(Transaction txn,
-                           Transaction::Begin(db, Transaction::Kind::kWrite, place));
-  MOCAPDB_ASSIGN_OR_RETURN(Statement exists,
-                           Statement::Prepare(db, "SELECT 1 FROM motions WHERE id = ?1", place));
-  MOCAPDB_RETURN_IF_ERROR(exists.BindInt64(1, id));
-  MOCAPDB_ASSIGN_OR_RETURN(const bool found, exists.Step());
-  if (!found) return MotionNotFound(place, id);
-  MOCAPDB_ASSIGN_OR_RETURN(
-      Statement upsert,
-      Statement::Prepare(db,
-                         "INSERT INTO labels (motion_id, key, value) VALUES (?1, ?2, ?3) "
-                         "ON CONFLICT (motion_id, key) DO UPDATE SET value = excluded.value",
-                         place));
-  MOCAPDB_RETURN_IF_ERROR(upsert.BindInt64(1, id));
-  MOCAPDB_RETURN_IF_ERROR(upsert.BindText(2, key));
-  MOCAPDB_RETURN_IF_ERROR(upsert.BindText(3, value));
-  MOCAPDB_RETURN_IF_ERROR(upsert.Run());
-  return txn.Commit();
+  return backend_->SetLabel(id, key, value);
 }
 
+int Archive::schema_version() const { return backend_->schema_version(); }
+ArchiveKind Archive::kind() const { return backend_->kind(); }
 int64_t Archive::motion_count() const {
-  Result<Statement> stmt = Statement::Prepare(db_.get(), "SELECT count(*) FROM motions", Place());
-  if (!stmt.ok()) return -1;
-  Result<bool> row = stmt->Step();
-  if (!row.ok() || !*row) return -1;
-  return stmt->ColumnInt64(0);
+  Result<int64_t> count = backend_->MotionCount();
+  return count.ok() ? *count : -1;
 }
+sqlite3* Archive::raw_handle() const { return backend_->sqlite_handle(); }
+void* Archive::postgres_handle() const { return backend_->postgres_handle(); }
 
 }  // namespace mocapdb

@@ -1,15 +1,21 @@
 // File: storage/archive.h
 //
-// The archive: one SQLite file holding motions (skeleton, raw channels, joint world positions),
-// their labels, their prepared sequences and summary vectors per search configuration, and the
-// persisted coarse index. Archive is the only way in: it owns
-// one connection, creates and migrates the schema (internal/schema.h), and makes every write one
-// transaction, so a failed or interrupted write leaves the archive as it was.
+// The archive: motions (skeleton, raw channels, joint world positions), their labels, their
+// prepared sequences and summary vectors per search configuration, and the persisted coarse and
+// window indexes. It lives in one SQLite file (the embedded default) or in a PostgreSQL database
+// (a location such as "postgresql://user@host:5432/dbname"; see IsPostgresLocation), behind this
+// one interface: callers never know which. Archive is the only way in: it owns one connection,
+// creates and migrates the schema, and makes every write one transaction, so a failed or
+// interrupted write leaves the archive as it was.
 //
 // Concurrency: an Archive is move-only and NOT thread-safe (one per thread). Many Archives, in
-// one process or many, may open the same file: the file is in WAL mode, readers never block and
-// see a consistent snapshot (a List or Load sees either none or all of a concurrent Put), and a
-// writer waits up to OpenOptions::busy_timeout_ms for another writer before failing with Busy.
+// one process or many (on PostgreSQL: on many machines), may open the same archive: readers never
+// block and see a consistent snapshot (a List or Load sees either none or all of a concurrent
+// Put), and a writer waits up to OpenOptions::busy_timeout_ms for another writer's lock before
+// failing with Busy. SQLite: the file is in WAL mode and one writer runs at a time. PostgreSQL:
+// writers run concurrently; content-hash deduplication is a UNIQUE constraint, so two machines
+// importing the same bytes at once store them once; index saves of one configuration serialise
+// on an advisory lock (postgres_backend.cc).
 //
 // Usage:
 //   OpenOptions options;
@@ -35,10 +41,24 @@ struct sqlite3;  // SQLite's connection type; sqlite3.h stays out of headers (ho
 
 namespace mocapdb {
 
+namespace storage::internal {
+class Backend;
+}
+
+// Which implementation holds an archive.
+enum class ArchiveKind { kSqlite, kPostgres };
+
+// True when `location` names a PostgreSQL database rather than a file: a URI beginning
+// "postgresql://" or "postgres://", or a libpq keyword/value string ("service=team",
+// "host=db dbname=mocap", as libpq parses it). Everything else is a path. Pure.
+bool IsPostgresLocation(std::string_view location);
+
 // How to open an archive. Behaviour first, then performance.
 struct OpenOptions {
   // Create the file (and an empty archive in it) when it does not exist, or initialise an empty
   // (zero-byte) file. Default false: a missing file is NotFound "<path>: no such archive".
+  // PostgreSQL: the database must exist (mocapdb never creates databases); this creates the
+  // archive's schema `mocapdb` in it. Without it a database lacking that schema is NotFound.
   bool create_if_missing = false;
   // Open with SQLITE_OPEN_READONLY: Put, Remove and SetLabel fail with NotSupported, and an
   // archive of an older schema is refused (it cannot be migrated). On a read-only file system
@@ -46,7 +66,8 @@ struct OpenOptions {
   // no PATH-wal with unfinished commits lies beside it. Default false.
   bool read_only = false;
   // How long a write waits for another connection's write lock, in milliseconds, before
-  // failing with Busy. Readers never wait (WAL). Default 5000; 0 fails at once.
+  // failing with Busy. Readers never wait (WAL; PostgreSQL's MVCC). Default 5000; 0 fails at
+  // once (PostgreSQL: lock_timeout; a server that does not answer fails after connect_timeout).
   int busy_timeout_ms = 5000;
 };
 
@@ -108,11 +129,15 @@ struct PutResult {
   std::string note;  // for kSkipped: "same content as motion 12 (name)"
 };
 
-// A handle on one archive file. Move-only RAII: the connection closes with the handle.
+// A handle on one archive. Move-only RAII: the connection closes with the handle.
 class Archive {
  public:
   // Opens (and with create_if_missing, creates) the archive at `path`, migrating an older
-  // schema to the current one (each step one transaction). Errors:
+  // schema to the current one (each step one transaction). A `path` for which
+  // IsPostgresLocation holds is a PostgreSQL connection (its password never appears in
+  // path() or messages); its errors: IOError "<host:port/db>: could not connect: ..." for a
+  // server that is down or refuses, NotFound "<db>: no such archive (no schema mocapdb)",
+  // NotSupported for a newer schema, as below. SQLite errors:
   //   NotFound "<path>: no such archive" when missing and !create_if_missing;
   //   Corruption "<path>: not a mocapdb archive: file is not a database" for a non-SQLite file;
   //   InvalidArgument "<path>: not a mocapdb archive (...)" for a SQLite file of another program
@@ -240,34 +265,25 @@ class Archive {
   // when key is empty; NotFound "<path>: motion 99"; NotSupported when read-only.
   Status SetLabel(int64_t id, std::string_view key, std::string_view value);
 
-  // PRAGMA user_version: after a successful Open always the current schema version.
-  int schema_version() const { return schema_version_; }
-  // The path given to Open.
+  // The schema version: after a successful Open always the current one.
+  int schema_version() const;
+  // The location given to Open (a PostgreSQL URI without its password).
   const std::filesystem::path& path() const { return path_; }
+  // Which backend holds the archive.
+  ArchiveKind kind() const;
   // Number of stored motions; -1 if the count query fails (only on I/O errors). O(motions).
   int64_t motion_count() const;
-  // The connection, for the sql/ layer (registering functions, running user SQL). Owned by the
-  // Archive: never close it. Same thread rules as the Archive.
-  struct sqlite3* raw_handle() const {
-    return db_.get();
-  }
+  // The SQLite connection, for the sql/ layer (registering functions, running user SQL), or
+  // null for a PostgreSQL archive. Owned by the Archive: never close it. Same thread rules.
+  struct sqlite3* raw_handle() const;
+  // The libpq connection (a PGconn*) of a PostgreSQL archive, or null. Owned by the Archive.
+  void* postgres_handle() const;
 
  private:
-  struct Closer {
-    void operator()(sqlite3* db) const;
-  };
-  Archive(std::filesystem::path path, std::unique_ptr<sqlite3, Closer> db, bool read_only,
-          int schema_version);
-
-  Status CheckWritable() const;
-  Result<PutResult> PutImpl(const Motion& motion, std::string_view content_hash,
-                            const StoredPreparation* preparation);
-  std::string Place() const;
+  Archive(std::filesystem::path path, std::unique_ptr<storage::internal::Backend> backend);
 
   std::filesystem::path path_;
-  std::unique_ptr<sqlite3, Closer> db_;
-  bool read_only_ = false;
-  int schema_version_ = 0;
+  std::unique_ptr<storage::internal::Backend> backend_;
 };
 
 }  // namespace mocapdb

@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "storage/content_hash.h"
+#include "storage/internal/pg_connection.h"
 #include "storage/internal/statement.h"
 
 namespace mocapdb {
@@ -106,6 +107,34 @@ struct MotionRow {
   int64_t positions_bytes = 0;
   int64_t channels_bytes = 0;
 };
+
+// The same rows from a PostgreSQL archive.
+Result<std::vector<MotionRow>> ReadPostgresMotionRows(void* conn, const std::string& place) {
+  MOCAPDB_ASSIGN_OR_RETURN(
+      const storage::internal::PgResult r,
+      storage::internal::PgExec(
+          static_cast<PGconn*>(conn),
+          "SELECT m.id, m.name, m.source, m.content_hash, m.frame_count, m.joint_count, "
+          "m.channel_count, f.motion_id IS NOT NULL, octet_length(f.positions), "
+          "octet_length(f.channels) FROM mocapdb.motions AS m LEFT JOIN mocapdb.frames AS f "
+          "ON f.motion_id = m.id ORDER BY m.id",
+          storage::internal::PgParams(), place));
+  std::vector<MotionRow> rows(r.rows());
+  for (int i = 0; i < r.rows(); ++i) {
+    MotionRow& row = rows[i];
+    row.id = r.Int64(i, 0);
+    row.name = r.Text(i, 1);
+    row.source = r.Text(i, 2);
+    row.content_hash = r.Text(i, 3);
+    row.frames = r.Int64(i, 4);
+    row.joints = r.Int64(i, 5);
+    row.channels = r.Int64(i, 6);
+    row.has_frames = r.Int64(i, 7) != 0;
+    row.positions_bytes = r.Int64(i, 8);
+    row.channels_bytes = r.Int64(i, 9);
+  }
+  return rows;
+}
 
 Result<std::vector<MotionRow>> ReadMotionRows(sqlite3* db, const std::string& place) {
   MOCAPDB_ASSIGN_OR_RETURN(
@@ -243,11 +272,17 @@ Result<CheckReport> CheckArchive(const Archive& archive, const ArchiveCheckOptio
   const std::string place = archive.path().string() + ": check";
 
   // 1. SQLite's structure. A database too damaged to read its tables ends the check here.
-  PragmaRows(db, place, "PRAGMA integrity_check", "integrity", &findings);
-  PragmaRows(db, place, "PRAGMA foreign_key_check", "foreign_key", &findings);
+  // PostgreSQL enforces its foreign keys itself, and its pages are checked by the server's own
+  // tools (pg_amcheck), which need more than an archive user's privileges.
+  if (db != nullptr) {
+    PragmaRows(db, place, "PRAGMA integrity_check", "integrity", &findings);
+    PragmaRows(db, place, "PRAGMA foreign_key_check", "foreign_key", &findings);
+  }
 
   // 2. Every motion's own data.
-  Result<std::vector<MotionRow>> rows = ReadMotionRows(db, place);
+  Result<std::vector<MotionRow>> rows = db != nullptr
+                                            ? ReadMotionRows(db, place)
+                                            : ReadPostgresMotionRows(archive.postgres_handle(), place);
   if (!rows.ok()) {
     if (rows.status().IsBusy() || rows.status().IsIOError()) return rows.status();
     findings.Error("motion", 0, "",

@@ -3,11 +3,29 @@ include(GoogleTest)
 
 add_library(mocapdb_testing INTERFACE)
 target_include_directories(mocapdb_testing INTERFACE ${MOCAPDB_ROOT_INCLUDE})
-target_link_libraries(mocapdb_testing INTERFACE GTest::gtest_main GTest::gmock)
+target_link_libraries(mocapdb_testing INTERFACE GTest::gtest_main GTest::gmock PkgConfig::LIBPQ)
 target_compile_definitions(mocapdb_testing INTERFACE
   MOCAPDB_SHARED_DATA="${MOCAPDB_SHARED_DATA}"
   MOCAPDB_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
   MOCAPDB_BINARY_DIR="${CMAKE_BINARY_DIR}")
+
+# The tests' own PostgreSQL cluster (tests/testing/test_archive.h): the CTest fixture "postgres"
+# starts it before the first test that needs it and stops it after the last, whatever happened
+# (scripts/test_postgres.sh). One folder per build tree, on a Unix socket only (no TCP port to
+# collide on).
+string(MD5 build_hash "${CMAKE_BINARY_DIR}")
+string(SUBSTRING "${build_hash}" 0 10 build_hash)
+set(MOCAPDB_TEST_PG_DIR "/tmp/mocapdb-pg-${build_hash}")
+set(MOCAPDB_TEST_POSTGRES
+    "postgresql:///postgres?host=${MOCAPDB_TEST_PG_DIR}/socket&port=5432&user=postgres")
+add_test(NAME postgres_start
+         COMMAND bash ${CMAKE_SOURCE_DIR}/scripts/test_postgres.sh start ${MOCAPDB_TEST_PG_DIR})
+add_test(NAME postgres_stop
+         COMMAND bash ${CMAKE_SOURCE_DIR}/scripts/test_postgres.sh stop ${MOCAPDB_TEST_PG_DIR})
+set_tests_properties(postgres_start PROPERTIES FIXTURES_SETUP postgres)
+set_tests_properties(postgres_stop PROPERTIES FIXTURES_CLEANUP postgres)
+# Test executables whose tests run against both backends.
+set(MOCAPDB_POSTGRES_TEST_PARTS storage cli)
 
 # folder -> the targets its tests link
 set(MOCAPDB_TEST_LINKS_model mocapdb_model)
@@ -50,6 +68,12 @@ foreach(part model importers engine storage search sql cli)
         MOCAPDB_EXTENSION_PATH="$<TARGET_FILE:mocapdb_sqlite>"
         MOCAPDB_SANITIZER_PRELOAD="${preload}")
     endif()
-    gtest_discover_tests(${part}_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+    if(part IN_LIST MOCAPDB_POSTGRES_TEST_PARTS)
+      gtest_discover_tests(${part}_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600
+                           FIXTURES_REQUIRED postgres
+                           ENVIRONMENT "MOCAPDB_TEST_POSTGRES=${MOCAPDB_TEST_POSTGRES}")
+    else()
+      gtest_discover_tests(${part}_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+    endif()
   endif()
 endforeach()

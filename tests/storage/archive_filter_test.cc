@@ -17,13 +17,12 @@ using ::testing::IsEmpty;
 using testing::IsOk;
 using testing::StatusIs;
 
-class ArchiveFilterTest : public ::testing::Test {
+class ArchiveFilterTest : public testing::BothBackendsTest {
  protected:
   void SetUp() override {
-    OpenOptions options;
-    options.create_if_missing = true;
-    MOCAPDB_ASSERT_OK_AND_ASSIGN(Archive archive, Archive::Open(dir_ / "a.mocapdb", options));
-    archive_ = std::make_unique<Archive>(std::move(archive));
+    BothBackendsTest::SetUp();
+    if (IsSkipped() || HasFatalFailure()) return;
+    archive_ = std::make_unique<Archive>(OpenNew());
     Motion walk = testing::MakeMotion("walk_normal", 10);
     walk.labels = {{"content", "walk"}, {"style", "normal"}, {"name", "Alice"}};
     Motion walk_happy = testing::MakeMotion("walk_happy", 120);
@@ -50,27 +49,31 @@ class ArchiveFilterTest : public ::testing::Test {
     return ids;
   }
 
-  testing::ScratchDir dir_;
+  bool sqlite() const { return GetParam() == ArchiveKind::kSqlite; }
+
   std::unique_ptr<Archive> archive_;
 };
+INSTANTIATE_TEST_SUITE_P(Backends, ArchiveFilterTest, testing::BothBackends(),
+                         testing::BackendName);
 
-TEST_F(ArchiveFilterTest, EmptyOrBlankMeansAll) {
+TEST_P(ArchiveFilterTest, EmptyOrBlankMeansAll) {
   EXPECT_THAT(Ids(""), ElementsAre(1, 2, 3));
   EXPECT_THAT(Ids("  \n\t"), ElementsAre(1, 2, 3));
-  EXPECT_THAT(Ids("1"), ElementsAre(1, 2, 3));
+  // SQLite takes any non-zero number as true; PostgreSQL wants a boolean.
+  EXPECT_THAT(Ids(sqlite() ? "1" : "true"), ElementsAre(1, 2, 3));
 }
 
-TEST_F(ArchiveFilterTest, LabelColumns) {
+TEST_P(ArchiveFilterTest, LabelColumns) {
   EXPECT_THAT(Ids("content = 'walk'"), ElementsAre(1, 2));
   EXPECT_THAT(Ids("content = 'run'"), ElementsAre(3));
   EXPECT_THAT(Ids("content = 'swim'"), IsEmpty());
   EXPECT_THAT(Ids("style IS NULL"), ElementsAre(3));
   EXPECT_THAT(Ids("style IN ('happy', 'normal') AND content <> 'run'"), ElementsAre(1, 2));
-  // Column names are case-insensitive, as always in SQLite.
+  // Column names are case-insensitive (PostgreSQL folds unquoted names to lower case).
   EXPECT_THAT(Ids("CONTENT = 'run'"), ElementsAre(3));
 }
 
-TEST_F(ArchiveFilterTest, FieldColumns) {
+TEST_P(ArchiveFilterTest, FieldColumns) {
   EXPECT_THAT(Ids("content = 'walk' AND frames > 100"), ElementsAre(2));
   EXPECT_THAT(Ids("fps = 60"), ElementsAre(3));
   EXPECT_THAT(Ids("duration > 3.9"), ElementsAre(2));  // 120 / 30 = 4 s; 200 / 60 = 3.33 s
@@ -82,12 +85,12 @@ TEST_F(ArchiveFilterTest, FieldColumns) {
   EXPECT_THAT(Ids("imported_at LIKE '20%Z'"), ElementsAre(1, 2, 3));
 }
 
-TEST_F(ArchiveFilterTest, LabelKeyCollidingWithAFieldIsPrefixed) {
+TEST_P(ArchiveFilterTest, LabelKeyCollidingWithAFieldIsPrefixed) {
   EXPECT_THAT(Ids("label_name = 'Alice'"), ElementsAre(1));
   EXPECT_THAT(Ids("name = 'Alice'"), IsEmpty());  // the field, not the label
 }
 
-TEST_F(ArchiveFilterTest, ReadOnlySubqueriesAndFunctionsAreAllowed) {
+TEST_P(ArchiveFilterTest, ReadOnlySubqueriesAndFunctionsAreAllowed) {
   EXPECT_THAT(Ids("id IN (SELECT motion_id FROM labels WHERE key = 'style')"), ElementsAre(1, 2));
   EXPECT_THAT(Ids("length(name) = 10"), ElementsAre(2, 3));
   EXPECT_THAT(Ids("frames = (SELECT max(frames) FROM motion_fields)"), ElementsAre(3));
@@ -97,16 +100,46 @@ TEST_F(ArchiveFilterTest, ReadOnlySubqueriesAndFunctionsAreAllowed) {
   EXPECT_THAT(Ids("content = 'walk' -- a trailing comment"), ElementsAre(1, 2));
 }
 
-TEST_F(ArchiveFilterTest, SqlErrorsComeBackWithSqliteText) {
+TEST_P(ArchiveFilterTest, SqlErrorsComeBackWithTheDatabasesText) {
   EXPECT_THAT(archive_->List("contnt = 'walk'"),
-              StatusIs(StatusCode::kInvalidArgument, "--where: no such column: contnt"));
+              StatusIs(StatusCode::kInvalidArgument,
+                       sqlite() ? "--where: no such column: contnt"
+                                : "--where: column \"contnt\" does not exist"));
   EXPECT_THAT(archive_->ListIds("content = "),
-              StatusIs(StatusCode::kInvalidArgument, "--where: near \")\": syntax error"));
+              StatusIs(StatusCode::kInvalidArgument,
+                       sqlite() ? "--where: near \")\": syntax error"
+                                : "--where: syntax error at or near \")\""));
   EXPECT_THAT(archive_->List("nosuchfunction(1)"),
-              StatusIs(StatusCode::kInvalidArgument, "--where: no such function: nosuchfunction"));
+              StatusIs(StatusCode::kInvalidArgument,
+                       sqlite() ? "--where: no such function: nosuchfunction"
+                                : "--where: function nosuchfunction(integer) does not exist"));
 }
 
-TEST_F(ArchiveFilterTest, WritesAndSecondStatementsAreRefused) {
+TEST_P(ArchiveFilterTest, PostgresRefusesWritesAndSecondStatements) {
+  if (sqlite()) GTEST_SKIP() << "SQLite: WritesAndSecondStatementsAreRefused";
+  const std::string before = Dump(*archive_);
+  EXPECT_THAT(archive_->List("1=1; DELETE FROM motions"),
+              StatusIs(StatusCode::kInvalidArgument, "--where: syntax error at or near \";\""));
+  EXPECT_THAT(archive_->List("1) ORDER BY id; DELETE FROM motions; SELECT (1"),
+              StatusIs(StatusCode::kInvalidArgument, "--where: only one statement is allowed"));
+  // A data-modifying WITH is refused by the parser inside an expression...
+  EXPECT_THAT(archive_->List("id IN (WITH d AS (DELETE FROM motions RETURNING id) SELECT id "
+                             "FROM d)"),
+              StatusIs(StatusCode::kInvalidArgument,
+                       "--where: WITH clause containing a data-modifying statement must be at "
+                       "the top level"));
+  // ... and whatever else writes, by the read-only transaction the filter runs in.
+  EXPECT_THAT(archive_->List("setval('motions_id_seq', 100) > 0"),
+              StatusIs(StatusCode::kInvalidArgument,
+                       "--where: cannot execute setval() in a read-only transaction"));
+  EXPECT_EQ(Dump(*archive_), before);
+  // The session is not left read-only or restricted: writes work afterwards.
+  ASSERT_THAT(archive_->SetLabel(3, "content", "jog"), IsOk());
+  EXPECT_THAT(Ids("content = 'jog'"), ElementsAre(3));
+}
+
+TEST_P(ArchiveFilterTest, WritesAndSecondStatementsAreRefused) {
+  if (!sqlite()) GTEST_SKIP() << "PostgreSQL: PostgresRefusesWritesAndSecondStatements";
   const std::string before = testing::DumpArchive(archive_->raw_handle());
   // Inside the parentheses the ';' is a syntax error.
   EXPECT_THAT(archive_->List("1=1; DELETE FROM motions"),
@@ -134,9 +167,11 @@ TEST_F(ArchiveFilterTest, WritesAndSecondStatementsAreRefused) {
   EXPECT_THAT(Ids("content = 'jog'"), ElementsAre(3));
 }
 
-TEST_F(ArchiveFilterTest, LabelsAddedLaterBecomeColumns) {
+TEST_P(ArchiveFilterTest, LabelsAddedLaterBecomeColumns) {
   EXPECT_THAT(archive_->List("take = '2'"),
-              StatusIs(StatusCode::kInvalidArgument, "--where: no such column: take"));
+              StatusIs(StatusCode::kInvalidArgument,
+                       sqlite() ? "--where: no such column: take"
+                                : "--where: column \"take\" does not exist"));
   ASSERT_THAT(archive_->SetLabel(2, "take", "2"), IsOk());
   EXPECT_THAT(Ids("take = '2'"), ElementsAre(2));
   EXPECT_THAT(Ids("take IS NULL"), ElementsAre(1, 3));
@@ -152,21 +187,18 @@ TEST(LabelColumnNamesTest, CollisionsGetPrefixAndSuffix) {
   EXPECT_THAT(LabelColumnNames({}), IsEmpty());
 }
 
-TEST(LabelColumnNamesTest, OddKeysAreQuotedNotInjected) {
-  testing::ScratchDir dir;
-  OpenOptions options;
-  options.create_if_missing = true;
-  MOCAPDB_ASSERT_OK_AND_ASSIGN(Archive archive, Archive::Open(dir / "a.mocapdb", options));
+TEST_P(ArchiveFilterTest, OddKeysAreQuotedNotInjected) {
+  Archive& archive = *archive_;
   Motion motion = testing::MakeMotion("a", 1);
   motion.labels = {{"it's \"odd\"", "yes"}, {"two words", "x'y"}};
   ASSERT_THAT(archive.Put(motion, "h"), IsOk());
   MOCAPDB_ASSERT_OK_AND_ASSIGN(std::vector<int64_t> ids,
                                archive.ListIds("\"it's \"\"odd\"\"\" = 'yes' AND "
                                                "\"two words\" = 'x''y'"));
-  EXPECT_THAT(ids, ElementsAre(1));
+  EXPECT_THAT(ids, ElementsAre(4));
 }
 
-TEST_F(ArchiveFilterTest, LabelValuesAndCount) {
+TEST_P(ArchiveFilterTest, LabelValuesAndCount) {
   MOCAPDB_ASSERT_OK_AND_ASSIGN(auto values, archive_->LabelValues());
   EXPECT_EQ(values.size(), 3u);
   EXPECT_THAT(values["content"], ElementsAre("run", "walk"));  // distinct, sorted
@@ -176,7 +208,8 @@ TEST_F(ArchiveFilterTest, LabelValuesAndCount) {
   EXPECT_EQ(count, 3);
   OpenOptions create;
   create.create_if_missing = true;
-  MOCAPDB_ASSERT_OK_AND_ASSIGN(Archive empty, Archive::Open(dir_ / "empty.mocapdb", create));
+  testing::TestArchive other(GetParam());
+  MOCAPDB_ASSERT_OK_AND_ASSIGN(Archive empty, Archive::Open(other.location(), create));
   MOCAPDB_ASSERT_OK_AND_ASSIGN(auto none, empty.LabelValues());
   EXPECT_TRUE(none.empty());
   EXPECT_THAT(empty.MotionCount(), IsOk());

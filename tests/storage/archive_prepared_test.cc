@@ -4,7 +4,6 @@
 // writes, missing rows, loading by ids, cascades on removal, and the persisted index blob.
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
-#include <sqlite3.h>
 
 #include "storage/archive.h"
 #include "tests/storage/archive_test_util.h"
@@ -23,6 +22,10 @@ OpenOptions Create() {
   return options;
 }
 
+class ArchivePreparedTest : public testing::BothBackendsTest {};
+INSTANTIATE_TEST_SUITE_P(Backends, ArchivePreparedTest, testing::BothBackends(),
+                         testing::BackendName);
+
 StoredPreparation Row(int64_t config, std::string bytes, std::vector<float> summary,
                       int64_t motion = 0) {
   StoredPreparation row;
@@ -33,9 +36,8 @@ StoredPreparation Row(int64_t config, std::string bytes, std::vector<float> summ
   return row;
 }
 
-TEST(ArchivePreparedTest, ConfigurationsAreReusedByKeyAndOneIsCurrent) {
-  testing::ScratchDir dir;
-  MOCAPDB_ASSERT_OK_AND_ASSIGN(Archive archive, Archive::Open(dir / "a.mocapdb", Create()));
+TEST_P(ArchivePreparedTest, ConfigurationsAreReusedByKeyAndOneIsCurrent) {
+  Archive archive = OpenNew();
   EXPECT_THAT(archive.CurrentConfiguration().status(),
               StatusIs(StatusCode::kNotFound, "no current configuration"));
   MOCAPDB_ASSERT_OK_AND_ASSIGN(Configuration a, archive.SetCurrentConfiguration("key-a"));
@@ -56,9 +58,8 @@ TEST(ArchivePreparedTest, ConfigurationsAreReusedByKeyAndOneIsCurrent) {
               StatusIs(StatusCode::kInvalidArgument, "empty configuration key"));
 }
 
-TEST(ArchivePreparedTest, PutStoresThePreparationInTheSameTransaction) {
-  testing::ScratchDir dir;
-  MOCAPDB_ASSERT_OK_AND_ASSIGN(Archive archive, Archive::Open(dir / "a.mocapdb", Create()));
+TEST_P(ArchivePreparedTest, PutStoresThePreparationInTheSameTransaction) {
+  Archive archive = OpenNew();
   MOCAPDB_ASSERT_OK_AND_ASSIGN(Configuration config, archive.SetCurrentConfiguration("k"));
   MOCAPDB_ASSERT_OK_AND_ASSIGN(PutResult put, archive.Put(testing::MakeMotion("m", 4), "h1",
                                                           Row(config.id, "SEQ", {1.5f, -2.0f})));
@@ -73,22 +74,20 @@ TEST(ArchivePreparedTest, PutStoresThePreparationInTheSameTransaction) {
   EXPECT_EQ(current.prepared, 1);
 }
 
-TEST(ArchivePreparedTest, FailingPreparationLeavesNoMotionAndNoRow) {
-  testing::ScratchDir dir;
-  MOCAPDB_ASSERT_OK_AND_ASSIGN(Archive archive, Archive::Open(dir / "a.mocapdb", Create()));
+TEST_P(ArchivePreparedTest, FailingPreparationLeavesNoMotionAndNoRow) {
+  Archive archive = OpenNew();
   MOCAPDB_ASSERT_OK_AND_ASSIGN(Configuration config, archive.SetCurrentConfiguration("k"));
-  const std::string before = testing::DumpArchive(archive.raw_handle());
+  const std::string before = Dump(archive);
   EXPECT_THAT(archive.Put(testing::MakeMotion("m", 4), "h1", Row(config.id + 5, "S", {1})),
               StatusIs(StatusCode::kInvalidArgument, "preparation: no configuration 6"));
   EXPECT_THAT(archive.Put(testing::MakeMotion("m", 4), "h1", Row(config.id, "S", {})),
               StatusIs(StatusCode::kInvalidArgument, "preparation: empty summary"));
-  EXPECT_EQ(testing::DumpArchive(archive.raw_handle()), before);
+  EXPECT_EQ(Dump(archive), before);
   EXPECT_EQ(archive.motion_count(), 0);
 }
 
-TEST(ArchivePreparedTest, UpdateInPlaceReplacesRowsOfEveryConfiguration) {
-  testing::ScratchDir dir;
-  MOCAPDB_ASSERT_OK_AND_ASSIGN(Archive archive, Archive::Open(dir / "a.mocapdb", Create()));
+TEST_P(ArchivePreparedTest, UpdateInPlaceReplacesRowsOfEveryConfiguration) {
+  Archive archive = OpenNew();
   MOCAPDB_ASSERT_OK_AND_ASSIGN(Configuration old_config, archive.SetCurrentConfiguration("old"));
   MOCAPDB_ASSERT_OK_AND_ASSIGN(PutResult first, archive.Put(testing::MakeMotion("m", 4), "h1",
                                                             Row(old_config.id, "A", {1})));
@@ -110,9 +109,8 @@ TEST(ArchivePreparedTest, UpdateInPlaceReplacesRowsOfEveryConfiguration) {
   EXPECT_EQ(rows[0].sequences, "B");
 }
 
-TEST(ArchivePreparedTest, BatchWritesMissingRowsAndLoadingByIds) {
-  testing::ScratchDir dir;
-  MOCAPDB_ASSERT_OK_AND_ASSIGN(Archive archive, Archive::Open(dir / "a.mocapdb", Create()));
+TEST_P(ArchivePreparedTest, BatchWritesMissingRowsAndLoadingByIds) {
+  Archive archive = OpenNew();
   std::vector<int64_t> ids;
   for (int i = 0; i < 3; ++i) {
     Motion m = testing::MakeMotion("m" + std::to_string(i), 3 + i, static_cast<float>(i));
@@ -147,9 +145,8 @@ TEST(ArchivePreparedTest, BatchWritesMissingRowsAndLoadingByIds) {
   EXPECT_EQ(rows[0].motion_id, ids[2]);
 }
 
-TEST(ArchivePreparedTest, IndexBlobRoundTripsPerConfiguration) {
-  testing::ScratchDir dir;
-  const auto path = dir / "a.mocapdb";
+TEST_P(ArchivePreparedTest, IndexBlobRoundTripsPerConfiguration) {
+  const std::string path = store_.location();
   {
     MOCAPDB_ASSERT_OK_AND_ASSIGN(Archive archive, Archive::Open(path, Create()));
     MOCAPDB_ASSERT_OK_AND_ASSIGN(Configuration config, archive.SetCurrentConfiguration("k"));

@@ -17,6 +17,9 @@ using testing::IsOk;
 using ::testing::MatchesRegex;
 using testing::StatusIs;
 
+class ArchiveTest : public testing::BothBackendsTest {};
+INSTANTIATE_TEST_SUITE_P(Backends, ArchiveTest, testing::BothBackends(), testing::BackendName);
+
 Archive OpenNew(const std::filesystem::path& path) {
   OpenOptions options;
   options.create_if_missing = true;
@@ -44,9 +47,8 @@ void ExpectSameSkeleton(const Skeleton& actual, const Skeleton& expected) {
   }
 }
 
-TEST(ArchiveTest, PutThenLoadRoundTripsEverything) {
-  testing::ScratchDir dir;
-  Archive archive = OpenNew(dir / "a.mocapdb");
+TEST_P(ArchiveTest, PutThenLoadRoundTripsEverything) {
+  Archive archive = OpenNew();
   Motion motion = testing::MakeMotion("walk_01", 5, 2.5f);
   motion.labels = {{"content", "walk"}, {"style", "happy"}, {"note", "it's \"quoted\""}};
   MOCAPDB_ASSERT_OK_AND_ASSIGN(PutResult put, archive.Put(motion, "hash-1"));
@@ -84,9 +86,8 @@ TEST(ArchiveTest, PutThenLoadRoundTripsEverything) {
   EXPECT_EQ(archive.motion_count(), 1);
 }
 
-TEST(ArchiveTest, ZeroFramesAndNoChannelsAreValid) {
-  testing::ScratchDir dir;
-  Archive archive = OpenNew(dir / "a.mocapdb");
+TEST_P(ArchiveTest, ZeroFramesAndNoChannelsAreValid) {
+  Archive archive = OpenNew();
   Motion motion = testing::MakeMotion("empty", 0);
   for (Joint& joint : motion.skeleton.joints) joint.channels.clear();
   motion.channels.clear();
@@ -98,13 +99,12 @@ TEST(ArchiveTest, ZeroFramesAndNoChannelsAreValid) {
   EXPECT_TRUE(loaded.channels.empty());
 }
 
-TEST(ArchiveTest, SameHashIsSkippedAndChangesNothing) {
-  testing::ScratchDir dir;
-  Archive archive = OpenNew(dir / "a.mocapdb");
+TEST_P(ArchiveTest, SameHashIsSkippedAndChangesNothing) {
+  Archive archive = OpenNew();
   Motion first = testing::MakeMotion("walk_01", 4);
   first.labels = {{"content", "walk"}};
   MOCAPDB_ASSERT_OK_AND_ASSIGN(PutResult put, archive.Put(first, "same"));
-  const std::string before = testing::DumpArchive(archive.raw_handle());
+  const std::string before = Dump(archive);
 
   // Different name, source, frames and labels: only the hash counts.
   Motion second = testing::MakeMotion("copy_of_walk", 7, 9.0f);
@@ -113,12 +113,11 @@ TEST(ArchiveTest, SameHashIsSkippedAndChangesNothing) {
   EXPECT_EQ(again.kind, PutKind::kSkipped);
   EXPECT_EQ(again.id, put.id);
   EXPECT_EQ(again.note, "same content as motion 1 (walk_01)");
-  EXPECT_EQ(testing::DumpArchive(archive.raw_handle()), before);
+  EXPECT_EQ(Dump(archive), before);
 }
 
-TEST(ArchiveTest, SameSourceNewHashUpdatesInPlace) {
-  testing::ScratchDir dir;
-  Archive archive = OpenNew(dir / "a.mocapdb");
+TEST_P(ArchiveTest, SameSourceNewHashUpdatesInPlace) {
+  Archive archive = OpenNew();
   Motion old_version = testing::MakeMotion("walk_01", 6, 1.0f);
   old_version.labels = {{"content", "walk"}, {"style", "normal"}};
   MOCAPDB_ASSERT_OK_AND_ASSIGN(PutResult other, archive.Put(testing::MakeMotion("run", 2), "r"));
@@ -147,7 +146,7 @@ TEST(ArchiveTest, SameSourceNewHashUpdatesInPlace) {
   EXPECT_EQ(info.content_hash, "v2");
   EXPECT_DOUBLE_EQ(info.duration_s, 3.0 / 60.0);
   // The old skeleton was used by both motions before, so it stays; the new one is added.
-  EXPECT_EQ(testing::CountRows(archive.raw_handle(), "skeletons"), 2);
+  EXPECT_EQ(Count(archive, "skeletons"), 2);
   // The untouched motion is untouched.
   MOCAPDB_ASSERT_OK_AND_ASSIGN(MotionInfo run, archive.Info(other.id));
   EXPECT_EQ(run.content_hash, "r");
@@ -156,7 +155,7 @@ TEST(ArchiveTest, SameSourceNewHashUpdatesInPlace) {
   third.source = old_version.source;
   MOCAPDB_ASSERT_OK_AND_ASSIGN(PutResult back, archive.Put(third, "v3"));
   EXPECT_EQ(back.kind, PutKind::kUpdated);
-  EXPECT_EQ(testing::CountRows(archive.raw_handle(), "skeletons"), 1);
+  EXPECT_EQ(Count(archive, "skeletons"), 1);
   // The old hash is free again: the v1 content can be stored anew, and is a new motion.
   Motion v1_again = old_version;
   v1_again.source = "/elsewhere/walk_01.bvh";
@@ -165,9 +164,8 @@ TEST(ArchiveTest, SameSourceNewHashUpdatesInPlace) {
   EXPECT_EQ(reinserted.id, 3);
 }
 
-TEST(ArchiveTest, EmptySourceNeverUpdates) {
-  testing::ScratchDir dir;
-  Archive archive = OpenNew(dir / "a.mocapdb");
+TEST_P(ArchiveTest, EmptySourceNeverUpdates) {
+  Archive archive = OpenNew();
   Motion a = testing::MakeMotion("a", 1);
   a.source.clear();
   Motion b = testing::MakeMotion("b", 1);
@@ -178,15 +176,13 @@ TEST(ArchiveTest, EmptySourceNeverUpdates) {
   EXPECT_NE(put_a.id, put_b.id);
 }
 
-TEST(ArchiveTest, EqualSkeletonsShareOneRowUntilTheLastUserIsRemoved) {
-  testing::ScratchDir dir;
-  Archive archive = OpenNew(dir / "a.mocapdb");
-  sqlite3* db = archive.raw_handle();
+TEST_P(ArchiveTest, EqualSkeletonsShareOneRowUntilTheLastUserIsRemoved) {
+  Archive archive = OpenNew();
   MOCAPDB_ASSERT_OK_AND_ASSIGN(PutResult a, archive.Put(testing::MakeMotion("a", 3), "ha"));
   MOCAPDB_ASSERT_OK_AND_ASSIGN(PutResult b, archive.Put(testing::MakeMotion("b", 8, 4), "hb"));
   MOCAPDB_ASSERT_OK_AND_ASSIGN(PutResult c,
                                archive.Put(testing::MakeMotion("c", 2, 1, 11.0), "hc"));
-  EXPECT_EQ(testing::CountRows(db, "skeletons"), 2);
+  EXPECT_EQ(Count(archive, "skeletons"), 2);
   MOCAPDB_ASSERT_OK_AND_ASSIGN(MotionInfo info_a, archive.Info(a.id));
   MOCAPDB_ASSERT_OK_AND_ASSIGN(MotionInfo info_b, archive.Info(b.id));
   MOCAPDB_ASSERT_OK_AND_ASSIGN(MotionInfo info_c, archive.Info(c.id));
@@ -194,30 +190,29 @@ TEST(ArchiveTest, EqualSkeletonsShareOneRowUntilTheLastUserIsRemoved) {
   EXPECT_NE(info_a.skeleton_id, info_c.skeleton_id);
 
   ASSERT_THAT(archive.Remove({a.id}), IsOk());
-  EXPECT_EQ(testing::CountRows(db, "skeletons"), 2);
+  EXPECT_EQ(Count(archive, "skeletons"), 2);
   MOCAPDB_ASSERT_OK_AND_ASSIGN(Motion loaded_b, archive.Load(b.id));
   EXPECT_EQ(loaded_b.skeleton.joints[1].offset[1], 10.25);
   ASSERT_THAT(archive.Remove({b.id}), IsOk());
-  EXPECT_EQ(testing::CountRows(db, "skeletons"), 1);
+  EXPECT_EQ(Count(archive, "skeletons"), 1);
   ASSERT_THAT(archive.Remove({c.id}), IsOk());
-  EXPECT_EQ(testing::CountRows(db, "skeletons"), 0);
+  EXPECT_EQ(Count(archive, "skeletons"), 0);
   // Frames and labels went with their motions (ON DELETE CASCADE).
-  EXPECT_EQ(testing::CountRows(db, "frames"), 0);
-  EXPECT_EQ(testing::CountRows(db, "labels"), 0);
+  EXPECT_EQ(Count(archive, "frames"), 0);
+  EXPECT_EQ(Count(archive, "labels"), 0);
 }
 
-TEST(ArchiveTest, RemoveIsAllOrNothing) {
-  testing::ScratchDir dir;
-  Archive archive = OpenNew(dir / "a.mocapdb");
+TEST_P(ArchiveTest, RemoveIsAllOrNothing) {
+  Archive archive = OpenNew();
   Motion a = testing::MakeMotion("a", 2);
   a.labels = {{"content", "walk"}};
   ASSERT_THAT(archive.Put(a, "ha"), IsOk());
   ASSERT_THAT(archive.Put(testing::MakeMotion("b", 2), "hb"), IsOk());
-  const std::string before = testing::DumpArchive(archive.raw_handle());
+  const std::string before = Dump(archive);
   EXPECT_THAT(archive.Remove({1, 99, 2}), StatusIs(StatusCode::kNotFound, "no motion 99"));
-  EXPECT_EQ(testing::DumpArchive(archive.raw_handle()), before);
+  EXPECT_EQ(Dump(archive), before);
   EXPECT_THAT(archive.Remove({}), IsOk());
-  EXPECT_EQ(testing::DumpArchive(archive.raw_handle()), before);
+  EXPECT_EQ(Dump(archive), before);
   // Duplicates count once.
   EXPECT_THAT(archive.Remove({2, 2, 1}), IsOk());
   EXPECT_EQ(archive.motion_count(), 0);
@@ -226,17 +221,15 @@ TEST(ArchiveTest, RemoveIsAllOrNothing) {
   EXPECT_EQ(c.id, 3);
 }
 
-TEST(ArchiveTest, InfoAndLoadOfUnknownIdAreNotFound) {
-  testing::ScratchDir dir;
-  Archive archive = OpenNew(dir / "a.mocapdb");
-  const std::string path = (dir / "a.mocapdb").string();
+TEST_P(ArchiveTest, InfoAndLoadOfUnknownIdAreNotFound) {
+  Archive archive = OpenNew();
+  const std::string path = archive.path().string();
   EXPECT_THAT(archive.Info(99), StatusIs(StatusCode::kNotFound, path + ": no motion 99"));
   EXPECT_THAT(archive.Load(99), StatusIs(StatusCode::kNotFound, path + ": no motion 99"));
 }
 
-TEST(ArchiveTest, SetLabelUpserts) {
-  testing::ScratchDir dir;
-  Archive archive = OpenNew(dir / "a.mocapdb");
+TEST_P(ArchiveTest, SetLabelUpserts) {
+  Archive archive = OpenNew();
   Motion motion = testing::MakeMotion("a", 2);
   motion.labels = {{"content", "walk"}};
   ASSERT_THAT(archive.Put(motion, "ha"), IsOk());
@@ -249,9 +242,8 @@ TEST(ArchiveTest, SetLabelUpserts) {
               StatusIs(StatusCode::kInvalidArgument, "empty label key"));
 }
 
-TEST(ArchiveTest, ResolveTakesAnIdOrAnExactName) {
-  testing::ScratchDir dir;
-  Archive archive = OpenNew(dir / "a.mocapdb");
+TEST_P(ArchiveTest, ResolveTakesAnIdOrAnExactName) {
+  Archive archive = OpenNew();
   ASSERT_THAT(archive.Put(testing::MakeMotion("walk", 2), "h1"), IsOk());  // id 1
   ASSERT_THAT(archive.Put(testing::MakeMotion("run", 2), "h2"), IsOk());   // id 2
   Motion twin = testing::MakeMotion("walk", 2);
@@ -275,9 +267,8 @@ TEST(ArchiveTest, ResolveTakesAnIdOrAnExactName) {
   EXPECT_THAT(archive.Resolve(""), StatusIs(StatusCode::kNotFound, "no motion with id or name"));
 }
 
-TEST(ArchiveTest, ListOrdersByIdWithLabels) {
-  testing::ScratchDir dir;
-  Archive archive = OpenNew(dir / "a.mocapdb");
+TEST_P(ArchiveTest, ListOrdersByIdWithLabels) {
+  Archive archive = OpenNew();
   Motion a = testing::MakeMotion("a", 2);
   a.labels = {{"content", "walk"}};
   ASSERT_THAT(archive.Put(a, "ha"), IsOk());
@@ -291,11 +282,10 @@ TEST(ArchiveTest, ListOrdersByIdWithLabels) {
   EXPECT_THAT(ids, ElementsAre(1, 2));
 }
 
-TEST(ArchiveTest, InvalidMotionsAreRejectedBeforeWriting) {
-  testing::ScratchDir dir;
-  Archive archive = OpenNew(dir / "a.mocapdb");
+TEST_P(ArchiveTest, InvalidMotionsAreRejectedBeforeWriting) {
+  Archive archive = OpenNew();
   ASSERT_THAT(archive.Put(testing::MakeMotion("kept", 2), "h0"), IsOk());
-  const std::string before = testing::DumpArchive(archive.raw_handle());
+  const std::string before = Dump(archive);
 
   Motion short_positions = testing::MakeMotion("bad", 5);
   short_positions.positions.conservativeResize(4, 9);
@@ -326,10 +316,10 @@ TEST(ArchiveTest, InvalidMotionsAreRejectedBeforeWriting) {
   empty_key.labels = {{"", "x"}};
   EXPECT_THAT(archive.Put(empty_key, "h1"),
               StatusIs(StatusCode::kInvalidArgument, "bad: a label has an empty key"));
-  EXPECT_EQ(testing::DumpArchive(archive.raw_handle()), before);
+  EXPECT_EQ(Dump(archive), before);
 }
 
-TEST(ArchiveTest, CorruptBlobsAreReportedWithSizes) {
+TEST(ArchiveSqliteTest, CorruptBlobsAreReportedWithSizes) {
   testing::ScratchDir dir;
   Archive archive = OpenNew(dir / "a.mocapdb");
   ASSERT_THAT(archive.Put(testing::MakeMotion("a", 4), "ha"), IsOk());
@@ -345,7 +335,7 @@ TEST(ArchiveTest, CorruptBlobsAreReportedWithSizes) {
   EXPECT_THAT(archive.Load(1), StatusIs(StatusCode::kCorruption, "motion 1: skeleton: "));
 }
 
-TEST(ArchiveTest, ReadOnlyHandleRefusesWrites) {
+TEST(ArchiveSqliteTest, ReadOnlyHandleRefusesWrites) {
   testing::ScratchDir dir;
   {
     Archive writer = OpenNew(dir / "a.mocapdb");
@@ -369,7 +359,7 @@ TEST(ArchiveTest, ReadOnlyHandleRefusesWrites) {
   EXPECT_EQ(archive.motion_count(), 1);
 }
 
-TEST(ArchiveTest, MovedArchiveKeepsWorking) {
+TEST(ArchiveSqliteTest, MovedArchiveKeepsWorking) {
   testing::ScratchDir dir;
   Archive first = OpenNew(dir / "a.mocapdb");
   ASSERT_THAT(first.Put(testing::MakeMotion("a", 2), "ha"), IsOk());

@@ -18,6 +18,8 @@
 #include <vector>
 
 #include "model/motion.h"
+#include "storage/archive.h"
+#include "tests/testing/test_archive.h"
 
 namespace mocapdb::testing {
 
@@ -156,6 +158,52 @@ inline void ExecOrFail(sqlite3* db, const std::string& sql) {
   }
   sqlite3_free(error);
 }
+
+// DumpArchive for either backend: on PostgreSQL every row of every table of schema mocapdb
+// (sorted, as text) and the schema's columns.
+inline std::string DumpAny(const TestArchive& where, const Archive& archive) {
+  if (archive.kind() == ArchiveKind::kSqlite) return DumpArchive(archive.raw_handle());
+  std::string out;
+  for (const std::string& column : where.Sql(
+           "SELECT table_name || '.' || column_name || ' ' || data_type FROM "
+           "information_schema.columns WHERE table_schema = 'mocapdb' ORDER BY 1")) {
+    out += "column " + column + "\n";
+  }
+  for (const std::string& table : where.Sql("SELECT tablename FROM pg_tables WHERE schemaname = "
+                                            "'mocapdb' ORDER BY 1")) {
+    for (const std::string& row :
+         where.Sql("SELECT t::text FROM mocapdb." + table + " AS t ORDER BY 1")) {
+      out += table + ": " + row + "\n";
+    }
+  }
+  return out;
+}
+
+// CountRows for either backend.
+inline int64_t CountAny(const TestArchive& where, const Archive& archive, const std::string& table) {
+  if (archive.kind() == ArchiveKind::kSqlite) return CountRows(archive.raw_handle(), table);
+  const std::vector<std::string> rows = where.Sql("SELECT count(*) FROM mocapdb." + table);
+  return rows.size() == 1 ? std::stoll(rows[0]) : -1;
+}
+
+// A fixture for suites parametrised over both backends: store_ is the test's archive location
+// (a PostgreSQL case is skipped, or under CI failed, without a cluster).
+class BothBackendsTest : public ::testing::TestWithParam<ArchiveKind> {
+ protected:
+  void SetUp() override { MOCAPDB_REQUIRE_TEST_ARCHIVE(store_); }
+  Archive OpenNew() {
+    OpenOptions options;
+    options.create_if_missing = true;
+    Result<Archive> archive = Archive::Open(store_.location(), options);
+    EXPECT_TRUE(archive.ok()) << archive.status().ToString();
+    return std::move(archive).value();
+  }
+  std::string Dump(const Archive& archive) const { return DumpAny(store_, archive); }
+  int64_t Count(const Archive& archive, const std::string& table) const {
+    return CountAny(store_, archive, table);
+  }
+  TestArchive store_{GetParam()};
+};
 
 inline std::string ReadBytes(const std::filesystem::path& path) {
   std::ifstream in(path, std::ios::binary);

@@ -9,12 +9,11 @@
 #include <cstdlib>
 #include <cstring>
 
-#include "storage/archive.h"
+#include "storage/internal/sqlite_backend.h"
 #include "storage/internal/prepared_rows.h"
 #include "storage/internal/statement.h"
 
-namespace mocapdb {
-namespace storage::internal {
+namespace mocapdb::storage::internal {
 
 std::string EncodeFloats(const std::vector<float>& values) {
   static_assert(std::endian::native == std::endian::little, "float32 blobs are little-endian");
@@ -71,12 +70,7 @@ Status WritePreparation(sqlite3* db, const StoredPreparation& row, std::string_v
   return insert.Run();
 }
 
-}  // namespace storage::internal
-
 namespace {
-
-using storage::internal::Statement;
-using storage::internal::Transaction;
 
 constexpr std::string_view kCurrentKey = "current_configuration";
 
@@ -124,7 +118,7 @@ std::string HexFingerprint(uint64_t value) {
 
 }  // namespace
 
-Result<Configuration> Archive::SetCurrentConfiguration(std::string_view key) {
+Result<Configuration> SqliteBackend::SetCurrentConfiguration(std::string_view key) {
   MOCAPDB_RETURN_IF_ERROR(CheckWritable());
   const std::string place = Place() + ": configuration";
   if (key.empty()) return Status::InvalidArgument(place, "empty configuration key");
@@ -170,7 +164,7 @@ Result<Configuration> Archive::SetCurrentConfiguration(std::string_view key) {
   return rows[0];
 }
 
-Result<Configuration> Archive::CurrentConfiguration() const {
+Result<Configuration> SqliteBackend::CurrentConfiguration() const {
   sqlite3* db = db_.get();
   const std::string place = Place();
   MOCAPDB_ASSIGN_OR_RETURN(Transaction txn,
@@ -187,7 +181,7 @@ Result<Configuration> Archive::CurrentConfiguration() const {
   return rows[0];
 }
 
-Result<std::vector<Configuration>> Archive::Configurations() const {
+Result<std::vector<Configuration>> SqliteBackend::Configurations() const {
   sqlite3* db = db_.get();
   const std::string place = Place();
   MOCAPDB_ASSIGN_OR_RETURN(Transaction txn,
@@ -196,7 +190,7 @@ Result<std::vector<Configuration>> Archive::Configurations() const {
   return ReadConfigurations(db, std::string(kConfigColumns) + "ORDER BY c.id", 0, current, place);
 }
 
-Status Archive::PutPreparations(const std::vector<StoredPreparation>& rows) {
+Status SqliteBackend::PutPreparations(const std::vector<StoredPreparation>& rows) {
   MOCAPDB_RETURN_IF_ERROR(CheckWritable());
   if (rows.empty()) return Status::Ok();
   sqlite3* db = db_.get();
@@ -204,13 +198,13 @@ Status Archive::PutPreparations(const std::vector<StoredPreparation>& rows) {
   MOCAPDB_ASSIGN_OR_RETURN(Transaction txn,
                            Transaction::Begin(db, Transaction::Kind::kWrite, place));
   for (const StoredPreparation& row : rows) {
-    MOCAPDB_RETURN_IF_ERROR(storage::internal::WritePreparation(
+    MOCAPDB_RETURN_IF_ERROR(WritePreparation(
         db, row, place + ": motion " + std::to_string(row.motion_id)));
   }
   return txn.Commit();
 }
 
-Result<std::vector<int64_t>> Archive::MissingPreparations(int64_t configuration_id) const {
+Result<std::vector<int64_t>> SqliteBackend::MissingPreparations(int64_t configuration_id) const {
   sqlite3* db = db_.get();
   const std::string place = Place();
   MOCAPDB_ASSIGN_OR_RETURN(
@@ -229,7 +223,7 @@ Result<std::vector<int64_t>> Archive::MissingPreparations(int64_t configuration_
   return ids;
 }
 
-Result<std::vector<StoredPreparation>> Archive::LoadPreparations(int64_t configuration_id,
+Result<std::vector<StoredPreparation>> SqliteBackend::LoadPreparations(int64_t configuration_id,
                                                                  const std::vector<int64_t>* ids,
                                                                  bool with_sequences) const {
   sqlite3* db = db_.get();
@@ -244,7 +238,7 @@ Result<std::vector<StoredPreparation>> Archive::LoadPreparations(int64_t configu
     row.motion_id = stmt.ColumnInt64(0);
     row.configuration_id = configuration_id;
     MOCAPDB_ASSIGN_OR_RETURN(
-        row.summary, storage::internal::DecodeFloats(
+        row.summary, DecodeFloats(
                          stmt.ColumnBlob(1), place + ": motion " + std::to_string(row.motion_id)));
     if (with_sequences) row.sequences = std::string(stmt.ColumnBlob(2));
     out.push_back(std::move(row));
@@ -285,7 +279,7 @@ namespace {
 
 Status SaveIndexRow(sqlite3* db, const std::string& place, std::string_view table,
                     const StoredIndex& index, int part) {
-  MOCAPDB_ASSIGN_OR_RETURN(const bool config, storage::internal::RowExists(
+  MOCAPDB_ASSIGN_OR_RETURN(const bool config, RowExists(
                                                   db, "SELECT 1 FROM configurations WHERE id = ?1",
                                                   index.configuration_id, place));
   if (!config) {
@@ -349,7 +343,7 @@ Result<StoredIndex> LoadIndexRow(sqlite3* db, const std::string& place, std::str
 
 }  // namespace
 
-Status Archive::SaveIndex(const StoredIndex& index) {
+Status SqliteBackend::SaveIndex(const StoredIndex& index) {
   MOCAPDB_RETURN_IF_ERROR(CheckWritable());
   sqlite3* db = db_.get();
   const std::string place = Place() + ": coarse index";
@@ -359,11 +353,11 @@ Status Archive::SaveIndex(const StoredIndex& index) {
   return txn.Commit();
 }
 
-Result<StoredIndex> Archive::LoadIndex(int64_t configuration_id) const {
+Result<StoredIndex> SqliteBackend::LoadIndex(int64_t configuration_id) const {
   return LoadIndexRow(db_.get(), Place(), "coarse_index", configuration_id, -1);
 }
 
-Status Archive::SaveWindowIndex(const std::vector<StoredIndex>& parts) {
+Status SqliteBackend::SaveWindowIndex(const std::vector<StoredIndex>& parts) {
   MOCAPDB_RETURN_IF_ERROR(CheckWritable());
   sqlite3* db = db_.get();
   const std::string place = Place() + ": window index";
@@ -384,7 +378,7 @@ Status Archive::SaveWindowIndex(const std::vector<StoredIndex>& parts) {
   return txn.Commit();
 }
 
-Result<StoredIndex> Archive::LoadWindowIndexPart(int64_t configuration_id, int part) const {
+Result<StoredIndex> SqliteBackend::LoadWindowIndexPart(int64_t configuration_id, int part) const {
   if (schema_version_ < 4) {
     // A v3 archive opened read-only (writable opens migrate): it has no window_index table.
     return Status::NotFound(Place(), "no stored window index part " + std::to_string(part) +
@@ -394,4 +388,4 @@ Result<StoredIndex> Archive::LoadWindowIndexPart(int64_t configuration_id, int p
   return LoadIndexRow(db_.get(), Place(), "window_index", configuration_id, part);
 }
 
-}  // namespace mocapdb
+}  // namespace mocapdb::storage::internal

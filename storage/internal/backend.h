@@ -1,0 +1,75 @@
+// File: storage/internal/backend.h
+//
+// Private to storage/: the one storage interface behind Archive (archive.h), with two
+// implementations, SqliteBackend (internal/sqlite_backend.h, the embedded default) and
+// PostgresBackend (internal/postgres_backend.h). Archive forwards every call; each method's
+// contract (errors, transactions, costs) is the Archive method's of the same name, and the two
+// implementations are held to it by one parametrised suite (tests/storage). Messages name
+// `location()` as Archive::path() does. Not thread-safe (one per thread), like Archive.
+#ifndef MOCAPDB_STORAGE_INTERNAL_BACKEND_H_
+#define MOCAPDB_STORAGE_INTERNAL_BACKEND_H_
+
+#include <cstdint>
+#include <map>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "model/motion.h"
+#include "model/status.h"
+#include "storage/archive.h"
+
+struct sqlite3;
+
+namespace mocapdb::storage::internal {
+
+class Backend {
+ public:
+  virtual ~Backend() = default;
+
+  // `preparation` may be null (Archive::Put without one).
+  virtual Result<PutResult> Put(const Motion& motion, std::string_view content_hash,
+                                const StoredPreparation* preparation) = 0;
+
+  virtual Result<Configuration> SetCurrentConfiguration(std::string_view key) = 0;
+  virtual Result<Configuration> CurrentConfiguration() const = 0;
+  virtual Result<std::vector<Configuration>> Configurations() const = 0;
+
+  virtual Status PutPreparations(const std::vector<StoredPreparation>& rows) = 0;
+  virtual Result<std::vector<int64_t>> MissingPreparations(int64_t configuration_id) const = 0;
+  virtual Result<std::vector<StoredPreparation>> LoadPreparations(
+      int64_t configuration_id, const std::vector<int64_t>* ids, bool with_sequences) const = 0;
+
+  virtual Status SaveIndex(const StoredIndex& index) = 0;
+  virtual Result<StoredIndex> LoadIndex(int64_t configuration_id) const = 0;
+  virtual Status SaveWindowIndex(const std::vector<StoredIndex>& parts) = 0;
+  virtual Result<StoredIndex> LoadWindowIndexPart(int64_t configuration_id, int part) const = 0;
+
+  virtual Result<std::vector<MotionInfo>> List(std::string_view where_sql) const = 0;
+  virtual Result<std::vector<int64_t>> ListIds(std::string_view where_sql) const = 0;
+  virtual Result<std::map<std::string, std::vector<std::string>>> LabelValues() const = 0;
+  virtual Result<int64_t> MotionCount() const = 0;
+  virtual Result<MotionInfo> Info(int64_t id) const = 0;
+  virtual Result<MotionInfo> Resolve(std::string_view id_or_name) const = 0;
+  virtual Result<Motion> Load(int64_t id) const = 0;
+  virtual Status Remove(const std::vector<int64_t>& ids) = 0;
+  virtual Status SetLabel(int64_t id, std::string_view key, std::string_view value) = 0;
+
+  virtual int schema_version() const = 0;
+  virtual ArchiveKind kind() const = 0;
+  // The SQLite connection, or null for other backends.
+  virtual sqlite3* sqlite_handle() const { return nullptr; }
+  // The libpq connection (PGconn*), or null for other backends.
+  virtual void* postgres_handle() const { return nullptr; }
+};
+
+// Checks a Motion before anything is written, for every backend: InvalidArgument "<name>: ..."
+// as Archive::Put documents. Pure.
+Status ValidateForPut(const Motion& motion, std::string_view content_hash);
+
+// Parses `id_or_name` as Resolve reads it: true and the id when it is a decimal number.
+bool ParseMotionId(std::string_view id_or_name, int64_t* id);
+
+}  // namespace mocapdb::storage::internal
+
+#endif  // MOCAPDB_STORAGE_INTERNAL_BACKEND_H_

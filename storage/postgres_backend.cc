@@ -1,0 +1,814 @@
+// The archive in PostgreSQL: see internal/postgres_backend.h. Statement by statement the same
+// steps as the SQLite backend (sqlite_backend.cc), with the server's constraints and locks where
+// SQLite relies on its single writer.
+#include "storage/internal/postgres_backend.h"
+
+#include <algorithm>
+#include <cinttypes>
+#include <cstdio>
+#include <cstdlib>
+#include <unordered_map>
+#include <utility>
+
+#include "storage/content_hash.h"
+#include "storage/internal/codec.h"
+#include "storage/internal/motion_filter.h"
+#include "storage/internal/postgres_schema.h"
+#include "storage/internal/prepared_rows.h"
+#include "storage/internal/schema.h"
+
+namespace mocapdb::storage::internal {
+namespace {
+
+constexpr std::string_view kNowUtc =
+    "to_char(now() AT TIME ZONE 'UTC', 'YYYY-MM-DD\"T\"HH24:MI:SS\"Z\"')";
+constexpr std::string_view kCurrentKey = "current_configuration";
+constexpr std::string_view kUniqueViolation = "23505";
+
+constexpr std::string_view kInfoColumns =
+    "id, name, source, format, content_hash, frame_rate_hz, frame_count, joint_count, "
+    "duration_s, skeleton_id, imported_at";
+
+Status MotionNotFound(std::string_view place, int64_t id) {
+  return Status::NotFound(place, "no motion " + std::to_string(id));
+}
+
+MotionInfo InfoOf(const PgResult& r, int row) {
+  MotionInfo info;
+  info.id = r.Int64(row, 0);
+  info.name = r.Text(row, 1);
+  info.source = r.Text(row, 2);
+  info.format = r.Text(row, 3);
+  info.content_hash = r.Text(row, 4);
+  info.frame_rate_hz = r.Double(row, 5);
+  info.frame_count = static_cast<int>(r.Int64(row, 6));
+  info.joint_count = static_cast<int>(r.Int64(row, 7));
+  info.duration_s = r.Double(row, 8);
+  info.skeleton_id = r.Int64(row, 9);
+  info.imported_at = r.Text(row, 10);
+  return info;
+}
+
+std::string HexFingerprint(uint64_t value) {
+  char text[17];
+  std::snprintf(text, sizeof(text), "%016" PRIx64, value);
+  return text;
+}
+
+// The fields of the filter's view, as in the SQLite archive (motion_filter.cc).
+constexpr std::pair<std::string_view, std::string_view> kFieldColumns[] = {
+    {"m.id", "id"},
+    {"m.name", "name"},
+    {"m.source", "source"},
+    {"m.format", "format"},
+    {"m.frame_count", "frames"},
+    {"m.frame_rate_hz", "fps"},
+    {"m.duration_s", "duration"},
+    {"m.joint_count", "joints"},
+    {"m.imported_at", "imported_at"},
+};
+
+bool IsBlank(std::string_view text) {
+  return text.find_first_not_of(" \t\r\n") == std::string_view::npos;
+}
+
+}  // namespace
+
+PostgresBackend::PostgresBackend(PgConnection conn, std::string display, bool read_only,
+                                 int schema_version)
+    : conn_(std::move(conn)),
+      place_(std::move(display)),
+      read_only_(read_only),
+      schema_version_(schema_version) {}
+
+PostgresBackend::~PostgresBackend() = default;
+
+Status PostgresBackend::CheckWritable() const {
+  if (read_only_) return Status::NotSupported(place_, "archive opened read-only");
+  return Status::Ok();
+}
+
+Result<std::unique_ptr<Backend>> PostgresBackend::Open(std::string_view location,
+                                                       const OpenOptions& options,
+                                                       std::string* display) {
+  MOCAPDB_ASSIGN_OR_RETURN(PgConnection conn, PgConnection::Connect(location, display));
+  const std::string& place = *display;
+  // Session settings: a writer waits busy_timeout_ms for a lock (then Busy), and a read-only
+  // session cannot write even by mistake.
+  MOCAPDB_RETURN_IF_ERROR(
+      conn.Exec("SET lock_timeout = " + std::to_string(std::max(0, options.busy_timeout_ms)),
+                place)
+          .status());
+  MOCAPDB_ASSIGN_OR_RETURN(int version, ReadPostgresSchemaVersion(conn, place));
+  const std::string current = "v" + std::to_string(kCurrentSchemaVersion);
+  if (version == 0) {
+    if (!options.create_if_missing || options.read_only) {
+      return Status::NotFound(place,
+                              "no such archive (the database has no schema mocapdb; import "
+                              "into it once to create the archive)");
+    }
+  } else if (version > kCurrentSchemaVersion) {
+    return Status::NotSupported(place, "archive schema v" + std::to_string(version) +
+                                           " is newer than " + current +
+                                           ", the newest this program knows: use a newer mocapdb");
+  }
+  if (!options.read_only && version < kCurrentSchemaVersion) {
+    MOCAPDB_RETURN_IF_ERROR(MigratePostgresToCurrent(conn, place));
+    MOCAPDB_ASSIGN_OR_RETURN(version, ReadPostgresSchemaVersion(conn, place));
+  }
+  if (options.read_only) {
+    MOCAPDB_RETURN_IF_ERROR(
+        conn.Exec("SET default_transaction_read_only = on", place).status());
+  }
+  return std::unique_ptr<Backend>(
+      new PostgresBackend(std::move(conn), place, options.read_only, version));
+}
+
+Result<PutResult> PostgresBackend::Put(const Motion& motion, std::string_view content_hash,
+                                       const StoredPreparation* preparation) {
+  MOCAPDB_RETURN_IF_ERROR(CheckWritable());
+  MOCAPDB_RETURN_IF_ERROR(ValidateForPut(motion, content_hash));
+  const std::string place = place_ + ": put " + motion.name;
+  const std::string positions = EncodePositions(motion.positions);
+  const std::string channels = EncodeChannels(motion.channels);
+  const std::string skeleton_text = EncodeSkeleton(motion.skeleton);
+
+  // What is stored under this hash: kSkipped with its note.
+  auto skipped = [&]() -> Result<PutResult> {
+    PgParams hash;
+    hash.Text(content_hash);
+    MOCAPDB_ASSIGN_OR_RETURN(
+        const PgResult same,
+        conn_.Exec("SELECT id, name FROM mocapdb.motions WHERE content_hash = $1", hash, place));
+    if (same.rows() == 0) return Status::Internal(place, "no motion under the conflicting hash");
+    PutResult result;
+    result.id = same.Int64(0, 0);
+    result.kind = PutKind::kSkipped;
+    result.note = "same content as motion " + std::to_string(result.id) + " (" +
+                  same.Text(0, 1) + ")";
+    return result;
+  };
+
+  {
+    MOCAPDB_ASSIGN_OR_RETURN(PgTransaction txn,
+                             PgTransaction::Begin(conn_, PgTransaction::Kind::kWrite, place));
+    PgParams hash;
+    hash.Text(content_hash);
+    MOCAPDB_ASSIGN_OR_RETURN(
+        const PgResult same,
+        conn_.Exec("SELECT 1 FROM mocapdb.motions WHERE content_hash = $1", hash, place));
+    if (same.rows() > 0) return skipped();  // nothing written; the guard rolls back
+
+    int64_t id = 0;
+    if (!motion.source.empty()) {
+      PgParams source;
+      source.Text(motion.source);
+      MOCAPDB_ASSIGN_OR_RETURN(const PgResult by_source,
+                               conn_.Exec("SELECT id FROM mocapdb.motions WHERE source = $1 "
+                                          "ORDER BY id LIMIT 1 FOR UPDATE",
+                                          source, place));
+      if (by_source.rows() > 0) id = by_source.Int64(0, 0);
+    }
+    const bool update = id != 0;
+
+    // DO UPDATE (not NOTHING) so that the row is returned and locked either way: a concurrent
+    // Remove cannot delete it as an orphan before this motion is committed.
+    PgParams skeleton;
+    skeleton.Text(ContentHash(skeleton_text))
+        .Int64(motion.skeleton.joint_count())
+        .Int64(motion.skeleton.channel_count())
+        .Text(skeleton_text);
+    MOCAPDB_ASSIGN_OR_RETURN(
+        const PgResult skeleton_row,
+        conn_.Exec("INSERT INTO mocapdb.skeletons (hash, joint_count, channel_count, definition) "
+                   "VALUES ($1, $2, $3, $4) ON CONFLICT (hash) DO UPDATE SET hash = "
+                   "excluded.hash RETURNING id, definition",
+                   skeleton, place));
+    if (skeleton_row.rows() != 1) return Status::Internal(place, "the skeleton was not written");
+    if (skeleton_row.Text(0, 1) != skeleton_text) {
+      return Status::Internal(place, "two different skeletons share a hash");
+    }
+    const int64_t skeleton_id = skeleton_row.Int64(0, 0);
+
+    PgParams row;
+    row.Text(motion.name)
+        .Text(motion.source)
+        .Text(motion.format)
+        .Text(content_hash)
+        .Double(motion.frame_rate_hz)
+        .Int64(motion.frame_count)
+        .Int64(motion.joint_count())
+        .Int64(motion.skeleton.channel_count())
+        .Double(motion.duration_s())
+        .Int64(skeleton_id);
+    if (update) row.Int64(id);
+    const std::string sql =
+        update ? "UPDATE mocapdb.motions SET name = $1, format = $3, content_hash = $4, "
+                 "frame_rate_hz = $5, frame_count = $6, joint_count = $7, channel_count = $8, "
+                 "duration_s = $9, skeleton_id = $10, imported_at = " +
+                     std::string(kNowUtc) + " WHERE id = $11 AND source = $2 RETURNING id"
+               : "INSERT INTO mocapdb.motions (name, source, format, content_hash, "
+                 "frame_rate_hz, frame_count, joint_count, channel_count, duration_s, "
+                 "skeleton_id, imported_at) VALUES ($1, $2, $3, $4, $5, $6, $7, $8, $9, $10, " +
+                     std::string(kNowUtc) +
+                     ") ON CONFLICT (content_hash) DO NOTHING RETURNING id";
+    PgError error;
+    Result<PgResult> written = conn_.Exec(sql, row, place, &error);
+    const bool conflict = written.ok() ? written->rows() == 0 : error.sqlstate == kUniqueViolation;
+    // On a conflict another client stored the same bytes after our first look and committed:
+    // that motion stands, and this Put writes nothing (the guard rolls back at the block's end).
+    if (!written.ok() && !conflict) return written.status();
+    if (!conflict) {
+      id = written->Int64(0, 0);
+      PgParams frames;
+      frames.Int64(id).Bytes(positions).Bytes(channels);
+      MOCAPDB_RETURN_IF_ERROR(
+          conn_
+              .Exec("INSERT INTO mocapdb.frames (motion_id, positions, channels) VALUES ($1, $2, "
+                    "$3) ON CONFLICT (motion_id) DO UPDATE SET positions = excluded.positions, "
+                    "channels = excluded.channels",
+                    frames, place)
+              .status());
+      PgParams motion_id;
+      motion_id.Int64(id);
+      if (update) {
+        MOCAPDB_RETURN_IF_ERROR(
+            conn_.Exec("DELETE FROM mocapdb.labels WHERE motion_id = $1", motion_id, place)
+                .status());
+        // Derived rows were made from the old frames: none of them is valid any more.
+        MOCAPDB_RETURN_IF_ERROR(
+            conn_.Exec("DELETE FROM mocapdb.prepared WHERE motion_id = $1", motion_id, place)
+                .status());
+      }
+      for (const auto& [key, value] : motion.labels) {
+        PgParams label;
+        label.Int64(id).Text(key).Text(value);
+        MOCAPDB_RETURN_IF_ERROR(
+            conn_
+                .Exec("INSERT INTO mocapdb.labels (motion_id, key, value) VALUES ($1, $2, $3)",
+                      label, place)
+                .status());
+      }
+      if (preparation != nullptr) {
+        StoredPreparation prepared = *preparation;
+        prepared.motion_id = id;
+        MOCAPDB_RETURN_IF_ERROR(WritePreparation(prepared, place));
+      }
+      if (update) {
+        // Orphaned skeletons go in a savepoint: one a concurrent Put is about to use again
+        // (its foreign key check fails the delete) simply stays for a later cleanup.
+        MOCAPDB_RETURN_IF_ERROR(conn_.Exec("SAVEPOINT orphans", place).status());
+        Result<PgResult> orphans = conn_.Exec(
+            "DELETE FROM mocapdb.skeletons AS s WHERE NOT EXISTS (SELECT 1 FROM "
+            "mocapdb.motions AS m WHERE m.skeleton_id = s.id)",
+            place);
+        MOCAPDB_RETURN_IF_ERROR(
+            conn_.Exec(orphans.ok() ? "RELEASE SAVEPOINT orphans" : "ROLLBACK TO SAVEPOINT orphans",
+                       place)
+                .status());
+      }
+      MOCAPDB_RETURN_IF_ERROR(txn.Commit());
+      PutResult result;
+      result.id = id;
+      result.kind = update ? PutKind::kUpdated : PutKind::kInserted;
+      return result;
+    }
+  }
+  return skipped();
+}
+
+Status PostgresBackend::WritePreparation(const StoredPreparation& row, std::string_view place) {
+  const std::string where = std::string(place) + ": preparation";
+  if (row.summary.empty()) return Status::InvalidArgument(where, "empty summary");
+  PgParams config;
+  config.Int64(row.configuration_id);
+  MOCAPDB_ASSIGN_OR_RETURN(
+      const PgResult has_config,
+      conn_.Exec("SELECT 1 FROM mocapdb.configurations WHERE id = $1", config, where));
+  if (has_config.rows() == 0) {
+    return Status::InvalidArgument(where,
+                                   "no configuration " + std::to_string(row.configuration_id));
+  }
+  PgParams motion;
+  motion.Int64(row.motion_id);
+  MOCAPDB_ASSIGN_OR_RETURN(const PgResult has_motion,
+                           conn_.Exec("SELECT 1 FROM mocapdb.motions WHERE id = $1", motion, where));
+  if (has_motion.rows() == 0) {
+    return Status::InvalidArgument(where, "no motion " + std::to_string(row.motion_id));
+  }
+  PgParams insert;
+  insert.Int64(row.motion_id)
+      .Int64(row.configuration_id)
+      .Bytes(EncodeFloats(row.summary))
+      .Bytes(row.sequences);
+  return conn_
+      .Exec("INSERT INTO mocapdb.prepared (motion_id, configuration_id, summary, sequences) "
+            "VALUES ($1, $2, $3, $4) ON CONFLICT (configuration_id, motion_id) DO UPDATE SET "
+            "summary = excluded.summary, sequences = excluded.sequences",
+            insert, where)
+      .status();
+}
+
+namespace {
+
+constexpr const char* kConfigColumns =
+    "SELECT c.id, c.key, c.created_at, (SELECT count(*) FROM mocapdb.prepared AS p WHERE "
+    "p.configuration_id = c.id) FROM mocapdb.configurations AS c ";
+
+std::vector<Configuration> ConfigurationsOf(const PgResult& r, int64_t current_id) {
+  std::vector<Configuration> out;
+  for (int i = 0; i < r.rows(); ++i) {
+    Configuration c;
+    c.id = r.Int64(i, 0);
+    c.key = r.Text(i, 1);
+    c.created_at = r.Text(i, 2);
+    c.prepared = r.Int64(i, 3);
+    c.current = c.id == current_id;
+    out.push_back(std::move(c));
+  }
+  return out;
+}
+
+Result<int64_t> ReadCurrentId(const PgConnection& conn, std::string_view place) {
+  PgParams key;
+  key.Text(kCurrentKey);
+  MOCAPDB_ASSIGN_OR_RETURN(
+      const PgResult r,
+      conn.Exec("SELECT value::bigint FROM mocapdb.meta WHERE key = $1", key, place));
+  return r.rows() > 0 ? r.Int64(0, 0) : 0;
+}
+
+}  // namespace
+
+Result<Configuration> PostgresBackend::SetCurrentConfiguration(std::string_view key) {
+  MOCAPDB_RETURN_IF_ERROR(CheckWritable());
+  const std::string place = place_ + ": configuration";
+  if (key.empty()) return Status::InvalidArgument(place, "empty configuration key");
+  MOCAPDB_ASSIGN_OR_RETURN(PgTransaction txn,
+                           PgTransaction::Begin(conn_, PgTransaction::Kind::kWrite, place));
+  PgParams k;
+  k.Text(key);
+  MOCAPDB_RETURN_IF_ERROR(conn_
+                              .Exec("INSERT INTO mocapdb.configurations (key, created_at) VALUES "
+                                    "($1, " +
+                                        std::string(kNowUtc) + ") ON CONFLICT (key) DO NOTHING",
+                                    k, place)
+                              .status());
+  MOCAPDB_ASSIGN_OR_RETURN(
+      const PgResult row, conn_.Exec("SELECT id FROM mocapdb.configurations WHERE key = $1", k, place));
+  if (row.rows() != 1) return Status::Internal(place, "configuration row vanished after insert");
+  const int64_t id = row.Int64(0, 0);
+  PgParams set;
+  set.Text(kCurrentKey).Text(std::to_string(id));
+  MOCAPDB_RETURN_IF_ERROR(conn_
+                              .Exec("INSERT INTO mocapdb.meta (key, value) VALUES ($1, $2) ON "
+                                    "CONFLICT (key) DO UPDATE SET value = excluded.value",
+                                    set, place)
+                              .status());
+  PgParams by_id;
+  by_id.Int64(id);
+  MOCAPDB_ASSIGN_OR_RETURN(const PgResult rows,
+                           conn_.Exec(std::string(kConfigColumns) + "WHERE c.id = $1", by_id, place));
+  MOCAPDB_RETURN_IF_ERROR(txn.Commit());
+  std::vector<Configuration> configs = ConfigurationsOf(rows, id);
+  if (configs.size() != 1) return Status::Internal(place, "configuration row not found");
+  return configs[0];
+}
+
+Result<Configuration> PostgresBackend::CurrentConfiguration() const {
+  MOCAPDB_ASSIGN_OR_RETURN(PgTransaction txn,
+                           PgTransaction::Begin(conn_, PgTransaction::Kind::kRead, place_));
+  MOCAPDB_ASSIGN_OR_RETURN(const int64_t current, ReadCurrentId(conn_, place_));
+  if (current == 0) return Status::NotFound(place_, "no current configuration");
+  PgParams by_id;
+  by_id.Int64(current);
+  MOCAPDB_ASSIGN_OR_RETURN(
+      const PgResult rows, conn_.Exec(std::string(kConfigColumns) + "WHERE c.id = $1", by_id, place_));
+  std::vector<Configuration> configs = ConfigurationsOf(rows, current);
+  if (configs.size() != 1) {
+    return Status::Corruption(
+        place_, "the current configuration " + std::to_string(current) + " is not stored");
+  }
+  return configs[0];
+}
+
+Result<std::vector<Configuration>> PostgresBackend::Configurations() const {
+  MOCAPDB_ASSIGN_OR_RETURN(PgTransaction txn,
+                           PgTransaction::Begin(conn_, PgTransaction::Kind::kRead, place_));
+  MOCAPDB_ASSIGN_OR_RETURN(const int64_t current, ReadCurrentId(conn_, place_));
+  MOCAPDB_ASSIGN_OR_RETURN(const PgResult rows,
+                           conn_.Exec(std::string(kConfigColumns) + "ORDER BY c.id", place_));
+  return ConfigurationsOf(rows, current);
+}
+
+Status PostgresBackend::PutPreparations(const std::vector<StoredPreparation>& rows) {
+  MOCAPDB_RETURN_IF_ERROR(CheckWritable());
+  if (rows.empty()) return Status::Ok();
+  MOCAPDB_ASSIGN_OR_RETURN(PgTransaction txn,
+                           PgTransaction::Begin(conn_, PgTransaction::Kind::kWrite, place_));
+  for (const StoredPreparation& row : rows) {
+    MOCAPDB_RETURN_IF_ERROR(
+        WritePreparation(row, place_ + ": motion " + std::to_string(row.motion_id)));
+  }
+  return txn.Commit();
+}
+
+Result<std::vector<int64_t>> PostgresBackend::MissingPreparations(int64_t configuration_id) const {
+  PgParams config;
+  config.Int64(configuration_id);
+  MOCAPDB_ASSIGN_OR_RETURN(
+      const PgResult r,
+      conn_.Exec("SELECT m.id FROM mocapdb.motions AS m WHERE NOT EXISTS (SELECT 1 FROM "
+                 "mocapdb.prepared AS p WHERE p.configuration_id = $1 AND p.motion_id = m.id) "
+                 "ORDER BY m.id",
+                 config, place_));
+  std::vector<int64_t> ids(r.rows());
+  for (int i = 0; i < r.rows(); ++i) ids[i] = r.Int64(i, 0);
+  return ids;
+}
+
+Result<std::vector<StoredPreparation>> PostgresBackend::LoadPreparations(
+    int64_t configuration_id, const std::vector<int64_t>* ids, bool with_sequences) const {
+  const std::string columns =
+      with_sequences ? "motion_id, summary, sequences" : "motion_id, summary";
+  PgParams params;
+  params.Int64(configuration_id);
+  std::string sql = "SELECT " + columns + " FROM mocapdb.prepared WHERE configuration_id = $1";
+  if (ids != nullptr) {
+    params.Int64Array(*ids);
+    sql += " AND motion_id = ANY ($2::bigint[])";
+  }
+  MOCAPDB_ASSIGN_OR_RETURN(const PgResult r, conn_.Exec(sql + " ORDER BY motion_id", params, place_));
+  std::vector<StoredPreparation> rows;
+  rows.reserve(r.rows());
+  for (int i = 0; i < r.rows(); ++i) {
+    StoredPreparation row;
+    row.motion_id = r.Int64(i, 0);
+    row.configuration_id = configuration_id;
+    MOCAPDB_ASSIGN_OR_RETURN(
+        row.summary, DecodeFloats(r.Bytes(i, 1), place_ + ": motion " + std::to_string(row.motion_id)));
+    if (with_sequences) row.sequences = std::string(r.Bytes(i, 2));
+    rows.push_back(std::move(row));
+  }
+  if (ids == nullptr) return rows;
+  // In the order of `ids`, as the SQLite archive returns them.
+  std::unordered_map<int64_t, size_t> at;
+  for (size_t i = 0; i < rows.size(); ++i) at.emplace(rows[i].motion_id, i);
+  std::vector<StoredPreparation> out;
+  out.reserve(ids->size());
+  for (int64_t id : *ids) {
+    const auto it = at.find(id);
+    if (it != at.end()) out.push_back(rows[it->second]);
+  }
+  return out;
+}
+
+Status PostgresBackend::LockIndexes(int64_t configuration_id, std::string_view place) {
+  PgParams lock;
+  lock.Int64(kPgAdvisoryLockClass).Int64(configuration_id);
+  return conn_.Exec("SELECT pg_advisory_xact_lock($1::int, $2::int)", lock, place).status();
+}
+
+namespace {
+
+Status SaveIndexRow(const PgConnection& conn, const std::string& place, std::string_view table,
+                    const StoredIndex& index, int part) {
+  PgParams config;
+  config.Int64(index.configuration_id);
+  MOCAPDB_ASSIGN_OR_RETURN(
+      const PgResult has,
+      conn.Exec("SELECT 1 FROM mocapdb.configurations WHERE id = $1", config, place));
+  if (has.rows() == 0) {
+    return Status::InvalidArgument(place,
+                                   "no configuration " + std::to_string(index.configuration_id));
+  }
+  const bool parts = part >= 0;
+  PgParams row;
+  row.Int64(index.configuration_id);
+  if (parts) row.Int64(part);
+  row.Text(HexFingerprint(index.fingerprint)).Int64(index.points).Bytes(index.data);
+  const std::string sql =
+      "INSERT INTO mocapdb." + std::string(table) + " (configuration_id, " +
+      (parts ? "part, " : "") + "fingerprint, points, data, saved_at) VALUES ($1, $2, $3, $4, " +
+      (parts ? "$5, " : "") + std::string(kNowUtc) + ") ON CONFLICT (configuration_id" +
+      (parts ? ", part" : "") +
+      ") DO UPDATE SET fingerprint = excluded.fingerprint, points = excluded.points, data = "
+      "excluded.data, saved_at = excluded.saved_at";
+  return conn.Exec(sql, row, place).status();
+}
+
+Result<StoredIndex> LoadIndexRow(const PgConnection& conn, const std::string& place,
+                                 std::string_view table, int64_t configuration_id, int part) {
+  PgParams key;
+  key.Int64(configuration_id);
+  if (part >= 0) key.Int64(part);
+  MOCAPDB_ASSIGN_OR_RETURN(
+      const PgResult r,
+      conn.Exec("SELECT fingerprint, points, data, saved_at FROM mocapdb." + std::string(table) +
+                    " WHERE configuration_id = $1" + (part >= 0 ? " AND part = $2" : ""),
+                key, place));
+  if (r.rows() == 0) {
+    return Status::NotFound(
+        place, part >= 0 ? "no stored window index part " + std::to_string(part) +
+                               " for configuration " + std::to_string(configuration_id)
+                         : "no stored index for configuration " + std::to_string(configuration_id));
+  }
+  StoredIndex out;
+  out.configuration_id = configuration_id;
+  const std::string hex = r.Text(0, 0);
+  char* end = nullptr;
+  out.fingerprint = std::strtoull(hex.c_str(), &end, 16);
+  if (hex.size() != 16 || end != hex.c_str() + hex.size()) out.fingerprint = 0;
+  out.points = r.Int64(0, 1);
+  out.data = std::string(r.Bytes(0, 2));
+  out.saved_at = r.Text(0, 3);
+  return out;
+}
+
+}  // namespace
+
+Status PostgresBackend::SaveIndex(const StoredIndex& index) {
+  MOCAPDB_RETURN_IF_ERROR(CheckWritable());
+  const std::string place = place_ + ": coarse index";
+  MOCAPDB_ASSIGN_OR_RETURN(PgTransaction txn,
+                           PgTransaction::Begin(conn_, PgTransaction::Kind::kWrite, place));
+  MOCAPDB_RETURN_IF_ERROR(LockIndexes(index.configuration_id, place));
+  MOCAPDB_RETURN_IF_ERROR(SaveIndexRow(conn_, place, "coarse_index", index, -1));
+  return txn.Commit();
+}
+
+Result<StoredIndex> PostgresBackend::LoadIndex(int64_t configuration_id) const {
+  return LoadIndexRow(conn_, place_, "coarse_index", configuration_id, -1);
+}
+
+Status PostgresBackend::SaveWindowIndex(const std::vector<StoredIndex>& parts) {
+  MOCAPDB_RETURN_IF_ERROR(CheckWritable());
+  const std::string place = place_ + ": window index";
+  if (parts.empty()) return Status::InvalidArgument(place, "no parts to save");
+  MOCAPDB_ASSIGN_OR_RETURN(PgTransaction txn,
+                           PgTransaction::Begin(conn_, PgTransaction::Kind::kWrite, place));
+  MOCAPDB_RETURN_IF_ERROR(LockIndexes(parts[0].configuration_id, place));
+  PgParams config;
+  config.Int64(parts[0].configuration_id);
+  MOCAPDB_RETURN_IF_ERROR(
+      conn_.Exec("DELETE FROM mocapdb.window_index WHERE configuration_id = $1", config, place)
+          .status());
+  for (size_t i = 0; i < parts.size(); ++i) {
+    if (parts[i].configuration_id != parts[0].configuration_id) {
+      return Status::InvalidArgument(place, "parts of several configurations");
+    }
+    MOCAPDB_RETURN_IF_ERROR(
+        SaveIndexRow(conn_, place, "window_index", parts[i], static_cast<int>(i)));
+  }
+  return txn.Commit();
+}
+
+Result<StoredIndex> PostgresBackend::LoadWindowIndexPart(int64_t configuration_id,
+                                                         int part) const {
+  // One snapshot: the part and the save it belongs to.
+  return LoadIndexRow(conn_, place_, "window_index", configuration_id, part);
+}
+
+Result<std::vector<int64_t>> PostgresBackend::RunFilter(std::string_view where_sql) const {
+  std::string sql;
+  if (IsBlank(where_sql)) {
+    sql = "SELECT id FROM mocapdb.motions ORDER BY id";
+  } else {
+    MOCAPDB_ASSIGN_OR_RETURN(
+        const PgResult key_rows,
+        conn_.Exec("SELECT DISTINCT key FROM mocapdb.labels ORDER BY key", place_));
+    std::vector<std::string> keys;
+    for (int i = 0; i < key_rows.rows(); ++i) keys.push_back(key_rows.Text(i, 0));
+    const std::vector<std::string> columns = LabelColumnNames(keys);
+    sql = "WITH motion_fields AS (SELECT ";
+    for (const auto& [expr, alias] : kFieldColumns) {
+      sql.append(expr).append(" AS ").append(alias).append(", ");
+    }
+    for (size_t i = 0; i < keys.size(); ++i) {
+      sql.append("(SELECT l.value FROM mocapdb.labels AS l WHERE l.motion_id = m.id AND l.key = ")
+          .append(PgLiteral(keys[i]))
+          .append(") AS ")
+          .append(PgIdentifier(columns[i]))
+          .append(", ");
+    }
+    sql.resize(sql.size() - 2);
+    // The user text sits on lines of its own, so a trailing "-- comment" ends at its newline.
+    sql.append(" FROM mocapdb.motions AS m)\nSELECT id FROM motion_fields WHERE (\n")
+        .append(where_sql)
+        .append("\n) ORDER BY id");
+    // The caller's read-only transaction makes any write fail on the server; the timeout ends
+    // a runaway expression; the search path lets a subquery name the archive's tables as in
+    // the SQLite archive ("id IN (SELECT motion_id FROM labels ...)").
+    MOCAPDB_RETURN_IF_ERROR(
+        conn_.Exec("SET LOCAL statement_timeout = " + std::to_string(kFilterTimeoutMs), place_)
+            .status());
+    MOCAPDB_RETURN_IF_ERROR(
+        conn_.Exec("SET LOCAL search_path = mocapdb, pg_catalog", place_).status());
+  }
+  PgError error;
+  Result<PgResult> r = conn_.Exec(sql, PgParams(), place_, &error);
+  if (!r.ok()) {
+    if (error.sqlstate.starts_with("08")) return r.status();
+    if (error.sqlstate == "42601" &&
+        error.message.find("multiple commands") != std::string::npos) {
+      return Status::InvalidArgument("--where", "only one statement is allowed");
+    }
+    if (error.sqlstate == "57014") {
+      return Status::InvalidArgument("--where", "interrupted (ran longer than " +
+                                                    std::to_string(kFilterTimeoutMs / 1000) + " s)");
+    }
+    return Status::InvalidArgument("--where", error.message);
+  }
+  std::vector<int64_t> ids(r->rows());
+  for (int i = 0; i < r->rows(); ++i) ids[i] = r->Int64(i, 0);
+  return ids;  // the SET LOCALs end with the caller's transaction
+}
+
+Result<std::vector<MotionInfo>> PostgresBackend::ReadInfos(const std::vector<int64_t>& ids) const {
+  PgParams array;
+  array.Int64Array(ids);
+  MOCAPDB_ASSIGN_OR_RETURN(
+      const PgResult rows,
+      conn_.Exec("SELECT " + std::string(kInfoColumns) +
+                     " FROM mocapdb.motions WHERE id = ANY ($1::bigint[]) ORDER BY id",
+                 array, place_));
+  MOCAPDB_ASSIGN_OR_RETURN(
+      const PgResult labels,
+      conn_.Exec("SELECT motion_id, key, value FROM mocapdb.labels WHERE motion_id = ANY "
+                 "($1::bigint[]) ORDER BY motion_id, key",
+                 array, place_));
+  std::vector<MotionInfo> infos;
+  infos.reserve(rows.rows());
+  std::unordered_map<int64_t, size_t> at;
+  for (int i = 0; i < rows.rows(); ++i) {
+    infos.push_back(InfoOf(rows, i));
+    at.emplace(infos.back().id, infos.size() - 1);
+  }
+  for (int i = 0; i < labels.rows(); ++i) {
+    const auto it = at.find(labels.Int64(i, 0));
+    if (it != at.end()) infos[it->second].labels.emplace(labels.Text(i, 1), labels.Text(i, 2));
+  }
+  return infos;
+}
+
+Result<std::vector<MotionInfo>> PostgresBackend::List(std::string_view where_sql) const {
+  MOCAPDB_ASSIGN_OR_RETURN(PgTransaction txn,
+                           PgTransaction::Begin(conn_, PgTransaction::Kind::kRead, place_));
+  MOCAPDB_ASSIGN_OR_RETURN(const std::vector<int64_t> ids, RunFilter(where_sql));
+  return ReadInfos(ids);
+}
+
+Result<std::vector<int64_t>> PostgresBackend::ListIds(std::string_view where_sql) const {
+  MOCAPDB_ASSIGN_OR_RETURN(PgTransaction txn,
+                           PgTransaction::Begin(conn_, PgTransaction::Kind::kRead, place_));
+  return RunFilter(where_sql);
+}
+
+Result<std::map<std::string, std::vector<std::string>>> PostgresBackend::LabelValues() const {
+  MOCAPDB_ASSIGN_OR_RETURN(
+      const PgResult r,
+      conn_.Exec("SELECT DISTINCT key, value FROM mocapdb.labels ORDER BY key, value", place_));
+  std::map<std::string, std::vector<std::string>> out;
+  for (int i = 0; i < r.rows(); ++i) out[r.Text(i, 0)].push_back(r.Text(i, 1));
+  return out;
+}
+
+Result<int64_t> PostgresBackend::MotionCount() const {
+  MOCAPDB_ASSIGN_OR_RETURN(const PgResult r,
+                           conn_.Exec("SELECT count(*) FROM mocapdb.motions", place_));
+  return r.rows() > 0 ? r.Int64(0, 0) : 0;
+}
+
+Result<MotionInfo> PostgresBackend::Info(int64_t id) const {
+  MOCAPDB_ASSIGN_OR_RETURN(PgTransaction txn,
+                           PgTransaction::Begin(conn_, PgTransaction::Kind::kRead, place_));
+  MOCAPDB_ASSIGN_OR_RETURN(std::vector<MotionInfo> infos, ReadInfos({id}));
+  if (infos.empty()) return MotionNotFound(place_, id);
+  return std::move(infos[0]);
+}
+
+Result<MotionInfo> PostgresBackend::Resolve(std::string_view id_or_name) const {
+  MOCAPDB_ASSIGN_OR_RETURN(PgTransaction txn,
+                           PgTransaction::Begin(conn_, PgTransaction::Kind::kRead, place_));
+  int64_t id = 0;
+  if (ParseMotionId(id_or_name, &id)) {
+    MOCAPDB_ASSIGN_OR_RETURN(std::vector<MotionInfo> infos, ReadInfos({id}));
+    if (!infos.empty()) return std::move(infos[0]);
+  }
+  PgParams name;
+  name.Text(id_or_name);
+  MOCAPDB_ASSIGN_OR_RETURN(
+      const PgResult r,
+      conn_.Exec("SELECT id FROM mocapdb.motions WHERE name = $1 ORDER BY id", name, place_));
+  const std::string quoted = "\"" + std::string(id_or_name) + "\"";
+  if (r.rows() == 0) return Status::NotFound(place_, "no motion with id or name " + quoted);
+  if (r.rows() > 1) {
+    std::string list;
+    for (int i = 0; i < r.rows(); ++i) list += (i ? ", " : "") + std::to_string(r.Int64(i, 0));
+    return Status::InvalidArgument(place_, "name " + quoted + " is ambiguous: motions " + list);
+  }
+  MOCAPDB_ASSIGN_OR_RETURN(std::vector<MotionInfo> infos, ReadInfos({r.Int64(0, 0)}));
+  if (infos.empty()) return Status::Internal(place_, "a resolved motion vanished");
+  return std::move(infos[0]);
+}
+
+Result<Motion> PostgresBackend::Load(int64_t id) const {
+  MOCAPDB_ASSIGN_OR_RETURN(PgTransaction txn,
+                           PgTransaction::Begin(conn_, PgTransaction::Kind::kRead, place_));
+  PgParams key;
+  key.Int64(id);
+  MOCAPDB_ASSIGN_OR_RETURN(
+      const PgResult r,
+      conn_.Exec("SELECT m.name, m.source, m.format, m.frame_rate_hz, m.frame_count, "
+                 "m.joint_count, m.channel_count, s.definition, f.positions, f.channels "
+                 "FROM mocapdb.motions AS m JOIN mocapdb.skeletons AS s ON s.id = m.skeleton_id "
+                 "LEFT JOIN mocapdb.frames AS f ON f.motion_id = m.id WHERE m.id = $1",
+                 key, place_));
+  if (r.rows() == 0) return MotionNotFound(place_, id);
+  const std::string where = place_ + ": motion " + std::to_string(id);
+  Motion motion;
+  motion.name = r.Text(0, 0);
+  motion.source = r.Text(0, 1);
+  motion.format = r.Text(0, 2);
+  motion.frame_rate_hz = r.Double(0, 3);
+  const int64_t frames = r.Int64(0, 4);
+  const int64_t joints = r.Int64(0, 5);
+  const int64_t channel_count = r.Int64(0, 6);
+  MOCAPDB_ASSIGN_OR_RETURN(motion.skeleton, DecodeSkeleton(r.Text(0, 7), where));
+  if (motion.skeleton.joint_count() != joints || motion.skeleton.channel_count() != channel_count) {
+    return Status::Corruption(where,
+                              "the skeleton has " + std::to_string(motion.skeleton.joint_count()) +
+                                  " joints and " + std::to_string(motion.skeleton.channel_count()) +
+                                  " channels, the row says " + std::to_string(joints) + " and " +
+                                  std::to_string(channel_count));
+  }
+  if (r.IsNull(0, 8) || frames < 0) return Status::Corruption(where, "no frames row");
+  motion.frame_count = static_cast<int>(frames);
+  MOCAPDB_ASSIGN_OR_RETURN(motion.positions,
+                           DecodePositions(r.Bytes(0, 8), motion.frame_count,
+                                           static_cast<int>(3 * joints), where));
+  MOCAPDB_ASSIGN_OR_RETURN(
+      motion.channels,
+      DecodeChannels(r.Bytes(0, 9), static_cast<size_t>(frames * channel_count), where));
+  MOCAPDB_ASSIGN_OR_RETURN(std::vector<MotionInfo> infos, ReadInfos({id}));
+  if (!infos.empty()) motion.labels = std::move(infos[0].labels);
+  return motion;
+}
+
+Status PostgresBackend::Remove(const std::vector<int64_t>& ids) {
+  MOCAPDB_RETURN_IF_ERROR(CheckWritable());
+  if (ids.empty()) return Status::Ok();
+  std::vector<int64_t> unique = ids;
+  std::sort(unique.begin(), unique.end());
+  unique.erase(std::unique(unique.begin(), unique.end()), unique.end());
+  MOCAPDB_ASSIGN_OR_RETURN(PgTransaction txn,
+                           PgTransaction::Begin(conn_, PgTransaction::Kind::kWrite, place_));
+  PgParams array;
+  array.Int64Array(unique);
+  MOCAPDB_ASSIGN_OR_RETURN(
+      const PgResult removed,
+      conn_.Exec("DELETE FROM mocapdb.motions WHERE id = ANY ($1::bigint[]) RETURNING id", array,
+                 place_));
+  if (static_cast<size_t>(removed.rows()) != unique.size()) {
+    std::vector<int64_t> gone(removed.rows());
+    for (int i = 0; i < removed.rows(); ++i) gone[i] = removed.Int64(i, 0);
+    std::sort(gone.begin(), gone.end());
+    for (int64_t id : unique) {
+      if (!std::binary_search(gone.begin(), gone.end(), id)) return MotionNotFound(place_, id);
+    }
+  }
+  MOCAPDB_RETURN_IF_ERROR(conn_.Exec("SAVEPOINT orphans", place_).status());
+  Result<PgResult> orphans = conn_.Exec(
+      "DELETE FROM mocapdb.skeletons AS s WHERE NOT EXISTS (SELECT 1 FROM mocapdb.motions AS m "
+      "WHERE m.skeleton_id = s.id)",
+      place_);
+  MOCAPDB_RETURN_IF_ERROR(
+      conn_.Exec(orphans.ok() ? "RELEASE SAVEPOINT orphans" : "ROLLBACK TO SAVEPOINT orphans",
+                 place_)
+          .status());
+  return txn.Commit();
+}
+
+Status PostgresBackend::SetLabel(int64_t id, std::string_view key, std::string_view value) {
+  MOCAPDB_RETURN_IF_ERROR(CheckWritable());
+  if (key.empty()) return Status::InvalidArgument(place_, "empty label key");
+  MOCAPDB_ASSIGN_OR_RETURN(PgTransaction txn,
+                           PgTransaction::Begin(conn_, PgTransaction::Kind::kWrite, place_));
+  PgParams motion;
+  motion.Int64(id);
+  MOCAPDB_ASSIGN_OR_RETURN(
+      const PgResult exists,
+      conn_.Exec("SELECT 1 FROM mocapdb.motions WHERE id = $1 FOR KEY SHARE", motion, place_));
+  if (exists.rows() == 0) return MotionNotFound(place_, id);
+  PgParams label;
+  label.Int64(id).Text(key).Text(value);
+  MOCAPDB_RETURN_IF_ERROR(conn_
+                              .Exec("INSERT INTO mocapdb.labels (motion_id, key, value) VALUES "
+                                    "($1, $2, $3) ON CONFLICT (motion_id, key) DO UPDATE SET "
+                                    "value = excluded.value",
+                                    label, place_)
+                              .status());
+  return txn.Commit();
+}
+
+}  // namespace mocapdb::storage::internal
