@@ -28,6 +28,8 @@ int ExitCodeFor(const Status& status) {
       return kExitNotSupported;
     case StatusCode::kInternal:
       return kExitInternal;
+    case StatusCode::kCancelled:
+      return kExitCancelled;
   }
   return kExitInternal;
 }

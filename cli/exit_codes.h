@@ -18,6 +18,7 @@ inline constexpr int kExitCorruption = 5;       // a damaged archive or stored b
 inline constexpr int kExitIOError = 6;          // the OS or SQLite could not read or write
 inline constexpr int kExitBusy = 7;             // the archive is locked by another writer
 inline constexpr int kExitNotSupported = 8;     // valid input this version cannot handle
+inline constexpr int kExitCancelled = 9;        // stopped on request (a cancelled query)
 inline constexpr int kExitInternal = 70;        // a bug in mocapdb (EX_SOFTWARE)
 
 // The exit status for an error Status (kExitOk for OK).

@@ -131,6 +131,8 @@ int HttpStatusFor(StatusCode code) {
       return 409;
     case StatusCode::kBusy:
       return 503;
+    case StatusCode::kCancelled:
+      return 499;  // the client closed the request (nginx's code)
     case StatusCode::kCorruption:
     case StatusCode::kIOError:
     case StatusCode::kInternal:

@@ -32,6 +32,7 @@ enum class StatusCode : int {
   kBusy = 5,             // the archive is locked by another writer beyond the busy timeout
   kNotSupported = 6,     // valid input that this version cannot handle
   kInternal = 7,         // a bug: an invariant of mocapdb itself failed
+  kCancelled = 8,        // the caller asked to stop (a cancelled or timed-out query)
 };
 
 // Returns the code's name, e.g. "InvalidArgument".
@@ -71,6 +72,9 @@ class [[nodiscard]] Status {
   static Status Internal(std::string_view place, std::string_view fault = {}) {
     return Status(StatusCode::kInternal, place, fault);
   }
+  static Status Cancelled(std::string_view place, std::string_view fault = {}) {
+    return Status(StatusCode::kCancelled, place, fault);
+  }
 
   bool ok() const { return state_ == nullptr; }
   StatusCode code() const { return state_ ? state_->code : StatusCode::kOk; }
@@ -80,6 +84,7 @@ class [[nodiscard]] Status {
   bool IsIOError() const { return code() == StatusCode::kIOError; }
   bool IsBusy() const { return code() == StatusCode::kBusy; }
   bool IsNotSupported() const { return code() == StatusCode::kNotSupported; }
+  bool IsCancelled() const { return code() == StatusCode::kCancelled; }
 
   // "place: fault" (or just one of them when the other is empty); "" when OK.
   std::string_view message() const { return state_ ? std::string_view(state_->message) : ""; }

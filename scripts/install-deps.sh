@@ -6,7 +6,7 @@ packages=(
   libsqlite3-dev libeigen3-dev libflann-dev liblz4-dev nlohmann-json3-dev
   libgtest-dev libgmock-dev libbenchmark-dev libcli11-dev libtbb-dev libxxhash-dev
   pkg-config libcpp-httplib-dev libcairo2-dev libfontconfig-dev
-  libpq-dev postgresql-15
+  libpq-dev postgresql-15 postgresql-server-dev-15
 )
 # The front end is bundled with npm at build time (web/CMakeLists.txt); Debian's nodejs is 18.
 command -v npm >/dev/null || packages+=(nodejs npm)

@@ -14,8 +14,14 @@ build="$root/build-test"
 # ccache (when installed) hashes paths relative to the checkout, so clones at other paths share
 # its cache.
 export CCACHE_BASEDIR="$root" CCACHE_NOHASHDIR=1
+# The PostgreSQL extension runs inside the server, which cannot load a sanitizer build: the
+# tests install the one of this plain build of the same sources (tests/CMakeLists.txt).
+plain="$root/build-plain"
+cmake -S "$root" -B "$plain" -DCMAKE_BUILD_TYPE=Release -DMOCAPDB_WERROR=ON \
+  -DMOCAPDB_BUILD_TESTS=OFF -DMOCAPDB_BUILD_BENCH=OFF -DMOCAPDB_BUILD_WEB=OFF
+cmake --build "$plain" -j2 --target mocapdb_postgres
 bash "$root/scripts/build.sh" "$build" -DCMAKE_BUILD_TYPE=Release -DMOCAPDB_SANITIZE=ON \
-  -DMOCAPDB_WERROR=ON -DMOCAPDB_BUILD_BENCH=ON
+  -DMOCAPDB_WERROR=ON -DMOCAPDB_BUILD_BENCH=ON -DMOCAPDB_POSTGRES_EXTENSION_FROM="$plain"
 export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1
 export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
 ctest --test-dir "$build" -j2 --output-on-failure

@@ -7,6 +7,7 @@
 #define MOCAPDB_SEARCH_QUERY_H_
 
 #include <cstdint>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -33,6 +34,10 @@ struct QueryOptions {
   bool exact = false;      // skip the coarse filter: rerank every motion passing the filter
   bool want_path = false;  // alignment paths in the hits
   int threads = 0;         // 0 = all cores
+  // Asked between batches of the rerank (on the calling thread only): true stops the query with
+  // Cancelled "query: cancelled". Null = never. The PostgreSQL extension's cancel and
+  // statement_timeout arrive here.
+  std::function<bool()> cancelled;
   // Partial AMSS queries on large filter results only: which candidate source names the
   // candidates (search_session.h, SourceFor) and the estimate's Dinkelbach passes.
   PartialAmssFilter partial_amss_filter = PartialAmssFilter::kSubsequenceEstimate;

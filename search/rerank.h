@@ -27,7 +27,8 @@ struct Reranked {
 // Scores `candidates` (with their decoded `sequences`, parallel to them) against `query` as
 // `options` says (measure, partial, want_path, threads) and keeps the best options.k.
 // Errors: PartialMatch's errors other than InvalidArgument as they are; an InvalidArgument of one
-// candidate with context "motion 12". Cost: one pair score per candidate.
+// candidate with context "motion 12"; Cancelled "query: cancelled" when options.cancelled says
+// so between batches. Cost: one pair score per candidate.
 Result<Reranked> RerankTopK(const engine::Prepared& query, const std::vector<int64_t>& candidates,
                             const std::vector<std::shared_ptr<const engine::Prepared>>& sequences,
                             const QueryOptions& options);

@@ -5,9 +5,11 @@
 #include <libpq-fe.h>
 
 #include <charconv>
+#include <cmath>
+#include <cstdio>
 #include <utility>
 
-#include "storage/internal/backend.h"
+#include "storage/backend.h"
 #include "storage/internal/postgres_backend.h"
 #include "storage/internal/sqlite_backend.h"
 
@@ -42,7 +44,50 @@ std::string ImmutableArchiveUri(const std::filesystem::path& path) {
   return uri + "?immutable=1";
 }
 
-namespace storage::internal {
+namespace storage {
+
+// Checks a Motion before anything is written (house rule 10: user input ends in a Status).
+Status ValidateForPut(const Motion& motion, std::string_view content_hash) {
+  const std::string place = motion.name.empty() ? "motion" : motion.name;
+  const auto bad = [&](const std::string& fault) { return Status::InvalidArgument(place, fault); };
+  if (content_hash.empty()) return bad("empty content hash");
+  if (!std::isfinite(motion.frame_rate_hz) || motion.frame_rate_hz <= 0) {
+    char rate[32];
+    std::snprintf(rate, sizeof(rate), "%g", motion.frame_rate_hz);
+    return bad("frame rate " + std::string(rate) + " Hz is not positive");
+  }
+  if (motion.frame_count < 0) return bad("negative frame count");
+  const Skeleton& skeleton = motion.skeleton;
+  if (skeleton.joints.empty()) return bad("the skeleton has no joints");
+  for (int j = 0; j < skeleton.joint_count(); ++j) {
+    const Joint& joint = skeleton.joints[j];
+    if (joint.parent < -1 || joint.parent >= j) {
+      return bad("joint " + joint.name + " has parent " + std::to_string(joint.parent) +
+                 ", which does not precede it");
+    }
+    for (double v : joint.offset) {
+      if (!std::isfinite(v)) return bad("joint " + joint.name + " has a non-finite offset");
+    }
+  }
+  const int64_t cols = 3 * static_cast<int64_t>(skeleton.joint_count());
+  if (motion.positions.rows() != motion.frame_count || motion.positions.cols() != cols) {
+    return bad("positions are " + std::to_string(motion.positions.rows()) + " x " +
+               std::to_string(motion.positions.cols()) + ", expected " +
+               std::to_string(motion.frame_count) + " x " + std::to_string(cols));
+  }
+  const size_t expected_channels =
+      static_cast<size_t>(motion.frame_count) * static_cast<size_t>(skeleton.channel_count());
+  if (motion.channels.size() != expected_channels) {
+    return bad("channels hold " + std::to_string(motion.channels.size()) + " values, expected " +
+               std::to_string(motion.frame_count) + " x " +
+               std::to_string(skeleton.channel_count()) + " = " +
+               std::to_string(expected_channels));
+  }
+  for (const auto& [key, value] : motion.labels) {
+    if (key.empty()) return bad("a label has an empty key");
+  }
+  return Status::Ok();
+}
 
 bool ParseMotionId(std::string_view id_or_name, int64_t* id) {
   const char* end = id_or_name.data() + id_or_name.size();
@@ -50,9 +95,9 @@ bool ParseMotionId(std::string_view id_or_name, int64_t* id) {
   return !id_or_name.empty() && ec == std::errc() && ptr == end;
 }
 
-}  // namespace storage::internal
+}  // namespace storage
 
-Archive::Archive(std::filesystem::path path, std::unique_ptr<storage::internal::Backend> backend)
+Archive::Archive(std::filesystem::path path, std::unique_ptr<storage::Backend> backend)
     : path_(std::move(path)), backend_(std::move(backend)) {}
 Archive::Archive(Archive&& other) noexcept = default;
 Archive& Archive::operator=(Archive&& other) noexcept = default;
@@ -62,13 +107,18 @@ Result<Archive> Archive::Open(const std::filesystem::path& path, const OpenOptio
   const std::string location = path.string();
   if (IsPostgresLocation(location)) {
     std::string display;
-    MOCAPDB_ASSIGN_OR_RETURN(std::unique_ptr<storage::internal::Backend> backend,
+    MOCAPDB_ASSIGN_OR_RETURN(std::unique_ptr<storage::Backend> backend,
                              storage::internal::PostgresBackend::Open(location, options, &display));
     return Archive(display, std::move(backend));
   }
-  MOCAPDB_ASSIGN_OR_RETURN(std::unique_ptr<storage::internal::Backend> backend,
+  MOCAPDB_ASSIGN_OR_RETURN(std::unique_ptr<storage::Backend> backend,
                            storage::internal::SqliteBackend::Open(path, options));
   return Archive(path, std::move(backend));
+}
+
+Archive Archive::FromBackend(std::filesystem::path location,
+                             std::unique_ptr<storage::Backend> backend) {
+  return Archive(std::move(location), std::move(backend));
 }
 
 Result<PutResult> Archive::Put(const Motion& motion, std::string_view content_hash) {

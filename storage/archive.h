@@ -41,7 +41,7 @@ struct sqlite3;  // SQLite's connection type; sqlite3.h stays out of headers (ho
 
 namespace mocapdb {
 
-namespace storage::internal {
+namespace storage {
 class Backend;
 }
 
@@ -149,6 +149,10 @@ class Archive {
   //   Busy / IOError from SQLite, with its message and the path.
   // Cost: a few small queries; a migration may rewrite tables. Thread-safe (distinct handles).
   static Result<Archive> Open(const std::filesystem::path& path, const OpenOptions& options);
+  // An archive over any implementation of storage/backend.h (the PostgreSQL extension's reader
+  // of its own transaction), named `location` in messages. REQUIRES: backend is not null.
+  static Archive FromBackend(std::filesystem::path location,
+                             std::unique_ptr<storage::Backend> backend);
 
   Archive(Archive&& other) noexcept;
   Archive& operator=(Archive&& other) noexcept;
@@ -280,10 +284,10 @@ class Archive {
   void* postgres_handle() const;
 
  private:
-  Archive(std::filesystem::path path, std::unique_ptr<storage::internal::Backend> backend);
+  Archive(std::filesystem::path path, std::unique_ptr<storage::Backend> backend);
 
   std::filesystem::path path_;
-  std::unique_ptr<storage::internal::Backend> backend_;
+  std::unique_ptr<storage::Backend> backend_;
 };
 
 }  // namespace mocapdb

@@ -1,6 +1,8 @@
 // The --where filter of Archive::List: see internal/motion_filter.h.
 #include "storage/internal/motion_filter.h"
 
+#include "storage/backend.h"
+
 #include <sqlite3.h>
 
 #include <algorithm>
@@ -14,19 +16,6 @@ namespace mocapdb::storage::internal {
 namespace {
 
 constexpr std::string_view kFilterPlace = "--where";
-
-// The fields of the view, in column order, as `name AS alias` pairs over motions AS m.
-constexpr std::pair<std::string_view, std::string_view> kFieldColumns[] = {
-    {"m.id", "id"},
-    {"m.name", "name"},
-    {"m.source", "source"},
-    {"m.format", "format"},
-    {"m.frame_count", "frames"},
-    {"m.frame_rate_hz", "fps"},
-    {"m.duration_s", "duration"},
-    {"m.joint_count", "joints"},
-    {"m.imported_at", "imported_at"},
-};
 
 std::string AsciiLower(std::string_view text) {
   std::string out(text);
@@ -137,22 +126,6 @@ Result<std::vector<std::string>> ReadLabelKeys(sqlite3* db, std::string_view pla
 
 }  // namespace
 
-std::vector<std::string> LabelColumnNames(const std::vector<std::string>& keys) {
-  std::set<std::string> taken;
-  for (const auto& field : kFieldColumns) taken.insert(std::string(field.second));
-  std::vector<std::string> names;
-  names.reserve(keys.size());
-  for (const std::string& key : keys) {
-    std::string name = key;
-    if (taken.count(AsciiLower(name)) != 0) name = "label_" + key;
-    const std::string base = name;
-    for (int n = 2; taken.count(AsciiLower(name)) != 0; ++n) name = base + "_" + std::to_string(n);
-    taken.insert(AsciiLower(name));
-    names.push_back(std::move(name));
-  }
-  return names;
-}
-
 Result<Statement> CompileMotionFilter(sqlite3* db, std::string_view where_sql,
                                       std::string_view place) {
   if (IsBlank(where_sql)) {
@@ -163,7 +136,7 @@ Result<Statement> CompileMotionFilter(sqlite3* db, std::string_view where_sql,
   MOCAPDB_ASSIGN_OR_RETURN(const long long budget, FilterBudget(db, place));
   std::string sql = std::string(kBudgetMarker) + std::to_string(budget) + " */ ";
   sql.append("WITH motion_fields AS (SELECT ");
-  for (const auto& [expr, alias] : kFieldColumns) {
+  for (const auto& [expr, alias] : kFilterFieldColumns) {
     sql.append(expr).append(" AS ").append(alias).append(", ");
   }
   for (size_t i = 0; i < keys.size(); ++i) {
@@ -199,3 +172,23 @@ Result<Statement> CompileMotionFilter(sqlite3* db, std::string_view where_sql,
 }
 
 }  // namespace mocapdb::storage::internal
+
+namespace mocapdb::storage {
+
+std::vector<std::string> LabelColumnNames(const std::vector<std::string>& keys) {
+  std::set<std::string> taken;
+  for (const auto& field : internal::kFilterFieldColumns) taken.insert(std::string(field.second));
+  std::vector<std::string> names;
+  names.reserve(keys.size());
+  for (const std::string& key : keys) {
+    std::string name = key;
+    if (taken.count(internal::AsciiLower(name)) != 0) name = "label_" + key;
+    const std::string base = name;
+    for (int n = 2; taken.count(internal::AsciiLower(name)) != 0; ++n) name = base + "_" + std::to_string(n);
+    taken.insert(internal::AsciiLower(name));
+    names.push_back(std::move(name));
+  }
+  return names;
+}
+
+}  // namespace mocapdb::storage

@@ -16,6 +16,7 @@
 #include "storage/internal/postgres_schema.h"
 #include "storage/internal/prepared_rows.h"
 #include "storage/internal/schema.h"
+#include "storage/postgres_queries.h"
 
 namespace mocapdb::storage::internal {
 namespace {
@@ -25,9 +26,6 @@ constexpr std::string_view kNowUtc =
 constexpr std::string_view kCurrentKey = "current_configuration";
 constexpr std::string_view kUniqueViolation = "23505";
 
-constexpr std::string_view kInfoColumns =
-    "id, name, source, format, content_hash, frame_rate_hz, frame_count, joint_count, "
-    "duration_s, skeleton_id, imported_at";
 
 Status MotionNotFound(std::string_view place, int64_t id) {
   return Status::NotFound(place, "no motion " + std::to_string(id));
@@ -55,19 +53,6 @@ std::string HexFingerprint(uint64_t value) {
   return text;
 }
 
-// The fields of the filter's view, as in the SQLite archive (motion_filter.cc).
-constexpr std::pair<std::string_view, std::string_view> kFieldColumns[] = {
-    {"m.id", "id"},
-    {"m.name", "name"},
-    {"m.source", "source"},
-    {"m.format", "format"},
-    {"m.frame_count", "frames"},
-    {"m.frame_rate_hz", "fps"},
-    {"m.duration_s", "duration"},
-    {"m.joint_count", "joints"},
-    {"m.imported_at", "imported_at"},
-};
-
 bool IsBlank(std::string_view text) {
   return text.find_first_not_of(" \t\r\n") == std::string_view::npos;
 }
@@ -84,6 +69,11 @@ PostgresBackend::PostgresBackend(PgConnection conn, std::string display, bool re
 PostgresBackend::~PostgresBackend() = default;
 
 Status PostgresBackend::CheckWritable() const {
+  if (!reader_role_.empty()) {
+    return Status::NotSupported(place_, "role " + reader_role_ +
+                                            " may only read this archive (permission denied for "
+                                            "table motions; a writer role may import and remove)");
+  }
   if (read_only_) return Status::NotSupported(place_, "archive opened read-only");
   return Status::Ok();
 }
@@ -120,8 +110,21 @@ Result<std::unique_ptr<Backend>> PostgresBackend::Open(std::string_view location
     MOCAPDB_RETURN_IF_ERROR(
         conn.Exec("SET default_transaction_read_only = on", place).status());
   }
-  return std::unique_ptr<Backend>(
-      new PostgresBackend(std::move(conn), place, options.read_only, version));
+  // A role that may only read (README "A team's archive on PostgreSQL") opens as a read-only
+  // handle, so that a query's session reads as it does from a read-only file instead of
+  // failing on the first index it would save.
+  std::string reader;
+  if (!options.read_only) {
+    MOCAPDB_ASSIGN_OR_RETURN(
+        const PgResult may,
+        conn.Exec("SELECT has_table_privilege('mocapdb.motions', 'INSERT'), current_user::text",
+                  place));
+    if (may.rows() == 1 && may.Int64(0, 0) == 0) reader = may.Text(0, 1);
+  }
+  auto backend = std::unique_ptr<PostgresBackend>(new PostgresBackend(
+      std::move(conn), place, options.read_only || !reader.empty(), version));
+  backend->reader_role_ = reader;
+  return std::unique_ptr<Backend>(std::move(backend));
 }
 
 Result<PutResult> PostgresBackend::Put(const Motion& motion, std::string_view content_hash,
@@ -311,9 +314,6 @@ Status PostgresBackend::WritePreparation(const StoredPreparation& row, std::stri
 
 namespace {
 
-constexpr const char* kConfigColumns =
-    "SELECT c.id, c.key, c.created_at, (SELECT count(*) FROM mocapdb.prepared AS p WHERE "
-    "p.configuration_id = c.id) FROM mocapdb.configurations AS c ";
 
 std::vector<Configuration> ConfigurationsOf(const PgResult& r, int64_t current_id) {
   std::vector<Configuration> out;
@@ -330,11 +330,7 @@ std::vector<Configuration> ConfigurationsOf(const PgResult& r, int64_t current_i
 }
 
 Result<int64_t> ReadCurrentId(const PgConnection& conn, std::string_view place) {
-  PgParams key;
-  key.Text(kCurrentKey);
-  MOCAPDB_ASSIGN_OR_RETURN(
-      const PgResult r,
-      conn.Exec("SELECT value::bigint FROM mocapdb.meta WHERE key = $1", key, place));
+  MOCAPDB_ASSIGN_OR_RETURN(const PgResult r, conn.Exec(postgres::kCurrentConfigurationId, place));
   return r.rows() > 0 ? r.Int64(0, 0) : 0;
 }
 
@@ -368,7 +364,7 @@ Result<Configuration> PostgresBackend::SetCurrentConfiguration(std::string_view 
   PgParams by_id;
   by_id.Int64(id);
   MOCAPDB_ASSIGN_OR_RETURN(const PgResult rows,
-                           conn_.Exec(std::string(kConfigColumns) + "WHERE c.id = $1", by_id, place));
+                           conn_.Exec(std::string(postgres::kConfigurationRows) + "WHERE c.id = $1::bigint", by_id, place));
   MOCAPDB_RETURN_IF_ERROR(txn.Commit());
   std::vector<Configuration> configs = ConfigurationsOf(rows, id);
   if (configs.size() != 1) return Status::Internal(place, "configuration row not found");
@@ -383,7 +379,7 @@ Result<Configuration> PostgresBackend::CurrentConfiguration() const {
   PgParams by_id;
   by_id.Int64(current);
   MOCAPDB_ASSIGN_OR_RETURN(
-      const PgResult rows, conn_.Exec(std::string(kConfigColumns) + "WHERE c.id = $1", by_id, place_));
+      const PgResult rows, conn_.Exec(std::string(postgres::kConfigurationRows) + "WHERE c.id = $1::bigint", by_id, place_));
   std::vector<Configuration> configs = ConfigurationsOf(rows, current);
   if (configs.size() != 1) {
     return Status::Corruption(
@@ -397,7 +393,7 @@ Result<std::vector<Configuration>> PostgresBackend::Configurations() const {
                            PgTransaction::Begin(conn_, PgTransaction::Kind::kRead, place_));
   MOCAPDB_ASSIGN_OR_RETURN(const int64_t current, ReadCurrentId(conn_, place_));
   MOCAPDB_ASSIGN_OR_RETURN(const PgResult rows,
-                           conn_.Exec(std::string(kConfigColumns) + "ORDER BY c.id", place_));
+                           conn_.Exec(std::string(postgres::kConfigurationRows) + "ORDER BY c.id", place_));
   return ConfigurationsOf(rows, current);
 }
 
@@ -418,10 +414,7 @@ Result<std::vector<int64_t>> PostgresBackend::MissingPreparations(int64_t config
   config.Int64(configuration_id);
   MOCAPDB_ASSIGN_OR_RETURN(
       const PgResult r,
-      conn_.Exec("SELECT m.id FROM mocapdb.motions AS m WHERE NOT EXISTS (SELECT 1 FROM "
-                 "mocapdb.prepared AS p WHERE p.configuration_id = $1 AND p.motion_id = m.id) "
-                 "ORDER BY m.id",
-                 config, place_));
+      conn_.Exec(postgres::kMissingPreparations, config, place_));
   std::vector<int64_t> ids(r.rows());
   for (int i = 0; i < r.rows(); ++i) ids[i] = r.Int64(i, 0);
   return ids;
@@ -429,16 +422,12 @@ Result<std::vector<int64_t>> PostgresBackend::MissingPreparations(int64_t config
 
 Result<std::vector<StoredPreparation>> PostgresBackend::LoadPreparations(
     int64_t configuration_id, const std::vector<int64_t>* ids, bool with_sequences) const {
-  const std::string columns =
-      with_sequences ? "motion_id, summary, sequences" : "motion_id, summary";
   PgParams params;
   params.Int64(configuration_id);
-  std::string sql = "SELECT " + columns + " FROM mocapdb.prepared WHERE configuration_id = $1";
-  if (ids != nullptr) {
-    params.Int64Array(*ids);
-    sql += " AND motion_id = ANY ($2::bigint[])";
-  }
-  MOCAPDB_ASSIGN_OR_RETURN(const PgResult r, conn_.Exec(sql + " ORDER BY motion_id", params, place_));
+  if (ids != nullptr) params.Int64Array(*ids);
+  MOCAPDB_ASSIGN_OR_RETURN(
+      const PgResult r,
+      conn_.Exec(postgres::PreparedRows(with_sequences, ids != nullptr), params, place_));
   std::vector<StoredPreparation> rows;
   rows.reserve(r.rows());
   for (int i = 0; i < r.rows(); ++i) {
@@ -504,9 +493,7 @@ Result<StoredIndex> LoadIndexRow(const PgConnection& conn, const std::string& pl
   if (part >= 0) key.Int64(part);
   MOCAPDB_ASSIGN_OR_RETURN(
       const PgResult r,
-      conn.Exec("SELECT fingerprint, points, data, saved_at FROM mocapdb." + std::string(table) +
-                    " WHERE configuration_id = $1" + (part >= 0 ? " AND part = $2" : ""),
-                key, place));
+      conn.Exec(postgres::IndexRow(table, part >= 0), key, place));
   if (r.rows() == 0) {
     return Status::NotFound(
         place, part >= 0 ? "no stored window index part " + std::to_string(part) +
@@ -570,41 +557,17 @@ Result<StoredIndex> PostgresBackend::LoadWindowIndexPart(int64_t configuration_i
 }
 
 Result<std::vector<int64_t>> PostgresBackend::RunFilter(std::string_view where_sql) const {
-  std::string sql;
-  if (IsBlank(where_sql)) {
-    sql = "SELECT id FROM mocapdb.motions ORDER BY id";
-  } else {
-    MOCAPDB_ASSIGN_OR_RETURN(
-        const PgResult key_rows,
-        conn_.Exec("SELECT DISTINCT key FROM mocapdb.labels ORDER BY key", place_));
-    std::vector<std::string> keys;
+  std::vector<std::string> keys;
+  if (!IsBlank(where_sql)) {
+    MOCAPDB_ASSIGN_OR_RETURN(const PgResult key_rows, conn_.Exec(postgres::kLabelKeys, place_));
     for (int i = 0; i < key_rows.rows(); ++i) keys.push_back(key_rows.Text(i, 0));
-    const std::vector<std::string> columns = LabelColumnNames(keys);
-    sql = "WITH motion_fields AS (SELECT ";
-    for (const auto& [expr, alias] : kFieldColumns) {
-      sql.append(expr).append(" AS ").append(alias).append(", ");
-    }
-    for (size_t i = 0; i < keys.size(); ++i) {
-      sql.append("(SELECT l.value FROM mocapdb.labels AS l WHERE l.motion_id = m.id AND l.key = ")
-          .append(PgLiteral(keys[i]))
-          .append(") AS ")
-          .append(PgIdentifier(columns[i]))
-          .append(", ");
-    }
-    sql.resize(sql.size() - 2);
-    // The user text sits on lines of its own, so a trailing "-- comment" ends at its newline.
-    sql.append(" FROM mocapdb.motions AS m)\nSELECT id FROM motion_fields WHERE (\n")
-        .append(where_sql)
-        .append("\n) ORDER BY id");
     // The caller's read-only transaction makes any write fail on the server; the timeout ends
-    // a runaway expression; the search path lets a subquery name the archive's tables as in
-    // the SQLite archive ("id IN (SELECT motion_id FROM labels ...)").
+    // a runaway expression (SET LOCAL: both end with the transaction).
     MOCAPDB_RETURN_IF_ERROR(
         conn_.Exec("SET LOCAL statement_timeout = " + std::to_string(kFilterTimeoutMs), place_)
             .status());
-    MOCAPDB_RETURN_IF_ERROR(
-        conn_.Exec("SET LOCAL search_path = mocapdb, pg_catalog", place_).status());
   }
+  const std::string sql = postgres::MotionFilter(keys, where_sql);
   PgError error;
   Result<PgResult> r = conn_.Exec(sql, PgParams(), place_, &error);
   if (!r.ok()) {
@@ -629,14 +592,10 @@ Result<std::vector<MotionInfo>> PostgresBackend::ReadInfos(const std::vector<int
   array.Int64Array(ids);
   MOCAPDB_ASSIGN_OR_RETURN(
       const PgResult rows,
-      conn_.Exec("SELECT " + std::string(kInfoColumns) +
-                     " FROM mocapdb.motions WHERE id = ANY ($1::bigint[]) ORDER BY id",
-                 array, place_));
+      conn_.Exec(postgres::kInfoRows, array, place_));
   MOCAPDB_ASSIGN_OR_RETURN(
       const PgResult labels,
-      conn_.Exec("SELECT motion_id, key, value FROM mocapdb.labels WHERE motion_id = ANY "
-                 "($1::bigint[]) ORDER BY motion_id, key",
-                 array, place_));
+      conn_.Exec(postgres::kLabelRows, array, place_));
   std::vector<MotionInfo> infos;
   infos.reserve(rows.rows());
   std::unordered_map<int64_t, size_t> at;
@@ -667,7 +626,7 @@ Result<std::vector<int64_t>> PostgresBackend::ListIds(std::string_view where_sql
 Result<std::map<std::string, std::vector<std::string>>> PostgresBackend::LabelValues() const {
   MOCAPDB_ASSIGN_OR_RETURN(
       const PgResult r,
-      conn_.Exec("SELECT DISTINCT key, value FROM mocapdb.labels ORDER BY key, value", place_));
+      conn_.Exec(postgres::kLabelValues, place_));
   std::map<std::string, std::vector<std::string>> out;
   for (int i = 0; i < r.rows(); ++i) out[r.Text(i, 0)].push_back(r.Text(i, 1));
   return out;
@@ -675,7 +634,7 @@ Result<std::map<std::string, std::vector<std::string>>> PostgresBackend::LabelVa
 
 Result<int64_t> PostgresBackend::MotionCount() const {
   MOCAPDB_ASSIGN_OR_RETURN(const PgResult r,
-                           conn_.Exec("SELECT count(*) FROM mocapdb.motions", place_));
+                           conn_.Exec(postgres::kMotionCount, place_));
   return r.rows() > 0 ? r.Int64(0, 0) : 0;
 }
 
@@ -699,7 +658,7 @@ Result<MotionInfo> PostgresBackend::Resolve(std::string_view id_or_name) const {
   name.Text(id_or_name);
   MOCAPDB_ASSIGN_OR_RETURN(
       const PgResult r,
-      conn_.Exec("SELECT id FROM mocapdb.motions WHERE name = $1 ORDER BY id", name, place_));
+      conn_.Exec(postgres::kIdsByName, name, place_));
   const std::string quoted = "\"" + std::string(id_or_name) + "\"";
   if (r.rows() == 0) return Status::NotFound(place_, "no motion with id or name " + quoted);
   if (r.rows() > 1) {
@@ -719,37 +678,22 @@ Result<Motion> PostgresBackend::Load(int64_t id) const {
   key.Int64(id);
   MOCAPDB_ASSIGN_OR_RETURN(
       const PgResult r,
-      conn_.Exec("SELECT m.name, m.source, m.format, m.frame_rate_hz, m.frame_count, "
-                 "m.joint_count, m.channel_count, s.definition, f.positions, f.channels "
-                 "FROM mocapdb.motions AS m JOIN mocapdb.skeletons AS s ON s.id = m.skeleton_id "
-                 "LEFT JOIN mocapdb.frames AS f ON f.motion_id = m.id WHERE m.id = $1",
-                 key, place_));
+      conn_.Exec(postgres::kMotionRow, key, place_));
   if (r.rows() == 0) return MotionNotFound(place_, id);
-  const std::string where = place_ + ": motion " + std::to_string(id);
-  Motion motion;
-  motion.name = r.Text(0, 0);
-  motion.source = r.Text(0, 1);
-  motion.format = r.Text(0, 2);
-  motion.frame_rate_hz = r.Double(0, 3);
-  const int64_t frames = r.Int64(0, 4);
-  const int64_t joints = r.Int64(0, 5);
-  const int64_t channel_count = r.Int64(0, 6);
-  MOCAPDB_ASSIGN_OR_RETURN(motion.skeleton, DecodeSkeleton(r.Text(0, 7), where));
-  if (motion.skeleton.joint_count() != joints || motion.skeleton.channel_count() != channel_count) {
-    return Status::Corruption(where,
-                              "the skeleton has " + std::to_string(motion.skeleton.joint_count()) +
-                                  " joints and " + std::to_string(motion.skeleton.channel_count()) +
-                                  " channels, the row says " + std::to_string(joints) + " and " +
-                                  std::to_string(channel_count));
-  }
-  if (r.IsNull(0, 8) || frames < 0) return Status::Corruption(where, "no frames row");
-  motion.frame_count = static_cast<int>(frames);
-  MOCAPDB_ASSIGN_OR_RETURN(motion.positions,
-                           DecodePositions(r.Bytes(0, 8), motion.frame_count,
-                                           static_cast<int>(3 * joints), where));
+  postgres::MotionRowView row;
+  row.name = r.Bytes(0, 0);
+  row.source = r.Bytes(0, 1);
+  row.format = r.Bytes(0, 2);
+  row.frame_rate_hz = r.Double(0, 3);
+  row.frames = r.Int64(0, 4);
+  row.joints = r.Int64(0, 5);
+  row.channel_count = r.Int64(0, 6);
+  row.definition = r.Bytes(0, 7);
+  row.has_frames = !r.IsNull(0, 8);
+  row.positions = r.Bytes(0, 8);
+  row.channels = r.Bytes(0, 9);
   MOCAPDB_ASSIGN_OR_RETURN(
-      motion.channels,
-      DecodeChannels(r.Bytes(0, 9), static_cast<size_t>(frames * channel_count), where));
+      Motion motion, postgres::DecodeMotionRow(row, place_ + ": motion " + std::to_string(id)));
   MOCAPDB_ASSIGN_OR_RETURN(std::vector<MotionInfo> infos, ReadInfos({id}));
   if (!infos.empty()) motion.labels = std::move(infos[0].labels);
   return motion;

@@ -28,49 +28,6 @@ Status MotionNotFound(std::string_view place, int64_t id) {
 
 }  // namespace
 
-// Checks a Motion before anything is written (house rule 10: user input ends in a Status).
-Status ValidateForPut(const Motion& motion, std::string_view content_hash) {
-  const std::string place = motion.name.empty() ? "motion" : motion.name;
-  const auto bad = [&](const std::string& fault) { return Status::InvalidArgument(place, fault); };
-  if (content_hash.empty()) return bad("empty content hash");
-  if (!std::isfinite(motion.frame_rate_hz) || motion.frame_rate_hz <= 0) {
-    char rate[32];
-    std::snprintf(rate, sizeof(rate), "%g", motion.frame_rate_hz);
-    return bad("frame rate " + std::string(rate) + " Hz is not positive");
-  }
-  if (motion.frame_count < 0) return bad("negative frame count");
-  const Skeleton& skeleton = motion.skeleton;
-  if (skeleton.joints.empty()) return bad("the skeleton has no joints");
-  for (int j = 0; j < skeleton.joint_count(); ++j) {
-    const Joint& joint = skeleton.joints[j];
-    if (joint.parent < -1 || joint.parent >= j) {
-      return bad("joint " + joint.name + " has parent " + std::to_string(joint.parent) +
-                 ", which does not precede it");
-    }
-    for (double v : joint.offset) {
-      if (!std::isfinite(v)) return bad("joint " + joint.name + " has a non-finite offset");
-    }
-  }
-  const int64_t cols = 3 * static_cast<int64_t>(skeleton.joint_count());
-  if (motion.positions.rows() != motion.frame_count || motion.positions.cols() != cols) {
-    return bad("positions are " + std::to_string(motion.positions.rows()) + " x " +
-               std::to_string(motion.positions.cols()) + ", expected " +
-               std::to_string(motion.frame_count) + " x " + std::to_string(cols));
-  }
-  const size_t expected_channels =
-      static_cast<size_t>(motion.frame_count) * static_cast<size_t>(skeleton.channel_count());
-  if (motion.channels.size() != expected_channels) {
-    return bad("channels hold " + std::to_string(motion.channels.size()) + " values, expected " +
-               std::to_string(motion.frame_count) + " x " +
-               std::to_string(skeleton.channel_count()) + " = " +
-               std::to_string(expected_channels));
-  }
-  for (const auto& [key, value] : motion.labels) {
-    if (key.empty()) return bad("a label has an empty key");
-  }
-  return Status::Ok();
-}
-
 namespace {
 
 constexpr std::string_view kInfoColumns =

@@ -22,10 +22,27 @@ add_test(NAME postgres_start
          COMMAND bash ${CMAKE_SOURCE_DIR}/scripts/test_postgres.sh start ${MOCAPDB_TEST_PG_DIR})
 add_test(NAME postgres_stop
          COMMAND bash ${CMAKE_SOURCE_DIR}/scripts/test_postgres.sh stop ${MOCAPDB_TEST_PG_DIR})
+# The extension goes where the server looks (pg_config --pkglibdir; needs root, as CI is). The
+# server cannot load a sanitizer build's extension (a preloaded ASan runtime deadlocks the
+# server's start in bindtextdomain), so a sanitizer build installs the one of a plain build
+# of the same sources (scripts/test.sh makes it).
+set(MOCAPDB_POSTGRES_EXTENSION_FROM "" CACHE PATH
+    "A plain build tree whose mocapdb PostgreSQL extension the tests install (sanitizer builds)")
+set(extension_build "")
+if(MOCAPDB_SANITIZE)
+  set(extension_build "${MOCAPDB_POSTGRES_EXTENSION_FROM}")
+elseif(TARGET mocapdb_postgres)
+  set(extension_build "${CMAKE_BINARY_DIR}")
+endif()
+if(extension_build)
+  add_test(NAME postgres_install_extension
+           COMMAND ${CMAKE_COMMAND} --build ${extension_build} --target install_postgres_extension)
+  set_tests_properties(postgres_install_extension PROPERTIES FIXTURES_SETUP postgres)
+endif()
 set_tests_properties(postgres_start PROPERTIES FIXTURES_SETUP postgres)
 set_tests_properties(postgres_stop PROPERTIES FIXTURES_CLEANUP postgres)
 # Test executables whose tests run against both backends.
-set(MOCAPDB_POSTGRES_TEST_PARTS storage cli)
+set(MOCAPDB_POSTGRES_TEST_PARTS storage sql cli)
 
 # folder -> the targets its tests link
 set(MOCAPDB_TEST_LINKS_model mocapdb_model)

@@ -12,6 +12,7 @@
 
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 #include "model/status.h"
@@ -19,10 +20,20 @@
 
 namespace mocapdb::storage::internal {
 
-// The view's column name for each label key in `keys` (sorted, distinct): the key itself, or
-// "label_<key>" when it equals a field name or an earlier column case-insensitively (SQLite
-// identifiers ignore ASCII case), with "_2", "_3", ... appended while still taken. Pure.
-std::vector<std::string> LabelColumnNames(const std::vector<std::string>& keys);
+// The fields of the view, in column order, as (expression over `motions AS m`, column name)
+// pairs; both backends' filters use them. The label columns are named by
+// storage::LabelColumnNames (storage/backend.h).
+inline constexpr std::pair<std::string_view, std::string_view> kFilterFieldColumns[] = {
+    {"m.id", "id"},
+    {"m.name", "name"},
+    {"m.source", "source"},
+    {"m.format", "format"},
+    {"m.frame_count", "frames"},
+    {"m.frame_rate_hz", "fps"},
+    {"m.duration_s", "duration"},
+    {"m.joint_count", "joints"},
+    {"m.imported_at", "imported_at"},
+};
 
 // Prepares "SELECT id FROM motion_fields WHERE (<where_sql>) ORDER BY id" (plain
 // "SELECT id FROM motions ORDER BY id" when where_sql is blank). Errors: InvalidArgument

@@ -15,15 +15,17 @@
 // - --where runs in a read-only transaction under statement_timeout (kFilterTimeoutMs): the
 //   server refuses any write, and a runaway expression ends as InvalidArgument "--where: ...".
 // - A read-only open sets default_transaction_read_only; busy_timeout_ms is lock_timeout.
-// - Privileges are the server's: a role without INSERT on the tables gets NotSupported
-//   "...: permission denied for table motions" from a write, and nothing is written.
+// - Privileges are the server's: a role without INSERT on mocapdb.motions opens as a read-only
+//   handle (NotSupported "...: role alice may only read this archive (permission denied for
+//   table motions; ...)" from a write); any other missing privilege is the server's
+//   NotSupported "permission denied for table ..." and nothing is written.
 #ifndef MOCAPDB_STORAGE_INTERNAL_POSTGRES_BACKEND_H_
 #define MOCAPDB_STORAGE_INTERNAL_POSTGRES_BACKEND_H_
 
 #include <memory>
 #include <string>
 
-#include "storage/internal/backend.h"
+#include "storage/backend.h"
 #include "storage/internal/pg_connection.h"
 
 namespace mocapdb::storage::internal {
@@ -80,6 +82,7 @@ class PostgresBackend final : public Backend {
   PgConnection conn_;
   std::string place_;
   bool read_only_ = false;
+  std::string reader_role_;  // set when the role has no INSERT on the motions: it only reads
   int schema_version_ = 0;
 };
 

@@ -12,7 +12,7 @@
 #include <memory>
 #include <string>
 
-#include "storage/internal/backend.h"
+#include "storage/backend.h"
 
 namespace mocapdb::storage::internal {
 

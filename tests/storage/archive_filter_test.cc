@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include "storage/archive.h"
+#include "storage/backend.h"
 #include "storage/internal/motion_filter.h"
 #include "tests/storage/archive_test_util.h"
 #include "tests/testing/status_matchers.h"
@@ -129,7 +130,7 @@ TEST_P(ArchiveFilterTest, PostgresRefusesWritesAndSecondStatements) {
                        "--where: WITH clause containing a data-modifying statement must be at "
                        "the top level"));
   // ... and whatever else writes, by the read-only transaction the filter runs in.
-  EXPECT_THAT(archive_->List("setval('motions_id_seq', 100) > 0"),
+  EXPECT_THAT(archive_->List("setval('mocapdb.motions_id_seq', 100) > 0"),
               StatusIs(StatusCode::kInvalidArgument,
                        "--where: cannot execute setval() in a read-only transaction"));
   EXPECT_EQ(Dump(*archive_), before);
@@ -178,7 +179,7 @@ TEST_P(ArchiveFilterTest, LabelsAddedLaterBecomeColumns) {
 }
 
 TEST(LabelColumnNamesTest, CollisionsGetPrefixAndSuffix) {
-  using storage::internal::LabelColumnNames;
+  using storage::LabelColumnNames;
   EXPECT_THAT(LabelColumnNames({"content", "style"}), ElementsAre("content", "style"));
   EXPECT_THAT(LabelColumnNames({"ID", "content", "name"}),
               ElementsAre("label_ID", "content", "label_name"));

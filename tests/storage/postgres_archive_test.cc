@@ -68,7 +68,7 @@ TEST_F(PostgresArchiveTest, DatabaseWithoutTheSchemaIsNotFoundAndUntouched) {
   EXPECT_THAT(Open(/*create=*/false).status(),
               StatusIs(StatusCode::kNotFound, "no such archive (the database has no schema "
                                               "mocapdb"));
-  EXPECT_THAT(Open(false, /*read_only=*/true).status(), StatusIs(StatusCode::kNotFound));
+  EXPECT_THAT(Open(false, /*read_only=*/true).status(), StatusIs(StatusCode::kNotFound, "no such archive"));
   EXPECT_THAT(store_.Sql("SELECT count(*) FROM pg_namespace WHERE nspname = 'mocapdb'"),
               ::testing::ElementsAre("0"));
   MOCAPDB_ASSERT_OK_AND_ASSIGN(Archive archive, Open(true));
@@ -147,7 +147,9 @@ TEST_F(PostgresArchiveTest, SameBytesFromManyClientsAtOnceAreStoredOnce) {
   EXPECT_EQ(inserted, 1);
   for (const Result<PutResult>& r : results) {
     EXPECT_EQ(r->id, id);
-    if (r->kind == PutKind::kSkipped) EXPECT_THAT(r->note, HasSubstr("same content as motion"));
+    if (r->kind == PutKind::kSkipped) {
+      EXPECT_THAT(r->note, HasSubstr("same content as motion"));
+    }
   }
   EXPECT_EQ(testing::CountAny(store_, archives[0], "motions"), 1);
   EXPECT_EQ(testing::CountAny(store_, archives[0], "frames"), 1);

@@ -1,13 +1,15 @@
-// File: storage/internal/backend.h
+// File: storage/backend.h
 //
-// Private to storage/: the one storage interface behind Archive (archive.h), with two
-// implementations, SqliteBackend (internal/sqlite_backend.h, the embedded default) and
-// PostgresBackend (internal/postgres_backend.h). Archive forwards every call; each method's
-// contract (errors, transactions, costs) is the Archive method's of the same name, and the two
-// implementations are held to it by one parametrised suite (tests/storage). Messages name
-// `location()` as Archive::path() does. Not thread-safe (one per thread), like Archive.
-#ifndef MOCAPDB_STORAGE_INTERNAL_BACKEND_H_
-#define MOCAPDB_STORAGE_INTERNAL_BACKEND_H_
+// The one storage interface behind Archive (archive.h). Two implementations live in storage/:
+// SqliteBackend (internal/sqlite_backend.h, the embedded default) and PostgresBackend
+// (internal/postgres_backend.h, over libpq); a third, read-only one lives where only it can
+// run: the PostgreSQL extension's reader of the calling transaction (sql/postgres/). Archive
+// forwards every call (Archive::FromBackend wraps any implementation); each method's contract
+// (errors, transactions, costs) is the Archive method's of the same name, and the storage
+// implementations are held to it by one parametrised suite (tests/storage). Not thread-safe
+// (one per thread), like Archive.
+#ifndef MOCAPDB_STORAGE_BACKEND_H_
+#define MOCAPDB_STORAGE_BACKEND_H_
 
 #include <cstdint>
 #include <map>
@@ -21,7 +23,7 @@
 
 struct sqlite3;
 
-namespace mocapdb::storage::internal {
+namespace mocapdb::storage {
 
 class Backend {
  public:
@@ -70,6 +72,11 @@ Status ValidateForPut(const Motion& motion, std::string_view content_hash);
 // Parses `id_or_name` as Resolve reads it: true and the id when it is a decimal number.
 bool ParseMotionId(std::string_view id_or_name, int64_t* id);
 
-}  // namespace mocapdb::storage::internal
+// The view columns of label keys for --where filters (sorted, distinct keys): the key itself,
+// or "label_<key>" when it equals a motion field or an earlier column case-insensitively, with
+// "_2", "_3", ... appended while still taken. Every backend names them so. Pure.
+std::vector<std::string> LabelColumnNames(const std::vector<std::string>& keys);
 
-#endif  // MOCAPDB_STORAGE_INTERNAL_BACKEND_H_
+}  // namespace mocapdb::storage
+
+#endif  // MOCAPDB_STORAGE_BACKEND_H_
