@@ -220,7 +220,7 @@ int RunCheck(const CheckOptions& options) {
                           {"message", f.message}});
     }
     nlohmann::json out = {
-        {"archive", options.archive},
+        {"archive", ArchiveDisplayName(options.archive)},
         {"healthy", report->healthy()},
         {"motions", report->motions},
         {"configuration", {{"id", report->configuration_id}, {"key", report->configuration_key}}},

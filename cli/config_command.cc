@@ -76,7 +76,7 @@ int RunConfig(const ConfigOptions& options) {
                          {"prepared", c.prepared},
                          {"stale", !c.current}});
     }
-    nlohmann::json out = {{"archive", options.archive},
+    nlohmann::json out = {{"archive", ArchiveDisplayName(options.archive)},
                           {"configuration",
                            {{"id", current->id},
                             {"key", current->key},
@@ -106,7 +106,7 @@ int RunConfig(const ConfigOptions& options) {
       text += table.Render();
     }
     if (missing > 0) {
-      text += "run `mocapdb reindex " + options.archive + "` to prepare the missing motions\n";
+      text += "run `mocapdb reindex " + ArchiveDisplayName(options.archive) + "` to prepare the missing motions\n";
     }
     written = WriteOutput(text, options.output.out);
   }

@@ -130,7 +130,7 @@ int RunImport(const ImportOptions& options) {
     warnings.push_back(std::to_string(session->missing()) +
                        " motions lack the current configuration's sequences: run `mocapdb "
                        "reindex " +
-                       options.archive + "`");
+                       ArchiveDisplayName(options.archive) + "`");
   }
 
   const double seconds =
@@ -144,7 +144,7 @@ int RunImport(const ImportOptions& options) {
   }
   Status write_status;
   if (options.output.json) {
-    nlohmann::json summary = {{"archive", options.archive}, {"files", found->motions.size()},
+    nlohmann::json summary = {{"archive", ArchiveDisplayName(options.archive)}, {"files", found->motions.size()},
                               {"inserted", counts[0]},      {"updated", counts[1]},
                               {"skipped", counts[2]},       {"failed", failed},
                               {"seconds", seconds},         {"jobs", jobs},

@@ -28,7 +28,7 @@ int RunReindex(const ReindexOptions& options) {
   }
   Status written;
   if (options.output.json) {
-    nlohmann::json out = {{"archive", options.archive},
+    nlohmann::json out = {{"archive", ArchiveDisplayName(options.archive)},
                           {"configuration",
                            {{"id", session->stored_configuration().id},
                             {"key", session->stored_configuration().key}}},

@@ -10,6 +10,7 @@
 #include "cli/exit_codes.h"
 #include "cli/web_api.h"
 #include "cli/web_server.h"
+#include "storage/archive.h"
 
 namespace mocapdb::cli {
 
@@ -44,7 +45,7 @@ int RunServe(const ServeOptions& options) {
   }
   Result<std::unique_ptr<WebServer>> server = WebServer::Start(api->get(), server_options);
   if (!server.ok()) return Fail(server.status());
-  std::fprintf(stderr, "mocapdb: serving %s on %s%s\n", options.archive.c_str(),
+  std::fprintf(stderr, "mocapdb: serving %s on %s%s\n", ArchiveDisplayName(options.archive).c_str(),
                (*server)->url().c_str(), options.write ? " (writable)" : " (read-only)");
   std::fflush(stderr);
   int signal_number = 0;

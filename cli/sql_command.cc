@@ -157,16 +157,16 @@ bool IsTransactionControl(std::string_view sql) {
 Status SqlError(sqlite3* db, int rc, int statement, const SqlOptions& options) {
   std::string message = "sql: statement " + std::to_string(statement) + ": " + sqlite3_errmsg(db);
   if ((rc & 0xff) == SQLITE_BUSY || (rc & 0xff) == SQLITE_LOCKED) {
-    return Status::Busy(options.archive, message.substr(5));
+    return Status::Busy(ArchiveDisplayName(options.archive), message.substr(5));
   }
   if ((rc & 0xff) == SQLITE_READONLY && !options.write) {
     message += " (mocapdb sql opens the archive read-only; pass --write to change it)";
   }
   if ((rc & 0xff) == SQLITE_CORRUPT || (rc & 0xff) == SQLITE_NOTADB) {
-    return Status::Corruption(options.archive, message.substr(5));
+    return Status::Corruption(ArchiveDisplayName(options.archive), message.substr(5));
   }
   if ((rc & 0xff) == SQLITE_IOERR || (rc & 0xff) == SQLITE_FULL) {
-    return Status::IOError(options.archive, message.substr(5));
+    return Status::IOError(ArchiveDisplayName(options.archive), message.substr(5));
   }
   return Status::InvalidArgument("sql", message.substr(5));
 }
@@ -279,7 +279,7 @@ Status RunPostgresScript(PGconn* conn, const SqlOptions& options, std::vector<Re
   PGresult* path = PQexec(conn, "SET search_path = mocapdb, public");
   PQclear(path);
   if (PQsendQuery(conn, options.sql.c_str()) == 0) {
-    return Status::IOError(options.archive, PQerrorMessage(conn));
+    return Status::IOError(ArchiveDisplayName(options.archive), PQerrorMessage(conn));
   }
   Status failure;
   int number = 0;
@@ -307,9 +307,9 @@ Status RunPostgresScript(PGconn* conn, const SqlOptions& options, std::vector<Re
         message += " (mocapdb sql opens the archive read-only; pass --write to change it)";
       }
       if (sqlstate.starts_with("08") || PQstatus(conn) == CONNECTION_BAD) {
-        failure = Status::IOError(options.archive, message);
+        failure = Status::IOError(ArchiveDisplayName(options.archive), message);
       } else if (sqlstate == "40001" || sqlstate == "40P01" || sqlstate == "55P03") {
-        failure = Status::Busy(options.archive, message);
+        failure = Status::Busy(ArchiveDisplayName(options.archive), message);
       } else {
         failure = Status::InvalidArgument("sql", message);
       }

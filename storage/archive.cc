@@ -28,6 +28,26 @@ bool IsPostgresLocation(std::string_view location) {
   return true;
 }
 
+std::string ArchiveDisplayName(std::string_view location) {
+  if (!IsPostgresLocation(location)) return std::string(location);
+  char* error = nullptr;
+  PQconninfoOption* options = PQconninfoParse(std::string(location).c_str(), &error);
+  PQfreemem(error);
+  if (options == nullptr) return "postgresql://";
+  std::string user, host, port, db;
+  for (PQconninfoOption* o = options; o->keyword != nullptr; ++o) {
+    if (o->val == nullptr) continue;
+    const std::string_view key = o->keyword;
+    if (key == "user") user = o->val;
+    if (key == "host") host = o->val;
+    if (key == "port") port = o->val;
+    if (key == "dbname") db = o->val;
+  }
+  PQconninfoFree(options);
+  return "postgresql://" + (user.empty() ? "" : user + "@") + (host.empty() ? "localhost" : host) +
+         (port.empty() ? "" : ":" + port) + (db.empty() ? "" : "/" + db);
+}
+
 std::string ImmutableArchiveUri(const std::filesystem::path& path) {
   std::error_code error;
   std::string uri = "file:";

@@ -53,6 +53,10 @@ enum class ArchiveKind { kSqlite, kPostgres };
 // "host=db dbname=mocap", as libpq parses it). Everything else is a path. Pure.
 bool IsPostgresLocation(std::string_view location);
 
+// `location` as messages and JSON name it: a path as it is; a PostgreSQL location as
+// "postgresql://user@host:port/dbname" (what libpq parses of it; never its password). Pure.
+std::string ArchiveDisplayName(std::string_view location);
+
 // How to open an archive. Behaviour first, then performance.
 struct OpenOptions {
   // Create the file (and an empty archive in it) when it does not exist, or initialise an empty

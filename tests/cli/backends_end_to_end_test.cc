@@ -3,6 +3,7 @@
 // query, export, rm, check and sql run on each, with the same output, the same JSON and the same
 // exit statuses; the PostgreSQL archive's query ranks and scores equal the SQLite archive's.
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <nlohmann/json.hpp>
 #include <string>
@@ -76,9 +77,21 @@ TEST_F(BackendsEndToEndTest, EveryCommandAnswersTheSameOnBothBackends) {
     walks.push_back(Listing(
         Json(kMocapdb + " list " + db + " --json --where \"content = 'walk' AND frames > 100\"")));
     infos.push_back(Json(kMocapdb + " info " + db + " 7 --json"));
-    queries.push_back(Hits(Json(kMocapdb + " query " + db + " 1 -k 10 --json")));
+    queries.push_back(Hits(Json(kMocapdb + " query " + db + " --id 1 -k 10 --json")));
     dtw_queries.push_back(
-        Hits(Json(kMocapdb + " query " + db + " 12 -k 5 --measure dtw --exact --json")));
+        Hits(Json(kMocapdb + " query " + db + " --id 12 -k 5 --measure dtw --exact --json")));
+    const nlohmann::json config = Json(kMocapdb + " config " + db + " --json");
+    EXPECT_TRUE(config.contains("key")) << config.dump();
+    const nlohmann::json reindexed = Json(kMocapdb + " reindex " + db + " --json");
+    EXPECT_FALSE(reindexed.is_null());
+    const std::string png = (std::filesystem::temp_directory_path() /
+                             ("mocapdb_backends_" + std::to_string(::getpid()) + ".png"))
+                                .string();
+    const auto rendered =
+        RunCommand(kMocapdb + " render " + db + " --query 2 --match 3 -o " + Q(png));
+    EXPECT_EQ(rendered.exit_code, 0) << rendered.err;
+    EXPECT_GT(std::filesystem::exists(png) ? std::filesystem::file_size(png) : 0, 1000u);
+    std::filesystem::remove(png);
 
     const auto bad_where = RunCommand(kMocapdb + " list " + db + " --where 'contnt = 1'");
     EXPECT_EQ(bad_where.exit_code, kExitInvalidArgument) << bad_where.err;
@@ -124,7 +137,7 @@ TEST_F(BackendsEndToEndTest, EveryCommandAnswersTheSameOnBothBackends) {
 
 TEST_F(BackendsEndToEndTest, ServerThatIsDownFailsEveryCommandNamingIt) {
   const std::string down = "'postgresql:///mocap?host=/nonexistent-mocapdb-socket&port=5999'";
-  for (const std::string command : {"list", "info", "query"}) {
+  for (const std::string command : {"list", "info", "query --id"}) {
     const auto r = RunCommand(kMocapdb + " " + command + " " + down +
                               (command == "list" ? "" : " 1"));
     EXPECT_EQ(r.exit_code, kExitIOError) << command << ": " << r.err;

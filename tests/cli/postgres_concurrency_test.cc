@@ -109,7 +109,7 @@ TEST(PostgresConcurrencyTest, FourImportersAndFourQueriersLoseNothing) {
     threads.emplace_back([&, i] {
       int n = 0;
       do {
-        queries[i].push_back(RunTagged(kMocapdb + " query " + db + " " +
+        queries[i].push_back(RunTagged(kMocapdb + " query " + db + " --id " +
                                            std::to_string(1 + i) + " -k 5 --json",
                                        "query" + std::to_string(i) + "_" + std::to_string(n++)));
       } while (importing > 0);
