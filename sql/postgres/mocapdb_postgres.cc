@@ -40,12 +40,17 @@ extern "C" {
 }
 // clang-format on
 
+// The library is built with hidden visibility (only what the server looks up is exported; the
+// engine's symbols never meet the server's), and PostgreSQL 15's PGDLLEXPORT is empty on Linux:
+// the magic block and the SQL-callable functions are exported explicitly.
+#pragma GCC visibility push(default)
 extern "C" {
 PG_MODULE_MAGIC;
 void _PG_init(void);
 PG_FUNCTION_INFO_V1(mocapdb_similar);
 PG_FUNCTION_INFO_V1(mocapdb_similarity);
 }
+#pragma GCC visibility pop
 
 namespace {
 
@@ -108,6 +113,13 @@ std::string PathJson(const std::vector<std::pair<int, int>>& path, int first_fra
 // A search session over the calling database's archive (read-only).
 Result<search::SearchSession> OpenSession() {
   auto reader = std::make_unique<mocapdb::sql::postgres::SpiReader>();
+  MOCAPDB_ASSIGN_OR_RETURN(
+      const mocapdb::sql::postgres::SpiRows schema,
+      reader->Query("SELECT to_regclass('mocapdb.meta') IS NOT NULL", {}, "mocapdb"));
+  if (schema.rows() != 1 || schema.at(0, 0).integer == 0) {
+    return Status::NotFound("this database holds no mocapdb archive (no schema mocapdb)",
+                            "import into it first: mocapdb import postgresql://.../dbname FILES");
+  }
   mocapdb::Archive archive = mocapdb::Archive::FromBackend("mocapdb", std::move(reader));
   search::SessionOptions options;
   options.writable = false;

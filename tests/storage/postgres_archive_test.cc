@@ -53,6 +53,16 @@ TEST(PostgresLocationTest, UrisAndKeywordStringsAreServersEverythingElseIsAPath)
   EXPECT_FALSE(IsPostgresLocation(""));
 }
 
+TEST(PostgresLocationTest, DisplayNamesNeverShowThePassword) {
+  EXPECT_EQ(ArchiveDisplayName("/data/a.mocapdb"), "/data/a.mocapdb");
+  EXPECT_EQ(ArchiveDisplayName("postgresql://alice:s3cret@db.studio:5433/mocap"),
+            "postgresql://alice@db.studio:5433/mocap");
+  EXPECT_EQ(ArchiveDisplayName("host=db password=s3cret dbname=mocap user=bob"),
+            "postgresql://bob@db/mocap");
+  EXPECT_EQ(ArchiveDisplayName("postgresql:///mocap?host=/run/pg&password=s3cret"),
+            "postgresql:///run/pg/mocap");
+}
+
 TEST(PostgresOpenTest, ServerThatIsDownIsAnIOErrorNamingItAndNeverThePassword) {
   OpenOptions options;
   options.create_if_missing = true;
