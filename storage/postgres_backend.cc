@@ -167,9 +167,12 @@ Result<PutResult> PostgresBackend::Put(const Motion& motion, std::string_view co
       PgParams source;
       source.Text(motion.source);
       MOCAPDB_ASSIGN_OR_RETURN(const PgResult by_source,
-                               conn_.Exec("SELECT id FROM mocapdb.motions WHERE source = $1 "
-                                          "ORDER BY id LIMIT 1 FOR UPDATE",
+                               conn_.Exec("SELECT id, content_hash FROM mocapdb.motions WHERE "
+                                          "source = $1 ORDER BY id LIMIT 1 FOR UPDATE",
                                           source, place));
+      // Another client may have committed these very bytes from this source since the first
+      // look: that is a skip, not an update.
+      if (by_source.rows() > 0 && by_source.Text(0, 1) == content_hash) return skipped();
       if (by_source.rows() > 0) id = by_source.Int64(0, 0);
     }
     const bool update = id != 0;

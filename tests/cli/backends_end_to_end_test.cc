@@ -81,7 +81,8 @@ TEST_F(BackendsEndToEndTest, EveryCommandAnswersTheSameOnBothBackends) {
     dtw_queries.push_back(
         Hits(Json(kMocapdb + " query " + db + " --id 12 -k 5 --measure dtw --exact --json")));
     const nlohmann::json config = Json(kMocapdb + " config " + db + " --json");
-    EXPECT_TRUE(config.contains("key")) << config.dump();
+    EXPECT_EQ(config["motions"], 174) << config.dump();
+    EXPECT_TRUE(config["configuration"].contains("key")) << config.dump();
     const nlohmann::json reindexed = Json(kMocapdb + " reindex " + db + " --json");
     EXPECT_FALSE(reindexed.is_null());
     const std::string png = (std::filesystem::temp_directory_path() /
@@ -137,9 +138,9 @@ TEST_F(BackendsEndToEndTest, EveryCommandAnswersTheSameOnBothBackends) {
 
 TEST_F(BackendsEndToEndTest, ServerThatIsDownFailsEveryCommandNamingIt) {
   const std::string down = "'postgresql:///mocap?host=/nonexistent-mocapdb-socket&port=5999'";
-  for (const std::string command : {"list", "info", "query --id"}) {
+  for (const std::string command : {"list", "info", "query"}) {
     const auto r = RunCommand(kMocapdb + " " + command + " " + down +
-                              (command == "list" ? "" : " 1"));
+                              (command == "list" ? "" : command == "info" ? " 1" : " --id 1"));
     EXPECT_EQ(r.exit_code, kExitIOError) << command << ": " << r.err;
     EXPECT_NE(r.err.find("/nonexistent-mocapdb-socket"), std::string::npos) << r.err;
     EXPECT_NE(r.err.find("could not connect"), std::string::npos) << r.err;

@@ -122,6 +122,9 @@ TEST(PostgresConcurrencyTest, FourImportersAndFourQueriersLoseNothing) {
     const auto summary = nlohmann::json::parse(r.out);
     inserted += summary["inserted"].get<int64_t>();
     skipped += summary["skipped"].get<int64_t>();
+    // The same bytes from the same path, committed by another importer meanwhile: a skip.
+    EXPECT_EQ(summary["updated"], 0) << r.out;
+    EXPECT_EQ(summary["failed"], 0) << r.out;
   }
   EXPECT_EQ(inserted, 164);  // every clip stored by exactly one importer
   EXPECT_EQ(skipped, 4 * 174 - 164);

@@ -98,9 +98,9 @@ class PostgresExtensionTest : public ::testing::Test {
 
   // The SQLite similar() of the same query, as rows of text like Session::Rows.
   static std::vector<std::vector<std::string>> SqliteSimilar(const std::string& args) {
-    const auto r = RunCommand(kMocapdb + " sql " + Q(sqlite_->location()) +
-                              " 'SELECT rank, motion_id, name, score, raw_score FROM similar(" +
-                              args + ")' --json");
+    const auto r = RunCommand(
+        kMocapdb + " sql " + Q(sqlite_->location()) + " " +
+        Q("SELECT rank, motion_id, name, score, raw_score FROM similar(" + args + ")") + " --json");
     EXPECT_EQ(r.exit_code, 0) << r.err;
     std::vector<std::vector<std::string>> rows;
     for (const auto& row : nlohmann::json::parse(r.out)) {
@@ -131,9 +131,9 @@ TEST_F(PostgresExtensionTest, SimilarEqualsTheSqliteSimilarOnTheSameClips) {
       {"1, 'altk', 10", "1, 'altk', 10"},
       {"25, 'dtw', 7", "25, 'dtw', 7"},
       {"100, 'amss', 5", "100, 'amss', 5"},
-      {"1, 'altk', 10, 'whole', NULL, 'content = ''walk'''",
-       "1, 'altk', 10, 'whole', NULL, 'content = ''walk'''"},
-      {"40, 'dtw', 5, 'whole', NULL, NULL, 0, 1", "40, 'dtw', 5, exact => true"},
+      {"1, 'altk', 10, 'whole', 1, 'content = ''walk'''",
+       "1, 'altk', 10, filter => 'content = ''walk'''"},
+      {"40, 'dtw', 5, 'whole', 1, '', 0, 1", "40, 'dtw', 5, exact => true"},
   };
   for (const auto& [args, pg_args] : queries) {
     SCOPED_TRACE(args);
