@@ -14,6 +14,10 @@ option(MOCAPDB_BUILD_BENCH "Build the benchmarks" ON)
 option(MOCAPDB_WERROR "Treat warnings as errors" OFF)
 option(MOCAPDB_FUZZ "Build the libFuzzer targets in fuzz/ (clang; scripts/fuzz.sh)" OFF)
 option(MOCAPDB_BUILD_WEB "Bundle the browser view's front end (web/; needs npm)" ON)
+# The Python package's extension module (python/; pybind11): ON, OFF, or AUTO = when pybind11
+# and Python's headers are found.
+set(MOCAPDB_BUILD_PYTHON AUTO CACHE STRING "Build the Python module (python/): ON, OFF or AUTO")
+set_property(CACHE MOCAPDB_BUILD_PYTHON PROPERTY STRINGS ON OFF AUTO)
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -58,6 +62,10 @@ foreach(part model importers engine storage search sql cli)
     add_subdirectory(${part})
   endif()
 endforeach()
+
+if(NOT MOCAPDB_BUILD_PYTHON STREQUAL "OFF")
+  add_subdirectory(python)
+endif()
 
 if(MOCAPDB_BUILD_WEB AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/web/CMakeLists.txt)
   add_subdirectory(web ${CMAKE_BINARY_DIR}/web-cmake)  # web/ of the build is the served folder

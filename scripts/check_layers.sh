@@ -10,6 +10,7 @@ declare -A allowed=(
   [storage]="model storage"
   [search]="model importers engine storage search"
   [sql]="model importers engine storage search sql"
+  [python]="model importers engine storage search sql python"
 )
 status=0
 for folder in "${!allowed[@]}"; do
