@@ -24,7 +24,8 @@ namespace {
 std::shared_ptr<MotionObject> MotionFromArrays(py::handle positions,
                                                const std::vector<std::string>& joints,
                                                const std::vector<int>& parents, double fps,
-                                               const std::string& name) {
+                                               const std::string& name,
+                                               std::optional<std::vector<bool>> end_sites) {
   const std::string place = "Motion(): argument positions";
   PoseMatrix matrix = MatrixFromArray(positions, place, /*allow_3d=*/true, /*allow_nan=*/true);
   if (matrix.cols() != 3 * static_cast<Eigen::Index>(joints.size())) {
@@ -35,6 +36,11 @@ std::shared_ptr<MotionObject> MotionFromArrays(py::handle positions,
     ThrowInvalid("Motion(): argument parents", "has " + std::to_string(parents.size()) +
                                                    " entries for " + std::to_string(joints.size()) +
                                                    " joints");
+  }
+  if (end_sites && end_sites->size() != joints.size()) {
+    ThrowInvalid("Motion(): argument end_sites", "has " + std::to_string(end_sites->size()) +
+                                                     " entries for " +
+                                                     std::to_string(joints.size()) + " joints");
   }
   if (!(fps > 0) || !std::isfinite(fps)) {
     ThrowInvalid("Motion(): argument fps", std::to_string(fps) + " is not a positive frame rate");
@@ -50,6 +56,10 @@ std::shared_ptr<MotionObject> MotionFromArrays(py::handle positions,
     Joint joint;
     joint.name = joints[j];
     joint.parent = parents[j];
+    // The importers' convention: End Sites are named "<parent>_End" (model/motion.h).
+    joint.end_site = end_sites ? (*end_sites)[j]
+                               : joint.name.size() > 4 &&
+                                     joint.name.compare(joint.name.size() - 4, 4, "_End") == 0;
     if (joint.parent >= static_cast<int>(j) || joint.parent < -1) {
       ThrowInvalid("Motion(): argument parents",
                    "joint " + std::to_string(j) + " (" + joints[j] + ") has parent " +
@@ -86,10 +96,12 @@ void RegisterMotion(py::module_& m) {
       "joint in every frame, with its labels. From mocapdb.read(path), Archive.motion(id), or "
       "Motion(positions, joints, parents, fps).")
       .def(py::init(&MotionFromArrays), py::arg("positions"), py::arg("joints"), py::arg("parents"),
-           py::arg("fps"), py::arg("name") = "array",
+           py::arg("fps"), py::arg("name") = "array", py::arg("end_sites") = py::none(),
            "Makes a motion from joint positions (frames, joints, 3), float32 or float64 (NaN marks "
-           "a gap), joint names, parent indices (-1 for the root, a parent before its child) "
-           "and the frame rate in Hz. Raises InvalidInput naming the argument at fault.")
+           "a gap), joint names, parent indices (-1 for the root, a parent before its child), "
+           "the frame rate in Hz and which joints are End Sites (default: names ending in "
+           "\"_End\", as the importers name them; End Sites are left out of the default "
+           "preparation). Raises InvalidInput naming the argument at fault.")
       .def_property_readonly(
           "id", [](const MotionObject& o) { return o.id; }, "Archive id; 0 when not stored.")
       .def_property_readonly(
@@ -128,6 +140,14 @@ void RegisterMotion(py::module_& m) {
           },
           "Joint world positions, a read-only float32 array (frames, joints, 3) in the file's "
           "units, without a copy (it keeps the motion alive). NaN marks a marker gap.")
+      .def_property_readonly(
+          "end_sites",
+          [](const MotionObject& o) {
+            std::vector<bool> ends;
+            for (const Joint& j : o.motion.skeleton.joints) ends.push_back(j.end_site);
+            return ends;
+          },
+          "Whether each joint is an End Site (a position without channels).")
       .def_property_readonly(
           "labels", [](const MotionObject& o) { return o.motion.labels; }, "Labels as a dict.")
       .def("__repr__", [](const MotionObject& o) {

@@ -1,0 +1,81 @@
+"""Shared fixtures of the Python package's tests (run by scripts/test.sh).
+
+The tests read the real clips of ../shared/data (never copied): MOCAPDB_SHARED_DATA names the
+folder (scripts/test.sh passes the CMake cache's value), else <repository>/../shared/data.
+Results are compared with the `mocapdb` executable of the same build: MOCAPDB_CLI, else
+<repository>/build-python/cli/mocapdb. Without either the tests are skipped, except under CI
+(CI=true), where they fail.
+"""
+
+import json
+import os
+import pathlib
+import subprocess
+
+import pytest
+
+import mocapdb
+
+REPO = pathlib.Path(__file__).resolve().parents[2]
+DATA = pathlib.Path(os.environ.get("MOCAPDB_SHARED_DATA") or REPO.parent / "shared" / "data")
+BANDAI = DATA / "bandai-namco-1" / "data"
+CLI = pathlib.Path(os.environ.get("MOCAPDB_CLI") or REPO / "build-python" / "cli" / "mocapdb")
+PATTERN = "{dataset}_{content}_{style}_{take}"
+
+
+def _need(path, what):
+    if path.exists():
+        return
+    message = f"{what} not found at {path}"
+    if os.environ.get("CI") == "true":
+        pytest.fail(message)
+    pytest.skip(message)
+
+
+@pytest.fixture(scope="session")
+def bandai():
+    """The Bandai Namco clips' folder."""
+    _need(BANDAI, "the Bandai Namco clips (../shared/data)")
+    return BANDAI
+
+
+@pytest.fixture(scope="session")
+def cli():
+    """Runs the mocapdb executable and returns its parsed JSON output (exit status 0 asserted)."""
+    _need(CLI, "the mocapdb executable (MOCAPDB_CLI)")
+
+    def run(*args):
+        done = subprocess.run([str(CLI), *map(str, args)], capture_output=True, text=True)
+        assert done.returncode == 0, f"mocapdb {' '.join(map(str, args))}: {done.stderr}"
+        return json.loads(done.stdout) if "--json" in args else done.stdout
+
+    return run
+
+
+@pytest.fixture(scope="session")
+def take1_files(bandai):
+    """Take 001 of every content and style: 156 clips."""
+    files = sorted(bandai.glob("dataset-1_*_001.bvh"))
+    assert len(files) == 156
+    return files
+
+
+@pytest.fixture(scope="session")
+def archive_path(tmp_path_factory, take1_files):
+    """An archive of the 156 take-001 clips, imported by the Python package with labels from
+    the names. Tests must not change it (the writing tests make their own)."""
+    path = tmp_path_factory.mktemp("archive") / "take1.mocapdb"
+    db = mocapdb.open(path, create=True)
+    report = db.import_files(take1_files, labels=PATTERN)
+    assert (report["files"], report["inserted"], report["failed"]) == (156, 156, 0)
+    db.close()
+    return path
+
+
+@pytest.fixture()
+def small_archive(tmp_path, bandai):
+    """A fresh writable archive of the 15 walk clips of take 001 (for tests that write)."""
+    path = tmp_path / "walks.mocapdb"
+    db = mocapdb.open(path, create=True)
+    db.import_files(sorted(bandai.glob("dataset-1_walk_*_001.bvh")), labels=PATTERN)
+    return db
