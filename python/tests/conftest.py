@@ -44,9 +44,9 @@ def cli():
     """Runs the mocapdb executable and returns its parsed JSON output (exit status 0 asserted)."""
     _need(CLI, "the mocapdb executable (MOCAPDB_CLI)")
 
-    def run(*args):
+    def run(*args, status=0):
         done = subprocess.run([str(CLI), *map(str, args)], capture_output=True, text=True)
-        assert done.returncode == 0, f"mocapdb {' '.join(map(str, args))}: {done.stderr}"
+        assert done.returncode == status, f"mocapdb {' '.join(map(str, args))}: {done.stderr}"
         return json.loads(done.stdout) if "--json" in args else done.stdout
 
     return run
@@ -70,6 +70,16 @@ def archive_path(tmp_path_factory, take1_files):
     assert (report["files"], report["inserted"], report["failed"]) == (156, 156, 0)
     db.close()
     return path
+
+
+@pytest.fixture(scope="session")
+def three_contents(tmp_path_factory, bandai):
+    """An archive of the take-001 clips of bow, run and walk (for the experiments)."""
+    path = tmp_path_factory.mktemp("three") / "three.mocapdb"
+    db = mocapdb.open(path, create=True)
+    files = [f for c in ("bow", "run", "walk") for f in sorted(bandai.glob(f"dataset-1_{c}_*_001.bvh"))]
+    assert db.import_files(files, labels=PATTERN)["inserted"] == len(files) == 45
+    return db
 
 
 @pytest.fixture()
