@@ -50,10 +50,15 @@ auto RunInterruptible(F work) -> decltype(work()) {
   std::thread([shared, work = std::move(work)]() mutable {
     std::optional<R> value;
     std::exception_ptr error;
-    try {
-      value.emplace(work());
-    } catch (...) {
-      error = std::current_exception();
+    {
+      // What the work holds (an archive handle, say) is released before the caller hears of the
+      // result, so that a close() right after the call really closes.
+      std::optional<F> job(std::move(work));
+      try {
+        value.emplace((*job)());
+      } catch (...) {
+        error = std::current_exception();
+      }
     }
     std::lock_guard<std::mutex> lock(shared->mutex);
     shared->value = std::move(value);
