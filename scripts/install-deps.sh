@@ -6,6 +6,8 @@ packages=(
   libsqlite3-dev libeigen3-dev libflann-dev liblz4-dev nlohmann-json3-dev
   libgtest-dev libgmock-dev libbenchmark-dev libcli11-dev libtbb-dev libxxhash-dev
   pkg-config libcpp-httplib-dev libcairo2-dev libfontconfig-dev
+  python3-dev python3-venv python3-setuptools python3-numpy python3-pytest pybind11-dev
+  python3-pybind11 python3-pandas
 )
 # The front end is bundled with npm at build time (web/CMakeLists.txt); Debian's nodejs is 18.
 command -v npm >/dev/null || packages+=(nodejs npm)

@@ -14,8 +14,10 @@ build="$root/build-test"
 # ccache (when installed) hashes paths relative to the checkout, so clones at other paths share
 # its cache.
 export CCACHE_BASEDIR="$root" CCACHE_NOHASHDIR=1
+# The Python module is built by scripts/python_test.sh instead (a sanitized module cannot load
+# into a plain python3).
 bash "$root/scripts/build.sh" "$build" -DCMAKE_BUILD_TYPE=Release -DMOCAPDB_SANITIZE=ON \
-  -DMOCAPDB_WERROR=ON -DMOCAPDB_BUILD_BENCH=ON
+  -DMOCAPDB_WERROR=ON -DMOCAPDB_BUILD_BENCH=ON -DMOCAPDB_BUILD_PYTHON=OFF
 export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1
 export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
 ctest --test-dir "$build" -j2 --output-on-failure
@@ -37,6 +39,9 @@ for suite in "${portable_suites[@]}"; do
 done
 MOCAPDB_SCORER_ISA=portable "$build/tests/engine_tests" --gtest_filter="$portable_filter" \
   --gtest_brief=1
+# The Python package (python/, issue 20): its own Release build of the module and the CLI it is
+# compared with, installed into a venv as the README says, then its pytest suite.
+bash "$root/scripts/python_test.sh" "$root/build-python"
 # The browser view end to end: the demo archive served by this build's mocapdb, the page driven
 # in Debian's headless Chromium (the script installs Chromium and playwright-core if missing).
 bash "$root/scripts/web_test.sh" "$build/cli/mocapdb" "$build/web-screenshot.png"

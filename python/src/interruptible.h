@@ -47,19 +47,19 @@ auto RunInterruptible(F work) -> decltype(work()) {
     std::exception_ptr error;
   };
   auto shared = std::make_shared<Shared>();
-  std::thread([shared, work = std::move(work)]() mutable {
+  // The work lives behind one pointer, destroyed on the worker before the caller hears of the
+  // result: what it holds (an archive handle, say) is released by then, so that a close() right
+  // after the call really closes (a moved lambda would still hold copies of its const captures).
+  auto job = std::make_unique<F>(std::move(work));
+  std::thread([shared, job = std::move(job)]() mutable {
     std::optional<R> value;
     std::exception_ptr error;
-    {
-      // What the work holds (an archive handle, say) is released before the caller hears of the
-      // result, so that a close() right after the call really closes.
-      std::optional<F> job(std::move(work));
-      try {
-        value.emplace((*job)());
-      } catch (...) {
-        error = std::current_exception();
-      }
+    try {
+      value.emplace((*job)());
+    } catch (...) {
+      error = std::current_exception();
     }
+    job.reset();
     std::lock_guard<std::mutex> lock(shared->mutex);
     shared->value = std::move(value);
     shared->error = error;
