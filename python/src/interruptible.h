@@ -12,6 +12,9 @@
 // RunWithoutGil(work) is the cheap form for short calls: `work` on the calling thread with the
 // GIL released (no thread start, about 1 us; RunInterruptible costs a thread start, ~20 us).
 //
+// At interpreter exit the module waits for workers still running (WaitForWorkers, registered
+// with atexit), so that no worker runs engine code while the process tears down its statics.
+//
 // Both return work()'s value or rethrow its exception (StatusError, std::bad_alloc) on the
 // calling thread with the GIL held. REQUIRES the GIL on entry.
 #ifndef MOCAPDB_PYTHON_SRC_INTERRUPTIBLE_H_
@@ -29,6 +32,25 @@
 #include <utility>
 
 namespace mocapdb::python {
+
+// Workers started by RunInterruptible and not yet finished.
+struct WorkerCount {
+  std::mutex mutex;
+  std::condition_variable idle;
+  int running = 0;
+};
+inline WorkerCount& Workers() {
+  static auto* count = new WorkerCount;  // never destroyed: workers may outlive main's statics
+  return *count;
+}
+
+// Waits (without the GIL) until no worker runs. REQUIRES the GIL.
+inline void WaitForWorkers() {
+  pybind11::gil_scoped_release release;
+  WorkerCount& w = Workers();
+  std::unique_lock<std::mutex> lock(w.mutex);
+  w.idle.wait(lock, [&] { return w.running == 0; });
+}
 
 template <typename F>
 auto RunWithoutGil(F&& work) -> decltype(work()) {
@@ -51,6 +73,10 @@ auto RunInterruptible(F work) -> decltype(work()) {
   // result: what it holds (an archive handle, say) is released by then, so that a close() right
   // after the call really closes (a moved lambda would still hold copies of its const captures).
   auto job = std::make_unique<F>(std::move(work));
+  {
+    std::lock_guard<std::mutex> lock(Workers().mutex);
+    ++Workers().running;
+  }
   std::thread([shared, job = std::move(job)]() mutable {
     std::optional<R> value;
     std::exception_ptr error;
@@ -65,6 +91,8 @@ auto RunInterruptible(F work) -> decltype(work()) {
     shared->error = error;
     shared->done = true;
     shared->done_cv.notify_all();
+    std::lock_guard<std::mutex> count_lock(Workers().mutex);
+    if (--Workers().running == 0) Workers().idle.notify_all();
   }).detach();
   {
     pybind11::gil_scoped_release release;

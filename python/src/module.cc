@@ -3,6 +3,7 @@
 #include <pybind11/pybind11.h>
 
 #include "python/src/errors.h"
+#include "python/src/interruptible.h"
 #include "python/src/objects.h"
 
 PYBIND11_MODULE(_mocapdb, m) {
@@ -11,4 +12,7 @@ PYBIND11_MODULE(_mocapdb, m) {
   mocapdb::python::RegisterMotion(m);
   mocapdb::python::RegisterEngine(m);
   mocapdb::python::RegisterArchive(m);
+  m.def("_wait_for_workers", &mocapdb::python::WaitForWorkers,
+        "Waits until no interrupted call's worker runs (registered with atexit).");
+  pybind11::module_::import("atexit").attr("register")(m.attr("_wait_for_workers"));
 }

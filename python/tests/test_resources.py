@@ -43,14 +43,16 @@ def test_ten_thousand_queries_do_not_grow_the_process(archive_path):
 
 
 def test_ctrl_c_interrupts_a_long_call():
-    rng = np.random.default_rng(1)
-    a = rng.random((40_000, 3), dtype=np.float32)  # 1.6e9 cells: seconds of DTW
+    # 2.25e8 cells: 2-5 s of DTW (about 10-20 ns per cell); Ctrl-C after 0.1 s must end the call
+    # within the 20 ms polling slices, not when the engine is done. The worker then finishes in
+    # the background (the module waits for it at exit).
+    a = np.random.default_rng(1).random((15_000, 3), dtype=np.float32)
     start = time.perf_counter()
-    threading.Timer(0.3, _thread.interrupt_main).start()
+    threading.Timer(0.1, _thread.interrupt_main).start()
     with pytest.raises(KeyboardInterrupt):
         mocapdb.dtw(a, a)
     elapsed = time.perf_counter() - start
-    assert elapsed < 1.0, f"KeyboardInterrupt came after {elapsed:.2f} s"
+    assert elapsed < 0.6, f"KeyboardInterrupt came after {elapsed:.2f} s"
 
 
 def test_a_long_call_releases_the_gil():
