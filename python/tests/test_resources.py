@@ -56,24 +56,25 @@ def test_ctrl_c_interrupts_a_long_call():
 
 
 def test_a_long_call_releases_the_gil():
-    a = np.random.default_rng(2).random((6000, 3), dtype=np.float32)
-    ticks = []
+    # While the main thread is in the engine, another Python thread keeps counting; had the call
+    # kept the GIL, the count could not move during it (it would change by one at most).
+    a = np.random.default_rng(2).random((3000, 3), dtype=np.float32)  # 9e6 cells, a worker call
+    b = a[:1800].copy()  # with b[:1500]: 2.7e6 cells, on the calling thread
+    count = [0]
     stop = threading.Event()
 
-    def count():
+    def counter():
         while not stop.is_set():
-            ticks.append(time.perf_counter())
-            time.sleep(0.001)
+            count[0] += 1
+            time.sleep(0)
 
-    counter = threading.Thread(target=count)
-    counter.start()
-    time.sleep(0.01)
-    before = len(ticks)
-    start = time.perf_counter()
-    mocapdb.dtw(a, a)
-    spent = time.perf_counter() - start
-    during = len(ticks) - before
-    stop.set()
-    counter.join()
-    # The other thread ran during the call: at least a third of a tick per millisecond.
-    assert during > spent * 1000 / 3, (during, spent)
+    thread = threading.Thread(target=counter)
+    thread.start()
+    try:
+        for x, y in ((a, a), (b, b[:1500].copy())):
+            before = count[0]
+            mocapdb.dtw(x, y)
+            assert count[0] - before >= 10, (len(x), len(y), count[0] - before)
+    finally:
+        stop.set()
+        thread.join()
