@@ -2,6 +2,12 @@
 # MOCAPDB_BUILD_PYTHON is ON, or AUTO and pybind11 with Python's headers is found. setup.py
 # drives this build (target mocapdb_python) and packages the module with python/mocapdb/.
 set(PYBIND11_FINDPYTHON ON)
+# Debian's interpreter, the one its python3-numpy and python3-pybind11 serve, unless one is named
+# (setup.py names the venv's); a python3 earlier on PATH (pyenv) would get a module it cannot use
+# with Debian's numpy.
+if(NOT DEFINED Python_EXECUTABLE AND EXISTS /usr/bin/python3)
+  set(Python_EXECUTABLE /usr/bin/python3)
+endif()
 if(MOCAPDB_BUILD_PYTHON STREQUAL "AUTO")
   find_package(Python 3.9 COMPONENTS Interpreter Development.Module QUIET)
   find_package(pybind11 2.10 CONFIG QUIET)
