@@ -40,8 +40,11 @@ struct Clip {
 
 Clip ClipFrom(py::handle clip) {
   Clip c;
-  if (py::isinstance<py::int_>(clip)) {
-    c.id = clip.cast<int64_t>();
+  if (py::isinstance<py::int_>(clip) ||
+      (!py::isinstance<py::array>(clip) && py::hasattr(clip, "__index__"))) {
+    PyObject* index = PyNumber_Index(clip.ptr());
+    if (index == nullptr) throw py::error_already_set();
+    c.id = py::reinterpret_steal<py::int_>(index).cast<int64_t>();
   } else if (py::isinstance<py::str>(clip) || py::hasattr(clip, "__fspath__")) {
     c.file = clip.cast<std::filesystem::path>();
   } else if (py::isinstance<MotionObject>(clip)) {

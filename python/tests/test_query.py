@@ -49,6 +49,8 @@ def test_stored_query_equals_the_cli(db, archive_path, cli, flags, kwargs):
     got = db.query(12, **kwargs)
     _same(got, want)
     assert len(got) == want["k"] or kwargs.get("where")
+    if not flags:  # an id as numpy gives it (a DataFrame's column) is an id too
+        _same(db.query(np.int64(12)), want)
     assert got[0]["motion_id"] != 12  # the query motion is left out
 
 
