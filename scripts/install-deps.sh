@@ -7,6 +7,8 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev libcli11-dev libtbb-dev libxxhash-dev
   pkg-config libcpp-httplib-dev libcairo2-dev libfontconfig-dev
   libpq-dev postgresql-15 postgresql-server-dev-15
+  python3-dev python3-venv python3-setuptools python3-numpy python3-pytest pybind11-dev
+  python3-pybind11 python3-pandas
 )
 # The front end is bundled with npm at build time (web/CMakeLists.txt); Debian's nodejs is 18.
 command -v npm >/dev/null || packages+=(nodejs npm)
