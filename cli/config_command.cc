@@ -106,7 +106,8 @@ int RunConfig(const ConfigOptions& options) {
       text += table.Render();
     }
     if (missing > 0) {
-      text += "run `mocapdb reindex " + ArchiveDisplayName(options.archive) + "` to prepare the missing motions\n";
+      text += "run `mocapdb reindex " + ArchiveDisplayName(options.archive) +
+              "` to prepare the missing motions\n";
     }
     written = WriteOutput(text, options.output.out);
   }

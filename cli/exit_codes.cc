@@ -3,7 +3,6 @@
 #include "cli/exit_codes.h"
 
 #include <cstdio>
-
 #include <string>
 
 #include "cli/commands.h"

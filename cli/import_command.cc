@@ -87,33 +87,34 @@ int RunImport(const ImportOptions& options) {
   batch.tags = *tags;
   batch.jobs = jobs;
   search::ImportFiles(&*archive, *config, found->motions, batch,
-                   [&](size_t i, const search::ImportedFile& file) {
-                     const std::string path = file.path.string();
-                     for (const std::string& w : file.warnings) warnings.push_back(w);
-                     if (!file.format.empty()) formats[file.format]++;
-                     if (file.status.ok()) {
-                       counts[static_cast<int>(file.kind)]++;
-                       nlohmann::json entry = {{"path", path},
-                                               {"status", PutKindName(file.kind)},
-                                               {"motion_id", file.motion_id},
-                                               {"name", file.name},
-                                               {"frames", file.frames},
-                                               {"format", file.format}};
-                       if (!file.skeleton.empty()) entry["skeleton"] = file.skeleton;
-                       if (!file.note.empty()) entry["note"] = file.note;
-                       files.push_back(std::move(entry));
-                     } else {
-                       const std::string error(file.status.message());
-                       failures.push_back({{"path", path}, {"error", error}});
-                       files.push_back({{"path", path}, {"status", "failed"}, {"error", error}});
-                     }
-                     progress.Update(static_cast<int64_t>(i + 1), file.path.filename().string());
-                   });
+                      [&](size_t i, const search::ImportedFile& file) {
+                        const std::string path = file.path.string();
+                        for (const std::string& w : file.warnings) warnings.push_back(w);
+                        if (!file.format.empty()) formats[file.format]++;
+                        if (file.status.ok()) {
+                          counts[static_cast<int>(file.kind)]++;
+                          nlohmann::json entry = {{"path", path},
+                                                  {"status", PutKindName(file.kind)},
+                                                  {"motion_id", file.motion_id},
+                                                  {"name", file.name},
+                                                  {"frames", file.frames},
+                                                  {"format", file.format}};
+                          if (!file.skeleton.empty()) entry["skeleton"] = file.skeleton;
+                          if (!file.note.empty()) entry["note"] = file.note;
+                          files.push_back(std::move(entry));
+                        } else {
+                          const std::string error(file.status.message());
+                          failures.push_back({{"path", path}, {"error", error}});
+                          files.push_back({{"path", path}, {"status", "failed"}, {"error", error}});
+                        }
+                        progress.Update(static_cast<int64_t>(i + 1), file.path.filename().string());
+                      });
   progress.Finish();
 
   // The coarse index: the session adds the new motions' points to the stored index and saves it.
   nlohmann::json index_json;
-  Result<search::SearchSession> session = search::SearchSession::Open(std::move(archive).value(), {});
+  Result<search::SearchSession> session =
+      search::SearchSession::Open(std::move(archive).value(), {});
   if (!session.ok()) return Fail(session.status());
   index_json = {{"points", session->index().size()},
                 {"source", search::IndexSourceName(session->index_source())},
@@ -144,12 +145,18 @@ int RunImport(const ImportOptions& options) {
   }
   Status write_status;
   if (options.output.json) {
-    nlohmann::json summary = {{"archive", ArchiveDisplayName(options.archive)}, {"files", found->motions.size()},
-                              {"inserted", counts[0]},      {"updated", counts[1]},
-                              {"skipped", counts[2]},       {"failed", failed},
-                              {"seconds", seconds},         {"jobs", jobs},
-                              {"failures", failures},       {"warnings", warnings},
-                              {"index", index_json},        {"results", files},
+    nlohmann::json summary = {{"archive", ArchiveDisplayName(options.archive)},
+                              {"files", found->motions.size()},
+                              {"inserted", counts[0]},
+                              {"updated", counts[1]},
+                              {"skipped", counts[2]},
+                              {"failed", failed},
+                              {"seconds", seconds},
+                              {"jobs", jobs},
+                              {"failures", failures},
+                              {"warnings", warnings},
+                              {"index", index_json},
+                              {"results", files},
                               {"formats", formats}};
     write_status = WriteJson(summary, options.output.out);
   } else {

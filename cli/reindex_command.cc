@@ -14,7 +14,8 @@ namespace mocapdb::cli {
 int RunReindex(const ReindexOptions& options) {
   Result<Archive> archive = OpenArchiveForCommand(options.archive, /*writable=*/true);
   if (!archive.ok()) return Fail(archive.status());
-  Result<search::SearchSession> session = search::SearchSession::Open(std::move(archive).value(), {});
+  Result<search::SearchSession> session =
+      search::SearchSession::Open(std::move(archive).value(), {});
   if (!session.ok()) return Fail(session.status());
   ProgressBar progress("reindex", session->missing(), !options.output.quiet);
   search::ReindexOptions reindex;

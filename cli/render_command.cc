@@ -103,7 +103,8 @@ int RunRender(const RenderOptions& options) {
     }
     if (!best.ok()) return Fail(best.status());
     if (best->hits.empty()) {
-      return Fail(Status::NotFound(ArchiveDisplayName(options.archive), "no motion to compare the query with"));
+      return Fail(Status::NotFound(ArchiveDisplayName(options.archive),
+                                   "no motion to compare the query with"));
     }
     match_id = best->hits.front().motion_id;
   }

@@ -6,8 +6,8 @@
 #include <sqlite3.h>
 
 #include <cctype>
-#include <cstdlib>
 #include <cstdio>
+#include <cstdlib>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <string_view>
@@ -256,8 +256,7 @@ Value PostgresValue(const PGresult* result, int row, int column) {
       return v;
     case 17: {  // bytea, "\x..." in text format
       size_t length = 0;
-      unsigned char* bytes =
-          PQunescapeBytea(reinterpret_cast<const unsigned char*>(text), &length);
+      unsigned char* bytes = PQunescapeBytea(reinterpret_cast<const unsigned char*>(text), &length);
       v.type = SQLITE_BLOB;
       if (bytes != nullptr) v.text.assign(reinterpret_cast<const char*>(bytes), length);
       PQfreemem(bytes);

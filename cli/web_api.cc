@@ -280,8 +280,8 @@ ApiResponse WebApi::ImportUpload(std::string_view upload, std::string_view body)
       motion.labels[key] = value.get<std::string>();
     }
   }
-  Result<search::PreparedForStorage> prepared =
-      search::PrepareForStorage(motion, session_.search_config(), session_.stored_configuration().id);
+  Result<search::PreparedForStorage> prepared = search::PrepareForStorage(
+      motion, session_.search_config(), session_.stored_configuration().id);
   if (!prepared.ok()) return ErrorResponse(prepared.status());
   Result<PutResult> put = session_.archive().Put(motion, entry->content_hash, prepared->row);
   if (!put.ok()) return ErrorResponse(put.status());

@@ -280,9 +280,9 @@ Result<CheckReport> CheckArchive(const Archive& archive, const ArchiveCheckOptio
   }
 
   // 2. Every motion's own data.
-  Result<std::vector<MotionRow>> rows = db != nullptr
-                                            ? ReadMotionRows(db, place)
-                                            : ReadPostgresMotionRows(archive.postgres_handle(), place);
+  Result<std::vector<MotionRow>> rows =
+      db != nullptr ? ReadMotionRows(db, place)
+                    : ReadPostgresMotionRows(archive.postgres_handle(), place);
   if (!rows.ok()) {
     if (rows.status().IsBusy() || rows.status().IsIOError()) return rows.status();
     findings.Error("motion", 0, "",

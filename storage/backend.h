@@ -39,8 +39,9 @@ class Backend {
 
   virtual Status PutPreparations(const std::vector<StoredPreparation>& rows) = 0;
   virtual Result<std::vector<int64_t>> MissingPreparations(int64_t configuration_id) const = 0;
-  virtual Result<std::vector<StoredPreparation>> LoadPreparations(
-      int64_t configuration_id, const std::vector<int64_t>* ids, bool with_sequences) const = 0;
+  virtual Result<std::vector<StoredPreparation>> LoadPreparations(int64_t configuration_id,
+                                                                  const std::vector<int64_t>* ids,
+                                                                  bool with_sequences) const = 0;
 
   virtual Status SaveIndex(const StoredIndex& index) = 0;
   virtual Result<StoredIndex> LoadIndex(int64_t configuration_id) const = 0;

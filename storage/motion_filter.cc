@@ -1,8 +1,6 @@
 // The --where filter of Archive::List: see internal/motion_filter.h.
 #include "storage/internal/motion_filter.h"
 
-#include "storage/backend.h"
-
 #include <sqlite3.h>
 
 #include <algorithm>
@@ -11,6 +9,8 @@
 #include <cstring>
 #include <set>
 #include <utility>
+
+#include "storage/backend.h"
 
 namespace mocapdb::storage::internal {
 namespace {
@@ -184,7 +184,8 @@ std::vector<std::string> LabelColumnNames(const std::vector<std::string>& keys) 
     std::string name = key;
     if (taken.count(internal::AsciiLower(name)) != 0) name = "label_" + key;
     const std::string base = name;
-    for (int n = 2; taken.count(internal::AsciiLower(name)) != 0; ++n) name = base + "_" + std::to_string(n);
+    for (int n = 2; taken.count(internal::AsciiLower(name)) != 0; ++n)
+      name = base + "_" + std::to_string(n);
     taken.insert(internal::AsciiLower(name));
     names.push_back(std::move(name));
   }

@@ -12,8 +12,8 @@ namespace mocapdb::storage::internal {
 namespace {
 
 // Type OIDs of pg_type (stable across PostgreSQL versions).
-constexpr Oid kBool = 16, kBytea = 17, kName = 19, kInt8 = 20, kInt2 = 21, kInt4 = 23,
-              kText = 25, kFloat4 = 700, kFloat8 = 701, kVarchar = 1043;
+constexpr Oid kBool = 16, kBytea = 17, kName = 19, kInt8 = 20, kInt2 = 21, kInt4 = 23, kText = 25,
+              kFloat4 = 700, kFloat8 = 701, kVarchar = 1043;
 
 static_assert(std::endian::native == std::endian::little, "binary results are big-endian");
 

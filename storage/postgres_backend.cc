@@ -26,7 +26,6 @@ constexpr std::string_view kNowUtc =
 constexpr std::string_view kCurrentKey = "current_configuration";
 constexpr std::string_view kUniqueViolation = "23505";
 
-
 Status MotionNotFound(std::string_view place, int64_t id) {
   return Status::NotFound(place, "no motion " + std::to_string(id));
 }
@@ -86,8 +85,7 @@ Result<std::unique_ptr<Backend>> PostgresBackend::Open(std::string_view location
   // Session settings: a writer waits busy_timeout_ms for a lock (then Busy), and a read-only
   // session cannot write even by mistake.
   MOCAPDB_RETURN_IF_ERROR(
-      conn.Exec("SET lock_timeout = " + std::to_string(std::max(0, options.busy_timeout_ms)),
-                place)
+      conn.Exec("SET lock_timeout = " + std::to_string(std::max(0, options.busy_timeout_ms)), place)
           .status());
   MOCAPDB_ASSIGN_OR_RETURN(int version, ReadPostgresSchemaVersion(conn, place));
   const std::string current = "v" + std::to_string(kCurrentSchemaVersion);
@@ -107,8 +105,7 @@ Result<std::unique_ptr<Backend>> PostgresBackend::Open(std::string_view location
     MOCAPDB_ASSIGN_OR_RETURN(version, ReadPostgresSchemaVersion(conn, place));
   }
   if (options.read_only) {
-    MOCAPDB_RETURN_IF_ERROR(
-        conn.Exec("SET default_transaction_read_only = on", place).status());
+    MOCAPDB_RETURN_IF_ERROR(conn.Exec("SET default_transaction_read_only = on", place).status());
   }
   // A role that may only read (README "A team's archive on PostgreSQL") opens as a read-only
   // handle, so that a query's session reads as it does from a read-only file instead of
@@ -121,8 +118,8 @@ Result<std::unique_ptr<Backend>> PostgresBackend::Open(std::string_view location
                   place));
     if (may.rows() == 1 && may.Int64(0, 0) == 0) reader = may.Text(0, 1);
   }
-  auto backend = std::unique_ptr<PostgresBackend>(new PostgresBackend(
-      std::move(conn), place, options.read_only || !reader.empty(), version));
+  auto backend = std::unique_ptr<PostgresBackend>(
+      new PostgresBackend(std::move(conn), place, options.read_only || !reader.empty(), version));
   backend->reader_role_ = reader;
   return std::unique_ptr<Backend>(std::move(backend));
 }
@@ -147,8 +144,8 @@ Result<PutResult> PostgresBackend::Put(const Motion& motion, std::string_view co
     PutResult result;
     result.id = same.Int64(0, 0);
     result.kind = PutKind::kSkipped;
-    result.note = "same content as motion " + std::to_string(result.id) + " (" +
-                  same.Text(0, 1) + ")";
+    result.note =
+        "same content as motion " + std::to_string(result.id) + " (" + same.Text(0, 1) + ")";
     return result;
   };
 
@@ -216,8 +213,7 @@ Result<PutResult> PostgresBackend::Put(const Motion& motion, std::string_view co
                : "INSERT INTO mocapdb.motions (name, source, format, content_hash, "
                  "frame_rate_hz, frame_count, joint_count, channel_count, duration_s, "
                  "skeleton_id, imported_at) VALUES ($1, $2, $3, $4, $5, $6, $7, $8, $9, $10, " +
-                     std::string(kNowUtc) +
-                     ") ON CONFLICT (content_hash) DO NOTHING RETURNING id";
+                     std::string(kNowUtc) + ") ON CONFLICT (content_hash) DO NOTHING RETURNING id";
     PgError error;
     Result<PgResult> written = conn_.Exec(sql, row, place, &error);
     const bool conflict = written.ok() ? written->rows() == 0 : error.sqlstate == kUniqueViolation;
@@ -269,8 +265,9 @@ Result<PutResult> PostgresBackend::Put(const Motion& motion, std::string_view co
             "mocapdb.motions AS m WHERE m.skeleton_id = s.id)",
             place);
         MOCAPDB_RETURN_IF_ERROR(
-            conn_.Exec(orphans.ok() ? "RELEASE SAVEPOINT orphans" : "ROLLBACK TO SAVEPOINT orphans",
-                       place)
+            conn_
+                .Exec(orphans.ok() ? "RELEASE SAVEPOINT orphans" : "ROLLBACK TO SAVEPOINT orphans",
+                      place)
                 .status());
       }
       MOCAPDB_RETURN_IF_ERROR(txn.Commit());
@@ -297,8 +294,9 @@ Status PostgresBackend::WritePreparation(const StoredPreparation& row, std::stri
   }
   PgParams motion;
   motion.Int64(row.motion_id);
-  MOCAPDB_ASSIGN_OR_RETURN(const PgResult has_motion,
-                           conn_.Exec("SELECT 1 FROM mocapdb.motions WHERE id = $1", motion, where));
+  MOCAPDB_ASSIGN_OR_RETURN(
+      const PgResult has_motion,
+      conn_.Exec("SELECT 1 FROM mocapdb.motions WHERE id = $1", motion, where));
   if (has_motion.rows() == 0) {
     return Status::InvalidArgument(where, "no motion " + std::to_string(row.motion_id));
   }
@@ -308,15 +306,15 @@ Status PostgresBackend::WritePreparation(const StoredPreparation& row, std::stri
       .Bytes(EncodeFloats(row.summary))
       .Bytes(row.sequences);
   return conn_
-      .Exec("INSERT INTO mocapdb.prepared (motion_id, configuration_id, summary, sequences) "
-            "VALUES ($1, $2, $3, $4) ON CONFLICT (configuration_id, motion_id) DO UPDATE SET "
-            "summary = excluded.summary, sequences = excluded.sequences",
-            insert, where)
+      .Exec(
+          "INSERT INTO mocapdb.prepared (motion_id, configuration_id, summary, sequences) "
+          "VALUES ($1, $2, $3, $4) ON CONFLICT (configuration_id, motion_id) DO UPDATE SET "
+          "summary = excluded.summary, sequences = excluded.sequences",
+          insert, where)
       .status();
 }
 
 namespace {
-
 
 std::vector<Configuration> ConfigurationsOf(const PgResult& r, int64_t current_id) {
   std::vector<Configuration> out;
@@ -354,7 +352,8 @@ Result<Configuration> PostgresBackend::SetCurrentConfiguration(std::string_view 
                                     k, place)
                               .status());
   MOCAPDB_ASSIGN_OR_RETURN(
-      const PgResult row, conn_.Exec("SELECT id FROM mocapdb.configurations WHERE key = $1", k, place));
+      const PgResult row,
+      conn_.Exec("SELECT id FROM mocapdb.configurations WHERE key = $1", k, place));
   if (row.rows() != 1) return Status::Internal(place, "configuration row vanished after insert");
   const int64_t id = row.Int64(0, 0);
   PgParams set;
@@ -366,8 +365,10 @@ Result<Configuration> PostgresBackend::SetCurrentConfiguration(std::string_view 
                               .status());
   PgParams by_id;
   by_id.Int64(id);
-  MOCAPDB_ASSIGN_OR_RETURN(const PgResult rows,
-                           conn_.Exec(std::string(postgres::kConfigurationRows) + "WHERE c.id = $1::bigint", by_id, place));
+  MOCAPDB_ASSIGN_OR_RETURN(
+      const PgResult rows,
+      conn_.Exec(std::string(postgres::kConfigurationRows) + "WHERE c.id = $1::bigint", by_id,
+                 place));
   MOCAPDB_RETURN_IF_ERROR(txn.Commit());
   std::vector<Configuration> configs = ConfigurationsOf(rows, id);
   if (configs.size() != 1) return Status::Internal(place, "configuration row not found");
@@ -382,7 +383,9 @@ Result<Configuration> PostgresBackend::CurrentConfiguration() const {
   PgParams by_id;
   by_id.Int64(current);
   MOCAPDB_ASSIGN_OR_RETURN(
-      const PgResult rows, conn_.Exec(std::string(postgres::kConfigurationRows) + "WHERE c.id = $1::bigint", by_id, place_));
+      const PgResult rows,
+      conn_.Exec(std::string(postgres::kConfigurationRows) + "WHERE c.id = $1::bigint", by_id,
+                 place_));
   std::vector<Configuration> configs = ConfigurationsOf(rows, current);
   if (configs.size() != 1) {
     return Status::Corruption(
@@ -395,8 +398,9 @@ Result<std::vector<Configuration>> PostgresBackend::Configurations() const {
   MOCAPDB_ASSIGN_OR_RETURN(PgTransaction txn,
                            PgTransaction::Begin(conn_, PgTransaction::Kind::kRead, place_));
   MOCAPDB_ASSIGN_OR_RETURN(const int64_t current, ReadCurrentId(conn_, place_));
-  MOCAPDB_ASSIGN_OR_RETURN(const PgResult rows,
-                           conn_.Exec(std::string(postgres::kConfigurationRows) + "ORDER BY c.id", place_));
+  MOCAPDB_ASSIGN_OR_RETURN(
+      const PgResult rows,
+      conn_.Exec(std::string(postgres::kConfigurationRows) + "ORDER BY c.id", place_));
   return ConfigurationsOf(rows, current);
 }
 
@@ -415,9 +419,8 @@ Status PostgresBackend::PutPreparations(const std::vector<StoredPreparation>& ro
 Result<std::vector<int64_t>> PostgresBackend::MissingPreparations(int64_t configuration_id) const {
   PgParams config;
   config.Int64(configuration_id);
-  MOCAPDB_ASSIGN_OR_RETURN(
-      const PgResult r,
-      conn_.Exec(postgres::kMissingPreparations, config, place_));
+  MOCAPDB_ASSIGN_OR_RETURN(const PgResult r,
+                           conn_.Exec(postgres::kMissingPreparations, config, place_));
   std::vector<int64_t> ids(r.rows());
   for (int i = 0; i < r.rows(); ++i) ids[i] = r.Int64(i, 0);
   return ids;
@@ -438,7 +441,8 @@ Result<std::vector<StoredPreparation>> PostgresBackend::LoadPreparations(
     row.motion_id = r.Int64(i, 0);
     row.configuration_id = configuration_id;
     MOCAPDB_ASSIGN_OR_RETURN(
-        row.summary, DecodeFloats(r.Bytes(i, 1), place_ + ": motion " + std::to_string(row.motion_id)));
+        row.summary,
+        DecodeFloats(r.Bytes(i, 1), place_ + ": motion " + std::to_string(row.motion_id)));
     if (with_sequences) row.sequences = std::string(r.Bytes(i, 2));
     rows.push_back(std::move(row));
   }
@@ -494,9 +498,8 @@ Result<StoredIndex> LoadIndexRow(const PgConnection& conn, const std::string& pl
   PgParams key;
   key.Int64(configuration_id);
   if (part >= 0) key.Int64(part);
-  MOCAPDB_ASSIGN_OR_RETURN(
-      const PgResult r,
-      conn.Exec(postgres::IndexRow(table, part >= 0), key, place));
+  MOCAPDB_ASSIGN_OR_RETURN(const PgResult r,
+                           conn.Exec(postgres::IndexRow(table, part >= 0), key, place));
   if (r.rows() == 0) {
     return Status::NotFound(
         place, part >= 0 ? "no stored window index part " + std::to_string(part) +
@@ -553,8 +556,7 @@ Status PostgresBackend::SaveWindowIndex(const std::vector<StoredIndex>& parts) {
   return txn.Commit();
 }
 
-Result<StoredIndex> PostgresBackend::LoadWindowIndexPart(int64_t configuration_id,
-                                                         int part) const {
+Result<StoredIndex> PostgresBackend::LoadWindowIndexPart(int64_t configuration_id, int part) const {
   // One snapshot: the part and the save it belongs to.
   return LoadIndexRow(conn_, place_, "window_index", configuration_id, part);
 }
@@ -575,13 +577,13 @@ Result<std::vector<int64_t>> PostgresBackend::RunFilter(std::string_view where_s
   Result<PgResult> r = conn_.Exec(sql, PgParams(), place_, &error);
   if (!r.ok()) {
     if (error.sqlstate.starts_with("08")) return r.status();
-    if (error.sqlstate == "42601" &&
-        error.message.find("multiple commands") != std::string::npos) {
+    if (error.sqlstate == "42601" && error.message.find("multiple commands") != std::string::npos) {
       return Status::InvalidArgument("--where", "only one statement is allowed");
     }
     if (error.sqlstate == "57014") {
-      return Status::InvalidArgument("--where", "interrupted (ran longer than " +
-                                                    std::to_string(kFilterTimeoutMs / 1000) + " s)");
+      return Status::InvalidArgument(
+          "--where",
+          "interrupted (ran longer than " + std::to_string(kFilterTimeoutMs / 1000) + " s)");
     }
     return Status::InvalidArgument("--where", error.message);
   }
@@ -593,12 +595,8 @@ Result<std::vector<int64_t>> PostgresBackend::RunFilter(std::string_view where_s
 Result<std::vector<MotionInfo>> PostgresBackend::ReadInfos(const std::vector<int64_t>& ids) const {
   PgParams array;
   array.Int64Array(ids);
-  MOCAPDB_ASSIGN_OR_RETURN(
-      const PgResult rows,
-      conn_.Exec(postgres::kInfoRows, array, place_));
-  MOCAPDB_ASSIGN_OR_RETURN(
-      const PgResult labels,
-      conn_.Exec(postgres::kLabelRows, array, place_));
+  MOCAPDB_ASSIGN_OR_RETURN(const PgResult rows, conn_.Exec(postgres::kInfoRows, array, place_));
+  MOCAPDB_ASSIGN_OR_RETURN(const PgResult labels, conn_.Exec(postgres::kLabelRows, array, place_));
   std::vector<MotionInfo> infos;
   infos.reserve(rows.rows());
   std::unordered_map<int64_t, size_t> at;
@@ -627,17 +625,14 @@ Result<std::vector<int64_t>> PostgresBackend::ListIds(std::string_view where_sql
 }
 
 Result<std::map<std::string, std::vector<std::string>>> PostgresBackend::LabelValues() const {
-  MOCAPDB_ASSIGN_OR_RETURN(
-      const PgResult r,
-      conn_.Exec(postgres::kLabelValues, place_));
+  MOCAPDB_ASSIGN_OR_RETURN(const PgResult r, conn_.Exec(postgres::kLabelValues, place_));
   std::map<std::string, std::vector<std::string>> out;
   for (int i = 0; i < r.rows(); ++i) out[r.Text(i, 0)].push_back(r.Text(i, 1));
   return out;
 }
 
 Result<int64_t> PostgresBackend::MotionCount() const {
-  MOCAPDB_ASSIGN_OR_RETURN(const PgResult r,
-                           conn_.Exec(postgres::kMotionCount, place_));
+  MOCAPDB_ASSIGN_OR_RETURN(const PgResult r, conn_.Exec(postgres::kMotionCount, place_));
   return r.rows() > 0 ? r.Int64(0, 0) : 0;
 }
 
@@ -659,9 +654,7 @@ Result<MotionInfo> PostgresBackend::Resolve(std::string_view id_or_name) const {
   }
   PgParams name;
   name.Text(id_or_name);
-  MOCAPDB_ASSIGN_OR_RETURN(
-      const PgResult r,
-      conn_.Exec(postgres::kIdsByName, name, place_));
+  MOCAPDB_ASSIGN_OR_RETURN(const PgResult r, conn_.Exec(postgres::kIdsByName, name, place_));
   const std::string quoted = "\"" + std::string(id_or_name) + "\"";
   if (r.rows() == 0) return Status::NotFound(place_, "no motion with id or name " + quoted);
   if (r.rows() > 1) {
@@ -679,9 +672,7 @@ Result<Motion> PostgresBackend::Load(int64_t id) const {
                            PgTransaction::Begin(conn_, PgTransaction::Kind::kRead, place_));
   PgParams key;
   key.Int64(id);
-  MOCAPDB_ASSIGN_OR_RETURN(
-      const PgResult r,
-      conn_.Exec(postgres::kMotionRow, key, place_));
+  MOCAPDB_ASSIGN_OR_RETURN(const PgResult r, conn_.Exec(postgres::kMotionRow, key, place_));
   if (r.rows() == 0) return MotionNotFound(place_, id);
   postgres::MotionRowView row;
   row.name = r.Bytes(0, 0);
@@ -730,8 +721,9 @@ Status PostgresBackend::Remove(const std::vector<int64_t>& ids) {
       "WHERE m.skeleton_id = s.id)",
       place_);
   MOCAPDB_RETURN_IF_ERROR(
-      conn_.Exec(orphans.ok() ? "RELEASE SAVEPOINT orphans" : "ROLLBACK TO SAVEPOINT orphans",
-                 place_)
+      conn_
+          .Exec(orphans.ok() ? "RELEASE SAVEPOINT orphans" : "ROLLBACK TO SAVEPOINT orphans",
+                place_)
           .status());
   return txn.Commit();
 }

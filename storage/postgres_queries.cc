@@ -57,12 +57,11 @@ Result<Motion> DecodeMotionRow(const MotionRowView& row, std::string_view place)
   MOCAPDB_ASSIGN_OR_RETURN(motion.skeleton, internal::DecodeSkeleton(row.definition, place));
   if (motion.skeleton.joint_count() != row.joints ||
       motion.skeleton.channel_count() != row.channel_count) {
-    return Status::Corruption(place, "the skeleton has " +
-                                         std::to_string(motion.skeleton.joint_count()) +
-                                         " joints and " +
-                                         std::to_string(motion.skeleton.channel_count()) +
-                                         " channels, the row says " + std::to_string(row.joints) +
-                                         " and " + std::to_string(row.channel_count));
+    return Status::Corruption(
+        place, "the skeleton has " + std::to_string(motion.skeleton.joint_count()) +
+                   " joints and " + std::to_string(motion.skeleton.channel_count()) +
+                   " channels, the row says " + std::to_string(row.joints) + " and " +
+                   std::to_string(row.channel_count));
   }
   if (!row.has_frames || row.frames < 0) return Status::Corruption(place, "no frames row");
   motion.frame_count = static_cast<int>(row.frames);

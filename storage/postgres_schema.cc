@@ -138,8 +138,9 @@ Result<int> ReadPostgresSchemaVersion(const PgConnection& conn, std::string_view
     (meta.Text(r, 0) == "format" ? format : version) = meta.Text(r, 1);
   }
   if (format != kArchiveFormatName) {
-    return Status::InvalidArgument(place, "not a mocapdb archive (schema mocapdb has no meta "
-                                          "format = 'mocapdb-archive')");
+    return Status::InvalidArgument(place,
+                                   "not a mocapdb archive (schema mocapdb has no meta "
+                                   "format = 'mocapdb-archive')");
   }
   int value = 0;
   const auto [ptr, ec] = std::from_chars(version.data(), version.data() + version.size(), value);

@@ -1,5 +1,6 @@
-// The archive in SQLite: see internal/sqlite_backend.h and archive.h. Reads run in a read transaction (one WAL snapshot),
-// writes in one BEGIN IMMEDIATE transaction whose RAII guard rolls back on any early return.
+// The archive in SQLite: see internal/sqlite_backend.h and archive.h. Reads run in a read
+// transaction (one WAL snapshot), writes in one BEGIN IMMEDIATE transaction whose RAII guard rolls
+// back on any early return.
 #include "storage/internal/sqlite_backend.h"
 
 #include <sqlite3.h>
@@ -87,8 +88,7 @@ class InfoReader {
 
 Result<std::vector<int64_t>> RunFilter(sqlite3* db, std::string_view where_sql,
                                        std::string_view place) {
-  MOCAPDB_ASSIGN_OR_RETURN(Statement stmt,
-                           CompileMotionFilter(db, where_sql, place));
+  MOCAPDB_ASSIGN_OR_RETURN(Statement stmt, CompileMotionFilter(db, where_sql, place));
   std::vector<int64_t> ids;
   while (true) {
     Result<bool> row = stmt.Step();
@@ -104,9 +104,9 @@ Result<std::vector<int64_t>> RunFilter(sqlite3* db, std::string_view where_sql,
 // Deletes skeletons that no motion uses any more. Uses motions_by_skeleton.
 Status DeleteOrphanSkeletons(sqlite3* db, std::string_view place) {
   return Exec(db,
-                                 "DELETE FROM skeletons WHERE NOT EXISTS "
-                                 "(SELECT 1 FROM motions WHERE motions.skeleton_id = skeletons.id)",
-                                 place);
+              "DELETE FROM skeletons WHERE NOT EXISTS "
+              "(SELECT 1 FROM motions WHERE motions.skeleton_id = skeletons.id)",
+              place);
 }
 
 // Stores the skeleton row if new; returns its id.
@@ -157,7 +157,7 @@ Status SqliteBackend::CheckWritable() const {
 }
 
 Result<std::unique_ptr<Backend>> SqliteBackend::Open(const std::filesystem::path& path,
-                                                   const OpenOptions& options) {
+                                                     const OpenOptions& options) {
   const std::string place = path.string();
   std::error_code error;
   const bool exists = std::filesystem::exists(path, error);
@@ -236,8 +236,7 @@ Result<std::unique_ptr<Backend>> SqliteBackend::Open(const std::filesystem::path
       Result<Statement> format =
           Statement::Prepare(raw, "SELECT value FROM meta WHERE key = 'format'", place);
       Result<bool> format_row = format.ok() ? format->Step() : Result<bool>(false);
-      ours = format_row.ok() && *format_row &&
-             format->ColumnText(0) == kArchiveFormatName;
+      ours = format_row.ok() && *format_row && format->ColumnText(0) == kArchiveFormatName;
     }
     if (!ours) {
       return Status::InvalidArgument(
@@ -505,8 +504,7 @@ Result<Motion> SqliteBackend::Load(int64_t id) const {
   const int64_t frames = stmt.ColumnInt64(4);
   const int64_t joints = stmt.ColumnInt64(5);
   const int64_t channel_count = stmt.ColumnInt64(6);
-  MOCAPDB_ASSIGN_OR_RETURN(motion.skeleton,
-                           DecodeSkeleton(stmt.ColumnText(7), where));
+  MOCAPDB_ASSIGN_OR_RETURN(motion.skeleton, DecodeSkeleton(stmt.ColumnText(7), where));
   if (motion.skeleton.joint_count() != joints || motion.skeleton.channel_count() != channel_count) {
     return Status::Corruption(where,
                               "the skeleton has " + std::to_string(motion.skeleton.joint_count()) +
@@ -516,12 +514,11 @@ Result<Motion> SqliteBackend::Load(int64_t id) const {
   }
   if (stmt.ColumnIsNull(8) || frames < 0) return Status::Corruption(where, "no frames row");
   motion.frame_count = static_cast<int>(frames);
+  MOCAPDB_ASSIGN_OR_RETURN(motion.positions, DecodePositions(stmt.ColumnBlob(8), motion.frame_count,
+                                                             static_cast<int>(3 * joints), where));
   MOCAPDB_ASSIGN_OR_RETURN(
-      motion.positions, DecodePositions(stmt.ColumnBlob(8), motion.frame_count,
-                                                           static_cast<int>(3 * joints), where));
-  MOCAPDB_ASSIGN_OR_RETURN(
-      motion.channels, DecodeChannels(
-                           stmt.ColumnBlob(9), static_cast<size_t>(frames * channel_count), where));
+      motion.channels,
+      DecodeChannels(stmt.ColumnBlob(9), static_cast<size_t>(frames * channel_count), where));
   MOCAPDB_ASSIGN_OR_RETURN(InfoReader reader, InfoReader::Create(db, place));
   MOCAPDB_ASSIGN_OR_RETURN(MotionInfo info, reader.Read(id));
   motion.labels = std::move(info.labels);

@@ -9,8 +9,8 @@
 #include <cstdlib>
 #include <cstring>
 
-#include "storage/internal/sqlite_backend.h"
 #include "storage/internal/prepared_rows.h"
+#include "storage/internal/sqlite_backend.h"
 #include "storage/internal/statement.h"
 
 namespace mocapdb::storage::internal {
@@ -198,8 +198,8 @@ Status SqliteBackend::PutPreparations(const std::vector<StoredPreparation>& rows
   MOCAPDB_ASSIGN_OR_RETURN(Transaction txn,
                            Transaction::Begin(db, Transaction::Kind::kWrite, place));
   for (const StoredPreparation& row : rows) {
-    MOCAPDB_RETURN_IF_ERROR(WritePreparation(
-        db, row, place + ": motion " + std::to_string(row.motion_id)));
+    MOCAPDB_RETURN_IF_ERROR(
+        WritePreparation(db, row, place + ": motion " + std::to_string(row.motion_id)));
   }
   return txn.Commit();
 }
@@ -223,9 +223,8 @@ Result<std::vector<int64_t>> SqliteBackend::MissingPreparations(int64_t configur
   return ids;
 }
 
-Result<std::vector<StoredPreparation>> SqliteBackend::LoadPreparations(int64_t configuration_id,
-                                                                 const std::vector<int64_t>* ids,
-                                                                 bool with_sequences) const {
+Result<std::vector<StoredPreparation>> SqliteBackend::LoadPreparations(
+    int64_t configuration_id, const std::vector<int64_t>* ids, bool with_sequences) const {
   sqlite3* db = db_.get();
   const std::string place = Place();
   MOCAPDB_ASSIGN_OR_RETURN(Transaction txn,
@@ -238,8 +237,8 @@ Result<std::vector<StoredPreparation>> SqliteBackend::LoadPreparations(int64_t c
     row.motion_id = stmt.ColumnInt64(0);
     row.configuration_id = configuration_id;
     MOCAPDB_ASSIGN_OR_RETURN(
-        row.summary, DecodeFloats(
-                         stmt.ColumnBlob(1), place + ": motion " + std::to_string(row.motion_id)));
+        row.summary,
+        DecodeFloats(stmt.ColumnBlob(1), place + ": motion " + std::to_string(row.motion_id)));
     if (with_sequences) row.sequences = std::string(stmt.ColumnBlob(2));
     out.push_back(std::move(row));
     return Status::Ok();
@@ -279,9 +278,9 @@ namespace {
 
 Status SaveIndexRow(sqlite3* db, const std::string& place, std::string_view table,
                     const StoredIndex& index, int part) {
-  MOCAPDB_ASSIGN_OR_RETURN(const bool config, RowExists(
-                                                  db, "SELECT 1 FROM configurations WHERE id = ?1",
-                                                  index.configuration_id, place));
+  MOCAPDB_ASSIGN_OR_RETURN(
+      const bool config,
+      RowExists(db, "SELECT 1 FROM configurations WHERE id = ?1", index.configuration_id, place));
   if (!config) {
     return Status::InvalidArgument(place,
                                    "no configuration " + std::to_string(index.configuration_id));

@@ -20,9 +20,9 @@
 #include <algorithm>
 #include <atomic>
 #include <chrono>
+#include <cstdio>
 #include <cstdlib>
 #include <cstring>
-#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <string>
@@ -159,8 +159,9 @@ Latency Queries(search::SearchSession* session, const std::vector<int64_t>& ids,
     const auto t0 = Clock::now();
     Result<search::SearchResult> r = session->QueryStored(id, -1, -1, options);
     ms.push_back(1e3 * Seconds(t0, Clock::now()));
-    if (!r.ok()) std::fprintf(stderr, "query %lld: %s\n", static_cast<long long>(id),
-                              r.status().ToString().c_str());
+    if (!r.ok())
+      std::fprintf(stderr, "query %lld: %s\n", static_cast<long long>(id),
+                   r.status().ToString().c_str());
   }
   return {Percentile(ms, 0.5), Percentile(ms, 0.95)};
 }
@@ -216,12 +217,13 @@ Args ParseArgs(int argc, char** argv) {
 int main(int argc, char** argv) {
   const Args args = ParseArgs(argc, argv);
   if (args.postgres.empty()) {
-    std::fprintf(stderr, "backends_bench: --postgres=URI of an empty database is required "
-                         "(scripts/bench_postgres.sh runs it on a cluster of its own)\n");
+    std::fprintf(stderr,
+                 "backends_bench: --postgres=URI of an empty database is required "
+                 "(scripts/bench_postgres.sh runs it on a cluster of its own)\n");
     return 2;
   }
-  std::printf("backends_bench: %d motions, %d queries, %.0f s per throughput run\n",
-              args.motions, args.queries, args.seconds);
+  std::printf("backends_bench: %d motions, %d queries, %.0f s per throughput run\n", args.motions,
+              args.queries, args.seconds);
   const auto g0 = Clock::now();
   const std::vector<fs::path> files = WriteCopies(args);
   if (files.empty()) {
@@ -248,9 +250,9 @@ int main(int argc, char** argv) {
     const char* name;
     std::string one, two;
   };
-  const std::vector<Backend> backends = {{"sqlite", sqlite_one, sqlite_two},
-                                         {"postgres", database("bench_one"),
-                                          database("bench_two")}};
+  const std::vector<Backend> backends = {
+      {"sqlite", sqlite_one, sqlite_two},
+      {"postgres", database("bench_one"), database("bench_two")}};
   std::printf("\n%-9s %12s %12s %9s %14s %14s %8s %8s %8s\n", "backend", "import 1c/s",
               "import 2c/s", "list ms", "coarse p50/95", "exact p50/95", "1c q/s", "2c q/s",
               "4c q/s");
@@ -285,7 +287,9 @@ int main(int argc, char** argv) {
     }
     Queries(&*session, ids, false);  // warm the sequence cache
     const Latency coarse = Queries(&*session, ids, false);
-    const Latency exact = Queries(&*session, std::vector<int64_t>(ids.begin(), ids.begin() + std::min<size_t>(ids.size(), 10)), true);
+    const Latency exact = Queries(
+        &*session,
+        std::vector<int64_t>(ids.begin(), ids.begin() + std::min<size_t>(ids.size(), 10)), true);
     const double q1 = Throughput(b.one, ids, 1, args.seconds);
     const double q2 = Throughput(b.one, ids, 2, args.seconds);
     const double q4 = Throughput(b.one, ids, 4, args.seconds);

@@ -11,9 +11,9 @@
 // cancel hook (InterruptPending) and SPI's own checks; they end the call with PostgreSQL's own
 // "canceling statement" error. Worker threads never call PostgreSQL: _PG_init starts oneTBB's
 // workers with every signal blocked, so that signals reach the backend's main thread only.
-#include <csignal>
 #include <pthread.h>
 
+#include <csignal>
 #include <exception>
 #include <memory>
 #include <new>
@@ -130,8 +130,8 @@ Result<std::optional<mocapdb::engine::PartialMode>> ParseMode(const std::string&
   if (mode == "whole") return std::optional<mocapdb::engine::PartialMode>();
   if (mode == "subsequence") return std::optional(mocapdb::engine::PartialMode::kSubsequence);
   if (mode == "window") return std::optional(mocapdb::engine::PartialMode::kSlidingWindow);
-  return Status::InvalidArgument("similar(): mode",
-                                 "unknown mode '" + mode + "'; choose whole, subsequence or window");
+  return Status::InvalidArgument(
+      "similar(): mode", "unknown mode '" + mode + "'; choose whole, subsequence or window");
 }
 
 Result<mocapdb::engine::Measure> ParseMeasure(const char* function, const std::string& name) {
@@ -147,8 +147,8 @@ Status RunSimilar(const SimilarArgs& args, Outcome* out) {
   search::QueryOptions options;
   MOCAPDB_ASSIGN_OR_RETURN(options.measure, ParseMeasure("similar", args.measure));
   if (args.k < 1 || args.k > 1'000'000) {
-    return Status::InvalidArgument("similar(): k", "must be between 1 and 1000000, got " +
-                                                       std::to_string(args.k));
+    return Status::InvalidArgument("similar(): k",
+                                   "must be between 1 and 1000000, got " + std::to_string(args.k));
   }
   options.k = args.k;
   MOCAPDB_ASSIGN_OR_RETURN(auto mode, ParseMode(args.mode));
@@ -156,16 +156,15 @@ Status RunSimilar(const SimilarArgs& args, Outcome* out) {
   if (mode) options.partial_options.mode = *mode;
   if (args.slide != 0) {
     if (args.slide < 1 || args.slide > 1'000'000) {
-      return Status::InvalidArgument("similar(): slide", "must be between 1 and 1000000, got " +
-                                                             std::to_string(args.slide));
+      return Status::InvalidArgument(
+          "similar(): slide", "must be between 1 and 1000000, got " + std::to_string(args.slide));
     }
     options.partial_options.slide = args.slide;
   }
   if (args.filter != nullptr) options.where = args.filter;
   if (args.candidates < 0) {
-    return Status::InvalidArgument("similar(): candidates",
-                                   "must be >= 0 (0 = the default), got " +
-                                       std::to_string(args.candidates));
+    return Status::InvalidArgument("similar(): candidates", "must be >= 0 (0 = the default), got " +
+                                                                std::to_string(args.candidates));
   }
   options.candidates = args.candidates;
   options.exact = args.exact;

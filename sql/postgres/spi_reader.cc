@@ -79,8 +79,8 @@ void CopyRows(SpiRows* out, bool* cxx_failed) {
           cell.real = DatumGetFloat4(value);
           break;
         default: {  // text, varchar, bytea: a varlena
-          struct varlena* bytes = pg_detoast_datum_packed(
-              reinterpret_cast<struct varlena*>(DatumGetPointer(value)));
+          struct varlena* bytes =
+              pg_detoast_datum_packed(reinterpret_cast<struct varlena*>(DatumGetPointer(value)));
           try {
             cell.bytes.assign(VARDATA_ANY(bytes), VARSIZE_ANY_EXHDR(bytes));
           } catch (...) {
@@ -175,8 +175,9 @@ Result<SpiRows> SpiReader::Query(std::string_view sql, const std::vector<std::st
 }
 
 Status SpiReader::ReadOnly() const {
-  return Status::NotSupported("mocapdb", "the extension reads the archive only (import and "
-                                         "remove with the mocapdb command)");
+  return Status::NotSupported("mocapdb",
+                              "the extension reads the archive only (import and "
+                              "remove with the mocapdb command)");
 }
 
 Result<PutResult> SpiReader::Put(const Motion&, std::string_view, const StoredPreparation*) {
@@ -190,8 +191,8 @@ Status SpiReader::Remove(const std::vector<int64_t>&) { return ReadOnly(); }
 Status SpiReader::SetLabel(int64_t, std::string_view, std::string_view) { return ReadOnly(); }
 
 int SpiReader::schema_version() const {
-  Result<SpiRows> r = Query(
-      "SELECT value::bigint FROM mocapdb.meta WHERE key = 'schema_version'", {}, "mocapdb");
+  Result<SpiRows> r =
+      Query("SELECT value::bigint FROM mocapdb.meta WHERE key = 'schema_version'", {}, "mocapdb");
   return r.ok() && r->rows() == 1 ? static_cast<int>(r->at(0, 0).integer) : 0;
 }
 
@@ -214,22 +215,24 @@ std::vector<Configuration> ConfigurationsOf(const SpiRows& r, int64_t current) {
 }  // namespace
 
 Result<Configuration> SpiReader::CurrentConfiguration() const {
-  MOCAPDB_ASSIGN_OR_RETURN(const SpiRows id, Query(queries::kCurrentConfigurationId, {}, "mocapdb"));
+  MOCAPDB_ASSIGN_OR_RETURN(const SpiRows id,
+                           Query(queries::kCurrentConfigurationId, {}, "mocapdb"));
   if (id.rows() == 0) return Status::NotFound("mocapdb", "no current configuration");
   const int64_t current = id.at(0, 0).integer;
-  MOCAPDB_ASSIGN_OR_RETURN(
-      const SpiRows rows, Query(std::string(queries::kConfigurationRows) + "WHERE c.id = $1::bigint",
-                                {std::to_string(current)}, "mocapdb"));
+  MOCAPDB_ASSIGN_OR_RETURN(const SpiRows rows, Query(std::string(queries::kConfigurationRows) +
+                                                         "WHERE c.id = $1::bigint",
+                                                     {std::to_string(current)}, "mocapdb"));
   std::vector<Configuration> configs = ConfigurationsOf(rows, current);
   if (configs.size() != 1) {
-    return Status::Corruption("mocapdb", "the current configuration " + std::to_string(current) +
-                                             " is not stored");
+    return Status::Corruption(
+        "mocapdb", "the current configuration " + std::to_string(current) + " is not stored");
   }
   return configs[0];
 }
 
 Result<std::vector<Configuration>> SpiReader::Configurations() const {
-  MOCAPDB_ASSIGN_OR_RETURN(const SpiRows id, Query(queries::kCurrentConfigurationId, {}, "mocapdb"));
+  MOCAPDB_ASSIGN_OR_RETURN(const SpiRows id,
+                           Query(queries::kCurrentConfigurationId, {}, "mocapdb"));
   const int64_t current = id.rows() > 0 ? id.at(0, 0).integer : 0;
   MOCAPDB_ASSIGN_OR_RETURN(
       const SpiRows rows,
@@ -238,16 +241,16 @@ Result<std::vector<Configuration>> SpiReader::Configurations() const {
 }
 
 Result<std::vector<int64_t>> SpiReader::MissingPreparations(int64_t configuration_id) const {
-  MOCAPDB_ASSIGN_OR_RETURN(
-      const SpiRows r,
-      Query(queries::kMissingPreparations, {std::to_string(configuration_id)}, "mocapdb"));
+  MOCAPDB_ASSIGN_OR_RETURN(const SpiRows r, Query(queries::kMissingPreparations,
+                                                  {std::to_string(configuration_id)}, "mocapdb"));
   std::vector<int64_t> ids(r.rows());
   for (int i = 0; i < r.rows(); ++i) ids[i] = r.at(i, 0).integer;
   return ids;
 }
 
-Result<std::vector<StoredPreparation>> SpiReader::LoadPreparations(
-    int64_t configuration_id, const std::vector<int64_t>* ids, bool with_sequences) const {
+Result<std::vector<StoredPreparation>> SpiReader::LoadPreparations(int64_t configuration_id,
+                                                                   const std::vector<int64_t>* ids,
+                                                                   bool with_sequences) const {
   std::vector<std::string> params = {std::to_string(configuration_id)};
   if (ids != nullptr) params.push_back(IdArray(*ids));
   MOCAPDB_ASSIGN_OR_RETURN(
@@ -261,9 +264,9 @@ Result<std::vector<StoredPreparation>> SpiReader::LoadPreparations(
     row.configuration_id = configuration_id;
     const std::string& summary = r.at(i, 1).bytes;
     if (summary.size() % sizeof(float) != 0) {
-      return Status::Corruption("mocapdb: motion " + std::to_string(row.motion_id),
-                                "summary blob has " + std::to_string(summary.size()) +
-                                    " bytes, not a multiple of 4");
+      return Status::Corruption(
+          "mocapdb: motion " + std::to_string(row.motion_id),
+          "summary blob has " + std::to_string(summary.size()) + " bytes, not a multiple of 4");
     }
     row.summary.resize(summary.size() / sizeof(float));
     if (!summary.empty()) std::memcpy(row.summary.data(), summary.data(), summary.size());
@@ -287,10 +290,10 @@ namespace {
 Result<StoredIndex> IndexOf(const SpiRows& r, int64_t configuration_id, int part) {
   if (r.rows() == 0) {
     return Status::NotFound(
-        "mocapdb", part >= 0 ? "no stored window index part " + std::to_string(part) +
-                                   " for configuration " + std::to_string(configuration_id)
-                             : "no stored index for configuration " +
-                                   std::to_string(configuration_id));
+        "mocapdb", part >= 0
+                       ? "no stored window index part " + std::to_string(part) +
+                             " for configuration " + std::to_string(configuration_id)
+                       : "no stored index for configuration " + std::to_string(configuration_id));
   }
   StoredIndex out;
   out.configuration_id = configuration_id;
@@ -308,7 +311,7 @@ Result<StoredIndex> IndexOf(const SpiRows& r, int64_t configuration_id, int part
 
 Result<StoredIndex> SpiReader::LoadIndex(int64_t configuration_id) const {
   MOCAPDB_ASSIGN_OR_RETURN(const SpiRows r, Query(queries::IndexRow("coarse_index", false),
-                                                   {std::to_string(configuration_id)}, "mocapdb"));
+                                                  {std::to_string(configuration_id)}, "mocapdb"));
   return IndexOf(r, configuration_id, -1);
 }
 

@@ -67,8 +67,8 @@ TEST_F(BackendsEndToEndTest, EveryCommandAnswersTheSameOnBothBackends) {
   for (const TestArchive* store : {&sqlite_, &postgres_}) {
     const std::string db = Q(store->location());
     SCOPED_TRACE(store->location());
-    const nlohmann::json imported = Json(kMocapdb + " import " + db + " " + Q(kBandai) + pattern +
-                                         " --json -q");
+    const nlohmann::json imported =
+        Json(kMocapdb + " import " + db + " " + Q(kBandai) + pattern + " --json -q");
     EXPECT_EQ(imported["inserted"], 174);
     EXPECT_EQ(imported["failed"], 0);
     const nlohmann::json again = Json(kMocapdb + " import " + db + " " + Q(kBandai) + " --json -q");
@@ -140,7 +140,9 @@ TEST_F(BackendsEndToEndTest, ServerThatIsDownFailsEveryCommandNamingIt) {
   const std::string down = "'postgresql:///mocap?host=/nonexistent-mocapdb-socket&port=5999'";
   for (const std::string command : {"list", "info", "query"}) {
     const auto r = RunCommand(kMocapdb + " " + command + " " + down +
-                              (command == "list" ? "" : command == "info" ? " 1" : " --id 1"));
+                              (command == "list"   ? ""
+                               : command == "info" ? " 1"
+                                                   : " --id 1"));
     EXPECT_EQ(r.exit_code, kExitIOError) << command << ": " << r.err;
     EXPECT_NE(r.err.find("/nonexistent-mocapdb-socket"), std::string::npos) << r.err;
     EXPECT_NE(r.err.find("could not connect"), std::string::npos) << r.err;

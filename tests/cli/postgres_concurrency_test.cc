@@ -76,8 +76,8 @@ std::string Joined(const std::vector<std::string>& files) {
 }
 
 int64_t CountOf(const std::string& db, const std::string& sql) {
-  const Ran r = RunTagged(kMocapdb + " sql " + ShellQuote(db) + " " + ShellQuote(sql) + " --json",
-                          "count");
+  const Ran r =
+      RunTagged(kMocapdb + " sql " + ShellQuote(db) + " " + ShellQuote(sql) + " --json", "count");
   EXPECT_EQ(r.exit_code, 0) << r.err;
   if (r.exit_code != 0) return -1;
   return nlohmann::json::parse(r.out).at(0).begin()->get<int64_t>();
@@ -109,9 +109,9 @@ TEST(PostgresConcurrencyTest, FourImportersAndFourQueriersLoseNothing) {
     threads.emplace_back([&, i] {
       int n = 0;
       do {
-        queries[i].push_back(RunTagged(kMocapdb + " query " + db + " --id " +
-                                           std::to_string(1 + i) + " -k 5 --json",
-                                       "query" + std::to_string(i) + "_" + std::to_string(n++)));
+        queries[i].push_back(
+            RunTagged(kMocapdb + " query " + db + " --id " + std::to_string(1 + i) + " -k 5 --json",
+                      "query" + std::to_string(i) + "_" + std::to_string(n++)));
       } while (importing > 0);
     });
   }
@@ -168,7 +168,8 @@ TEST(PostgresConcurrencyTest, KilledImportsAndAServerCrashLeaveNothingHalfStored
   const std::string dir = "/tmp/mocapdb-pg-kill-" + std::to_string(::getpid());
   const Ran started = RunTagged("bash " + ShellQuote(script) + " start " + dir, "start");
   ASSERT_EQ(started.exit_code, 0) << started.err;
-  const std::string admin = "postgresql:///postgres?host=" + dir + "/socket&port=5432&user=postgres";
+  const std::string admin =
+      "postgresql:///postgres?host=" + dir + "/socket&port=5432&user=postgres";
   testing::PgQuery(admin, "CREATE DATABASE killed");
   const std::string location = testing::WithDatabase(admin, "killed");
   const std::string db = ShellQuote(location);
@@ -198,9 +199,8 @@ TEST(PostgresConcurrencyTest, KilledImportsAndAServerCrashLeaveNothingHalfStored
   EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) != 0)
       << "the import whose server went away must fail";
   healthy("after the server crash");
-  const Ran finished = RunTagged(kMocapdb + " import " + db + " " + ShellQuote(kBandai) +
-                                     " --json -q",
-                                 "finish");
+  const Ran finished =
+      RunTagged(kMocapdb + " import " + db + " " + ShellQuote(kBandai) + " --json -q", "finish");
   EXPECT_EQ(finished.exit_code, 0) << finished.err;
   EXPECT_EQ(CountOf(location, "SELECT count(*) FROM motions"), 174);
   EXPECT_EQ(CountOf(location, "SELECT count(*) FROM frames"), 174);

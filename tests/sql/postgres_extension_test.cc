@@ -30,7 +30,8 @@ class Session {
  public:
   explicit Session(const std::string& conninfo) : conn_(PQconnectdb(conninfo.c_str())) {
     EXPECT_EQ(PQstatus(conn_), CONNECTION_OK) << PQerrorMessage(conn_);
-    PQsetNoticeProcessor(conn_, [](void*, const char*) {}, nullptr);
+    PQsetNoticeProcessor(
+        conn_, [](void*, const char*) {}, nullptr);
   }
   ~Session() { PQfinish(conn_); }
   Session(const Session&) = delete;
@@ -167,8 +168,9 @@ TEST_F(PostgresExtensionTest, SimilarityLabelsAndJoinsWithUsersTables) {
   ASSERT_EQ(label.size(), 1u) << session_->error();
   EXPECT_EQ(label[0][0], "dataset-1");
   EXPECT_NE(label[0][1], "NULL");
-  session_->Rows("CREATE TABLE IF NOT EXISTS takes (motion_id bigint, reviewer text); "
-                 "TRUNCATE takes; INSERT INTO takes SELECT id, 'alice' FROM mocapdb.motions");
+  session_->Rows(
+      "CREATE TABLE IF NOT EXISTS takes (motion_id bigint, reviewer text); "
+      "TRUNCATE takes; INSERT INTO takes SELECT id, 'alice' FROM mocapdb.motions");
   const auto joined = session_->Rows(
       "SELECT s.rank, t.reviewer FROM similar(1, k => 4) AS s JOIN takes AS t ON t.motion_id = "
       "s.motion_id ORDER BY s.rank");

@@ -106,10 +106,10 @@ TEST_P(ArchiveFilterTest, SqlErrorsComeBackWithTheDatabasesText) {
               StatusIs(StatusCode::kInvalidArgument,
                        sqlite() ? "--where: no such column: contnt"
                                 : "--where: column \"contnt\" does not exist"));
-  EXPECT_THAT(archive_->ListIds("content = "),
-              StatusIs(StatusCode::kInvalidArgument,
-                       sqlite() ? "--where: near \")\": syntax error"
-                                : "--where: syntax error at or near \")\""));
+  EXPECT_THAT(
+      archive_->ListIds("content = "),
+      StatusIs(StatusCode::kInvalidArgument, sqlite() ? "--where: near \")\": syntax error"
+                                                      : "--where: syntax error at or near \")\""));
   EXPECT_THAT(archive_->List("nosuchfunction(1)"),
               StatusIs(StatusCode::kInvalidArgument,
                        sqlite() ? "--where: no such function: nosuchfunction"
@@ -169,10 +169,10 @@ TEST_P(ArchiveFilterTest, WritesAndSecondStatementsAreRefused) {
 }
 
 TEST_P(ArchiveFilterTest, LabelsAddedLaterBecomeColumns) {
-  EXPECT_THAT(archive_->List("take = '2'"),
-              StatusIs(StatusCode::kInvalidArgument,
-                       sqlite() ? "--where: no such column: take"
-                                : "--where: column \"take\" does not exist"));
+  EXPECT_THAT(
+      archive_->List("take = '2'"),
+      StatusIs(StatusCode::kInvalidArgument, sqlite() ? "--where: no such column: take"
+                                                      : "--where: column \"take\" does not exist"));
   ASSERT_THAT(archive_->SetLabel(2, "take", "2"), IsOk());
   EXPECT_THAT(Ids("take = '2'"), ElementsAre(2));
   EXPECT_THAT(Ids("take IS NULL"), ElementsAre(1, 3));

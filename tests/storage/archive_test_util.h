@@ -164,9 +164,9 @@ inline void ExecOrFail(sqlite3* db, const std::string& sql) {
 inline std::string DumpAny(const TestArchive& where, const Archive& archive) {
   if (archive.kind() == ArchiveKind::kSqlite) return DumpArchive(archive.raw_handle());
   std::string out;
-  for (const std::string& column : where.Sql(
-           "SELECT table_name || '.' || column_name || ' ' || data_type FROM "
-           "information_schema.columns WHERE table_schema = 'mocapdb' ORDER BY 1")) {
+  for (const std::string& column :
+       where.Sql("SELECT table_name || '.' || column_name || ' ' || data_type FROM "
+                 "information_schema.columns WHERE table_schema = 'mocapdb' ORDER BY 1")) {
     out += "column " + column + "\n";
   }
   for (const std::string& table : where.Sql("SELECT tablename FROM pg_tables WHERE schemaname = "
@@ -180,7 +180,8 @@ inline std::string DumpAny(const TestArchive& where, const Archive& archive) {
 }
 
 // CountRows for either backend.
-inline int64_t CountAny(const TestArchive& where, const Archive& archive, const std::string& table) {
+inline int64_t CountAny(const TestArchive& where, const Archive& archive,
+                        const std::string& table) {
   if (archive.kind() == ArchiveKind::kSqlite) return CountRows(archive.raw_handle(), table);
   const std::vector<std::string> rows = where.Sql("SELECT count(*) FROM mocapdb." + table);
   return rows.size() == 1 ? std::stoll(rows[0]) : -1;

@@ -20,8 +20,8 @@ namespace mocapdb {
 namespace {
 
 using ::testing::HasSubstr;
-using ::testing::Not;
 using testing::IsOk;
+using ::testing::Not;
 using testing::StatusIs;
 
 class PostgresArchiveTest : public ::testing::Test {
@@ -76,9 +76,11 @@ TEST(PostgresOpenTest, ServerThatIsDownIsAnIOErrorNamingItAndNeverThePassword) {
 
 TEST_F(PostgresArchiveTest, DatabaseWithoutTheSchemaIsNotFoundAndUntouched) {
   EXPECT_THAT(Open(/*create=*/false).status(),
-              StatusIs(StatusCode::kNotFound, "no such archive (the database has no schema "
-                                              "mocapdb"));
-  EXPECT_THAT(Open(false, /*read_only=*/true).status(), StatusIs(StatusCode::kNotFound, "no such archive"));
+              StatusIs(StatusCode::kNotFound,
+                       "no such archive (the database has no schema "
+                       "mocapdb"));
+  EXPECT_THAT(Open(false, /*read_only=*/true).status(),
+              StatusIs(StatusCode::kNotFound, "no such archive"));
   EXPECT_THAT(store_.Sql("SELECT count(*) FROM pg_namespace WHERE nspname = 'mocapdb'"),
               ::testing::ElementsAre("0"));
   MOCAPDB_ASSERT_OK_AND_ASSIGN(Archive archive, Open(true));
@@ -92,12 +94,13 @@ TEST_F(PostgresArchiveTest, DatabaseWithoutTheSchemaIsNotFoundAndUntouched) {
 }
 
 TEST_F(PostgresArchiveTest, ForeignAndNewerSchemasAreRefused) {
-  store_.Sql("CREATE SCHEMA mocapdb; CREATE TABLE mocapdb.meta (key text, value text); "
-             "INSERT INTO mocapdb.meta VALUES ('format', 'someone-else')");
-  EXPECT_THAT(Open(true).status(),
-              StatusIs(StatusCode::kInvalidArgument, "not a mocapdb archive"));
-  store_.Sql("UPDATE mocapdb.meta SET value = 'mocapdb-archive'; "
-             "INSERT INTO mocapdb.meta VALUES ('schema_version', '99')");
+  store_.Sql(
+      "CREATE SCHEMA mocapdb; CREATE TABLE mocapdb.meta (key text, value text); "
+      "INSERT INTO mocapdb.meta VALUES ('format', 'someone-else')");
+  EXPECT_THAT(Open(true).status(), StatusIs(StatusCode::kInvalidArgument, "not a mocapdb archive"));
+  store_.Sql(
+      "UPDATE mocapdb.meta SET value = 'mocapdb-archive'; "
+      "INSERT INTO mocapdb.meta VALUES ('schema_version', '99')");
   EXPECT_THAT(Open(true).status(),
               StatusIs(StatusCode::kNotSupported, "archive schema v99 is newer than v4"));
 }
@@ -112,8 +115,8 @@ TEST_F(PostgresArchiveTest, ReadOnlySessionCannotWriteEvenThroughItsConnection) 
   EXPECT_THAT(archive.Put(testing::MakeMotion("b", 3), "hb").status(),
               StatusIs(StatusCode::kNotSupported, "read-only"));
   EXPECT_THAT(archive.Remove({1}), StatusIs(StatusCode::kNotSupported, "read-only"));
-  PGresult* r = PQexec(static_cast<PGconn*>(archive.postgres_handle()),
-                       "DELETE FROM mocapdb.motions");
+  PGresult* r =
+      PQexec(static_cast<PGconn*>(archive.postgres_handle()), "DELETE FROM mocapdb.motions");
   EXPECT_EQ(PQresultStatus(r), PGRES_FATAL_ERROR);
   EXPECT_THAT(PQresultErrorMessage(r), HasSubstr("read-only transaction"));
   PQclear(r);

@@ -56,7 +56,8 @@ inline std::vector<std::string> PgQuery(const std::string& conninfo, const std::
     ADD_FAILURE() << conninfo << ": " << PQerrorMessage(conn.get());
     return rows;
   }
-  PQsetNoticeProcessor(conn.get(), [](void*, const char*) {}, nullptr);
+  PQsetNoticeProcessor(
+      conn.get(), [](void*, const char*) {}, nullptr);
   std::unique_ptr<PGresult, void (*)(PGresult*)> result(PQexec(conn.get(), sql.c_str()), PQclear);
   const ExecStatusType status = PQresultStatus(result.get());
   if (status != PGRES_TUPLES_OK && status != PGRES_COMMAND_OK) {
@@ -95,7 +96,8 @@ class TestArchive {
       std::error_code ignored;
       std::filesystem::remove_all(folder_, ignored);
     }
-    if (!database_.empty()) PgQuery(admin_, "DROP DATABASE IF EXISTS " + database_ + " WITH (FORCE)");
+    if (!database_.empty())
+      PgQuery(admin_, "DROP DATABASE IF EXISTS " + database_ + " WITH (FORCE)");
   }
   TestArchive(const TestArchive&) = delete;
   TestArchive& operator=(const TestArchive&) = delete;
@@ -121,14 +123,14 @@ class TestArchive {
 
 // Skips the test when `archive` (a TestArchive) has no location (no PostgreSQL cluster
 // configured); under CI fails it instead. Returns from the enclosing function.
-#define MOCAPDB_REQUIRE_TEST_ARCHIVE(archive)                                                 \
-  do {                                                                                        \
-    if (!(archive).ready()) {                                                                 \
-      if (::mocapdb::testing::RunningUnderCi()) {                                             \
+#define MOCAPDB_REQUIRE_TEST_ARCHIVE(archive)                                                  \
+  do {                                                                                         \
+    if (!(archive).ready()) {                                                                  \
+      if (::mocapdb::testing::RunningUnderCi()) {                                              \
         FAIL() << "MOCAPDB_TEST_POSTGRES is not set (CI=true: the PostgreSQL tests must run)"; \
-      }                                                                                       \
+      }                                                                                        \
       GTEST_SKIP() << "MOCAPDB_TEST_POSTGRES is not set: no PostgreSQL cluster for this test"; \
-    }                                                                                         \
+    }                                                                                          \
   } while (false)
 
 #endif  // MOCAPDB_TESTS_TESTING_TEST_ARCHIVE_H_
