@@ -447,16 +447,7 @@ Result<std::vector<StoredPreparation>> PostgresBackend::LoadPreparations(
     rows.push_back(std::move(row));
   }
   if (ids == nullptr) return rows;
-  // In the order of `ids`, as the SQLite archive returns them.
-  std::unordered_map<int64_t, size_t> at;
-  for (size_t i = 0; i < rows.size(); ++i) at.emplace(rows[i].motion_id, i);
-  std::vector<StoredPreparation> out;
-  out.reserve(ids->size());
-  for (int64_t id : *ids) {
-    const auto it = at.find(id);
-    if (it != at.end()) out.push_back(rows[it->second]);
-  }
-  return out;
+  return postgres::InOrderOf(std::move(rows), *ids);
 }
 
 Status PostgresBackend::LockIndexes(int64_t configuration_id, std::string_view place) {
@@ -500,22 +491,15 @@ Result<StoredIndex> LoadIndexRow(const PgConnection& conn, const std::string& pl
   if (part >= 0) key.Int64(part);
   MOCAPDB_ASSIGN_OR_RETURN(const PgResult r,
                            conn.Exec(postgres::IndexRow(table, part >= 0), key, place));
-  if (r.rows() == 0) {
-    return Status::NotFound(
-        place, part >= 0 ? "no stored window index part " + std::to_string(part) +
-                               " for configuration " + std::to_string(configuration_id)
-                         : "no stored index for configuration " + std::to_string(configuration_id));
+  postgres::IndexRowView row;
+  row.found = r.rows() > 0;
+  if (row.found) {
+    row.fingerprint = r.Bytes(0, 0);
+    row.points = r.Int64(0, 1);
+    row.data = r.Bytes(0, 2);
+    row.saved_at = r.Bytes(0, 3);
   }
-  StoredIndex out;
-  out.configuration_id = configuration_id;
-  const std::string hex = r.Text(0, 0);
-  char* end = nullptr;
-  out.fingerprint = std::strtoull(hex.c_str(), &end, 16);
-  if (hex.size() != 16 || end != hex.c_str() + hex.size()) out.fingerprint = 0;
-  out.points = r.Int64(0, 1);
-  out.data = std::string(r.Bytes(0, 2));
-  out.saved_at = r.Text(0, 3);
-  return out;
+  return postgres::DecodeIndexRow(row, configuration_id, part, place);
 }
 
 }  // namespace

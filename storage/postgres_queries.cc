@@ -1,6 +1,9 @@
 // The reads of a PostgreSQL archive as SQL text: see postgres_queries.h.
 #include "storage/postgres_queries.h"
 
+#include <cstdlib>
+#include <unordered_map>
+
 #include "storage/backend.h"
 #include "storage/internal/codec.h"
 #include "storage/internal/motion_filter.h"
@@ -73,6 +76,39 @@ Result<Motion> DecodeMotionRow(const MotionRowView& row, std::string_view place)
       internal::DecodeChannels(row.channels, static_cast<size_t>(row.frames * row.channel_count),
                                place));
   return motion;
+}
+
+Result<StoredIndex> DecodeIndexRow(const IndexRowView& row, int64_t configuration_id, int part,
+                                   std::string_view place) {
+  if (!row.found) {
+    return Status::NotFound(
+        place, part >= 0 ? "no stored window index part " + std::to_string(part) +
+                               " for configuration " + std::to_string(configuration_id)
+                         : "no stored index for configuration " + std::to_string(configuration_id));
+  }
+  StoredIndex out;
+  out.configuration_id = configuration_id;
+  const std::string hex(row.fingerprint);
+  char* end = nullptr;
+  out.fingerprint = std::strtoull(hex.c_str(), &end, 16);
+  if (hex.size() != 16 || end != hex.c_str() + hex.size()) out.fingerprint = 0;
+  out.points = row.points;
+  out.data = std::string(row.data);
+  out.saved_at = std::string(row.saved_at);
+  return out;
+}
+
+std::vector<StoredPreparation> InOrderOf(std::vector<StoredPreparation> rows,
+                                         const std::vector<int64_t>& ids) {
+  std::unordered_map<int64_t, size_t> at;
+  for (size_t i = 0; i < rows.size(); ++i) at.emplace(rows[i].motion_id, i);
+  std::vector<StoredPreparation> out;
+  out.reserve(ids.size());
+  for (int64_t id : ids) {
+    const auto it = at.find(id);
+    if (it != at.end()) out.push_back(rows[it->second]);
+  }
+  return out;
 }
 
 }  // namespace mocapdb::storage::postgres

@@ -15,6 +15,7 @@
 
 #include "model/motion.h"
 #include "model/status.h"
+#include "storage/archive.h"
 
 namespace mocapdb::storage::postgres {
 
@@ -83,6 +84,23 @@ struct MotionRowView {
 // `place` when the skeleton does not decode or disagrees with the counts, the frames row is
 // missing, or a blob's size is wrong. Pure.
 Result<Motion> DecodeMotionRow(const MotionRowView& row, std::string_view place);
+
+// The StoredIndex of an IndexRow row (fingerprint as 16 hex digits: an unreadable one reads as
+// 0, which matches nothing, so the reader rebuilds); NotFound "<place>: no stored index for
+// configuration 3" (or "... window index part 2 ...", part >= 0) when there was no row.
+struct IndexRowView {
+  bool found = false;
+  std::string_view fingerprint;
+  int64_t points = 0;
+  std::string_view data, saved_at;
+};
+Result<StoredIndex> DecodeIndexRow(const IndexRowView& row, int64_t configuration_id, int part,
+                                   std::string_view place);
+
+// `rows` (one per motion) in the order of `ids`, as LoadPreparations returns them; ids without
+// a row are left out. O(rows + ids).
+std::vector<StoredPreparation> InOrderOf(std::vector<StoredPreparation> rows,
+                                         const std::vector<int64_t>& ids);
 
 }  // namespace mocapdb::storage::postgres
 

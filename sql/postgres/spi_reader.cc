@@ -274,37 +274,21 @@ Result<std::vector<StoredPreparation>> SpiReader::LoadPreparations(int64_t confi
     rows.push_back(std::move(row));
   }
   if (ids == nullptr) return rows;
-  std::unordered_map<int64_t, size_t> at;
-  for (size_t i = 0; i < rows.size(); ++i) at.emplace(rows[i].motion_id, i);
-  std::vector<StoredPreparation> out;
-  out.reserve(ids->size());
-  for (int64_t id : *ids) {
-    const auto it = at.find(id);
-    if (it != at.end()) out.push_back(rows[it->second]);
-  }
-  return out;
+  return queries::InOrderOf(std::move(rows), *ids);
 }
 
 namespace {
 
 Result<StoredIndex> IndexOf(const SpiRows& r, int64_t configuration_id, int part) {
-  if (r.rows() == 0) {
-    return Status::NotFound(
-        "mocapdb", part >= 0
-                       ? "no stored window index part " + std::to_string(part) +
-                             " for configuration " + std::to_string(configuration_id)
-                       : "no stored index for configuration " + std::to_string(configuration_id));
+  queries::IndexRowView row;
+  row.found = r.rows() > 0;
+  if (row.found) {
+    row.fingerprint = r.at(0, 0).bytes;
+    row.points = r.at(0, 1).integer;
+    row.data = r.at(0, 2).bytes;
+    row.saved_at = r.at(0, 3).bytes;
   }
-  StoredIndex out;
-  out.configuration_id = configuration_id;
-  const std::string& hex = r.at(0, 0).bytes;
-  char* end = nullptr;
-  out.fingerprint = std::strtoull(hex.c_str(), &end, 16);
-  if (hex.size() != 16 || end != hex.c_str() + hex.size()) out.fingerprint = 0;
-  out.points = r.at(0, 1).integer;
-  out.data = r.at(0, 2).bytes;
-  out.saved_at = r.at(0, 3).bytes;
-  return out;
+  return queries::DecodeIndexRow(row, configuration_id, part, "mocapdb");
 }
 
 }  // namespace
