@@ -30,9 +30,12 @@ std::string MotionFilter(const std::vector<std::string>& label_keys, std::string
   // CTEs named as the archive's tables shadow any table of those names on the search path, so
   // a subquery of the user's ("id IN (SELECT motion_id FROM labels ...)") reads the archive as
   // it does in the SQLite archive, whatever the session's search_path.
+  // NOT MATERIALIZED: each reference reads the table through its indexes (a materialized
+  // labels CTE made every label column scan all labels: 104 ms against 0.7 ms in SQLite at 1,000
+  // motions, bench/search/backends_bench).
   std::string sql =
-      "WITH motions AS (SELECT * FROM mocapdb.motions), labels AS (SELECT * FROM "
-      "mocapdb.labels), motion_fields AS (SELECT ";
+      "WITH motions AS NOT MATERIALIZED (SELECT * FROM mocapdb.motions), labels AS NOT "
+      "MATERIALIZED (SELECT * FROM mocapdb.labels), motion_fields AS (SELECT ";
   for (const auto& [expr, alias] : internal::kFilterFieldColumns) {
     sql.append(expr).append(" AS ").append(alias).append(", ");
   }
