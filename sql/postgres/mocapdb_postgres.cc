@@ -8,9 +8,10 @@
 // engine reported, or emits the rows from a plain result it frees itself on every path. So no
 // PostgreSQL error jump crosses a C++ frame with objects to destroy, and no exception crosses
 // PostgreSQL's frames. Cancel and statement_timeout reach the rerank through the query's
-// cancel hook (InterruptPending) and SPI's own checks; they end the call with PostgreSQL's own
-// "canceling statement" error. Worker threads never call PostgreSQL: _PG_init starts oneTBB's
-// workers with every signal blocked, so that signals reach the backend's main thread only.
+// cancel hook (QueryCancelPending, ProcDiePending) and SPI's own checks; they end the call with
+// PostgreSQL's own "canceling statement" error. Worker threads never call PostgreSQL: _PG_init
+// starts oneTBB's workers with every signal blocked, so that signals reach the backend's main
+// thread only.
 #include <pthread.h>
 
 #include <csignal>
@@ -171,7 +172,9 @@ Status RunSimilar(const SimilarArgs& args, Outcome* out) {
   options.want_path = args.with_path;
   // Read on the calling thread between rerank batches: set by PostgreSQL's signal handlers
   // for a cancel or a statement_timeout.
-  options.cancelled = [] { return InterruptPending != 0; };
+  // Only the flags of a cancel or a termination: InterruptPending alone is also set for benign
+  // work (sinval catch-up, notifications) that CHECK_FOR_INTERRUPTS does and returns from.
+  options.cancelled = [] { return QueryCancelPending != 0 || ProcDiePending != 0; };
   MOCAPDB_ASSIGN_OR_RETURN(search::SearchSession session, OpenSession());
   MOCAPDB_ASSIGN_OR_RETURN(mocapdb::MotionInfo stored, session.archive().Resolve(args.query));
   MOCAPDB_ASSIGN_OR_RETURN(search::SearchResult result,

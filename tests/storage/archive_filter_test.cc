@@ -56,6 +56,13 @@ class ArchiveFilterTest : public testing::BothBackendsTest {
 };
 INSTANTIATE_TEST_SUITE_P(Backends, ArchiveFilterTest, testing::BothBackends(),
                          testing::BackendName);
+// What each database refuses, in its own words: one backend each.
+class SqliteFilterTest : public ArchiveFilterTest {};
+INSTANTIATE_TEST_SUITE_P(Sqlite, SqliteFilterTest, ::testing::Values(ArchiveKind::kSqlite),
+                         testing::BackendName);
+class PostgresFilterTest : public ArchiveFilterTest {};
+INSTANTIATE_TEST_SUITE_P(Postgres, PostgresFilterTest, ::testing::Values(ArchiveKind::kPostgres),
+                         testing::BackendName);
 
 TEST_P(ArchiveFilterTest, EmptyOrBlankMeansAll) {
   EXPECT_THAT(Ids(""), ElementsAre(1, 2, 3));
@@ -116,16 +123,15 @@ TEST_P(ArchiveFilterTest, SqlErrorsComeBackWithTheDatabasesText) {
                                 : "--where: function nosuchfunction(integer) does not exist"));
 }
 
-TEST_P(ArchiveFilterTest, PostgresRefusesWritesAndSecondStatements) {
-  if (sqlite()) GTEST_SKIP() << "SQLite: WritesAndSecondStatementsAreRefused";
+TEST_P(PostgresFilterTest, WritesAndSecondStatementsAreRefused) {
   const std::string before = Dump(*archive_);
   EXPECT_THAT(archive_->List("1=1; DELETE FROM motions"),
               StatusIs(StatusCode::kInvalidArgument, "--where: syntax error at or near \";\""));
   EXPECT_THAT(archive_->List("1) ORDER BY id; DELETE FROM motions; SELECT (1"),
               StatusIs(StatusCode::kInvalidArgument, "--where: only one statement is allowed"));
   // A data-modifying WITH is refused by the parser inside an expression...
-  EXPECT_THAT(archive_->List("id IN (WITH d AS (DELETE FROM motions RETURNING id) SELECT id "
-                             "FROM d)"),
+  EXPECT_THAT(archive_->List("id IN (WITH d AS (DELETE FROM mocapdb.motions RETURNING id) "
+                             "SELECT id FROM d)"),
               StatusIs(StatusCode::kInvalidArgument,
                        "--where: WITH clause containing a data-modifying statement must be at "
                        "the top level"));
@@ -139,8 +145,7 @@ TEST_P(ArchiveFilterTest, PostgresRefusesWritesAndSecondStatements) {
   EXPECT_THAT(Ids("content = 'jog'"), ElementsAre(3));
 }
 
-TEST_P(ArchiveFilterTest, WritesAndSecondStatementsAreRefused) {
-  if (!sqlite()) GTEST_SKIP() << "PostgreSQL: PostgresRefusesWritesAndSecondStatements";
+TEST_P(SqliteFilterTest, WritesAndSecondStatementsAreRefused) {
   const std::string before = testing::DumpArchive(archive_->raw_handle());
   // Inside the parentheses the ';' is a syntax error.
   EXPECT_THAT(archive_->List("1=1; DELETE FROM motions"),
