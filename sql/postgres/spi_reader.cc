@@ -5,13 +5,13 @@
 
 // clang-format off
 extern "C" {
-#include "postgres.h"
-#include "catalog/pg_type.h"
-#include "executor/spi.h"
-#include "fmgr.h"
-#include "utils/builtins.h"
-#include "utils/elog.h"
-#include "utils/memutils.h"
+#include <postgres.h>
+#include <catalog/pg_type.h>
+#include <executor/spi.h>
+#include <fmgr.h>
+#include <utils/builtins.h>
+#include <utils/elog.h>
+#include <utils/memutils.h>
 }
 // clang-format on
 
