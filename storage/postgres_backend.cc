@@ -52,6 +52,21 @@ std::string HexFingerprint(uint64_t value) {
   return text;
 }
 
+// InvalidArgument "<place>: no <what> <id>" unless mocapdb.<table> holds row `id`: the check a
+// write makes before it refers to a row, for the message the foreign key would not give.
+Status RequireRow(const PgConnection& conn, std::string_view table, std::string_view what,
+                  int64_t id, std::string_view place) {
+  PgParams key;
+  key.Int64(id);
+  MOCAPDB_ASSIGN_OR_RETURN(
+      const PgResult found,
+      conn.Exec("SELECT 1 FROM mocapdb." + std::string(table) + " WHERE id = $1", key, place));
+  if (found.rows() == 0) {
+    return Status::InvalidArgument(place, "no " + std::string(what) + " " + std::to_string(id));
+  }
+  return Status::Ok();
+}
+
 bool IsBlank(std::string_view text) {
   return text.find_first_not_of(" \t\r\n") == std::string_view::npos;
 }
@@ -283,23 +298,9 @@ Result<PutResult> PostgresBackend::Put(const Motion& motion, std::string_view co
 Status PostgresBackend::WritePreparation(const StoredPreparation& row, std::string_view place) {
   const std::string where = std::string(place) + ": preparation";
   if (row.summary.empty()) return Status::InvalidArgument(where, "empty summary");
-  PgParams config;
-  config.Int64(row.configuration_id);
-  MOCAPDB_ASSIGN_OR_RETURN(
-      const PgResult has_config,
-      conn_.Exec("SELECT 1 FROM mocapdb.configurations WHERE id = $1", config, where));
-  if (has_config.rows() == 0) {
-    return Status::InvalidArgument(where,
-                                   "no configuration " + std::to_string(row.configuration_id));
-  }
-  PgParams motion;
-  motion.Int64(row.motion_id);
-  MOCAPDB_ASSIGN_OR_RETURN(
-      const PgResult has_motion,
-      conn_.Exec("SELECT 1 FROM mocapdb.motions WHERE id = $1", motion, where));
-  if (has_motion.rows() == 0) {
-    return Status::InvalidArgument(where, "no motion " + std::to_string(row.motion_id));
-  }
+  MOCAPDB_RETURN_IF_ERROR(
+      RequireRow(conn_, "configurations", "configuration", row.configuration_id, where));
+  MOCAPDB_RETURN_IF_ERROR(RequireRow(conn_, "motions", "motion", row.motion_id, where));
   PgParams insert;
   insert.Int64(row.motion_id)
       .Int64(row.configuration_id)
@@ -460,15 +461,8 @@ namespace {
 
 Status SaveIndexRow(const PgConnection& conn, const std::string& place, std::string_view table,
                     const StoredIndex& index, int part) {
-  PgParams config;
-  config.Int64(index.configuration_id);
-  MOCAPDB_ASSIGN_OR_RETURN(
-      const PgResult has,
-      conn.Exec("SELECT 1 FROM mocapdb.configurations WHERE id = $1", config, place));
-  if (has.rows() == 0) {
-    return Status::InvalidArgument(place,
-                                   "no configuration " + std::to_string(index.configuration_id));
-  }
+  MOCAPDB_RETURN_IF_ERROR(
+      RequireRow(conn, "configurations", "configuration", index.configuration_id, place));
   const bool parts = part >= 0;
   PgParams row;
   row.Int64(index.configuration_id);
