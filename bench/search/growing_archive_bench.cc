@@ -11,8 +11,8 @@
 // sizes (1k, then 9k more, ...), as a real archive does. Runs, for each size:
 //   1. import: the real import path, that of `mocapdb import DIR`: the copies are written as BVH
 //      files (importers/bvh_writer.h, <content>_<style>_<i>.bvh, 1,000 at a time; untimed,
-//      reported apart as gen_s) and search::ImportFiles (search/import_batch.h) reads, parses, hashes,
-//      labels (from the file name) and prepares them on every core and stores each in ONE
+//      reported apart as gen_s) and search::ImportFiles (search/import_batch.h) reads, parses,
+//      hashes, labels (from the file name) and prepares them on every core and stores each in ONE
 //      Archive::Put transaction, in order; then search::SearchSession::Open brings the coarse index
 //      up to date and saves it. Reported: motions/s (wall of ImportFiles only), CPU ms per
 //      motion, the file writing time, and the index update (Open) time.
@@ -38,10 +38,11 @@
 // the exact one, the planted motion at rank 1 (and in the top 10) at the right frames (+-10), and
 // rank 1 on a copy of the same source clip. For AMSS the window index ("window") is compared, in
 // the same run, with the subsequence AMSS estimate on the sketches (engine/amss_subsequence.h,
-// "est pP [lL] [sS] N": at most P Dinkelbach passes from a first lambda L (default the least
-// cell), rows thinned by S, N candidates reranked exactly; --amss-passes, --amss-candidates,
-// --amss-lambdas, --amss-strides), the session's
-// default for partial AMSS; the first estimate query, which makes every motion's sketch, is timed
+// "est pP lL [sS] N": at most P Dinkelbach passes from a first lambda L (default the session's,
+// engine::AmssSubsequenceOptions; -1, "least", starts at the least cell as PartialMatch does),
+// rows thinned by S, N candidates reranked exactly; --amss-passes, --amss-candidates,
+// --amss-lambdas, --amss-strides; "est p1 l0.80 default" is the session's default for partial
+// AMSS); the first estimate query, which makes every motion's sketch, is timed
 // apart. Baselines in the same process: the exact (exhaustive) answer for every coarse figure.
 //
 // Usage: growing_archive_bench [--sizes=1000,10000,100000] [--queries=100] [--seed=1]
@@ -50,7 +51,7 @@
 //          [--stream-exact-above=50000] [--candidates-sweep=100,300,1000] [--keep]
 //          [--window-trees=1] [--window-checks=512] [--window-min=16] [--window-segments=4]
 //          [--window-components=8]   (the partial run's window index, SessionOptions::windows)
-//          [--amss-passes=1,2,3] [--amss-candidates=0,100,400] [--amss-lambdas=-1]
+//          [--amss-passes=1,2,3] [--amss-candidates=0,100,400] [--amss-lambdas=0.8]
 //          [--amss-strides=1]
 //          [--partial-measures=altk,dtw,amss]
 //          [--reuse-partial]   (with --keep: reuse the partial archive of an earlier run)
@@ -78,6 +79,7 @@
 #include <vector>
 
 #include "bench/search/perturb.h"
+#include "engine/amss_subsequence.h"
 #include "engine/batch.h"
 #include "engine/coarse_index.h"
 #include "engine/prepare.h"
@@ -127,8 +129,9 @@ struct Args {
   // each candidate count (0 = DefaultPartialAmssCandidates), beside the window index.
   std::vector<int> amss_passes = {1, 2, 3};
   std::vector<int> amss_candidates = {0, 100, 400};
-  std::vector<int> amss_strides = {1};             // AmssSubsequenceOptions::stride values
-  std::vector<double> amss_lambdas = {-1.0};       // AmssSubsequenceOptions::initial_lambda values
+  std::vector<int> amss_strides = {1};  // AmssSubsequenceOptions::stride values
+  // AmssSubsequenceOptions::initial_lambda values; the default run measures the session's.
+  std::vector<double> amss_lambdas = {engine::AmssSubsequenceOptions{}.initial_lambda};
   std::string partial_measures = "altk,dtw,amss";  // the partial run's measures (names)
   search::SessionOptions partial_session;  // --window-trees, --window-min, --window-segments, ...
 };
@@ -702,8 +705,8 @@ void PartialRun(const Clips& clips, const Args& args) {
       return;
     }
     const int64_t windows = session->window_index()->windows();
-    auto again =
-        search::SearchSession::Open(std::move(Archive::Open(path, {})).value(), args.partial_session);
+    auto again = search::SearchSession::Open(std::move(Archive::Open(path, {})).value(),
+                                             args.partial_session);
     // What a planted query loads: the header and its scale's part (SQLite read, then decode).
     {
       Archive reader = std::move(Archive::Open(path, {})).value();
@@ -729,7 +732,8 @@ void PartialRun(const Clips& clips, const Args& args) {
         "loaded by the next session in %.0f ms (%s); disk now %.1f MB\n",
         static_cast<long long>(windows), session->window_index()->motions(), build_ms, build_cpu,
         Seconds(t1, Clock::now()) * 1e3,
-        loaded.ok() ? search::IndexSourceName(again->window_index_source()) : "failed", DiskMb(path));
+        loaded.ok() ? search::IndexSourceName(again->window_index_source()) : "failed",
+        DiskMb(path));
   }
 
   // Each query windowed (the default: the window index names the candidates) and exact (every
@@ -781,11 +785,12 @@ void PartialRun(const Clips& clips, const Args& args) {
         for (double lambda : args.amss_lambdas) {
           for (int p : args.amss_passes) {
             for (int c : args.amss_candidates) {
-              const std::string start = lambda < 0 ? "" : Fmt(" l%.2f", lambda, 0);
+              const std::string start = lambda < 0 ? " least" : Fmt(" l%.2f", lambda, 0);
               const std::string thin = stride == 1 ? "" : " s" + std::to_string(stride);
               runs.push_back({"est p" + std::to_string(p) + start + thin + " " +
                                   (c == 0 ? std::string("default") : std::to_string(c)),
-                              c, search::PartialAmssFilter::kSubsequenceEstimate, p, lambda, stride});
+                              c, search::PartialAmssFilter::kSubsequenceEstimate, p, lambda,
+                              stride});
             }
           }
         }
@@ -815,7 +820,8 @@ void PartialRun(const Clips& clips, const Args& args) {
         wall.push_back(Seconds(t0, Clock::now()) * 1e3);
         if (!r.ok() || r->hits.empty()) continue;
         if (!exact) {
-          const bool estimate = run.filter == search::PartialAmssFilter::kSubsequenceEstimate && amss;
+          const bool estimate =
+              run.filter == search::PartialAmssFilter::kSubsequenceEstimate && amss;
           const std::string& want = estimate ? "subsequence AMSS estimate" : "window index";
           wrong_filter += r->coarse_filter == want ? 0 : 1;
         }
