@@ -738,7 +738,7 @@ void PartialRun(const Clips& clips, const Args& args) {
 
   // Each query windowed (the default: the window index names the candidates) and exact (every
   // motion scanned); recall@10 of the windowed top 10 against the exact one.
-  std::printf("  %-6s %-16s %7s %9s %9s %9s %9s %9s %10s %11s %12s\n", "measure", "candidates",
+  std::printf("  %-6s %-21s %7s %9s %9s %9s %9s %9s %10s %11s %12s\n", "measure", "candidates",
               "queries", "wall_med", "wall_p95", "cpu_med", "cpu_p95", "recall@10", "planted@1",
               "planted@10", "same_clip@1");
   // AMSS: the window index ("window"), then the subsequence estimate ("est pP": P Dinkelbach
@@ -857,7 +857,7 @@ void PartialRun(const Clips& clips, const Args& args) {
       }
       const double n = std::max<size_t>(1, limit);
       const std::string recall_text = exact ? "-" : std::to_string(recall / n).substr(0, 5);
-      std::printf("  %-6s %-16s %7zu %9.1f %9.1f %9.1f %9.1f %9s %10.2f %11.2f %12.2f%s\n",
+      std::printf("  %-6s %-21s %7zu %9.1f %9.1f %9.1f %9.1f %9s %10.2f %11.2f %12.2f%s\n",
                   std::string(engine::MeasureName(measure)).c_str(), run.label.c_str(), limit,
                   Median(wall), Percentile(wall, 0.95), Median(cpu), Percentile(cpu, 0.95),
                   recall_text.c_str(), at1 / n, at10 / n, same / n,
