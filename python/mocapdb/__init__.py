@@ -14,6 +14,7 @@ partial (the C++ module, _mocapdb). Errors: Error and one subclass per status co
 
 from ._mocapdb import (  # noqa: F401  (re-exported)
     Busy,
+    Cancelled,
     Corruption,
     Error,
     Internal,
@@ -36,7 +37,7 @@ from .archive import Archive, QueryResult, Rows, open  # noqa: F401
 __version__ = "0.1.0"
 
 __all__ = [
-    "Archive", "Busy", "Corruption", "Error", "IOError", "Internal", "InvalidInput", "Motion",
+    "Archive", "Busy", "Cancelled", "Corruption", "Error", "IOError", "Internal", "InvalidInput", "Motion",
     "NotFound", "NotSupported", "Prepared", "QueryResult", "Rows", "Score", "altk", "amss", "dtw",
     "open", "partial", "prepare", "read",
 ]

@@ -17,7 +17,7 @@ struct ErrorClass {
 };
 
 // Filled by RegisterErrors; index = StatusCode value. Module-lifetime references.
-std::array<PyObject*, 8> classes{};
+std::array<PyObject*, 9> classes{};
 
 }  // namespace
 
@@ -47,6 +47,9 @@ void RegisterErrors(py::module_& m) {
       {StatusCode::kNotSupported, "NotSupported", nullptr,
        "Valid input this version cannot handle, or a write to an archive opened read-only."},
       {StatusCode::kInternal, "Internal", nullptr, "A bug: an invariant of mocapdb failed."},
+      {StatusCode::kCancelled, "Cancelled", nullptr,
+       "The engine stopped on request before it finished (a cancelled query). A Ctrl-C during "
+       "a call raises KeyboardInterrupt instead; Cancelled is a stop the engine itself reports."},
   };
   for (const ErrorClass& c : kClasses) {
     const std::string qualified = std::string("mocapdb.") + c.name;

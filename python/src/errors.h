@@ -4,7 +4,7 @@
 // one such edge). mocapdb.Error is the base class; one subclass per model/status.h code:
 //   kInvalidArgument -> InvalidInput (also a ValueError)   kNotFound -> NotFound (a LookupError)
 //   kCorruption -> Corruption   kIOError -> IOError (an OSError)   kBusy -> Busy
-//   kNotSupported -> NotSupported   kInternal -> Internal
+//   kNotSupported -> NotSupported   kInternal -> Internal   kCancelled -> Cancelled
 // The Python message is Status::message() unchanged ("place: fault"), and each class has a
 // `code` attribute with StatusCodeName ("InvalidArgument", ...).
 //

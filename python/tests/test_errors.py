@@ -22,7 +22,8 @@ def test_the_classes_form_one_hierarchy():
                                (mocapdb.Corruption, Exception, "Corruption"),
                                (mocapdb.Busy, Exception, "Busy"),
                                (mocapdb.NotSupported, Exception, "NotSupported"),
-                               (mocapdb.Internal, Exception, "Internal")):
+                               (mocapdb.Internal, Exception, "Internal"),
+                               (mocapdb.Cancelled, Exception, "Cancelled")):
         assert issubclass(cls, mocapdb.Error) and issubclass(cls, builtin)
         assert cls.code == code and cls.__module__ == "mocapdb"
 
