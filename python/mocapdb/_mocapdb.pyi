@@ -37,6 +37,10 @@ class NotSupported(Error):
 class Internal(Error):
     """A bug: an invariant of mocapdb failed."""
 
+class Cancelled(Error):
+    """The engine stopped on request before it finished (a cancelled query). A Ctrl-C during a
+    call raises KeyboardInterrupt instead; Cancelled is a stop the engine itself reports."""
+
 class Motion:
     """A motion: skeleton, frame rate, joint world positions and labels."""
 
@@ -167,7 +171,7 @@ class _Archive:
               partial: bool = False, slide: Optional[int] = None,
               candidates: Optional[int] = None, exact: bool = False, path: bool = False,
               frames: Optional[Tuple[int, int]] = None, skeleton: Optional[_MotionRef] = None,
-              fps: Optional[float] = None) -> Dict[str, Any]: ...
+              fps: Optional[float] = None, timeout: Optional[float] = None) -> Dict[str, Any]: ...
     def sql(self, statement: str, write: bool = False) -> List[Dict[str, Any]]: ...
     def eval(self, label: str, experiment: str = "loo", measures: List[str] = ...,
              preset: str = "default", key: Optional[str] = None, composites: int = 30,

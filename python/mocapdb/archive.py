@@ -150,7 +150,8 @@ class Archive:
         return self._h.reindex()
 
     def query(self, clip, measure="altk", k=10, where=None, partial=False, slide=None,
-              candidates=None, exact=False, path=False, frames=None, skeleton=None, fps=None):
+              candidates=None, exact=False, path=False, frames=None, skeleton=None, fps=None,
+              timeout=None):
         """Ranks the archive against `clip` as `mocapdb query` does: a stored motion id (it is
         left out of its results), a motion file path, a mocapdb.Motion, or joint positions
         (frames, joints, 3) on the rig of stored motion `skeleton` (default: the first with as
@@ -158,10 +159,12 @@ class Archive:
         "altk", "dtw" or "amss"; `where` an SQL filter; partial=True finds each motion's best
         segment (slide: sliding windows instead of the subsequence alignment); `candidates`
         for the coarse filter (None = its default), exact=True skips it; path=True adds each
-        hit's alignment path ((L, 2) int64: query clip frame, motion frame). Returns a
+        hit's alignment path ((L, 2) int64: query clip frame, motion frame). `timeout` in
+        seconds stops the engine when it runs longer (Cancelled). Ctrl-C stops the engine too
+        and raises KeyboardInterrupt; the archive is untouched either way. Returns a
         QueryResult whose ranks and scores equal `mocapdb query --json`'s."""
         answer = self._h.query(clip, measure, k, where, partial, slide, candidates, exact, path,
-                               None if frames is None else tuple(frames), skeleton, fps)
+                               None if frames is None else tuple(frames), skeleton, fps, timeout)
         return QueryResult(answer)
 
     def sql(self, statement, write=False):

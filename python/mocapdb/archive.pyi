@@ -77,8 +77,9 @@ class Archive:
               where: Optional[str] = None, partial: bool = False, slide: Optional[int] = None,
               candidates: Optional[int] = None, exact: bool = False, path: bool = False,
               frames: Optional[Sequence[int]] = None, skeleton: Optional[_MotionRef] = None,
-              fps: Optional[float] = None) -> QueryResult:
-        """Ranks the archive against a clip, as `mocapdb query --json`."""
+              fps: Optional[float] = None, timeout: Optional[float] = None) -> QueryResult:
+        """Ranks the archive against a clip, as `mocapdb query --json`; Cancelled after
+        `timeout` seconds, KeyboardInterrupt on Ctrl-C (the engine stops either way)."""
     def sql(self, statement: str, write: bool = False) -> Rows:
         """SQL with mocapdb's functions, as `mocapdb sql --json`."""
     def eval(self, label: str, experiment: str = "loo",

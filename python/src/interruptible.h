@@ -2,12 +2,20 @@
 //
 // Long calls without the GIL, interruptible by Ctrl-C. RunInterruptible(work) runs `work` on a
 // worker thread while the calling thread, without the GIL, waits for it in slices of 20 ms and
-// between slices takes the GIL to run PyErr_CheckSignals. When a signal handler raises
-// (KeyboardInterrupt on Ctrl-C) the call returns at once with that exception; the worker is left
-// to finish on its own and its result is dropped. Nothing of the engine can be stopped midway,
-// so `work` must own (or share) everything it touches: capture shared_ptrs and values, never
-// references to the caller's stack or to Python objects. A writer that is interrupted still
-// finishes (each write is one transaction: it commits whole or not at all).
+// between slices takes the GIL to run PyErr_CheckSignals. `work` must own (or share) everything
+// it touches: capture shared_ptrs and values, never references to the caller's stack or to
+// Python objects.
+//
+// What a signal does depends on whether the engine can be told to stop:
+// - RunInterruptible(work, stop) with a StopFlag that `work` hands to the engine (the query's
+//   QueryOptions::cancelled, checked between rerank batches): a pending signal sets the flag,
+//   the caller keeps waiting for the worker, which ends promptly with Cancelled, and then the
+//   signal's exception (KeyboardInterrupt) is raised. The engine's own result or error is
+//   dropped; nothing was written. A second signal while it winds down returns at once, as below.
+// - Without a flag (or on that second signal), the call returns at once with the signal's
+//   exception; the worker is left to finish on its own and its result is dropped. A writer
+//   that is interrupted so still finishes (each write is one transaction: it commits whole or
+//   not at all).
 //
 // RunWithoutGil(work) is the cheap form for short calls: `work` on the calling thread with the
 // GIL released (no thread start, about 1 us; RunInterruptible costs a thread start, ~20 us).
@@ -22,6 +30,7 @@
 
 #include <pybind11/pybind11.h>
 
+#include <atomic>
 #include <chrono>
 #include <condition_variable>
 #include <exception>
@@ -32,6 +41,11 @@
 #include <utility>
 
 namespace mocapdb::python {
+
+// Set by RunInterruptible when a signal is pending; read by the worker's engine (any thread).
+using StopFlag = std::shared_ptr<std::atomic<bool>>;
+
+inline StopFlag MakeStopFlag() { return std::make_shared<std::atomic<bool>>(false); }
 
 // Workers started by RunInterruptible and not yet finished.
 struct WorkerCount {
@@ -59,7 +73,7 @@ auto RunWithoutGil(F&& work) -> decltype(work()) {
 }
 
 template <typename F>
-auto RunInterruptible(F work) -> decltype(work()) {
+auto RunInterruptible(F work, StopFlag stop = nullptr) -> decltype(work()) {
   using R = decltype(work());
   struct Shared {
     std::mutex mutex;
@@ -94,6 +108,8 @@ auto RunInterruptible(F work) -> decltype(work()) {
     std::lock_guard<std::mutex> count_lock(Workers().mutex);
     if (--Workers().running == 0) Workers().idle.notify_all();
   }).detach();
+  // The signal's exception, once taken while the engine winds down (a stop flag was set).
+  std::optional<pybind11::error_already_set> interrupted;
   {
     pybind11::gil_scoped_release release;
     std::unique_lock<std::mutex> lock(shared->mutex);
@@ -102,11 +118,18 @@ auto RunInterruptible(F work) -> decltype(work()) {
       lock.unlock();
       {
         pybind11::gil_scoped_acquire acquire;
-        if (PyErr_CheckSignals() != 0) throw pybind11::error_already_set();
+        if (PyErr_CheckSignals() != 0) {
+          // The first signal with a stop flag: ask the engine to stop and wait for it; without
+          // a flag, or on a second signal, leave the worker.
+          if (!stop || interrupted) throw pybind11::error_already_set();
+          interrupted.emplace();  // takes the pending exception (KeyboardInterrupt)
+          stop->store(true);
+        }
       }
       lock.lock();
     }
   }
+  if (interrupted) throw std::move(*interrupted);
   if (shared->error) std::rethrow_exception(shared->error);
   return std::move(*shared->value);
 }

@@ -6,11 +6,17 @@
 // ((L, 2) int64 of (query clip frame, motion frame), or None without path=True).
 // The clip is a stored motion (int id), a motion file (str or os.PathLike), a mocapdb.Motion,
 // or joint positions (frames, joints, 3) on the rig of `skeleton` (a stored motion; default the
-// first stored motion with that many joints). The query runs interruptibly (Ctrl-C).
+// first stored motion with that many joints). The query runs interruptibly: Ctrl-C stops the
+// engine between rerank batches (interruptible.h) and raises KeyboardInterrupt; timeout=
+// seconds stops it the same way and raises Cancelled "query(): timeout of 0.5 s: query:
+// cancelled".
 #include <pybind11/numpy.h>
 #include <pybind11/stl.h>
 #include <pybind11/stl/filesystem.h>
 
+#include <atomic>
+#include <chrono>
+#include <cstdio>
 #include <optional>
 
 #include "engine/scorer.h"
@@ -229,7 +235,7 @@ void AddQueryMethods(ArchiveClass& c) {
          int k, std::optional<std::string> where, bool partial, std::optional<int> slide,
          std::optional<int> candidates, bool exact, bool path,
          std::optional<std::pair<int, int>> frames, std::optional<MotionRef> skeleton,
-         std::optional<double> fps) {
+         std::optional<double> fps, std::optional<double> timeout) {
         Clip c = ClipFrom(clip);
         c.frames = frames;
         c.skeleton = skeleton;
@@ -257,17 +263,43 @@ void AddQueryMethods(ArchiveClass& c) {
         q.candidates = candidates.value_or(0);
         q.exact = exact;
         q.want_path = path;
-        Answer a = RunInterruptible([h, c, q] {
-          std::lock_guard<std::mutex> lock(h->mutex());
-          return Run(*h, c, q);
-        });
+        if (timeout && !(*timeout > 0)) {
+          ThrowInvalid("query(): timeout " + std::to_string(*timeout),
+                       "expected a positive number of seconds");
+        }
+        // Ctrl-C sets `stop`; a timeout is the same hook reading the clock. Both are asked
+        // between rerank batches (search/rerank.cc), so the query ends within a batch.
+        StopFlag stop = MakeStopFlag();
+        auto timed_out = std::make_shared<std::atomic<bool>>(false);
+        const auto deadline = std::chrono::steady_clock::now() +
+                              std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                                  std::chrono::duration<double>(timeout.value_or(0)));
+        q.cancelled = [stop, timed_out, deadline, has_timeout = timeout.has_value()] {
+          if (stop->load()) return true;
+          if (has_timeout && std::chrono::steady_clock::now() >= deadline) timed_out->store(true);
+          return timed_out->load();
+        };
+        Answer a = RunInterruptible(
+            [h, c, q, timed_out, timeout] {
+              std::lock_guard<std::mutex> lock(h->mutex());
+              try {
+                return Run(*h, c, q);
+              } catch (const StatusError& e) {
+                if (!e.status().IsCancelled() || !timed_out->load()) throw;
+                char seconds[32];
+                std::snprintf(seconds, sizeof seconds, "%g", *timeout);
+                throw StatusError(
+                    e.status().WithContext(std::string("query(): timeout of ") + seconds + " s"));
+              }
+            },
+            stop);
         return AnswerDict(a, q);
       },
       py::arg("clip"), py::arg("measure") = "altk", py::arg("k") = 10,
       py::arg("where") = py::none(), py::arg("partial") = false, py::arg("slide") = py::none(),
       py::arg("candidates") = py::none(), py::arg("exact") = false, py::arg("path") = false,
-      py::arg("frames") = py::none(), py::arg("skeleton") = py::none(),
-      py::arg("fps") = py::none());
+      py::arg("frames") = py::none(), py::arg("skeleton") = py::none(), py::arg("fps") = py::none(),
+      py::arg("timeout") = py::none());
 }
 
 }  // namespace mocapdb::python
