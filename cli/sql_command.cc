@@ -2,7 +2,6 @@
 // (cli/commands.h has the contract). The archive is checked by Archive::Open first, so a missing,
 // foreign or newer file gets the same message as every other command; the SQL then runs on a
 // plain connection of its own, opened read-only unless --write.
-#include <libpq-fe.h>
 #include <sqlite3.h>
 
 #include <cctype>
@@ -19,21 +18,15 @@
 #include "cli/output.h"
 #include "sql/sqlite_functions.h"
 #include "storage/archive.h"
+#include "storage/postgres_sql.h"
 
 namespace mocapdb::cli {
 namespace {
 
-struct Value {
-  int type = SQLITE_NULL;
-  int64_t integer = 0;
-  double real = 0;
-  std::string text;  // text, or the bytes of a blob
-};
-
-struct ResultSet {
-  std::vector<std::string> columns;
-  std::vector<std::vector<Value>> rows;
-};
+// Cells and result sets are storage's (postgres_sql.h), for the SQLite archive too.
+using Value = SqlCell;
+using ResultSet = SqlResultSet;
+using Type = SqlCell::Type;
 
 std::string Hex(const std::string& bytes) {
   static const char* kDigits = "0123456789abcdef";
@@ -54,13 +47,13 @@ std::string RealText(double v) {
 // A value as a table cell (NULL spelled out, long blobs summarised) or a CSV field.
 std::string Cell(const Value& v, bool csv) {
   switch (v.type) {
-    case SQLITE_NULL:
+    case Type::kNull:
       return csv ? "" : "NULL";
-    case SQLITE_INTEGER:
+    case Type::kInteger:
       return std::to_string(v.integer);
-    case SQLITE_FLOAT:
+    case Type::kReal:
       return RealText(v.real);
-    case SQLITE_BLOB:
+    case Type::kBlob:
       if (!csv && v.text.size() > 32)
         return "<blob of " + std::to_string(v.text.size()) + " bytes>";
       return Hex(v.text);
@@ -81,13 +74,13 @@ std::string CsvField(const std::string& s) {
 
 nlohmann::ordered_json JsonValue(const Value& v) {
   switch (v.type) {
-    case SQLITE_NULL:
+    case Type::kNull:
       return nullptr;
-    case SQLITE_INTEGER:
+    case Type::kInteger:
       return v.integer;
-    case SQLITE_FLOAT:
+    case Type::kReal:
       return v.real;
-    case SQLITE_BLOB:
+    case Type::kBlob:
       return Hex(v.text);
     default:
       return v.text;
@@ -123,8 +116,8 @@ std::string Render(const std::vector<ResultSet>& sets, const SqlOptions& options
       for (size_t c = 0; c < set.columns.size(); ++c) {
         bool all = !set.rows.empty();
         for (const auto& row : set.rows) {
-          all = all && (row[c].type == SQLITE_INTEGER || row[c].type == SQLITE_FLOAT ||
-                        row[c].type == SQLITE_NULL);
+          all = all && (row[c].type == Type::kInteger || row[c].type == Type::kReal ||
+                        row[c].type == Type::kNull);
         }
         if (all) numeric.push_back(static_cast<int>(c));
       }
@@ -201,11 +194,16 @@ Status RunScript(sqlite3* db, const SqlOptions& options, bool wrapped, std::vect
       std::vector<Value> row(columns);
       for (int c = 0; c < columns; ++c) {
         Value& v = row[c];
-        v.type = sqlite3_column_type(stmt, c);
-        if (v.type == SQLITE_INTEGER) v.integer = sqlite3_column_int64(stmt, c);
-        if (v.type == SQLITE_FLOAT) v.real = sqlite3_column_double(stmt, c);
-        if (v.type == SQLITE_TEXT || v.type == SQLITE_BLOB) {
-          const void* data = v.type == SQLITE_TEXT
+        const int type = sqlite3_column_type(stmt, c);
+        if (type == SQLITE_INTEGER) {
+          v.type = Type::kInteger;
+          v.integer = sqlite3_column_int64(stmt, c);
+        } else if (type == SQLITE_FLOAT) {
+          v.type = Type::kReal;
+          v.real = sqlite3_column_double(stmt, c);
+        } else if (type == SQLITE_TEXT || type == SQLITE_BLOB) {
+          v.type = type == SQLITE_TEXT ? Type::kText : Type::kBlob;
+          const void* data = type == SQLITE_TEXT
                                  ? static_cast<const void*>(sqlite3_column_text(stmt, c))
                                  : sqlite3_column_blob(stmt, c);
           v.text.assign(static_cast<const char*>(data),
@@ -231,100 +229,20 @@ Status RunScript(sqlite3* db, const SqlOptions& options, bool wrapped, std::vect
 
 int Exec(sqlite3* db, const char* sql) { return sqlite3_exec(db, sql, nullptr, nullptr, nullptr); }
 
-// A PostgreSQL value (text format) as the cell SQLite would give for it: integers and floating
-// point as numbers, booleans as 1/0, bytea as a blob, everything else as its text.
-Value PostgresValue(const PGresult* result, int row, int column) {
-  Value v;
-  if (PQgetisnull(result, row, column)) return v;
-  const char* text = PQgetvalue(result, row, column);
-  switch (PQftype(result, column)) {
-    case 20:  // int8
-    case 21:  // int2
-    case 23:  // int4
-      v.type = SQLITE_INTEGER;
-      v.integer = std::strtoll(text, nullptr, 10);
-      return v;
-    case 700:   // float4
-    case 701:   // float8
-    case 1700:  // numeric
-      v.type = SQLITE_FLOAT;
-      v.real = std::strtod(text, nullptr);
-      return v;
-    case 16:  // bool
-      v.type = SQLITE_INTEGER;
-      v.integer = text[0] == 't';
-      return v;
-    case 17: {  // bytea, "\x..." in text format
-      size_t length = 0;
-      unsigned char* bytes = PQunescapeBytea(reinterpret_cast<const unsigned char*>(text), &length);
-      v.type = SQLITE_BLOB;
-      if (bytes != nullptr) v.text.assign(reinterpret_cast<const char*>(bytes), length);
-      PQfreemem(bytes);
-      return v;
-    }
-    default:
-      v.type = SQLITE_TEXT;
-      v.text.assign(text, static_cast<size_t>(PQgetlength(result, row, column)));
-      return v;
-  }
-}
-
-// The script on a PostgreSQL archive's connection, sent as one simple query: the server runs
-// its statements in one implicit transaction (all or nothing) unless the script controls its
-// own, and returns one result per statement. Unqualified names find the archive's tables
-// (schema mocapdb) first, then the user's (public).
-Status RunPostgresScript(PGconn* conn, const SqlOptions& options, std::vector<ResultSet>* sets,
-                         int64_t* changes) {
-  PGresult* path = PQexec(conn, "SET search_path = mocapdb, public");
-  PQclear(path);
-  if (PQsendQuery(conn, options.sql.c_str()) == 0) {
-    return Status::IOError(ArchiveDisplayName(options.archive), PQerrorMessage(conn));
-  }
-  Status failure;
-  int number = 0;
-  while (PGresult* result = PQgetResult(conn)) {
-    ++number;
-    const ExecStatusType status = PQresultStatus(result);
-    if (status == PGRES_TUPLES_OK && failure.ok()) {
-      ResultSet set;
-      for (int c = 0; c < PQnfields(result); ++c) set.columns.push_back(PQfname(result, c));
-      for (int r = 0; r < PQntuples(result); ++r) {
-        std::vector<Value> row;
-        for (int c = 0; c < PQnfields(result); ++c) row.push_back(PostgresValue(result, r, c));
-        set.rows.push_back(std::move(row));
-      }
-      sets->push_back(std::move(set));
-    } else if (status == PGRES_COMMAND_OK && failure.ok()) {
-      *changes += std::strtoll(PQcmdTuples(result), nullptr, 10);
-    } else if (failure.ok() && status != PGRES_EMPTY_QUERY) {
-      const char* state = PQresultErrorField(result, PG_DIAG_SQLSTATE);
-      const char* primary = PQresultErrorField(result, PG_DIAG_MESSAGE_PRIMARY);
-      const std::string sqlstate = state != nullptr ? state : "";
-      std::string message = "statement " + std::to_string(number) + ": " +
-                            (primary != nullptr ? primary : PQerrorMessage(conn));
-      if (sqlstate == "25006" && !options.write) {
-        message += " (mocapdb sql opens the archive read-only; pass --write to change it)";
-      }
-      if (sqlstate.starts_with("08") || PQstatus(conn) == CONNECTION_BAD) {
-        failure = Status::IOError(ArchiveDisplayName(options.archive), message);
-      } else if (sqlstate == "40001" || sqlstate == "40P01" || sqlstate == "55P03") {
-        failure = Status::Busy(ArchiveDisplayName(options.archive), message);
-      } else {
-        failure = Status::InvalidArgument("sql", message);
-      }
-    }
-    PQclear(result);
-  }
-  return failure;
-}
-
 int RunPostgresSql(const SqlOptions& options) {
   Result<Archive> archive = OpenArchiveForCommand(options.archive, options.write);
   if (!archive.ok()) return Fail(archive.status());
-  auto* conn = static_cast<PGconn*>(archive->postgres_handle());
+  PostgresSqlOptions run;
+  run.write = options.write;
+  run.read_only_hint = "(mocapdb sql opens the archive read-only; pass --write to change it)";
+  Result<SqlScriptOutput> output = RunPostgresSql(*archive, options.archive, options.sql, run);
+  const Status status = output.status();
   std::vector<ResultSet> sets;
   int64_t changes = 0;
-  const Status status = RunPostgresScript(conn, options, &sets, &changes);
+  if (output.ok()) {
+    sets = std::move(output->sets);
+    changes = output->changes;
+  }
   if (!status.ok()) {
     if (options.write) {
       return Fail(Status(status.code(), status.message(),
