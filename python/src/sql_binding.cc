@@ -1,7 +1,14 @@
-// Archive.sql(statement, write=False): sql_runner.h's rows as a list of dicts (column -> value;
-// NULL -> None, blobs -> bytes). The archive handle is checked first (a read-only archive
-// refuses write=True with NotSupported) and its session dropped after a write.
+// Archive.sql(statement, write=False): the rows of the last statement with columns as a list of
+// dicts (column -> value; NULL -> None, blobs -> bytes). A SQLite archive runs sql_runner.h on a
+// connection of its own; a PostgreSQL archive runs storage/postgres_sql.h (as `mocapdb sql`)
+// on the archive's connection (int2/4/8 -> int, float4/8 and numeric -> float, bool -> 1 / 0,
+// bytea -> bytes, every other type -> its text). The archive handle is checked first (a
+// read-only archive refuses write=True with NotSupported) and its session dropped after a write.
+// Ctrl-C stops the statement (SQLite: interrupted; PostgreSQL: cancelled on the server) and
+// raises KeyboardInterrupt.
 #include <pybind11/stl.h>
+
+#include <functional>
 
 #include "python/src/archive_handle.h"
 #include "python/src/errors.h"
@@ -32,13 +39,27 @@ void AddSqlMethods(ArchiveClass& c) {
   c.def(
       "sql",
       [](const std::shared_ptr<ArchiveHandle>& h, const std::string& statement, bool write) {
-        SqlRows rows = RunInterruptible([h, statement, write] {
-          std::lock_guard<std::mutex> lock(h->mutex());
-          if (write) h->CheckWritable();
-          SqlRows out = ValueOrThrow(RunSql(h->path(), statement, write));
-          if (write) h->Changed();
-          return out;
-        });
+        StopFlag stop = MakeStopFlag();
+        SqlRows rows = RunInterruptible(
+            [h, statement, write, stop] {
+              std::lock_guard<std::mutex> lock(h->mutex());
+              if (write) h->CheckWritable();
+              std::function<bool()> cancelled = [stop] { return stop->load(); };
+              SqlRows out;
+              if (IsPostgresLocation(h->path())) {
+                PostgresSqlOptions options;
+                options.write = write;
+                options.read_only_hint = "(read-only: pass write=True to change the archive)";
+                options.cancelled = cancelled;
+                out = ToSqlRows(
+                    ValueOrThrow(RunPostgresSql(h->archive(), h->path(), statement, options)));
+              } else {
+                out = ValueOrThrow(RunSql(h->path(), statement, write, cancelled));
+              }
+              if (write) h->Changed();
+              return out;
+            },
+            stop);
         py::list out;
         for (const auto& row : rows.rows) {
           py::dict d;

@@ -32,6 +32,8 @@ Status SqlError(sqlite3* db, int rc, int statement, const std::string& path, boo
     case SQLITE_READONLY:
       if (!write) message += " (read-only: pass write=True to change the archive)";
       break;
+    case SQLITE_INTERRUPT:
+      return Status::Cancelled("sql", "cancelled");
     default:
       break;
   }
@@ -88,7 +90,8 @@ Result<SqlRows> RunScript(sqlite3* db, const std::string& sql, const std::string
 
 }  // namespace
 
-Result<SqlRows> RunSql(const std::string& archive_path, const std::string& sql, bool write) {
+Result<SqlRows> RunSql(const std::string& archive_path, const std::string& sql, bool write,
+                       const std::function<bool()>& cancelled) {
   sqlite3* raw = nullptr;
   const int flags = (write ? SQLITE_OPEN_READWRITE : SQLITE_OPEN_READONLY) | SQLITE_OPEN_NOMUTEX;
   const int rc = sqlite3_open_v2(archive_path.c_str(), &raw, flags, nullptr);
@@ -102,6 +105,16 @@ Result<SqlRows> RunSql(const std::string& archive_path, const std::string& sql, 
   sqlite3_exec(raw, "PRAGMA foreign_keys = ON", nullptr, nullptr, nullptr);
   if (!write) sqlite3_exec(raw, "PRAGMA query_only = ON", nullptr, nullptr, nullptr);
   MOCAPDB_RETURN_IF_ERROR(sql::RegisterSqlFunctions(raw));
+  if (cancelled) {
+    // Every 1000 virtual machine steps (microseconds): a non-zero answer interrupts the
+    // statement with SQLITE_INTERRUPT. `cancelled` outlives the connection (closed below).
+    sqlite3_progress_handler(
+        raw, 1000,
+        [](void* hook) noexcept -> int {
+          return (*static_cast<const std::function<bool()>*>(hook))() ? 1 : 0;
+        },
+        const_cast<std::function<bool()>*>(&cancelled));
+  }
   if (write) {
     const int begin = sqlite3_exec(raw, "BEGIN IMMEDIATE", nullptr, nullptr, nullptr);
     if (begin != SQLITE_OK) return SqlError(raw, begin, 0, archive_path, write);
@@ -119,6 +132,37 @@ Result<SqlRows> RunSql(const std::string& archive_path, const std::string& sql, 
     }
   }
   return rows;
+}
+
+SqlRows ToSqlRows(SqlScriptOutput output) {
+  SqlRows out;
+  if (output.sets.empty()) return out;
+  SqlResultSet& last = output.sets.back();
+  out.columns = std::move(last.columns);
+  for (std::vector<SqlCell>& row : last.rows) {
+    std::vector<SqlValue> values;
+    for (SqlCell& cell : row) {
+      switch (cell.type) {
+        case SqlCell::Type::kInteger:
+          values.emplace_back(cell.integer);
+          break;
+        case SqlCell::Type::kReal:
+          values.emplace_back(cell.real);
+          break;
+        case SqlCell::Type::kText:
+          values.emplace_back(std::move(cell.text));
+          break;
+        case SqlCell::Type::kBlob:
+          values.emplace_back(SqlBlob{std::move(cell.text)});
+          break;
+        case SqlCell::Type::kNull:
+          values.emplace_back(std::monostate{});
+          break;
+      }
+    }
+    out.rows.push_back(std::move(values));
+  }
+  return out;
 }
 
 }  // namespace mocapdb::python

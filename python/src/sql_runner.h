@@ -1,6 +1,8 @@
 // File: python/src/sql_runner.h
 //
-// Archive.sql(statement): SQL against the archive with mocapdb's SQL functions registered
+// Archive.sql(statement) on a SQLite archive (a PostgreSQL one runs storage/postgres_sql.h's
+// RunPostgresSql, and ToSqlRows turns its last result set into SqlRows): SQL against the
+// archive with mocapdb's SQL functions registered
 // (sql/sqlite_functions.h: similarity(), label(), labels(), similar(), similar_stats()), on a
 // connection of its own as `mocapdb sql` uses: read-only (PRAGMA query_only) unless `write`,
 // defensive, foreign keys on. Every statement of the text runs; a write script runs as one
@@ -8,17 +10,21 @@
 // row as (column name, value) pairs; values are NULL, int64, double, text or blob.
 // Errors: InvalidInput "sql: statement 2: <SQLite's message>" (with " (read-only: pass
 // write=True to change the archive)" for a write without it); Busy, Corruption, IOError by
-// SQLite's code. Thread safety: one connection per call; call without the GIL.
+// SQLite's code; Cancelled "sql: cancelled" when `cancelled` (asked every 1000 SQLite VM steps,
+// from the calling thread) says stop: the statement is interrupted and a write rolled back.
+// Thread safety: one connection per call; call without the GIL.
 #ifndef MOCAPDB_PYTHON_SRC_SQL_RUNNER_H_
 #define MOCAPDB_PYTHON_SRC_SQL_RUNNER_H_
 
 #include <cstdint>
+#include <functional>
 #include <string>
 #include <utility>
 #include <variant>
 #include <vector>
 
 #include "model/status.h"
+#include "storage/postgres_sql.h"
 
 namespace mocapdb::python {
 
@@ -32,7 +38,11 @@ struct SqlRows {
   std::vector<std::vector<SqlValue>> rows;
 };
 
-Result<SqlRows> RunSql(const std::string& archive_path, const std::string& sql, bool write);
+Result<SqlRows> RunSql(const std::string& archive_path, const std::string& sql, bool write,
+                       const std::function<bool()>& cancelled = nullptr);
+
+// The last result set of a PostgreSQL text as SqlRows (no rows, no columns when none).
+SqlRows ToSqlRows(SqlScriptOutput output);
 
 }  // namespace mocapdb::python
 

@@ -5,12 +5,21 @@ folder (scripts/test.sh passes the CMake cache's value), else <repository>/../sh
 Results are compared with the `mocapdb` executable of the same build: MOCAPDB_CLI, else
 <repository>/build-python/cli/mocapdb. Without either the tests are skipped, except under CI
 (CI=true), where they fail.
+
+The PostgreSQL tests run on a real server: the session fixture `postgres` starts a throwaway
+cluster with scripts/test_postgres.sh (in a fresh folder under /tmp, on a Unix socket only) and
+stops it whatever happens. Without PostgreSQL's binaries (pg_ctl, initdb) they are skipped,
+except under CI, where they fail; a server that does not start fails them.
 """
 
+import atexit
 import json
 import os
 import pathlib
+import shutil
 import subprocess
+import tempfile
+import uuid
 
 import pytest
 
@@ -30,6 +39,61 @@ def _need(path, what):
     if os.environ.get("CI") == "true":
         pytest.fail(message)
     pytest.skip(message)
+
+
+def _postgres_bin():
+    """The folder of pg_ctl and initdb as scripts/test_postgres.sh finds them, or None."""
+    for folder in (pathlib.Path("/usr/lib/postgresql/15/bin"),
+                   pathlib.Path(shutil.which("pg_ctl") or "/nonexistent").parent):
+        if (folder / "pg_ctl").exists() and (folder / "initdb").exists():
+            return folder
+    return None
+
+
+class Postgres:
+    """A running throwaway cluster: `database()` creates an empty database and returns its URI."""
+
+    def __init__(self, folder, bin_folder):
+        self.folder = folder
+        self.bin = bin_folder
+        self.admin = f"postgresql:///postgres?host={folder}/socket&port=5432&user=postgres"
+
+    def database(self):
+        name = "py_" + uuid.uuid4().hex[:12]
+        done = subprocess.run([str(self.bin / "psql"), "-X", "-q", "-v", "ON_ERROR_STOP=1",
+                               "-h", f"{self.folder}/socket", "-p", "5432", "-U", "postgres",
+                               "-d", "postgres", "-c", f"CREATE DATABASE {name}"],
+                              capture_output=True, text=True)
+        assert done.returncode == 0, f"CREATE DATABASE {name}: {done.stderr}"
+        return f"postgresql:///{name}?host={self.folder}/socket&port=5432&user=postgres"
+
+
+@pytest.fixture(scope="session")
+def postgres():
+    """A PostgreSQL cluster for the session (scripts/test_postgres.sh start ... stop)."""
+    bin_folder = _postgres_bin()
+    if bin_folder is None:
+        message = "PostgreSQL's binaries (pg_ctl, initdb) not found"
+        if os.environ.get("CI") == "true":
+            pytest.fail(message)
+        pytest.skip(message)
+    # Not under pytest's tmp folder: as root the server runs as `postgres`, which cannot enter
+    # /tmp/pytest-of-root (mode 0700). The script recreates the folder and gives it to postgres.
+    folder = tempfile.mkdtemp(prefix="mocapdb-pg-", dir="/tmp")
+    script = REPO / "scripts" / "test_postgres.sh"
+
+    def stop():
+        subprocess.run(["bash", str(script), "stop", folder], capture_output=True)
+
+    atexit.register(stop)  # also when the session dies before its teardown
+    try:
+        started = subprocess.run(["bash", str(script), "start", folder], capture_output=True,
+                                 text=True)
+        assert started.returncode == 0, f"test_postgres.sh start {folder}: {started.stderr}"
+        yield Postgres(folder, bin_folder)
+    finally:
+        stop()
+        atexit.unregister(stop)
 
 
 @pytest.fixture(scope="session")

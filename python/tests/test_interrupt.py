@@ -125,3 +125,26 @@ def test_a_timeout_raises_cancelled(warm):
     with pytest.raises(mocapdb.InvalidInput, match=r"query\(\): timeout 0\.000000: expected a "
                        "positive number of seconds"):
         db.query(1, timeout=0, **QUERY)
+
+
+def test_ctrl_c_interrupts_sqlite_sql(big_archive):
+    # A recursive count, timed first on a thousandth of its size: the whole would take a
+    # thousand times as long. A SIGINT once the small run's time has passed interrupts the
+    # statement (sqlite3_progress_handler) well before that.
+    db = mocapdb.open(big_archive, read_only=True)
+    count = "WITH RECURSIVE c(x) AS (SELECT 1 UNION ALL SELECT x + 1 FROM c WHERE x < {n}) " \
+            "SELECT count(*) AS n FROM c"
+    start = time.perf_counter()
+    assert db.sql(count.format(n=200_000)) == [{"n": 200_000}]
+    small = time.perf_counter() - start
+    timer = threading.Timer(small, lambda: os.kill(os.getpid(), signal.SIGINT))
+    start = time.perf_counter()
+    timer.start()
+    with pytest.raises(KeyboardInterrupt):
+        db.sql(count.format(n=200_000_000))
+    elapsed = time.perf_counter() - start
+    timer.join()
+    # The whole statement would take about 1000 x small; the interrupt comes after small.
+    assert elapsed < 20 * small + 0.5, f"KeyboardInterrupt after {elapsed:.2f} s ({small:.3f} s " \
+        "for a thousandth of the statement)"
+    assert db.sql("SELECT count(*) AS n FROM motions") == [{"n": 348}]
