@@ -8,7 +8,7 @@
 
 namespace mocapdb::engine {
 
-MatchScore AltkScore(const FeatureSequence& a, const FeatureSequence& b,
+MatchScore AltkScore(const SequenceView& a, const SequenceView& b,
                      const AltkOptions& options) noexcept {
   MatchScore result;
   if (a.empty() || b.empty()) return result;
@@ -33,7 +33,7 @@ MatchScore AltkScore(const FeatureSequence& a, const FeatureSequence& b,
     // Reversed coordinates, listed from the reversed end: that is original order from (0, 0).
     result.path.reserve(dp.path.size());
     for (auto it = dp.path.rbegin(); it != dp.path.rend(); ++it) {
-      result.path.emplace_back(a.frames[n - 1 - it->first], b.frames[m - 1 - it->second]);
+      result.path.emplace_back(a.Frame(n - 1 - it->first), b.Frame(m - 1 - it->second));
     }
   }
   return result;

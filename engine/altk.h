@@ -38,7 +38,7 @@ struct AltkOptions {
 // scratch reused across calls (none allocated once a thread has seen a pair of that size).
 // REQUIRES a.dims() == b.dims() when both are non-empty (MOCAPDB_DCHECK). noexcept apart from
 // allocation failure, which terminates. Thread-safe: no shared state.
-MatchScore AltkScore(const FeatureSequence& a, const FeatureSequence& b,
+MatchScore AltkScore(const SequenceView& a, const SequenceView& b,
                      const AltkOptions& options) noexcept;
 
 }  // namespace mocapdb::engine

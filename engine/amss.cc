@@ -83,7 +83,7 @@ internal::DpResult SlopeLimited(int n, int m, internal::CosineRows& cost, bool w
 
 }  // namespace
 
-MatchScore AmssScore(const FeatureSequence& a, const FeatureSequence& b,
+MatchScore AmssScore(const SequenceView& a, const SequenceView& b,
                      const AmssOptions& options) noexcept {
   MatchScore result;
   if (a.length() < 2 || b.length() < 2) return result;
@@ -108,7 +108,7 @@ MatchScore AmssScore(const FeatureSequence& a, const FeatureSequence& b,
   result.path_cells = dp.cells;
   if (options.want_path) {
     result.path.reserve(dp.path.size());
-    for (const auto& [i, j] : dp.path) result.path.emplace_back(a.frames[i], b.frames[j]);
+    for (const auto& [i, j] : dp.path) result.path.emplace_back(a.Frame(i), b.Frame(j));
   }
   return result;
 }

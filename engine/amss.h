@@ -45,7 +45,7 @@ struct AmssOptions {
 // Cost: O(nm D) time; O((n + m) D) floats and n*m bytes of step codes (per-thread scratch reused
 // across calls; kSlopeLimited: O(m) more, and its step codes only with the path).
 // REQUIRES equal dims (MOCAPDB_DCHECK). Thread-safe: no shared state.
-MatchScore AmssScore(const FeatureSequence& a, const FeatureSequence& b,
+MatchScore AmssScore(const SequenceView& a, const SequenceView& b,
                      const AmssOptions& options) noexcept;
 
 }  // namespace mocapdb::engine

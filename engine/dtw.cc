@@ -16,7 +16,7 @@ int EffectiveDtwBand(int band, int n, int m) {
   return std::max(band, std::abs(n - m));
 }
 
-MatchScore DtwScore(const FeatureSequence& a, const FeatureSequence& b,
+MatchScore DtwScore(const SequenceView& a, const SequenceView& b,
                     const DtwOptions& options) noexcept {
   MatchScore result;
   if (a.empty() || b.empty()) {
@@ -36,7 +36,7 @@ MatchScore DtwScore(const FeatureSequence& a, const FeatureSequence& b,
   result.score = -(dp.value / dp.cells);
   if (options.want_path) {
     result.path.reserve(dp.path.size());
-    for (const auto& [i, j] : dp.path) result.path.emplace_back(a.frames[i], b.frames[j]);
+    for (const auto& [i, j] : dp.path) result.path.emplace_back(a.Frame(i), b.Frame(j));
   }
   return result;
 }

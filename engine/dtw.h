@@ -38,7 +38,7 @@ int EffectiveDtwBand(int band, int n, int m);
 // Cost: O(nm D) time for the distances, O(nm) DP steps (O(nw) with a band); O((n + m) D)
 // floats and n*m bytes of step codes, in per-thread scratch reused across calls. REQUIRES equal
 // dims (MOCAPDB_DCHECK). Thread-safe: no shared state.
-MatchScore DtwScore(const FeatureSequence& a, const FeatureSequence& b,
+MatchScore DtwScore(const SequenceView& a, const SequenceView& b,
                     const DtwOptions& options) noexcept;
 
 }  // namespace mocapdb::engine

@@ -33,6 +33,34 @@ struct FeatureSequence {
   bool empty() const { return features.rows() == 0; }
 };
 
+// A read-only view of a sequence's rows, what the whole-sequence scorers read (DtwScore,
+// AltkScore, AmssScore, ScoreSequences). A FeatureSequence converts to one implicitly, without a
+// copy; so does a caller's own buffer of contiguous row-major floats (a C-contiguous float32
+// numpy array, say), given the row norms A-LTK needs and, optionally, the frames the rows stand
+// for (null: row i is frame i). The view owns nothing: the data must outlive it and must not
+// change while a scorer reads it. Cheap to copy (three pointers and three sizes).
+struct SequenceView {
+  // NOLINTNEXTLINE(google-explicit-constructor): the scorers take sequences as views.
+  SequenceView(const FeatureSequence& s)
+      : features(s.features.data(), s.features.rows(), s.features.cols()),
+        norms(s.norms.data(), s.norms.size()),
+        frames(s.frames.empty() ? nullptr : s.frames.data()) {}
+  // `length` x `dims` floats at `rows` (row-major, rows contiguous), `norms[i]` = L2 norm of row
+  // i (REQUIRES length entries), `frames` null or `length` strictly increasing frame indices.
+  SequenceView(const float* rows, int length, int dims, const float* norms_of_rows,
+               const int* frames_of_rows = nullptr)
+      : features(rows, length, dims), norms(norms_of_rows, length), frames(frames_of_rows) {}
+
+  Eigen::Map<const FeatureMatrix> features;  // length() x dims()
+  Eigen::Map<const Eigen::VectorXf> norms;   // L2 norm of each row
+  const int* frames;                         // original frame of each row, or null
+
+  int Frame(int i) const { return frames != nullptr ? frames[i] : i; }
+  int length() const { return static_cast<int>(features.rows()); }
+  int dims() const { return static_cast<int>(features.cols()); }
+  bool empty() const { return features.rows() == 0; }
+};
+
 // Builds a sequence over all rows of `rows` (frames 0..n-1) with norms computed.
 FeatureSequence MakeSequence(FeatureMatrix rows, double frame_rate_hz);
 

@@ -5,7 +5,7 @@
 
 namespace mocapdb::engine {
 
-MatchScore ScoreSequences(Measure measure, const FeatureSequence& a, const FeatureSequence& b,
+MatchScore ScoreSequences(Measure measure, const SequenceView& a, const SequenceView& b,
                           const ScoreOptions& options) noexcept {
   switch (measure) {
     case Measure::kAltk: {

@@ -33,7 +33,7 @@ struct ScoreOptions {
 // AmssScore for results, edge cases and cost). For A-LTK pass the keypoint features, for DTW and
 // AMSS the poses (engine::Prepared). An unknown enum value gives a default MatchScore (score 0).
 // noexcept; thread-safe.
-MatchScore ScoreSequences(Measure measure, const FeatureSequence& a, const FeatureSequence& b,
+MatchScore ScoreSequences(Measure measure, const SequenceView& a, const SequenceView& b,
                           const ScoreOptions& options) noexcept;
 
 // "altk" -> kAltk, "dtw" -> kDtw, "amss" -> kAmss (exact, lower case). Anything else:
