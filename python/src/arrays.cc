@@ -2,6 +2,7 @@
 #include "python/src/arrays.h"
 
 #include <cmath>
+#include <limits>
 #include <string>
 
 #include "python/src/errors.h"
@@ -19,6 +20,13 @@ std::string ShapeText(const py::array& a) {
   return text + (a.ndim() == 1 ? ",)" : ")");
 }
 
+// The value at (r, c) of a checked array (honours any strides; a (frames, joints, 3) array is
+// read as (frames, 3 x joints)).
+void ThrowNotFinite(std::string_view place, py::ssize_t r, py::ssize_t c, double v) {
+  ThrowInvalid(place, "value at row " + std::to_string(r) + ", column " + std::to_string(c) +
+                          " is " + std::to_string(v) + " (finite values are needed)");
+}
+
 template <typename T>
 PoseMatrix CopyRows(const py::array& a, py::ssize_t rows, py::ssize_t cols, std::string_view place,
                     bool allow_nan) {
@@ -33,20 +41,22 @@ PoseMatrix CopyRows(const py::array& a, py::ssize_t rows, py::ssize_t cols, std:
           three ? base + r * a.strides(0) + (c / 3) * a.strides(1) + (c % 3) * a.strides(2)
                 : base + r * a.strides(0) + c * a.strides(1);
       const T v = *reinterpret_cast<const T*>(p);
-      if (!std::isfinite(v) && !(allow_nan && std::isnan(v))) {
-        ThrowInvalid(place, "value at row " + std::to_string(r) + ", column " + std::to_string(c) +
-                                " is " + std::to_string(v) + " (finite values are needed)");
-      }
+      if (!std::isfinite(v) && !(allow_nan && std::isnan(v))) ThrowNotFinite(place, r, c, v);
       out(r, c) = static_cast<float>(v);
     }
   }
   return out;
 }
 
-}  // namespace
+// An array that passed the dtype and shape checks, as (rows, cols).
+struct Checked {
+  py::array array;
+  bool f32 = false;
+  py::ssize_t rows = 0;
+  py::ssize_t cols = 0;
+};
 
-PoseMatrix MatrixFromArray(py::handle object, std::string_view place, bool allow_3d,
-                           bool allow_nan) {
+Checked Check(py::handle object, std::string_view place, bool allow_3d) {
   if (!py::isinstance<py::array>(object)) {
     ThrowInvalid(place, "expected a numpy array, got " +
                             std::string(py::str(py::type::handle_of(object).attr("__name__"))));
@@ -68,8 +78,45 @@ PoseMatrix MatrixFromArray(py::handle object, std::string_view place, bool allow
   if (rows < 1 || cols < 1) {
     ThrowInvalid(place, "expected at least one frame and one dimension, got shape " + ShapeText(a));
   }
-  return f32 ? CopyRows<float>(a, rows, cols, place, allow_nan)
-             : CopyRows<double>(a, rows, cols, place, allow_nan);
+  return {a, f32, rows, cols};
+}
+
+}  // namespace
+
+PoseMatrix MatrixFromArray(py::handle object, std::string_view place, bool allow_3d,
+                           bool allow_nan) {
+  const Checked c = Check(object, place, allow_3d);
+  return c.f32 ? CopyRows<float>(c.array, c.rows, c.cols, place, allow_nan)
+               : CopyRows<double>(c.array, c.rows, c.cols, place, allow_nan);
+}
+
+ArrayRows::ArrayRows(py::array a, int rows_in, int cols_in)
+    : array(a.release().ptr()),
+      data(reinterpret_cast<const float*>(py::detail::array_proxy(array)->data)),
+      rows(rows_in),
+      cols(cols_in),
+      norms(Eigen::Map<const PoseMatrix>(data, rows, cols).rowwise().norm()) {}
+
+ArrayRows::~ArrayRows() {
+  py::gil_scoped_acquire gil;
+  Py_XDECREF(array);
+}
+
+std::shared_ptr<const ArrayRows> ArrayInPlace(py::handle object, std::string_view place) {
+  Checked c = Check(object, place, /*allow_3d=*/false);
+  constexpr int kLayout = py::array::c_style;
+  const bool in_place = c.f32 && (c.array.flags() & kLayout) == kLayout &&
+                        (c.array.flags() & py::detail::npy_api::NPY_ARRAY_ALIGNED_) != 0 &&
+                        c.rows <= std::numeric_limits<int>::max() &&
+                        c.cols <= std::numeric_limits<int>::max();
+  if (!in_place) return nullptr;
+  const auto* values = static_cast<const float*>(c.array.data());
+  const py::ssize_t n = c.rows * c.cols;
+  for (py::ssize_t k = 0; k < n; ++k) {
+    if (!std::isfinite(values[k])) ThrowNotFinite(place, k / c.cols, k % c.cols, values[k]);
+  }
+  return std::make_shared<const ArrayRows>(std::move(c.array), static_cast<int>(c.rows),
+                                           static_cast<int>(c.cols));
 }
 
 engine::FeatureSequence SequenceFromArray(py::handle object, std::string_view place,

@@ -1,10 +1,11 @@
 // The engine on arrays: mocapdb.prepare, mocapdb.dtw / altk / amss / partial, and the Prepared
 // and Score classes. A scorer's argument is a Prepared (its poses for DTW and AMSS, its keypoint
 // features for A-LTK: no copy, paths in the motion's original frames) or a (frames, dims)
-// float32/float64 array (copied once, frames 0..n-1). Dimensions must agree (InvalidInput; the
-// engine itself would abort on a programmer error, so the binding checks first). Pairs of more
-// than kInterruptibleCells cells run interruptibly on a worker (interruptible.h); smaller ones
-// on the calling thread without the GIL.
+// float32/float64 array (frames 0..n-1): dtw, altk and amss read a C-contiguous float32 array in
+// place, any other array is converted once (arrays.h); partial() converts. Dimensions must agree
+// (InvalidInput; the engine itself would abort on a programmer error, so the binding checks first).
+// Pairs of more than kInterruptibleCells cells run interruptibly on a worker (interruptible.h);
+// smaller ones on the calling thread without the GIL.
 #include <pybind11/numpy.h>
 #include <pybind11/stl.h>
 
@@ -27,31 +28,41 @@ namespace {
 // About 5 ms of DTW: below it a worker thread's start (~20 us) would be a visible share.
 constexpr double kInterruptibleCells = 4e6;
 
-// A scorer's argument, owned so that a worker may outlive the call (interruptible.h).
+// A scorer's argument, owned so that a worker may outlive the call (interruptible.h): a
+// Prepared's sequence, a converted copy, or (in_place) a C-contiguous float32 array's own
+// buffer (arrays.h). `sequence` is null for an array read in place (only views exist of it).
 struct SequenceArg {
   std::shared_ptr<const void> owner;
   const engine::FeatureSequence* sequence = nullptr;
+  std::optional<engine::SequenceView> view;
 };
 
-SequenceArg ToSequence(py::handle object, engine::Measure measure, const std::string& place) {
+SequenceArg ToSequence(py::handle object, engine::Measure measure, const std::string& place,
+                       bool in_place) {
   if (py::isinstance<PreparedObject>(object)) {
     auto prepared = object.cast<std::shared_ptr<PreparedObject>>();
-    return {prepared, &engine::SequenceFor(prepared->prepared, measure)};
+    const engine::FeatureSequence* s = &engine::SequenceFor(prepared->prepared, measure);
+    return {prepared, s, *s};
+  }
+  if (in_place) {
+    if (std::shared_ptr<const ArrayRows> rows = ArrayInPlace(object, place)) {
+      return {rows, nullptr, rows->view()};
+    }
   }
   auto owned = std::make_shared<engine::FeatureSequence>(SequenceFromArray(object, place));
-  return {owned, owned.get()};
+  return {owned, owned.get(), *owned};
 }
 
 void CheckPair(const SequenceArg& a, const SequenceArg& b, const std::string& function) {
-  if (a.sequence->dims() != b.sequence->dims()) {
-    ThrowInvalid(function, "a has " + std::to_string(a.sequence->dims()) + " dims per row, b has " +
-                               std::to_string(b.sequence->dims()) + ": they must be equal");
+  if (a.view->dims() != b.view->dims()) {
+    ThrowInvalid(function, "a has " + std::to_string(a.view->dims()) + " dims per row, b has " +
+                               std::to_string(b.view->dims()) + ": they must be equal");
   }
 }
 
 template <typename F>
 auto RunScorer(const SequenceArg& a, const SequenceArg& b, F work) -> decltype(work()) {
-  const double cells = static_cast<double>(a.sequence->length()) * b.sequence->length();
+  const double cells = static_cast<double>(a.view->length()) * b.view->length();
   if (cells > kInterruptibleCells) return RunInterruptible([a, b, work] { return work(); });
   return RunWithoutGil(work);
 }
@@ -59,14 +70,13 @@ auto RunScorer(const SequenceArg& a, const SequenceArg& b, F work) -> decltype(w
 ScoreObject Score(engine::Measure measure, py::handle a_object, py::handle b_object, bool path,
                   const engine::ScoreOptions& options_in) {
   const std::string name = std::string(engine::MeasureName(measure)) + "()";
-  SequenceArg a = ToSequence(a_object, measure, name + ": argument a");
-  SequenceArg b = ToSequence(b_object, measure, name + ": argument b");
+  SequenceArg a = ToSequence(a_object, measure, name + ": argument a", /*in_place=*/true);
+  SequenceArg b = ToSequence(b_object, measure, name + ": argument b", /*in_place=*/true);
   CheckPair(a, b, name);
   engine::ScoreOptions options = options_in;
   options.want_path = path;
   return RunScorer(a, b, [a, b, measure, options, path] {
-    return ScoreObject{measure, engine::ScoreSequences(measure, *a.sequence, *b.sequence, options),
-                       path};
+    return ScoreObject{measure, engine::ScoreSequences(measure, *a.view, *b.view, options), path};
   });
 }
 
@@ -216,8 +226,8 @@ void RegisterEngine(py::module_& m) {
       [](py::handle query, py::handle motion, const std::string& measure_name,
          std::optional<int> slide, bool path) {
         const engine::Measure measure = MeasureArg(measure_name, "partial(): measure");
-        SequenceArg q = ToSequence(query, measure, "partial(): argument query");
-        SequenceArg s = ToSequence(motion, measure, "partial(): argument motion");
+        SequenceArg q = ToSequence(query, measure, "partial(): argument query", false);
+        SequenceArg s = ToSequence(motion, measure, "partial(): argument motion", false);
         CheckPair(q, s, "partial()");
         engine::PartialOptions partial;
         if (slide) {
