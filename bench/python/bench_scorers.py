@@ -3,7 +3,8 @@
 What it measures, all in one run on the same pairs of Bandai Namco clips (take 001, prepared
 once with mocapdb.prepare's default, so every DTW compares the same pose rows):
   - mocapdb.dtw / altk / amss on Prepared objects (no copy) and mocapdb.dtw on the numpy arrays
-    of the same poses (one copy per call), microseconds per pair;
+    of the same poses: C-contiguous float32 (read in place; row norms computed per call) and
+    float64 (converted to float32 once per call), microseconds per pair;
   - the baselines: a numba-compiled DTW (Debian's python3-numba; compile time reported apart)
     and a plain numpy DTW (the distance matrix by broadcasting, the recurrence in Python loops),
     both in float64, with the largest relative difference of their raw DTW sums from mocapdb's
@@ -104,6 +105,7 @@ def main():
     for name, function, work in (
             ("mocapdb.dtw (Prepared)", mocapdb.dtw, pairs),
             ("mocapdb.dtw (float32 arrays)", mocapdb.dtw, [(a.poses, b.poses) for a, b in pairs]),
+            ("mocapdb.dtw (float64 arrays)", mocapdb.dtw, poses64),
             ("mocapdb.altk (Prepared)", mocapdb.altk, pairs),
             ("mocapdb.amss (Prepared)", mocapdb.amss, pairs),
             ("numba DTW (float64)", numba_dtw, poses64),
