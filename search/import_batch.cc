@@ -2,12 +2,12 @@
 #include "search/import_batch.h"
 
 #include <oneapi/tbb/parallel_pipeline.h>
-#include <oneapi/tbb/task_arena.h>
 
 #include <exception>
 #include <optional>
 #include <utility>
 
+#include "engine/parallel.h"
 #include "importers/clean_name.h"
 #include "importers/labels.h"
 #include "storage/content_hash.h"
@@ -136,8 +136,7 @@ std::vector<ImportedFile> ImportFiles(
   std::vector<std::optional<PreparedFile>> slots(files.size());
   const size_t window = 2 * static_cast<size_t>(options.jobs);
   size_t next = 0;
-  oneapi::tbb::task_arena arena(options.jobs);
-  arena.execute([&] {
+  engine::RunInArena(options.jobs, [&] {
     oneapi::tbb::parallel_pipeline(
         window,
         oneapi::tbb::make_filter<void, size_t>(oneapi::tbb::filter_mode::serial_in_order,

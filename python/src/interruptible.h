@@ -18,7 +18,7 @@
 //   not at all).
 //
 // RunWithoutGil(work) is the cheap form for short calls: `work` on the calling thread with the
-// GIL released (no thread start, about 1 us; RunInterruptible costs a thread start, ~20 us).
+// GIL released (about 1 us; RunInterruptible hands the work to a worker thread and back).
 //
 // At interpreter exit the module waits for workers still running (WaitForWorkers, registered
 // with atexit), so that no worker runs engine code while the process tears down its statics.
@@ -28,12 +28,15 @@
 #ifndef MOCAPDB_PYTHON_SRC_INTERRUPTIBLE_H_
 #define MOCAPDB_PYTHON_SRC_INTERRUPTIBLE_H_
 
+#include <pthread.h>
 #include <pybind11/pybind11.h>
 
 #include <atomic>
 #include <chrono>
 #include <condition_variable>
+#include <deque>
 #include <exception>
+#include <functional>
 #include <memory>
 #include <mutex>
 #include <optional>
@@ -47,21 +50,62 @@ using StopFlag = std::shared_ptr<std::atomic<bool>>;
 
 inline StopFlag MakeStopFlag() { return std::make_shared<std::atomic<bool>>(false); }
 
-// Workers started by RunInterruptible and not yet finished.
-struct WorkerCount {
+// The worker threads of RunInterruptible: started when no idle one is waiting, then kept for
+// the next calls. A thread per call would cost a thread start each time and, worse, oneTBB
+// (Debian 12's 2021.8) keeps about 8 KB for every exited thread that ran a parallel algorithm,
+// so 10,000 queries grew the process by 40 MB; reused threads keep it flat
+// (python/tests/test_resources.py).
+struct WorkerPool {
   std::mutex mutex;
-  std::condition_variable idle;
-  int running = 0;
+  std::condition_variable wake;  // a job was queued
+  std::condition_variable idle;  // no job queued or running
+  std::deque<std::function<void()>> queue;
+  int waiting = 0;  // threads waiting for a job
+  int running = 0;  // jobs queued or running
 };
-inline WorkerCount& Workers() {
-  static auto* count = new WorkerCount;  // never destroyed: workers may outlive main's statics
-  return *count;
+
+// A child of fork() has none of the parent's threads: it starts with an empty pool (the old
+// one is left as it was, its mutex possibly held by a thread that does not exist there).
+inline WorkerPool*& WorkerPoolPointer() {
+  static WorkerPool* pool = [] {
+    pthread_atfork(nullptr, nullptr, [] { WorkerPoolPointer() = new WorkerPool; });
+    return new WorkerPool;  // never destroyed: workers may outlive main's statics
+  }();
+  return pool;
+}
+inline WorkerPool& Workers() { return *WorkerPoolPointer(); }
+
+// Queues `job` (which must not throw) for a worker, starting one if none is idle.
+inline void RunOnWorker(std::function<void()> job) {
+  WorkerPool& w = Workers();
+  std::lock_guard<std::mutex> lock(w.mutex);
+  ++w.running;
+  w.queue.push_back(std::move(job));
+  if (w.waiting >= static_cast<int>(w.queue.size())) {
+    w.wake.notify_one();
+    return;
+  }
+  std::thread([&w] {
+    std::unique_lock<std::mutex> lock(w.mutex);
+    for (;;) {
+      ++w.waiting;
+      w.wake.wait(lock, [&] { return !w.queue.empty(); });
+      --w.waiting;
+      std::function<void()> next = std::move(w.queue.front());
+      w.queue.pop_front();
+      lock.unlock();
+      next();
+      next = nullptr;  // its captures go before the job counts as done
+      lock.lock();
+      if (--w.running == 0) w.idle.notify_all();
+    }
+  }).detach();
 }
 
 // Waits (without the GIL) until no worker runs. REQUIRES the GIL.
 inline void WaitForWorkers() {
   pybind11::gil_scoped_release release;
-  WorkerCount& w = Workers();
+  WorkerPool& w = Workers();
   std::unique_lock<std::mutex> lock(w.mutex);
   w.idle.wait(lock, [&] { return w.running == 0; });
 }
@@ -86,12 +130,8 @@ auto RunInterruptible(F work, StopFlag stop = nullptr) -> decltype(work()) {
   // The work lives behind one pointer, destroyed on the worker before the caller hears of the
   // result: what it holds (an archive handle, say) is released by then, so that a close() right
   // after the call really closes (a moved lambda would still hold copies of its const captures).
-  auto job = std::make_unique<F>(std::move(work));
-  {
-    std::lock_guard<std::mutex> lock(Workers().mutex);
-    ++Workers().running;
-  }
-  std::thread([shared, job = std::move(job)]() mutable {
+  auto job = std::make_shared<F>(std::move(work));
+  RunOnWorker([shared, job = std::move(job)]() mutable {
     std::optional<R> value;
     std::exception_ptr error;
     try {
@@ -105,9 +145,7 @@ auto RunInterruptible(F work, StopFlag stop = nullptr) -> decltype(work()) {
     shared->error = error;
     shared->done = true;
     shared->done_cv.notify_all();
-    std::lock_guard<std::mutex> count_lock(Workers().mutex);
-    if (--Workers().running == 0) Workers().idle.notify_all();
-  }).detach();
+  });
   // The signal's exception, once taken while the engine winds down (a stop flag was set).
   std::optional<pybind11::error_already_set> interrupted;
   {
