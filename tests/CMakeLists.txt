@@ -42,7 +42,7 @@ endif()
 set_tests_properties(postgres_start PROPERTIES FIXTURES_SETUP postgres)
 set_tests_properties(postgres_stop PROPERTIES FIXTURES_CLEANUP postgres)
 # Test executables whose tests run against both backends.
-set(MOCAPDB_POSTGRES_TEST_PARTS storage sql cli)
+set(MOCAPDB_POSTGRES_TEST_PARTS storage search sql cli)
 
 # folder -> the targets its tests link
 set(MOCAPDB_TEST_LINKS_model mocapdb_model)

@@ -1,8 +1,8 @@
 // Tests of search/import_batch.h (issue 24: one bad file must never end a batch): a batch of
 // seeded mutants of the real C3D, TRC and BVH files of ../shared/data with good files between
-// them imports every good file and names every bad one, and no file fails by an exception
-// (that would be a defect the catch-all hid); a worker that throws mid-batch fails its file
-// alone; Gait.trc is stored without its dead markers.
+// them imports every good file and names every bad one (on both backends), and no file fails by an
+// exception (that would be a defect the catch-all hid); a worker that throws mid-batch fails its
+// file alone; Gait.trc is stored without its dead markers.
 #include "search/import_batch.h"
 
 #include <gmock/gmock.h>
@@ -21,6 +21,7 @@
 #include "tests/testing/run_command.h"
 #include "tests/testing/shared_data.h"
 #include "tests/testing/status_matchers.h"
+#include "tests/testing/test_archive.h"
 
 namespace mocapdb::search {
 namespace {
@@ -42,17 +43,28 @@ struct Batch {
   CurrentConfig config;
 };
 
-Batch OpenBatch(const TempDir& dir) {
+Batch OpenBatch(const std::string& location) {
   OpenOptions open;
   open.create_if_missing = true;
-  Result<Archive> archive = Archive::Open(dir / "batch.db", open);
+  Result<Archive> archive = Archive::Open(location, open);
   EXPECT_TRUE(archive.ok()) << archive.status().message();
   Result<CurrentConfig> config = EnsureCurrentConfiguration(&*archive, true);
   EXPECT_TRUE(config.ok()) << config.status().message();
   return {std::move(archive).value(), std::move(config).value()};
 }
 
-TEST(ImportBatchTest, MutatedFilesBetweenGoodOnes) {
+// Each test on both backends: the archive is a SQLite file or a database on the tests'
+// PostgreSQL cluster (a real server); each good file's import is its own transaction there too.
+class ImportBatchTest : public ::testing::TestWithParam<ArchiveKind> {
+ protected:
+  void SetUp() override { MOCAPDB_REQUIRE_TEST_ARCHIVE(store_); }
+  ::mocapdb::testing::TestArchive store_{GetParam()};
+};
+
+INSTANTIATE_TEST_SUITE_P(Backends, ImportBatchTest, ::mocapdb::testing::BothBackends(),
+                         ::mocapdb::testing::BackendName);
+
+TEST_P(ImportBatchTest, MutatedFilesBetweenGoodOnes) {
   const fs::path c3d = kData / "samples/c3d/C3DSamples";
   const fs::path bandai = kData / "bandai-namco-1/data";
   MOCAPDB_REQUIRE_SHARED_DATA(c3d);
@@ -97,7 +109,7 @@ TEST(ImportBatchTest, MutatedFilesBetweenGoodOnes) {
       }
     }
   }
-  Batch batch = OpenBatch(dir);
+  Batch batch = OpenBatch(store_.location());
   ImportBatchOptions options;
   options.jobs = 2;
   size_t calls = 0;
@@ -144,7 +156,7 @@ TEST(ImportBatchTest, MutatedFilesBetweenGoodOnes) {
   EXPECT_FALSE(result.hits.empty());
 }
 
-TEST(ImportBatchTest, WorkerThatThrowsFailsItsFileAlone) {
+TEST_P(ImportBatchTest, WorkerThatThrowsFailsItsFileAlone) {
   const fs::path bandai = kData / "bandai-namco-1/data";
   MOCAPDB_REQUIRE_SHARED_DATA(bandai);
   std::vector<fs::path> files;
@@ -153,8 +165,7 @@ TEST(ImportBatchTest, WorkerThatThrowsFailsItsFileAlone) {
         "dataset-1_kick_normal_001", "dataset-1_walk_active_001"}) {
     files.push_back(bandai / (std::string(name) + ".bvh"));
   }
-  TempDir dir;
-  Batch batch = OpenBatch(dir);
+  Batch batch = OpenBatch(store_.location());
   ImportBatchOptions options;
   options.jobs = 2;
   options.before_parse = [](size_t i) {
@@ -178,11 +189,10 @@ TEST(ImportBatchTest, WorkerThatThrowsFailsItsFileAlone) {
   EXPECT_EQ(count, 3);
 }
 
-TEST(ImportBatchTest, GaitTrcIsStoredWithoutItsDeadMarkers) {
+TEST_P(ImportBatchTest, GaitTrcIsStoredWithoutItsDeadMarkers) {
   const fs::path gait = kData / "samples/c3d/TRCSamples/Gait.trc";
   MOCAPDB_REQUIRE_SHARED_DATA(gait);
-  TempDir dir;
-  Batch batch = OpenBatch(dir);
+  Batch batch = OpenBatch(store_.location());
   ImportBatchOptions options;
   const std::vector<ImportedFile> outcomes =
       ImportFiles(&batch.archive, batch.config, {gait}, options, {});

@@ -5,6 +5,8 @@
 // coarse == exact when the candidates cover the archive, stale configurations and reindex, index
 // persistence across reopen and after add/remove (fingerprints), a corrupted index blob, partial
 // queries, and the error messages. Lives in tests/cli because it uses the CLI's demo generator.
+// Every test runs on both backends (a SQLite file and a database on the tests' PostgreSQL
+// cluster): the search session does not know which one it reads, and the answers are the same.
 #include "search/search_session.h"
 
 #include <gmock/gmock.h>
@@ -23,6 +25,7 @@
 #include "tests/testing/run_command.h"
 #include "tests/testing/small_rig.h"
 #include "tests/testing/status_matchers.h"
+#include "tests/testing/test_archive.h"
 
 namespace mocapdb {
 namespace {
@@ -30,7 +33,7 @@ namespace {
 using testing::IsOk;
 using testing::StatusIs;
 
-class QuerySessionTest : public ::testing::Test {
+class QuerySessionTest : public ::testing::TestWithParam<ArchiveKind> {
  protected:
   static void SetUpTestSuite() {
     demo_ = new std::vector<cli::DemoMotion>(cli::MakeDemoMotions(1, 5));
@@ -41,7 +44,8 @@ class QuerySessionTest : public ::testing::Test {
   }
 
   void SetUp() override {
-    path_ = dir_ / "demo.mocapdb";
+    MOCAPDB_REQUIRE_TEST_ARCHIVE(store_);
+    path_ = store_.location();
     testing::DemoArchive archive;
     ASSERT_NO_FATAL_FAILURE(testing::WriteDemoArchive(path_, *demo_, /*with_take=*/true, &archive));
     EXPECT_EQ(archive.config.config, search::DefaultSearchConfig());
@@ -75,16 +79,23 @@ class QuerySessionTest : public ::testing::Test {
     return all;
   }
 
+  bool sqlite() const { return GetParam() == ArchiveKind::kSqlite; }
+
   static std::vector<cli::DemoMotion>* demo_;
-  mocapdb::testing::TempDir dir_;
-  std::filesystem::path path_;
+  // The archive: a file, or a database on the tests' PostgreSQL cluster (a real server).
+  mocapdb::testing::TestArchive store_{GetParam()};
+  std::string path_;
   std::map<std::string, int64_t> ids_;
   std::map<int64_t, engine::Prepared> prepared_;
 };
 
 std::vector<cli::DemoMotion>* QuerySessionTest::demo_ = nullptr;
 
-TEST_F(QuerySessionTest, ExactRanksAndScoresEqualTheEngineScorer) {
+// One suite, both backends: the same ranks and scores from a SQLite file and from PostgreSQL.
+INSTANTIATE_TEST_SUITE_P(Backends, QuerySessionTest, mocapdb::testing::BothBackends(),
+                         mocapdb::testing::BackendName);
+
+TEST_P(QuerySessionTest, ExactRanksAndScoresEqualTheEngineScorer) {
   MOCAPDB_ASSERT_OK_AND_ASSIGN(search::SearchSession session, Open());
   EXPECT_EQ(session.motion_count(), 80);
   EXPECT_EQ(session.missing(), 0);
@@ -113,7 +124,7 @@ TEST_F(QuerySessionTest, ExactRanksAndScoresEqualTheEngineScorer) {
   }
 }
 
-TEST_F(QuerySessionTest, FiltersLeavingZeroOneOrAllMotions) {
+TEST_P(QuerySessionTest, FiltersLeavingZeroOneOrAllMotions) {
   MOCAPDB_ASSERT_OK_AND_ASSIGN(search::SearchSession session, Open());
   const int64_t query = ids_.at("demo_squat_big_002");
   search::QueryOptions q;
@@ -138,7 +149,7 @@ TEST_F(QuerySessionTest, FiltersLeavingZeroOneOrAllMotions) {
   for (const search::SearchHit& hit : fast.hits) EXPECT_EQ(hit.labels.at("style"), "fast");
 }
 
-TEST_F(QuerySessionTest, CoarseEqualsExactWhenCandidatesCoverTheArchive) {
+TEST_P(QuerySessionTest, CoarseEqualsExactWhenCandidatesCoverTheArchive) {
   MOCAPDB_ASSERT_OK_AND_ASSIGN(search::SearchSession session, Open());
   for (const char* name : {"demo_walk_fast_003", "demo_punch_noisy_005"}) {
     const int64_t query = ids_.at(name);
@@ -170,7 +181,7 @@ TEST_F(QuerySessionTest, CoarseEqualsExactWhenCandidatesCoverTheArchive) {
   }
 }
 
-TEST_F(QuerySessionTest, StaleConfigurationIsRefusedUntilReindexed) {
+TEST_P(QuerySessionTest, StaleConfigurationIsRefusedUntilReindexed) {
   int64_t first_config = 0;
   {
     MOCAPDB_ASSERT_OK_AND_ASSIGN(search::SearchSession session, Open());
@@ -189,7 +200,7 @@ TEST_F(QuerySessionTest, StaleConfigurationIsRefusedUntilReindexed) {
       StatusIs(StatusCode::kNotSupported,
                "80 of 80 motions have no prepared sequences for the current configuration " +
                    std::to_string(session.stored_configuration().id) + ": run `mocapdb reindex " +
-                   path_.string() + "`"));
+                   ArchiveDisplayName(path_) + "`"));
   int64_t calls = 0;
   search::ReindexOptions reindex;
   reindex.batch = 32;
@@ -217,7 +228,7 @@ TEST_F(QuerySessionTest, StaleConfigurationIsRefusedUntilReindexed) {
   EXPECT_EQ(back.stored.id, first_config);
 }
 
-TEST_F(QuerySessionTest, IndexPersistsAcrossReopenAndFollowsAddAndRemove) {
+TEST_P(QuerySessionTest, IndexPersistsAcrossReopenAndFollowsAddAndRemove) {
   {
     MOCAPDB_ASSERT_OK_AND_ASSIGN(search::SearchSession session, Open());
     EXPECT_EQ(session.index_source(), search::IndexSource::kRebuilt);
@@ -269,7 +280,7 @@ TEST_F(QuerySessionTest, IndexPersistsAcrossReopenAndFollowsAddAndRemove) {
   EXPECT_EQ(reopened.index_source(), search::IndexSource::kLoaded);
 }
 
-TEST_F(QuerySessionTest, CorruptIndexBlobIsRebuiltNotLoaded) {
+TEST_P(QuerySessionTest, CorruptIndexBlobIsRebuiltNotLoaded) {
   StoredIndex stored;
   {
     MOCAPDB_ASSERT_OK_AND_ASSIGN(search::SearchSession session, Open());
@@ -296,7 +307,7 @@ TEST_F(QuerySessionTest, CorruptIndexBlobIsRebuiltNotLoaded) {
   EXPECT_EQ(loaded.index_source(), search::IndexSource::kLoaded);  // the rebuilt one was saved
 }
 
-TEST_F(QuerySessionTest, PartialQueryFindsThePieceAtItsFrames) {
+TEST_P(QuerySessionTest, PartialQueryFindsThePieceAtItsFrames) {
   MOCAPDB_ASSERT_OK_AND_ASSIGN(search::SearchSession session, Open());
   const int64_t source = ids_.at("demo_squat_normal_002");
   MOCAPDB_ASSERT_OK_AND_ASSIGN(Motion whole, session.archive().Load(source));
@@ -344,7 +355,7 @@ TEST_F(QuerySessionTest, PartialQueryFindsThePieceAtItsFrames) {
 // The window index of partial queries: built by the first partial query that needs it and
 // saved, loaded (only the query's scale) by the next session, brought up to date after a removal
 // and an addition, rebuilt from damaged parts, and answering as the exhaustive scan does.
-TEST_F(QuerySessionTest, WindowIndexPersistsFollowsChangesAndAnswersAsTheScan) {
+TEST_P(QuerySessionTest, WindowIndexPersistsFollowsChangesAndAnswersAsTheScan) {
   const int64_t source = ids_.at("demo_wave_normal_003");
   Motion piece;
   {
@@ -472,7 +483,7 @@ TEST_F(QuerySessionTest, WindowIndexPersistsFollowsChangesAndAnswersAsTheScan) {
   EXPECT_EQ(r.hits[0].motion_id, copy);
 }
 
-TEST_F(QuerySessionTest, ErrorsSayWhatIsWrong) {
+TEST_P(QuerySessionTest, ErrorsSayWhatIsWrong) {
   MOCAPDB_ASSERT_OK_AND_ASSIGN(search::SearchSession session, Open());
   const int64_t query = ids_.at("demo_walk_normal_001");
   search::QueryOptions q;
@@ -487,7 +498,9 @@ TEST_F(QuerySessionTest, ErrorsSayWhatIsWrong) {
   q = {};
   q.where = "contnt = 'walk'";
   EXPECT_THAT(session.QueryStored(query, -1, -1, q).status(),
-              StatusIs(StatusCode::kInvalidArgument, "--where: no such column: contnt"));
+              StatusIs(StatusCode::kInvalidArgument,
+                       sqlite() ? "--where: no such column: contnt"
+                                : "--where: column \"contnt\" does not exist"));
   EXPECT_THAT(session.QueryStored(9999, -1, -1, {}).status(),
               StatusIs(StatusCode::kNotFound, "motion 9999"));
   // A clip with another joint set: 3 joints (a pelvis and its hips, which the root trajectory
@@ -512,7 +525,7 @@ TEST_F(QuerySessionTest, ErrorsSayWhatIsWrong) {
 
 // An archive holding two rigs: the 80 demo motions (21 joints) and 6 motions of a 3-joint rig.
 // Each rig is searched among its own kind; the other is counted, never compared.
-TEST_F(QuerySessionTest, RigsOfAnotherJointLayoutAreSearchedAmongTheirOwn) {
+TEST_P(QuerySessionTest, RigsOfAnotherJointLayoutAreSearchedAmongTheirOwn) {
   std::vector<int64_t> small_ids;
   {
     MOCAPDB_ASSERT_OK_AND_ASSIGN(Archive archive, Archive::Open(path_, {}));
@@ -565,7 +578,7 @@ TEST_F(QuerySessionTest, RigsOfAnotherJointLayoutAreSearchedAmongTheirOwn) {
 
 // The decoded-sequence cache stays within its budget (least recently used dropped first) and
 // results do not depend on it.
-TEST_F(QuerySessionTest, SequenceCacheStaysWithinItsBudget) {
+TEST_P(QuerySessionTest, SequenceCacheStaysWithinItsBudget) {
   MOCAPDB_ASSERT_OK_AND_ASSIGN(search::SearchSession unbounded, Open());
   OpenOptions read;
   MOCAPDB_ASSERT_OK_AND_ASSIGN(Archive archive, Archive::Open(path_, read));
@@ -606,7 +619,7 @@ TEST_F(QuerySessionTest, SequenceCacheStaysWithinItsBudget) {
 // The AMSS sketches kept between queries stay within SessionOptions::amss_sketch_bytes (the
 // ones beyond it are made for the query and dropped), and the answers do not depend on it:
 // whole-motion and partial AMSS queries through both estimates.
-TEST_F(QuerySessionTest, AmssSketchesStayWithinTheirBudget) {
+TEST_P(QuerySessionTest, AmssSketchesStayWithinTheirBudget) {
   MOCAPDB_ASSERT_OK_AND_ASSIGN(search::SearchSession unbounded, Open());
   search::QueryOptions whole;
   whole.measure = engine::Measure::kAmss;
@@ -659,7 +672,7 @@ TEST_F(QuerySessionTest, AmssSketchesStayWithinTheirBudget) {
 // (not by the pose summary): with a quarter of the archive as candidates the answer is the
 // exhaustive one, every score is exact, the other measures still use the summary index, and
 // a filter restricts the estimate's pool.
-TEST_F(QuerySessionTest, AmssCandidatesByTheBandedEstimateKeepTheExactTopK) {
+TEST_P(QuerySessionTest, AmssCandidatesByTheBandedEstimateKeepTheExactTopK) {
   MOCAPDB_ASSERT_OK_AND_ASSIGN(search::SearchSession session, Open());
   EXPECT_EQ(session.amss_sketches(), 0u);
   for (const char* name :
@@ -722,7 +735,7 @@ TEST_F(QuerySessionTest, AmssCandidatesByTheBandedEstimateKeepTheExactTopK) {
 // window index with the same 16 candidates missed ranks 3-5 of several of these pieces, and the
 // estimate with 10-14 candidates missed rank 5 of one.) The window index is still there on
 // request.
-TEST_F(QuerySessionTest, PartialAmssCandidatesByTheSubsequenceEstimateKeepTheExactTopK) {
+TEST_P(QuerySessionTest, PartialAmssCandidatesByTheSubsequenceEstimateKeepTheExactTopK) {
   MOCAPDB_ASSERT_OK_AND_ASSIGN(search::SearchSession session, Open());
   const auto partial_amss = [](int k, int candidates) {
     search::QueryOptions q;
