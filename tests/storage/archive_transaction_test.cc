@@ -1,7 +1,9 @@
-// Tests of Archive's transaction guarantees (storage/archive.h): a Put that fails inside its
-// transaction (a trigger installed by the test RAISEs on insert into labels) leaves every table
+// Tests of Archive's transaction guarantees (storage/archive.h), on both backends (a SQLite file
+// and a database on the tests' PostgreSQL cluster, a real server): a Put that fails inside its
+// transaction (a trigger installed by the test raises on insert into labels) leaves every table
 // exactly as before, for both an insert and an update in place; and a second handle on the same
-// file (WAL) sees either none or all of each concurrent Put.
+// archive (SQLite's WAL, another PostgreSQL session) sees either none or all of each concurrent
+// Put.
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 #include <sqlite3.h>
@@ -25,29 +27,52 @@ OpenOptions Create() {
   return options;
 }
 
-// Makes every insert of a label with key 'boom' fail, after the motion, skeleton and frames rows
-// of the same Put were already written.
-void InstallFailingTrigger(sqlite3* db) {
-  testing::ExecOrFail(db,
-                      "CREATE TRIGGER fail_on_boom BEFORE INSERT ON labels WHEN NEW.key = 'boom' "
-                      "BEGIN SELECT RAISE(ABORT, 'injected failure'); END");
-}
+class ArchiveTransactionTest : public testing::BothBackendsTest {
+ protected:
+  // Makes every insert of a label with key 'boom' fail, after the motion, skeleton and frames
+  // rows of the same Put were already written. On PostgreSQL a check_violation (what a
+  // constraint raises: InvalidArgument, as SQLite's ABORT is).
+  void InstallFailingTrigger(const Archive& archive) {
+    if (archive.kind() == ArchiveKind::kSqlite) {
+      testing::ExecOrFail(archive.raw_handle(),
+                          "CREATE TRIGGER fail_on_boom BEFORE INSERT ON labels WHEN NEW.key = "
+                          "'boom' BEGIN SELECT RAISE(ABORT, 'injected failure'); END");
+      return;
+    }
+    store_.Sql(
+        "CREATE FUNCTION public.fail_on_boom() RETURNS trigger LANGUAGE plpgsql AS $$ BEGIN IF "
+        "NEW.key = 'boom' THEN RAISE EXCEPTION 'injected failure' USING ERRCODE = "
+        "'check_violation'; END IF; RETURN NEW; END $$");
+    store_.Sql(
+        "CREATE TRIGGER fail_on_boom BEFORE INSERT ON mocapdb.labels FOR EACH ROW EXECUTE "
+        "FUNCTION public.fail_on_boom()");
+  }
+  // A second handle on the same archive.
+  Archive OpenAgain() {
+    Result<Archive> archive = Archive::Open(store_.location(), OpenOptions());
+    EXPECT_TRUE(archive.ok()) << archive.status().ToString();
+    return std::move(archive).value();
+  }
+};
 
-TEST(ArchiveTransactionTest, FailedInsertLeavesArchiveIdentical) {
-  testing::ScratchDir dir;
-  MOCAPDB_ASSERT_OK_AND_ASSIGN(Archive archive, Archive::Open(dir / "a.mocapdb", Create()));
+INSTANTIATE_TEST_SUITE_P(Backends, ArchiveTransactionTest, testing::BothBackends(),
+                         testing::BackendName);
+
+TEST_P(ArchiveTransactionTest, FailedInsertLeavesArchiveIdentical) {
+  Archive archive = OpenNew();
   Motion kept = testing::MakeMotion("kept", 3);
   kept.labels = {{"content", "walk"}};
   ASSERT_THAT(archive.Put(kept, "h0"), IsOk());
-  InstallFailingTrigger(archive.raw_handle());
-  const std::string before = testing::DumpArchive(archive.raw_handle());
+  InstallFailingTrigger(archive);
+  const std::string before = Dump(archive);
+  ASSERT_NE(before.find("kept"), std::string::npos) << before;
 
   // A new skeleton too, so that a skeleton row is among what must be rolled back.
   Motion doomed = testing::MakeMotion("doomed", 4, 3.0f, /*chest_height=*/20.0);
   doomed.labels = {{"a", "1"}, {"boom", "x"}, {"z", "2"}};
   EXPECT_THAT(archive.Put(doomed, "h1"),
               StatusIs(StatusCode::kInvalidArgument, ": put doomed: injected failure"));
-  EXPECT_EQ(testing::DumpArchive(archive.raw_handle()), before);
+  EXPECT_EQ(Dump(archive), before);
   EXPECT_EQ(archive.motion_count(), 1);
   // The handle is usable afterwards (no transaction left open).
   doomed.labels.erase("boom");
@@ -55,36 +80,35 @@ TEST(ArchiveTransactionTest, FailedInsertLeavesArchiveIdentical) {
   EXPECT_EQ(put.kind, PutKind::kInserted);
 }
 
-TEST(ArchiveTransactionTest, FailedUpdateLeavesArchiveIdentical) {
-  testing::ScratchDir dir;
-  MOCAPDB_ASSERT_OK_AND_ASSIGN(Archive archive, Archive::Open(dir / "a.mocapdb", Create()));
+TEST_P(ArchiveTransactionTest, FailedUpdateLeavesArchiveIdentical) {
+  Archive archive = OpenNew();
   Motion original = testing::MakeMotion("walk", 3);
   original.labels = {{"content", "walk"}, {"style", "normal"}};
   ASSERT_THAT(archive.Put(original, "v1"), IsOk());
-  InstallFailingTrigger(archive.raw_handle());
-  const std::string before = testing::DumpArchive(archive.raw_handle());
+  InstallFailingTrigger(archive);
+  const std::string before = Dump(archive);
 
   Motion changed = testing::MakeMotion("walk", 8, 7.0f, /*chest_height=*/30.0);
   changed.labels = {{"boom", "x"}};
   EXPECT_THAT(archive.Put(changed, "v2"),
               StatusIs(StatusCode::kInvalidArgument, "injected failure"));
-  EXPECT_EQ(testing::DumpArchive(archive.raw_handle()), before);
+  EXPECT_EQ(Dump(archive), before);
   MOCAPDB_ASSERT_OK_AND_ASSIGN(Motion loaded, archive.Load(1));
   EXPECT_EQ(loaded.positions, original.positions);
   EXPECT_EQ(loaded.labels, original.labels);
 }
 
-TEST(ArchiveTransactionTest, FailedPutSeenFromAnotherHandleIsInvisible) {
-  testing::ScratchDir dir;
-  MOCAPDB_ASSERT_OK_AND_ASSIGN(Archive writer, Archive::Open(dir / "a.mocapdb", Create()));
-  MOCAPDB_ASSERT_OK_AND_ASSIGN(Archive reader, Archive::Open(dir / "a.mocapdb", OpenOptions()));
-  InstallFailingTrigger(writer.raw_handle());
+TEST_P(ArchiveTransactionTest, FailedPutSeenFromAnotherHandleIsInvisible) {
+  Archive writer = OpenNew();
+  Archive reader = OpenAgain();
+  InstallFailingTrigger(writer);
   Motion doomed = testing::MakeMotion("doomed", 2);
   doomed.labels = {{"boom", "x"}};
   EXPECT_THAT(writer.Put(doomed, "h"), StatusIs(StatusCode::kInvalidArgument, "injected"));
   EXPECT_EQ(reader.motion_count(), 0);
-  EXPECT_EQ(testing::CountRows(reader.raw_handle(), "skeletons"), 0);
-  EXPECT_EQ(testing::CountRows(reader.raw_handle(), "frames"), 0);
+  EXPECT_EQ(Count(reader, "motions"), 0);
+  EXPECT_EQ(Count(reader, "skeletons"), 0);
+  EXPECT_EQ(Count(reader, "frames"), 0);
 }
 
 // Motion `k` of the concurrent test: every position, and label "k", encode k; labels "a".."c"
@@ -97,9 +121,8 @@ Motion VersionedMotion(int k) {
   return motion;
 }
 
-TEST(ArchiveTransactionTest, ConcurrentReaderSeesNoneOrAllOfEachPut) {
-  testing::ScratchDir dir;
-  const auto path = dir / "a.mocapdb";
+TEST_P(ArchiveTransactionTest, ConcurrentReaderSeesNoneOrAllOfEachPut) {
+  const std::string path = store_.location();
   { ASSERT_THAT(Archive::Open(path, Create()), IsOk()); }
   constexpr int kPuts = 60;
   std::atomic<bool> done{false};
