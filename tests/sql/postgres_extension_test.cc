@@ -3,12 +3,18 @@
 // similar() in psql's SQL gives the same ranks and scores as the SQLite similar() on the same
 // clips, similarity() equals the score similar() ranks by, label() and labels() read the labels,
 // similar() joins users' own tables, bad arguments are PostgreSQL errors with clear messages,
-// and statement_timeout ends a long query with PostgreSQL's own error, the session usable after.
+// statement_timeout and a cancel from another session (pg_cancel_backend) end a long query
+// promptly with PostgreSQL's own error, the session usable after, and the memory of each call
+// comes back (the backend's resident size stops growing over hundreds of calls).
 #include <gtest/gtest.h>
 #include <libpq-fe.h>
 
+#include <atomic>
+#include <chrono>
+#include <fstream>
 #include <nlohmann/json.hpp>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "tests/testing/run_command.h"
@@ -203,6 +209,105 @@ TEST_F(PostgresExtensionTest, StatementTimeoutEndsALongQueryAndTheSessionGoesOn)
   EXPECT_EQ(session_->sqlstate(), "57014");
   session_->Rows("SET statement_timeout = 0");
   EXPECT_EQ(session_->Rows("SELECT count(*) FROM similar(5, k => 3)").at(0).at(0), "3");
+}
+
+// A long similar() (the exhaustive sliding-window AMSS that statement_timeout ends above) cancelled
+// from a second connection with pg_cancel_backend, once it runs inside the engine: the call ends
+// with SQLSTATE 57014 within a bound far below the query's own length, and the backend goes on.
+TEST_F(PostgresExtensionTest, CancelFromAnotherSessionEndsALongQueryPromptly) {
+  const std::string pid = session_->Rows("SELECT pg_backend_pid()").at(0).at(0);
+  Session other(postgres_->location());
+  using Clock = std::chrono::steady_clock;
+  std::atomic<bool> finished{false};
+  Clock::time_point started = Clock::now(), ended = started;
+  std::thread runner([&] {
+    session_->Rows("SELECT count(*) FROM similar(5, 'amss', 10, 'window', 1, exact => true)");
+    ended = Clock::now();
+    finished = true;
+  });
+  bool active = false;
+  for (int i = 0; i < 400 && !active && !finished; ++i) {
+    const auto rows = other.Rows("SELECT count(*) FROM pg_stat_activity WHERE pid = " + pid +
+                                 " AND state = 'active' AND query LIKE '%similar(5, ''amss''%'");
+    active = !rows.empty() && rows[0][0] == "1";
+    if (!active) std::this_thread::sleep_for(std::chrono::milliseconds(25));
+  }
+  // Well inside the call: the archive read, the rerank under way.
+  std::this_thread::sleep_for(std::chrono::milliseconds(500));
+  const bool ran_long_enough = !finished;
+  const Clock::time_point cancelled = Clock::now();
+  const auto sent = other.Rows("SELECT pg_cancel_backend(" + pid + ")");
+  runner.join();
+  EXPECT_TRUE(active) << "the query never showed as active in pg_stat_activity";
+  ASSERT_TRUE(ran_long_enough) << "the query ended before the cancel: nothing was tested";
+  ASSERT_EQ(sent.size(), 1u) << other.error();
+  EXPECT_EQ(sent[0][0], "t");
+  EXPECT_EQ(session_->error(), "canceling statement due to user request");
+  EXPECT_EQ(session_->sqlstate(), "57014");
+  const double after_cancel_s = std::chrono::duration<double>(ended - cancelled).count();
+  RecordProperty("seconds_after_cancel", std::to_string(after_cancel_s));
+  EXPECT_LT(after_cancel_s, 3.0) << "the call went on after the cancel";
+  // The backend goes on: the same session answers, and the same long query still runs to the
+  // cancel's point and beyond (it was cut short, not broken).
+  EXPECT_EQ(session_->Rows("SELECT count(*) FROM similar(5, k => 3)").at(0).at(0), "3");
+  EXPECT_EQ(session_->error(), "");
+  EXPECT_EQ(session_->Rows("SELECT pg_backend_pid()").at(0).at(0), pid);
+}
+
+// A resident size of a backend process from /proc/PID/status, in KiB; -1 if it cannot be read.
+// The cluster runs on this machine and the tests as root, so the file is readable.
+long ResidentKib(const std::string& pid, const std::string& field = "RssAnon") {
+  std::ifstream in("/proc/" + pid + "/status");
+  std::string line;
+  while (std::getline(in, line)) {
+    if (line.rfind(field + ":", 0) == 0) return std::stol(line.substr(field.size() + 1));
+  }
+  return -1;
+}
+
+// Memory comes back at the end of each call: 300 similar() and similarity() calls in one
+// backend, each reading the archive and running the search anew; after a warm-up the backend's
+// private resident memory (RssAnon: its heap, PostgreSQL's memory contexts and the engine's
+// allocations) stays flat: a least-squares slope over the samples, bounded far below what a
+// call's archive read and search would leave behind if they were not freed. Not VmRSS: that
+// counts the pages of shared_buffers the backend has touched (RssShmem), which grows until it
+// has read every page of the archive once (measured: +18 MiB over the first 400 calls, then
+// flat) and is no memory of the call. A property of the sizes, not a timing.
+TEST_F(PostgresExtensionTest, MemoryComesBackAtTheEndOfEachCall) {
+  const std::string pid = session_->Rows("SELECT pg_backend_pid()").at(0).at(0);
+  ASSERT_GT(ResidentKib(pid), 0) << "cannot read /proc/" << pid << "/status";
+  // Measured on the 174 clips (plain Release server): RssAnon 39 MiB after 100 calls, 43 MiB
+  // after 300, 44-46 MiB from 500 to 1,200 calls (allocator and cache warm-up, then flat).
+  constexpr int kCalls = 300, kWarmUp = 100, kEvery = 20;
+  std::vector<std::pair<double, double>> samples;  // (call, KiB)
+  for (int call = 1; call <= kCalls; ++call) {
+    const int query = 1 + (call * 7) % 170;
+    const std::string sql = call % 3 == 0
+                                ? "SELECT similarity(" + std::to_string(query) + ", " +
+                                      std::to_string(query + 1) + ", 'dtw') IS NOT NULL"
+                                : "SELECT count(*) > 0 FROM similar(" + std::to_string(query) +
+                                      (call % 3 == 1 ? ", 'altk', 10)" : ", 'amss', 5)");
+    const auto rows = session_->Rows(sql);
+    ASSERT_EQ(session_->error(), "") << sql;
+    ASSERT_EQ(rows.size(), 1u) << sql;
+    ASSERT_EQ(rows[0][0], "t") << sql;
+    if (call >= kWarmUp && call % kEvery == 0) samples.emplace_back(call, ResidentKib(pid));
+  }
+  double mx = 0, my = 0;
+  for (const auto& [x, y] : samples) mx += x, my += y;
+  mx /= samples.size();
+  my /= samples.size();
+  double sxy = 0, sxx = 0;
+  for (const auto& [x, y] : samples) sxy += (x - mx) * (y - my), sxx += (x - mx) * (x - mx);
+  const double kib_per_call = sxy / sxx;
+  std::string trace;
+  for (const auto& [x, y] : samples) trace += std::to_string(static_cast<int>(y)) + " ";
+  RecordProperty("kib_per_call", std::to_string(kib_per_call));
+  RecordProperty("rss_kib", trace);
+  // One call reads every motion's prepared sequences (some MiB for the 174 clips): kept, that
+  // would be megabytes per call.
+  EXPECT_LT(kib_per_call, 32.0) << "RssAnon (KiB) every " << kEvery << " calls: " << trace;
+  EXPECT_LT(samples.back().second - samples.front().second, 8 * 1024.0) << trace;
 }
 
 }  // namespace
