@@ -1,6 +1,6 @@
-// `mocapdb query DB CLIP`: the similarity search of issue 4 through search::SearchSession. The query
-// clip is a motion file or a stored motion (--id), optionally cut with --frames; results come as a
-// table (rank, id, name, labels, score, segment) or as JSON. An archive lacking the current
+// `mocapdb query DB CLIP`: the similarity search of issue 4 through search::SearchSession. The
+// query clip is a motion file or a stored motion (--id), optionally cut with --frames; results come
+// as a table (rank, id, name, labels, score, segment) or as JSON. An archive lacking the current
 // configuration's sequences is refused with a pointer to `mocapdb reindex DB`, or reindexed first
 // with --reindex. The archive is opened writable when possible so that a refreshed coarse index is
 // saved for the next query; a read-only file is searched without saving.
@@ -42,6 +42,15 @@ int RunQuery(const QueryOptions& options) {
   session_options.writable = writable;
   Result<search::SearchSession> session =
       search::SearchSession::Open(std::move(archive).value(), session_options);
+  if (!session.ok() && writable && session.status().IsNotSupported()) {
+    // Opened, but not writable after all: a PostgreSQL role that may only read gets a read-only
+    // handle from a writable open, and a writable session's first index save is refused. Query
+    // as from a read-only file: the indexes in memory, nothing saved.
+    archive = OpenArchiveForCommand(options.archive, /*writable=*/false);
+    if (!archive.ok()) return Fail(archive.status());
+    session_options.writable = false;
+    session = search::SearchSession::Open(std::move(archive).value(), session_options);
+  }
   if (!session.ok()) return Fail(session.status());
   if (options.reindex && session->missing() > 0) {
     Result<search::ReindexReport> report = session->Reindex({});
