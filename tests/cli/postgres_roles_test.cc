@@ -1,9 +1,10 @@
 // The server's roles through the CLI (README: "Roles are the server's"): a role granted only
 // SELECT (the README's grants) lists, reads, queries and exports the archive, and every command
-// that writes (import, rm, config with new settings and --default, reindex, sql --write, serve
-// --write's import) fails with "role NAME may only read this archive (permission denied ...)",
-// exit 8, leaving every row of the archive as it was; a writer role (no superuser) imports and
-// removes. Real server: the tests' cluster (tests/testing/test_archive.h).
+// that writes (import, rm, config with new settings and --default, reindex) fails with "role
+// NAME may only read this archive (permission denied ...)", exit 8, and sql --write with the
+// server's "permission denied", leaving every row of the archive as it was; a writer role (no
+// superuser) imports, reconfigures, reindexes and removes. Real server: the tests' cluster
+// (tests/testing/test_archive.h).
 #include <gtest/gtest.h>
 #include <unistd.h>
 
@@ -104,14 +105,21 @@ TEST_F(PostgresRolesTest, AReaderReadsButEveryWriteCommandIsRefusedAndWritesNoth
            "rm " + db + " 1 2 3 4",
            "config " + db + " --segments 12",
            "config " + db + " --default",
-           "sql " + db + " --write 'DELETE FROM labels'",
        }) {
     SCOPED_TRACE(write);
     const auto r = RunCommand(kMocapdb + " " + write);
-    EXPECT_NE(r.exit_code, 0) << r.out;
+    EXPECT_EQ(r.exit_code, kExitNotSupported) << r.out;
     EXPECT_NE(r.err.find(expected), std::string::npos) << r.err;
     EXPECT_EQ(Dump(), before);
   }
+  // The user's own SQL meets the server's refusal, in one transaction.
+  const auto sql =
+      RunCommand(kMocapdb + " sql " + db + " --write 'DELETE FROM frames; DELETE FROM labels'");
+  EXPECT_NE(sql.exit_code, 0) << sql.out;  // 3: the sql command's status for a failed statement
+  EXPECT_NE(sql.err.find("permission denied for table frames: nothing was changed"),
+            std::string::npos)
+      << sql.err;
+  EXPECT_EQ(Dump(), before);
   // reindex with something to do: the owner changes the configuration, the reader cannot
   // prepare the motions for it.
   const auto set = RunCommand(kMocapdb + " config " + Q(store_.location()) + " --segments 12 -q");
