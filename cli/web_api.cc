@@ -17,6 +17,7 @@
 #include "importers/motion_files.h"
 #include "search/configuration.h"
 #include "search/import_batch.h"
+#include "storage/archive.h"
 #include "storage/content_hash.h"
 
 namespace mocapdb::cli {
@@ -185,7 +186,7 @@ ApiResponse WebApi::Archive() {
   json labels = json::object();
   for (const auto& [key, list] : *values) labels[key] = list;
   return Ok(
-      {{"path", path_},
+      {{"path", ArchiveDisplayName(path_)},  // a server's URI without its password
        {"motions", *count},
        {"read_only", !options_.writable},
        {"ready", session_.missing() == 0},
@@ -262,7 +263,7 @@ ApiResponse WebApi::Upload(std::string_view bytes, std::string_view name) {
 ApiResponse WebApi::ImportUpload(std::string_view upload, std::string_view body) {
   std::lock_guard<std::mutex> lock(mu_);
   if (!options_.writable) {
-    return Error(403, path_ +
+    return Error(403, ArchiveDisplayName(path_) +
                           ": the archive is served read-only; start `mocapdb serve` with "
                           "--write to import uploads");
   }
