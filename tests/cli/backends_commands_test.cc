@@ -165,9 +165,15 @@ int Stop(pid_t pid) {
 
 // What `mocapdb serve` answers on one archive, as JSON without what differs by place or time
 // (the archive's path, the import times and sources, the query timings).
+// A PostgreSQL archive is served from its URI with a password (the test cluster trusts its
+// local users, so it is not checked): the password never shows in an answer.
 json ServedAnswers(const TestArchive& store, const std::string& log) {
   int port = 0;
-  const pid_t pid = Serve({store.location(), "--port", "0"}, log, &port);
+  const std::string location = store.kind() == ArchiveKind::kPostgres
+                                   ? store.location() + "&password=s3cret"
+                                   : store.location();
+  const std::string name = ArchiveDisplayName(location);
+  const pid_t pid = Serve({location, "--port", "0"}, log, &port);
   EXPECT_GT(port, 0) << mocapdb::testing::ReadWholeFile(log);
   json out;
   if (port == 0) {
@@ -192,6 +198,7 @@ json ServedAnswers(const TestArchive& store, const std::string& log) {
   };
   json archive = get("/api/archive");
   EXPECT_EQ(archive["body"]["read_only"], true);
+  EXPECT_EQ(archive["body"]["path"], name);
   archive["body"].erase("path");
   out["archive"] = archive;
   json motions = get("/api/motions?where=content%20%3D%20%27walk%27&limit=5&offset=2");
@@ -215,7 +222,14 @@ json ServedAnswers(const TestArchive& store, const std::string& log) {
   out["missing"] = post("/api/query", {{"query", {{"id", 9999}}}});
   out["refused"] = post("/api/uploads/u1/import", json::object());
   EXPECT_EQ(Stop(pid), 0) << mocapdb::testing::ReadWholeFile(log);
-  return out;
+  // The errors name the archive: as DB, to compare the backends.
+  std::string text = out.dump();
+  EXPECT_EQ(text.find("s3cret"), std::string::npos) << text;
+  EXPECT_EQ(mocapdb::testing::ReadWholeFile(log).find("s3cret"), std::string::npos);
+  for (size_t at = text.find(name); at != std::string::npos; at = text.find(name, at)) {
+    text.replace(at, name.size(), "DB");
+  }
+  return json::parse(text);
 }
 
 TEST_F(BackendsCommandsTest, ServeAnswersTheSameOnBothBackends) {
@@ -243,7 +257,11 @@ TEST_F(BackendsCommandsTest, ServeAnswersTheSameOnBothBackends) {
 
   // With --write an upload is imported into the archive: the server's too.
   const std::string clip = kBandai + "/dataset-1_walk_active_001.bvh";
-  const std::string bytes = mocapdb::testing::ReadWholeFile(clip);
+  // Another frame time: new content (the clip's own bytes are stored already: "skipped").
+  std::string bytes = mocapdb::testing::ReadWholeFile(clip);
+  const size_t frame_time = bytes.find("Frame Time:");
+  ASSERT_NE(frame_time, std::string::npos);
+  bytes.replace(frame_time, bytes.find('\n', frame_time) - frame_time, "Frame Time: 0.02");
   std::vector<json> imports;
   for (const TestArchive* store : Both()) {
     SCOPED_TRACE(store->location());
