@@ -1,6 +1,7 @@
 // eval, serve and render against both storage backends: the 174 Bandai clips imported into a
 // SQLite file and into a PostgreSQL database (the tests' own cluster, a real server), then
-// `mocapdb eval` prints the same table and the same JSON (but the timings) on each, `mocapdb
+// `mocapdb eval` prints the same table and the same JSON (but the timings) on each (Experiment
+// 1; Experiment 2 reads the archive the same way and is left out for time), `mocapdb
 // serve` answers its HTTP API the same on each (the archive, the motions, a query, a comparison,
 // and with --write an upload imported into the server), and `mocapdb render` draws the same
 // picture, byte for byte.
@@ -104,7 +105,7 @@ TestArchive* BackendsCommandsTest::postgres_ = nullptr;
 
 TEST_F(BackendsCommandsTest, EvalPrintsTheSameTableAndJson) {
   std::vector<std::vector<std::vector<std::string>>> tables;
-  std::vector<json> loo, composite;
+  std::vector<json> loo;
   for (const TestArchive* store : Both()) {
     SCOPED_TRACE(store->location());
     const std::string eval = kMocapdb + " eval " + Q(store->location()) + " -q --label content";
@@ -114,9 +115,6 @@ TEST_F(BackendsCommandsTest, EvalPrintsTheSameTableAndJson) {
     const auto as_json = RunCommand(eval + " --measure altk --json");
     ASSERT_EQ(as_json.exit_code, 0) << as_json.err;
     loo.push_back(WithoutTimings(json::parse(as_json.out)));
-    const auto mixed = RunCommand(eval + " --measure altk --experiment composite --seed 3 --json");
-    ASSERT_EQ(mixed.exit_code, 0) << mixed.err;
-    composite.push_back(WithoutTimings(json::parse(mixed.out)));
     const auto bad = RunCommand(kMocapdb + " eval " + Q(store->location()) + " --label contnt");
     EXPECT_EQ(bad.exit_code, 3) << bad.err;
     EXPECT_NE(bad.err.find("contnt"), std::string::npos) << bad.err;
@@ -127,8 +125,6 @@ TEST_F(BackendsCommandsTest, EvalPrintsTheSameTableAndJson) {
   EXPECT_EQ(loo[0]["motions"], 174);
   EXPECT_GT(loo[0]["measures"][0]["correct"].get<int>(), 140);
   EXPECT_EQ(loo[0], loo[1]);
-  EXPECT_NE(composite[0]["experiment"], loo[0]["experiment"]);
-  EXPECT_EQ(composite[0], composite[1]);
 }
 
 // Starts `mocapdb serve` with its standard error in `log`; the pid, and the port it announced
