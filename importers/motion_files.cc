@@ -13,9 +13,11 @@
 #include <system_error>
 
 #include "importers/asf_amc_reader.h"
+#include "importers/assimp_reader.h"
 #include "importers/bvh_reader.h"
 #include "importers/c3d_reader.h"
 #include "importers/clean_name.h"
+#include "importers/internal/scene_format.h"
 #include "importers/trc_reader.h"
 
 namespace mocapdb {
@@ -23,7 +25,8 @@ namespace {
 
 namespace fs = std::filesystem;
 
-constexpr std::string_view kMotionExtensions[] = {".bvh", ".amc", ".c3d", ".trc"};
+constexpr std::string_view kMotionExtensions[] = {".bvh", ".amc",  ".c3d", ".trc",
+                                                  ".fbx", ".gltf", ".glb", ".dae"};
 constexpr size_t kSniffBytes = 4096;
 
 std::string Lower(std::string s) {
@@ -150,6 +153,12 @@ std::string_view MotionFormatName(MotionFormat format) {
       return "trc";
     case MotionFormat::kAsf:
       return "asf";
+    case MotionFormat::kFbx:
+      return "fbx";
+    case MotionFormat::kGltf:
+      return "gltf";
+    case MotionFormat::kCollada:
+      return "collada";
     case MotionFormat::kUnknown:
       break;
   }
@@ -159,6 +168,10 @@ std::string_view MotionFormatName(MotionFormat format) {
 MotionFormat DetectFormat(std::string_view bytes, const fs::path& path) {
   // Text formats first: each needs a keyword at the start, while the C3D test looks at two
   // bytes and one byte further on, which a long text could match by chance.
+  const std::string_view scene = internal::SceneFormatOf(bytes);
+  if (scene == "fbx") return MotionFormat::kFbx;
+  if (scene == "gltf") return MotionFormat::kGltf;
+  if (scene == "collada") return MotionFormat::kCollada;
   std::string_view head = bytes.substr(0, kSniffBytes);
   if (head.substr(0, 3) == "\xEF\xBB\xBF") head.remove_prefix(3);
   size_t i = 0;
@@ -196,6 +209,9 @@ MotionFormat DetectFormat(std::string_view bytes, const fs::path& path) {
   if (ext == ".c3d") return MotionFormat::kC3d;
   if (ext == ".trc") return MotionFormat::kTrc;
   if (ext == ".asf") return MotionFormat::kAsf;
+  if (ext == ".fbx") return MotionFormat::kFbx;
+  if (ext == ".gltf" || ext == ".glb") return MotionFormat::kGltf;
+  if (ext == ".dae") return MotionFormat::kCollada;
   return MotionFormat::kUnknown;
 }
 
@@ -238,10 +254,70 @@ Result<fs::path> FindAsfForAmc(const fs::path& amc, const ParseOptions& options)
                                             " .asf files); name one with --asf");
 }
 
+namespace {
+
+bool IsSceneFormat(MotionFormat format) {
+  return format == MotionFormat::kFbx || format == MotionFormat::kGltf ||
+         format == MotionFormat::kCollada;
+}
+
+// A scene file's motions, parsed in a child process, names cleaned.
+Result<std::vector<Motion>> ParseSceneIsolated(std::string_view bytes, const fs::path& path,
+                                               const ParseOptions& options) {
+  const std::string source = path.string();
+  const SceneParseOptions scene{.frame_rate_hz = options.scene_fps};
+  MOCAPDB_ASSIGN_OR_RETURN(
+      std::vector<Motion> motions,
+      ParseIsolated([&] { return ParseScene(bytes, source, scene); }, source, options.isolation));
+  for (Motion& m : motions) CleanNames(&m);
+  return motions;
+}
+
+// The motion options.animation names among a scene's (ParseMotion's contract).
+Result<Motion> ChooseAnimation(std::vector<Motion> motions, const fs::path& path,
+                               const ParseOptions& options) {
+  if (motions.size() == 1) return std::move(motions.front());
+  const std::string stem = path.stem().string();
+  std::string names;
+  for (size_t i = 0; i < motions.size(); ++i) {
+    const std::string animation = motions[i].name.substr(stem.size() + 1);
+    if (!options.animation.empty() &&
+        (animation == options.animation || std::to_string(i) == options.animation)) {
+      return std::move(motions[i]);
+    }
+    names += (i == 0 ? "" : ", ") + animation;
+  }
+  if (!options.animation.empty()) {
+    return Status::NotFound(
+        path.string(), "no animation '" + options.animation + "' (the file holds " + names + ")");
+  }
+  return Status::InvalidArgument(path.string(), "holds " + std::to_string(motions.size()) +
+                                                    " animations (" + names +
+                                                    "); choose one with --animation NAME");
+}
+
+}  // namespace
+
+Result<std::vector<Motion>> ParseMotions(std::string_view bytes, const fs::path& path,
+                                         const ParseOptions& options) {
+  if (IsSceneFormat(DetectFormat(bytes, path))) return ParseSceneIsolated(bytes, path, options);
+  MOCAPDB_ASSIGN_OR_RETURN(Motion motion, ParseMotion(bytes, path, options));
+  std::vector<Motion> motions;
+  motions.push_back(std::move(motion));
+  return motions;
+}
+
 Result<Motion> ParseMotion(std::string_view bytes, const fs::path& path,
                            const ParseOptions& options) {
   Result<Motion> motion = Status::Internal(path.string(), "no parser ran");
   switch (DetectFormat(bytes, path)) {
+    case MotionFormat::kFbx:
+    case MotionFormat::kGltf:
+    case MotionFormat::kCollada: {
+      MOCAPDB_ASSIGN_OR_RETURN(std::vector<Motion> motions,
+                               ParseSceneIsolated(bytes, path, options));
+      return ChooseAnimation(std::move(motions), path, options);
+    }
     case MotionFormat::kBvh:
       motion = ParseBvh(bytes, path.string());
       break;
@@ -262,8 +338,10 @@ Result<Motion> ParseMotion(std::string_view bytes, const fs::path& path,
       return Status::NotSupported(
           path.string(), "an ASF skeleton, not a motion: import the .amc files that use it");
     case MotionFormat::kUnknown:
-      return Status::NotSupported(path.string(),
-                                  "unrecognised motion format (supported: BVH, ASF/AMC, C3D, TRC)");
+      return Status::NotSupported(
+          path.string(),
+          "unrecognised motion format (supported: BVH, ASF/AMC, C3D, TRC, FBX, "
+          "glTF, Collada)");
   }
   if (!motion.ok()) return motion;
   motion->name = path.stem().string();

@@ -18,6 +18,7 @@
 #include <string_view>
 #include <vector>
 
+#include "importers/isolated_parse.h"
 #include "model/motion.h"
 #include "model/status.h"
 
@@ -29,14 +30,17 @@ namespace mocapdb {
 Result<std::string> ReadFileBytes(const std::filesystem::path& path);
 
 // The file formats this version tells apart. kAsf is a skeleton, not a motion: its motions are
-// the .amc files that use it (kAsfAmc).
-enum class MotionFormat { kUnknown, kBvh, kAsfAmc, kC3d, kTrc, kAsf };
+// the .amc files that use it (kAsfAmc). kFbx, kGltf (JSON or .glb) and kCollada are read through
+// assimp in a child process (assimp_reader.h, isolated_parse.h).
+enum class MotionFormat { kUnknown, kBvh, kAsfAmc, kC3d, kTrc, kAsf, kFbx, kGltf, kCollada };
 
-// "bvh", "asf/amc", "c3d", "trc", "asf" (a skeleton) or "unknown": what the CLI reports.
+// "bvh", "asf/amc", "c3d", "trc", "asf" (a skeleton), "fbx", "gltf", "collada" or "unknown":
+// what the CLI reports.
 std::string_view MotionFormatName(MotionFormat format);
 
 // Detects the format from the content first, then from the extension (any letter case:
-// ".bvh", ".amc", ".c3d", ".trc", ".asf") as a fallback; kUnknown when neither says.
+// ".bvh", ".amc", ".c3d", ".trc", ".asf", ".fbx", ".gltf", ".glb", ".dae") as a fallback;
+// kUnknown when neither says.
 // Content, after an optional UTF-8 byte order mark and whitespace:
 //  - BVH: first token "HIERARCHY" (any letter case);
 //  - TRC: first line starting with "PathFileType";
@@ -45,7 +49,8 @@ std::string_view MotionFormatName(MotionFormat format);
 //  - AMC: that line is ":FULLY-SPECIFIED", ":DEGREES" or ":RADIANS" (any letter case), or it is
 //    a frame number followed by a line starting with "root";
 //  - C3D (binary): at least 512 bytes, byte 2 is 0x50, byte 1 points at a parameter block
-//    inside the file whose processor byte is 84, 85 or 86.
+//    inside the file whose processor byte is 84, 85 or 86;
+//  - FBX, glTF, Collada: internal/scene_format.h (binary and text magics).
 // Never fails; looks at no more than the first 4 KB (and one parameter-block byte).
 MotionFormat DetectFormat(std::string_view bytes, const std::filesystem::path& path);
 
@@ -56,6 +61,14 @@ struct ParseOptions {
   // The ASF skeleton for an AMC motion. Empty (the default): found beside the .amc, see
   // FindAsfForAmc.
   std::filesystem::path asf;
+  // Sampling rate of FBX, glTF and Collada animations, frames per second; 0 (the default): the
+  // file's (FBX time mode), else 30. See SceneParseOptions (assimp_reader.h).
+  double scene_fps = 0;
+  // Which animation of a scene file holding several ParseMotion returns: its name, or its
+  // 0-based index as text. Empty (the default): the file must hold exactly one.
+  std::string animation;
+  // Limits of the child process that parses FBX, glTF and Collada (isolated_parse.h).
+  IsolationOptions isolation;
 };
 
 // The ASF skeleton file for the AMC motion `amc`: options.asf when set (NotFound when it does
@@ -73,10 +86,23 @@ Result<std::filesystem::path> FindAsfForAmc(const std::filesystem::path& amc,
 //    (trc_reader.h);
 //  - kAsfAmc: the skeleton from FindAsfForAmc, read and parsed (errors name the .asf), then
 //    ParseAmc at options.amc_fps (asf_amc_reader.h; positions in metres);
+//  - kFbx, kGltf, kCollada: ParseScene (assimp_reader.h) in a child process (ParseIsolated,
+//    isolated_parse.h): its errors, and those of a crash, a hang or a runaway allocation there.
+//    A file holding several animations gives the one options.animation names (a file holding
+//    one gives it whatever options.animation says); without that,
+//    InvalidArgument "<path>: holds 3 animations (Walk, Run, Idle); choose one with --animation
+//    NAME" (ParseMotions gives them all); NotFound when options.animation names none of them.
 //  - kAsf: NotSupported ("an ASF skeleton, not a motion: import the .amc files that use it");
-//  - kUnknown: NotSupported ("unrecognised motion format (supported: BVH, ASF/AMC, C3D, TRC)").
+//  - kUnknown: NotSupported ("unrecognised motion format (supported: BVH, ASF/AMC, C3D, TRC, FBX,
+//    glTF, Collada)").
 Result<Motion> ParseMotion(std::string_view bytes, const std::filesystem::path& path,
                            const ParseOptions& options = {});
+
+// Every motion of the file: the animations of an FBX, glTF or Collada scene, one per animation
+// and in file order (named "<stem>#<animation>" when there are several); for the other formats
+// ParseMotion's one motion. Errors as ParseMotion's (options.animation is not used).
+Result<std::vector<Motion>> ParseMotions(std::string_view bytes, const std::filesystem::path& path,
+                                         const ParseOptions& options = {});
 
 // ReadFileBytes followed by ParseMotion.
 Result<Motion> ReadMotionFile(const std::filesystem::path& path, const ParseOptions& options = {});
@@ -89,11 +115,11 @@ struct FoundFiles {
 
 // Collects motion files from `inputs`: a folder is searched recursively (symbolic links to
 // folders are not followed) for files with a motion extension (".bvh", ".amc", ".c3d", ".trc",
-// any letter case; ".asf" files are skeletons, not motions, and are not listed); a
-// file named directly is taken as a motion whatever its extension, except a ".json" file, which
-// is checked as a sidecar. Every NAME.json met (in folders or named directly) for which no
-// NAME.<supported ext> exists in the same folder is listed in orphan_sidecars. Both lists are
-// sorted and free of duplicates. NotFound naming the input when an input does not exist;
+// ".fbx", ".gltf", ".glb", ".dae", any letter case; ".asf" files are skeletons, not motions, and
+// are not listed); a file named directly is taken as a motion whatever its extension, except a
+// ".json" file, which is checked as a sidecar. Every NAME.json met (in folders or named directly)
+// for which no NAME.<supported ext> exists in the same folder is listed in orphan_sidecars. Both
+// lists are sorted and free of duplicates. NotFound naming the input when an input does not exist;
 // IOError when a folder cannot be read. Cost: one directory walk per folder input.
 Result<FoundFiles> FindMotionFiles(const std::vector<std::filesystem::path>& inputs);
 

@@ -135,7 +135,8 @@ TEST_F(MotionFilesTest, ParseMotionUsesStemAndPath) {
   EXPECT_EQ(m.format, "bvh");
   EXPECT_THAT(ParseMotion("C3D?", "x.dat"),
               StatusIs(StatusCode::kNotSupported,
-                       "x.dat: unrecognised motion format (supported: BVH, ASF/AMC, C3D, TRC)"));
+                       "x.dat: unrecognised motion format (supported: BVH, ASF/AMC, C3D, TRC, "
+                       "FBX, glTF, Collada)"));
   EXPECT_THAT(ParseMotion("C3D?", "x.c3d"),
               StatusIs(StatusCode::kCorruption,
                        "x.c3d: byte 4: file of 4 bytes is shorter than the 512-byte C3D header"));
