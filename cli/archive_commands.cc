@@ -6,6 +6,7 @@
 #include "cli/frame_range.h"
 #include "cli/motion_json.h"
 #include "cli/output.h"
+#include "importers/assimp_writer.h"
 #include "importers/bvh_writer.h"
 #include "importers/positions_csv.h"
 #include "storage/archive.h"
@@ -128,8 +129,14 @@ int RunRemove(const RemoveOptions& options) {
 }
 
 int RunExport(const ExportOptions& options) {
-  if (options.format != "bvh" && options.format != "csv" && options.format != "json") {
-    return Fail(Status::InvalidArgument("--format " + options.format, "expected bvh, csv or json"));
+  const bool scene = options.format == "fbx" || options.format == "gltf" || options.format == "glb";
+  if (options.format != "bvh" && options.format != "csv" && options.format != "json" && !scene) {
+    return Fail(Status::InvalidArgument("--format " + options.format,
+                                        "expected bvh, csv, json, fbx, gltf or glb"));
+  }
+  if (scene && options.out.empty()) {
+    // assimp writes files (a .gltf also writes its .bin beside it), never standard output.
+    return Fail(Status::InvalidArgument("--format " + options.format, "needs -o FILE"));
   }
   Result<Archive> archive = OpenArchiveForCommand(options.archive, /*writable=*/false);
   if (!archive.ok()) return Fail(archive.status());
@@ -140,6 +147,10 @@ int RunExport(const ExportOptions& options) {
   Result<std::pair<int, int>> range = ParseFrameRange(options.frames, motion->frame_count);
   if (!range.ok()) return Fail(range.status());
   const auto [first, last] = *range;
+  if (scene) {
+    const Status written = WriteScene(*motion, first, last, options.format, options.out);
+    return written.ok() ? kExitOk : Fail(written);
+  }
   std::string text;
   if (options.format == "bvh") {
     if (motion->channels.empty() || motion->skeleton.channel_count() == 0) {

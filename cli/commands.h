@@ -59,7 +59,7 @@ int RunRemove(const RemoveOptions& options);
 struct ExportOptions {
   std::string archive;
   std::string motion;          // id or name
-  std::string format = "bvh";  // bvh | csv | json
+  std::string format = "bvh";  // bvh | csv | json | fbx | gltf | glb
   std::string frames;          // "A:B" (0-based, inclusive; either side may be empty)
   std::string out;             // --out FILE; empty = standard output
 };

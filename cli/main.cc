@@ -120,10 +120,16 @@ int Main(int argc, char** argv) {
   import->add_option("-j,--jobs", import_opts.jobs, "Parsing threads (default: all cores)")
       ->check(CLI::Range(0, 256));
   std::string asf;
-  import
-      ->add_option("--fps", import_opts.parse.amc_fps,
-                   "Frame rate of AMC files, which do not store one (default: CMU's 120)")
-      ->check(CLI::Range(0.001, 100000.0));
+  CLI::Option* fps =
+      import
+          ->add_option(
+              "--fps", import_opts.parse.amc_fps,
+              "Frame rate of AMC files, which do not store one (default: CMU's 120), and "
+              "the sampling rate of FBX, glTF and Collada (default: FBX's time mode, else 30)")
+          ->check(CLI::Range(0.001, 100000.0));
+  import->add_option("--animation", import_opts.parse.animation,
+                     "The animation to import from FBX, glTF or Collada files holding several "
+                     "(name or 0-based index)");
   import->add_option("--asf", asf,
                      "The ASF skeleton of the AMC files (default: NAME.asf, SUBJECT.asf or the "
                      "only .asf beside each file)");
@@ -150,11 +156,14 @@ int Main(int argc, char** argv) {
   AddOutputFlags(rm, &rm_opts.output);
 
   mocapdb::cli::ExportOptions export_opts;
-  CLI::App* exp = app.add_subcommand("export", "Export a stored motion as BVH, CSV or JSON");
+  CLI::App* exp =
+      app.add_subcommand("export", "Export a stored motion as BVH, CSV, JSON, FBX or glTF");
   exp->add_option("DB", export_opts.archive, "Archive file")->required();
   exp->add_option("MOTION", export_opts.motion, "Motion id or name")->required();
-  exp->add_option("--format", export_opts.format, "bvh (default), csv (world positions) or json")
-      ->check(CLI::IsMember({"bvh", "csv", "json"}));
+  exp->add_option("--format", export_opts.format,
+                  "bvh (default), csv (world positions), json, fbx (ASCII FBX), gltf or glb "
+                  "(an animated skeleton; need -o)")
+      ->check(CLI::IsMember({"bvh", "csv", "json", "fbx", "gltf", "glb"}));
   exp->add_option("--frames", export_opts.frames, "Frames A:B, 0-based, inclusive");
   exp->add_option("-o,--out", export_opts.out, "Output file (default: standard output)");
 
@@ -325,6 +334,7 @@ int Main(int argc, char** argv) {
   }
   import_opts.sidecars = !no_sidecar;
   import_opts.parse.asf = asf;
+  if (fps->count() > 0) import_opts.parse.scene_fps = import_opts.parse.amc_fps;
 
   if (import->parsed()) return mocapdb::cli::RunImport(import_opts);
   if (list->parsed()) return mocapdb::cli::RunList(list_opts);

@@ -9,6 +9,7 @@
 #include <cmath>
 #include <cstdint>
 #include <filesystem>
+#include <map>
 #include <set>
 #include <string>
 #include <unordered_map>
@@ -135,6 +136,9 @@ std::vector<bool> SelectJoints(const NodeTable& table, const std::vector<bool>& 
     joint[top] = false;
     top = only_child;
   }
+  // The scene root is a joint only when driven or a bone, whatever it holds (assimp makes one
+  // above a marker set's many roots).
+  if (n > 0 && !driven[0] && !bone[0]) joint[0] = false;
   // Undriven subtrees below joints that hold no object: end sites and helper bones.
   std::vector<bool> object_below(n, false);
   for (size_t i = n; i-- > 0;) {
@@ -217,6 +221,33 @@ bool KeyRange(const std::vector<const aiNodeAnim*>& channels, double* first, dou
       see(c->mScalingKeys[0].mTime), see(c->mScalingKeys[c->mNumScalingKeys - 1].mTime);
   }
   return any;
+}
+
+// The rate of the most frequent interval between keys, per second (a clip baked per frame has
+// nearly all its keys one frame apart; assimp adds a few where the x, y and z curves' times
+// differ), or 0 without intervals. Intervals are counted to the microsecond.
+double BakedKeyRate(const std::vector<const aiNodeAnim*>& channels, double ticks_per_s) {
+  std::map<int64_t, int64_t> count_by_us;
+  const auto add = [&](const auto* keys, unsigned n) {
+    for (unsigned i = 1; i < n; ++i) {
+      const double us = (keys[i].mTime - keys[i - 1].mTime) / ticks_per_s * 1e6;
+      if (us >= 1 && us < 1e9) ++count_by_us[std::llround(us)];
+    }
+  };
+  for (const aiNodeAnim* c : channels) {
+    if (c == nullptr) continue;
+    add(c->mPositionKeys, c->mNumPositionKeys);
+    add(c->mRotationKeys, c->mNumRotationKeys);
+    add(c->mScalingKeys, c->mNumScalingKeys);
+  }
+  int64_t best_us = 0, best_count = 0;
+  for (const auto& [us, count] : count_by_us) {
+    if (count > best_count) best_us = us, best_count = count;
+  }
+  if (best_us == 0) return 0;
+  const double rate = 1e6 / static_cast<double>(best_us);
+  // Snap to a whole rate: 1/30 s is 33,333 us.
+  return std::abs(rate - std::round(rate)) < 1e-3 * rate ? std::round(rate) : rate;
 }
 
 std::string ChannelNames(const aiAnimation& animation) {
@@ -319,9 +350,14 @@ Result<std::vector<Motion>> SceneToMotions(const aiScene& scene, std::string_vie
     if (!KeyRange(channels, &first, &last)) continue;  // drives no joint: not a motion
     const double ticks_per_s = animation.mTicksPerSecond > 0 ? animation.mTicksPerSecond : 1;
     double rate = options.frame_rate_hz;
-    if (!(rate > 0))
+    if (!(rate > 0)) {
       rate = format == "fbx" && animation.mTicksPerSecond > 0 ? animation.mTicksPerSecond
                                                               : kDefaultFrameRateHz;
+      // Keys baked at a finer even rate than the time mode say so: assimp's FBX writer always
+      // writes time mode 24 Hz, whatever the clip's rate.
+      const double keyed = BakedKeyRate(channels, ticks_per_s);
+      if (format == "fbx" && keyed > rate * (1 + kFrameSlack)) rate = keyed;
+    }
     const double seconds = (last - first) / ticks_per_s;
     // Key times are often floats (glTF): 4.8333287 s at 30 Hz is frame 145.
     const double frames_real = std::floor(seconds * rate + kFrameSlack) + 1;
