@@ -45,6 +45,7 @@ find_package(nlohmann_json 3.11 REQUIRED CONFIG)
 find_package(CLI11 2.1 REQUIRED CONFIG)
 find_package(flann 1.9 REQUIRED CONFIG)
 find_package(Threads REQUIRED)
+find_package(assimp 5.2 REQUIRED CONFIG)  # FBX, glTF, Collada (importers/assimp_*.cc)
 
 # Where the reference data lives (tests and benchmarks read it; they never copy it).
 set(MOCAPDB_SHARED_DATA "${CMAKE_CURRENT_SOURCE_DIR}/../shared/data" CACHE PATH

@@ -3,7 +3,6 @@
 # kept behind importers/assimp_*.cc and internal/scene_*.cc.
 file(GLOB MOCAPDB_IMPORTER_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cc
      ${CMAKE_CURRENT_SOURCE_DIR}/internal/*.cc)
-find_package(assimp 5.2 REQUIRED CONFIG)
 if(MOCAPDB_IMPORTER_SOURCES)
   add_library(mocapdb_importers ${MOCAPDB_IMPORTER_SOURCES})
   target_link_libraries(mocapdb_importers PUBLIC mocapdb_model

@@ -10,6 +10,8 @@
 #include <assimp/scene.h>
 
 #include <assimp/Importer.hpp>
+#include <cctype>
+#include <filesystem>
 #include <memory>
 #include <string>
 
@@ -55,11 +57,23 @@ std::string NameForAssimp(std::string_view source_name, std::string_view format)
   return name;
 }
 
+// The format a file name's extension says (any letter case), "" for none: the fallback when the
+// content does not tell (a glTF whose "asset" key comes after 4 KB, a damaged file).
+std::string_view SceneFormatOfName(std::string_view name) {
+  std::string ext(std::filesystem::path(name).extension().string());
+  for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  if (ext == ".fbx") return "fbx";
+  if (ext == ".gltf" || ext == ".glb") return "gltf";
+  if (ext == ".dae") return "collada";
+  return "";
+}
+
 }  // namespace
 
 Result<std::vector<Motion>> ParseScene(std::string_view bytes, std::string_view source_name,
                                        const SceneParseOptions& options) {
-  const std::string_view format = internal::SceneFormatOf(bytes);
+  std::string_view format = internal::SceneFormatOf(bytes);
+  if (format.empty()) format = SceneFormatOfName(source_name);
   if (format.empty()) {
     return Status::InvalidArgument(source_name, "not an FBX, glTF or Collada file");
   }

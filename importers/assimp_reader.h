@@ -51,7 +51,9 @@ struct SceneParseOptions {
 //  - positions in centimetres, Y up: FBX by its UnitScaleFactor (centimetres per file unit) and
 //    UpAxis/FrontAxis/CoordAxis; glTF and Collada from metres, Y up (assimp applies Collada's
 //    <unit> and <up_axis>).
-// Errors, all naming `source_name`:
+// The format is told from the content (internal/scene_format.h), else from the extension of
+// `source_name` (.fbx, .gltf, .glb, .dae). Errors, all naming `source_name`:
+//  - InvalidArgument "<source>: not an FBX, glTF or Collada file" when neither tells;
 //  - InvalidArgument "<source>: assimp: <its message>" when assimp cannot read the file
 //    (a truncated or malformed file);
 //  - InvalidArgument "<source>: no animation (a mesh-only or static scene): nothing to import";

@@ -11,7 +11,7 @@ target_compile_definitions(mocapdb_testing INTERFACE
 
 # folder -> the targets its tests link
 set(MOCAPDB_TEST_LINKS_model mocapdb_model)
-set(MOCAPDB_TEST_LINKS_importers mocapdb_importers)
+set(MOCAPDB_TEST_LINKS_importers mocapdb_importers assimp::assimp)  # scene tests build aiScenes
 set(MOCAPDB_TEST_LINKS_engine mocapdb_engine mocapdb_importers)
 set(MOCAPDB_TEST_LINKS_storage mocapdb_storage mocapdb_importers)
 set(MOCAPDB_TEST_LINKS_search mocapdb_search mocapdb_cli_lib)  # the demo motions (cli/demo_motions.h)
