@@ -27,7 +27,9 @@ namespace mocapdb {
 // Tunables of ParseScene.
 struct SceneParseOptions {
   // Sampling rate, frames per second; 0 (the default) takes the file's: FBX's time mode
-  // (GlobalSettings TimeMode / CustomFrameRate), else 30 (glTF and Collada store no rate).
+  // (GlobalSettings TimeMode / CustomFrameRate), or the rate of its keys when they are baked
+  // one per frame at a finer rate (assimp's FBX writer always says 24 Hz), snapped to a whole
+  // number within 1e-4; else 30 (glTF and Collada store no rate).
   double frame_rate_hz = 0;
 };
 

@@ -357,6 +357,9 @@ Result<std::vector<Motion>> SceneToMotions(const aiScene& scene, std::string_vie
       // writes time mode 24 Hz, whatever the clip's rate.
       const double keyed = BakedKeyRate(channels, ticks_per_s);
       if (format == "fbx" && keyed > rate * (1 + kFrameSlack)) rate = keyed;
+      // FBX stores rates as doubles that miss whole numbers (30.000000001): snap within 1e-4
+      // relative, as the BVH reader does.
+      if (std::abs(rate - std::round(rate)) < 1e-4 * rate) rate = std::round(rate);
     }
     const double seconds = (last - first) / ticks_per_s;
     // Key times are often floats (glTF): 4.8333287 s at 30 Hz is frame 145.
