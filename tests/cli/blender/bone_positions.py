@@ -1,6 +1,8 @@
 # Test client (issue 19), run by Debian's blender 3.4 headless:
-#   blender -b --factory-startup --python bone_positions.py -- IN.fbx|IN.glb OUT.json F1 F2 ...
-# opens a file `mocapdb export` wrote with Blender's own importer and writes what Blender sees:
+#   blender -b --factory-startup --python bone_positions.py -- IN.fbx|IN.glb OUT.json FPS F1 F2 ...
+# opens a file `mocapdb export` wrote with Blender's own importer, the scene at FPS frames per
+# second (the glTF importer converts seconds to frames at the scene's rate), and writes what
+# Blender sees:
 # the armatures, the actions, and at each 0-based frame Fi (scene frame start + Fi) the world
 # position of every bone's head, in Blender's metres: {"armatures": [...], "actions": [...],
 # "frames": {"Fi": {"bone": [x, y, z], ...}}}.
@@ -15,8 +17,10 @@ if not hasattr(numpy, "bool"):
     numpy.bool = bool
 
 args = sys.argv[sys.argv.index("--") + 1:]
-source, target, frames = args[0], args[1], [int(f) for f in args[2:]]
+source, target, fps, frames = args[0], args[1], float(args[2]), [int(f) for f in args[3:]]
 bpy.ops.wm.read_factory_settings(use_empty=True)
+bpy.context.scene.render.fps = round(fps)
+bpy.context.scene.render.fps_base = round(fps) / fps
 if source.lower().endswith(".fbx"):
     bpy.ops.import_scene.fbx(filepath=source)
 else:

@@ -1,0 +1,190 @@
+// `mocapdb export --format glb|gltf|fbx` and `import` of scene files end to end (issue 19):
+// the glb export opened by a real client, Debian's blender 3.4 headless
+// (tests/cli/blender/bone_positions.py): one armature, one action, and the bone positions
+// Blender computes at several frames equal mocapdb's within 1e-3 of the body height; the FBX
+// export (ASCII, importers/assimp_writer.h) imported again gives the same joint positions, and
+// Blender refuses it as ASCII, the documented limit; a marker capture exports as animated
+// nodes; a batch where the parsing child of one file crashes (the test hook of
+// importers/isolated_parse.h) fails that file alone.
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "tests/testing/blender.h"
+#include "tests/testing/run_command.h"
+#include "tests/testing/shared_data.h"
+
+namespace {
+
+namespace fs = std::filesystem;
+using json = nlohmann::json;
+using mocapdb::testing::kBandai;
+using mocapdb::testing::kMocapdb;
+using mocapdb::testing::RunCommand;
+
+std::string Q(const std::string& s) { return mocapdb::testing::ShellQuote(s); }
+
+class SceneExportTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    MOCAPDB_REQUIRE_SHARED_DATA(kBandai);
+    dir_ = fs::temp_directory_path() / ("mocapdb_scene_cli_" + std::to_string(::getpid()));
+    fs::create_directories(dir_);
+    db_ = (dir_ / "a.db").string();
+    clip_ = kBandai + "/dataset-1_walk_active_001.bvh";
+    const auto r = RunCommand(kMocapdb + " import " + Q(db_) + " " + Q(clip_) + " --no-sidecar");
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+
+  // The stored positions of motion `id` (export --format json).
+  json Positions(const std::string& id) {
+    const auto r = RunCommand(kMocapdb + " export " + Q(db_) + " " + id + " --format json");
+    EXPECT_EQ(r.exit_code, 0) << r.err;
+    return json::parse(r.out);
+  }
+
+  static double BodyHeight(const json& motion) {
+    double lo = 1e30, hi = -1e30;
+    const json& row = motion["positions"][0];
+    for (size_t j = 0; j + 2 < row.size(); j += 3) {
+      lo = std::min(lo, row[j + 1].get<double>());
+      hi = std::max(hi, row[j + 1].get<double>());
+    }
+    return hi - lo;
+  }
+
+  fs::path dir_;
+  std::string db_, clip_;
+};
+
+TEST_F(SceneExportTest, GlbOpensInBlenderAsAnArmatureWithOneActionAtMocapdbsPositions) {
+  MOCAPDB_REQUIRE_BLENDER();
+  const std::string glb = (dir_ / "walk.glb").string();
+  auto r = RunCommand(kMocapdb + " export " + Q(db_) + " 1 --format glb -o " + Q(glb));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const std::string seen = (dir_ / "seen.json").string();
+  r = mocapdb::testing::RunBlender("tests/cli/blender/bone_positions.py",
+                                   Q(glb) + " " + Q(seen) + " 30 0 37 90 145");
+  ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
+  const json blender = json::parse(mocapdb::testing::ReadWholeFile(seen));
+  EXPECT_EQ(blender["armatures"].size(), 1u) << blender["armatures"];
+  EXPECT_EQ(blender["actions"].size(), 1u) << blender["actions"];
+  const json ours = Positions("1");
+  const double height = BodyHeight(ours);
+  ASSERT_GT(height, 100);
+  double worst = 0;
+  int compared = 0;
+  for (const int f : {0, 37, 90, 145}) {
+    const json& bones = blender["frames"][std::to_string(f)];
+    ASSERT_EQ(bones.size(), ours["joint_names"].size()) << "every joint is a bone";
+    for (size_t j = 0; j < ours["joint_names"].size(); ++j) {
+      const std::string name = ours["joint_names"][j];
+      ASSERT_TRUE(bones.contains(name)) << name;
+      const json& b = bones[name];
+      // Blender is Z up in metres; glTF's (x, y, z) is Blender's (x, -z, y).
+      const double x = 100 * b[0].get<double>(), y = 100 * b[2].get<double>(),
+                   z = -100 * b[1].get<double>();
+      const json& row = ours["positions"][f];
+      worst = std::max({worst, std::abs(x - row[3 * j].get<double>()),
+                        std::abs(y - row[3 * j + 1].get<double>()),
+                        std::abs(z - row[3 * j + 2].get<double>())});
+      ++compared;
+    }
+  }
+  std::cout << "[ figures ] Blender vs mocapdb over " << compared << " bone positions: worst "
+            << worst << " cm of " << height << "\n";
+  EXPECT_LT(worst, 1e-3 * height);
+}
+
+TEST_F(SceneExportTest, FbxIsAsciiAndImportsBackToTheSamePositions) {
+  const std::string fbx = (dir_ / "walk_out.fbx").string();
+  auto r = RunCommand(kMocapdb + " export " + Q(db_) + " 1 --format fbx -o " + Q(fbx));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(mocapdb::testing::ReadWholeFile(fbx).substr(0, 5), "; FBX");
+  r = RunCommand(kMocapdb + " import " + Q(db_) + " " + Q(fbx) + " --json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const json a = Positions("1"), b = Positions("2");
+  EXPECT_EQ(b["format"], "fbx");
+  EXPECT_EQ(b["frames"], a["frames"]);
+  EXPECT_EQ(b["fps"], a["fps"]);
+  ASSERT_EQ(b["joint_names"], a["joint_names"]);
+  double worst = 0;
+  for (size_t f = 0; f < a["positions"].size(); ++f) {
+    for (size_t c = 0; c < a["positions"][f].size(); ++c) {
+      worst = std::max(
+          worst, std::abs(a["positions"][f][c].get<double>() - b["positions"][f][c].get<double>()));
+    }
+  }
+  EXPECT_LT(worst, 1e-4 * BodyHeight(a)) << worst;
+  if (!mocapdb::testing::BlenderPath().empty()) {
+    r = mocapdb::testing::RunBlender("tests/cli/blender/bone_positions.py",
+                                     Q(fbx) + " " + Q((dir_ / "x.json").string()) + " 30 0");
+    EXPECT_NE(r.exit_code, 0);
+    EXPECT_NE((r.out + r.err).find("ASCII FBX files are not supported"), std::string::npos);
+  }
+  r = RunCommand(kMocapdb + " export " + Q(db_) + " 1 --format glb");
+  EXPECT_EQ(r.exit_code, 3);
+  EXPECT_NE(r.err.find("--format glb: needs -o FILE"), std::string::npos) << r.err;
+}
+
+TEST_F(SceneExportTest, MarkerCaptureExportsAsAnimatedNodes) {
+  const std::string trc = std::string(MOCAPDB_SHARED_DATA) + "/samples/c3d/TRCSamples/MOTEK/T.trc";
+  MOCAPDB_REQUIRE_SHARED_DATA(trc);
+  auto r = RunCommand(kMocapdb + " import " + Q(db_) + " " + Q(trc));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const std::string glb = (dir_ / "markers.glb").string();
+  r = RunCommand(kMocapdb + " export " + Q(db_) + " 2 --format glb -o " + Q(glb));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  r = RunCommand(kMocapdb + " import " + Q(db_) + " " + Q(glb));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const json a = Positions("2"), b = Positions("3");
+  ASSERT_EQ(b["joint_names"], a["joint_names"]);
+  EXPECT_EQ(b["frames"], a["frames"]);
+  double worst = 0;
+  int gaps = 0;
+  for (size_t f = 0; f < a["positions"].size(); ++f) {
+    for (size_t c = 0; c < a["positions"][f].size(); ++c) {
+      if (!a["positions"][f][c].is_number()) {  // a gap: interpolated in the export
+        ++gaps;
+        continue;
+      }
+      worst = std::max(
+          worst, std::abs(a["positions"][f][c].get<double>() - b["positions"][f][c].get<double>()));
+    }
+  }
+  EXPECT_LT(worst, 1e-3) << worst << " (" << gaps << " gap values)";
+}
+
+TEST_F(SceneExportTest, AChildCrashFailsItsFileAloneInABatch) {
+  const std::string good = (dir_ / "good.glb").string(), hooked = (dir_ / "hooked.glb").string();
+  ASSERT_EQ(RunCommand(kMocapdb + " export " + Q(db_) + " 1 --format glb -o " + Q(good)).exit_code,
+            0);
+  fs::copy_file(good, hooked);
+  // The copy's content equals the original: make it differ so that it is not skipped.
+  const std::string first = (dir_ / "first.glb").string();
+  ASSERT_EQ(
+      RunCommand(kMocapdb + " export " + Q(db_) + " 1 --frames 0:50 --format glb -o " + Q(first))
+          .exit_code,
+      0);
+  const auto r = RunCommand("MOCAPDB_TEST_CHILD_FAULT=crash:hooked " + kMocapdb + " import " +
+                            Q(db_) + " " + Q(first) + " " + Q(hooked) + " " + Q(good));
+  EXPECT_EQ(r.exit_code, 1) << r.err;
+  EXPECT_NE(r.err.find("hooked.glb: the parser crashed (signal 6, Aborted); nothing of the file "
+                       "was imported"),
+            std::string::npos)
+      << r.err;
+  const auto list = RunCommand(kMocapdb + " list " + Q(db_) + " --json");
+  const json motions = json::parse(list.out);
+  ASSERT_EQ(motions.size(), 3u) << list.out;  // the BVH, first and good
+  EXPECT_EQ(motions[1]["name"], "first");
+  EXPECT_EQ(motions[2]["name"], "good");
+}
+
+}  // namespace
