@@ -181,7 +181,9 @@ Result<const Layout*> SearchSession::LayoutOf(const engine::Prepared& query) con
                    " joints selected, the archive's configuration uses " +
                    std::to_string((pose_dims() - extra) / 3) +
                    (summaries_->has_other_layouts() ? " (or another rig's count)" : "") +
-                   ": no stored motion has the query's joint layout");
+                   ": no stored motion has the query's joint layout; to compare across rigs, "
+                   "switch the archive to the canonical configuration ('mocapdb config DB "
+                   "--canonical', then 'mocapdb reindex DB')");
 }
 
 Result<std::vector<int64_t>> SearchSession::Filter(const Layout& layout,

@@ -146,6 +146,11 @@ TEST_F(QueryDemoTest, ErrorsHaveClearMessagesAndExitStatuses) {
     EXPECT_EQ(r.exit_code, kExitInvalidArgument);
     EXPECT_NE(r.err.find("joints selected, the archive's configuration uses"), std::string::npos)
         << r.err;
+    EXPECT_NE(r.err.find("to compare across rigs, switch the archive to the canonical "
+                         "configuration ('mocapdb config DB --canonical', then 'mocapdb "
+                         "reindex DB')"),
+              std::string::npos)
+        << r.err;
   }
   r = RunCommand(kMocapdb + " query " + Q(db_) + " --id 1 --exact --candidates 5");
   EXPECT_EQ(r.exit_code, kExitUsage);

@@ -508,6 +508,12 @@ TEST_F(QuerySessionTest, ErrorsSayWhatIsWrong) {
   EXPECT_THAT(session.Query(small, {}).status(),
               StatusIs(StatusCode::kInvalidArgument,
                        "query: query has 3 joints selected, the archive's configuration uses 21"));
+  // How to compare across rigs (issue 19): the same text reaches the CLI, SQL and the page.
+  EXPECT_THAT(session.Query(small, {}).status(),
+              StatusIs(StatusCode::kInvalidArgument,
+                       "no stored motion has the query's joint layout; to compare across rigs, "
+                       "switch the archive to the canonical configuration ('mocapdb config DB "
+                       "--canonical', then 'mocapdb reindex DB')"));
 }
 
 // An archive holding two rigs: the 80 demo motions (21 joints) and 6 motions of a 3-joint rig.
