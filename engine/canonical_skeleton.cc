@@ -85,6 +85,23 @@ std::vector<RigTable> BuildTables() {
                          Suffixed("Wrist", "Left", "Right"), Suffixed("Hip", "Left", "Right"),
                          Suffixed("Knee", "Left", "Right"), Suffixed("Ankle", "Left", "Right"),
                          Suffixed("Foot", "Left", "Right")}));
+  // Issue 19, the studio rigs of FBX and glTF files; after the older tables, so that a skeleton
+  // they already mapped keeps its table (ties go to the earlier one).
+  t.push_back(MakeTable(
+      "unreal", {"pelvis", "spine_01", "spine_03", "neck_01", "head"},
+      {Suffixed("upperarm", "_l", "_r"), Suffixed("lowerarm", "_l", "_r"),
+       Suffixed("hand", "_l", "_r"), Suffixed("thigh", "_l", "_r"), Suffixed("calf", "_l", "_r"),
+       Suffixed("foot", "_l", "_r"), Suffixed("ball", "_l", "_r")}));
+  t.push_back(MakeTable("rokoko", {"Hips", "Spine1", "Spine4", "Neck", "Head"},
+                        {Prefixed("Left", "Right", "Arm"), Prefixed("Left", "Right", "ForeArm"),
+                         Prefixed("Left", "Right", "Hand"), Prefixed("Left", "Right", "Thigh"),
+                         Prefixed("Left", "Right", "Shin"), Prefixed("Left", "Right", "Foot"),
+                         Prefixed("Left", "Right", "Toe")}));
+  t.push_back(MakeTable(
+      "blender-rigify", {"spine", "spine.001", "spine.003", "spine.004", "spine.006"},
+      {Suffixed("upper_arm", ".L", ".R"), Suffixed("forearm", ".L", ".R"),
+       Suffixed("hand", ".L", ".R"), Suffixed("thigh", ".L", ".R"), Suffixed("shin", ".L", ".R"),
+       Suffixed("foot", ".L", ".R"), Suffixed("toe", ".L", ".R")}));
   return t;
 }
 

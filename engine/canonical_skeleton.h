@@ -33,6 +33,15 @@
 //   humanik       the same names without a prefix (MotionBuilder HumanIK).
 //   kinect        SpineBase SpineMid SpineShoulder Neck Head ShoulderLeft ElbowLeft WristLeft
 //                 HipLeft KneeLeft AnkleLeft FootLeft (and ...Right).
+//   unreal        the UE4 mannequin: pelvis spine_01 spine_03 neck_01 head upperarm_l lowerarm_l
+//                 hand_l thigh_l calf_l foot_l ball_l (and _r); the clavicles hang from spine_03.
+//   rokoko        Rokoko's Newton skeleton: Hips Spine1 Spine4 Neck Head LeftArm LeftForeArm
+//                 LeftHand LeftThigh LeftShin LeftFoot LeftToe (and Right...).
+//   blender-rigify  Blender's metarig, .L/.R suffixes: spine (its head is the hips) spine.001
+//                 spine.003 spine.004 spine.006 upper_arm.L forearm.L hand.L thigh.L shin.L
+//                 foot.L toe.L (and .R).
+// The last three were added for FBX and glTF files (issue 19); Mixamo's FBX names are "mixamo"
+// (the namespace rule below also takes "mixamorig1:" and Blender's "Armature|" paths).
 //
 // A user table (ParseRigTable's JSON shape, read by the CLI) with the name of a built-in one
 // overrides that table's entries; a new name adds a table, tried before the built-in ones.

@@ -70,7 +70,7 @@ TEST(CanonicalSkeletonTest, NamesAreUniqueAndParseBack) {
 
 TEST(CanonicalSkeletonTest, EveryBuiltInTableDetectsItsOwnRig) {
   const std::vector<RigTable>& tables = BuiltInRigTables();
-  ASSERT_EQ(tables.size(), 6u);
+  ASSERT_EQ(tables.size(), 9u);
   for (const RigTable& table : tables) {
     SCOPED_TRACE(table.rig);
     std::vector<std::string> names = NamesOf(table);
@@ -99,6 +99,13 @@ TEST(CanonicalSkeletonTest, TableNamesOfEachRig) {
   EXPECT_EQ(by_rig["humanik"].joints[Index(CanonicalJoint::kChest)], "Spine2");
   EXPECT_EQ(by_rig["kinect"].joints[Index(CanonicalJoint::kPelvis)], "SpineBase");
   EXPECT_EQ(by_rig["kinect"].joints[Index(CanonicalJoint::kRightToe)], "FootRight");
+  EXPECT_EQ(by_rig["unreal"].joints[Index(CanonicalJoint::kPelvis)], "pelvis");
+  EXPECT_EQ(by_rig["unreal"].joints[Index(CanonicalJoint::kLeftHip)], "thigh_l");
+  EXPECT_EQ(by_rig["unreal"].joints[Index(CanonicalJoint::kRightToe)], "ball_r");
+  EXPECT_EQ(by_rig["rokoko"].joints[Index(CanonicalJoint::kLeftKnee)], "LeftShin");
+  EXPECT_EQ(by_rig["rokoko"].joints[Index(CanonicalJoint::kChest)], "Spine4");
+  EXPECT_EQ(by_rig["blender-rigify"].joints[Index(CanonicalJoint::kLeftElbow)], "forearm.L");
+  EXPECT_EQ(by_rig["blender-rigify"].joints[Index(CanonicalJoint::kHead)], "spine.006");
 }
 
 TEST(CanonicalSkeletonTest, LooseMatchesCaseAndNamespace) {
@@ -158,7 +165,7 @@ TEST(CanonicalSkeletonTest, MissingJointsAreNamed) {
   MOCAPDB_ASSERT_OK_AND_ASSIGN(CanonicalMapping fixed, MapToCanonical(skeleton, {fix}));
   EXPECT_EQ(fixed.rig, "bandai-namco");
   EXPECT_EQ(fixed.joints[Index(CanonicalJoint::kLeftToe)], Index(CanonicalJoint::kLeftToe));
-  EXPECT_EQ(MergedRigTables({fix}).size(), 6u);
+  EXPECT_EQ(MergedRigTables({fix}).size(), 9u);
 }
 
 TEST(CanonicalSkeletonTest, NewUserTableIsTriedFirst) {
@@ -170,7 +177,7 @@ TEST(CanonicalSkeletonTest, NewUserTableIsTriedFirst) {
     names.push_back(mine.joints[k]);
   }
   const std::vector<RigTable> merged = MergedRigTables({mine});
-  ASSERT_EQ(merged.size(), 7u);
+  ASSERT_EQ(merged.size(), 10u);
   EXPECT_EQ(merged[0].rig, "studio");
   EXPECT_THAT(MapToCanonical(SkeletonOf(names)),
               StatusIs(StatusCode::kNotFound, "no rig table matches"));
