@@ -14,6 +14,7 @@
 
 #include "importers/assimp_reader.h"
 #include "importers/internal/scene_motion.h"
+#include "importers/labels.h"
 #include "importers/motion_files.h"
 #include "tests/testing/status_matchers.h"
 
@@ -249,6 +250,22 @@ TEST(SceneReaderTest, SeveralAnimationsAreSeveralMotionsAndABoneWithoutKeysHolds
                        "two_bones.gltf: no animation 'Jump' (the file holds Turn, Wave)"));
   MOCAPDB_ASSERT_OK_AND_ASSIGN(std::vector<Motion> all, ParseMotions(text, "two_bones.gltf"));
   EXPECT_EQ(all.size(), 2u);
+}
+
+// Mixamo's names survive the import ("mixamorig:Hips", which the canonical "mixamo" table maps),
+// and its "Character@Animation" file names give labels with a pattern.
+TEST(SceneReaderTest, MixamoNamesAndFileNames) {
+  GltfBuilder b;
+  b.doc()["nodes"][0]["name"] = "mixamorig:Hips";
+  b.doc()["nodes"][1]["name"] = "mixamorig:Spine";
+  AddTurn(&b);
+  MOCAPDB_ASSERT_OK_AND_ASSIGN(Motion m, ParseMotion(b.Text(), "clips/Y Bot@Walking.gltf"));
+  EXPECT_EQ(m.name, "Y Bot@Walking");
+  EXPECT_EQ(m.skeleton.joints[0].name, "mixamorig:Hips");
+  EXPECT_EQ(m.skeleton.joints[1].name, "mixamorig:Spine");
+  MOCAPDB_ASSERT_OK_AND_ASSIGN(Labels labels, LabelsFromPattern("{character}@{content}", m.name));
+  EXPECT_EQ(labels["character"], "Y Bot");
+  EXPECT_EQ(labels["content"], "Walking");
 }
 
 TEST(SceneReaderTest, NoAnimationIsAClearError) {
