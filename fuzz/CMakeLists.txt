@@ -14,6 +14,7 @@ set(MOCAPDB_FUZZ_LINKS_prepared_codec mocapdb_engine)
 set(MOCAPDB_FUZZ_LINKS_bvh_import mocapdb_search)
 set(MOCAPDB_FUZZ_LINKS_c3d_import mocapdb_search)
 set(MOCAPDB_FUZZ_LINKS_trc_import mocapdb_search)
+set(MOCAPDB_FUZZ_LINKS_scene_import mocapdb_search)
 
 # The replay's inputs beyond fuzz/corpus/<name>: "paths | extensions | mutants per file".
 set(data ${MOCAPDB_SHARED_DATA})
@@ -25,6 +26,8 @@ set(MOCAPDB_REPLAY_prepared_codec "|*|50")
 set(MOCAPDB_REPLAY_bvh_import "${data}/bandai-namco-1/data/dataset-1_walk_active_001.bvh;${data}/bandai-namco-1/data/dataset-1_bow_active_001.bvh|.bvh|12")
 set(MOCAPDB_REPLAY_c3d_import "${data}/samples/c3d/C3DSamples|.c3d|3")
 set(MOCAPDB_REPLAY_trc_import "${data}/samples/c3d/TRCSamples|.trc|25")
+# The shared data holds no FBX or glTF: the corpus alone, 40 mutants of each (one fork apiece).
+set(MOCAPDB_REPLAY_scene_import "|*|40")
 
 file(GLOB fuzz_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_fuzz.cc)
 if(MOCAPDB_FUZZ)
