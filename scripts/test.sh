@@ -6,7 +6,7 @@
 # scripts/demo.sh builds them in Release to run them.
 set -euo pipefail
 root="$(cd "$(dirname "$0")/.." && pwd)"
-bash "$root/scripts/install-deps.sh"
+bash "$root/scripts/install-deps.sh" --blender
 bash "$root/scripts/check_layers.sh"
 build="$root/build-test"
 # Release (-O2 -DNDEBUG) without -g: debug info made the sanitizer build about a quarter slower
