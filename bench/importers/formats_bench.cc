@@ -8,7 +8,7 @@
 // Issue 19, FBX, glTF and Collada through assimp: the shared data holds none, so the program
 // first writes 131_01 (the BVH baseline's clip) as glb, gltf (+ .bin) and ASCII FBX with
 // WriteScene (assimp's writer) and, when Debian's blender is installed, as binary FBX 7.4 with
-// Blender's exporter (tests/importers/blender/bvh_to_fbx.py), into a temporary folder. Runs
+// Blender's exporter (tests/importers/blender/bvh_export.py), into a temporary folder. Runs
 // BM_Parse/<n> (ParseMotion: the child process, what `mocapdb import` does) for each, and
 // BM_ParseScene/<n> (ParseScene in this process: assimp and the sampling alone), so that the
 // cost of the isolation is their difference. The scene runs and a second BVH run are timed by the
@@ -63,7 +63,7 @@ const std::filesystem::path& SceneFolder() {
       if (!s.ok()) std::cerr << s.ToString() << "\n";
     }
     const std::string script =
-        std::string(MOCAPDB_SOURCE_DIR) + "/tests/importers/blender/bvh_to_fbx.py";
+        std::string(MOCAPDB_SOURCE_DIR) + "/tests/importers/blender/bvh_export.py";
     if (std::filesystem::exists("/usr/bin/blender")) {
       const std::string command = "/usr/bin/blender -b --factory-startup --python '" + script +
                                   "' -- '" + kBvhClip.string() + "' '" +

@@ -1,5 +1,5 @@
 // A clip exported at another scale and up axis compares as the same motion (issue 19): Blender
-// (tests/importers/blender/bvh_to_fbx.py) writes a Bandai walk as binary FBX at 0.01x its size
+// (tests/importers/blender/bvh_export.py) writes a Bandai walk as binary FBX at 0.01x its size
 // with Z up; imported (importers/assimp_reader.h converts FBX units and axes), it is compared on
 // the cross-rig preparation (canonical joints, 30 Hz, body scale) with 39 BVH clips (every walk
 // of dataset-1 and the first "active" take of every other content) and is its own best match
@@ -44,7 +44,7 @@ TEST(SceneScaleAxisTest, ClipAtAHundredthWithZUpIsItsOwnBestMatch) {
   const fs::path fbx = dir / "walk_small_zup.fbx";
   // Blender's metres per BVH unit: 0.01 would be the clip's size; 0.0001 is a hundredth of it.
   const testing::CommandResult r = testing::RunBlender(
-      "tests/importers/blender/bvh_to_fbx.py",
+      "tests/importers/blender/bvh_export.py",
       testing::ShellQuote(clip.string()) + " " + testing::ShellQuote(fbx.string()) + " 0.0001 Z");
   ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
   MOCAPDB_ASSERT_OK_AND_ASSIGN(std::string fbx_bytes, ReadFileBytes(fbx));

@@ -1,9 +1,9 @@
 // FBX and glTF fixtures made here from a real Bandai Namco clip (issue 19), never stored in the
-// repository: a binary FBX 7.4 written by Debian's blender 3.4 headless (its own BVH importer
-// and FBX exporter: tests/importers/blender/bvh_to_fbx.py), and an ASCII FBX and a glb written
-// by assimp (WriteScene). Each is imported and compared with the BVH import of the same clip:
-// every joint of the file matches the BVH joint of its name within 1e-4 of the body height, the
-// frame count and rate are equal.
+// repository: a binary FBX 7.4 and a Collada file written by Debian's blender 3.4 headless (its
+// own BVH importer and exporters: tests/importers/blender/bvh_export.py), and an ASCII FBX, a glb
+// and a gltf written by assimp (WriteScene). Each is imported and compared with the BVH import of
+// the same clip: every joint of the file matches the BVH joint of its name within 1e-4 of the body
+// height, the frame count and rate are equal.
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 #include <unistd.h>
@@ -94,7 +94,7 @@ TEST_F(SceneRealDataTest, BlenderBinaryFbxMatchesTheBvh) {
   MOCAPDB_REQUIRE_BLENDER();
   const fs::path fbx = dir_ / "walk_blender.fbx";
   const testing::CommandResult r = testing::RunBlender(
-      "tests/importers/blender/bvh_to_fbx.py",
+      "tests/importers/blender/bvh_export.py",
       testing::ShellQuote(kClip.string()) + " " + testing::ShellQuote(fbx.string()) + " 0.01 Y");
   ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
   MOCAPDB_ASSERT_OK_AND_ASSIGN(std::string bytes, ReadFileBytes(fbx));
@@ -108,6 +108,22 @@ TEST_F(SceneRealDataTest, BlenderBinaryFbxMatchesTheBvh) {
   EXPECT_EQ(got.format, "fbx");
   // Blender writes no End Sites (add_leaf_bones off): the 22 bones of the BVH.
   ExpectSameAsBvh(got, 22);
+}
+
+TEST_F(SceneRealDataTest, BlenderColladaMatchesTheBvh) {
+  MOCAPDB_REQUIRE_BLENDER();
+  const fs::path dae = dir_ / "walk_blender.dae";
+  const testing::CommandResult r = testing::RunBlender(
+      "tests/importers/blender/bvh_export.py",
+      testing::ShellQuote(kClip.string()) + " " + testing::ShellQuote(dae.string()) + " 0.01 Y");
+  ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
+  MOCAPDB_ASSERT_OK_AND_ASSIGN(std::string bytes, ReadFileBytes(dae));
+  EXPECT_EQ(DetectFormat(bytes, "x.dat"), MotionFormat::kCollada);
+  MOCAPDB_ASSERT_OK_AND_ASSIGN(Motion got, ParseMotion(bytes, dae));
+  EXPECT_EQ(got.format, "collada");
+  // Blender's Collada has no channel for the still joint_Root, which then counts as a wrapper
+  // above the skeleton: 21 of the 22 bones; its matrices are printed to 6 digits.
+  ExpectSameAsBvh(got, 21);
 }
 
 TEST_F(SceneRealDataTest, AssimpAsciiFbxAndGlbMatchTheBvh) {

@@ -1,5 +1,5 @@
 # Test fixture maker (issue 19), run by Debian's blender 3.4 headless:
-#   blender -b --factory-startup --python bvh_to_fbx.py -- IN.bvh OUT.fbx SCALE UP
+#   blender -b --factory-startup --python bvh_export.py -- IN.bvh OUT.fbx SCALE UP
 # imports the BVH with Blender's own importer (SCALE: metres per BVH unit, e.g. 0.01 for
 # centimetres) and writes it with Blender's own FBX exporter as binary FBX 7.4 with the baked
 # animation, the up axis UP ("Y" or "Z").
@@ -28,6 +28,10 @@ action = bpy.context.object.animation_data.action
 bpy.context.scene.frame_start = int(action.frame_range[0])
 bpy.context.scene.frame_end = int(action.frame_range[1])
 
+if target.lower().endswith(".dae"):
+    bpy.ops.wm.collada_export(filepath=target, include_animations=True, sampling_rate=1,
+                              keep_keyframes=False)
+    sys.exit(0)
 forward = "-Z" if up == "Y" else "Y"
 bpy.ops.export_scene.fbx(filepath=target, object_types={"ARMATURE"}, bake_anim=True,
                          add_leaf_bones=False, axis_up=up, axis_forward=forward,
