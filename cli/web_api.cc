@@ -235,11 +235,16 @@ ApiResponse WebApi::Upload(std::string_view bytes, std::string_view name) {
   if (file.empty() || file == "." || file == "..") file = "upload.bvh";
   const MotionFormat format = DetectFormat(bytes, file);
   if (format != MotionFormat::kBvh && format != MotionFormat::kC3d &&
-      format != MotionFormat::kTrc) {
-    return Error(400, file + ": uploads take one BVH, C3D or TRC file (" +
+      format != MotionFormat::kTrc && format != MotionFormat::kFbx &&
+      format != MotionFormat::kGltf && format != MotionFormat::kCollada) {
+    return Error(400, file + ": uploads take one BVH, C3D, TRC, FBX, glTF or Collada file (" +
                           std::string(MotionFormatName(format)) + " is not a single-file motion)");
   }
-  Result<mocapdb::Motion> motion = ParseMotion(bytes, file);
+  // A scene is parsed in a child process (isolated_parse.h) and may not name files on the
+  // server's disk (a .gltf's buffers must be embedded, or the file a .glb).
+  ParseOptions parse;
+  parse.scene_external_files = false;
+  Result<mocapdb::Motion> motion = ParseMotion(bytes, file, parse);
   if (!motion.ok()) return ErrorResponse(motion.status());
   std::lock_guard<std::mutex> lock(mu_);
   UploadEntry entry;
@@ -278,8 +283,8 @@ ApiResponse WebApi::ImportUpload(std::string_view upload, std::string_view body)
       motion.labels[key] = value.get<std::string>();
     }
   }
-  Result<search::PreparedForStorage> prepared =
-      search::PrepareForStorage(motion, session_.search_config(), session_.stored_configuration().id);
+  Result<search::PreparedForStorage> prepared = search::PrepareForStorage(
+      motion, session_.search_config(), session_.stored_configuration().id);
   if (!prepared.ok()) return ErrorResponse(prepared.status());
   Result<PutResult> put = session_.archive().Put(motion, entry->content_hash, prepared->row);
   if (!put.ok()) return ErrorResponse(put.status());

@@ -14,6 +14,7 @@
 #include <filesystem>
 #include <memory>
 #include <string>
+#include <utility>
 
 #include "importers/internal/scene_format.h"
 #include "importers/internal/scene_motion.h"
@@ -24,23 +25,25 @@ namespace {
 // The scene file from memory under its own name; any other file from disk.
 class BytesFirstIOSystem : public Assimp::DefaultIOSystem {
  public:
-  BytesFirstIOSystem(std::string_view bytes, std::string name) : bytes_(bytes), name_(name) {}
+  BytesFirstIOSystem(std::string_view bytes, std::string name, bool external)
+      : bytes_(bytes), name_(std::move(name)), external_(external) {}
 
   bool Exists(const char* file) const override {
-    return name_ == file || Assimp::DefaultIOSystem::Exists(file);
+    return name_ == file || (external_ && Assimp::DefaultIOSystem::Exists(file));
   }
   Assimp::IOStream* Open(const char* file, const char* mode) override {
     if (name_ == file) {
       return new Assimp::MemoryIOStream(reinterpret_cast<const uint8_t*>(bytes_.data()),
                                         bytes_.size());
     }
-    return Assimp::DefaultIOSystem::Open(file, mode);
+    return external_ ? Assimp::DefaultIOSystem::Open(file, mode) : nullptr;
   }
   void Close(Assimp::IOStream* file) override { delete file; }
 
  private:
   std::string_view bytes_;
   std::string name_;
+  bool external_;
 };
 
 // assimp picks its importer by the name's extension, then by content; give it the extension
@@ -79,7 +82,8 @@ Result<std::vector<Motion>> ParseScene(std::string_view bytes, std::string_view 
   }
   const std::string name = NameForAssimp(source_name, format);
   Assimp::Importer importer;
-  importer.SetIOHandler(new BytesFirstIOSystem(bytes, name));  // the importer owns it
+  importer.SetIOHandler(
+      new BytesFirstIOSystem(bytes, name, options.external_files));  // the importer owns it
   // Mixamo's and Maya's pivot helper nodes ("_$AssimpFbx$_") collapse into their bone.
   importer.SetPropertyBool(AI_CONFIG_IMPORT_FBX_PRESERVE_PIVOTS, false);
   importer.SetPropertyBool(AI_CONFIG_IMPORT_FBX_READ_CAMERAS, false);

@@ -31,6 +31,10 @@ struct SceneParseOptions {
   // one per frame at a finer rate (assimp's FBX writer always says 24 Hz), snapped to a whole
   // number within 1e-4; else 30 (glTF and Collada store no rate).
   double frame_rate_hz = 0;
+  // Whether files the scene names (a .gltf's buffers, textures) are read from disk beside
+  // `source_name`. false (what the server's uploads use) makes any such file missing, so that
+  // bytes from outside can never make the parser read the server's files.
+  bool external_files = true;
 };
 
 // Parses a scene file and samples each of its animations. `source_name` is the file's path: a

@@ -265,7 +265,8 @@ bool IsSceneFormat(MotionFormat format) {
 Result<std::vector<Motion>> ParseSceneIsolated(std::string_view bytes, const fs::path& path,
                                                const ParseOptions& options) {
   const std::string source = path.string();
-  const SceneParseOptions scene{.frame_rate_hz = options.scene_fps};
+  const SceneParseOptions scene{.frame_rate_hz = options.scene_fps,
+                                .external_files = options.scene_external_files};
   MOCAPDB_ASSIGN_OR_RETURN(
       std::vector<Motion> motions,
       ParseIsolated([&] { return ParseScene(bytes, source, scene); }, source, options.isolation));

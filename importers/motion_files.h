@@ -64,6 +64,9 @@ struct ParseOptions {
   // Sampling rate of FBX, glTF and Collada animations, frames per second; 0 (the default): the
   // file's (FBX time mode), else 30. See SceneParseOptions (assimp_reader.h).
   double scene_fps = 0;
+  // Whether a scene file may name other files read from disk beside it (a .gltf's .bin); see
+  // SceneParseOptions::external_files. Default true; the server's uploads set false.
+  bool scene_external_files = true;
   // Which animation of a scene file holding several ParseMotion returns: its name, or its
   // 0-based index as text. Empty (the default): the file must hold exactly one.
   std::string animation;

@@ -223,7 +223,14 @@ TEST_F(WebApiTest, UploadsAreParsedLimitedAndUsable) {
   EXPECT_THAT(r.body["error"].get<std::string>(), HasSubstr("half.bvh"));
   r = api->Upload("not a motion", "x.amc");
   EXPECT_EQ(r.status, 400);
-  EXPECT_THAT(r.body["error"].get<std::string>(), HasSubstr("uploads take one BVH, C3D or TRC"));
+  EXPECT_THAT(r.body["error"].get<std::string>(),
+              HasSubstr("uploads take one BVH, C3D, TRC, FBX, glTF or Collada file"));
+  // A scene upload is parsed in the child process; a .gltf may not name a file on the server.
+  r = api->Upload(R"({"asset": {"version": "2.0"}, "buffers": [{"byteLength": 4, "uri": )"
+                  R"("../../../../etc/hostname"}]})",
+                  "x.gltf");
+  EXPECT_EQ(r.status, 400);
+  EXPECT_THAT(r.body["error"].get<std::string>(), HasSubstr("x.gltf: assimp: "));
   r = api->Upload(std::string(400001, 'x'), "big.bvh");
   EXPECT_EQ(r.status, 413);
   // Only the newest max_uploads stay.

@@ -5,9 +5,12 @@
 #include <assimp/scene.h>
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <cmath>
 #include <cstring>
+#include <filesystem>
+#include <fstream>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
@@ -65,13 +68,15 @@ class GltfBuilder {
     return static_cast<int>(doc_["accessors"].size()) - 1;
   }
   json& doc() { return doc_; }
-  std::string Text() {
+  // The document with its buffer embedded, or named `uri` (then written by the caller: Buffer()).
+  std::string Text(const std::string& uri = "") {
     json doc = doc_;
-    doc["buffers"] =
-        json::array({{{"byteLength", buffer_.size()},
-                      {"uri", "data:application/octet-stream;base64," + Base64(buffer_)}}});
+    doc["buffers"] = json::array(
+        {{{"byteLength", buffer_.size()},
+          {"uri", uri.empty() ? "data:application/octet-stream;base64," + Base64(buffer_) : uri}}});
     return doc.dump();
   }
+  const std::string& Buffer() const { return buffer_; }
 
  private:
   json doc_ = {{"asset", {{"version", "2.0"}}},
@@ -266,6 +271,25 @@ TEST(SceneReaderTest, MixamoNamesAndFileNames) {
   MOCAPDB_ASSERT_OK_AND_ASSIGN(Labels labels, LabelsFromPattern("{character}@{content}", m.name));
   EXPECT_EQ(labels["character"], "Y Bot");
   EXPECT_EQ(labels["content"], "Walking");
+}
+
+// A .gltf's .bin is read from beside it, unless external files are refused (server uploads).
+TEST(SceneReaderTest, GltfBuffersBesideTheFileAndTheUploadRule) {
+  GltfBuilder b;
+  AddTurn(&b);
+  const std::filesystem::path dir =
+      std::filesystem::temp_directory_path() / ("mocapdb_gltf_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  std::ofstream(dir / "two_bones.bin", std::ios::binary) << b.Buffer();
+  const std::string text = b.Text("two_bones.bin");
+  const std::string path = (dir / "two_bones.gltf").string();
+  MOCAPDB_ASSERT_OK_AND_ASSIGN(Motion m, ParseMotion(text, path));
+  EXPECT_EQ(m.frame_count, 61);
+  ParseOptions upload;
+  upload.scene_external_files = false;
+  EXPECT_THAT(ParseMotion(text, path, upload).status(),
+              StatusIs(StatusCode::kInvalidArgument, path + ": assimp: "));
+  std::filesystem::remove_all(dir);
 }
 
 TEST(SceneReaderTest, NoAnimationIsAClearError) {
