@@ -34,6 +34,7 @@ namespace {
 // The exit code of a child whose parse ran out of memory (bad_alloc).
 constexpr int kOutOfMemoryExit = 3;
 
+#ifndef MOCAPDB_ASAN
 // The child's address space now, bytes (first field of /proc/self/statm, in pages).
 long long AddressSpaceBytes() {
   FILE* statm = std::fopen("/proc/self/statm", "r");
@@ -43,6 +44,7 @@ long long AddressSpaceBytes() {
   std::fclose(statm);
   return pages * sysconf(_SC_PAGESIZE);
 }
+#endif
 
 bool WriteAll(int fd, std::string_view bytes) {
   while (!bytes.empty()) {
