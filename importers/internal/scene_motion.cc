@@ -17,6 +17,10 @@
 namespace mocapdb::internal {
 namespace {
 
+// World transforms are chained in double precision (assimp's keys and nodes are float), so that
+// the chain adds no rounding of its own to the file's.
+using Transform = aiMatrix4x4t<double>;
+
 // The bound on position values per animation: 2^28 floats (1 GB), so that a file claiming a
 // duration of years fails as a value instead of exhausting memory.
 constexpr int64_t kMaxPositionValues = int64_t{1} << 28;
@@ -305,20 +309,20 @@ Result<std::vector<Motion>> SceneToMotions(const aiScene& scene, std::string_vie
 
   // The skeleton: joints in pre-order, parents the nearest joint above, names unique.
   Skeleton skeleton;
-  std::vector<int> node_of;           // joint -> node
-  std::vector<int> joint_of(n, -1);   // node -> joint
-  std::vector<aiMatrix4x4> base;      // joint -> world transform of its parent's frame
-  std::vector<aiMatrix4x4> above(n);  // node -> world transform of its parent's frame
-  const aiMatrix4x4 to_archive = ToArchive(scene, format);
+  std::vector<int> node_of;          // joint -> node
+  std::vector<int> joint_of(n, -1);  // node -> joint
+  std::vector<Transform> above(n);   // node -> world transform of its parent's frame
+  const Transform to_archive(ToArchive(scene, format));
   std::set<std::string> names;
   for (size_t i = 0; i < n; ++i) {
     const int p = table.parent[i];
-    above[i] = p < 0 ? to_archive : above[p] * table.nodes[p]->mTransformation;
+    above[i] = p < 0 ? to_archive : above[p] * Transform(table.nodes[p]->mTransformation);
     if (!is_joint[i]) continue;
     std::string name = table.nodes[i]->mName.C_Str();
     if (name.empty()) name = "node" + std::to_string(i);
-    for (int k = 2; names.count(name) > 0; ++k)
+    for (int k = 2; names.count(name) > 0; ++k) {
       name = std::string(table.nodes[i]->mName.C_Str()) + "_" + std::to_string(k);
+    }
     names.insert(name);
     Joint joint;
     joint.name = name;
@@ -330,11 +334,11 @@ Result<std::vector<Motion>> SceneToMotions(const aiScene& scene, std::string_vie
   }
   const int joints = skeleton.joint_count();
   // Rest-pose offsets in archive units.
-  std::vector<aiVector3D> rest(joints);
+  std::vector<aiVector3t<double>> rest(joints);
   for (int j = 0; j < joints; ++j) {
-    const aiMatrix4x4 world = above[node_of[j]] * table.nodes[node_of[j]]->mTransformation;
-    rest[j] = aiVector3D(world.a4, world.b4, world.c4);
-    const aiVector3D offset =
+    const Transform world = above[node_of[j]] * Transform(table.nodes[node_of[j]]->mTransformation);
+    rest[j] = aiVector3t<double>(world.a4, world.b4, world.c4);
+    const aiVector3t<double> offset =
         skeleton.joints[j].parent >= 0 ? rest[j] - rest[skeleton.joints[j].parent] : rest[j];
     skeleton.joints[j].offset = {offset.x, offset.y, offset.z};
   }
@@ -380,7 +384,7 @@ Result<std::vector<Motion>> SceneToMotions(const aiScene& scene, std::string_vie
     motion.frame_rate_hz = rate;
     motion.frame_count = static_cast<int>(frames_real);
     motion.positions.resize(motion.frame_count, 3 * joints);
-    std::vector<aiMatrix4x4> world(joints);
+    std::vector<Transform> world(joints);
     for (int f = 0; f < motion.frame_count; ++f) {
       const double t = first + f * ticks_per_s / rate;
       for (int j = 0; j < joints; ++j) {
@@ -389,7 +393,7 @@ Result<std::vector<Motion>> SceneToMotions(const aiScene& scene, std::string_vie
                                       ? SampleLocal(*channels[j], t, node.mTransformation)
                                       : node.mTransformation;
         const int p = skeleton.joints[j].parent;
-        world[j] = (p >= 0 ? world[p] : above[node_of[j]]) * local;
+        world[j] = (p >= 0 ? world[p] : above[node_of[j]]) * Transform(local);
         motion.positions(f, 3 * j) = static_cast<float>(world[j].a4);
         motion.positions(f, 3 * j + 1) = static_cast<float>(world[j].b4);
         motion.positions(f, 3 * j + 2) = static_cast<float>(world[j].c4);
