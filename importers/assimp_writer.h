@@ -15,9 +15,10 @@
 // FBX, checked (tests/importers/assimp_writer_test.cc, tests/cli/export_blender_test.cc):
 //  - assimp 5.2.5's binary FBX writer is unusable: neither its own reader ("FBX-Tokenize ...
 //    block offset is out of range") nor Blender 3.4 ("failed to read nested block sentinel")
-//    opens what it writes. So `fbx` is ASCII FBX, which assimp and the FBX SDK (Maya,
-//    MotionBuilder, Unreal) read, but Blender does not ("ASCII FBX files are not supported"):
-//    for Blender, export glb.
+//    opens what it writes. So `fbx` is ASCII FBX, which assimp reads back (checked) and the
+//    FBX SDK of Maya, MotionBuilder and Unreal reads (not checked here: no such client on
+//    these machines), but Blender does not ("ASCII FBX files are not supported"): for Blender,
+//    export glb.
 //  - its FBX writer takes key times as seconds whatever mTicksPerSecond says (and the take's
 //    LocalStop as whole seconds, truncated), so the scene is built with 1 tick per second and a
 //    duration rounded up; and it always writes time mode 24 Hz, so ParseScene takes the rate of
