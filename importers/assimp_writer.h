@@ -12,7 +12,7 @@
 // glTF is written in metres (the archive's centimetres / 100), FBX in centimetres
 // (UnitScaleFactor 1), Y up: ParseScene reads either back to the same joint positions.
 //
-// FBX, checked (tests/importers/assimp_writer_test.cc, tests/cli/export_blender_test.cc):
+// FBX, checked (tests/importers/scene_real_data_test.cc, tests/cli/scene_export_test.cc):
 //  - assimp 5.2.5's binary FBX writer is unusable: neither its own reader ("FBX-Tokenize ...
 //    block offset is out of range") nor Blender 3.4 ("failed to read nested block sentinel")
 //    opens what it writes. So `fbx` is ASCII FBX, which assimp reads back (checked) and the
