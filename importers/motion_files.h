@@ -69,9 +69,9 @@ struct ParseOptions {
   bool scene_external_files = true;
   // Which animation of a scene file holding several ParseMotion returns: its name, or its
   // 0-based index as text. Empty (the default): the file must hold exactly one.
-  std::string animation;
+  std::string animation{};
   // Limits of the child process that parses FBX, glTF and Collada (isolated_parse.h).
-  IsolationOptions isolation;
+  IsolationOptions isolation{};
 };
 
 // The ASF skeleton file for the AMC motion `amc`: options.asf when set (NotFound when it does

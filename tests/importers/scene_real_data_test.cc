@@ -131,7 +131,9 @@ TEST_F(SceneRealDataTest, AssimpAsciiFbxAndGlbMatchTheBvh) {
     const fs::path file = dir_ / ("walk." + format);
     ASSERT_THAT(WriteScene(bvh_, 0, bvh_.frame_count - 1, format, file), IsOk());
     MOCAPDB_ASSERT_OK_AND_ASSIGN(std::string bytes, ReadFileBytes(file));
-    if (format == "fbx") EXPECT_EQ(bytes.substr(0, 5), "; FBX");  // ASCII: see assimp_writer.h
+    if (format == "fbx") {
+      EXPECT_EQ(bytes.substr(0, 5), "; FBX");  // ASCII: see assimp_writer.h
+    }
     MOCAPDB_ASSERT_OK_AND_ASSIGN(Motion got, ParseMotion(bytes, file));
     EXPECT_EQ(got.format, format == "fbx" ? "fbx" : "gltf");
     ExpectSameAsBvh(got, bvh_.joint_count());  // End Sites included
