@@ -23,7 +23,7 @@ class Writer {
   template <typename T>
   void PutArray(const T* data, size_t n) {
     Put<uint64_t>(n);
-    out_.append(reinterpret_cast<const char*>(data), n * sizeof(T));
+    if (n > 0) out_.append(reinterpret_cast<const char*>(data), n * sizeof(T));
   }
   std::string Take() { return std::move(out_); }
 
@@ -53,6 +53,7 @@ class Reader {
   template <typename T>
   bool GetArray(T* data, uint64_t n) {
     if (n > in_.size() / sizeof(T)) return false;
+    if (n == 0) return true;  // `data` of an empty vector may be null, which memcpy must not get
     std::memcpy(data, in_.data(), n * sizeof(T));
     in_.remove_prefix(n * sizeof(T));
     return true;
