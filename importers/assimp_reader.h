@@ -6,13 +6,13 @@
 // internal/scene_motion.h turns it into motions (skeleton, sampling, units and axes).
 //
 // Not safe on untrusted bytes in-process: assimp can crash, hang or allocate without bound on a
-// malformed file. ParseMotion (motion_files.h) calls it through ParseIsolated (isolated_parse.h);
-// call it directly only in a process you can lose (the child, a fuzz target).
+// malformed file. ParseMotion (motion_files.h) runs it in the helper program mocapdb-scene-parse
+// through ParseSceneIsolated (isolated_parse.h); call it directly only in a process you can lose
+// (that helper, a test).
 //
 // Usage:
 //   MOCAPDB_ASSIGN_OR_RETURN(std::vector<Motion> motions,
-//                            ParseIsolated([&] { return ParseScene(bytes, "walk.fbx", {}); },
-//                                          "walk.fbx"));
+//                            ParseSceneIsolated(bytes, "walk.fbx"));  // in the helper
 #ifndef MOCAPDB_IMPORTERS_ASSIMP_READER_H_
 #define MOCAPDB_IMPORTERS_ASSIMP_READER_H_
 

@@ -1,35 +1,41 @@
 // File: importers/isolated_parse.h
 //
-// Running a parser we do not trust in a child process (issue 19). assimp is a large parser with
-// a long history of crashes, hangs and runaway allocations on malformed files; whatever it does
-// with one file must fail that file alone, never the batch, the server or the archive. So the
-// parse runs in a fork()ed child with a memory limit (RLIMIT_AS: the child's address space at the
-// fork plus IsolationOptions::memory_mb) and a wall-clock limit (the parent kills it), and the
-// result comes back over a pipe (internal/motion_wire.h). The child never returns into the
-// caller's code: it calls only the parser, writes, and _exit()s (no destructors, no atexit
-// handlers, no SQLite), and dies with its parent (PR_SET_PDEATHSIG).
+// Parsing FBX, glTF and Collada, bytes we do not trust, in a separate process (issue 19). assimp
+// is a large parser with a long history of crashes, hangs and runaway allocations on malformed
+// files; whatever it does with one file must fail that file alone, never the batch, the server
+// or the archive. So the parse runs in the helper program mocapdb-scene-parse
+// (scene_parse_main.cc), started by posix_spawn (a fresh program: nothing of this process's
+// threads, locks or heap is carried into it, unlike a fork without exec, whose child may block
+// forever on a lock a worker thread held at the fork). The file's bytes reach its standard input
+// through an anonymous memory file (memfd); it limits its own address space (RLIMIT_AS: what it
+// holds at start plus IsolationOptions::memory_mb) and writes the result to a pipe
+// (internal/motion_wire.h); this process kills it at the wall-clock limit. It dies with the
+// thread that started it (PR_SET_PDEATHSIG).
 //
-// Why fork without exec: the parser and its result types are already in this process, and a
-// helper executable would have to be found on disk by every program that imports (the CLI, the
-// server, the tests, the fuzz targets). glibc makes malloc safe in the child of a multi-threaded
-// parent; the child uses no other lock a worker thread could hold (no logger, no iostreams).
+// Finding the helper (FindSceneParseHelper): $MOCAPDB_SCENE_PARSE_HELPER when set; else
+// mocapdb-scene-parse in the folder of the running executable (/proc/self/exe: an installed
+// mocapdb, or a build tree's cli/); else the installed one (<prefix>/bin); else the one of the
+// build tree this library was built in (the tests, benchmarks, fuzz replays and the Python
+// module). The first that exists is taken.
 //
 // Under AddressSanitizer the memory limit is not set (its shadow memory is terabytes of address
 // space); the time limit and the crash isolation still hold.
 //
 // Test hook (tests/importers/isolated_parse_test.cc, tests/cli): the environment variable
-// MOCAPDB_TEST_CHILD_FAULT=crash|hang|allocate[:PART] makes the child abort, sleep forever or
-// allocate without bound before parsing (only for sources whose name contains PART, when given).
-// It exists for the tests only and acts in the child only.
+// MOCAPDB_TEST_CHILD_FAULT=crash|hang|allocate|throw|exit|truncate[:PART] makes the helper fail
+// that way (only for sources whose name contains PART, when given); see scene_parse_main.cc. It
+// exists for the tests only and acts in the helper only (which inherits the environment).
 //
-// Thread-safe: concurrent calls fork concurrent children.
+// Thread-safe: concurrent calls start concurrent helpers (posix_spawn is safe in a
+// multi-threaded process). Do not change the environment while a call runs.
 #ifndef MOCAPDB_IMPORTERS_ISOLATED_PARSE_H_
 #define MOCAPDB_IMPORTERS_ISOLATED_PARSE_H_
 
-#include <functional>
+#include <filesystem>
 #include <string_view>
 #include <vector>
 
+#include "importers/assimp_reader.h"
 #include "model/motion.h"
 #include "model/status.h"
 
@@ -37,26 +43,40 @@ namespace mocapdb {
 
 // Limits of one isolated parse.
 struct IsolationOptions {
-  // Address space the child may add to what it inherits, MB. Default 4096: a 100 MB FBX parses
-  // in well under 1 GB; a runaway allocation ends in bad_alloc or a kill instead of swapping.
+  // Address space the helper may add to what it holds at start, MB. Default 4096: a 100 MB FBX
+  // parses in well under 1 GB; a runaway allocation ends in bad_alloc instead of swapping.
   long memory_mb = 4096;
-  // Wall-clock limit of the child, seconds. Default 120 (a 100 MB FBX parses in a few seconds).
+  // Wall-clock limit of the helper, seconds. Default 120 (a 100 MB FBX parses in a few seconds).
   double time_limit_s = 120;
+  // The helper program; empty (the default): FindSceneParseHelper().
+  std::filesystem::path helper{};
 };
 
-// Runs `parse` in a child process and returns its result. Errors, each naming `source_name`:
-//  - whatever `parse` returned;
+// The helper program, looked for as the header comment says. NotFound "mocapdb-scene-parse:
+// the helper program that parses FBX, glTF and Collada is missing (looked for ...); install it
+// beside mocapdb or set MOCAPDB_SCENE_PARSE_HELPER" naming every place tried. Cost: a few stat
+// calls.
+Result<std::filesystem::path> FindSceneParseHelper();
+
+// ParseScene(bytes, source_name, scene) (assimp_reader.h) run in the helper program, and its
+// result. Errors, each naming `source_name`:
+//  - whatever ParseScene returned;
 //  - Internal "<source>: unexpected error in the parser: <what>" for an exception it threw;
 //  - InvalidArgument "<source>: the parser ran out of memory (limit 4096 MB)" when it exhausted
 //    the memory limit;
 //  - InvalidArgument "<source>: the parser crashed (signal 11, Segmentation fault); nothing of
-//    the file was imported" when the child died by a signal;
+//    the file was imported" when the helper died by a signal;
 //  - InvalidArgument "<source>: the parser took longer than 120 s and was stopped";
-//  - Corruption when the child's result is cut short; IOError when pipe() or fork() fail.
-// Cost: one fork (copy-on-write) plus `parse`, plus copying the motions through a pipe.
-Result<std::vector<Motion>> ParseIsolated(const std::function<Result<std::vector<Motion>>()>& parse,
-                                          std::string_view source_name,
-                                          const IsolationOptions& options = {});
+//  - InvalidArgument "<source>: the parser failed (exit status 1: <its first message line>);
+//    nothing of the file was imported" for another exit without a result (a sanitizer report);
+//  - Corruption "<source>: the parsing child sent N bytes ..." when its result is cut short;
+//  - NotFound (FindSceneParseHelper's, prefixed by the source) when the helper is missing;
+//    IOError when memfd_create, pipe or posix_spawn fail.
+// Cost: one process start (a few ms) plus the parse, plus copying the bytes into the memory file
+// and the motions through a pipe.
+Result<std::vector<Motion>> ParseSceneIsolated(std::string_view bytes, std::string_view source_name,
+                                               const SceneParseOptions& scene = {},
+                                               const IsolationOptions& options = {});
 
 }  // namespace mocapdb
 

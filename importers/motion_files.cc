@@ -261,15 +261,14 @@ bool IsSceneFormat(MotionFormat format) {
          format == MotionFormat::kCollada;
 }
 
-// A scene file's motions, parsed in a child process, names cleaned.
-Result<std::vector<Motion>> ParseSceneIsolated(std::string_view bytes, const fs::path& path,
-                                               const ParseOptions& options) {
+// A scene file's motions, parsed in the helper process (isolated_parse.h), names cleaned.
+Result<std::vector<Motion>> ParseSceneFile(std::string_view bytes, const fs::path& path,
+                                           const ParseOptions& options) {
   const std::string source = path.string();
   const SceneParseOptions scene{.frame_rate_hz = options.scene_fps,
                                 .external_files = options.scene_external_files};
-  MOCAPDB_ASSIGN_OR_RETURN(
-      std::vector<Motion> motions,
-      ParseIsolated([&] { return ParseScene(bytes, source, scene); }, source, options.isolation));
+  MOCAPDB_ASSIGN_OR_RETURN(std::vector<Motion> motions,
+                           ParseSceneIsolated(bytes, source, scene, options.isolation));
   for (Motion& m : motions) CleanNames(&m);
   return motions;
 }
@@ -301,7 +300,7 @@ Result<Motion> ChooseAnimation(std::vector<Motion> motions, const fs::path& path
 
 Result<std::vector<Motion>> ParseMotions(std::string_view bytes, const fs::path& path,
                                          const ParseOptions& options) {
-  if (IsSceneFormat(DetectFormat(bytes, path))) return ParseSceneIsolated(bytes, path, options);
+  if (IsSceneFormat(DetectFormat(bytes, path))) return ParseSceneFile(bytes, path, options);
   MOCAPDB_ASSIGN_OR_RETURN(Motion motion, ParseMotion(bytes, path, options));
   std::vector<Motion> motions;
   motions.push_back(std::move(motion));
@@ -315,8 +314,7 @@ Result<Motion> ParseMotion(std::string_view bytes, const fs::path& path,
     case MotionFormat::kFbx:
     case MotionFormat::kGltf:
     case MotionFormat::kCollada: {
-      MOCAPDB_ASSIGN_OR_RETURN(std::vector<Motion> motions,
-                               ParseSceneIsolated(bytes, path, options));
+      MOCAPDB_ASSIGN_OR_RETURN(std::vector<Motion> motions, ParseSceneFile(bytes, path, options));
       return ChooseAnimation(std::move(motions), path, options);
     }
     case MotionFormat::kBvh:

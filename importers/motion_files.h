@@ -70,7 +70,7 @@ struct ParseOptions {
   // Which animation of a scene file holding several ParseMotion returns: its name, or its
   // 0-based index as text. Empty (the default): the file must hold exactly one.
   std::string animation{};
-  // Limits of the child process that parses FBX, glTF and Collada (isolated_parse.h).
+  // Limits of the helper process that parses FBX, glTF and Collada (isolated_parse.h).
   IsolationOptions isolation{};
 };
 
@@ -89,12 +89,13 @@ Result<std::filesystem::path> FindAsfForAmc(const std::filesystem::path& amc,
 //    (trc_reader.h);
 //  - kAsfAmc: the skeleton from FindAsfForAmc, read and parsed (errors name the .asf), then
 //    ParseAmc at options.amc_fps (asf_amc_reader.h; positions in metres);
-//  - kFbx, kGltf, kCollada: ParseScene (assimp_reader.h) in a child process (ParseIsolated,
-//    isolated_parse.h): its errors, and those of a crash, a hang or a runaway allocation there.
-//    A file holding several animations gives the one options.animation names (a file holding
-//    one gives it whatever options.animation says); without that,
-//    InvalidArgument "<path>: holds 3 animations (Walk, Run, Idle); choose one with --animation
-//    NAME" (ParseMotions gives them all); NotFound when options.animation names none of them.
+//  - kFbx, kGltf, kCollada: ParseScene (assimp_reader.h) in the helper process
+//    mocapdb-scene-parse (ParseSceneIsolated, isolated_parse.h): its errors, and those of a crash,
+//    a hang or a runaway allocation there. A file holding several animations gives the one
+//    options.animation names (a file holding one gives it whatever options.animation says); without
+//    that, InvalidArgument "<path>: holds 3 animations (Walk, Run, Idle); choose one with
+//    --animation NAME" (ParseMotions gives them all); NotFound when options.animation names none of
+//    them.
 //  - kAsf: NotSupported ("an ASF skeleton, not a motion: import the .amc files that use it");
 //  - kUnknown: NotSupported ("unrecognised motion format (supported: BVH, ASF/AMC, C3D, TRC, FBX,
 //    glTF, Collada)").

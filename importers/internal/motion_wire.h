@@ -1,10 +1,10 @@
 // File: importers/internal/motion_wire.h
 //
-// The bytes a parsing child process sends back to its parent (importers/isolated_parse.h): a
-// Result<std::vector<Motion>> flattened to a private little-endian byte string. Both ends are
-// the same executable, so the layout has no version and is never stored; the decoder still
-// bounds every count by the bytes left, because the child may have died half-way through a
-// write. Stateless, thread-safe.
+// The bytes the parsing helper process (mocapdb-scene-parse) sends back to its parent
+// (importers/isolated_parse.h): a Result<std::vector<Motion>> flattened to a private
+// little-endian byte string. Both ends are built from the same sources on one machine, so the
+// layout has no version and is never stored; the decoder still bounds every count by the bytes
+// left, because the helper may have died half-way through a write. Stateless, thread-safe.
 #ifndef MOCAPDB_IMPORTERS_INTERNAL_MOTION_WIRE_H_
 #define MOCAPDB_IMPORTERS_INTERNAL_MOTION_WIRE_H_
 

@@ -1,6 +1,7 @@
-// Tests of importers/isolated_parse.h (issue 19): what a parse in a child process gives back,
-// and how a crash, a hang, a runaway allocation, an exception or a half-written result end: as
-// the file's error, with the caller alive.
+// Tests of importers/isolated_parse.h (issue 19): what a parse in the helper program
+// mocapdb-scene-parse gives back, and how a crash, a hang, a runaway allocation, an exception or
+// a half-written result there end: as the file's error, with the caller alive. The faults are
+// the helper's test hook (MOCAPDB_TEST_CHILD_FAULT), acting in the helper process only.
 #include "importers/isolated_parse.h"
 
 #include <gmock/gmock.h>
@@ -9,10 +10,14 @@
 
 #include <chrono>
 #include <cstdlib>
-#include <stdexcept>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <string>
 #include <thread>
 #include <vector>
 
+#include "importers/assimp_reader.h"
 #include "importers/motion_files.h"
 #include "tests/testing/status_matchers.h"
 
@@ -29,83 +34,94 @@ namespace {
 
 using ::mocapdb::testing::StatusIs;
 
-Motion SmallMotion() {
-  Motion m;
-  m.name = "small";
-  m.source = "small.fbx";
-  m.format = "fbx";
-  m.skeleton.joints.push_back({"Hips", -1, {0, 90, 0}, {ChannelType::kXPosition}, false});
-  m.skeleton.joints.push_back({"Head_End", 0, {0, 70.5, 0}, {}, true});
-  m.frame_rate_hz = 29.97;
-  m.frame_count = 2;
-  m.channels = {1.5, -2.25};
-  m.positions = PoseMatrix::Zero(2, 6);
-  m.positions(1, 4) = 160.5f;
-  m.labels["content"] = "walk";
-  return m;
+// Sets an environment variable for the scope (the helper inherits the environment).
+class ScopedEnv {
+ public:
+  ScopedEnv(const char* name, const char* value) : name_(name) { ::setenv(name, value, 1); }
+  ~ScopedEnv() { ::unsetenv(name_); }
+
+ private:
+  const char* name_;
+};
+
+// The fuzz corpus' hand-written glTF: two bones, one animation of three keys.
+std::string TwoBones() {
+  std::ifstream in(std::filesystem::path(MOCAPDB_SOURCE_DIR) /
+                   "fuzz/corpus/scene_import/two_bones.gltf");
+  std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  EXPECT_FALSE(bytes.empty());
+  return bytes;
 }
 
-TEST(IsolatedParseTest, MotionsComeBackWhole) {
-  const Motion sent = SmallMotion();
-  MOCAPDB_ASSERT_OK_AND_ASSIGN(std::vector<Motion> got,
-                               ParseIsolated(
-                                   [&]() -> Result<std::vector<Motion>> {
-                                     return std::vector<Motion>{sent, sent};
-                                   },
-                                   "small.fbx"));
-  ASSERT_EQ(got.size(), 2u);
-  const Motion& m = got[1];
-  EXPECT_EQ(m.name, "small");
-  EXPECT_EQ(m.source, "small.fbx");
-  EXPECT_EQ(m.format, "fbx");
-  ASSERT_EQ(m.joint_count(), 2);
-  EXPECT_EQ(m.skeleton.joints[1].name, "Head_End");
-  EXPECT_EQ(m.skeleton.joints[1].parent, 0);
-  EXPECT_EQ(m.skeleton.joints[1].offset[1], 70.5);
-  EXPECT_TRUE(m.skeleton.joints[1].end_site);
-  EXPECT_EQ(m.skeleton.joints[0].channels, std::vector<ChannelType>{ChannelType::kXPosition});
-  EXPECT_EQ(m.frame_rate_hz, 29.97);
-  EXPECT_EQ(m.frame_count, 2);
-  EXPECT_EQ(m.channels, (std::vector<double>{1.5, -2.25}));
-  EXPECT_EQ(m.positions, sent.positions);
-  EXPECT_EQ(m.labels, sent.labels);
+TEST(IsolatedParseTest, TheHelperIsFound) {
+  MOCAPDB_ASSERT_OK_AND_ASSIGN(const std::filesystem::path helper, FindSceneParseHelper());
+  EXPECT_EQ(helper.filename(), "mocapdb-scene-parse");
+}
+
+TEST(IsolatedParseTest, MotionsComeBackWholeAsAnInProcessParseGivesThem) {
+  const std::string bytes = TwoBones();
+  MOCAPDB_ASSERT_OK_AND_ASSIGN(const std::vector<Motion> want, ParseScene(bytes, "two.gltf"));
+  MOCAPDB_ASSERT_OK_AND_ASSIGN(const std::vector<Motion> got,
+                               ParseSceneIsolated(bytes, "two.gltf", {.frame_rate_hz = 0}));
+  ASSERT_EQ(got.size(), want.size());
+  ASSERT_EQ(got.size(), 1u);
+  const Motion& m = got[0];
+  EXPECT_EQ(m.name, want[0].name);
+  EXPECT_EQ(m.source, "two.gltf");
+  EXPECT_EQ(m.format, "gltf");
+  ASSERT_EQ(m.joint_count(), want[0].joint_count());
+  for (int j = 0; j < m.joint_count(); ++j) {
+    EXPECT_EQ(m.skeleton.joints[j].name, want[0].skeleton.joints[j].name);
+    EXPECT_EQ(m.skeleton.joints[j].parent, want[0].skeleton.joints[j].parent);
+    EXPECT_EQ(m.skeleton.joints[j].offset, want[0].skeleton.joints[j].offset);
+    EXPECT_EQ(m.skeleton.joints[j].end_site, want[0].skeleton.joints[j].end_site);
+  }
+  EXPECT_EQ(m.frame_rate_hz, want[0].frame_rate_hz);
+  EXPECT_EQ(m.frame_count, want[0].frame_count);
+  EXPECT_GT(m.frame_count, 2);
+  EXPECT_EQ(m.positions, want[0].positions);
+  // The options reach the helper: another sampling rate gives other frames.
+  MOCAPDB_ASSERT_OK_AND_ASSIGN(const std::vector<Motion> resampled,
+                               ParseSceneIsolated(bytes, "two.gltf", {.frame_rate_hz = 10}));
+  EXPECT_EQ(resampled[0].frame_rate_hz, 10);
+  EXPECT_LT(resampled[0].frame_count, m.frame_count);
 }
 
 TEST(IsolatedParseTest, ErrorsAndExceptionsComeBackAsTheFilesError) {
+  EXPECT_THAT(ParseSceneIsolated(R"({"asset": {"version": "2.0"}})", "x.gltf").status(),
+              StatusIs(StatusCode::kInvalidArgument, "x.gltf: assimp: GLTF: No scene"));
+  const ScopedEnv fault("MOCAPDB_TEST_CHILD_FAULT", "throw");
   EXPECT_THAT(
-      ParseIsolated(
-          []() -> Result<std::vector<Motion>> { return Status::InvalidArgument("x.fbx", "bad"); },
-          "x.fbx")
-          .status(),
-      StatusIs(StatusCode::kInvalidArgument, "x.fbx: bad"));
-  EXPECT_THAT(
-      ParseIsolated([]() -> Result<std::vector<Motion>> { throw std::runtime_error("boom"); },
-                    "x.fbx")
-          .status(),
-      StatusIs(StatusCode::kInternal, "x.fbx: unexpected error in the parser: boom"));
+      ParseSceneIsolated(TwoBones(), "x.gltf").status(),
+      StatusIs(StatusCode::kInternal, "x.gltf: unexpected error in the parser: boom (test hook)"));
 }
 
 TEST(IsolatedParseTest, ACrashFailsTheFileAlone) {
-  EXPECT_THAT(
-      ParseIsolated([]() -> Result<std::vector<Motion>> { std::abort(); }, "x.fbx").status(),
-      StatusIs(StatusCode::kInvalidArgument,
-               "x.fbx: the parser crashed (signal 6, Aborted); nothing of the file was "
-               "imported"));
-  EXPECT_THAT(ParseIsolated([]() -> Result<std::vector<Motion>> { _exit(0); }, "x.fbx").status(),
-              StatusIs(StatusCode::kCorruption, "x.fbx: the parsing child sent 0 bytes"));
+  {
+    const ScopedEnv fault("MOCAPDB_TEST_CHILD_FAULT", "crash");
+    EXPECT_THAT(ParseSceneIsolated(TwoBones(), "x.gltf").status(),
+                StatusIs(StatusCode::kInvalidArgument,
+                         "x.gltf: the parser crashed (signal 6, Aborted); nothing of the file was "
+                         "imported"));
+  }
+  {
+    const ScopedEnv fault("MOCAPDB_TEST_CHILD_FAULT", "exit");
+    EXPECT_THAT(ParseSceneIsolated(TwoBones(), "x.gltf").status(),
+                StatusIs(StatusCode::kCorruption, "x.gltf: the parsing child sent 0 bytes"));
+  }
+  {
+    const ScopedEnv fault("MOCAPDB_TEST_CHILD_FAULT", "truncate");
+    EXPECT_THAT(ParseSceneIsolated(TwoBones(), "x.gltf").status(),
+                StatusIs(StatusCode::kCorruption, "x.gltf: the parsing child sent"));
+  }
 }
 
 TEST(IsolatedParseTest, AHangIsStoppedAtTheTimeLimit) {
+  const ScopedEnv fault("MOCAPDB_TEST_CHILD_FAULT", "hang");
   const auto start = std::chrono::steady_clock::now();
-  EXPECT_THAT(ParseIsolated(
-                  []() -> Result<std::vector<Motion>> {
-                    std::this_thread::sleep_for(std::chrono::hours(1));
-                    return std::vector<Motion>{};
-                  },
-                  "x.fbx", {.time_limit_s = 0.3})
-                  .status(),
+  EXPECT_THAT(ParseSceneIsolated(TwoBones(), "x.gltf", {}, {.time_limit_s = 0.5}).status(),
               StatusIs(StatusCode::kInvalidArgument,
-                       "x.fbx: the parser took longer than 0.3 s and was stopped"));
+                       "x.gltf: the parser took longer than 0.5 s and was stopped"));
   EXPECT_LT(std::chrono::steady_clock::now() - start, std::chrono::seconds(5));
 }
 
@@ -114,27 +130,55 @@ TEST(IsolatedParseTest, ARunawayAllocationEndsAtTheMemoryLimit) {
   GTEST_SKIP() << "AddressSanitizer build: the memory limit is not set (its shadow memory is "
                   "terabytes of address space; isolated_parse.h)";
 #endif
-  EXPECT_THAT(
-      ParseIsolated(
-          []() -> Result<std::vector<Motion>> {
-            std::vector<std::vector<char>> blocks;
-            while (true) blocks.emplace_back(16 << 20, 'x');
-          },
-          "x.fbx", {.memory_mb = 256})
-          .status(),
-      StatusIs(StatusCode::kInvalidArgument, "x.fbx: the parser ran out of memory (limit 256 MB)"));
+  const ScopedEnv fault("MOCAPDB_TEST_CHILD_FAULT", "allocate");
+  EXPECT_THAT(ParseSceneIsolated(TwoBones(), "x.gltf", {}, {.memory_mb = 256}).status(),
+              StatusIs(StatusCode::kInvalidArgument,
+                       "x.gltf: the parser ran out of memory (limit 256 MB)"));
 }
 
-// The test hook of the header: ParseMotion's child crashes for the named file only.
-TEST(IsolatedParseTest, TheTestHookCrashesTheChildOfOneFile) {
+// The test hook of the header: ParseMotion's helper crashes for the named file only.
+TEST(IsolatedParseTest, TheTestHookCrashesTheHelperOfOneFile) {
   const std::string no_animation = R"({"asset": {"version": "2.0"}})";
-  ::setenv("MOCAPDB_TEST_CHILD_FAULT", "crash:hooked", 1);
-  const Status hooked = ParseMotion(no_animation, "hooked.gltf").status();
-  const Status other = ParseMotion(no_animation, "other.gltf").status();
-  ::unsetenv("MOCAPDB_TEST_CHILD_FAULT");
-  EXPECT_THAT(hooked, StatusIs(StatusCode::kInvalidArgument,
-                               "hooked.gltf: the parser crashed (signal 6, Aborted)"));
-  EXPECT_THAT(other, StatusIs(StatusCode::kInvalidArgument, "other.gltf: assimp: GLTF: No scene"));
+  const ScopedEnv fault("MOCAPDB_TEST_CHILD_FAULT", "crash:hooked");
+  EXPECT_THAT(ParseMotion(no_animation, "hooked.gltf").status(),
+              StatusIs(StatusCode::kInvalidArgument,
+                       "hooked.gltf: the parser crashed (signal 6, Aborted)"));
+  EXPECT_THAT(ParseMotion(no_animation, "other.gltf").status(),
+              StatusIs(StatusCode::kInvalidArgument, "other.gltf: assimp: GLTF: No scene"));
+}
+
+TEST(IsolatedParseTest, AMissingHelperIsAClearError) {
+  EXPECT_THAT(
+      ParseSceneIsolated(TwoBones(), "x.gltf", {}, {.helper = "/nonexistent/mocapdb-scene-parse"})
+          .status(),
+      StatusIs(StatusCode::kIOError, "x.gltf: starting /nonexistent/mocapdb-scene-parse"));
+  const ScopedEnv helper("MOCAPDB_SCENE_PARSE_HELPER", "/nonexistent/mocapdb-scene-parse");
+  EXPECT_THAT(ParseSceneIsolated(TwoBones(), "x.gltf").status(),
+              StatusIs(StatusCode::kNotFound,
+                       "x.gltf: mocapdb-scene-parse: the helper program that parses FBX, glTF and "
+                       "Collada is not at MOCAPDB_SCENE_PARSE_HELPER="
+                       "/nonexistent/mocapdb-scene-parse"));
+}
+
+// What a batch import does: many parses at once from worker threads (a fork without exec here
+// could block its child on a lock another thread held, above all under AddressSanitizer).
+TEST(IsolatedParseTest, ConcurrentParsesFromManyThreadsAllFinish) {
+  const std::string bytes = TwoBones();
+  MOCAPDB_ASSERT_OK_AND_ASSIGN(const std::vector<Motion> want, ParseScene(bytes, "two.gltf"));
+  std::vector<std::thread> threads;
+  std::vector<int> good(8, 0);
+  for (int t = 0; t < 8; ++t) {
+    threads.emplace_back([&, t] {
+      for (int i = 0; i < 4; ++i) {
+        std::vector<char> churn(1 << 16, 'x');  // keep the allocator busy meanwhile
+        const Result<std::vector<Motion>> got =
+            ParseSceneIsolated(bytes, "two.gltf", {}, {.time_limit_s = 60});
+        if (got.ok() && got->size() == 1 && (*got)[0].positions == want[0].positions) ++good[t];
+      }
+    });
+  }
+  for (std::thread& t : threads) t.join();
+  for (int t = 0; t < 8; ++t) EXPECT_EQ(good[t], 4) << "thread " << t;
 }
 
 }  // namespace
