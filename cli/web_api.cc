@@ -240,7 +240,7 @@ ApiResponse WebApi::Upload(std::string_view bytes, std::string_view name) {
     return Error(400, file + ": uploads take one BVH, C3D, TRC, FBX, glTF or Collada file (" +
                           std::string(MotionFormatName(format)) + " is not a single-file motion)");
   }
-  // A scene is parsed in a child process (isolated_parse.h) and may not name files on the
+  // A scene is parsed in the helper process (isolated_parse.h) and may not name files on the
   // server's disk (a .gltf's buffers must be embedded, or the file a .glb).
   ParseOptions parse;
   parse.scene_external_files = false;

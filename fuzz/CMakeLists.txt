@@ -26,7 +26,7 @@ set(MOCAPDB_REPLAY_prepared_codec "|*|50")
 set(MOCAPDB_REPLAY_bvh_import "${data}/bandai-namco-1/data/dataset-1_walk_active_001.bvh;${data}/bandai-namco-1/data/dataset-1_bow_active_001.bvh|.bvh|12")
 set(MOCAPDB_REPLAY_c3d_import "${data}/samples/c3d/C3DSamples|.c3d|3")
 set(MOCAPDB_REPLAY_trc_import "${data}/samples/c3d/TRCSamples|.trc|25")
-# The shared data holds no FBX or glTF: the corpus alone, 40 mutants of each (one fork apiece).
+# The shared data holds no FBX or glTF: the corpus alone, 40 mutants of each (one helper process apiece).
 set(MOCAPDB_REPLAY_scene_import "|*|40")
 
 file(GLOB fuzz_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_fuzz.cc)

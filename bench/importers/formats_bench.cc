@@ -9,10 +9,10 @@
 // first writes 131_01 (the BVH baseline's clip) as glb, gltf (+ .bin) and ASCII FBX with
 // WriteScene (assimp's writer) and, when Debian's blender is installed, as binary FBX 7.4 with
 // Blender's exporter (tests/importers/blender/bvh_export.py), into a temporary folder. Runs
-// BM_Parse/<n> (ParseMotion: the child process, what `mocapdb import` does) for each, and
+// BM_Parse/<n> (ParseMotion: the helper process, what `mocapdb import` does) for each, and
 // BM_ParseScene/<n> (ParseScene in this process: assimp and the sampling alone), so that the
 // cost of the isolation is their difference. The scene runs and a second BVH run are timed by the
-// wall clock (the child's CPU time is not this process's).
+// wall clock (the helper's CPU time is not this process's).
 #include <benchmark/benchmark.h>
 
 #include <cstdlib>
@@ -107,7 +107,7 @@ void BM_Parse(benchmark::State& state) {
 }
 constexpr int kFirstScene = 6;
 BENCHMARK(BM_Parse)->DenseRange(0, kFirstScene - 1)->Unit(benchmark::kMillisecond);
-// The parse of a scene runs in a child process, whose CPU time this process does not see: the
+// The parse of a scene runs in the helper process, whose CPU time this process does not see: the
 // scene runs, and the BVH baseline beside them, are timed by the wall clock.
 BENCHMARK(BM_Parse)
     ->Arg(0)
@@ -115,7 +115,7 @@ BENCHMARK(BM_Parse)
     ->UseRealTime()
     ->Unit(benchmark::kMillisecond);
 
-// ParseScene in this process: assimp's parse and the sampling, without the child process.
+// ParseScene in this process: assimp's parse and the sampling, without the helper process.
 void BM_ParseScene(benchmark::State& state) {
   const Sample& sample = kSamples[state.range(0)];
   Result<std::string> bytes = ReadFileBytes(SamplePath(sample));
