@@ -3,7 +3,6 @@
 #include "cli/exit_codes.h"
 
 #include <cstdio>
-
 #include <string>
 
 #include "cli/commands.h"
@@ -28,6 +27,8 @@ int ExitCodeFor(const Status& status) {
       return kExitNotSupported;
     case StatusCode::kInternal:
       return kExitInternal;
+    case StatusCode::kCancelled:
+      return kExitCancelled;
   }
   return kExitInternal;
 }

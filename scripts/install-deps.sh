@@ -10,6 +10,9 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev libcli11-dev libtbb-dev libxxhash-dev
   pkg-config libcpp-httplib-dev libcairo2-dev libfontconfig-dev
   libassimp-dev assimp-utils
+  libpq-dev postgresql-15 postgresql-server-dev-15
+  python3-dev python3-venv python3-setuptools python3-numpy python3-pytest pybind11-dev
+  python3-pybind11 python3-pandas
 )
 optional_test_packages=(blender)
 if [ "${1:-}" = "--blender" ]; then packages+=("${optional_test_packages[@]}"); fi
