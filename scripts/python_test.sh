@@ -10,7 +10,7 @@
 # system site packages, no index, no build isolation) and tested against Debian's /usr/bin/python3.
 set -euo pipefail
 root="$(cd "$(dirname "$0")/.." && pwd)"
-build="${1:-$root/build-python}"
+build="$(realpath -m "${1:-$root/build-python}")"  # absolute: pip runs the build from python/
 python=/usr/bin/python3
 export CCACHE_BASEDIR="$root" CCACHE_NOHASHDIR=1
 cmake -S "$root" -B "$build" -DCMAKE_BUILD_TYPE=Release -DMOCAPDB_BUILD_PYTHON=ON \
