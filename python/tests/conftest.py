@@ -17,6 +17,7 @@ import json
 import os
 import pathlib
 import shutil
+import signal
 import subprocess
 import tempfile
 import uuid
@@ -24,6 +25,11 @@ import uuid
 import pytest
 
 import mocapdb
+
+# The Ctrl-C tests need Python's own SIGINT handler, which Python installs only when SIGINT is
+# not ignored at start: a job started in the background by a non-interactive shell inherits it
+# ignored (POSIX), and such a CI run would then see no KeyboardInterrupt at all.
+signal.signal(signal.SIGINT, signal.default_int_handler)
 
 REPO = pathlib.Path(__file__).resolve().parents[2]
 DATA = pathlib.Path(os.environ.get("MOCAPDB_SHARED_DATA") or REPO.parent / "shared" / "data")
