@@ -6,6 +6,7 @@
 #include <chrono>
 #include <cmath>
 #include <functional>
+#include <limits>
 #include <map>
 #include <random>
 #include <set>
@@ -158,6 +159,7 @@ Result<ExperimentResult> LeaveOneOut(Measure measure, const std::vector<Labelled
                                                   std::to_string(members.size()) + " labels)");
   }
   MOCAPDB_RETURN_IF_ERROR(CheckDimensions(motions, measure, kLooPlace));
+  MOCAPDB_RETURN_IF_ERROR(ValidateBootstrap(options.bootstrap));
 
   ScoreOptions score_options = options.score;
   score_options.want_path = false;
@@ -165,6 +167,8 @@ Result<ExperimentResult> LeaveOneOut(Measure measure, const std::vector<Labelled
   const int queries = static_cast<int>(out.query_indices.size());
   std::vector<int> best(queries, -1);
   std::vector<double> micros(queries, 0.0);
+  std::vector<std::vector<double>> scores(
+      queries, std::vector<double>(n, std::numeric_limits<double>::quiet_NaN()));
   ParallelFor(static_cast<size_t>(queries), options.threads, [&](size_t qi) {
     const int q = static_cast<int>(qi);
     const int i = out.query_indices[q];
@@ -178,6 +182,7 @@ Result<ExperimentResult> LeaveOneOut(Measure measure, const std::vector<Labelled
           ScoreSequences(measure, query, SequenceFor(motions[j].prepared, measure), score_options);
       us += std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - start)
                 .count();
+      scores[q][j] = s.score;
       if (best[q] < 0 || s.score > best_score) {  // strict: ties keep the lower index
         best[q] = j;
         best_score = s.score;
@@ -202,6 +207,28 @@ Result<ExperimentResult> LeaveOneOut(Measure measure, const std::vector<Labelled
   out.pairs = static_cast<int64_t>(queries) * (n - 1);
   out.us_per_pair = out.pairs > 0 ? total_us / static_cast<double>(out.pairs) : 0.0;
   Summarize(truth, predicted, right, options.max_confusions, &out);
+
+  // The ranked lists: every other motion by descending score, ties by the lower index.
+  std::vector<int> everyone(n);
+  for (int j = 0; j < n; ++j) everyone[j] = j;
+  for (int q = 0; q < queries; ++q) {
+    const int i = out.query_indices[q];
+    std::vector<int> others;
+    for (int j : everyone) {
+      if (j != i) others.push_back(j);
+    }
+    std::vector<bool> relevance;
+    for (int j : RankByScore(scores[q], std::move(others))) {
+      relevance.push_back(motions[j].label == motions[i].label);
+    }
+    out.rankings.push_back(MeasureRanking(relevance));
+    out.ranking_chance.push_back(ChanceRanking(n - 1, members[motions[i].label] - 1));
+  }
+  out.ranking = SummarizeRankings(out.rankings, out.ranking_chance, truth, options.bootstrap);
+  if (options.keep_scores) {
+    out.scores.queries = out.query_indices;
+    out.scores.scores = std::move(scores);
+  }
   return out;
 }
 
@@ -352,6 +379,18 @@ Result<ExperimentResult> CompositeExperiment(Measure measure,
     predicted.push_back(motions[c.parts[part]].label);
     out.predicted_motions.push_back(c.parts[part]);
     right.push_back(hit);
+    int overlap = 0;
+    double fraction = 0;
+    for (size_t p = 0; p < c.parts.size(); ++p) {
+      if (motions[c.parts[p]].label != t) continue;
+      const auto [first, last] = PartFrames(c, p, frames);
+      overlap = Overlap(best_start[q], best_end[q], first, last);
+      fraction = static_cast<double>(overlap) / (last - first + 1);
+    }
+    out.overlap_frames.push_back(overlap);
+    out.overlap_fraction.push_back(fraction);
+    out.mean_overlap_frames += overlap;
+    out.mean_overlap_fraction += fraction;
     const bool strict = StrictlyRight(c, frames, best_start[q], best_end[q], motions, t);
     out.strict_right.push_back(strict);
     out.strict_correct += strict;
@@ -378,6 +417,8 @@ Result<ExperimentResult> CompositeExperiment(Measure measure,
   out.strict_accuracy = static_cast<double>(out.strict_correct) / queries;
   out.chance_accuracy = chance / queries;
   out.strict_chance_accuracy = strict_chance / queries;
+  out.mean_overlap_frames /= queries;
+  out.mean_overlap_fraction /= queries;
   return out;
 }
 
@@ -393,6 +434,7 @@ Result<RepeatedExperiment> RepeatedCompositeExperiment(Measure measure,
   pooled.measure = measure;
   std::vector<std::string> truth, predicted;
   double total_us = 0, chance = 0, strict_chance = 0;  // chance levels weighted by queries
+  double overlap_frames = 0, overlap_fraction = 0;     // likewise
   for (uint64_t seed : seeds) {
     const std::string context = "seed " + std::to_string(seed);
     Result<std::vector<Composite>> composites = BuildComposites(motions, count, seed);
@@ -412,6 +454,12 @@ Result<RepeatedExperiment> RepeatedCompositeExperiment(Measure measure,
     pooled.right.insert(pooled.right.end(), run->right.begin(), run->right.end());
     pooled.strict_right.insert(pooled.strict_right.end(), run->strict_right.begin(),
                                run->strict_right.end());
+    pooled.overlap_frames.insert(pooled.overlap_frames.end(), run->overlap_frames.begin(),
+                                 run->overlap_frames.end());
+    pooled.overlap_fraction.insert(pooled.overlap_fraction.end(), run->overlap_fraction.begin(),
+                                   run->overlap_fraction.end());
+    overlap_frames += run->mean_overlap_frames * run->queries;
+    overlap_fraction += run->mean_overlap_fraction * run->queries;
     pooled.strict_correct += run->strict_correct;
     chance += run->chance_accuracy * run->queries;
     strict_chance += run->strict_chance_accuracy * run->queries;
@@ -426,6 +474,8 @@ Result<RepeatedExperiment> RepeatedCompositeExperiment(Measure measure,
     pooled.strict_accuracy = static_cast<double>(pooled.strict_correct) / pooled.queries;
     pooled.chance_accuracy = chance / pooled.queries;
     pooled.strict_chance_accuracy = strict_chance / pooled.queries;
+    pooled.mean_overlap_frames = overlap_frames / pooled.queries;
+    pooled.mean_overlap_fraction = overlap_fraction / pooled.queries;
   }
 
   double sum = 0, squares = 0;

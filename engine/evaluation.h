@@ -13,10 +13,17 @@
 //   composite) against every composite with PartialMatch; a query is right when its best
 //   composite (ties: the lower composite index) holds a motion of its label (the paper's
 //   criterion), and strictly right when, moreover, its best segment lies mostly inside that
-//   motion: more than half of the segment's frames fall in the part of the query's label. Each
+//   motion: more than half of the segment's frames fall in the part of the query's label; and
+//   the overlap of the best segment with that part (the true clip's span) in frames, and as a
+//   fraction of that part's frames (0 when the best composite holds no motion of the label). Each
 //   criterion comes with its chance level, the expected accuracy of a scorer that answers at
 //   random (ExperimentResult::chance_accuracy, strict_chance_accuracy), so a figure can be read
 //   against what guessing gives with the same composites.
+//
+// Experiment 1 also ranks, for every query, all other motions by descending score (ties: the
+// lower index, so the first is the 1-NN prediction) and reports the ranked-list measures of
+// engine/ranking.h (mAP, P@k and R@k for k = 1, 5, 10, NDCG@10; relevant = same label) with
+// their chance levels, bootstrap intervals over the queries and per-label figures.
 //
 // Composites concatenate PREPARED rows: the normalised pose rows of the three parts one after
 // the other, and their A-LTK feature rows with frames shifted by the parts before them. So every
@@ -37,6 +44,7 @@
 
 #include "engine/partial.h"
 #include "engine/prepare.h"
+#include "engine/ranking.h"
 #include "engine/score.h"
 #include "engine/scorer.h"
 #include "model/status.h"
@@ -59,6 +67,11 @@ struct ExperimentOptions {
   int threads = 0;
   // How many of the most frequent confusions to report (0 = none).
   int max_confusions = 5;
+  // Experiment 1: the bootstrap of the ranked-list measures' intervals (engine/ranking.h).
+  BootstrapOptions bootstrap;
+  // Experiment 1: keep every query's scores of all motions (ExperimentResult::scores), for
+  // CrossValidate. Off by default: n x n doubles.
+  bool keep_scores = false;
 };
 
 // "truth -> predicted" with how many queries made that mistake.
@@ -99,6 +112,16 @@ struct ExperimentResult {
   std::vector<int> predicted_motions;
   std::vector<bool> right;
 
+  // Experiment 1 only (LeaveOneOut; empty for composites): per query, in the same order, the
+  // ranked-list figures of its ranking of all other motions and their chance levels
+  // (engine/ranking.h), and their summary over the queries. P@1 equals `accuracy`.
+  std::vector<QueryRanking> rankings;
+  std::vector<QueryRanking> ranking_chance;
+  RankingSummary ranking;
+  // With ExperimentOptions::keep_scores: queries = query_indices, scores[q][j] query q's score
+  // of motion j (its own entry NaN).
+  ScoreTable scores;
+
   // Experiment 2 only (CompositeExperiment; zero and empty for LeaveOneOut).
   // The strict criterion: right, and the best segment (its frames start_frame..end_frame in the
   // best composite; the whole composite for a query longer than it) has more than half of its
@@ -114,6 +137,14 @@ struct ExperimentResult {
   // when the strict criterion holds for it.
   double chance_accuracy = 0;
   double strict_chance_accuracy = 0;
+  // The overlap of the best segment with the true clip's span: per query (same order), the
+  // frames of the segment start_frame..end_frame inside the part of the best composite that has
+  // the query's label, and those frames as a fraction of that part's frames; 0 and 0 when no
+  // part has it (a wrong answer). The means are over all queries.
+  std::vector<int> overlap_frames;
+  std::vector<double> overlap_fraction;
+  double mean_overlap_frames = 0;
+  double mean_overlap_fraction = 0;
 };
 
 // Experiment 1 over `motions` with `measure` (sequences as SequenceFor picks them).
@@ -170,10 +201,10 @@ struct RepeatedExperiment {
   std::vector<uint64_t> seeds;         // in run order
   std::vector<ExperimentResult> runs;  // one per seed, as CompositeExperiment returns it
   // Every run's queries together: queries, correct, strict_correct and pairs summed, accuracy =
-  // correct / queries and strict_accuracy likewise over all runs, the chance levels as means
-  // over all runs' queries, us_per_pair over all pairs, confusions and per-label figures over
-  // all answers; query_indices, predictions, predicted_motions, right and strict_right
-  // concatenated in run order.
+  // correct / queries and strict_accuracy likewise over all runs, the chance levels and the
+  // mean overlaps as means over all runs' queries, us_per_pair over all pairs, confusions and
+  // per-label figures over all answers; query_indices, predictions, predicted_motions, right and
+  // strict_right (and overlap_frames, overlap_fraction) concatenated in run order.
   ExperimentResult pooled;
   // Over the runs' accuracies (fractions 0-1): mean, standard deviation (population: divided by
   // the number of runs; 0 for one run), smallest and largest.

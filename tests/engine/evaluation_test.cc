@@ -101,6 +101,55 @@ TEST(LeaveOneOutTest, HandCheckedNearestNeighbours) {
   EXPECT_DOUBLE_EQ(r.per_label[1].accuracy, 0.5);
 }
 
+// The same set's rankings (DTW distances -|a - b|, ties by the lower index):
+// 0 (x 0.0): 1 (0.1), 4 (0.2), 2 (1.0), 3 (5.0): relevance 1 0 0 0, AP 1;
+// 1 (x 0.1): 0 and 4 tie at 0.1, 0 first: 1 0 0 0, AP 1;
+// 2 (y 1.0): 4 (0.8), 1 (0.9), 0 (1.0), 3 (4.0): 0 0 0 1, AP 1/4, P@5 = 1/5, R@1 = 0;
+// 3 (y 5.0): 2 (4.0), 4 (4.8), 1 (4.9), 0 (5.0): 1 0 0 0, AP 1.
+// mAP = 13/16; P@1 = 3/4 = the accuracy; P@5 = 1/5 for every query. Chance (N = 4, R = 1 for
+// all): AP H_4 / 4 = 25/48, P@1 1/4, P@5 4/20, R@5 1, NDCG (1 + 1/log2 3 + 1/2 + 1/log2 5) / 4.
+TEST(LeaveOneOutTest, RankedListsHandChecked) {
+  const std::vector<LabelledMotion> motions = {Constant(0.0f, "x"), Constant(0.1f, "x"),
+                                               Constant(1.0f, "y"), Constant(5.0f, "y"),
+                                               Constant(0.2f, "z")};
+  ExperimentOptions options;
+  options.threads = 1;
+  options.keep_scores = true;
+  MOCAPDB_ASSERT_OK_AND_ASSIGN(ExperimentResult r, LeaveOneOut(Measure::kDtw, motions, options));
+  ASSERT_EQ(r.rankings.size(), 4u);
+  EXPECT_NEAR(r.rankings[0].values[kAveragePrecision], 1.0, 1e-12);
+  EXPECT_NEAR(r.rankings[2].values[kAveragePrecision], 0.25, 1e-12);
+  EXPECT_NEAR(r.rankings[2].values[kRecallAt1], 0.0, 1e-12);
+  EXPECT_NEAR(r.rankings[2].values[kRecallAt5], 1.0, 1e-12);
+  EXPECT_EQ(r.ranking.queries, 4);
+  EXPECT_NEAR(r.ranking.mean[kAveragePrecision], 13.0 / 16, 1e-12);
+  EXPECT_DOUBLE_EQ(r.ranking.mean[kPrecisionAt1], r.accuracy);
+  EXPECT_NEAR(r.ranking.mean[kPrecisionAt5], 0.2, 1e-12);
+  EXPECT_NEAR(r.ranking.chance[kAveragePrecision], 25.0 / 48, 1e-12);
+  EXPECT_NEAR(r.ranking.chance[kPrecisionAt1], 0.25, 1e-12);
+  EXPECT_NEAR(r.ranking.chance[kPrecisionAt5], 0.2, 1e-12);
+  EXPECT_NEAR(r.ranking.chance[kRecallAt5], 1.0, 1e-12);
+  EXPECT_NEAR(r.ranking.chance[kNdcgAt10], (1 + 1 / std::log2(3.0) + 0.5 + 1 / std::log2(5.0)) / 4,
+              1e-12);
+  ASSERT_EQ(r.ranking.per_label.size(), 2u);
+  EXPECT_NEAR(r.ranking.per_label[0].mean.values[kAveragePrecision], 1.0, 1e-12);    // x
+  EXPECT_NEAR(r.ranking.per_label[1].mean.values[kAveragePrecision], 0.625, 1e-12);  // y
+  for (int m = 0; m < kRankingMeasures; ++m) {
+    EXPECT_LE(r.ranking.interval[m].lower, r.ranking.mean[m] + 1e-12) << m;
+    EXPECT_GE(r.ranking.interval[m].upper, r.ranking.mean[m] - 1e-12) << m;
+  }
+  // The kept scores: one row per query, -|a - b| for the others, NaN for itself.
+  EXPECT_THAT(r.scores.queries, ElementsAre(0, 1, 2, 3));
+  ASSERT_EQ(r.scores.scores.size(), 4u);
+  EXPECT_TRUE(std::isnan(r.scores.scores[2][2]));
+  EXPECT_NEAR(r.scores.scores[2][3], -4.0, 1e-6);
+  // Without keep_scores, none are kept.
+  options.keep_scores = false;
+  MOCAPDB_ASSERT_OK_AND_ASSIGN(ExperimentResult lean, LeaveOneOut(Measure::kDtw, motions, options));
+  EXPECT_TRUE(lean.scores.scores.empty());
+  EXPECT_DOUBLE_EQ(lean.ranking.mean[kAveragePrecision], r.ranking.mean[kAveragePrecision]);
+}
+
 TEST(LeaveOneOutTest, ConfusionsSortedByCountAndCapped) {
   // Two a's far from each other and each next to a b; the b's are next to the a's too.
   // 0 a 0.0 -> 2 (b 0.05); 1 a 10 -> 3 (b 10.05); 2 b 0.05 -> 0 (a); 3 b 10.05 -> 1 (a).
@@ -331,6 +380,15 @@ TEST(CompositeTest, StrictCriterionAndChanceLevelsHandChecked) {
   EXPECT_DOUBLE_EQ(r.strict_accuracy, 1.0 / 3);
   EXPECT_NEAR(r.chance_accuracy, 4.0 / 9, 1e-12);
   EXPECT_NEAR(r.strict_chance_accuracy, 35.0 / 297, 1e-12);
+  // Overlap with the true clip's span: qa's segment 0-3 lies in a (frames 0-5 of composite 1):
+  // 4 frames, 4/6 of a; every best window of qb holds both frames of b (6-7): 2 frames, all of
+  // b; qd's composite holds no d: 0. Means (4 + 2 + 0) / 3 = 2 frames, (2/3 + 1 + 0) / 3 = 5/9.
+  EXPECT_THAT(r.overlap_frames, ElementsAre(4, 2, 0));
+  EXPECT_NEAR(r.overlap_fraction[0], 4.0 / 6, 1e-12);
+  EXPECT_NEAR(r.overlap_fraction[1], 1.0, 1e-12);
+  EXPECT_EQ(r.overlap_fraction[2], 0.0);
+  EXPECT_NEAR(r.mean_overlap_frames, 2.0, 1e-12);
+  EXPECT_NEAR(r.mean_overlap_fraction, 5.0 / 9, 1e-12);
 }
 
 TEST(CompositeTest, ResultsDoNotDependOnThreads) {
@@ -481,6 +539,17 @@ TEST(RepeatedCompositeTest, ConstantMotionsAreAlwaysFound) {
   double weighted_chance = 0;
   for (const ExperimentResult& r : rep.runs) weighted_chance += r.chance_accuracy * r.queries;
   EXPECT_NEAR(rep.pooled.chance_accuracy, weighted_chance / queries, 1e-12);
+  // The overlaps, pooled: every run's per-query figures, and the mean over all queries.
+  double overlap = 0;
+  size_t answers = 0;
+  for (const ExperimentResult& r : rep.runs) {
+    overlap += r.mean_overlap_fraction * r.queries;
+    answers += r.overlap_frames.size();
+  }
+  EXPECT_EQ(rep.pooled.overlap_frames.size(), answers);
+  EXPECT_EQ(rep.pooled.overlap_fraction.size(), answers);
+  EXPECT_NEAR(rep.pooled.mean_overlap_fraction, overlap / queries, 1e-12);
+  EXPECT_GT(rep.pooled.mean_overlap_fraction, 0.0);
   EXPECT_DOUBLE_EQ(rep.mean_accuracy, 1.0);
   EXPECT_DOUBLE_EQ(rep.sd_accuracy, 0.0);
   EXPECT_DOUBLE_EQ(rep.min_accuracy, 1.0);
