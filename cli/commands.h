@@ -153,7 +153,10 @@ struct SqlOptions {
 int RunSql(const SqlOptions& options);
 
 // `mocapdb eval DB --label KEY`: the paper's experiments (engine/evaluation.h) on every motion of
-// the archive that has label KEY, prepared with the preparation flags, per measure.
+// the archive that has label KEY, prepared with the preparation flags, per measure; Experiment 1
+// with the ranked-list measures of engine/ranking.h. --sweep FILE runs every configuration of
+// the file (cli/sweep.h) on motions parsed once; --folds KEY chooses among them on folds of KEY
+// and reports the choice on the held-out folds (the protocol of engine/ranking.h).
 struct EvalOptions {
   std::string archive;
   std::string label;                       // --label KEY (required), e.g. "content"
@@ -166,6 +169,11 @@ struct EvalOptions {
                                            // subsequence alignment
   int threads = 0;                         // -j/--jobs; 0 = all cores
   bool mistakes = false;                   // --mistakes: list every wrong answer (text output)
+  int resamples = 1000;                    // --resamples B: bootstrap resamples of the intervals
+  unsigned long long bootstrap_seed = 1;   // --bootstrap-seed S
+  std::string sweep;                       // --sweep FILE: configurations (cli/sweep.h)
+  std::string folds;                       // --folds KEY: choose on folds (engine/ranking.h)
+  int fold_count = 0;                      // --fold-count N: 0 = one fold per value of KEY
   PrepareFlags prepare;
   OutputOptions output;
 };

@@ -208,6 +208,18 @@ int Main(int argc, char** argv) {
       ->check(CLI::Range(0, 256));
   eval->add_flag("--mistakes", eval_opts.mistakes,
                  "List every wrong answer under the table (the JSON always has them)");
+  eval->add_option("--resamples", eval_opts.resamples,
+                   "Bootstrap resamples of the ranked-list intervals (default 1000)");
+  eval->add_option("--bootstrap-seed", eval_opts.bootstrap_seed,
+                   "Seed of the bootstrap resamples (default 1)");
+  eval->add_option("--sweep", eval_opts.sweep,
+                   "A JSON array of configurations, e.g. [{\"name\": \"arm5\", \"arm_weight\": "
+                   "5}], each run on top of the preparation flags");
+  eval->add_option("--folds", eval_opts.folds,
+                   "Label key whose values are folds: choose the configuration with the best "
+                   "mAP on the other folds, report it on each held-out fold (Experiment 1)");
+  eval->add_option("--fold-count", eval_opts.fold_count,
+                   "Deal the sorted values of --folds into N folds (default: one per value)");
   AddPrepareFlags(eval, &eval_opts.prepare);
   AddOutputFlags(eval, &eval_opts.output);
 

@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <fstream>
 #include <nlohmann/json.hpp>
 #include <string>
 
@@ -231,6 +232,228 @@ TEST_F(BandaiEvalTest, SeedsReportTheSpreadOfTheRuns) {
   EXPECT_NE(r.err.find("--seeds 3: only Experiment 2 (--experiment composite) draws with seeds"),
             std::string::npos)
       << r.err;
+}
+
+// Issue 21: the ranked-list measures of Experiment 1 (engine/ranking.h), in the JSON and the
+// table. P@1 is the 1-NN accuracy; every interval holds its figure; every figure stands above
+// its chance level; the per-label figures average to the overall ones.
+TEST_F(BandaiEvalTest, RankedListMeasuresAreReportedWithIntervals) {
+  const nlohmann::json j = Eval("--label content --measure altk,dtw");
+  ASSERT_FALSE(j.is_null());
+  ASSERT_EQ(j["measures"].size(), 2u);
+  for (const nlohmann::json& m : j["measures"]) {
+    ASSERT_TRUE(m.contains("ranking")) << m["measure"];
+    const nlohmann::json& r = m["ranking"];
+    EXPECT_EQ(r["queries"], 171);
+    EXPECT_EQ(r["resamples"], 1000);
+    EXPECT_EQ(r["bootstrap_seed"], 1);
+    EXPECT_DOUBLE_EQ(r["p_at_1"]["value"].get<double>(), m["accuracy"].get<double>());
+    for (const char* key :
+         {"map", "p_at_1", "p_at_5", "p_at_10", "r_at_1", "r_at_5", "r_at_10", "ndcg_at_10"}) {
+      ASSERT_TRUE(r.contains(key)) << key;
+      const double v = r[key]["value"], lo = r[key]["lower"], hi = r[key]["upper"];
+      const double chance = r[key]["chance"];
+      EXPECT_LE(lo, v) << key;
+      EXPECT_GE(hi, v) << key;
+      EXPECT_LT(hi - lo, 0.25) << key;
+      EXPECT_GT(lo, chance) << key;
+      EXPECT_GE(v, 0.0) << key;
+      EXPECT_LE(v, 1.0) << key;
+      double weighted = 0;
+      int queries = 0;
+      for (const nlohmann::json& l : r["per_label"]) {
+        weighted += l[key]["value"].get<double>() * l["queries"].get<int>();
+        queries += l["queries"].get<int>();
+      }
+      EXPECT_EQ(queries, 171);
+      EXPECT_NEAR(weighted / queries, v, 1e-9) << key;
+    }
+    // Recall can only grow with k, precision@10 is at most (relevant / 10).
+    EXPECT_LE(r["r_at_1"]["value"].get<double>(), r["r_at_5"]["value"].get<double>());
+    EXPECT_LE(r["r_at_5"]["value"].get<double>(), r["r_at_10"]["value"].get<double>());
+    // P@10's chance is the mean of relevant / 173 over the queries.
+    double chance = 0;
+    for (const nlohmann::json& l : r["per_label"]) {
+      chance += l["queries"].get<int>() * l["mean_relevant"].get<double>() / 173;
+    }
+    EXPECT_NEAR(r["p_at_10"]["chance"].get<double>(), chance / 171, 1e-12);
+  }
+  // The same bootstrap seed gives the same intervals; another seed other ones.
+  const nlohmann::json again = Eval("--label content --measure altk");
+  const nlohmann::json other = Eval("--label content --measure altk --bootstrap-seed 2");
+  ASSERT_FALSE(again.is_null());
+  ASSERT_FALSE(other.is_null());
+  EXPECT_EQ(again["measures"][0]["ranking"]["map"], j["measures"][0]["ranking"]["map"]);
+  EXPECT_NE(other["measures"][0]["ranking"]["map"]["lower"],
+            j["measures"][0]["ranking"]["map"]["lower"]);
+  EXPECT_EQ(other["measures"][0]["ranking"]["map"]["value"],
+            j["measures"][0]["ranking"]["map"]["value"]);
+  // The table.
+  auto t = RunCommand(kMocapdb + " eval " + Q(db_) + " -q --label content --measure altk");
+  ASSERT_EQ(t.exit_code, 0) << t.err;
+  EXPECT_NE(t.out.find("ranked lists (%, 95 % percentile bootstrap over the queries, 1000 "
+                       "resamples, seed 1):"),
+            std::string::npos)
+      << t.out;
+  EXPECT_NE(t.out.find("mAP_%"), std::string::npos) << t.out;
+  EXPECT_NE(t.out.find("NDCG@10_%"), std::string::npos) << t.out;
+  EXPECT_NE(t.out.find("\nchance "), std::string::npos) << t.out;
+  EXPECT_NE(t.out.find("per label (mAP / P@10, %):"), std::string::npos) << t.out;
+  t = RunCommand(kMocapdb + " eval " + Q(db_) + " -q --label content --resamples 0");
+  EXPECT_EQ(t.exit_code, kExitInvalidArgument);
+  EXPECT_NE(t.err.find("--resamples 0: expected at least 1"), std::string::npos) << t.err;
+}
+
+TEST_F(BandaiEvalTest, CompositeOverlapIsReported) {
+  const nlohmann::json j = Eval("--label content --measure altk --experiment composite");
+  ASSERT_FALSE(j.is_null());
+  const nlohmann::json& m = j["measures"][0];
+  ASSERT_TRUE(m.contains("mean_overlap_frames"));
+  ASSERT_TRUE(m.contains("mean_overlap_fraction"));
+  EXPECT_FALSE(m.contains("ranking"));
+  // Right answers mostly find their clip: well above 0, at most all of it.
+  EXPECT_GT(m["mean_overlap_fraction"].get<double>(), 0.3);
+  EXPECT_LE(m["mean_overlap_fraction"].get<double>(), 1.0);
+  EXPECT_GT(m["mean_overlap_frames"].get<double>(), 10.0);
+  auto t = RunCommand(kMocapdb + " eval " + Q(db_) +
+                      " -q --label content --measure altk --experiment composite");
+  ASSERT_EQ(t.exit_code, 0) << t.err;
+  EXPECT_NE(t.out.find("overlap_frames  overlap_%"), std::string::npos) << t.out;
+}
+
+std::string WriteText(const fs::path& path, const std::string& text) {
+  std::ofstream(path) << text;
+  return path.string();
+}
+
+// --sweep: each configuration's figures are those of a single run with its flags.
+TEST_F(BandaiEvalTest, SweepOfTwoEqualsTwoSingleRuns) {
+  const std::string sweep = WriteText(
+      dir_->path() / "two.json",
+      R"([{"name": "default"}, {"name": "arm5", "arm_weight": 5, "trajectory_weight": 2}])");
+  const nlohmann::json j = Eval("--label content --measure altk --sweep " + Q(sweep));
+  ASSERT_FALSE(j.is_null());
+  ASSERT_EQ(j["configurations"].size(), 2u);
+  const nlohmann::json one = Eval("--label content --measure altk");
+  const nlohmann::json two =
+      Eval("--label content --measure altk --arm-weight 5 --trajectory-weight 2");
+  ASSERT_FALSE(one.is_null());
+  ASSERT_FALSE(two.is_null());
+  const nlohmann::json* singles[] = {&one, &two};
+  for (size_t c = 0; c < 2; ++c) {
+    const nlohmann::json& config = j["configurations"][c];
+    EXPECT_EQ(config["configuration"], (*singles[c])["configuration"]) << c;
+    const nlohmann::json& a = config["measures"][0];
+    const nlohmann::json& b = (*singles[c])["measures"][0];
+    EXPECT_EQ(a["correct"], b["correct"]) << c;
+    EXPECT_EQ(a["ranking"]["map"], b["ranking"]["map"]) << c;
+    EXPECT_EQ(a["ranking"]["ndcg_at_10"], b["ranking"]["ndcg_at_10"]) << c;
+    EXPECT_EQ(a["mistakes"], b["mistakes"]) << c;
+  }
+  EXPECT_EQ(j["configurations"][1]["name"], "arm5");
+  EXPECT_EQ(j["configurations"][1]["options"]["arm_weight"], 5);
+  EXPECT_NE(j["configurations"][0]["configuration"], j["configurations"][1]["configuration"]);
+  // The table: one row per configuration.
+  auto t = RunCommand(kMocapdb + " eval " + Q(db_) + " -q --label content --measure altk --sweep " +
+                      Q(sweep));
+  ASSERT_EQ(t.exit_code, 0) << t.err;
+  EXPECT_NE(t.out.find("2 configurations of " + sweep), std::string::npos) << t.out;
+  EXPECT_NE(t.out.find("\narm5 "), std::string::npos) << t.out;
+  EXPECT_NE(t.out.find("\ndefault "), std::string::npos) << t.out;
+}
+
+TEST_F(BandaiEvalTest, BadSweepFilesFailNamingTheFileAndKey) {
+  const auto fails = [&](const std::string& file, int code, const std::string& message) {
+    auto r = RunCommand(kMocapdb + " eval " + Q(db_) + " -q --label content --sweep " + Q(file));
+    EXPECT_EQ(r.exit_code, code) << file;
+    EXPECT_NE(r.err.find(message), std::string::npos) << r.err;
+    EXPECT_TRUE(r.out.empty()) << r.out;
+  };
+  const std::string missing = (dir_->path() / "missing.json").string();
+  fails(missing, kExitIOError, missing);
+  const std::string broken = WriteText(dir_->path() / "broken.json", "[{\"name\": \"a\",");
+  fails(broken, kExitInvalidArgument, "--sweep: " + broken + ": not JSON at byte");
+  const std::string key =
+      WriteText(dir_->path() / "key.json", R"([{"name": "a"}, {"name": "b", "arm_wieght": 5}])");
+  fails(key, kExitInvalidArgument,
+        "--sweep: " + key + ": configuration 2 (b): unknown key \"arm_wieght\"");
+  const std::string value =
+      WriteText(dir_->path() / "value.json", R"([{"name": "a", "trajectory_weight": -2}])");
+  fails(value, kExitInvalidArgument,
+        "--sweep: " + value +
+            ": configuration 1 (a): \"trajectory_weight\": -2: expected a number >= 0");
+}
+
+// --folds style with a 2-configuration sweep: 15 folds, each query held out once, and the
+// pooled held-out mAP is the fold figures of the chosen configurations, weighted by queries.
+TEST_F(BandaiEvalTest, FoldsChooseOnTheOtherStyles) {
+  const std::string sweep =
+      WriteText(dir_->path() / "folds.json",
+                R"([{"name": "default"}, {"name": "positions", "preset": "positions"}])");
+  const nlohmann::json j = Eval("--label content --measure altk --folds style --sweep " + Q(sweep));
+  ASSERT_FALSE(j.is_null());
+  ASSERT_TRUE(j.contains("folds"));
+  const nlohmann::json& f = j["folds"];
+  EXPECT_EQ(f["key"], "style");
+  EXPECT_EQ(f["folds"], 15);
+  const nlohmann::json& m = f["per_measure"][0];
+  EXPECT_EQ(m["measure"], "altk");
+  ASSERT_EQ(m["per_fold"].size(), 15u);
+  double weighted = 0;
+  int queries = 0;
+  for (const nlohmann::json& fold : m["per_fold"]) {
+    ASSERT_EQ(fold["configurations"].size(), 2u);
+    const nlohmann::json& a = fold["configurations"][0];
+    const nlohmann::json& b = fold["configurations"][1];
+    const std::string chosen =
+        a["train_map"].get<double>() >= b["train_map"].get<double>() ? "default" : "positions";
+    EXPECT_EQ(fold["chosen"], chosen) << fold;
+    const nlohmann::json& c = chosen == "default" ? a : b;
+    weighted += c["held_out_map"].get<double>() * fold["held_out_queries"].get<int>();
+    queries += fold["held_out_queries"].get<int>();
+    // Training: the other 14 styles' queries (each needs a partner of its content there).
+    EXPECT_GT(a["train_queries"].get<int>(), 140) << fold;
+  }
+  EXPECT_EQ(queries, 171);
+  const nlohmann::json& held = m["held_out"];
+  EXPECT_EQ(held["queries"], 171);
+  EXPECT_NEAR(held["map"]["value"].get<double>(), weighted / queries, 1e-9);
+  EXPECT_LE(held["map"]["lower"].get<double>(), held["map"]["value"].get<double>());
+  EXPECT_GE(held["map"]["upper"].get<double>(), held["map"]["value"].get<double>());
+  // Measured: every fold chooses the default for A-LTK; then the held-out figures are the
+  // default's Experiment 1 figures, intervals included (the pooled queries in motion order).
+  bool all_default = true;
+  for (const nlohmann::json& fold : m["per_fold"]) all_default &= fold["chosen"] == "default";
+  EXPECT_TRUE(all_default);
+  if (all_default) {
+    const nlohmann::json single = Eval("--label content --measure altk");
+    ASSERT_FALSE(single.is_null());
+    EXPECT_EQ(held["map"], single["measures"][0]["ranking"]["map"]);
+    EXPECT_EQ(held["p_at_10"], single["measures"][0]["ranking"]["p_at_10"]);
+  }
+  // --fold-count 3: the 15 sorted styles dealt into 3 folds of 5.
+  const nlohmann::json three =
+      Eval("--label content --measure altk --folds style --fold-count 3 --sweep " + Q(sweep));
+  ASSERT_FALSE(three.is_null());
+  ASSERT_EQ(three["folds"]["per_measure"][0]["per_fold"].size(), 3u);
+  EXPECT_EQ(three["folds"]["per_measure"][0]["per_fold"][0]["values"].size(), 5u);
+  // The table names the choices.
+  auto t = RunCommand(kMocapdb + " eval " + Q(db_) +
+                      " -q --label content --measure altk --folds style --fold-count 3 --sweep " +
+                      Q(sweep));
+  ASSERT_EQ(t.exit_code, 0) << t.err;
+  EXPECT_NE(t.out.find("folds of style (3 folds), altk"), std::string::npos) << t.out;
+  EXPECT_NE(t.out.find("held out, pooled over the folds (171 queries;"), std::string::npos)
+      << t.out;
+  // Errors: folds with composites, a key some motion lacks.
+  t = RunCommand(kMocapdb + " eval " + Q(db_) +
+                 " -q --label content --folds style --experiment composite");
+  EXPECT_EQ(t.exit_code, kExitInvalidArgument);
+  EXPECT_NE(t.err.find("--folds style: the folds choose by mAP"), std::string::npos) << t.err;
+  t = RunCommand(kMocapdb + " eval " + Q(db_) + " -q --label content --folds mood");
+  EXPECT_EQ(t.exit_code, kExitInvalidArgument);
+  EXPECT_NE(t.err.find("--folds mood: motion "), std::string::npos) << t.err;
+  EXPECT_NE(t.err.find("has label 'content' but not 'mood'"), std::string::npos) << t.err;
 }
 
 TEST_F(BandaiEvalTest, UnknownLabelKeyIsNamed) {
