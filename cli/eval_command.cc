@@ -172,18 +172,15 @@ std::string WithInterval(double value, const engine::Interval& i) {
 // The ranked-list table of `results` (Experiment 1): one row per measure, then the chance row.
 std::string RankingTable(const std::vector<engine::ExperimentResult>& results,
                          const std::vector<std::string>& row_names) {
-  std::vector<std::string> columns = {"", "measure"};
+  const bool named = !row_names.empty();  // a configuration column first
+  std::vector<std::string> columns;
+  if (named) columns.push_back("configuration");
+  columns.push_back("measure");
+  std::vector<int> right_aligned;
   for (int m = 0; m < engine::kRankingMeasures; ++m) {
+    right_aligned.push_back(static_cast<int>(columns.size()));
     columns.push_back(std::string(engine::RankingMeasureTitle(m)) + "_%");
   }
-  std::vector<int> right_aligned;
-  for (int c = 2; c < static_cast<int>(columns.size()); ++c) right_aligned.push_back(c);
-  const bool named = !row_names.empty();
-  if (!named) columns.erase(columns.begin());
-  if (!named) {
-    for (int& c : right_aligned) --c;
-  }
-  if (named) columns[0] = "configuration";
   Table table(columns, right_aligned);
   for (size_t i = 0; i < results.size(); ++i) {
     const engine::RankingSummary& s = results[i].ranking;
