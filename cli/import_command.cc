@@ -19,6 +19,7 @@
 #include "search/import_batch.h"
 #include "search/search_session.h"
 #include "storage/archive.h"
+#include "storage/put_kind_name.h"
 
 namespace mocapdb::cli {
 namespace {
@@ -35,18 +36,6 @@ Result<Labels> ParseTags(const std::vector<std::string>& tags) {
     out[tag.substr(0, eq)] = tag.substr(eq + 1);
   }
   return out;
-}
-
-const char* PutKindName(PutKind kind) {
-  switch (kind) {
-    case PutKind::kInserted:
-      return "inserted";
-    case PutKind::kUpdated:
-      return "updated";
-    case PutKind::kSkipped:
-      return "skipped";
-  }
-  return "?";
 }
 
 }  // namespace

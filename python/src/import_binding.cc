@@ -19,23 +19,12 @@
 #include "python/src/errors.h"
 #include "python/src/interruptible.h"
 #include "search/import_batch.h"
+#include "storage/put_kind_name.h"
 
 namespace py = pybind11;
 
 namespace mocapdb::python {
 namespace {
-
-const char* PutKindName(PutKind kind) {
-  switch (kind) {
-    case PutKind::kInserted:
-      return "inserted";
-    case PutKind::kUpdated:
-      return "updated";
-    case PutKind::kSkipped:
-      return "skipped";
-  }
-  return "?";
-}
 
 struct ImportReport {
   size_t files = 0;
