@@ -28,10 +28,10 @@
 //   average, so its precision is (1 + (r - 1)(R - 1)/(N - 1)) / r on average.
 // A figure's chance level is the mean of its queries' chance levels.
 //
-// Intervals: the 95 % percentile bootstrap over queries. Each of B resamples (default 1,000)
-// draws as many queries as there are, uniformly with replacement, by a 64-bit Mersenne Twister
-// seeded with the seed (draws by rejection, no library distribution, so the same seed gives the
-// same interval on every platform), and takes each measure's mean over the drawn queries (every
+// Intervals: the percentile bootstrap over queries at BootstrapOptions::level. Each of B
+// resamples draws as many queries as there are, uniformly with replacement, by a 64-bit Mersenne
+// Twister seeded with the seed (draws by rejection, no library distribution, so the same seed gives
+// the same interval on every platform), and takes each measure's mean over the drawn queries (every
 // measure on the same draws). The interval's ends are the (1 - level)/2 and (1 + level)/2
 // quantiles of the B means, interpolated linearly between order statistics (position
 // q (B - 1) in the sorted means, as numpy's default). No query: the interval is [0, 0].
