@@ -7,6 +7,16 @@
 #                                stop it as a power cut would (immediate: no checkpoint, the
 #                                next start replays the WAL) and start it again on the same data
 #   test_postgres.sh stop DIR    stop it (immediate) and remove DIR
+# Replicas (tests/cli/postgres_replicas_test.cc), on 127.0.0.1 (TCP) and DIR/socket:
+#   test_postgres.sh start-replicas DIR PORT1 PORT2
+#                                a primary (DIR/data, PORT1) and a hot standby made from it by
+#                                pg_basebackup -R (DIR/standby, PORT2) streaming from it; waits
+#                                until the standby streams; prints the multi-host URI
+#   test_postgres.sh stop-primary DIR
+#                                stop the primary as a crash would (immediate)
+#   test_postgres.sh promote DIR promote the standby to a primary (waits until it is one)
+#   test_postgres.sh stop-replicas DIR
+#                                stop both (immediate) and remove DIR
 # As root the server runs as the `postgres` user (it refuses root); DIR is created for it.
 set -euo pipefail
 action="${1:?usage: test_postgres.sh start|stop DIR}"
@@ -46,6 +56,56 @@ case "$action" in
     if [ -d "$dir/data" ]; then
       run "$bin/pg_ctl" -D "$dir/data" -m immediate stop >/dev/null 2>&1 || true
     fi
+    rm -rf "$dir"
+    ;;
+  start-replicas)
+    port1="${3:?usage: test_postgres.sh start-replicas DIR PORT1 PORT2}"
+    port2="${4:?usage: test_postgres.sh start-replicas DIR PORT1 PORT2}"
+    for data in "$dir/data" "$dir/standby"; do
+      if [ -f "$data/postmaster.pid" ]; then
+        run "$bin/pg_ctl" -D "$data" -m immediate stop >/dev/null 2>&1 || true
+      fi
+    done
+    rm -rf "$dir"
+    mkdir -p "$dir/socket"
+    if [ "$(id -u)" -eq 0 ]; then chown -R postgres: "$dir"; fi
+    run "$bin/initdb" -D "$dir/data" -A trust -U postgres --no-sync -E UTF8 --locale=C.UTF-8 \
+      >"$dir/initdb.log" 2>&1 || { cat "$dir/initdb.log" >&2; exit 1; }
+    # initdb's pg_hba.conf trusts replication connections from 127.0.0.1; wal_level is replica.
+    replica_settings="-c listen_addresses=127.0.0.1 -k $dir/socket -c max_connections=100 \
+      -c fsync=off -c synchronous_commit=off -c full_page_writes=off -c wal_keep_size=256MB"
+    run "$bin/pg_ctl" -D "$dir/data" -l "$dir/server.log" -w -t 60 \
+      -o "-p $port1 $replica_settings" start >/dev/null || { cat "$dir/server.log" >&2; exit 1; }
+    run "$bin/pg_basebackup" -h 127.0.0.1 -p "$port1" -U postgres -D "$dir/standby" -R \
+      -X stream --checkpoint=fast --no-sync >"$dir/basebackup.log" 2>&1 ||
+      { cat "$dir/basebackup.log" >&2; exit 1; }
+    run "$bin/pg_ctl" -D "$dir/standby" -l "$dir/standby.log" -w -t 60 \
+      -o "-p $port2 $replica_settings" start >/dev/null || { cat "$dir/standby.log" >&2; exit 1; }
+    for _ in $(seq 1 100); do
+      streaming="$(psql -XAtq "host=127.0.0.1 port=$port1 user=postgres dbname=postgres" \
+        -c "SELECT count(*) FROM pg_stat_replication WHERE state = 'streaming'" 2>/dev/null || true)"
+      if [ "$streaming" = 1 ]; then break; fi
+      sleep 0.1
+    done
+    if [ "$streaming" != 1 ]; then
+      echo "test_postgres.sh: the standby on port $port2 does not stream" >&2
+      cat "$dir/standby.log" >&2
+      exit 1
+    fi
+    echo "postgresql://postgres@127.0.0.1:$port1,127.0.0.1:$port2/postgres"
+    ;;
+  stop-primary)
+    run "$bin/pg_ctl" -D "$dir/data" -m immediate stop >/dev/null
+    ;;
+  promote)
+    run "$bin/pg_ctl" -D "$dir/standby" -w -t 60 promote >/dev/null
+    ;;
+  stop-replicas)
+    for data in "$dir/data" "$dir/standby"; do
+      if [ -f "$data/postmaster.pid" ]; then
+        run "$bin/pg_ctl" -D "$data" -m immediate stop >/dev/null 2>&1 || true
+      fi
+    done
     rm -rf "$dir"
     ;;
   *)

@@ -3,10 +3,12 @@
 
 #include <libpq-fe.h>
 
+#include <algorithm>
 #include <bit>
 #include <cstring>
 #include <type_traits>
 #include <utility>
+#include <vector>
 
 namespace mocapdb::storage::internal {
 namespace {
@@ -35,12 +37,38 @@ std::string Trimmed(const char* text) {
   return out;
 }
 
-// "postgresql://user@host:port/dbname" from libpq's parsed options (no password).
+// The comma-separated items of a libpq host or port list ("a,b" -> {"a", "b"}; "" -> {}).
+std::vector<std::string> ListItems(const char* list) {
+  std::vector<std::string> items;
+  if (list == nullptr || *list == '\0') return items;
+  std::string_view rest = list;
+  while (true) {
+    const size_t comma = rest.find(',');
+    items.emplace_back(rest.substr(0, comma));
+    if (comma == std::string_view::npos) break;
+    rest.remove_prefix(comma + 1);
+  }
+  return items;
+}
+
+// "postgresql://user@host:port/dbname" from libpq's parsed options (no password). A host list
+// pairs each host with its port, as libpq does (one port serves every host):
+// "postgresql://user@a:5432,b:5433/db".
 std::string DisplayOf(const char* user, const char* host, const char* port, const char* db) {
   std::string out = "postgresql://";
   if (user != nullptr && *user != '\0') out += std::string(user) + "@";
-  out += host != nullptr && *host != '\0' ? host : "localhost";
-  if (port != nullptr && *port != '\0') out += std::string(":") + port;
+  const std::vector<std::string> hosts = ListItems(host);
+  const std::vector<std::string> ports = ListItems(port);
+  if (hosts.empty()) {
+    out += "localhost";
+    if (!ports.empty()) out += ":" + ports[0];
+  }
+  for (size_t i = 0; i < hosts.size(); ++i) {
+    if (i > 0) out += ",";
+    out += hosts[i].empty() ? "localhost" : hosts[i];
+    const std::string& p = ports.size() == hosts.size() ? ports[i] : ports.empty() ? "" : ports[0];
+    if (!p.empty()) out += ":" + p;
+  }
   if (db != nullptr && *db != '\0') out += std::string("/") + db;
   return out;
 }
@@ -171,7 +199,29 @@ PgConnection::PgConnection(PgConnection&&) noexcept = default;
 PgConnection& PgConnection::operator=(PgConnection&&) noexcept = default;
 PgConnection::~PgConnection() = default;
 
-Result<PgConnection> PgConnection::Connect(std::string_view conninfo, std::string* display) {
+Result<PgHostList> ParsePgHosts(std::string_view conninfo) {
+  char* parse_error = nullptr;
+  PQconninfoOption* options = PQconninfoParse(std::string(conninfo).c_str(), &parse_error);
+  if (options == nullptr) {
+    const std::string message = Trimmed(parse_error);
+    PQfreemem(parse_error);
+    return Status::InvalidArgument("postgresql", "malformed connection string: " + message);
+  }
+  PgHostList list;
+  size_t hosts = 0, addresses = 0;
+  for (PQconninfoOption* o = options; o->keyword != nullptr; ++o) {
+    const std::string_view key = o->keyword;
+    if (key == "host") hosts = ListItems(o->val).size();
+    if (key == "hostaddr") addresses = ListItems(o->val).size();
+    if (key == "target_session_attrs" && o->val != nullptr) list.target_session_attrs = o->val;
+  }
+  PQconninfoFree(options);
+  list.hosts = static_cast<int>(std::max<size_t>(1, std::max(hosts, addresses)));
+  return list;
+}
+
+Result<PgConnection> PgConnection::Connect(std::string_view conninfo, std::string* display,
+                                           std::string_view target_session_attrs) {
   const std::string info(conninfo);
   // What to name before connecting: the parsed options, without the password.
   char* parse_error = nullptr;
@@ -198,15 +248,20 @@ Result<PgConnection> PgConnection::Connect(std::string_view conninfo, std::strin
   PQconninfoFree(options);
 
   // Options named earlier are overridden by the expanded conninfo, later ones override it.
-  const char* keywords[] = {"connect_timeout", "dbname", "fallback_application_name", nullptr};
-  const char* values[] = {has_timeout ? nullptr : "10", info.c_str(), "mocapdb", nullptr};
+  const std::string attrs(target_session_attrs);
+  const char* keywords[] = {"connect_timeout", "dbname", "fallback_application_name",
+                            attrs.empty() ? nullptr : "target_session_attrs", nullptr};
+  const char* values[] = {has_timeout ? nullptr : "10", info.c_str(), "mocapdb",
+                          attrs.empty() ? nullptr : attrs.c_str(), nullptr};
   const char* const* k = has_timeout ? keywords + 1 : keywords;
   const char* const* v = has_timeout ? values + 1 : values;
   PGconn* raw = PQconnectdbParams(k, v, /*expand_dbname=*/1);
   PgConnection conn(raw);
   if (raw == nullptr) return Status::IOError(*display, "could not connect: out of memory");
   if (PQstatus(raw) != CONNECTION_OK) {
-    return Status::IOError(*display, "could not connect: " + Trimmed(PQerrorMessage(raw)));
+    std::string why = Trimmed(PQerrorMessage(raw));
+    if (!attrs.empty()) why += " (target_session_attrs=" + attrs + ")";
+    return Status::IOError(*display, "could not connect: " + why);
   }
   *display = DisplayOf(PQuser(raw), PQhost(raw), PQport(raw), PQdb(raw));
   PQsetNoticeProcessor(raw, IgnoreNotice, nullptr);

@@ -88,6 +88,12 @@ Status PostgresBackend::CheckWritable() const {
                                             " may only read this archive (permission denied for "
                                             "table motions; a writer role may import and remove)");
   }
+  if (standby_) {
+    return Status::NotSupported(place_,
+                                "the server is a hot standby (in recovery), which only reads: "
+                                "write to the primary, or name both in a multi-host URI "
+                                "(postgresql://primary,standby/db)");
+  }
   if (read_only_) return Status::NotSupported(place_, "archive opened read-only");
   return Status::Ok();
 }
@@ -95,38 +101,56 @@ Status PostgresBackend::CheckWritable() const {
 Result<std::unique_ptr<Backend>> PostgresBackend::Open(std::string_view location,
                                                        const OpenOptions& options,
                                                        std::string* display) {
-  MOCAPDB_ASSIGN_OR_RETURN(PgConnection conn, PgConnection::Connect(location, display));
+  // Replicas (internal/postgres_backend.h): a host list whose target_session_attrs does not
+  // ask for the primary reads from a standby and writes to the primary.
+  MOCAPDB_ASSIGN_OR_RETURN(const PgHostList hosts, ParsePgHosts(location));
+  const std::string& asked = hosts.target_session_attrs;
+  const bool replicated = hosts.hosts > 1 && asked != "read-write" && asked != "primary";
+  const std::string read_attrs = asked.empty() || asked == "any" ? "prefer-standby" : asked;
+  const std::string main_attrs = !replicated ? "" : options.read_only ? read_attrs : "read-write";
+  MOCAPDB_ASSIGN_OR_RETURN(PgConnection conn, PgConnection::Connect(location, display, main_attrs));
   const std::string& place = *display;
   // Session settings: a writer waits busy_timeout_ms for a lock (then Busy), and a read-only
   // session cannot write even by mistake.
   MOCAPDB_RETURN_IF_ERROR(
       conn.Exec("SET lock_timeout = " + std::to_string(std::max(0, options.busy_timeout_ms)), place)
           .status());
+  // A hot standby (in recovery) only reads: a writable open of one gives a read-only handle,
+  // as for a role that may only read, so that a query reads instead of failing on its first
+  // index save.
+  bool standby = false;
+  if (!options.read_only) {
+    MOCAPDB_ASSIGN_OR_RETURN(const PgResult recovery,
+                             conn.Exec("SELECT pg_is_in_recovery()", place));
+    standby = recovery.rows() == 1 && recovery.Int64(0, 0) != 0;
+  }
+  const bool read_only = options.read_only || standby;
   MOCAPDB_ASSIGN_OR_RETURN(int version, ReadPostgresSchemaVersion(conn, place));
   const std::string current = "v" + std::to_string(kCurrentSchemaVersion);
   if (version == 0) {
-    if (!options.create_if_missing || options.read_only) {
-      return Status::NotFound(place,
-                              "no such archive (the database has no schema mocapdb; import "
-                              "into it once to create the archive)");
+    if (!options.create_if_missing || read_only) {
+      return Status::NotFound(
+          place, std::string("no such archive (the database has no schema mocapdb; "
+                             "import into it once to create the archive") +
+                     (standby ? " on the primary: this server is a hot standby)" : ")"));
     }
   } else if (version > kCurrentSchemaVersion) {
     return Status::NotSupported(place, "archive schema v" + std::to_string(version) +
                                            " is newer than " + current +
                                            ", the newest this program knows: use a newer mocapdb");
   }
-  if (!options.read_only && version < kCurrentSchemaVersion) {
+  if (!read_only && version < kCurrentSchemaVersion) {
     MOCAPDB_RETURN_IF_ERROR(MigratePostgresToCurrent(conn, place));
     MOCAPDB_ASSIGN_OR_RETURN(version, ReadPostgresSchemaVersion(conn, place));
   }
-  if (options.read_only) {
+  if (read_only) {
     MOCAPDB_RETURN_IF_ERROR(conn.Exec("SET default_transaction_read_only = on", place).status());
   }
   // A role that may only read (README "A team's archive on PostgreSQL") opens as a read-only
   // handle, so that a query's session reads as it does from a read-only file instead of
   // failing on the first index it would save.
   std::string reader;
-  if (!options.read_only) {
+  if (!read_only) {
     MOCAPDB_ASSIGN_OR_RETURN(
         const PgResult may,
         conn.Exec("SELECT has_table_privilege('mocapdb.motions', 'INSERT'), current_user::text",
@@ -134,14 +158,33 @@ Result<std::unique_ptr<Backend>> PostgresBackend::Open(std::string_view location
     if (may.rows() == 1 && may.Int64(0, 0) == 0) reader = may.Text(0, 1);
   }
   auto backend = std::unique_ptr<PostgresBackend>(
-      new PostgresBackend(std::move(conn), place, options.read_only || !reader.empty(), version));
+      new PostgresBackend(std::move(conn), place, read_only || !reader.empty(), version));
   backend->reader_role_ = reader;
+  backend->standby_ = standby;
+  if (replicated && !options.read_only) {
+    // The writable handle of a replicated archive also reads from a standby. No standby
+    // (prefer-standby fell back to a primary), or one that has not yet replayed this schema:
+    // reads stay on the primary's connection.
+    std::string read_display;
+    MOCAPDB_ASSIGN_OR_RETURN(PgConnection read,
+                             PgConnection::Connect(location, &read_display, read_attrs));
+    MOCAPDB_ASSIGN_OR_RETURN(const PgResult recovery,
+                             read.Exec("SELECT pg_is_in_recovery()", read_display));
+    MOCAPDB_ASSIGN_OR_RETURN(const int read_version, ReadPostgresSchemaVersion(read, read_display));
+    if (recovery.rows() == 1 && recovery.Int64(0, 0) != 0 && read_version == version) {
+      MOCAPDB_RETURN_IF_ERROR(
+          read.Exec("SET default_transaction_read_only = on", read_display).status());
+      backend->read_ = std::make_unique<PgConnection>(std::move(read));
+      backend->read_place_ = std::move(read_display);
+    }
+  }
   return std::unique_ptr<Backend>(std::move(backend));
 }
 
 Result<PutResult> PostgresBackend::Put(const Motion& motion, std::string_view content_hash,
                                        const StoredPreparation* preparation) {
   MOCAPDB_RETURN_IF_ERROR(CheckWritable());
+  wrote_ = true;
   MOCAPDB_RETURN_IF_ERROR(ValidateForPut(motion, content_hash));
   const std::string place = place_ + ": put " + motion.name;
   const std::string positions = EncodePositions(motion.positions);
@@ -340,6 +383,7 @@ Result<int64_t> ReadCurrentId(const PgConnection& conn, std::string_view place) 
 
 Result<Configuration> PostgresBackend::SetCurrentConfiguration(std::string_view key) {
   MOCAPDB_RETURN_IF_ERROR(CheckWritable());
+  wrote_ = true;
   const std::string place = place_ + ": configuration";
   if (key.empty()) return Status::InvalidArgument(place, "empty configuration key");
   MOCAPDB_ASSIGN_OR_RETURN(PgTransaction txn,
@@ -377,36 +421,37 @@ Result<Configuration> PostgresBackend::SetCurrentConfiguration(std::string_view 
 }
 
 Result<Configuration> PostgresBackend::CurrentConfiguration() const {
-  MOCAPDB_ASSIGN_OR_RETURN(PgTransaction txn,
-                           PgTransaction::Begin(conn_, PgTransaction::Kind::kRead, place_));
-  MOCAPDB_ASSIGN_OR_RETURN(const int64_t current, ReadCurrentId(conn_, place_));
-  if (current == 0) return Status::NotFound(place_, "no current configuration");
+  MOCAPDB_ASSIGN_OR_RETURN(
+      PgTransaction txn, PgTransaction::Begin(reader(), PgTransaction::Kind::kRead, read_place()));
+  MOCAPDB_ASSIGN_OR_RETURN(const int64_t current, ReadCurrentId(reader(), read_place()));
+  if (current == 0) return Status::NotFound(read_place(), "no current configuration");
   PgParams by_id;
   by_id.Int64(current);
   MOCAPDB_ASSIGN_OR_RETURN(
       const PgResult rows,
-      conn_.Exec(std::string(postgres::kConfigurationRows) + "WHERE c.id = $1::bigint", by_id,
-                 place_));
+      reader().Exec(std::string(postgres::kConfigurationRows) + "WHERE c.id = $1::bigint", by_id,
+                    read_place()));
   std::vector<Configuration> configs = ConfigurationsOf(rows, current);
   if (configs.size() != 1) {
     return Status::Corruption(
-        place_, "the current configuration " + std::to_string(current) + " is not stored");
+        read_place(), "the current configuration " + std::to_string(current) + " is not stored");
   }
   return configs[0];
 }
 
 Result<std::vector<Configuration>> PostgresBackend::Configurations() const {
-  MOCAPDB_ASSIGN_OR_RETURN(PgTransaction txn,
-                           PgTransaction::Begin(conn_, PgTransaction::Kind::kRead, place_));
-  MOCAPDB_ASSIGN_OR_RETURN(const int64_t current, ReadCurrentId(conn_, place_));
+  MOCAPDB_ASSIGN_OR_RETURN(
+      PgTransaction txn, PgTransaction::Begin(reader(), PgTransaction::Kind::kRead, read_place()));
+  MOCAPDB_ASSIGN_OR_RETURN(const int64_t current, ReadCurrentId(reader(), read_place()));
   MOCAPDB_ASSIGN_OR_RETURN(
       const PgResult rows,
-      conn_.Exec(std::string(postgres::kConfigurationRows) + "ORDER BY c.id", place_));
+      reader().Exec(std::string(postgres::kConfigurationRows) + "ORDER BY c.id", read_place()));
   return ConfigurationsOf(rows, current);
 }
 
 Status PostgresBackend::PutPreparations(const std::vector<StoredPreparation>& rows) {
   MOCAPDB_RETURN_IF_ERROR(CheckWritable());
+  wrote_ = true;
   if (rows.empty()) return Status::Ok();
   MOCAPDB_ASSIGN_OR_RETURN(PgTransaction txn,
                            PgTransaction::Begin(conn_, PgTransaction::Kind::kWrite, place_));
@@ -421,7 +466,7 @@ Result<std::vector<int64_t>> PostgresBackend::MissingPreparations(int64_t config
   PgParams config;
   config.Int64(configuration_id);
   MOCAPDB_ASSIGN_OR_RETURN(const PgResult r,
-                           conn_.Exec(postgres::kMissingPreparations, config, place_));
+                           reader().Exec(postgres::kMissingPreparations, config, read_place()));
   std::vector<int64_t> ids(r.rows());
   for (int i = 0; i < r.rows(); ++i) ids[i] = r.Int64(i, 0);
   return ids;
@@ -434,7 +479,7 @@ Result<std::vector<StoredPreparation>> PostgresBackend::LoadPreparations(
   if (ids != nullptr) params.Int64Array(*ids);
   MOCAPDB_ASSIGN_OR_RETURN(
       const PgResult r,
-      conn_.Exec(postgres::PreparedRows(with_sequences, ids != nullptr), params, place_));
+      reader().Exec(postgres::PreparedRows(with_sequences, ids != nullptr), params, read_place()));
   std::vector<StoredPreparation> rows;
   rows.reserve(r.rows());
   for (int i = 0; i < r.rows(); ++i) {
@@ -443,7 +488,7 @@ Result<std::vector<StoredPreparation>> PostgresBackend::LoadPreparations(
     row.configuration_id = configuration_id;
     MOCAPDB_ASSIGN_OR_RETURN(
         row.summary,
-        DecodeFloats(r.Bytes(i, 1), place_ + ": motion " + std::to_string(row.motion_id)));
+        DecodeFloats(r.Bytes(i, 1), read_place() + ": motion " + std::to_string(row.motion_id)));
     if (with_sequences) row.sequences = std::string(r.Bytes(i, 2));
     rows.push_back(std::move(row));
   }
@@ -509,7 +554,7 @@ Status PostgresBackend::SaveIndex(const StoredIndex& index) {
 }
 
 Result<StoredIndex> PostgresBackend::LoadIndex(int64_t configuration_id) const {
-  return LoadIndexRow(conn_, place_, "coarse_index", configuration_id, -1);
+  return LoadIndexRow(reader(), read_place(), "coarse_index", configuration_id, -1);
 }
 
 Status PostgresBackend::SaveWindowIndex(const std::vector<StoredIndex>& parts) {
@@ -536,23 +581,25 @@ Status PostgresBackend::SaveWindowIndex(const std::vector<StoredIndex>& parts) {
 
 Result<StoredIndex> PostgresBackend::LoadWindowIndexPart(int64_t configuration_id, int part) const {
   // One snapshot: the part and the save it belongs to.
-  return LoadIndexRow(conn_, place_, "window_index", configuration_id, part);
+  return LoadIndexRow(reader(), read_place(), "window_index", configuration_id, part);
 }
 
 Result<std::vector<int64_t>> PostgresBackend::RunFilter(std::string_view where_sql) const {
   std::vector<std::string> keys;
   if (!IsBlank(where_sql)) {
-    MOCAPDB_ASSIGN_OR_RETURN(const PgResult key_rows, conn_.Exec(postgres::kLabelKeys, place_));
+    MOCAPDB_ASSIGN_OR_RETURN(const PgResult key_rows,
+                             reader().Exec(postgres::kLabelKeys, read_place()));
     for (int i = 0; i < key_rows.rows(); ++i) keys.push_back(key_rows.Text(i, 0));
     // The caller's read-only transaction makes any write fail on the server; the timeout ends
     // a runaway expression (SET LOCAL: both end with the transaction).
     MOCAPDB_RETURN_IF_ERROR(
-        conn_.Exec("SET LOCAL statement_timeout = " + std::to_string(kFilterTimeoutMs), place_)
+        reader()
+            .Exec("SET LOCAL statement_timeout = " + std::to_string(kFilterTimeoutMs), read_place())
             .status());
   }
   const std::string sql = postgres::MotionFilter(keys, where_sql);
   PgError error;
-  Result<PgResult> r = conn_.Exec(sql, PgParams(), place_, &error);
+  Result<PgResult> r = reader().Exec(sql, PgParams(), read_place(), &error);
   if (!r.ok()) {
     if (error.sqlstate.starts_with("08")) return r.status();
     if (error.sqlstate == "42601" && error.message.find("multiple commands") != std::string::npos) {
@@ -573,8 +620,10 @@ Result<std::vector<int64_t>> PostgresBackend::RunFilter(std::string_view where_s
 Result<std::vector<MotionInfo>> PostgresBackend::ReadInfos(const std::vector<int64_t>& ids) const {
   PgParams array;
   array.Int64Array(ids);
-  MOCAPDB_ASSIGN_OR_RETURN(const PgResult rows, conn_.Exec(postgres::kInfoRows, array, place_));
-  MOCAPDB_ASSIGN_OR_RETURN(const PgResult labels, conn_.Exec(postgres::kLabelRows, array, place_));
+  MOCAPDB_ASSIGN_OR_RETURN(const PgResult rows,
+                           reader().Exec(postgres::kInfoRows, array, read_place()));
+  MOCAPDB_ASSIGN_OR_RETURN(const PgResult labels,
+                           reader().Exec(postgres::kLabelRows, array, read_place()));
   std::vector<MotionInfo> infos;
   infos.reserve(rows.rows());
   std::unordered_map<int64_t, size_t> at;
@@ -590,41 +639,41 @@ Result<std::vector<MotionInfo>> PostgresBackend::ReadInfos(const std::vector<int
 }
 
 Result<std::vector<MotionInfo>> PostgresBackend::List(std::string_view where_sql) const {
-  MOCAPDB_ASSIGN_OR_RETURN(PgTransaction txn,
-                           PgTransaction::Begin(conn_, PgTransaction::Kind::kRead, place_));
+  MOCAPDB_ASSIGN_OR_RETURN(
+      PgTransaction txn, PgTransaction::Begin(reader(), PgTransaction::Kind::kRead, read_place()));
   MOCAPDB_ASSIGN_OR_RETURN(const std::vector<int64_t> ids, RunFilter(where_sql));
   return ReadInfos(ids);
 }
 
 Result<std::vector<int64_t>> PostgresBackend::ListIds(std::string_view where_sql) const {
-  MOCAPDB_ASSIGN_OR_RETURN(PgTransaction txn,
-                           PgTransaction::Begin(conn_, PgTransaction::Kind::kRead, place_));
+  MOCAPDB_ASSIGN_OR_RETURN(
+      PgTransaction txn, PgTransaction::Begin(reader(), PgTransaction::Kind::kRead, read_place()));
   return RunFilter(where_sql);
 }
 
 Result<std::map<std::string, std::vector<std::string>>> PostgresBackend::LabelValues() const {
-  MOCAPDB_ASSIGN_OR_RETURN(const PgResult r, conn_.Exec(postgres::kLabelValues, place_));
+  MOCAPDB_ASSIGN_OR_RETURN(const PgResult r, reader().Exec(postgres::kLabelValues, read_place()));
   std::map<std::string, std::vector<std::string>> out;
   for (int i = 0; i < r.rows(); ++i) out[r.Text(i, 0)].push_back(r.Text(i, 1));
   return out;
 }
 
 Result<int64_t> PostgresBackend::MotionCount() const {
-  MOCAPDB_ASSIGN_OR_RETURN(const PgResult r, conn_.Exec(postgres::kMotionCount, place_));
+  MOCAPDB_ASSIGN_OR_RETURN(const PgResult r, reader().Exec(postgres::kMotionCount, read_place()));
   return r.rows() > 0 ? r.Int64(0, 0) : 0;
 }
 
 Result<MotionInfo> PostgresBackend::Info(int64_t id) const {
-  MOCAPDB_ASSIGN_OR_RETURN(PgTransaction txn,
-                           PgTransaction::Begin(conn_, PgTransaction::Kind::kRead, place_));
+  MOCAPDB_ASSIGN_OR_RETURN(
+      PgTransaction txn, PgTransaction::Begin(reader(), PgTransaction::Kind::kRead, read_place()));
   MOCAPDB_ASSIGN_OR_RETURN(std::vector<MotionInfo> infos, ReadInfos({id}));
-  if (infos.empty()) return MotionNotFound(place_, id);
+  if (infos.empty()) return MotionNotFound(read_place(), id);
   return std::move(infos[0]);
 }
 
 Result<MotionInfo> PostgresBackend::Resolve(std::string_view id_or_name) const {
-  MOCAPDB_ASSIGN_OR_RETURN(PgTransaction txn,
-                           PgTransaction::Begin(conn_, PgTransaction::Kind::kRead, place_));
+  MOCAPDB_ASSIGN_OR_RETURN(
+      PgTransaction txn, PgTransaction::Begin(reader(), PgTransaction::Kind::kRead, read_place()));
   int64_t id = 0;
   if (ParseMotionId(id_or_name, &id)) {
     MOCAPDB_ASSIGN_OR_RETURN(std::vector<MotionInfo> infos, ReadInfos({id}));
@@ -632,26 +681,29 @@ Result<MotionInfo> PostgresBackend::Resolve(std::string_view id_or_name) const {
   }
   PgParams name;
   name.Text(id_or_name);
-  MOCAPDB_ASSIGN_OR_RETURN(const PgResult r, conn_.Exec(postgres::kIdsByName, name, place_));
+  MOCAPDB_ASSIGN_OR_RETURN(const PgResult r,
+                           reader().Exec(postgres::kIdsByName, name, read_place()));
   const std::string quoted = "\"" + std::string(id_or_name) + "\"";
-  if (r.rows() == 0) return Status::NotFound(place_, "no motion with id or name " + quoted);
+  if (r.rows() == 0) return Status::NotFound(read_place(), "no motion with id or name " + quoted);
   if (r.rows() > 1) {
     std::string list;
     for (int i = 0; i < r.rows(); ++i) list += (i ? ", " : "") + std::to_string(r.Int64(i, 0));
-    return Status::InvalidArgument(place_, "name " + quoted + " is ambiguous: motions " + list);
+    return Status::InvalidArgument(read_place(),
+                                   "name " + quoted + " is ambiguous: motions " + list);
   }
   MOCAPDB_ASSIGN_OR_RETURN(std::vector<MotionInfo> infos, ReadInfos({r.Int64(0, 0)}));
-  if (infos.empty()) return Status::Internal(place_, "a resolved motion vanished");
+  if (infos.empty()) return Status::Internal(read_place(), "a resolved motion vanished");
   return std::move(infos[0]);
 }
 
 Result<Motion> PostgresBackend::Load(int64_t id) const {
-  MOCAPDB_ASSIGN_OR_RETURN(PgTransaction txn,
-                           PgTransaction::Begin(conn_, PgTransaction::Kind::kRead, place_));
+  MOCAPDB_ASSIGN_OR_RETURN(
+      PgTransaction txn, PgTransaction::Begin(reader(), PgTransaction::Kind::kRead, read_place()));
   PgParams key;
   key.Int64(id);
-  MOCAPDB_ASSIGN_OR_RETURN(const PgResult r, conn_.Exec(postgres::kMotionRow, key, place_));
-  if (r.rows() == 0) return MotionNotFound(place_, id);
+  MOCAPDB_ASSIGN_OR_RETURN(const PgResult r,
+                           reader().Exec(postgres::kMotionRow, key, read_place()));
+  if (r.rows() == 0) return MotionNotFound(read_place(), id);
   postgres::MotionRowView row;
   row.name = r.Bytes(0, 0);
   row.source = r.Bytes(0, 1);
@@ -665,7 +717,8 @@ Result<Motion> PostgresBackend::Load(int64_t id) const {
   row.positions = r.Bytes(0, 8);
   row.channels = r.Bytes(0, 9);
   MOCAPDB_ASSIGN_OR_RETURN(
-      Motion motion, postgres::DecodeMotionRow(row, place_ + ": motion " + std::to_string(id)));
+      Motion motion,
+      postgres::DecodeMotionRow(row, read_place() + ": motion " + std::to_string(id)));
   MOCAPDB_ASSIGN_OR_RETURN(std::vector<MotionInfo> infos, ReadInfos({id}));
   if (!infos.empty()) motion.labels = std::move(infos[0].labels);
   return motion;
@@ -673,6 +726,7 @@ Result<Motion> PostgresBackend::Load(int64_t id) const {
 
 Status PostgresBackend::Remove(const std::vector<int64_t>& ids) {
   MOCAPDB_RETURN_IF_ERROR(CheckWritable());
+  wrote_ = true;
   if (ids.empty()) return Status::Ok();
   std::vector<int64_t> unique = ids;
   std::sort(unique.begin(), unique.end());
@@ -708,6 +762,7 @@ Status PostgresBackend::Remove(const std::vector<int64_t>& ids) {
 
 Status PostgresBackend::SetLabel(int64_t id, std::string_view key, std::string_view value) {
   MOCAPDB_RETURN_IF_ERROR(CheckWritable());
+  wrote_ = true;
   if (key.empty()) return Status::InvalidArgument(place_, "empty label key");
   MOCAPDB_ASSIGN_OR_RETURN(PgTransaction txn,
                            PgTransaction::Begin(conn_, PgTransaction::Kind::kWrite, place_));

@@ -91,14 +91,29 @@ Status PgStatus(const PgError& error, std::string_view place);
 Result<PgResult> PgExec(PGconn* conn, std::string_view sql, const PgParams& params,
                         std::string_view place, PgError* error = nullptr);
 
+// What a conninfo asks of its servers, read without connecting (PQconninfoParse).
+struct PgHostList {
+  // Entries of its host (or hostaddr) list: "host=a,b" or "postgresql://a:1,b:2/db" give 2;
+  // 1 when it names none (libpq's default host).
+  int hosts = 1;
+  // Its target_session_attrs as given ("prefer-standby", "read-write", ...); empty if absent.
+  std::string target_session_attrs;
+};
+// InvalidArgument "postgresql: malformed connection string: ..." when libpq cannot parse it.
+Result<PgHostList> ParsePgHosts(std::string_view conninfo);
+
 class PgConnection {
  public:
   // Connects to `conninfo` (a URI or keyword/value string, libpq's environment and service
-  // files applying) with a connect_timeout of 10 s unless it names one. `display` receives the
-  // location to name in messages: "postgresql://user@host:port/dbname", never the password.
-  // IOError "<display>: could not connect: <libpq's message>" when the server is down, refuses,
-  // or the credentials fail; InvalidArgument for a malformed conninfo.
-  static Result<PgConnection> Connect(std::string_view conninfo, std::string* display);
+  // files applying) with a connect_timeout of 10 s unless it names one. A non-empty
+  // `target_session_attrs` overrides the conninfo's (libpq tries the hosts of a list in order
+  // until one has the asked attributes). `display` receives the location to name in messages:
+  // "postgresql://user@host:port/dbname" of the server connected to (before connecting, or on
+  // failure, every host of the list: "postgresql://user@a:5432,b:5433/db"), never the password.
+  // IOError "<display>: could not connect: <libpq's message>" when no server answers, refuses,
+  // has the asked attributes, or the credentials fail; InvalidArgument for a malformed conninfo.
+  static Result<PgConnection> Connect(std::string_view conninfo, std::string* display,
+                                      std::string_view target_session_attrs = {});
 
   PgConnection(PgConnection&&) noexcept;
   PgConnection& operator=(PgConnection&&) noexcept;

@@ -19,6 +19,18 @@
 //   handle (NotSupported "...: role alice may only read this archive (permission denied for
 //   table motions; ...)" from a write); any other missing privilege is the server's
 //   NotSupported "permission denied for table ..." and nothing is written.
+// - Replicas: a hot standby (pg_is_in_recovery) opens as a read-only handle (NotSupported
+//   "...: the server is a hot standby ..." from a write). A location listing several hosts
+//   (host=a,b or postgresql://a:5432,b:5433/db) whose target_session_attrs is absent, any,
+//   prefer-standby, standby or read-only is replicated: a read-only open connects to a standby
+//   (target_session_attrs prefer-standby, or the one asked), a writable open to the primary
+//   (read-write) for its writes and also to a standby for its reads, until its first write of
+//   data (Put, Remove, SetLabel, preparations, configuration): from then on the handle reads
+//   its own writes on the primary. Index saves go to the primary and do not move the reads;
+//   the indexes a standby reads carry the fingerprint of the summaries they were built from,
+//   so a reader uses one only if it matches the summaries it read there. Every message names
+//   the server it came from. target_session_attrs read-write or primary: one connection, as
+//   for a single host. After a failover the same host list finds the promoted server.
 #ifndef MOCAPDB_STORAGE_INTERNAL_POSTGRES_BACKEND_H_
 #define MOCAPDB_STORAGE_INTERNAL_POSTGRES_BACKEND_H_
 
@@ -66,12 +78,20 @@ class PostgresBackend final : public Backend {
   Status SetLabel(int64_t id, std::string_view key, std::string_view value) override;
   int schema_version() const override { return schema_version_; }
   ArchiveKind kind() const override { return ArchiveKind::kPostgres; }
+  // The connection opened for the handle's kind: a read-only handle's (a standby's when
+  // replicated), a writable one's primary.
   void* postgres_handle() const override { return conn_.get(); }
 
  private:
   PostgresBackend(PgConnection conn, std::string display, bool read_only, int schema_version);
 
   Status CheckWritable() const;
+  // Where reads go: the standby's connection of a replicated writable handle until its first
+  // write of data, else the main one.
+  const PgConnection& reader() const { return read_ != nullptr && !wrote_ ? *read_ : conn_; }
+  const std::string& read_place() const {
+    return read_ != nullptr && !wrote_ ? read_place_ : place_;
+  }
   // The ids passing `where_sql`, inside the caller's read transaction.
   Result<std::vector<int64_t>> RunFilter(std::string_view where_sql) const;
   // The rows of `ids` (ascending), with labels, inside the caller's read transaction.
@@ -79,8 +99,12 @@ class PostgresBackend final : public Backend {
   Status WritePreparation(const StoredPreparation& row, std::string_view place);
   Status LockIndexes(int64_t configuration_id, std::string_view place);
 
-  PgConnection conn_;
+  PgConnection conn_;  // writes, and every read of a handle without read_
   std::string place_;
+  std::unique_ptr<PgConnection> read_;  // a standby's, for reads (replicated writable handles)
+  std::string read_place_;
+  bool wrote_ = false;    // a write of data was made: reads go to conn_ from then on
+  bool standby_ = false;  // conn_ is a hot standby: a read-only handle
   bool read_only_ = false;
   std::string reader_role_;  // set when the role has no INSERT on the motions: it only reads
   int schema_version_ = 0;
