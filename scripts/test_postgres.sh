@@ -72,8 +72,13 @@ case "$action" in
     run "$bin/initdb" -D "$dir/data" -A trust -U postgres --no-sync -E UTF8 --locale=C.UTF-8 \
       >"$dir/initdb.log" 2>&1 || { cat "$dir/initdb.log" >&2; exit 1; }
     # initdb's pg_hba.conf trusts replication connections from 127.0.0.1; wal_level is replica.
+    # As start: fsync off unless MOCAPDB_PG_DURABLE=1 (benchmarks).
     replica_settings="-c listen_addresses=127.0.0.1 -k $dir/socket -c max_connections=100 \
-      -c fsync=off -c synchronous_commit=off -c full_page_writes=off -c wal_keep_size=256MB"
+      -c wal_keep_size=256MB"
+    if [ "${MOCAPDB_PG_DURABLE:-0}" != 1 ]; then
+      replica_settings="$replica_settings -c fsync=off -c synchronous_commit=off \
+        -c full_page_writes=off"
+    fi
     run "$bin/pg_ctl" -D "$dir/data" -l "$dir/server.log" -w -t 60 \
       -o "-p $port1 $replica_settings" start >/dev/null || { cat "$dir/server.log" >&2; exit 1; }
     run "$bin/pg_basebackup" -h 127.0.0.1 -p "$port1" -U postgres -D "$dir/standby" -R \

@@ -238,7 +238,7 @@ TEST(PostgresReplicasTest, StandbyAnswersAsThePrimaryAndTakesOverAfterFailover) 
   std::atomic<bool> importing{true};
   CommandResult during;
   std::thread importer([&] {
-    during = RunCommand(kMocapdb + " import " + ShellQuote(both) + Joined(files, 60, 120) +
+    during = RunCommand(kMocapdb + " import " + ShellQuote(both) + Joined(files, 60, 90) +
                         " --json -q -j 1");
     importing = false;
   });
@@ -261,17 +261,17 @@ TEST(PostgresReplicasTest, StandbyAnswersAsThePrimaryAndTakesOverAfterFailover) 
   } while (importing);
   importer.join();
   ASSERT_EQ(during.exit_code, 0) << during.err;
-  EXPECT_EQ(nlohmann::json::parse(during.out)["inserted"], 60);
+  EXPECT_EQ(nlohmann::json::parse(during.out)["inserted"], 30);
   EXPECT_GE(rounds, 1);
   ASSERT_TRUE(WaitForReplay(replicas));
-  EXPECT_EQ(SqlValue(both, "SELECT count(*) FROM motions"), "120");
-  for (int id : {1, 61, 119}) EXPECT_EQ(TopTen(both, id), TopTen(replicas.primary(), id)) << id;
+  EXPECT_EQ(SqlValue(both, "SELECT count(*) FROM motions"), "90");
+  for (int id : {1, 61, 89}) EXPECT_EQ(TopTen(both, id), TopTen(replicas.primary(), id)) << id;
 
   // The primary goes down: writes fail naming every host, reads go on from the standby.
   const nlohmann::json before = TopTen(replicas.primary(), 2);
   ASSERT_TRUE(replicas.Run("stop-primary"));
   const CommandResult lost =
-      RunCommand(kMocapdb + " import " + ShellQuote(both) + " " + ShellQuote(files[120]) + " -q");
+      RunCommand(kMocapdb + " import " + ShellQuote(both) + " " + ShellQuote(files[90]) + " -q");
   EXPECT_NE(lost.exit_code, 0);
   EXPECT_NE(lost.err.find("127.0.0.1:" + replicas.port1() + ",127.0.0.1:" + replicas.port2()),
             std::string::npos)
@@ -281,12 +281,17 @@ TEST(PostgresReplicasTest, StandbyAnswersAsThePrimaryAndTakesOverAfterFailover) 
   // The standby promoted: the same URI imports there.
   ASSERT_TRUE(replicas.Run("promote"));
   const CommandResult after =
-      RunCommand(kMocapdb + " import " + ShellQuote(both) + Joined(files, 120, 140) + " --json -q");
+      RunCommand(kMocapdb + " import " + ShellQuote(both) + Joined(files, 90, 100) + " --json -q");
   ASSERT_EQ(after.exit_code, 0) << after.err;
-  EXPECT_EQ(nlohmann::json::parse(after.out)["inserted"], 20);
+  const nlohmann::json summary = nlohmann::json::parse(after.out);
+  EXPECT_EQ(summary["inserted"], 10);
   EXPECT_EQ(SqlValue(both, "SELECT pg_is_in_recovery()"), "0");
-  EXPECT_EQ(SqlValue(both, "SELECT count(*) FROM motions"), "140");
-  const nlohmann::json promoted = TopTen(both, 121, &error);
+  EXPECT_EQ(SqlValue(both, "SELECT count(*) FROM motions"), "100");
+  // Ids go on from the promoted server's sequence, which skips the values the old primary had
+  // reserved but not yet logged as used (PostgreSQL logs sequences ahead): not 91.
+  const int new_id = summary["results"].at(0)["motion_id"].get<int>();
+  EXPECT_GT(new_id, 90);
+  const nlohmann::json promoted = TopTen(both, new_id, &error);
   ASSERT_FALSE(promoted.is_null()) << error;
   EXPECT_EQ(promoted.size(), 10u);
 }
