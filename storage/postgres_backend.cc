@@ -95,37 +95,67 @@ Status PostgresBackend::CheckWritable() const {
                                 "(postgresql://primary,standby/db)");
   }
   if (read_only_) return Status::NotSupported(place_, "archive opened read-only");
-  return Status::Ok();
+  return ConnectPrimary();
+}
+
+Status PostgresBackend::CheckIndexWritable() const {
+  Status writable = CheckWritable();
+  // No primary to save it on: the index stays in memory, as on a read-only handle.
+  if (writable.IsIOError()) {
+    return Status::NotSupported(
+        place_, "no primary to save the index on (" + std::string(writable.message()) + ")");
+  }
+  return writable;
 }
 
 Result<std::unique_ptr<Backend>> PostgresBackend::Open(std::string_view location,
                                                        const OpenOptions& options,
                                                        std::string* display) {
   // Replicas (internal/postgres_backend.h): a host list whose target_session_attrs does not
-  // ask for the primary reads from a standby and writes to the primary.
+  // ask for the primary reads from a standby and writes to the primary, which a writable
+  // handle connects to at its first write.
   MOCAPDB_ASSIGN_OR_RETURN(const PgHostList hosts, ParsePgHosts(location));
   const std::string& asked = hosts.target_session_attrs;
   const bool replicated = hosts.hosts > 1 && asked != "read-write" && asked != "primary";
   const std::string read_attrs = asked.empty() || asked == "any" ? "prefer-standby" : asked;
-  const std::string main_attrs = !replicated ? "" : options.read_only ? read_attrs : "read-write";
-  MOCAPDB_ASSIGN_OR_RETURN(PgConnection conn, PgConnection::Connect(location, display, main_attrs));
-  const std::string& place = *display;
+  MOCAPDB_ASSIGN_OR_RETURN(PgConnection conn,
+                           PgConnection::Connect(location, display, replicated ? read_attrs : ""));
+  std::string place = *display;
   // Session settings: a writer waits busy_timeout_ms for a lock (then Busy), and a read-only
   // session cannot write even by mistake.
-  MOCAPDB_RETURN_IF_ERROR(
-      conn.Exec("SET lock_timeout = " + std::to_string(std::max(0, options.busy_timeout_ms)), place)
-          .status());
-  // A hot standby (in recovery) only reads: a writable open of one gives a read-only handle,
-  // as for a role that may only read, so that a query reads instead of failing on its first
-  // index save.
-  bool standby = false;
+  const std::string lock_timeout =
+      "SET lock_timeout = " + std::to_string(std::max(0, options.busy_timeout_ms));
+  MOCAPDB_RETURN_IF_ERROR(conn.Exec(lock_timeout, place).status());
+  // A hot standby (in recovery) only reads. Named alone, a writable open of one gives a
+  // read-only handle, as for a role that may only read, so that a query reads instead of
+  // failing on its first index save; reached through a replicated location, the handle reads
+  // there and writes to the primary.
+  bool in_recovery = false;
   if (!options.read_only) {
     MOCAPDB_ASSIGN_OR_RETURN(const PgResult recovery,
                              conn.Exec("SELECT pg_is_in_recovery()", place));
-    standby = recovery.rows() == 1 && recovery.Int64(0, 0) != 0;
+    in_recovery = recovery.rows() == 1 && recovery.Int64(0, 0) != 0;
   }
+  bool deferred = replicated && in_recovery;
+  const bool standby = in_recovery && !deferred;
   const bool read_only = options.read_only || standby;
   MOCAPDB_ASSIGN_OR_RETURN(int version, ReadPostgresSchemaVersion(conn, place));
+  std::unique_ptr<PgConnection> read;
+  std::string read_place;
+  if (deferred && version < kCurrentSchemaVersion && options.create_if_missing) {
+    // Creating or migrating the schema is a write: on the primary, now.
+    std::string primary_display;
+    MOCAPDB_ASSIGN_OR_RETURN(PgConnection primary,
+                             PgConnection::Connect(location, &primary_display, "read-write"));
+    MOCAPDB_RETURN_IF_ERROR(primary.Exec(lock_timeout, primary_display).status());
+    read = std::make_unique<PgConnection>(std::move(conn));
+    read_place = std::move(place);
+    conn = std::move(primary);
+    place = primary_display;
+    *display = primary_display;
+    deferred = false;
+    MOCAPDB_ASSIGN_OR_RETURN(version, ReadPostgresSchemaVersion(conn, place));
+  }
   const std::string current = "v" + std::to_string(kCurrentSchemaVersion);
   if (version == 0) {
     if (!options.create_if_missing || read_only) {
@@ -139,9 +169,14 @@ Result<std::unique_ptr<Backend>> PostgresBackend::Open(std::string_view location
                                            " is newer than " + current +
                                            ", the newest this program knows: use a newer mocapdb");
   }
-  if (!read_only && version < kCurrentSchemaVersion) {
+  if (!read_only && !deferred && version < kCurrentSchemaVersion) {
     MOCAPDB_RETURN_IF_ERROR(MigratePostgresToCurrent(conn, place));
     MOCAPDB_ASSIGN_OR_RETURN(version, ReadPostgresSchemaVersion(conn, place));
+  }
+  if (read != nullptr) {
+    // The standby has not replayed the schema just made: read on the primary.
+    MOCAPDB_ASSIGN_OR_RETURN(const int read_version, ReadPostgresSchemaVersion(*read, read_place));
+    if (read_version != version) read.reset();
   }
   if (read_only) {
     MOCAPDB_RETURN_IF_ERROR(conn.Exec("SET default_transaction_read_only = on", place).status());
@@ -161,24 +196,35 @@ Result<std::unique_ptr<Backend>> PostgresBackend::Open(std::string_view location
       new PostgresBackend(std::move(conn), place, read_only || !reader.empty(), version));
   backend->reader_role_ = reader;
   backend->standby_ = standby;
-  if (replicated && !options.read_only) {
-    // The writable handle of a replicated archive also reads from a standby. No standby
-    // (prefer-standby fell back to a primary), or one that has not yet replayed this schema:
-    // reads stay on the primary's connection.
-    std::string read_display;
-    MOCAPDB_ASSIGN_OR_RETURN(PgConnection read,
-                             PgConnection::Connect(location, &read_display, read_attrs));
-    MOCAPDB_ASSIGN_OR_RETURN(const PgResult recovery,
-                             read.Exec("SELECT pg_is_in_recovery()", read_display));
-    MOCAPDB_ASSIGN_OR_RETURN(const int read_version, ReadPostgresSchemaVersion(read, read_display));
-    if (recovery.rows() == 1 && recovery.Int64(0, 0) != 0 && read_version == version) {
-      MOCAPDB_RETURN_IF_ERROR(
-          read.Exec("SET default_transaction_read_only = on", read_display).status());
-      backend->read_ = std::make_unique<PgConnection>(std::move(read));
-      backend->read_place_ = std::move(read_display);
-    }
+  backend->read_ = std::move(read);
+  backend->read_place_ = std::move(read_place);
+  backend->deferred_ = deferred;
+  if (deferred) {
+    backend->location_ = std::string(location);
+    backend->lock_timeout_ = lock_timeout;
   }
   return std::unique_ptr<Backend>(std::move(backend));
+}
+
+Status PostgresBackend::ConnectPrimary() const {
+  if (!deferred_) return Status::Ok();
+  std::string display;
+  MOCAPDB_ASSIGN_OR_RETURN(PgConnection primary,
+                           PgConnection::Connect(location_, &display, "read-write"));
+  MOCAPDB_RETURN_IF_ERROR(primary.Exec(lock_timeout_, display).status());
+  read_ = std::make_unique<PgConnection>(std::move(conn_));
+  read_place_ = std::move(place_);
+  conn_ = std::move(primary);
+  place_ = std::move(display);
+  deferred_ = false;
+  return Status::Ok();
+}
+
+void* PostgresBackend::postgres_handle() const {
+  // A writable handle's SQL is for the primary; a failed connect leaves the standby's (whose
+  // server then refuses a write, naming itself).
+  if (deferred_ && !read_only_) (void)ConnectPrimary();
+  return conn_.get();
 }
 
 Result<PutResult> PostgresBackend::Put(const Motion& motion, std::string_view content_hash,
@@ -544,7 +590,7 @@ Result<StoredIndex> LoadIndexRow(const PgConnection& conn, const std::string& pl
 }  // namespace
 
 Status PostgresBackend::SaveIndex(const StoredIndex& index) {
-  MOCAPDB_RETURN_IF_ERROR(CheckWritable());
+  MOCAPDB_RETURN_IF_ERROR(CheckIndexWritable());
   const std::string place = place_ + ": coarse index";
   MOCAPDB_ASSIGN_OR_RETURN(PgTransaction txn,
                            PgTransaction::Begin(conn_, PgTransaction::Kind::kWrite, place));
@@ -558,7 +604,7 @@ Result<StoredIndex> PostgresBackend::LoadIndex(int64_t configuration_id) const {
 }
 
 Status PostgresBackend::SaveWindowIndex(const std::vector<StoredIndex>& parts) {
-  MOCAPDB_RETURN_IF_ERROR(CheckWritable());
+  MOCAPDB_RETURN_IF_ERROR(CheckIndexWritable());
   const std::string place = place_ + ": window index";
   if (parts.empty()) return Status::InvalidArgument(place, "no parts to save");
   MOCAPDB_ASSIGN_OR_RETURN(PgTransaction txn,

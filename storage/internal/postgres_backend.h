@@ -22,13 +22,15 @@
 // - Replicas: a hot standby (pg_is_in_recovery) opens as a read-only handle (NotSupported
 //   "...: the server is a hot standby ..." from a write). A location listing several hosts
 //   (host=a,b or postgresql://a:5432,b:5433/db) whose target_session_attrs is absent, any,
-//   prefer-standby, standby or read-only is replicated: a read-only open connects to a standby
-//   (target_session_attrs prefer-standby, or the one asked), a writable open to the primary
-//   (read-write) for its writes and also to a standby for its reads, until its first write of
-//   data (Put, Remove, SetLabel, preparations, configuration): from then on the handle reads
-//   its own writes on the primary. Index saves go to the primary and do not move the reads;
-//   the indexes a standby reads carry the fingerprint of the summaries they were built from,
-//   so a reader uses one only if it matches the summaries it read there. Every message names
+//   prefer-standby, standby or read-only is replicated: every open connects to a standby
+//   (target_session_attrs prefer-standby, or the one asked; a primary when no standby
+//   answers) and reads there; a writable handle connects to the primary (read-write) at its
+//   first write (or at open, to create or migrate the schema), and from its first write of
+//   data (Put, Remove, SetLabel, preparations, configuration) reads its own writes there.
+//   No primary reachable: the write fails with IOError naming every host, and an index save
+//   with NotSupported (the index stays in memory). Index saves go to the primary and do not move
+//   the reads; the indexes a standby reads carry the fingerprint of the summaries they were built
+//   from, so a reader uses one only if it matches the summaries it read there. Every message names
 //   the server it came from. target_session_attrs read-write or primary: one connection, as
 //   for a single host. After a failover the same host list finds the promoted server.
 #ifndef MOCAPDB_STORAGE_INTERNAL_POSTGRES_BACKEND_H_
@@ -78,14 +80,22 @@ class PostgresBackend final : public Backend {
   Status SetLabel(int64_t id, std::string_view key, std::string_view value) override;
   int schema_version() const override { return schema_version_; }
   ArchiveKind kind() const override { return ArchiveKind::kPostgres; }
-  // The connection opened for the handle's kind: a read-only handle's (a standby's when
-  // replicated), a writable one's primary.
-  void* postgres_handle() const override { return conn_.get(); }
+  // The connection for the handle's kind: a read-only handle's (a standby's when replicated),
+  // a writable one's primary (connected now if it was not yet).
+  void* postgres_handle() const override;
 
  private:
   PostgresBackend(PgConnection conn, std::string display, bool read_only, int schema_version);
 
+  // Ok, or why this handle may not write: the reader role, a standby named alone, a read-only
+  // open, or (IOError) no primary reachable for a replicated handle's first write.
   Status CheckWritable() const;
+  // CheckWritable for an index save, with no primary reachable as NotSupported (the session
+  // then keeps its index in memory, as on a read-only handle).
+  Status CheckIndexWritable() const;
+  // A replicated writable handle's primary, connected at its first write: the standby's
+  // connection becomes read_. Ok at once when connected already.
+  Status ConnectPrimary() const;
   // Where reads go: the standby's connection of a replicated writable handle until its first
   // write of data, else the main one.
   const PgConnection& reader() const { return read_ != nullptr && !wrote_ ? *read_ : conn_; }
@@ -99,12 +109,17 @@ class PostgresBackend final : public Backend {
   Status WritePreparation(const StoredPreparation& row, std::string_view place);
   Status LockIndexes(int64_t configuration_id, std::string_view place);
 
-  PgConnection conn_;  // writes, and every read of a handle without read_
-  std::string place_;
-  std::unique_ptr<PgConnection> read_;  // a standby's, for reads (replicated writable handles)
-  std::string read_place_;
-  bool wrote_ = false;    // a write of data was made: reads go to conn_ from then on
-  bool standby_ = false;  // conn_ is a hot standby: a read-only handle
+  // Mutable: a replicated writable handle connects to its primary at its first write
+  // (ConnectPrimary, from the const CheckWritable and postgres_handle).
+  mutable PgConnection conn_;  // writes, and every read of a handle without read_
+  mutable std::string place_;
+  mutable std::unique_ptr<PgConnection> read_;  // a standby's, for reads (replicated handles)
+  mutable std::string read_place_;
+  mutable bool deferred_ = false;  // conn_ is the standby's; the primary is not yet connected
+  std::string location_;           // the conninfo, while deferred_
+  std::string lock_timeout_;       // the primary's session setting, while deferred_
+  bool wrote_ = false;             // a write of data was made: reads go to conn_ from then on
+  bool standby_ = false;           // conn_ is a hot standby: a read-only handle
   bool read_only_ = false;
   std::string reader_role_;  // set when the role has no INSERT on the motions: it only reads
   int schema_version_ = 0;
