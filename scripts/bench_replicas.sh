@@ -6,8 +6,8 @@
 #   (two databases of the same primary);
 # - replay lag: one clip imported on the primary until the standby shows it (10 times);
 # - `mocapdb query --id I -k 10` for I = 1..Q on the primary's URI and through the multi-host
-#   URI (reads on the standby): wall time per command, median and p95, and the server's CPU
-#   per query (user + system time of the server's processes, from its postmaster's children
+#   URI (reads on the standby): wall time per command, median and p95, and the servers' CPU
+#   per query, also with the standby listed first (user + system time of the server's processes, from its postmaster's children
 #   in /proc, so it includes only the work the server did: the rerank runs in mocapdb).
 # Usage: scripts/bench_replicas.sh BUILD_DIR [QUERIES=20]
 set -euo pipefail
@@ -52,6 +52,15 @@ for i in $(seq 0 9); do
 done
 echo "replay lag of the standby after each of 10 one-clip imports (ms): ${lags[*]}"
 
+# No autovacuum worker during the measured queries (its ANALYZE of the new rows would count as
+# the servers' CPU): analysed once here, then off.
+psql -XAtq "$primary" -c "VACUUM ANALYZE" -c "ALTER SYSTEM SET autovacuum = off" \
+  -c "SELECT pg_reload_conf()" >/dev/null
+psql -XAtq "$direct" -c "VACUUM ANALYZE" >/dev/null
+# The standby first: libpq tries the hosts in order, and prefer-standby connects to (then
+# leaves) every primary it meets before a standby.
+reversed="postgresql://postgres@127.0.0.1:$port2,127.0.0.1:$port1/postgres"
+
 stats() {  # median and p95 of the numbers on stdin
   sort -n | awk '{ v[NR] = $1 } END { m = v[int((NR + 1) / 2)]; p = v[int(NR * 0.95 + 0.999)];
     printf "median %d ms, p95 %d ms", m, p }'
@@ -84,3 +93,4 @@ cpu_per_query() {  # $1: location; prints the primary's and the standby's CPU ms
 }
 echo "query -k 10, $queries queries, primary's URI:        $(stats <"$dir/times.primary"); $(cpu_per_query "$primary")"
 echo "query -k 10, $queries queries, multi-host (standby): $(stats <"$dir/times.both"); $(cpu_per_query "$both")"
+echo "query -k 10, $queries queries, standby listed first:  $(cpu_per_query "$reversed")"

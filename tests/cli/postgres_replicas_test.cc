@@ -4,8 +4,9 @@
 // (scripts/test_postgres.sh start-replicas / stop-replicas, whatever happens). Through one
 // multi-host URI:
 // - reads go to the standby (its table statistics count the scans, the primary's do not) and
-//   writes to the primary; the standby's top 10 for 20 queries equal the primary's, and its
-//   stored coarse index is the primary's (same fingerprint);
+//   writes to the primary (none for a query whose stored index is current); the standby's top 10
+//   for 20 queries equal the primary's, and its stored coarse index is the primary's (same
+//   fingerprint);
 // - the standby alone: `query` answers (the read-only handling covers the index it cannot
 //   save), `import` and `rm` fail naming it as a hot standby;
 // - an import on the primary while the standby is queried: every query answers, and the
@@ -203,6 +204,8 @@ TEST(PostgresReplicasTest, StandbyAnswersAsThePrimaryAndTakesOverAfterFailover) 
   // writable handle (query opens writable, for the indexes it may save) scan the standby's
   // prepared rows, never the primary's.
   EXPECT_EQ(SqlValue(both, "SELECT pg_is_in_recovery()"), "1");
+  const std::string saved = "SELECT xmin::text FROM mocapdb.coarse_index";
+  const std::vector<std::string> saved_before = PgQuery(replicas.primary(), saved);
   const int64_t primary_scans = SettledScans(replicas.primary());
   const int64_t standby_scans = SettledScans(replicas.standby());
   std::vector<nlohmann::json> on_standby;
@@ -215,6 +218,8 @@ TEST(PostgresReplicasTest, StandbyAnswersAsThePrimaryAndTakesOverAfterFailover) 
   EXPECT_EQ(SettledScans(replicas.primary()), primary_scans)
       << "a query through the multi-host URI read the primary's prepared rows";
   EXPECT_GE(SettledScans(replicas.standby()), standby_scans + 20);
+  // A session that loads the stored index as it is saves nothing (no write to the primary).
+  EXPECT_EQ(PgQuery(replicas.primary(), saved), saved_before);
   for (int id = 1; id <= 20; ++id) {
     EXPECT_EQ(on_standby[id - 1], TopTen(replicas.primary(), id)) << "query " << id;
   }
@@ -223,7 +228,7 @@ TEST(PostgresReplicasTest, StandbyAnswersAsThePrimaryAndTakesOverAfterFailover) 
   std::string error;
   EXPECT_EQ(TopTen(replicas.standby(), 3, &error), TopTen(replicas.primary(), 3)) << error;
   const CommandResult refused = RunCommand(kMocapdb + " import " + ShellQuote(replicas.standby()) +
-                                           " " + ShellQuote(files[60]) + " -q");
+                                           " " + ShellQuote(files[60]));
   EXPECT_NE(refused.exit_code, 0);
   EXPECT_NE(refused.err.find("127.0.0.1:" + replicas.port2()), std::string::npos) << refused.err;
   EXPECT_NE(refused.err.find("hot standby"), std::string::npos) << refused.err;
@@ -271,7 +276,7 @@ TEST(PostgresReplicasTest, StandbyAnswersAsThePrimaryAndTakesOverAfterFailover) 
   const nlohmann::json before = TopTen(replicas.primary(), 2);
   ASSERT_TRUE(replicas.Run("stop-primary"));
   const CommandResult lost =
-      RunCommand(kMocapdb + " import " + ShellQuote(both) + " " + ShellQuote(files[90]) + " -q");
+      RunCommand(kMocapdb + " import " + ShellQuote(both) + " " + ShellQuote(files[90]));
   EXPECT_NE(lost.exit_code, 0);
   EXPECT_NE(lost.err.find("127.0.0.1:" + replicas.port1() + ",127.0.0.1:" + replicas.port2()),
             std::string::npos)
