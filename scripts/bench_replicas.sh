@@ -6,8 +6,8 @@
 #   (two databases of the same primary);
 # - replay lag: one clip imported on the primary until the standby shows it (10 times);
 # - `mocapdb query --id I -k 10` for I = 1..Q on the primary's URI and through the multi-host
-#   URI (reads on the standby): wall time per command, median and p95, and the servers' CPU
-#   per query, also with the standby listed first (user + system time of the server's processes, from its postmaster's children
+#   URI listing the standby first (reads on the standby): wall time per command, median and
+#   p95, and each server's CPU per query; the CPU also with the primary listed first (user + system time of the server's processes, from its postmaster's children
 #   in /proc, so it includes only the work the server did: the rerank runs in mocapdb).
 # Usage: scripts/bench_replicas.sh BUILD_DIR [QUERIES=20]
 set -euo pipefail
@@ -67,11 +67,11 @@ stats() {  # median and p95 of the numbers on stdin
 }
 # Wall time per command, the two locations interleaved (the machine's noise shared).
 "$mocapdb" query "$primary" --id 1 -k 10 >/dev/null  # warm both servers' caches
-"$mocapdb" query "$both" --id 1 -k 10 >/dev/null
+"$mocapdb" query "$reversed" --id 1 -k 10 >/dev/null
 for i in $(seq 1 "$queries"); do
-  for where in primary both; do
+  for where in primary reversed; do
     location="$primary"
-    if [ "$where" = both ]; then location="$both"; fi
+    if [ "$where" = reversed ]; then location="$reversed"; fi
     t0="$(now_ms)"
     "$mocapdb" query "$location" --id "$i" -k 10 --json >/dev/null
     t1="$(now_ms)"
@@ -92,5 +92,5 @@ cpu_per_query() {  # $1: location; prints the primary's and the standby's CPU ms
     'BEGIN { printf "server CPU per query: primary %.1f ms, standby %.1f ms", (p1-p0)*1000/q, (s1-s0)*1000/q }'
 }
 echo "query -k 10, $queries queries, primary's URI:        $(stats <"$dir/times.primary"); $(cpu_per_query "$primary")"
-echo "query -k 10, $queries queries, multi-host (standby): $(stats <"$dir/times.both"); $(cpu_per_query "$both")"
-echo "query -k 10, $queries queries, standby listed first:  $(cpu_per_query "$reversed")"
+echo "query -k 10, $queries queries, multi-host, standby first: $(stats <"$dir/times.reversed"); $(cpu_per_query "$reversed")"
+echo "query -k 10, $queries queries, multi-host, primary first: $(cpu_per_query "$both")"
