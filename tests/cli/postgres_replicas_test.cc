@@ -4,9 +4,9 @@
 // (scripts/test_postgres.sh start-replicas / stop-replicas, whatever happens). Through one
 // multi-host URI:
 // - reads go to the standby (its table statistics count the scans, the primary's do not) and
-//   writes to the primary (none for a query whose stored index is current); the standby's top 10
-//   for 20 queries equal the primary's, and its stored coarse index is the primary's (same
-//   fingerprint);
+//   writes (`sql --write` too) to the primary, none for a query whose stored index is current;
+//   the standby's top 10 for 20 queries equal the primary's, and its stored coarse index is
+//   the primary's (same fingerprint);
 // - the standby alone: `query` answers (the read-only handling covers the index it cannot
 //   save), `import` and `rm` fail naming it as a hot standby;
 // - an import on the primary while the standby is queried: every query answers, and the
@@ -204,6 +204,11 @@ TEST(PostgresReplicasTest, StandbyAnswersAsThePrimaryAndTakesOverAfterFailover) 
   // writable handle (query opens writable, for the indexes it may save) scan the standby's
   // prepared rows, never the primary's.
   EXPECT_EQ(SqlValue(both, "SELECT pg_is_in_recovery()"), "1");
+  const CommandResult written = RunCommand(kMocapdb + " sql " + ShellQuote(both) +
+                                           " 'SELECT pg_is_in_recovery()' --write --json");
+  ASSERT_EQ(written.exit_code, 0) << written.err;
+  EXPECT_EQ(nlohmann::json::parse(written.out).at(0).begin()->dump(), "0")
+      << "sql --write goes to the primary";
   const std::string saved = "SELECT xmin::text FROM mocapdb.coarse_index";
   const std::vector<std::string> saved_before = PgQuery(replicas.primary(), saved);
   const int64_t primary_scans = SettledScans(replicas.primary());
