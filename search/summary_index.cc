@@ -98,9 +98,7 @@ Result<std::unique_ptr<SummaryIndex>> SummaryIndex::Open(Archive* archive, int64
   out->main_.main = true;
   MOCAPDB_RETURN_IF_ERROR(out->LoadMain(archive, points, length));
   out->main_.index = out->index_.get();
-  // Loaded as stored: nothing to save (a save is a write: on a replicated archive it would
-  // reach the primary at every session open).
-  if (writable && out->source_ != IndexSource::kLoaded) {
+  if (writable) {
     StoredIndex stored;
     stored.configuration_id = configuration_id;
     stored.fingerprint = out->index_->Fingerprint();

@@ -25,7 +25,8 @@
 //   prefer-standby, standby or read-only is replicated: every open connects to a standby
 //   (target_session_attrs prefer-standby, or the one asked; a primary when no standby
 //   answers) and reads there; a writable handle connects to the primary (read-write) at its
-//   first write (or at open, to create or migrate the schema), and from its first write of
+//   first write (or at open, to create or migrate the schema; a coarse index save whose bytes
+//   the standby already holds writes nothing), and from its first write of
 //   data (Put, Remove, SetLabel, preparations, configuration) reads its own writes there.
 //   No primary reachable: the write fails with IOError naming every host, and an index save
 //   with NotSupported (the index stays in memory). Index saves go to the primary and do not move
