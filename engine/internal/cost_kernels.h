@@ -5,7 +5,10 @@
 // distance from ||a||^2 + ||b||^2 - 2ab and a square root) applied in registers before the
 // store, so the cost block is written once.
 //
-// Two paths, chosen once per process (IsaInUse):
+// Three paths, chosen once per process (IsaInUse):
+// - kAvx512: 4 rows x 32 columns per step (8 zmm accumulators, fused multiply-add with the row
+//   value broadcast from memory) over the same packed panels of 16 rows of `b` (PackPanels),
+//   two panels at a time. target("avx512f"), run only when __builtin_cpu_supports says so.
 // - kAvx2Fma: a hand-written 4 x 16 register-blocked kernel (8 ymm accumulators, fused
 //   multiply-add) over `b` packed in panels of 16 rows, transposed (PackPanels). The functions
 //   carry __attribute__((target("avx2,fma"))), so the rest of the binary stays portable
@@ -13,10 +16,13 @@
 //   the CPU has both. Measured in bench/engine/scorers_bench.cc (engine/README.md, Decisions).
 // - kPortable: one Eigen product per block (SSE2 on x86-64), then the epilogue with Eigen array
 //   operations. Always compiled; the only path on other CPUs and compilers.
-// Setting the environment variable MOCAPDB_SCORER_ISA=portable before the first score forces the
-// portable path (the test suite is run both ways; the bench prints which path it measured).
-// The two paths round differently (fused vs separate multiply-add), at the 1e-7 relative level;
-// within one process every score is computed by one path, so results are reproducible.
+// The best path the CPU supports is used unless the environment variable MOCAPDB_SCORER_ISA
+// names another one before the first score: "avx512", "avx2" or "portable" (a path the CPU
+// lacks falls back to the next one down; the test suite is run on every path the machine has,
+// and the bench prints which path it measured). Both SIMD paths accumulate each cell over k in
+// the same order with the same fused operations, so they give bitwise equal costs; the portable
+// path rounds differently (separate multiply and add, Eigen's blocking), at the 1e-7 relative
+// level. Within one process every score is computed by one path, so results are reproducible.
 // Thread safety: IsaInUse is initialised once (a function-local static); the kernels are pure.
 #ifndef MOCAPDB_ENGINE_INTERNAL_COST_KERNELS_H_
 #define MOCAPDB_ENGINE_INTERNAL_COST_KERNELS_H_
@@ -34,7 +40,7 @@
 
 namespace mocapdb::engine::internal {
 
-enum class Isa : int { kPortable = 0, kAvx2Fma = 1 };
+enum class Isa : int { kPortable = 0, kAvx2Fma = 1, kAvx512 = 2 };
 
 // Columns per packed panel of b (two ymm registers of floats).
 inline constexpr int kPanelCols = 16;
@@ -48,22 +54,51 @@ enum class Epilogue : int {
   kDistance = 2,      // sqrt(max(na + nb - 2ab, 0)); -1 where cancellation needs a recompute
 };
 
-// The kernel path of this process: kAvx2Fma when the CPU supports AVX2 and FMA, the kernel is
-// compiled in, and MOCAPDB_SCORER_ISA is not "portable"; else kPortable. Cost: one check, once.
+// Whether this CPU (and this build) can run `isa`. Cost: a few checks.
+inline bool IsaSupported(Isa isa) {
+  if (isa == Isa::kPortable) return true;
+#if MOCAPDB_HAVE_AVX2_KERNEL
+  __builtin_cpu_init();
+  const bool avx2 = __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
+  if (isa == Isa::kAvx2Fma) return avx2;
+  return avx2 && __builtin_cpu_supports("avx512f");
+#else
+  return false;
+#endif
+}
+
+// The kernel path of this process: the widest path the CPU supports (kAvx512, kAvx2Fma, else
+// kPortable), or the one MOCAPDB_SCORER_ISA names ("avx512", "avx2", "portable") when the CPU
+// supports it, else the next one down. An unknown value is ignored. Cost: one check, once.
 inline Isa IsaInUse() {
   static const Isa isa = [] {
     const char* env = std::getenv("MOCAPDB_SCORER_ISA");
-    if (env != nullptr && std::string_view(env) == "portable") return Isa::kPortable;
-#if MOCAPDB_HAVE_AVX2_KERNEL
-    __builtin_cpu_init();
-    if (__builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma")) return Isa::kAvx2Fma;
-#endif
+    const std::string_view want = env != nullptr ? env : "";
+    Isa start = Isa::kAvx512;
+    if (want == "portable") start = Isa::kPortable;
+    if (want == "avx2") start = Isa::kAvx2Fma;
+    for (int k = static_cast<int>(start); k > 0; --k) {
+      if (IsaSupported(static_cast<Isa>(k))) return static_cast<Isa>(k);
+    }
     return Isa::kPortable;
   }();
   return isa;
 }
 
-inline const char* IsaName(Isa isa) { return isa == Isa::kAvx2Fma ? "avx2+fma" : "portable"; }
+inline const char* IsaName(Isa isa) {
+  switch (isa) {
+    case Isa::kAvx512:
+      return "avx512";
+    case Isa::kAvx2Fma:
+      return "avx2+fma";
+    case Isa::kPortable:
+      break;
+  }
+  return "portable";
+}
+
+// Whether `isa` uses the packed panels of b (PackPanels) and rows padded to RoundUpToPanel.
+inline bool IsaUsesPanels(Isa isa) { return isa != Isa::kPortable; }
 
 inline int RoundUpToPanel(int m) { return (m + kPanelCols - 1) / kPanelCols * kPanelCols; }
 
@@ -171,6 +206,116 @@ __attribute__((target("avx2,fma"))) inline unsigned BlockAvx2(const float* const
         << r;
   }
   return flagged;
+}
+
+// The AVX-512 form of RowsTimesPanelsAvx2: R rows of a against P panels at a time (R x 16P
+// cells in R * P zmm accumulators), then single panels for the rest. Same contract and, cell
+// by cell, the same operations in the same order (so the same bits).
+template <int R, int P, Epilogue E>
+__attribute__((target("avx512f"))) inline void PanelsAvx512(const float* const* rows, int d,
+                                                            const float* panel, const float* a_sq,
+                                                            const float* b_sq, float* out, long ldo,
+                                                            unsigned& flagged) {
+  __m512 acc[R][P];
+#pragma GCC unroll 8
+  for (int r = 0; r < R; ++r) {
+#pragma GCC unroll 4
+    for (int p = 0; p < P; ++p) acc[r][p] = _mm512_setzero_ps();
+  }
+  const long panel_floats = static_cast<long>(d) * kPanelCols;
+  for (int k = 0; k < d; ++k) {
+    __m512 bv[P];
+#pragma GCC unroll 4
+    for (int p = 0; p < P; ++p) bv[p] = _mm512_loadu_ps(panel + p * panel_floats + k * kPanelCols);
+#pragma GCC unroll 8
+    for (int r = 0; r < R; ++r) {
+      const __m512 av = _mm512_set1_ps(rows[r][k]);
+#pragma GCC unroll 4
+      for (int p = 0; p < P; ++p) acc[r][p] = _mm512_fmadd_ps(av, bv[p], acc[r][p]);
+    }
+  }
+  const __m512 lo = _mm512_set1_ps(E == Epilogue::kCosineAtZero ? 0.0f : -1.0f);
+  const __m512 one = _mm512_set1_ps(1.0f);
+  // Zero-masked forms with every lane set (the same instructions): GCC 12's unmasked max, min
+  // and sqrt pass _mm512_undefined_ps, which -Werror=uninitialized rejects.
+  constexpr __mmask16 kAll = 0xffff;
+#pragma GCC unroll 8
+  for (int r = 0; r < R; ++r) {
+#pragma GCC unroll 4
+    for (int p = 0; p < P; ++p) {
+      float* dst = out + r * ldo + p * kPanelCols;
+      if constexpr (E == Epilogue::kDistance) {
+        const __m512 na = _mm512_set1_ps(a_sq[r]);
+        const __m512 sum = _mm512_add_ps(na, _mm512_loadu_ps(b_sq + p * kPanelCols));
+        const __m512 sq = _mm512_sub_ps(sum, _mm512_mul_ps(_mm512_set1_ps(2.0f), acc[r][p]));
+        const __mmask16 ok =
+            _mm512_cmp_ps_mask(sq, _mm512_mul_ps(_mm512_set1_ps(kRecomputeRatio), sum), _CMP_GT_OQ);
+        const __m512 dist =
+            _mm512_maskz_sqrt_ps(kAll, _mm512_maskz_max_ps(kAll, sq, _mm512_setzero_ps()));
+        _mm512_storeu_ps(dst, _mm512_mask_blend_ps(ok, _mm512_set1_ps(-1.0f), dist));
+        flagged |= (ok != 0xffff ? 1u : 0u) << r;
+      } else {
+        _mm512_storeu_ps(dst,
+                         _mm512_maskz_min_ps(kAll, _mm512_maskz_max_ps(kAll, acc[r][p], lo), one));
+      }
+    }
+  }
+}
+
+template <int R, Epilogue E>
+__attribute__((target("avx512f"))) inline unsigned RowsTimesPanelsAvx512(
+    const float* const* rows, int d, const float* panels, int padded_m, const float* a_sq,
+    const float* b_sq, float* out, long ldo) {
+  unsigned flagged = 0;
+  constexpr int kPair = 2 * kPanelCols;
+  int j0 = 0;
+  for (; j0 + kPair <= padded_m; j0 += kPair) {
+    PanelsAvx512<R, 2, E>(rows, d, panels + static_cast<long>(j0) * d, a_sq, b_sq + j0, out + j0,
+                          ldo, flagged);
+  }
+  for (; j0 < padded_m; j0 += kPanelCols) {
+    PanelsAvx512<R, 1, E>(rows, d, panels + static_cast<long>(j0) * d, a_sq, b_sq + j0, out + j0,
+                          ldo, flagged);
+  }
+  return flagged;
+}
+
+// BlockAvx2's contract on the AVX-512 kernel.
+template <Epilogue E>
+__attribute__((target("avx512f"))) inline unsigned BlockAvx512(const float* const* rows, int count,
+                                                               int d, const float* panels,
+                                                               int padded_m, const float* a_sq,
+                                                               const float* b_sq, float* out,
+                                                               long ldo) {
+  unsigned flagged = 0;
+  int r = 0;
+  for (; r + 4 <= count; r += 4) {
+    flagged |= RowsTimesPanelsAvx512<4, E>(rows + r, d, panels, padded_m, a_sq + r, b_sq,
+                                           out + r * ldo, ldo)
+               << r;
+  }
+  for (; r + 2 <= count; r += 2) {
+    flagged |= RowsTimesPanelsAvx512<2, E>(rows + r, d, panels, padded_m, a_sq + r, b_sq,
+                                           out + r * ldo, ldo)
+               << r;
+  }
+  for (; r < count; ++r) {
+    flagged |= RowsTimesPanelsAvx512<1, E>(rows + r, d, panels, padded_m, a_sq + r, b_sq,
+                                           out + r * ldo, ldo)
+               << r;
+  }
+  return flagged;
+}
+
+// The block on the SIMD path `isa` (kAvx512 or kAvx2Fma).
+template <Epilogue E>
+inline unsigned BlockSimd(Isa isa, const float* const* rows, int count, int d, const float* panels,
+                          int padded_m, const float* a_sq, const float* b_sq, float* out,
+                          long ldo) {
+  if (isa == Isa::kAvx512) {
+    return BlockAvx512<E>(rows, count, d, panels, padded_m, a_sq, b_sq, out, ldo);
+  }
+  return BlockAvx2<E>(rows, count, d, panels, padded_m, a_sq, b_sq, out, ldo);
 }
 
 #endif  // MOCAPDB_HAVE_AVX2_KERNEL

@@ -3,8 +3,8 @@
 // Local-cost kernels for the alignment DPs, private to engine/ (header-only: engine/CMakeLists.txt
 // compiles engine/*.cc only). Each provider hands out cost rows in order through Row(i), computing
 // them a block of kBlockRows rows at a time with one product of the block by all rows of b
-// (internal/cost_kernels.h: an AVX2+FMA kernel when the CPU has it, else one Eigen GEMM), so
-// that the full n x m matrix is never held and the arithmetic runs at GEMM speed:
+// (internal/cost_kernels.h: an AVX-512 or AVX2+FMA kernel when the CPU has one, else one Eigen
+// GEMM), so that the full n x m matrix is never held and the arithmetic runs at GEMM speed:
 // - CosineRows: cos(a_i, b_j) of row-normalised matrices (a zero row gives 0), clamped to
 //   [-1, 1], or to [0, 1] (AMSS: an angle over 90 degrees scores 0).
 // - EuclideanRows: ||a_i - b_j|| via ||a||^2 + ||b||^2 - 2 a.b after subtracting a common mean
@@ -146,11 +146,11 @@ class CosineRows {
         isa_(IsaInUse()),
         m_(static_cast<int>(b_unit.rows())),
         d_(static_cast<int>(b_unit.cols())),
-        stride_(isa_ == Isa::kAvx2Fma ? RoundUpToPanel(m_) : m_),
+        stride_(IsaUsesPanels(isa_) ? RoundUpToPanel(m_) : m_),
         scratch_(static_cast<size_t>(kBlockRows) * stride_ +
-                 (isa_ == Isa::kAvx2Fma ? static_cast<size_t>(stride_) * (d_ + 1) : 0)) {
+                 (IsaUsesPanels(isa_) ? static_cast<size_t>(stride_) * (d_ + 1) : 0)) {
     block_ = scratch_.data();
-    if (isa_ == Isa::kAvx2Fma) {
+    if (IsaUsesPanels(isa_)) {
       panels_ = block_ + static_cast<size_t>(kBlockRows) * stride_;
       zeros_ = panels_ + static_cast<size_t>(stride_) * d_;
       std::fill(zeros_, zeros_ + stride_, 0.0f);
@@ -168,15 +168,15 @@ class CosineRows {
     first_ = i;
     rows_ = std::min<int>(kBlockRows, static_cast<int>(a_.rows()) - i);
 #if MOCAPDB_HAVE_AVX2_KERNEL
-    if (isa_ == Isa::kAvx2Fma) {
+    if (IsaUsesPanels(isa_)) {
       const float* rows[kBlockRows];
       for (int r = 0; r < rows_; ++r) rows[r] = a_.data() + static_cast<std::ptrdiff_t>(i + r) * d_;
       if (clamp_) {
-        BlockAvx2<Epilogue::kCosineAtZero>(rows, rows_, d_, panels_, stride_, zeros_, zeros_,
+        BlockSimd<Epilogue::kCosineAtZero>(isa_, rows, rows_, d_, panels_, stride_, zeros_, zeros_,
                                            block_, stride_);
       } else {
-        BlockAvx2<Epilogue::kCosine>(rows, rows_, d_, panels_, stride_, zeros_, zeros_, block_,
-                                     stride_);
+        BlockSimd<Epilogue::kCosine>(isa_, rows, rows_, d_, panels_, stride_, zeros_, zeros_,
+                                     block_, stride_);
       }
       return;
     }
@@ -210,17 +210,17 @@ class EuclideanRows {
         n_(static_cast<int>(a.rows())),
         m_(static_cast<int>(b.rows())),
         d_(static_cast<int>(a.cols())),
-        stride_(isa_ == Isa::kAvx2Fma ? RoundUpToPanel(m_) : m_),
+        stride_(IsaUsesPanels(isa_) ? RoundUpToPanel(m_) : m_),
         scratch_(static_cast<size_t>(n_ + m_) * d_ + n_ + stride_ +
                  static_cast<size_t>(kBlockRows) * stride_ +
-                 (isa_ == Isa::kAvx2Fma ? static_cast<size_t>(stride_) * d_ : 0)) {
+                 (IsaUsesPanels(isa_) ? static_cast<size_t>(stride_) * d_ : 0)) {
     float* p = scratch_.data();
     a_ = p, p += static_cast<size_t>(n_) * d_;
     b_ = p, p += static_cast<size_t>(m_) * d_;
     a_sq_ = p, p += n_;
     b_sq_ = p, p += stride_;
     block_ = p, p += static_cast<size_t>(kBlockRows) * stride_;
-    if (isa_ == Isa::kAvx2Fma) panels_ = p;
+    if (IsaUsesPanels(isa_)) panels_ = p;
     // Row by row: contiguous in row-major storage (a colwise() reduction walks columns).
     Eigen::RowVectorXf mean = Eigen::RowVectorXf::Zero(d_);
     for (int i = 0; i < n_; ++i) mean += a.row(i);
@@ -250,11 +250,11 @@ class EuclideanRows {
     first_ = i;
     rows_ = std::min<int>(kBlockRows, n_ - i);
 #if MOCAPDB_HAVE_AVX2_KERNEL
-    if (isa_ == Isa::kAvx2Fma) {
+    if (IsaUsesPanels(isa_)) {
       const float* rows[kBlockRows];
       for (int r = 0; r < rows_; ++r) rows[r] = a_ + static_cast<std::ptrdiff_t>(i + r) * d_;
-      const unsigned flagged = BlockAvx2<Epilogue::kDistance>(rows, rows_, d_, panels_, stride_,
-                                                              a_sq_ + i, b_sq_, block_, stride_);
+      const unsigned flagged = BlockSimd<Epilogue::kDistance>(
+          isa_, rows, rows_, d_, panels_, stride_, a_sq_ + i, b_sq_, block_, stride_);
       for (int r = 0; r < rows_; ++r) {
         if ((flagged >> r) & 1u) Recompute(i + r);
       }

@@ -1,0 +1,140 @@
+// Tests for engine/internal/cost_kernels.h: the SIMD paths the CPU supports give bitwise equal
+// cost blocks (same fused operations in the same order), every path is within float rounding
+// of a double-precision reference, on shapes that are and are not multiples of the panel width,
+// and the path of the process is the one MOCAPDB_SCORER_ISA asks for (scripts/test.sh reruns
+// the scorer suites on each path, and this test proves the rerun ran where it says).
+#include "engine/internal/cost_kernels.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <random>
+#include <string_view>
+#include <tuple>
+#include <vector>
+
+namespace mocapdb::engine::internal {
+namespace {
+
+struct Inputs {
+  int n = 0, m = 0, d = 0;
+  std::vector<float> a, b, a_sq, b_sq, panels;
+};
+
+Inputs Random(int n, int m, int d, std::mt19937& rng) {
+  std::normal_distribution<float> value(0.0f, 1.0f);
+  Inputs in;
+  in.n = n, in.m = m, in.d = d;
+  in.a.resize(static_cast<size_t>(n) * d);
+  in.b.resize(static_cast<size_t>(m) * d);
+  for (float& x : in.a) x = value(rng);
+  for (float& x : in.b) x = value(rng);
+  // Row 0 of a equals row 0 of b: its distance cancels and must be flagged for a recompute.
+  for (int k = 0; k < d; ++k) in.a[k] = in.b[k];
+  in.a_sq.assign(n, 0.0f);
+  in.b_sq.assign(RoundUpToPanel(m), 0.0f);
+  for (int i = 0; i < n; ++i)
+    for (int k = 0; k < d; ++k) in.a_sq[i] += in.a[i * d + k] * in.a[i * d + k];
+  for (int j = 0; j < m; ++j)
+    for (int k = 0; k < d; ++k) in.b_sq[j] += in.b[j * d + k] * in.b[j * d + k];
+  in.panels.resize(static_cast<size_t>(RoundUpToPanel(m)) * d);
+  PackPanels(in.b.data(), m, d, d, in.panels.data());
+  return in;
+}
+
+#if MOCAPDB_HAVE_AVX2_KERNEL
+// The n x RoundUpToPanel(m) block of `isa` for epilogue E, and the flag bits.
+template <Epilogue E>
+std::vector<float> Block(Isa isa, const Inputs& in, unsigned* flagged) {
+  const int stride = RoundUpToPanel(in.m);
+  std::vector<float> out(static_cast<size_t>(in.n) * stride, 7.0f);
+  std::vector<const float*> rows(in.n);
+  for (int i = 0; i < in.n; ++i) rows[i] = in.a.data() + static_cast<size_t>(i) * in.d;
+  *flagged = BlockSimd<E>(isa, rows.data(), in.n, in.d, in.panels.data(), stride, in.a_sq.data(),
+                          in.b_sq.data(), out.data(), stride);
+  return out;
+}
+
+double Dot(const Inputs& in, int i, int j) {
+  double s = 0;
+  for (int k = 0; k < in.d; ++k) s += double(in.a[i * in.d + k]) * in.b[j * in.d + k];
+  return s;
+}
+
+TEST(CostKernelsTest, SimdPathsAgreeBitwiseAndWithAReference) {
+  std::vector<Isa> paths;
+  for (Isa isa : {Isa::kAvx2Fma, Isa::kAvx512}) {
+    if (IsaSupported(isa)) paths.push_back(isa);
+  }
+  if (paths.empty()) GTEST_SKIP() << "no SIMD path on this CPU";
+  std::mt19937 rng(23);
+  int compared = 0;
+  for (const auto& [n, m, d] : {std::tuple{1, 1, 1},
+                                {3, 15, 2},
+                                {4, 16, 7},
+                                {5, 17, 66},
+                                {7, 31, 3},
+                                {9, 32, 69},
+                                {32, 33, 5},
+                                {32, 48, 66},
+                                {13, 183, 69},
+                                {32, 95, 1}}) {
+    const Inputs in = Random(n, m, d, rng);
+    const int stride = RoundUpToPanel(m);
+    std::vector<std::vector<float>> cos(paths.size()), dist(paths.size());
+    std::vector<unsigned> flags(paths.size());
+    for (size_t p = 0; p < paths.size(); ++p) {
+      unsigned cos_flags = 1;
+      cos[p] = Block<Epilogue::kCosine>(paths[p], in, &cos_flags);
+      EXPECT_EQ(cos_flags, 0u);
+      dist[p] = Block<Epilogue::kDistance>(paths[p], in, &flags[p]);
+      // Row 0 holds a cancelled cell (marked -1): its flag is set.
+      EXPECT_TRUE(flags[p] & 1u) << IsaName(paths[p]);
+    }
+    for (size_t p = 1; p < paths.size(); ++p) {
+      EXPECT_EQ(std::memcmp(cos[p].data(), cos[0].data(), cos[0].size() * sizeof(float)), 0)
+          << n << "x" << m << "x" << d;
+      EXPECT_EQ(std::memcmp(dist[p].data(), dist[0].data(), dist[0].size() * sizeof(float)), 0)
+          << n << "x" << m << "x" << d;
+      EXPECT_EQ(flags[p], flags[0]);
+    }
+    for (int i = 0; i < n; ++i) {
+      for (int j = 0; j < m; ++j) {
+        const double dot = Dot(in, i, j);
+        const double scale = std::sqrt(double(in.a_sq[i]) * in.b_sq[j]) + 1.0;
+        EXPECT_NEAR(cos[0][i * stride + j], std::clamp(dot, -1.0, 1.0), 1e-5 * scale);
+        const float got = dist[0][i * stride + j];
+        const double sum = double(in.a_sq[i]) + in.b_sq[j];
+        const double sq = sum - 2 * dot;
+        if (got < 0.0f) {
+          EXPECT_EQ(got, -1.0f);
+          EXPECT_LT(sq, 2 * kRecomputeRatio * sum + 1e-4) << i << "," << j;
+        } else {
+          EXPECT_NEAR(got, std::sqrt(std::max(sq, 0.0)), 3e-4 * std::sqrt(sum) + 1e-5);
+        }
+        ++compared;
+      }
+    }
+  }
+  EXPECT_GT(compared, 1000);
+}
+#endif  // MOCAPDB_HAVE_AVX2_KERNEL
+
+TEST(CostKernelsTest, PathIsTheOneTheEnvironmentAsksFor) {
+  const char* env = std::getenv("MOCAPDB_SCORER_ISA");
+  const std::string_view want = env != nullptr ? env : "";
+  Isa expected = Isa::kAvx512;
+  if (want == "avx2") expected = Isa::kAvx2Fma;
+  if (want == "portable") expected = Isa::kPortable;
+  while (!IsaSupported(expected)) expected = static_cast<Isa>(static_cast<int>(expected) - 1);
+  EXPECT_EQ(IsaInUse(), expected) << "MOCAPDB_SCORER_ISA=" << want << ", in use "
+                                  << IsaName(IsaInUse());
+  std::printf("cost-kernel path in use: %s\n", IsaName(IsaInUse()));
+}
+
+}  // namespace
+}  // namespace mocapdb::engine::internal
