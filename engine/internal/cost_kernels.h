@@ -8,7 +8,8 @@
 // Three paths, chosen once per process (IsaInUse):
 // - kAvx512: 4 rows x 32 columns per step (8 zmm accumulators, fused multiply-add with the row
 //   value broadcast from memory) over the same packed panels of 16 rows of `b` (PackPanels),
-//   two panels at a time. target("avx512f"), run only when __builtin_cpu_supports says so.
+//   two panels at a time. target("avx512f"), run only when __builtin_cpu_supports reports
+//   AVX-512 F and VL (the path also selects the wavefront DP of internal/dp.h).
 // - kAvx2Fma: a hand-written 4 x 16 register-blocked kernel (8 ymm accumulators, fused
 //   multiply-add) over `b` packed in panels of 16 rows, transposed (PackPanels). The functions
 //   carry __attribute__((target("avx2,fma"))), so the rest of the binary stays portable
@@ -61,7 +62,8 @@ inline bool IsaSupported(Isa isa) {
   __builtin_cpu_init();
   const bool avx2 = __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
   if (isa == Isa::kAvx2Fma) return avx2;
-  return avx2 && __builtin_cpu_supports("avx512f");
+  // avx512vl: the wavefront DP (internal/dp.h) uses masked 256-bit loads.
+  return avx2 && __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512vl");
 #else
   return false;
 #endif

@@ -28,6 +28,8 @@
 #include <utility>
 #include <vector>
 
+#include "engine/internal/cost_kernels.h"
+
 namespace mocapdb::engine::internal {
 
 enum class Border : int {
@@ -309,12 +311,226 @@ DpResult RunDpImpl(int n, int m, const DpSpec& spec, CostRows& cost) {
   return result;
 }
 
+// ---- the anti-diagonal wavefront (AVX-512) ----
+//
+// The same recurrence, cell by cell the same operations (so the same values, step codes and
+// path), run on strips of kWaveRows rows: at step k, lane r of the strip computes cell
+// (i0 + r, k - r), so the 32 cells of a step depend only on the step before (left: the lane's
+// own previous value; up: the previous value of lane r - 1; diagonal: lane r - 1 two steps
+// back), held in 4 zmm registers of doubles. A strip takes m + 31 steps; the cells of steps
+// outside the matrix are computed and ignored. The costs of 8 steps are loaded as 8 rows of 8
+// floats, each row shifted by its lane (row r from column k0 - r), and transposed in registers.
+// The step codes are stored per step as two 32-bit masks (left won; up won), the walk back reads
+// them at (strip, j + r, r). Unbanded, step-code (not counted) runs only; the caller checks the
+// CPU (IsaSupported(kAvx512)).
+// REQUIRES: the pointers of Row(i) for the 32 rows of an aligned strip (i0 = 0, 32, ...) stay
+// valid together (the providers of local_cost.h compute blocks of kBlockRows = 32 rows at
+// multiples of 32; MatrixRows always).
+inline constexpr int kWaveRows = 32;
+
+struct WaveScratch {
+  std::vector<double> above, below, bottom;
+  std::vector<std::uint32_t> masks;  // per strip and step: left bits, then up bits
+  bool busy = false;
+};
+inline thread_local WaveScratch tl_wave_scratch;
+
+#if MOCAPDB_HAVE_AVX2_KERNEL
+// 8 x 8 floats transposed: out[s] lane t = in[t] lane s.
+__attribute__((target("avx512f,avx512vl"))) inline void Transpose8x8(__m256* r) {
+  const __m256 t0 = _mm256_unpacklo_ps(r[0], r[1]), t1 = _mm256_unpackhi_ps(r[0], r[1]);
+  const __m256 t2 = _mm256_unpacklo_ps(r[2], r[3]), t3 = _mm256_unpackhi_ps(r[2], r[3]);
+  const __m256 t4 = _mm256_unpacklo_ps(r[4], r[5]), t5 = _mm256_unpackhi_ps(r[4], r[5]);
+  const __m256 t6 = _mm256_unpacklo_ps(r[6], r[7]), t7 = _mm256_unpackhi_ps(r[6], r[7]);
+  const __m256 u0 = _mm256_shuffle_ps(t0, t2, 0x44), u1 = _mm256_shuffle_ps(t0, t2, 0xEE);
+  const __m256 u2 = _mm256_shuffle_ps(t1, t3, 0x44), u3 = _mm256_shuffle_ps(t1, t3, 0xEE);
+  const __m256 u4 = _mm256_shuffle_ps(t4, t6, 0x44), u5 = _mm256_shuffle_ps(t4, t6, 0xEE);
+  const __m256 u6 = _mm256_shuffle_ps(t5, t7, 0x44), u7 = _mm256_shuffle_ps(t5, t7, 0xEE);
+  r[0] = _mm256_permute2f128_ps(u0, u4, 0x20);
+  r[1] = _mm256_permute2f128_ps(u1, u5, 0x20);
+  r[2] = _mm256_permute2f128_ps(u2, u6, 0x20);
+  r[3] = _mm256_permute2f128_ps(u3, u7, 0x20);
+  r[4] = _mm256_permute2f128_ps(u0, u4, 0x31);
+  r[5] = _mm256_permute2f128_ps(u1, u5, 0x31);
+  r[6] = _mm256_permute2f128_ps(u2, u6, 0x31);
+  r[7] = _mm256_permute2f128_ps(u3, u7, 0x31);
+}
+
+template <bool kMaximize, class CostRows>
+__attribute__((target("avx512f,avx512vl"))) DpResult RunDpWave(int n, int m, const DpSpec& spec,
+                                                               CostRows& cost) {
+  constexpr int kVecs = kWaveRows / 8;
+  const double kInf = std::numeric_limits<double>::infinity();
+  const double worst = kMaximize ? -kInf : kInf;
+  const bool zero_row = spec.border != Border::kOrigin;
+  const double border_col = spec.border == Border::kZeroAll ? 0.0 : worst;
+  WaveScratch local;
+  WaveScratch& scratch = tl_wave_scratch.busy ? local : tl_wave_scratch;
+  scratch.busy = true;
+  struct Release {
+    WaveScratch* s;
+    ~Release() { s->busy = false; }
+  } release{&scratch};
+  const int steps = m + kWaveRows - 1;
+  const int strips = (n + kWaveRows - 1) / kWaveRows;
+  // Index j + 1 holds column j, index 0 column -1; padded so that lane 0 may read past m.
+  const size_t row_size = static_cast<size_t>(steps) + 2;
+  scratch.above.assign(row_size, zero_row ? 0.0 : worst);
+  scratch.below.assign(row_size, worst);
+  scratch.bottom.resize(static_cast<size_t>(steps) * 8);
+  const size_t mask_words = static_cast<size_t>(strips) * steps * 2;
+  std::vector<std::uint32_t> large_masks;
+  std::uint32_t* masks = nullptr;
+  if (mask_words * sizeof(std::uint32_t) > kMaxKeptStepBytes) {
+    large_masks.resize(mask_words);
+    masks = large_masks.data();
+  } else {
+    if (scratch.masks.size() < mask_words) scratch.masks.resize(mask_words);
+    masks = scratch.masks.data();
+  }
+  double* above = scratch.above.data();
+  double* below = scratch.below.data();
+  double* bottom = scratch.bottom.data();
+  above[0] = 0.0;  // V(-1, -1) = 0 in every mode
+  const float offset = static_cast<float>(spec.offset);
+  const __m256 offset_v = _mm256_set1_ps(offset);
+  const __m512d border_v = _mm512_set1_pd(border_col);
+  alignas(64) double costs[8][kVecs][8];
+  // Zero-masked forms with every lane set (the same instructions): GCC 12's unmasked convert
+  // and align pass an undefined vector, which -Werror=maybe-uninitialized rejects.
+  constexpr __mmask8 kAll8 = 0xff;
+  for (int s = 0; s < strips; ++s) {
+    const int i0 = s * kWaveRows;
+    const int h = std::min(kWaveRows, n - i0);
+    const float* rows[kWaveRows];
+    for (int r = 0; r < kWaveRows; ++r) rows[r] = r < h ? cost.Row(i0 + r) : nullptr;
+    std::uint32_t* strip_masks = masks + static_cast<size_t>(s) * steps * 2;
+    __m512d cur[kVecs], up_prev[kVecs];
+    for (int v = 0; v < kVecs; ++v) cur[v] = border_v;
+    // The diagonal of step 0: lane 0 holds V(i0 - 1, -1), the rest the border column.
+    up_prev[0] = _mm512_mask_mov_pd(border_v, 1, _mm512_set1_pd(above[0]));
+    for (int v = 1; v < kVecs; ++v) up_prev[v] = border_v;
+    const int bottom_vec = (h - 1) / 8, bottom_lane = (h - 1) % 8;
+    for (int k0 = 0; k0 < steps; k0 += 8) {
+      // Costs of steps k0..k0+7: lane r needs column k - r of its row.
+      for (int v = 0; v < kVecs; ++v) {
+        __m256 block[8];
+        for (int t = 0; t < 8; ++t) {
+          const int r = 8 * v + t;
+          const int first = k0 - r;  // column of step k0
+          const int lo = std::max(0, -first), hi = std::min(8, m - first);
+          if (r >= h || hi <= lo) {
+            block[t] = _mm256_setzero_ps();
+            continue;
+          }
+          const __mmask8 valid = static_cast<__mmask8>(((1u << hi) - 1u) & ~((1u << lo) - 1u));
+          // Masked: the lanes outside [0, m) are not read.
+          block[t] = _mm256_maskz_loadu_ps(
+              valid, reinterpret_cast<const float*>(reinterpret_cast<std::uintptr_t>(rows[r]) +
+                                                    static_cast<std::intptr_t>(first) * 4));
+        }
+        Transpose8x8(block);
+        for (int t = 0; t < 8; ++t) {
+          _mm512_store_pd(costs[t][v],
+                          _mm512_maskz_cvtps_pd(kAll8, _mm256_sub_ps(block[t], offset_v)));
+        }
+      }
+      const int k_end = std::min(steps, k0 + 8);
+      for (int k = k0; k < k_end; ++k) {
+        const __m512d from_above = _mm512_set1_pd(above[k + 1]);
+        std::uint32_t left_bits = 0, up_bits = 0;
+        __m512d next[kVecs];
+        for (int v = 0; v < kVecs; ++v) {
+          // Up: lane r - 1 of the previous step (lane 0: V(i0 - 1, k), or the last lane of the
+          // vector before).
+          const __m512d carry = v == 0 ? from_above : cur[v - 1];
+          const __m512d up = _mm512_castsi512_pd(_mm512_maskz_alignr_epi64(
+              kAll8, _mm512_castpd_si512(cur[v]), _mm512_castpd_si512(carry), 7));
+          const __m512d diag = up_prev[v];
+          const __m512d left = cur[v];
+          const __mmask8 take_up = kMaximize ? _mm512_cmp_pd_mask(up, diag, _CMP_GT_OQ)
+                                             : _mm512_cmp_pd_mask(up, diag, _CMP_LT_OQ);
+          const __m512d best_du = _mm512_mask_blend_pd(take_up, diag, up);
+          const __mmask8 take_left = kMaximize ? _mm512_cmp_pd_mask(left, best_du, _CMP_GT_OQ)
+                                               : _mm512_cmp_pd_mask(left, best_du, _CMP_LT_OQ);
+          const __m512d best = _mm512_mask_blend_pd(take_left, best_du, left);
+          next[v] = _mm512_add_pd(best, _mm512_load_pd(costs[k - k0][v]));
+          up_prev[v] = up;
+          left_bits |= static_cast<std::uint32_t>(take_left) << (8 * v);
+          up_bits |= static_cast<std::uint32_t>(take_up & ~take_left) << (8 * v);
+        }
+        if (k < kWaveRows) {
+          // Lanes r > k are left of column 0: they hold the border column.
+          const std::uint32_t before = k + 1 >= 32 ? 0u : ~0u << (k + 1);
+          for (int v = 0; v < kVecs; ++v) {
+            const __mmask8 lanes = static_cast<__mmask8>(before >> (8 * v));
+            next[v] = _mm512_mask_mov_pd(next[v], lanes, border_v);
+          }
+        }
+        for (int v = 0; v < kVecs; ++v) cur[v] = next[v];
+        _mm512_storeu_pd(bottom + static_cast<size_t>(k) * 8, cur[bottom_vec]);
+        strip_masks[2 * k] = left_bits;
+        strip_masks[2 * k + 1] = up_bits;
+      }
+    }
+    // The strip's last row, for the next strip.
+    below[0] = border_col;
+    for (int j = 0; j < m; ++j)
+      below[j + 1] = bottom[static_cast<size_t>(j + h - 1) * 8 + bottom_lane];
+    std::fill(below + m + 1, below + row_size, worst);
+    std::swap(above, below);
+    if (!kMaximize && spec.abandon_above < kInf) {
+      double row_min = kInf;
+      for (int j = 0; j < m; ++j) row_min = std::min(row_min, above[j + 1]);
+      if (row_min > spec.abandon_above) {
+        DpResult abandoned;
+        abandoned.value = worst;
+        abandoned.abandoned = true;
+        return abandoned;
+      }
+    }
+  }
+  DpResult result;
+  int end = m - 1;
+  if (spec.end == End::kBestLastRow) {
+    end = 0;
+    for (int j = 1; j < m; ++j) {
+      if (kMaximize ? above[j + 1] > above[end + 1] : above[j + 1] < above[end + 1]) end = j;
+    }
+  }
+  result.value = above[end + 1];
+  result.end_col = end;
+  result.reachable = result.value != worst;
+  if (!result.reachable) return result;
+  if (spec.want_path) result.path.reserve(n + m - 1);
+  int i = n - 1, j = end, cells = 0;
+  while (i >= 0 && j >= 0) {
+    ++cells;
+    if (spec.want_path) result.path.emplace_back(i, j);
+    const int r = i % kWaveRows;
+    const std::uint32_t* at = masks + (static_cast<size_t>(i / kWaveRows) * steps + j + r) * 2;
+    const bool left = (at[0] >> r) & 1u;
+    const bool up = (at[1] >> r) & 1u;
+    i -= left ? 0 : 1;
+    j -= up ? 0 : 1;
+  }
+  result.cells = cells;
+  std::reverse(result.path.begin(), result.path.end());
+  return result;
+}
+#endif  // MOCAPDB_HAVE_AVX2_KERNEL
+
 // Which form runs: the step codes when the path is wanted or fit the per-thread buffer (walking
 // them back is cheaper than carrying counts, BM_DpSteps/BM_DpCounted; engine/README.md, Decisions),
 // the counted form for larger score-only pairs, so that memory stays O(m) beyond 4 MiB a thread.
 template <class CostRows>
 DpResult RunDp(int n, int m, const DpSpec& spec, CostRows& cost) {
   if (spec.want_path || static_cast<size_t>(n) * m <= kMaxKeptStepBytes) {
+#if MOCAPDB_HAVE_AVX2_KERNEL
+    if (spec.band < 0 && IsaInUse() == Isa::kAvx512) {
+      return spec.maximize ? RunDpWave<true>(n, m, spec, cost) : RunDpWave<false>(n, m, spec, cost);
+    }
+#endif
     return spec.maximize ? RunDpImpl<true, false>(n, m, spec, cost)
                          : RunDpImpl<false, false>(n, m, spec, cost);
   }

@@ -66,6 +66,48 @@ TEST(DpTest, CountedFormEqualsWalkBackInEveryMode) {
   EXPECT_GT(compared, 250);  // most specs are reachable
 }
 
+#if MOCAPDB_HAVE_AVX2_KERNEL
+// The AVX-512 wavefront (RunDpWave) against the scalar step-code form, on every mode it serves
+// (unbanded: both directions, the three borders, both ends, offsets, abandoning), on shapes of
+// one strip and several (n up to 3 strips of 32, partial last strips), with tied costs: the
+// same value bit for bit, the same end column, and the same path cell by cell.
+TEST(DpTest, WavefrontEqualsScalarCellByCell) {
+  if (!internal::IsaSupported(internal::Isa::kAvx512)) GTEST_SKIP() << "no AVX-512 here";
+  std::mt19937 rng(11);
+  int compared = 0, abandoned = 0;
+  for (int trial = 0; trial < 400; ++trial) {
+    const int n = 1 + int(rng() % (trial % 4 == 0 ? 100 : 40));
+    const int m = 1 + int(rng() % (trial % 3 == 0 ? 90 : 40));
+    const RowMatrixF c = TiedCosts(n, m, rng);
+    DpSpec spec;
+    spec.border = static_cast<Border>(trial % 3);
+    spec.end = static_cast<End>((trial / 3) % 2);
+    spec.offset = (trial / 6) % 2 == 0 ? 0.0 : 0.75;
+    spec.want_path = (trial / 12) % 2 == 0;
+    const bool maximize = trial % 5 < 2;
+    if (!maximize && trial % 3 == 0) spec.abandon_above = 0.04 * n * (1 + trial % 4);
+    MatrixRows rows_a(c), rows_b(c);
+    const DpResult scalar = maximize ? internal::RunDpImpl<true, false>(n, m, spec, rows_a)
+                                     : internal::RunDpImpl<false, false>(n, m, spec, rows_a);
+    const DpResult wave = maximize ? internal::RunDpWave<true>(n, m, spec, rows_b)
+                                   : internal::RunDpWave<false>(n, m, spec, rows_b);
+    SCOPED_TRACE(testing::Message() << "trial " << trial << " n " << n << " m " << m);
+    ASSERT_EQ(scalar.abandoned, wave.abandoned);
+    ASSERT_EQ(scalar.reachable, wave.reachable);
+    abandoned += scalar.abandoned ? 1 : 0;
+    if (!scalar.reachable) continue;
+    EXPECT_EQ(scalar.value, wave.value);  // bitwise: the same operations in the same order
+    EXPECT_EQ(scalar.cells, wave.cells);
+    EXPECT_EQ(scalar.end_col, wave.end_col);
+    EXPECT_EQ(scalar.path, wave.path);
+    ++compared;
+  }
+  EXPECT_GT(compared, 300);
+  EXPECT_GT(abandoned, 10);
+  EXPECT_LT(abandoned, 100);
+}
+#endif  // MOCAPDB_HAVE_AVX2_KERNEL
+
 // 2 x 3, all costs 1, minimising from the origin: (0,0) (0,1) (1,2) is one of the cheapest paths
 // (3 cells, sum 3); the diagonal wins ties, so the walk back from (1,2) takes (0,1) then (0,0).
 TEST(DpTest, CountedFormHandComputed) {
