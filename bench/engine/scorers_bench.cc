@@ -8,8 +8,9 @@
 //   query against 64 clips via ScoreBatch on 1 and 2 threads (wall time; counter busy_threads =
 //   process CPU seconds per wall second: 2.0 means both threads had work all along, so a
 //   speedup below 2 on a loaded machine comes from other processes, not from a serial part).
-//   BM_DpSteps / BM_DpCounted/size   the DP alone on precomputed costs: step codes walked
-//                      back (path requests) vs cell counts carried in O(m) (score only).
+//   BM_DpSteps / BM_DpCounted / BM_DpWave/size   the DP alone on precomputed costs: step codes
+//                      walked back (path requests) vs cell counts carried in O(m) (score only)
+//                      vs the AVX-512 anti-diagonal wavefront (internal/dp.h, RunDpWave).
 //   BM_Partial/mode    a 100-frame query
 //   over a 10,000-frame motion, sliding window (s = 20) vs
 //                      subsequence; counters start_frame/expected say whether the planted
@@ -17,9 +18,15 @@
 // Inputs: random pairs of real Bandai Namco clips (root-relative positions of the 22 joints,
 // D = 66, via ParseBvh + Prepare), cut to 183 frames. Fallback when the data or the preparation
 // code is missing: random walks of the same size, and every run is labelled "random-walk".
-// Counters: us_per_pair, ns_per_cell, gemm_frac = (2 n m D flops / time) / GEMM flops per second.
-// The label names the cost-kernel path measured (internal/cost_kernels.h: "avx2+fma" or
-// "portable"; MOCAPDB_SCORER_ISA=portable forces the latter, to compare both in one build).
+//   BM_CostStage/measure   the local costs alone (every Row of the provider, no DP) of the same
+//                      pairs: 0 = DTW's distances, 1 = A-LTK's cosines, 2 = AMSS's cosines.
+// Counters: us_per_pair, ns_per_cell, GFLOPs = 2 n m D flops (the products of the cost stage)
+// per second, gemm_frac = that rate / GEMM's in the same run, peak_frac = that rate / the
+// core's FMA peak measured at start (independent chains of fused multiply-adds on the widest
+// vectors the CPU has: printed with the AVX2 one; the peak is what the FMA units retire, so on
+// cores that split a 512-bit operation in two halves both peaks are equal).
+// The label names the cost-kernel path measured (internal/cost_kernels.h: "avx512", "avx2+fma"
+// or "portable"; MOCAPDB_SCORER_ISA=avx2|portable forces one, to compare paths in one build).
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
@@ -219,6 +226,86 @@ double GemmFlopsPerSecond() {
   return rate;
 }
 
+// FMA peak: `chains` independent accumulators, each updated `kSteps` times per rep (enough
+// chains to cover FMA latency x pipes on current cores, few enough to stay in registers: 12 of
+// the 16 ymm, 24 of the 32 zmm), over thread CPU time.
+template <class Step>
+double PeakOf(Step step, int lanes, int chains) {
+  auto cpu_now = [] {
+    timespec ts;
+    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+    return ts.tv_sec + 1e-9 * ts.tv_nsec;
+  };
+  constexpr long kSteps = 1 << 16;
+  long reps = 0;
+  const double t0 = cpu_now();
+  double elapsed = 0;
+  while (elapsed < 0.2) {
+    step(kSteps);
+    ++reps;
+    elapsed = cpu_now() - t0;
+  }
+  return 2.0 * lanes * chains * kSteps * reps / elapsed;
+}
+
+#if MOCAPDB_HAVE_AVX2_KERNEL
+constexpr int kChainsAvx2 = 12, kChainsAvx512 = 24;
+__attribute__((target("avx2,fma"))) void FmaStepsAvx2(long steps) {
+  constexpr int kPeakChains = kChainsAvx2;
+  __m256 acc[kPeakChains];
+  const __m256 x = _mm256_set1_ps(0.999f), y = _mm256_set1_ps(1e-3f);
+  for (int c = 0; c < kPeakChains; ++c) acc[c] = _mm256_set1_ps(float(c));
+  for (long s = 0; s < steps; ++s) {
+#pragma GCC unroll 24
+    for (int c = 0; c < kPeakChains; ++c) acc[c] = _mm256_fmadd_ps(acc[c], x, y);
+  }
+  for (int c = 0; c < kPeakChains; ++c) benchmark::DoNotOptimize(acc[c]);
+}
+__attribute__((target("avx512f"))) void FmaStepsAvx512(long steps) {
+  constexpr int kPeakChains = kChainsAvx512;
+  __m512 acc[kPeakChains];
+  const __m512 x = _mm512_set1_ps(0.999f), y = _mm512_set1_ps(1e-3f);
+  for (int c = 0; c < kPeakChains; ++c) acc[c] = _mm512_set1_ps(float(c));
+  for (long s = 0; s < steps; ++s) {
+#pragma GCC unroll 24
+    for (int c = 0; c < kPeakChains; ++c) acc[c] = _mm512_fmadd_ps(acc[c], x, y);
+  }
+  for (int c = 0; c < kPeakChains; ++c) benchmark::DoNotOptimize(acc[c]);
+}
+#endif
+
+struct Peaks {
+  double avx2 = 0, avx512 = 0;
+  double Best() const { return std::max(avx2, avx512); }
+};
+
+const Peaks& FmaPeaks() {
+  static const Peaks peaks = [] {
+    Peaks p;
+#if MOCAPDB_HAVE_AVX2_KERNEL
+    using engine::internal::Isa;
+    if (engine::internal::IsaSupported(Isa::kAvx2Fma))
+      p.avx2 = PeakOf(FmaStepsAvx2, 8, kChainsAvx2);
+    if (engine::internal::IsaSupported(Isa::kAvx512))
+      p.avx512 = PeakOf(FmaStepsAvx512, 16, kChainsAvx512);
+#endif
+    return p;
+  }();
+  return peaks;
+}
+
+// The counters every scorer run reports for `flops` of products per iteration.
+void RateCounters(benchmark::State& state, double flops) {
+  state.counters["GFLOPs"] =
+      benchmark::Counter(flops / 1e9, benchmark::Counter::kIsIterationInvariantRate);
+  state.counters["gemm_frac"] = benchmark::Counter(flops / GemmFlopsPerSecond(),
+                                                   benchmark::Counter::kIsIterationInvariantRate);
+  if (FmaPeaks().Best() > 0) {
+    state.counters["peak_frac"] = benchmark::Counter(flops / FmaPeaks().Best(),
+                                                     benchmark::Counter::kIsIterationInvariantRate);
+  }
+}
+
 enum Which { kDtwRun, kAltkRun, kAmssRun };
 
 template <bool kNaive>
@@ -260,8 +347,7 @@ void RunPairs(benchmark::State& state, Which which) {
       benchmark::Counter(double(pairs.size()) / 1e6, benchmark::Counter::Flags(per_pair));
   state.counters["ns_per_cell"] =
       benchmark::Counter(cells / 1e9, benchmark::Counter::Flags(per_pair));
-  state.counters["gemm_frac"] = benchmark::Counter(flops / GemmFlopsPerSecond(),
-                                                   benchmark::Counter::kIsIterationInvariantRate);
+  RateCounters(state, flops);
   state.counters["rows"] = cells / pairs.size();
   state.SetLabel(data.label + " " + engine::internal::IsaName(engine::internal::IsaInUse()));
 }
@@ -292,11 +378,60 @@ BENCHMARK(BM_AltkNaive)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_Amss)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_AmssNaive)->Unit(benchmark::kMicrosecond);
 
+// The cost stage alone: every row of the scorer's provider, as the DP would ask for them.
+void BM_CostStage(benchmark::State& state) {
+  const Data& data = GetData();
+  const auto pairs = Pairs();
+  const Which which = static_cast<Which>(state.range(0));
+  std::vector<std::pair<engine::internal::RowMatrixF, engine::internal::RowMatrixF>> inputs;
+  double cells = 0, flops = 0;
+  for (const auto& [a, b] : pairs) {
+    const FeatureSequence& x = which == kAltkRun ? data.clips[a].features : data.clips[a].poses;
+    const FeatureSequence& y = which == kAltkRun ? data.clips[b].features : data.clips[b].poses;
+    if (which == kAmssRun) {
+      inputs.emplace_back(engine::internal::NormalizedDifferences(x.features),
+                          engine::internal::NormalizedDifferences(y.features));
+    } else if (which == kAltkRun) {
+      inputs.emplace_back(engine::internal::NormalizedRows(x.features),
+                          engine::internal::NormalizedRows(y.features));
+    } else {
+      inputs.emplace_back(x.features, y.features);
+    }
+    const auto& [p, q] = inputs.back();
+    cells += double(p.rows()) * q.rows();
+    flops += 2.0 * p.rows() * q.rows() * p.cols();
+  }
+  for (auto _ : state) {
+    for (const auto& [p, q] : inputs) {
+      float sink = 0;
+      if (which == kDtwRun) {
+        engine::internal::EuclideanRows rows(p, q);
+        for (int i = 0; i < p.rows(); ++i) sink += rows.Row(i)[0];
+      } else {
+        engine::internal::CosineRows rows(p, q, /*clamp_at_zero=*/which == kAmssRun);
+        for (int i = 0; i < p.rows(); ++i) sink += rows.Row(i)[0];
+      }
+      benchmark::DoNotOptimize(sink);
+    }
+  }
+  const auto per_pair = benchmark::Counter::Flags(benchmark::Counter::kIsIterationInvariantRate |
+                                                  benchmark::Counter::kInvert);
+  state.counters["us_per_pair"] = benchmark::Counter(double(inputs.size()) / 1e6, per_pair);
+  state.counters["ns_per_cell"] = benchmark::Counter(cells / 1e9, per_pair);
+  RateCounters(state, flops);
+  state.SetLabel(data.label + " " +
+                 std::string(which == kDtwRun    ? "dtw"
+                             : which == kAltkRun ? "altk"
+                                                 : "amss") +
+                 " " + engine::internal::IsaName(engine::internal::IsaInUse()));
+}
+BENCHMARK(BM_CostStage)->Arg(kDtwRun)->Arg(kAltkRun)->Arg(kAmssRun)->Unit(benchmark::kMicrosecond);
+
 // The dynamic program alone, on precomputed DTW cost matrices of the same pairs: step codes
 // kept and walked back (form 0, what a path request runs) against cell counts carried in O(m)
 // (form 1, the score-only form). Arg 2: 0 = the clip pairs, 1 = one pair of 4,000 x 4,000 cells
 // made of the clips end to end (16 MB of step codes).
-template <bool kCounted>
+template <int kForm>
 void RunDpForm(benchmark::State& state) {
   const Data& data = GetData();
   std::vector<engine::internal::RowMatrixF> costs;
@@ -327,8 +462,15 @@ void RunDpForm(benchmark::State& state) {
   for (auto _ : state) {
     for (const auto& c : costs) {
       engine::internal::MatrixRows rows(c);
+#if MOCAPDB_HAVE_AVX2_KERNEL
       const engine::internal::DpResult r =
-          engine::internal::RunDpImpl<false, kCounted>(int(c.rows()), int(c.cols()), spec, rows);
+          kForm == 2 ? engine::internal::RunDpWave<false>(int(c.rows()), int(c.cols()), spec, rows)
+                     : engine::internal::RunDpImpl<false, kForm == 1>(int(c.rows()), int(c.cols()),
+                                                                      spec, rows);
+#else
+      const engine::internal::DpResult r =
+          engine::internal::RunDpImpl<false, kForm == 1>(int(c.rows()), int(c.cols()), spec, rows);
+#endif
       benchmark::DoNotOptimize(r.cells);
     }
   }
@@ -336,10 +478,20 @@ void RunDpForm(benchmark::State& state) {
       cells / 1e9, benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
   state.counters["rows"] = cells / costs.size();
 }
-void BM_DpSteps(benchmark::State& s) { RunDpForm<false>(s); }
-void BM_DpCounted(benchmark::State& s) { RunDpForm<true>(s); }
+void BM_DpSteps(benchmark::State& s) { RunDpForm<0>(s); }
+void BM_DpCounted(benchmark::State& s) { RunDpForm<1>(s); }
 BENCHMARK(BM_DpSteps)->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_DpCounted)->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond);
+#if MOCAPDB_HAVE_AVX2_KERNEL
+void BM_DpWave(benchmark::State& s) {
+  if (!engine::internal::IsaSupported(engine::internal::Isa::kAvx512)) {
+    s.SkipWithError("no AVX-512 on this CPU");
+    return;
+  }
+  RunDpForm<2>(s);
+}
+BENCHMARK(BM_DpWave)->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond);
+#endif
 
 void BM_Batch(benchmark::State& state) {
   const Data& data = GetData();
@@ -403,6 +555,12 @@ int main(int argc, char** argv) {
   benchmark::Initialize(&argc, argv);
   std::printf("GEMM (Eigen float, %dx66x%d): %.1f GFLOP/s\n", kFrames, kFrames,
               GemmFlopsPerSecond() / 1e9);
+  std::printf(
+      "FMA peak of one core (measured, fp32): AVX2 %.1f GFLOP/s, AVX-512 %.1f GFLOP/s; "
+      "GEMM at %.2f of the best; cost-kernel path %s\n",
+      FmaPeaks().avx2 / 1e9, FmaPeaks().avx512 / 1e9,
+      FmaPeaks().Best() > 0 ? GemmFlopsPerSecond() / FmaPeaks().Best() : 0.0,
+      engine::internal::IsaName(engine::internal::IsaInUse()));
   benchmark::RunSpecifiedBenchmarks();
   benchmark::Shutdown();
   return 0;

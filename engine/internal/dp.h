@@ -415,6 +415,7 @@ __attribute__((target("avx512f,avx512vl"))) DpResult RunDpWave(int n, int m, con
       // Costs of steps k0..k0+7: lane r needs column k - r of its row.
       for (int v = 0; v < kVecs; ++v) {
         __m256 block[8];
+#pragma GCC unroll 8
         for (int t = 0; t < 8; ++t) {
           const int r = 8 * v + t;
           const int first = k0 - r;  // column of step k0
@@ -440,6 +441,7 @@ __attribute__((target("avx512f,avx512vl"))) DpResult RunDpWave(int n, int m, con
         const __m512d from_above = _mm512_set1_pd(above[k + 1]);
         std::uint32_t left_bits = 0, up_bits = 0;
         __m512d next[kVecs];
+#pragma GCC unroll 4
         for (int v = 0; v < kVecs; ++v) {
           // Up: lane r - 1 of the previous step (lane 0: V(i0 - 1, k), or the last lane of the
           // vector before).
@@ -462,11 +464,13 @@ __attribute__((target("avx512f,avx512vl"))) DpResult RunDpWave(int n, int m, con
         if (k < kWaveRows) {
           // Lanes r > k are left of column 0: they hold the border column.
           const std::uint32_t before = k + 1 >= 32 ? 0u : ~0u << (k + 1);
+#pragma GCC unroll 4
           for (int v = 0; v < kVecs; ++v) {
             const __mmask8 lanes = static_cast<__mmask8>(before >> (8 * v));
             next[v] = _mm512_mask_mov_pd(next[v], lanes, border_v);
           }
         }
+#pragma GCC unroll 4
         for (int v = 0; v < kVecs; ++v) cur[v] = next[v];
         _mm512_storeu_pd(bottom + static_cast<size_t>(k) * 8, cur[bottom_vec]);
         strip_masks[2 * k] = left_bits;
