@@ -27,24 +27,32 @@ bash "$root/scripts/build.sh" "$build" -DCMAKE_BUILD_TYPE=Release -DMOCAPDB_SANI
 export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1
 export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
 ctest --test-dir "$build" -j2 --output-on-failure
-# The scorers pick an AVX2+FMA kernel at run time where the CPU has one; run their tests once
-# more on the portable path so that both are covered on every machine: the suites of the
+# The scorers pick the widest cost-kernel path the CPU has at run time (AVX-512, then AVX2+FMA;
+# AVX-512 also runs the wavefront DP); ctest above ran that one. Run their tests once more on
+# each other path this machine supports, so that every path is covered: the suites of the
 # scorers, their kernels and the experiments (engine/evaluation.h). Each suite named must exist
-# in engine_tests (a renamed suite would otherwise drop out of this run without a word).
-portable_suites=(AltkTest AmssTest AmssBandTest AmssSketchTest AmssSubsequenceEstimateTest
+# in engine_tests (a renamed suite would otherwise drop out of this run without a word);
+# CostKernelsTest checks that the path asked for is the one in use.
+isa_suites=(AltkTest AmssTest AmssBandTest AmssSketchTest AmssSubsequenceEstimateTest
   DtwTest DtwLowerBoundsTest DpTest LocalMatrixTest PartialTest BatchTest ScorerTest
-  LeaveOneOutTest CompositeTest RepeatedCompositeTest)
-portable_filter=""
-for suite in "${portable_suites[@]}"; do
+  LeaveOneOutTest CompositeTest RepeatedCompositeTest CostKernelsTest)
+isa_filter=""
+for suite in "${isa_suites[@]}"; do
   listed="$("$build/tests/engine_tests" --gtest_list_tests --gtest_filter="$suite.*")"
   if ! grep -q '^  ' <<<"$listed"; then
-    echo "scripts/test.sh: engine_tests has no test in suite $suite (portable-path rerun)" >&2
+    echo "scripts/test.sh: engine_tests has no test in suite $suite (ISA-path rerun)" >&2
     exit 1
   fi
-  portable_filter+="${portable_filter:+:}$suite.*"
+  isa_filter+="${isa_filter:+:}$suite.*"
 done
-MOCAPDB_SCORER_ISA=portable "$build/tests/engine_tests" --gtest_filter="$portable_filter" \
-  --gtest_brief=1
+# ctest ran the widest path: AVX-512 where the CPU has F and VL (every such CPU also has
+# AVX2+FMA, which then needs its own run), else AVX2+FMA or portable.
+isa_paths=(portable)
+if grep -qw avx512f /proc/cpuinfo && grep -qw avx512vl /proc/cpuinfo; then isa_paths+=(avx2); fi
+for isa in "${isa_paths[@]}"; do
+  MOCAPDB_SCORER_ISA=$isa "$build/tests/engine_tests" --gtest_filter="$isa_filter" \
+    --gtest_brief=1
+done
 # The browser view end to end: the demo archive served by this build's mocapdb, the page driven
 # in Debian's headless Chromium (the script installs Chromium and playwright-core if missing).
 bash "$root/scripts/web_test.sh" "$build/cli/mocapdb" "$build/web-screenshot.png"
