@@ -11,6 +11,10 @@
 //   BM_DpSteps / BM_DpCounted / BM_DpWave/size   the DP alone on precomputed costs: step codes
 //                      walked back (path requests) vs cell counts carried in O(m) (score only)
 //                      vs the AVX-512 anti-diagonal wavefront (internal/dp.h, RunDpWave).
+//   BM_DtwKnn/k        the top k by DTW of each of the 64 clips against the other 63 with
+//                      DtwKnn's cascade (LB_Kim, LB_Keogh, early abandoning: dtw_lower_bounds.h)
+//                      against scoring all 63 (BM_DtwKnn/0); counters pruned_frac (skipped by a
+//                      bound or abandoned, of all pairs) and kim/keogh/abandoned fractions.
 //   BM_Partial/mode    a 100-frame query
 //   over a 10,000-frame motion, sliding window (s = 20) vs
 //                      subsequence; counters start_frame/expected say whether the planted
@@ -45,6 +49,7 @@
 #include "engine/amss.h"
 #include "engine/batch.h"
 #include "engine/dtw.h"
+#include "engine/dtw_lower_bounds.h"
 #include "engine/internal/cost_kernels.h"
 #include "engine/internal/dp.h"
 #include "engine/internal/local_cost.h"
@@ -519,6 +524,48 @@ void BM_Batch(benchmark::State& state) {
   state.SetLabel(data.label);
 }
 BENCHMARK(BM_Batch)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+void BM_DtwKnn(benchmark::State& state) {
+  const Data& data = GetData();
+  const int k = static_cast<int>(state.range(0));
+  KnnStats total;
+  double pairs = 0;
+  for (auto _ : state) {
+    for (size_t q = 0; q < data.clips.size(); ++q) {
+      std::vector<const FeatureSequence*> cands;
+      for (size_t c = 0; c < data.clips.size(); ++c) {
+        if (c != q) cands.push_back(&data.clips[c].poses);
+      }
+      if (k == 0) {
+        for (const FeatureSequence* c : cands) {
+          benchmark::DoNotOptimize(DtwScore(data.clips[q].poses, *c, DtwOptions{}).score);
+        }
+        pairs += static_cast<double>(cands.size());
+        continue;
+      }
+      KnnStats stats;
+      auto top = DtwKnn(data.clips[q].poses, cands, k, DtwOptions{}, &stats);
+      benchmark::DoNotOptimize(top.data());
+      total.candidates += stats.candidates;
+      total.pruned_by_kim += stats.pruned_by_kim;
+      total.pruned_by_keogh += stats.pruned_by_keogh;
+      total.abandoned += stats.abandoned;
+      pairs += static_cast<double>(cands.size());
+    }
+  }
+  const double n = std::max(1, total.candidates);
+  state.counters["pruned_frac"] =
+      (total.pruned_by_kim + total.pruned_by_keogh + total.abandoned) / n;
+  state.counters["kim_frac"] = total.pruned_by_kim / n;
+  state.counters["keogh_frac"] = total.pruned_by_keogh / n;
+  state.counters["abandoned_frac"] = total.abandoned / n;
+  state.counters["us_per_pair"] =
+      benchmark::Counter(pairs / static_cast<double>(state.iterations()) / 1e6,
+                         benchmark::Counter::Flags(benchmark::Counter::kIsIterationInvariantRate |
+                                                   benchmark::Counter::kInvert));
+  state.SetLabel(data.label + " " + engine::internal::IsaName(engine::internal::IsaInUse()));
+}
+BENCHMARK(BM_DtwKnn)->Arg(0)->Arg(1)->Arg(10)->Unit(benchmark::kMillisecond);
 
 void BM_Partial(benchmark::State& state) {
   const Data& data = GetData();
