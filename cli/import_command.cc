@@ -51,6 +51,8 @@ int RunImport(const ImportOptions& options) {
   open_options.create_if_missing = true;
   Result<Archive> archive = Archive::Open(options.archive, open_options);
   if (!archive.ok()) return Fail(archive.status());
+  // A handle that may not write (a reader role, a standby) fails here, once, not file by file.
+  if (Status writable = archive->CheckWritable(); !writable.ok()) return Fail(writable);
 
   Result<search::CurrentConfig> config = search::EnsureCurrentConfiguration(&*archive, true);
   if (!config.ok()) return Fail(config.status());

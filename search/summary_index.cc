@@ -98,7 +98,9 @@ Result<std::unique_ptr<SummaryIndex>> SummaryIndex::Open(Archive* archive, int64
   out->main_.main = true;
   MOCAPDB_RETURN_IF_ERROR(out->LoadMain(archive, points, length));
   out->main_.index = out->index_.get();
-  if (writable) {
+  // A stored index loaded as it was is saved already: saving it again would rewrite its bytes
+  // (a write transaction per query, the whole index in a server's WAL).
+  if (writable && out->source_ != IndexSource::kLoaded) {
     StoredIndex stored;
     stored.configuration_id = configuration_id;
     stored.fingerprint = out->index_->Fingerprint();

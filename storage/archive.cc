@@ -193,6 +193,7 @@ Result<MotionInfo> Archive::Resolve(std::string_view id_or_name) const {
   return backend_->Resolve(id_or_name);
 }
 Result<Motion> Archive::Load(int64_t id) const { return backend_->Load(id); }
+Status Archive::CheckWritable() const { return backend_->CheckWritable(); }
 Status Archive::Remove(const std::vector<int64_t>& ids) { return backend_->Remove(ids); }
 Status Archive::SetLabel(int64_t id, std::string_view key, std::string_view value) {
   return backend_->SetLabel(id, key, value);

@@ -164,6 +164,13 @@ class Archive {
   Archive& operator=(const Archive&) = delete;
   ~Archive();
 
+  // Ok when this handle may write; else why not, as its first write would say it: NotSupported
+  // naming the archive for a read-only open, a PostgreSQL role that may only read or a hot
+  // standby named alone. A replicated PostgreSQL location connects to its primary here (IOError
+  // naming the hosts when none answers), so a command that only reads should not ask.
+  // Lets a command refuse before its work rather than fail every item of it.
+  Status CheckWritable() const;
+
   // Stores `motion` (skeleton, channels, positions, labels) under `content_hash` in ONE write
   // transaction:
   //   - a motion with the same content_hash is already stored -> kSkipped, nothing written,

@@ -29,6 +29,9 @@ class Backend {
  public:
   virtual ~Backend() = default;
 
+  // Archive::CheckWritable.
+  virtual Status CheckWritable() const = 0;
+
   // `preparation` may be null (Archive::Put without one).
   virtual Result<PutResult> Put(const Motion& motion, std::string_view content_hash,
                                 const StoredPreparation* preparation) = 0;

@@ -590,23 +590,6 @@ Result<StoredIndex> LoadIndexRow(const PgConnection& conn, const std::string& pl
 }  // namespace
 
 Status PostgresBackend::SaveIndex(const StoredIndex& index) {
-  // A writable session saves the index it opened with even when it loaded it as stored
-  // (search/summary_index.cc). A replicated handle not yet on its primary whose standby holds
-  // these very bytes has nothing to write: no primary is reached, so a query through a
-  // multi-host URI costs the primary nothing.
-  if (deferred_ && !read_only_) {
-    PgParams same;
-    same.Int64(index.configuration_id)
-        .Text(HexFingerprint(index.fingerprint))
-        .Int64(index.points)
-        .Bytes(index.data);
-    MOCAPDB_ASSIGN_OR_RETURN(
-        const PgResult stored,
-        reader().Exec("SELECT 1 FROM mocapdb.coarse_index WHERE configuration_id = $1 AND "
-                      "fingerprint = $2 AND points = $3 AND data = $4",
-                      same, read_place() + ": coarse index"));
-    if (stored.rows() == 1) return Status::Ok();
-  }
   MOCAPDB_RETURN_IF_ERROR(CheckIndexWritable());
   const std::string place = place_ + ": coarse index";
   MOCAPDB_ASSIGN_OR_RETURN(PgTransaction txn,

@@ -54,6 +54,7 @@ class SpiReader final : public storage::Backend {
   Result<SpiRows> Query(std::string_view sql, const std::vector<std::string>& params,
                         std::string_view place) const;
 
+  Status CheckWritable() const override { return ReadOnly(); }
   Result<PutResult> Put(const Motion& motion, std::string_view content_hash,
                         const StoredPreparation* preparation) override;
   Result<Configuration> SetCurrentConfiguration(std::string_view key) override;

@@ -25,8 +25,7 @@
 //   prefer-standby, standby or read-only is replicated: every open connects to a standby
 //   (target_session_attrs prefer-standby, or the one asked; a primary when no standby
 //   answers) and reads there; a writable handle connects to the primary (read-write) at its
-//   first write (or at open, to create or migrate the schema; a coarse index save whose bytes
-//   the standby already holds writes nothing), and from its first write of
+//   first write (or at open, to create or migrate the schema), and from its first write of
 //   data (Put, Remove, SetLabel, preparations, configuration) reads its own writes there.
 //   No primary reachable: the write fails with IOError naming every host, and an index save
 //   with NotSupported (the index stays in memory). Index saves go to the primary and do not move
@@ -90,7 +89,7 @@ class PostgresBackend final : public Backend {
 
   // Ok, or why this handle may not write: the reader role, a standby named alone, a read-only
   // open, or (IOError) no primary reachable for a replicated handle's first write.
-  Status CheckWritable() const;
+  Status CheckWritable() const override;
   // CheckWritable for an index save, with no primary reachable as NotSupported (the session
   // then keeps its index in memory, as on a read-only handle).
   Status CheckIndexWritable() const;

@@ -57,7 +57,7 @@ class SqliteBackend final : public Backend {
   SqliteBackend(std::filesystem::path path, std::unique_ptr<sqlite3, Closer> db, bool read_only,
                 int schema_version);
 
-  Status CheckWritable() const;
+  Status CheckWritable() const override;
   std::string Place() const;
 
   std::filesystem::path path_;

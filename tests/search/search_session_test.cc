@@ -11,6 +11,7 @@
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
+#include <sqlite3.h>
 
 #include <algorithm>
 #include <cmath>
@@ -278,6 +279,42 @@ TEST_P(QuerySessionTest, IndexPersistsAcrossReopenAndFollowsAddAndRemove) {
   MOCAPDB_ASSERT_OK_AND_ASSIGN(search::SearchSession reopened,
                                search::SearchSession::Open(std::move(again), {}));
   EXPECT_EQ(reopened.index_source(), search::IndexSource::kLoaded);
+}
+
+// A writable session that finds the stored index current writes nothing: before, every query's
+// session saved the same bytes again (a write transaction per query; on a server, the whole
+// index in the WAL). PRAGMA data_version changes when another connection commits.
+TEST_P(QuerySessionTest, AWritableSessionLoadingTheCurrentIndexWritesNothing) {
+  if (GetParam() != ArchiveKind::kSqlite) {
+    GTEST_SKIP() << "PostgreSQL: tests/cli/postgres_replicas_test.cc watches the row's xmin";
+  }
+  { MOCAPDB_ASSERT_OK_AND_ASSIGN(search::SearchSession built, Open()); }  // saves the index
+  sqlite3* db = nullptr;
+  ASSERT_EQ(sqlite3_open_v2(path_.c_str(), &db, SQLITE_OPEN_READONLY, nullptr), SQLITE_OK);
+  auto data_version = [db] {
+    sqlite3_stmt* stmt = nullptr;
+    EXPECT_EQ(sqlite3_prepare_v2(db, "PRAGMA data_version", -1, &stmt, nullptr), SQLITE_OK);
+    EXPECT_EQ(sqlite3_step(stmt), SQLITE_ROW);
+    const int64_t version = sqlite3_column_int64(stmt, 0);
+    sqlite3_finalize(stmt);
+    return version;
+  };
+  const int64_t before = data_version();
+  {
+    MOCAPDB_ASSERT_OK_AND_ASSIGN(search::SearchSession session, Open());
+    EXPECT_EQ(session.index_source(), search::IndexSource::kLoaded);
+    MOCAPDB_ASSERT_OK_AND_ASSIGN(search::SearchResult r,
+                                 session.QueryStored(ids_.at("demo_walk_normal_001"), -1, -1, {}));
+    EXPECT_EQ(r.hits.size(), 10u);
+  }
+  EXPECT_EQ(data_version(), before);
+  // The check sees commits: one that changes the index moves it.
+  {
+    MOCAPDB_ASSERT_OK_AND_ASSIGN(Archive archive, Archive::Open(path_, {}));
+    ASSERT_THAT(archive.Remove({ids_.at("demo_walk_big_002")}), IsOk());
+  }
+  EXPECT_NE(data_version(), before);
+  sqlite3_close(db);
 }
 
 TEST_P(QuerySessionTest, CorruptIndexBlobIsRebuiltNotLoaded) {
