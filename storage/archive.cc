@@ -109,6 +109,32 @@ Status ValidateForPut(const Motion& motion, std::string_view content_hash) {
   return Status::Ok();
 }
 
+Status ValidateSuggestion(const LabelSuggestion& row, std::string_view place) {
+  const auto bad = [&](const std::string& fault) {
+    return Status::InvalidArgument(
+        place, "motion " + std::to_string(row.motion_id) + ": suggested label: " + fault);
+  };
+  if (row.key.empty()) return bad("empty key");
+  if (row.label.value.empty()) return bad("empty value for key \"" + row.key + "\"");
+  const double c = row.label.confidence;
+  if (!std::isfinite(c) || c < 0 || c > 1) {
+    char text[32];
+    std::snprintf(text, sizeof(text), "%g", c);
+    return bad("confidence " + std::string(text) + " of \"" + row.key + "\" is not in [0, 1]");
+  }
+  return Status::Ok();
+}
+
+Result<int64_t> Backend::PutSuggestedLabels(const std::vector<LabelSuggestion>& /*rows*/) {
+  return Status::NotSupported("suggested labels", "read-only archive");
+}
+Result<std::string> Backend::AcceptSuggestedLabel(int64_t /*id*/, std::string_view /*key*/) {
+  return Status::NotSupported("suggested labels", "read-only archive");
+}
+Status Backend::RejectSuggestedLabel(int64_t /*id*/, std::string_view /*key*/) {
+  return Status::NotSupported("suggested labels", "read-only archive");
+}
+
 bool ParseMotionId(std::string_view id_or_name, int64_t* id) {
   const char* end = id_or_name.data() + id_or_name.size();
   const auto [ptr, ec] = std::from_chars(id_or_name.data(), end, *id);
@@ -196,6 +222,16 @@ Result<Motion> Archive::Load(int64_t id) const { return backend_->Load(id); }
 Status Archive::Remove(const std::vector<int64_t>& ids) { return backend_->Remove(ids); }
 Status Archive::SetLabel(int64_t id, std::string_view key, std::string_view value) {
   return backend_->SetLabel(id, key, value);
+}
+
+Result<int64_t> Archive::PutSuggestedLabels(const std::vector<LabelSuggestion>& rows) {
+  return backend_->PutSuggestedLabels(rows);
+}
+Result<std::string> Archive::AcceptSuggestedLabel(int64_t id, std::string_view key) {
+  return backend_->AcceptSuggestedLabel(id, key);
+}
+Status Archive::RejectSuggestedLabel(int64_t id, std::string_view key) {
+  return backend_->RejectSuggestedLabel(id, key);
 }
 
 int Archive::schema_version() const { return backend_->schema_version(); }

@@ -79,6 +79,16 @@ struct OpenOptions {
 // SQLITE_OPEN_URI) that reads an archive on read-only media without creating PATH-shm.
 std::string ImmutableArchiveUri(const std::filesystem::path& path);
 
+// A label value proposed by `mocapdb suggest` (search/label_vote.h) rather than given: kept
+// apart from the given labels (MotionInfo::suggested; the --where relation suggested_labels) until
+// a person accepts it (then it is a given label) or rejects it. Plain data.
+struct SuggestedLabel {
+  std::string value;
+  double confidence = 0;     // in [0, 1]: the share of the neighbours' weight voting for value
+  std::string method;        // how it was made, e.g. "knn altk k=10 configuration 2"
+  std::string suggested_at;  // when it was stored, ISO 8601 UTC (set by the archive)
+};
+
 // A motion's row without its frames: what List, Info and Resolve return. Plain data.
 struct MotionInfo {
   int64_t id = 0;            // stable: never reused, kept by an update in place
@@ -92,7 +102,17 @@ struct MotionInfo {
   double duration_s = 0;
   int64_t skeleton_id = 0;  // motions with equal skeletons share one id
   std::string imported_at;  // when the row was last written, ISO 8601 UTC "2024-05-01T12:00:00Z"
-  Labels labels;
+  Labels labels;            // the given labels (a person's or an import's); never suggestions
+  // Suggested labels (SuggestedLabel), by key; a key is never in both maps. Empty for an
+  // archive older than schema v5 read as it is.
+  std::map<std::string, SuggestedLabel> suggested;
+};
+
+// One suggestion to store (Archive::PutSuggestedLabels). Plain data.
+struct LabelSuggestion {
+  int64_t motion_id = 0;
+  std::string key;
+  SuggestedLabel label;  // label.suggested_at is ignored (the archive sets it)
 };
 
 // A search configuration as stored: the canonical text the sql/ layer builds (preparation and
@@ -147,7 +167,7 @@ class Archive {
   //   InvalidArgument "<path>: not a mocapdb archive (...)" for a SQLite file of another program
   //     (or an empty file opened without create_if_missing); such files are never modified;
   //   NotSupported "<path>: archive schema v9 is newer than v2 ..." for a newer schema;
-  //   NotSupported "<path>: archive schema v1 is older than v4: open it writable once to
+  //   NotSupported "<path>: archive schema v1 is older than v5: open it writable once to
   //     migrate" for a read-only open of a schema older than v3 (v3 lacks only the window
   //     index table and is read as it is; a writable open migrates it);
   //   Busy / IOError from SQLite, with its message and the path.
@@ -236,6 +256,11 @@ class Archive {
   // and one TEXT column per label key present in the archive (NULL where a motion lacks the
   // label); a key that collides (case-insensitively) with a field or an earlier key is named
   // label_<key>. Example: "content = 'walk' AND frames > 100". Empty (or blank) = all motions.
+  // The label columns and the relation `labels` (motion_id, key, value) hold GIVEN labels only,
+  // so "style = 'x'" never matches a suggestion; suggestions are the relation
+  // `suggested_labels` (motion_id, key, value, confidence, method, suggested_at), e.g.
+  // "id IN (SELECT motion_id FROM suggested_labels WHERE key = 'style' AND confidence >= 0.9)"
+  // (schema v5; an older archive read as it is has no such relation).
   // The filter is compiled as exactly one read-only statement: an authorizer allows only reads
   // and function calls, and text after a ';' ending the statement is refused. Errors:
   // InvalidArgument "--where: <SQLite's text>" ("--where: no such column: contnt",
@@ -269,9 +294,29 @@ class Archive {
   // read-only.
   Status Remove(const std::vector<int64_t>& ids);
 
-  // Sets label `key` of motion `id` to `value`, replacing any previous value. InvalidArgument
-  // when key is empty; NotFound "<path>: motion 99"; NotSupported when read-only.
+  // Sets label `key` of motion `id` to `value`, replacing any previous value, and removes a
+  // suggestion of that key (a given label replaces a suggested one), in one transaction.
+  // InvalidArgument when key is empty; NotFound "<path>: motion 99"; NotSupported when read-only.
   Status SetLabel(int64_t id, std::string_view key, std::string_view value);
+
+  // --- Suggested labels (schema v5; see SuggestedLabel) ---
+  // Stores `rows` as suggested labels in ONE transaction and returns how many were stored. A row
+  // whose motion has a given label of that key is not stored (a suggestion never replaces a
+  // given label); one whose motion has a suggestion of that key replaces it. Errors, and then
+  // nothing is written: InvalidArgument "<path>: motion 3: suggested label: ..." for an empty
+  // key or value or a confidence outside [0, 1] (or not finite); NotFound "<path>: no motion 99";
+  // NotSupported when read-only (or for a backend without suggestions). A later Put that updates
+  // a motion in place drops its suggestions (they were made from its old frames); Remove drops
+  // them with the motion. Cost: two indexed lookups and one write per row.
+  Result<int64_t> PutSuggestedLabels(const std::vector<LabelSuggestion>& rows);
+  // Accepts the suggestion of `key` on motion `id`: it becomes a given label with the same value
+  // and the suggestion is removed, in one transaction; returns the value. NotFound "<path>:
+  // motion 3 has no suggested label \"style\"" (also for an unknown motion); NotSupported when
+  // read-only.
+  Result<std::string> AcceptSuggestedLabel(int64_t id, std::string_view key);
+  // Rejects (removes) the suggestion of `key` on motion `id`; given labels are untouched. Errors
+  // as AcceptSuggestedLabel.
+  Status RejectSuggestedLabel(int64_t id, std::string_view key);
 
   // The schema version: after a successful Open always the current one.
   int schema_version() const;

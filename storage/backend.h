@@ -57,6 +57,11 @@ class Backend {
   virtual Result<Motion> Load(int64_t id) const = 0;
   virtual Status Remove(const std::vector<int64_t>& ids) = 0;
   virtual Status SetLabel(int64_t id, std::string_view key, std::string_view value) = 0;
+  // Suggested labels (schema v5). A backend that cannot write them (a read-only reader) keeps
+  // these defaults: NotSupported "suggested labels: read-only archive".
+  virtual Result<int64_t> PutSuggestedLabels(const std::vector<LabelSuggestion>& rows);
+  virtual Result<std::string> AcceptSuggestedLabel(int64_t id, std::string_view key);
+  virtual Status RejectSuggestedLabel(int64_t id, std::string_view key);
 
   virtual int schema_version() const = 0;
   virtual ArchiveKind kind() const = 0;
@@ -69,6 +74,10 @@ class Backend {
 // Checks a Motion before anything is written, for every backend: InvalidArgument "<name>: ..."
 // as Archive::Put documents. Pure.
 Status ValidateForPut(const Motion& motion, std::string_view content_hash);
+
+// The checks of Archive::PutSuggestedLabels on one row: InvalidArgument "<place>: motion 3:
+// suggested label: ..." for an empty key or value or a confidence outside [0, 1]. Pure.
+Status ValidateSuggestion(const LabelSuggestion& row, std::string_view place);
 
 // Parses `id_or_name` as Resolve reads it: true and the id when it is a decimal number.
 bool ParseMotionId(std::string_view id_or_name, int64_t* id);

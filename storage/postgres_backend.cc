@@ -252,6 +252,11 @@ Result<PutResult> PostgresBackend::Put(const Motion& motion, std::string_view co
         MOCAPDB_RETURN_IF_ERROR(
             conn_.Exec("DELETE FROM mocapdb.labels WHERE motion_id = $1", motion_id, place)
                 .status());
+        // Suggestions were made from the old frames too.
+        MOCAPDB_RETURN_IF_ERROR(
+            conn_
+                .Exec("DELETE FROM mocapdb.suggested_labels WHERE motion_id = $1", motion_id, place)
+                .status());
         // Derived rows were made from the old frames: none of them is valid any more.
         MOCAPDB_RETURN_IF_ERROR(
             conn_.Exec("DELETE FROM mocapdb.prepared WHERE motion_id = $1", motion_id, place)
@@ -550,7 +555,7 @@ Result<std::vector<int64_t>> PostgresBackend::RunFilter(std::string_view where_s
         conn_.Exec("SET LOCAL statement_timeout = " + std::to_string(kFilterTimeoutMs), place_)
             .status());
   }
-  const std::string sql = postgres::MotionFilter(keys, where_sql);
+  const std::string sql = postgres::MotionFilter(keys, where_sql, schema_version_ >= 5);
   PgError error;
   Result<PgResult> r = conn_.Exec(sql, PgParams(), place_, &error);
   if (!r.ok()) {
@@ -585,6 +590,20 @@ Result<std::vector<MotionInfo>> PostgresBackend::ReadInfos(const std::vector<int
   for (int i = 0; i < labels.rows(); ++i) {
     const auto it = at.find(labels.Int64(i, 0));
     if (it != at.end()) infos[it->second].labels.emplace(labels.Text(i, 1), labels.Text(i, 2));
+  }
+  if (schema_version_ >= 5) {
+    MOCAPDB_ASSIGN_OR_RETURN(const PgResult suggested,
+                             conn_.Exec(postgres::kSuggestedLabelRows, array, place_));
+    for (int i = 0; i < suggested.rows(); ++i) {
+      const auto it = at.find(suggested.Int64(i, 0));
+      if (it == at.end()) continue;
+      SuggestedLabel label;
+      label.value = suggested.Text(i, 2);
+      label.confidence = suggested.Double(i, 3);
+      label.method = suggested.Text(i, 4);
+      label.suggested_at = suggested.Text(i, 5);
+      infos[it->second].suggested.emplace(suggested.Text(i, 1), std::move(label));
+    }
   }
   return infos;
 }
@@ -725,6 +744,98 @@ Status PostgresBackend::SetLabel(int64_t id, std::string_view key, std::string_v
                                     "value = excluded.value",
                                     label, place_)
                               .status());
+  // A given label replaces a suggested one.
+  PgParams drop;
+  drop.Int64(id).Text(key);
+  MOCAPDB_RETURN_IF_ERROR(
+      conn_
+          .Exec("DELETE FROM mocapdb.suggested_labels WHERE motion_id = $1 AND key = $2", drop,
+                place_)
+          .status());
+  return txn.Commit();
+}
+
+Result<int64_t> PostgresBackend::PutSuggestedLabels(const std::vector<LabelSuggestion>& rows) {
+  MOCAPDB_RETURN_IF_ERROR(CheckWritable());
+  for (const LabelSuggestion& row : rows) MOCAPDB_RETURN_IF_ERROR(ValidateSuggestion(row, place_));
+  MOCAPDB_ASSIGN_OR_RETURN(PgTransaction txn,
+                           PgTransaction::Begin(conn_, PgTransaction::Kind::kWrite, place_));
+  int64_t stored = 0;
+  for (const LabelSuggestion& row : rows) {
+    PgParams motion;
+    motion.Int64(row.motion_id);
+    MOCAPDB_ASSIGN_OR_RETURN(
+        const PgResult exists,
+        conn_.Exec("SELECT 1 FROM mocapdb.motions WHERE id = $1 FOR KEY SHARE", motion, place_));
+    if (exists.rows() == 0) return MotionNotFound(place_, row.motion_id);  // rolls back
+    PgParams values;
+    values.Int64(row.motion_id)
+        .Text(row.key)
+        .Text(row.label.value)
+        .Double(row.label.confidence)
+        .Text(row.label.method);
+    // Never over a given label: the WHERE NOT EXISTS skips the row (no row returned).
+    MOCAPDB_ASSIGN_OR_RETURN(
+        const PgResult written,
+        conn_.Exec("INSERT INTO mocapdb.suggested_labels (motion_id, key, value, confidence, "
+                   "method, suggested_at) SELECT $1, $2, $3, $4, $5, to_char(now() AT TIME ZONE "
+                   "'UTC', 'YYYY-MM-DD\"T\"HH24:MI:SS\"Z\"') WHERE NOT EXISTS (SELECT 1 FROM "
+                   "mocapdb.labels WHERE motion_id = $1 AND key = $2) ON CONFLICT (motion_id, "
+                   "key) DO UPDATE SET value = excluded.value, confidence = excluded.confidence, "
+                   "method = excluded.method, suggested_at = excluded.suggested_at RETURNING 1",
+                   values, place_));
+    stored += written.rows();
+  }
+  MOCAPDB_RETURN_IF_ERROR(txn.Commit());
+  return stored;
+}
+
+namespace {
+
+Status NoSuggestion(std::string_view place, int64_t id, std::string_view key) {
+  return Status::NotFound(place, "motion " + std::to_string(id) + " has no suggested label \"" +
+                                     std::string(key) + "\"");
+}
+
+}  // namespace
+
+Result<std::string> PostgresBackend::AcceptSuggestedLabel(int64_t id, std::string_view key) {
+  MOCAPDB_RETURN_IF_ERROR(CheckWritable());
+  MOCAPDB_ASSIGN_OR_RETURN(PgTransaction txn,
+                           PgTransaction::Begin(conn_, PgTransaction::Kind::kWrite, place_));
+  PgParams which;
+  which.Int64(id).Text(key);
+  MOCAPDB_ASSIGN_OR_RETURN(
+      const PgResult taken,
+      conn_.Exec("DELETE FROM mocapdb.suggested_labels WHERE motion_id = $1 AND key = $2 "
+                 "RETURNING value",
+                 which, place_));
+  if (taken.rows() == 0) return NoSuggestion(place_, id, key);
+  std::string value(taken.Text(0, 0));
+  PgParams label;
+  label.Int64(id).Text(key).Text(value);
+  MOCAPDB_RETURN_IF_ERROR(conn_
+                              .Exec("INSERT INTO mocapdb.labels (motion_id, key, value) VALUES "
+                                    "($1, $2, $3) ON CONFLICT (motion_id, key) DO UPDATE SET "
+                                    "value = excluded.value",
+                                    label, place_)
+                              .status());
+  MOCAPDB_RETURN_IF_ERROR(txn.Commit());
+  return value;
+}
+
+Status PostgresBackend::RejectSuggestedLabel(int64_t id, std::string_view key) {
+  MOCAPDB_RETURN_IF_ERROR(CheckWritable());
+  MOCAPDB_ASSIGN_OR_RETURN(PgTransaction txn,
+                           PgTransaction::Begin(conn_, PgTransaction::Kind::kWrite, place_));
+  PgParams which;
+  which.Int64(id).Text(key);
+  MOCAPDB_ASSIGN_OR_RETURN(
+      const PgResult dropped,
+      conn_.Exec("DELETE FROM mocapdb.suggested_labels WHERE motion_id = $1 AND key = $2 "
+                 "RETURNING 1",
+                 which, place_));
+  if (dropped.rows() == 0) return NoSuggestion(place_, id, key);
   return txn.Commit();
 }
 

@@ -22,7 +22,8 @@ std::string IndexRow(std::string_view table, bool part) {
          " WHERE configuration_id = $1::bigint" + (part ? " AND part = $2::integer" : "");
 }
 
-std::string MotionFilter(const std::vector<std::string>& label_keys, std::string_view where_sql) {
+std::string MotionFilter(const std::vector<std::string>& label_keys, std::string_view where_sql,
+                         bool suggestions) {
   if (where_sql.find_first_not_of(" \t\r\n") == std::string_view::npos) {
     return "SELECT id FROM mocapdb.motions ORDER BY id";
   }
@@ -35,7 +36,11 @@ std::string MotionFilter(const std::vector<std::string>& label_keys, std::string
   // motions, bench/search/backends_bench).
   std::string sql =
       "WITH motions AS NOT MATERIALIZED (SELECT * FROM mocapdb.motions), labels AS NOT "
-      "MATERIALIZED (SELECT * FROM mocapdb.labels), motion_fields AS (SELECT ";
+      "MATERIALIZED (SELECT * FROM mocapdb.labels), ";
+  if (suggestions) {
+    sql.append("suggested_labels AS NOT MATERIALIZED (SELECT * FROM mocapdb.suggested_labels), ");
+  }
+  sql.append("motion_fields AS (SELECT ");
   for (const auto& [expr, alias] : internal::kFilterFieldColumns) {
     sql.append(expr).append(" AS ").append(alias).append(", ");
   }

@@ -29,6 +29,11 @@ inline constexpr std::string_view kInfoRows =
 inline constexpr std::string_view kLabelRows =
     "SELECT motion_id, key, value FROM mocapdb.labels WHERE motion_id = ANY ($1::bigint[]) "
     "ORDER BY motion_id, key";
+// Suggested labels of ids $1 (bigint[]), schema v5: motion_id, key, value, confidence, method,
+// suggested_at, by motion and key.
+inline constexpr std::string_view kSuggestedLabelRows =
+    "SELECT motion_id, key, value, confidence, method, suggested_at FROM mocapdb.suggested_labels "
+    "WHERE motion_id = ANY ($1::bigint[]) ORDER BY motion_id, key";
 // Ids of the motions named $1, ascending.
 inline constexpr std::string_view kIdsByName =
     "SELECT id FROM mocapdb.motions WHERE name = $1 ORDER BY id";
@@ -67,8 +72,11 @@ std::string IndexRow(std::string_view table, bool part);
 // The --where filter over the view of motion fields and label columns (storage/backend.h
 // LabelColumnNames), yielding ids in ascending order; `label_keys` sorted and distinct, as
 // kLabelKeys returns them. The user's text is spliced in on lines of its own: run the result
-// in a read-only transaction (it is the user's own SQL, with the user's privileges).
-std::string MotionFilter(const std::vector<std::string>& label_keys, std::string_view where_sql);
+// in a read-only transaction (it is the user's own SQL, with the user's privileges). With
+// `suggestions` (the reader knows the archive is of schema v5) the relation suggested_labels is
+// offered too; without, a filter naming it fails as for any unknown relation.
+std::string MotionFilter(const std::vector<std::string>& label_keys, std::string_view where_sql,
+                         bool suggestions = false);
 
 // The columns of one kMotionRow row, as a reader got them.
 struct MotionRowView {

@@ -96,6 +96,20 @@ INSERT INTO mocapdb.meta (key, value) VALUES
   ('schema_version', '0')
 )sql";
 
+// v5: suggested labels, as the SQLite archive's v5 (schema.cc documents the columns).
+constexpr std::string_view kCreateV5 = R"sql(
+CREATE TABLE mocapdb.suggested_labels (
+  motion_id bigint NOT NULL REFERENCES mocapdb.motions (id) ON DELETE CASCADE,
+  key text NOT NULL,
+  value text NOT NULL,
+  confidence double precision NOT NULL CHECK (confidence >= 0 AND confidence <= 1),
+  method text NOT NULL,
+  suggested_at text NOT NULL,
+  PRIMARY KEY (motion_id, key)
+);
+CREATE INDEX suggested_labels_by_key_value ON mocapdb.suggested_labels (key, value)
+)sql";
+
 struct PgMigration {
   int to_version;
   const char* summary;
@@ -104,6 +118,7 @@ struct PgMigration {
 
 constexpr PgMigration kPgMigrations[] = {
     {4, "the archive's tables", kCreateV4},
+    {5, "suggested labels", kCreateV5},
 };
 static_assert(kPgMigrations[std::size(kPgMigrations) - 1].to_version == kCurrentSchemaVersion);
 

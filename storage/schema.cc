@@ -166,6 +166,30 @@ Status ToV4(sqlite3* db, std::string_view place) {
               place);
 }
 
+// v5: suggested labels (issue 21), apart from the given ones in `labels` so that every reader
+// and filter of `labels` keeps meaning "given". One suggestion per (motion, key); a key with a
+// given label has none (Archive::PutSuggestedLabels skips it, SetLabel removes it).
+//   value         the suggested value
+//   confidence    in [0, 1] (CHECK): the share of the neighbours' vote (search/label_vote.h)
+//   method        how it was made ("knn altk k=10 configuration 2")
+//   suggested_at  ISO 8601 UTC
+// Additive like v4: readers of v3 and v4 archives see no suggestions.
+Status ToV5(sqlite3* db, std::string_view place) {
+  return Exec(db, R"sql(
+    CREATE TABLE suggested_labels (
+      motion_id INTEGER NOT NULL REFERENCES motions(id) ON DELETE CASCADE,
+      key TEXT NOT NULL,
+      value TEXT NOT NULL,
+      confidence REAL NOT NULL CHECK (confidence >= 0 AND confidence <= 1),
+      method TEXT NOT NULL,
+      suggested_at TEXT NOT NULL,
+      PRIMARY KEY (motion_id, key)
+    ) STRICT, WITHOUT ROWID;
+    CREATE INDEX suggested_labels_by_key_value ON suggested_labels (key, value);
+  )sql",
+              place);
+}
+
 struct Migration {
   int to_version;       // the user_version after this step
   const char* summary;  // for error messages
@@ -178,6 +202,7 @@ constexpr Migration kMigrations[] = {
     {2, "lookup indexes", ToV2},
     {3, "stored preparation and coarse index", ToV3},
     {4, "window index", ToV4},
+    {5, "suggested labels", ToV5},
 };
 static_assert(std::size(kMigrations) == kCurrentSchemaVersion);
 

@@ -9,6 +9,7 @@
 #include <charconv>
 #include <cmath>
 #include <cstdio>
+#include <optional>
 #include <utility>
 
 #include "storage/content_hash.h"
@@ -38,7 +39,8 @@ constexpr std::string_view kInfoColumns =
 // Reads MotionInfo rows with two statements prepared once; no transaction of its own.
 class InfoReader {
  public:
-  static Result<InfoReader> Create(sqlite3* db, std::string_view place) {
+  // `suggestions`: the archive has the suggested_labels table (schema v5).
+  static Result<InfoReader> Create(sqlite3* db, std::string_view place, bool suggestions) {
     MOCAPDB_ASSIGN_OR_RETURN(
         Statement row,
         Statement::Prepare(
@@ -47,7 +49,16 @@ class InfoReader {
         Statement labels,
         Statement::Prepare(db, "SELECT key, value FROM labels WHERE motion_id = ?1 ORDER BY key",
                            place));
-    return InfoReader(std::string(place), std::move(row), std::move(labels));
+    std::optional<Statement> suggested;
+    if (suggestions) {
+      MOCAPDB_ASSIGN_OR_RETURN(
+          Statement stmt, Statement::Prepare(db,
+                                             "SELECT key, value, confidence, method, suggested_at "
+                                             "FROM suggested_labels WHERE motion_id = ?1",
+                                             place));
+      suggested.emplace(std::move(stmt));
+    }
+    return InfoReader(std::string(place), std::move(row), std::move(labels), std::move(suggested));
   }
 
   // NotFound "<place>: motion <id>" when there is no such motion.
@@ -75,15 +86,33 @@ class InfoReader {
       if (!row) break;
       info.labels.emplace(labels_.ColumnText(0), labels_.ColumnText(1));
     }
+    if (suggested_) {
+      suggested_->Reset();
+      MOCAPDB_RETURN_IF_ERROR(suggested_->BindInt64(1, id));
+      while (true) {
+        MOCAPDB_ASSIGN_OR_RETURN(const bool row, suggested_->Step());
+        if (!row) break;
+        SuggestedLabel label;
+        label.value = suggested_->ColumnText(1);
+        label.confidence = suggested_->ColumnDouble(2);
+        label.method = suggested_->ColumnText(3);
+        label.suggested_at = suggested_->ColumnText(4);
+        info.suggested.emplace(suggested_->ColumnText(0), std::move(label));
+      }
+    }
     return info;
   }
 
  private:
-  InfoReader(std::string place, Statement row, Statement labels)
-      : place_(std::move(place)), row_(std::move(row)), labels_(std::move(labels)) {}
+  InfoReader(std::string place, Statement row, Statement labels, std::optional<Statement> suggested)
+      : place_(std::move(place)),
+        row_(std::move(row)),
+        labels_(std::move(labels)),
+        suggested_(std::move(suggested)) {}
   std::string place_;
   Statement row_;
   Statement labels_;
+  std::optional<Statement> suggested_;
 };
 
 Result<std::vector<int64_t>> RunFilter(sqlite3* db, std::string_view where_sql,
@@ -353,10 +382,15 @@ Result<PutResult> SqliteBackend::Put(const Motion& motion, std::string_view cont
     MOCAPDB_RETURN_IF_ERROR(frames.Run());
   }
   if (update) {
-    MOCAPDB_ASSIGN_OR_RETURN(
-        Statement clear, Statement::Prepare(db, "DELETE FROM labels WHERE motion_id = ?1", place));
-    MOCAPDB_RETURN_IF_ERROR(clear.BindInt64(1, id));
-    MOCAPDB_RETURN_IF_ERROR(clear.Run());
+    // The given labels are replaced, and suggestions made from the old frames dropped.
+    for (const char* table : {"labels", "suggested_labels"}) {
+      MOCAPDB_ASSIGN_OR_RETURN(
+          Statement clear,
+          Statement::Prepare(db, "DELETE FROM " + std::string(table) + " WHERE motion_id = ?1",
+                             place));
+      MOCAPDB_RETURN_IF_ERROR(clear.BindInt64(1, id));
+      MOCAPDB_RETURN_IF_ERROR(clear.Run());
+    }
   }
   {
     MOCAPDB_ASSIGN_OR_RETURN(
@@ -398,7 +432,7 @@ Result<std::vector<MotionInfo>> SqliteBackend::List(std::string_view where_sql) 
   MOCAPDB_ASSIGN_OR_RETURN(Transaction txn,
                            Transaction::Begin(db, Transaction::Kind::kRead, place));
   MOCAPDB_ASSIGN_OR_RETURN(const std::vector<int64_t> ids, RunFilter(db, where_sql, place));
-  MOCAPDB_ASSIGN_OR_RETURN(InfoReader reader, InfoReader::Create(db, place));
+  MOCAPDB_ASSIGN_OR_RETURN(InfoReader reader, InfoReader::Create(db, place, schema_version_ >= 5));
   std::vector<MotionInfo> infos;
   infos.reserve(ids.size());
   for (int64_t id : ids) {
@@ -444,7 +478,8 @@ Result<int64_t> SqliteBackend::MotionCount() const {
 Result<MotionInfo> SqliteBackend::Info(int64_t id) const {
   MOCAPDB_ASSIGN_OR_RETURN(Transaction txn,
                            Transaction::Begin(db_.get(), Transaction::Kind::kRead, Place()));
-  MOCAPDB_ASSIGN_OR_RETURN(InfoReader reader, InfoReader::Create(db_.get(), Place()));
+  MOCAPDB_ASSIGN_OR_RETURN(InfoReader reader,
+                           InfoReader::Create(db_.get(), Place(), schema_version_ >= 5));
   return reader.Read(id);
 }
 
@@ -453,7 +488,7 @@ Result<MotionInfo> SqliteBackend::Resolve(std::string_view id_or_name) const {
   const std::string place = Place();
   MOCAPDB_ASSIGN_OR_RETURN(Transaction txn,
                            Transaction::Begin(db, Transaction::Kind::kRead, place));
-  MOCAPDB_ASSIGN_OR_RETURN(InfoReader reader, InfoReader::Create(db, place));
+  MOCAPDB_ASSIGN_OR_RETURN(InfoReader reader, InfoReader::Create(db, place, schema_version_ >= 5));
   int64_t id = 0;
   if (ParseMotionId(id_or_name, &id)) {
     Result<MotionInfo> by_id = reader.Read(id);
@@ -519,7 +554,7 @@ Result<Motion> SqliteBackend::Load(int64_t id) const {
   MOCAPDB_ASSIGN_OR_RETURN(
       motion.channels,
       DecodeChannels(stmt.ColumnBlob(9), static_cast<size_t>(frames * channel_count), where));
-  MOCAPDB_ASSIGN_OR_RETURN(InfoReader reader, InfoReader::Create(db, place));
+  MOCAPDB_ASSIGN_OR_RETURN(InfoReader reader, InfoReader::Create(db, place, schema_version_ >= 5));
   MOCAPDB_ASSIGN_OR_RETURN(MotionInfo info, reader.Read(id));
   motion.labels = std::move(info.labels);
   return motion;
@@ -571,6 +606,115 @@ Status SqliteBackend::SetLabel(int64_t id, std::string_view key, std::string_vie
   MOCAPDB_RETURN_IF_ERROR(upsert.BindText(2, key));
   MOCAPDB_RETURN_IF_ERROR(upsert.BindText(3, value));
   MOCAPDB_RETURN_IF_ERROR(upsert.Run());
+  // A given label replaces a suggested one.
+  MOCAPDB_ASSIGN_OR_RETURN(
+      Statement drop,
+      Statement::Prepare(db, "DELETE FROM suggested_labels WHERE motion_id = ?1 AND key = ?2",
+                         place));
+  MOCAPDB_RETURN_IF_ERROR(drop.BindInt64(1, id));
+  MOCAPDB_RETURN_IF_ERROR(drop.BindText(2, key));
+  MOCAPDB_RETURN_IF_ERROR(drop.Run());
+  return txn.Commit();
+}
+
+Result<int64_t> SqliteBackend::PutSuggestedLabels(const std::vector<LabelSuggestion>& rows) {
+  MOCAPDB_RETURN_IF_ERROR(CheckWritable());
+  const std::string place = Place();
+  for (const LabelSuggestion& row : rows) MOCAPDB_RETURN_IF_ERROR(ValidateSuggestion(row, place));
+  sqlite3* db = db_.get();
+  MOCAPDB_ASSIGN_OR_RETURN(Transaction txn,
+                           Transaction::Begin(db, Transaction::Kind::kWrite, place));
+  MOCAPDB_ASSIGN_OR_RETURN(Statement exists,
+                           Statement::Prepare(db, "SELECT 1 FROM motions WHERE id = ?1", place));
+  // Never over a given label: the WHERE NOT EXISTS skips the row (no change counted).
+  MOCAPDB_ASSIGN_OR_RETURN(
+      Statement upsert,
+      Statement::Prepare(db,
+                         "INSERT INTO suggested_labels (motion_id, key, value, confidence, method, "
+                         "suggested_at) SELECT ?1, ?2, ?3, ?4, ?5, " +
+                             std::string(kNowUtc) +
+                             " WHERE NOT EXISTS (SELECT 1 FROM labels WHERE motion_id = ?1 AND "
+                             "key = ?2) ON CONFLICT (motion_id, key) DO UPDATE SET value = "
+                             "excluded.value, confidence = excluded.confidence, method = "
+                             "excluded.method, suggested_at = excluded.suggested_at",
+                         place));
+  int64_t stored = 0;
+  for (const LabelSuggestion& row : rows) {
+    exists.Reset();
+    MOCAPDB_RETURN_IF_ERROR(exists.BindInt64(1, row.motion_id));
+    MOCAPDB_ASSIGN_OR_RETURN(const bool found, exists.Step());
+    if (!found) return MotionNotFound(place, row.motion_id);  // rolls back the rows before
+    upsert.Reset();
+    MOCAPDB_RETURN_IF_ERROR(upsert.BindInt64(1, row.motion_id));
+    MOCAPDB_RETURN_IF_ERROR(upsert.BindText(2, row.key));
+    MOCAPDB_RETURN_IF_ERROR(upsert.BindText(3, row.label.value));
+    MOCAPDB_RETURN_IF_ERROR(upsert.BindDouble(4, row.label.confidence));
+    MOCAPDB_RETURN_IF_ERROR(upsert.BindText(5, row.label.method));
+    MOCAPDB_RETURN_IF_ERROR(upsert.Run());
+    stored += sqlite3_changes(db);
+  }
+  MOCAPDB_RETURN_IF_ERROR(txn.Commit());
+  return stored;
+}
+
+namespace {
+
+Status NoSuggestion(std::string_view place, int64_t id, std::string_view key) {
+  return Status::NotFound(place, "motion " + std::to_string(id) + " has no suggested label \"" +
+                                     std::string(key) + "\"");
+}
+
+}  // namespace
+
+Result<std::string> SqliteBackend::AcceptSuggestedLabel(int64_t id, std::string_view key) {
+  MOCAPDB_RETURN_IF_ERROR(CheckWritable());
+  const std::string place = Place();
+  sqlite3* db = db_.get();
+  MOCAPDB_ASSIGN_OR_RETURN(Transaction txn,
+                           Transaction::Begin(db, Transaction::Kind::kWrite, place));
+  MOCAPDB_ASSIGN_OR_RETURN(
+      Statement take,
+      Statement::Prepare(db,
+                         "DELETE FROM suggested_labels WHERE motion_id = ?1 AND key = ?2 "
+                         "RETURNING value",
+                         place));
+  MOCAPDB_RETURN_IF_ERROR(take.BindInt64(1, id));
+  MOCAPDB_RETURN_IF_ERROR(take.BindText(2, key));
+  MOCAPDB_ASSIGN_OR_RETURN(const bool found, take.Step());
+  if (!found) return NoSuggestion(place, id, key);
+  std::string value = take.ColumnText(0);
+  MOCAPDB_RETURN_IF_ERROR(take.Run());
+  MOCAPDB_ASSIGN_OR_RETURN(
+      Statement upsert,
+      Statement::Prepare(db,
+                         "INSERT INTO labels (motion_id, key, value) VALUES (?1, ?2, ?3) "
+                         "ON CONFLICT (motion_id, key) DO UPDATE SET value = excluded.value",
+                         place));
+  MOCAPDB_RETURN_IF_ERROR(upsert.BindInt64(1, id));
+  MOCAPDB_RETURN_IF_ERROR(upsert.BindText(2, key));
+  MOCAPDB_RETURN_IF_ERROR(upsert.BindText(3, value));
+  MOCAPDB_RETURN_IF_ERROR(upsert.Run());
+  MOCAPDB_RETURN_IF_ERROR(txn.Commit());
+  return value;
+}
+
+Status SqliteBackend::RejectSuggestedLabel(int64_t id, std::string_view key) {
+  MOCAPDB_RETURN_IF_ERROR(CheckWritable());
+  const std::string place = Place();
+  sqlite3* db = db_.get();
+  MOCAPDB_ASSIGN_OR_RETURN(Transaction txn,
+                           Transaction::Begin(db, Transaction::Kind::kWrite, place));
+  MOCAPDB_ASSIGN_OR_RETURN(
+      Statement drop,
+      Statement::Prepare(db,
+                         "DELETE FROM suggested_labels WHERE motion_id = ?1 AND key = ?2 "
+                         "RETURNING 1",
+                         place));
+  MOCAPDB_RETURN_IF_ERROR(drop.BindInt64(1, id));
+  MOCAPDB_RETURN_IF_ERROR(drop.BindText(2, key));
+  MOCAPDB_ASSIGN_OR_RETURN(const bool found, drop.Step());
+  if (!found) return NoSuggestion(place, id, key);
+  MOCAPDB_RETURN_IF_ERROR(drop.Run());
   return txn.Commit();
 }
 

@@ -64,6 +64,9 @@ class PostgresBackend final : public Backend {
   Result<Motion> Load(int64_t id) const override;
   Status Remove(const std::vector<int64_t>& ids) override;
   Status SetLabel(int64_t id, std::string_view key, std::string_view value) override;
+  Result<int64_t> PutSuggestedLabels(const std::vector<LabelSuggestion>& rows) override;
+  Result<std::string> AcceptSuggestedLabel(int64_t id, std::string_view key) override;
+  Status RejectSuggestedLabel(int64_t id, std::string_view key) override;
   int schema_version() const override { return schema_version_; }
   ArchiveKind kind() const override { return ArchiveKind::kPostgres; }
   void* postgres_handle() const override { return conn_.get(); }

@@ -19,6 +19,7 @@
 //   prepared   (configuration_id, motion_id) -> prepared sequences blob, summary vector blob
 //   coarse_index  configuration_id -> serialised FLANN index, fingerprint, point count
 //   window_index  configuration_id -> serialised window index of partial queries (v4)
+//   suggested_labels  (motion_id, key) -> suggested value, confidence, method, time (v5)
 #ifndef MOCAPDB_STORAGE_INTERNAL_SCHEMA_H_
 #define MOCAPDB_STORAGE_INTERNAL_SCHEMA_H_
 
@@ -31,9 +32,10 @@ struct sqlite3;
 namespace mocapdb::storage::internal {
 
 // The version this program writes; archives with a higher user_version are refused.
-inline constexpr int kCurrentSchemaVersion = 4;
+inline constexpr int kCurrentSchemaVersion = 5;
 // The oldest version a read-only connection may use as it is: the steps after it only add
-// tables whose absence readers handle (v4: window_index, read as "no stored window index").
+// tables whose absence readers handle (v4: window_index, read as "no stored window index";
+// v5: suggested_labels, read as no suggestions).
 inline constexpr int kOldestReadableSchemaVersion = 3;
 // The value of meta.format in every archive.
 inline constexpr std::string_view kArchiveFormatName = "mocapdb-archive";

@@ -171,7 +171,7 @@ class CrashSafetyTest : public ::testing::Test {
     // the archive is at an older version with no motions, and the next import migrates it
     // (a read-only check refuses an older schema, so it is not run then).
     const std::vector<std::string> version = Column(db_, "PRAGMA user_version");
-    if (version != std::vector<std::string>{"4"}) {  // the current schema
+    if (version != std::vector<std::string>{"5"}) {  // the current schema
       if (version.at(0) != "0") {
         EXPECT_EQ(Column(db_, "SELECT count(*) FROM motions"), std::vector<std::string>{"0"});
       }

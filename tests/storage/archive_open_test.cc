@@ -61,7 +61,7 @@ TEST(ArchiveOpenTest, MissingFileIsNotFoundUnlessCreating) {
   EXPECT_FALSE(std::filesystem::exists(path));
 
   MOCAPDB_ASSERT_OK_AND_ASSIGN(Archive archive, Archive::Open(path, Create()));
-  EXPECT_EQ(archive.schema_version(), 4);
+  EXPECT_EQ(archive.schema_version(), 5);
   EXPECT_EQ(archive.motion_count(), 0);
   EXPECT_EQ(archive.path(), path);
   sqlite3* db = archive.raw_handle();
@@ -74,11 +74,11 @@ TEST(ArchiveOpenTest, MissingFileIsNotFoundUnlessCreating) {
                       "SELECT group_concat(name, ' ') FROM (SELECT name FROM sqlite_schema "
                       "WHERE type = 'table' AND name NOT LIKE 'sqlite%' ORDER BY name)"),
             "coarse_index configurations frames labels meta motions prepared skeletons "
-            "window_index");
+            "suggested_labels window_index");
   EXPECT_EQ(QueryText(db,
                       "SELECT group_concat(strict, ' ') FROM (SELECT strict FROM "
                       "pragma_table_list WHERE schema = 'main' AND name NOT LIKE 'sqlite%')"),
-            "1 1 1 1 1 1 1 1 1");
+            "1 1 1 1 1 1 1 1 1 1");
 }
 
 TEST(ArchiveOpenTest, ReopenKeepsContent) {
@@ -90,7 +90,7 @@ TEST(ArchiveOpenTest, ReopenKeepsContent) {
   MOCAPDB_ASSERT_OK_AND_ASSIGN(Archive again, Archive::Open(dir / "a.mocapdb", OpenOptions()));
   EXPECT_EQ(again.motion_count(), 1);
   MOCAPDB_ASSERT_OK_AND_ASSIGN(Archive reader, Archive::Open(dir / "a.mocapdb", ReadOnly()));
-  EXPECT_EQ(reader.schema_version(), 4);
+  EXPECT_EQ(reader.schema_version(), 5);
   EXPECT_EQ(reader.motion_count(), 1);
 }
 
@@ -145,7 +145,7 @@ TEST(ArchiveOpenTest, EmptyFileIsInitialisedOnlyWhenCreating) {
               StatusIs(StatusCode::kInvalidArgument, "not a mocapdb archive (an empty database)"));
   EXPECT_EQ(std::filesystem::file_size(path), 0u);
   MOCAPDB_ASSERT_OK_AND_ASSIGN(Archive archive, Archive::Open(path, Create()));
-  EXPECT_EQ(archive.schema_version(), 4);
+  EXPECT_EQ(archive.schema_version(), 5);
 }
 
 TEST(ArchiveOpenTest, NewerSchemaIsRefused) {
@@ -158,7 +158,7 @@ TEST(ArchiveOpenTest, NewerSchemaIsRefused) {
   for (const OpenOptions& options : {OpenOptions(), ReadOnly()}) {
     EXPECT_THAT(Archive::Open(path, options),
                 StatusIs(StatusCode::kNotSupported,
-                         path.string() + ": archive schema v9 is newer than v4"));
+                         path.string() + ": archive schema v9 is newer than v5"));
   }
   RawDb raw(path);
   EXPECT_EQ(QueryText(raw.db, "PRAGMA user_version"), "9");
@@ -258,7 +258,7 @@ TEST(ArchiveMigrationTest, ReadOnlyOpenOfV1AsksForAWritableOpen) {
       Archive::Open(path, ReadOnly()),
       StatusIs(StatusCode::kNotSupported,
                path.string() +
-                   ": archive schema v1 is older than v4: open it writable once to migrate"));
+                   ": archive schema v1 is older than v5: open it writable once to migrate"));
   RawDb raw(path);
   EXPECT_EQ(testing::DumpArchive(raw.db), before);
 }
@@ -275,8 +275,10 @@ TEST(ArchiveMigrationTest, V3IsReadAsItIsAndMigratedByAWritableOpen) {
   }
   {
     RawDb raw(path);
-    ASSERT_EQ(sqlite3_exec(raw.db, "DROP TABLE window_index; PRAGMA user_version = 3", nullptr,
-                           nullptr, nullptr),
+    ASSERT_EQ(sqlite3_exec(raw.db,
+                           "DROP TABLE window_index; DROP TABLE suggested_labels; "
+                           "PRAGMA user_version = 3",
+                           nullptr, nullptr, nullptr),
               SQLITE_OK);
   }
   std::string before;
@@ -297,10 +299,48 @@ TEST(ArchiveMigrationTest, V3IsReadAsItIsAndMigratedByAWritableOpen) {
     EXPECT_EQ(testing::DumpArchive(raw.db), before);
   }
   MOCAPDB_ASSERT_OK_AND_ASSIGN(Archive archive, Archive::Open(path, OpenOptions()));
-  EXPECT_EQ(archive.schema_version(), 4);
+  EXPECT_EQ(archive.schema_version(), 5);
   EXPECT_EQ(QueryText(archive.raw_handle(),
                       "SELECT count(*) FROM sqlite_schema WHERE name = 'window_index'"),
             "1");
+}
+
+TEST(ArchiveMigrationTest, V4IsReadWithoutSuggestionsAndMigratedByAWritableOpen) {
+  // v5 only added the suggested_labels table: a read-only open of v4 reads the given labels and
+  // no suggestions; a filter naming suggested_labels fails as for any unknown table.
+  testing::ScratchDir dir;
+  const auto path = dir / "v4.mocapdb";
+  {
+    MOCAPDB_ASSERT_OK_AND_ASSIGN(Archive archive, Archive::Open(path, Create()));
+    Motion motion = testing::MakeMotion("kept", 3);
+    motion.labels = {{"content", "walk"}};
+    ASSERT_THAT(archive.Put(motion, "k"), IsOk());
+  }
+  {
+    RawDb raw(path);
+    ASSERT_EQ(sqlite3_exec(raw.db, "DROP TABLE suggested_labels; PRAGMA user_version = 4", nullptr,
+                           nullptr, nullptr),
+              SQLITE_OK);
+  }
+  {
+    MOCAPDB_ASSERT_OK_AND_ASSIGN(Archive reader, Archive::Open(path, ReadOnly()));
+    EXPECT_EQ(reader.schema_version(), 4);
+    MOCAPDB_ASSERT_OK_AND_ASSIGN(std::vector<MotionInfo> infos, reader.List("content = 'walk'"));
+    ASSERT_EQ(infos.size(), 1u);
+    EXPECT_EQ(infos[0].labels, (Labels{{"content", "walk"}}));
+    EXPECT_TRUE(infos[0].suggested.empty());
+    EXPECT_THAT(reader.ListIds("id IN (SELECT motion_id FROM suggested_labels)").status(),
+                StatusIs(StatusCode::kInvalidArgument, "--where: no such table: suggested_labels"));
+  }
+  MOCAPDB_ASSERT_OK_AND_ASSIGN(Archive archive, Archive::Open(path, OpenOptions()));
+  EXPECT_EQ(archive.schema_version(), 5);
+  LabelSuggestion row;
+  row.motion_id = 1;
+  row.key = "style";
+  row.label.value = "happy";
+  row.label.confidence = 0.5;
+  MOCAPDB_ASSERT_OK_AND_ASSIGN(const int64_t stored, archive.PutSuggestedLabels({row}));
+  EXPECT_EQ(stored, 1);
 }
 
 TEST(ArchiveMigrationTest, WritableOpenMigratesV1AndKeepsItsMotions) {
@@ -309,12 +349,12 @@ TEST(ArchiveMigrationTest, WritableOpenMigratesV1AndKeepsItsMotions) {
   MakeV1Archive(path);
   {
     MOCAPDB_ASSERT_OK_AND_ASSIGN(Archive archive, Archive::Open(path, OpenOptions()));
-    EXPECT_EQ(archive.schema_version(), 4);
+    EXPECT_EQ(archive.schema_version(), 5);
     EXPECT_EQ(QueryText(archive.raw_handle(),
                         "SELECT group_concat(name, ' ') FROM (SELECT name FROM sqlite_schema "
                         "WHERE type = 'index' AND name NOT LIKE 'sqlite%' ORDER BY name)"),
               "labels_by_key_value motions_by_name motions_by_skeleton motions_by_source "
-              "prepared_by_motion");
+              "prepared_by_motion suggested_labels_by_key_value");
     MOCAPDB_ASSERT_OK_AND_ASSIGN(Motion motion, archive.Load(1));
     EXPECT_EQ(motion.name, "old_walk");
     EXPECT_EQ(motion.source, "/old/walk.bvh");
@@ -334,7 +374,7 @@ TEST(ArchiveMigrationTest, WritableOpenMigratesV1AndKeepsItsMotions) {
     EXPECT_EQ(put.id, 2);
   }
   MOCAPDB_ASSERT_OK_AND_ASSIGN(Archive reader, Archive::Open(path, ReadOnly()));
-  EXPECT_EQ(reader.schema_version(), 4);
+  EXPECT_EQ(reader.schema_version(), 5);
   EXPECT_EQ(reader.motion_count(), 2);
 }
 

@@ -85,12 +85,12 @@ TEST_F(PostgresArchiveTest, DatabaseWithoutTheSchemaIsNotFoundAndUntouched) {
               ::testing::ElementsAre("0"));
   MOCAPDB_ASSERT_OK_AND_ASSIGN(Archive archive, Open(true));
   EXPECT_EQ(archive.kind(), ArchiveKind::kPostgres);
-  EXPECT_EQ(archive.schema_version(), 4);
+  EXPECT_EQ(archive.schema_version(), 5);
   EXPECT_EQ(archive.raw_handle(), nullptr);
   EXPECT_THAT(archive.path().string(), HasSubstr("postgresql://postgres@"));
   // Opening again (another client) finds it, and migrating twice is harmless.
   MOCAPDB_ASSERT_OK_AND_ASSIGN(Archive again, Open(false));
-  EXPECT_EQ(again.schema_version(), 4);
+  EXPECT_EQ(again.schema_version(), 5);
 }
 
 TEST_F(PostgresArchiveTest, ForeignAndNewerSchemasAreRefused) {
@@ -102,7 +102,7 @@ TEST_F(PostgresArchiveTest, ForeignAndNewerSchemasAreRefused) {
       "UPDATE mocapdb.meta SET value = 'mocapdb-archive'; "
       "INSERT INTO mocapdb.meta VALUES ('schema_version', '99')");
   EXPECT_THAT(Open(true).status(),
-              StatusIs(StatusCode::kNotSupported, "archive schema v99 is newer than v4"));
+              StatusIs(StatusCode::kNotSupported, "archive schema v99 is newer than v5"));
 }
 
 TEST_F(PostgresArchiveTest, ReadOnlySessionCannotWriteEvenThroughItsConnection) {
