@@ -1,4 +1,5 @@
 // `mocapdb list`, `info`, `rm` and `export`: the commands that read or edit stored motions.
+#include <algorithm>
 #include <nlohmann/json.hpp>
 
 #include "cli/commands.h"
@@ -14,13 +15,36 @@
 namespace mocapdb::cli {
 namespace {
 
+// "style=happy (0.82) tempo=fast (0.50)": suggested labels with their confidence.
+std::string FormatSuggested(const MotionInfo& m) {
+  std::string out;
+  for (const auto& [key, s] : m.suggested) {
+    if (!out.empty()) out += ' ';
+    out += key + "=" + s.value + " (" + FormatNumber(s.confidence, 2) + ")";
+  }
+  return out;
+}
+
 std::string MotionsTable(const std::vector<MotionInfo>& motions) {
-  Table table({"id", "name", "format", "frames", "fps", "duration_s", "joints", "labels"},
-              {0, 3, 4, 5, 6});
+  // The "suggested" column only when a listed motion has a suggestion: the table of an archive
+  // without suggestions is as before.
+  const bool suggested = std::any_of(motions.begin(), motions.end(),
+                                     [](const MotionInfo& m) { return !m.suggested.empty(); });
+  std::vector<std::string> head = {"id",  "name",       "format", "frames",
+                                   "fps", "duration_s", "joints", "labels"};
+  if (suggested) head.push_back("suggested");
+  Table table(head, {0, 3, 4, 5, 6});
   for (const MotionInfo& m : motions) {
-    table.AddRow({std::to_string(m.id), m.name, m.format, std::to_string(m.frame_count),
-                  FormatNumber(m.frame_rate_hz, 2), FormatNumber(m.duration_s, 2),
-                  std::to_string(m.joint_count), FormatLabels(m.labels)});
+    std::vector<std::string> row = {std::to_string(m.id),
+                                    m.name,
+                                    m.format,
+                                    std::to_string(m.frame_count),
+                                    FormatNumber(m.frame_rate_hz, 2),
+                                    FormatNumber(m.duration_s, 2),
+                                    std::to_string(m.joint_count),
+                                    FormatLabels(m.labels)};
+    if (suggested) row.push_back(FormatSuggested(m));
+    table.AddRow(row);
   }
   return table.Render();
 }
@@ -89,6 +113,10 @@ int RunInfo(const InfoOptions& options) {
     line("content_hash", info->content_hash);
     line("imported_at", info->imported_at);
     for (const auto& [key, value] : info->labels) line("label " + key, value);
+    for (const auto& [key, s] : info->suggested) {
+      line("suggested " + key, s.value + " (confidence " + FormatNumber(s.confidence, 2) + ", " +
+                                   s.method + ", " + s.suggested_at + ")");
+    }
     std::string names;
     for (const Joint& j : skeleton.joints) {
       if (!names.empty()) names += ' ';

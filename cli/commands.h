@@ -106,6 +106,30 @@ struct QueryOptions {
 };
 int RunQuery(const QueryOptions& options);
 
+// `mocapdb suggest DB --label KEY [--where SQL] [-k 10] [--apply [--min-confidence C]]`: the
+// value of KEY the k nearest motions with a given KEY vote for (search/label_vote.h), for each
+// motion lacking it (or passing --where); --apply stores those with confidence >= C as
+// suggested labels in one transaction. --calibrate: leave-one-out over the motions with a given
+// KEY (and passing --where): precision and coverage per confidence threshold, and with
+// --folds KEY2 the threshold chosen on the other folds' motions, reported on each fold's own.
+struct SuggestOptions {
+  std::string archive;
+  std::string label;  // --label KEY
+  std::string where;
+  int k = 10;
+  std::string measure = "altk";
+  bool apply = false;
+  double min_confidence = -1;  // --min-confidence; < 0 = kDefaultMinConfidence (suggest_command.cc)
+  bool calibrate = false;
+  std::string folds;               // --folds KEY2 (with --calibrate)
+  double target_precision = 0.95;  // --target-precision (with --folds)
+  std::string rule = "lower";      // --rule lower|point (with --folds): search::ThresholdRule
+  std::string plot;                // --plot FILE.png|svg (with --calibrate): the curves
+  int jobs = 0;
+  OutputOptions output;
+};
+int RunSuggest(const SuggestOptions& options);
+
 // `mocapdb config DB [flags]`: shows the current search configuration, or sets a new one.
 struct ConfigOptions {
   std::string archive;

@@ -195,6 +195,38 @@ int Main(int argc, char** argv) {
   AddPrepareFlags(compare, &compare_opts.prepare);
   AddOutputFlags(compare, &compare_opts.output);
 
+  mocapdb::cli::SuggestOptions suggest_opts;
+  CLI::App* suggest = app.add_subcommand(
+      "suggest", "Suggest a label for unlabelled motions from their nearest labelled ones");
+  suggest->add_option("DB", suggest_opts.archive, "Archive file")->required();
+  suggest->add_option("--label", suggest_opts.label, "Label key to suggest")->required();
+  suggest->add_option("--where", suggest_opts.where,
+                      "Suggest for the motions passing this SQL filter (default: those lacking "
+                      "the label)");
+  suggest->add_option("-k", suggest_opts.k, "Neighbours that vote (default 10)");
+  suggest->add_option("--measure", suggest_opts.measure, "altk, dtw or amss")
+      ->check(CLI::IsMember({"altk", "dtw", "amss"}));
+  suggest->add_flag("--apply", suggest_opts.apply,
+                    "Store the suggestions of enough confidence as suggested labels");
+  suggest->add_option("--min-confidence", suggest_opts.min_confidence,
+                      "With --apply: the least confidence stored (default: the calibrated one)");
+  suggest->add_flag("--calibrate", suggest_opts.calibrate,
+                    "Leave-one-out over the labelled motions: precision and coverage per "
+                    "threshold");
+  suggest->add_option("--folds", suggest_opts.folds,
+                      "With --calibrate: choose the threshold on the other folds of this key");
+  suggest->add_option("--target-precision", suggest_opts.target_precision,
+                      "With --folds: the precision the chosen threshold must reach (0.95)");
+  suggest
+      ->add_option("--rule", suggest_opts.rule,
+                   "With --folds: lower (the precision's 95 % lower bound reaches the target, "
+                   "the default) or point (the observed precision does)")
+      ->check(CLI::IsMember({"lower", "point"}));
+  suggest->add_option("--plot", suggest_opts.plot,
+                      "With --calibrate: draw precision and coverage per threshold (.png/.svg)");
+  suggest->add_option("-j,--jobs", suggest_opts.jobs, "Threads (default: all cores)");
+  AddOutputFlags(suggest, &suggest_opts.output);
+
   mocapdb::cli::EvalOptions eval_opts;
   CLI::App* eval = app.add_subcommand("eval", "Run the paper's experiments on a labelled archive");
   eval->add_option("DB", eval_opts.archive, "Archive file")->required();
@@ -388,6 +420,7 @@ int Main(int argc, char** argv) {
     return mocapdb::cli::RunSql(sql_opts);
   }
   if (eval->parsed()) return mocapdb::cli::RunEval(eval_opts);
+  if (suggest->parsed()) return mocapdb::cli::RunSuggest(suggest_opts);
   if (serve->parsed()) return mocapdb::cli::RunServe(serve_opts);
   if (render->parsed()) {
     if (render_opts.slide > 0 && !render_opts.partial) {
