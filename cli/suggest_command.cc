@@ -164,7 +164,7 @@ Status WriteCalibrationPlot(const std::vector<search::CalibrationRow>& rows, dou
   } legend[] = {{"precision", 0.12, 0.35, 0.75},
                 {"coverage", 0.9, 0.45, 0.05},
                 {"target precision", 0.3, 0.3, 0.3},
-                {"threshold chosen on held-out folds", 0.1, 0.55, 0.2}};
+                {"threshold chosen on the other folds", 0.1, 0.55, 0.2}};
   double lx = kLeft + 10;
   for (const auto& item : legend) {
     if (item.text[0] == 't' && item.text[1] == 'h' && chosen < 0) continue;
