@@ -104,6 +104,14 @@ nlohmann::json ResultJson(const engine::ExperimentResult& r, bool composite) {
     out["strict_chance_accuracy"] = r.strict_chance_accuracy;
     out["mean_overlap_frames"] = r.mean_overlap_frames;
     out["mean_overlap_fraction"] = r.mean_overlap_fraction;
+    // 95 % bootstrap intervals over the queries (issue 21).
+    const auto interval = [](const engine::Interval& i) {
+      return nlohmann::json{{"lower", i.lower}, {"upper", i.upper}};
+    };
+    out["intervals"] = {{"accuracy", interval(r.accuracy_interval)},
+                        {"strict_accuracy", interval(r.strict_interval)},
+                        {"mean_overlap_frames", interval(r.overlap_frames_interval)},
+                        {"mean_overlap_fraction", interval(r.overlap_fraction_interval)}};
   }
   return out;
 }
@@ -587,6 +595,19 @@ int RunEval(const EvalOptions& options) {
       if (!composite) {
         text += "\nranked lists (%, " + bootstrap_text + "):\n" + RankingTable(results, {}) +
                 "\nper label (mAP / P@10, %):\n" + PerLabelTable(results);
+      } else {
+        Table intervals({"measure", "accuracy_%", "strict_%", "overlap_frames", "overlap_%"},
+                        {1, 2, 3, 4});
+        for (const engine::ExperimentResult& r : results) {
+          intervals.AddRow({std::string(engine::MeasureName(r.measure)),
+                            WithInterval(r.accuracy, r.accuracy_interval),
+                            WithInterval(r.strict_accuracy, r.strict_interval),
+                            FormatNumber(r.mean_overlap_frames, 1) + " (" +
+                                FormatNumber(r.overlap_frames_interval.lower, 1) + "-" +
+                                FormatNumber(r.overlap_frames_interval.upper, 1) + ")",
+                            WithInterval(r.mean_overlap_fraction, r.overlap_fraction_interval)});
+        }
+        text += "\nintervals (" + bootstrap_text + "):\n" + intervals.Render();
       }
       for (const engine::RepeatedExperiment& rep : spreads) {
         text += "\n" + std::string(engine::MeasureName(rep.pooled.measure)) + " per seed:";

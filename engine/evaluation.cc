@@ -286,6 +286,28 @@ Result<std::vector<Composite>> BuildComposites(const std::vector<LabelledMotion>
   return out;
 }
 
+namespace {
+
+// Experiment 2's four intervals of `r` from its per-query vectors (no queries: all {0, 0}).
+void SetCompositeIntervals(const BootstrapOptions& bootstrap, ExperimentResult* r) {
+  const size_t n = r->right.size();
+  if (n == 0) return;
+  std::vector<std::vector<double>> columns(4, std::vector<double>(n));
+  for (size_t q = 0; q < n; ++q) {
+    columns[0][q] = r->right[q] ? 1.0 : 0.0;
+    columns[1][q] = r->strict_right[q] ? 1.0 : 0.0;
+    columns[2][q] = r->overlap_frames[q];
+    columns[3][q] = r->overlap_fraction[q];
+  }
+  const std::vector<Interval> intervals = BootstrapMeans(columns, bootstrap);
+  r->accuracy_interval = intervals[0];
+  r->strict_interval = intervals[1];
+  r->overlap_frames_interval = intervals[2];
+  r->overlap_fraction_interval = intervals[3];
+}
+
+}  // namespace
+
 Result<ExperimentResult> CompositeExperiment(Measure measure,
                                              const std::vector<LabelledMotion>& motions,
                                              const std::vector<Composite>& composites,
@@ -294,6 +316,7 @@ Result<ExperimentResult> CompositeExperiment(Measure measure,
     return Status::InvalidArgument(
         kCompositePlace, "slide must be > 0, got " + std::to_string(options.partial.slide));
   }
+  MOCAPDB_RETURN_IF_ERROR(ValidateBootstrap(options.bootstrap));
   MOCAPDB_RETURN_IF_ERROR(CheckDimensions(motions, measure, kCompositePlace));
   std::set<int> inside;
   std::set<std::string> composite_labels;
@@ -419,6 +442,7 @@ Result<ExperimentResult> CompositeExperiment(Measure measure,
   out.strict_chance_accuracy = strict_chance / queries;
   out.mean_overlap_frames /= queries;
   out.mean_overlap_fraction /= queries;
+  SetCompositeIntervals(options.bootstrap, &out);
   return out;
 }
 
@@ -476,6 +500,7 @@ Result<RepeatedExperiment> RepeatedCompositeExperiment(Measure measure,
     pooled.strict_chance_accuracy = strict_chance / pooled.queries;
     pooled.mean_overlap_frames = overlap_frames / pooled.queries;
     pooled.mean_overlap_fraction = overlap_fraction / pooled.queries;
+    SetCompositeIntervals(options.bootstrap, &pooled);
   }
 
   double sum = 0, squares = 0;

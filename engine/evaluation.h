@@ -67,7 +67,8 @@ struct ExperimentOptions {
   int threads = 0;
   // How many of the most frequent confusions to report (0 = none).
   int max_confusions = 5;
-  // Experiment 1: the bootstrap of the ranked-list measures' intervals (engine/ranking.h).
+  // The bootstrap of the intervals (engine/ranking.h): Experiment 1's ranked-list measures,
+  // Experiment 2's accuracies and overlaps.
   BootstrapOptions bootstrap;
   // Experiment 1: keep every query's scores of all motions (ExperimentResult::scores), for
   // CrossValidate. Off by default: n x n doubles.
@@ -145,6 +146,10 @@ struct ExperimentResult {
   std::vector<double> overlap_fraction;
   double mean_overlap_frames = 0;
   double mean_overlap_fraction = 0;
+  // The percentile bootstrap intervals over the queries (ExperimentOptions::bootstrap, the same
+  // draws for all four) of accuracy, strict_accuracy, mean_overlap_frames and
+  // mean_overlap_fraction (issue 21, as Experiment 1's ranked-list intervals).
+  Interval accuracy_interval, strict_interval, overlap_frames_interval, overlap_fraction_interval;
 };
 
 // Experiment 1 over `motions` with `measure` (sequences as SequenceFor picks them).

@@ -274,6 +274,41 @@ TEST(CompositeTest, NoQueryInsideAComposite) {
   for (int p : r.predictions) EXPECT_TRUE(p >= 0 && p < 4);
 }
 
+TEST(CompositeTest, IntervalsAreTheBootstrapOfThePerQueryFigures) {
+  // Issue 21: Experiment 2's intervals are BootstrapMeans of the per-query columns (right,
+  // strict, overlap frames and fraction) on the same draws, so they equal a direct call and
+  // hold the means.
+  const std::vector<LabelledMotion> motions = Generated(6, 4, 5);
+  MOCAPDB_ASSERT_OK_AND_ASSIGN(std::vector<Composite> composites, BuildComposites(motions, 4, 9));
+  ExperimentOptions options;
+  options.partial = {PartialMode::kSlidingWindow, 5};
+  options.bootstrap.resamples = 200;
+  options.bootstrap.seed = 3;
+  MOCAPDB_ASSERT_OK_AND_ASSIGN(ExperimentResult r,
+                               CompositeExperiment(Measure::kAltk, motions, composites, options));
+  ASSERT_GT(r.queries, 0);
+  std::vector<std::vector<double>> columns(4);
+  for (int q = 0; q < r.queries; ++q) {
+    columns[0].push_back(r.right[q]);
+    columns[1].push_back(r.strict_right[q]);
+    columns[2].push_back(r.overlap_frames[q]);
+    columns[3].push_back(r.overlap_fraction[q]);
+  }
+  const std::vector<Interval> expected = BootstrapMeans(columns, options.bootstrap);
+  EXPECT_EQ(r.accuracy_interval.lower, expected[0].lower);
+  EXPECT_EQ(r.accuracy_interval.upper, expected[0].upper);
+  EXPECT_EQ(r.strict_interval.lower, expected[1].lower);
+  EXPECT_EQ(r.overlap_frames_interval.upper, expected[2].upper);
+  EXPECT_EQ(r.overlap_fraction_interval.lower, expected[3].lower);
+  EXPECT_LE(r.accuracy_interval.lower, r.accuracy);
+  EXPECT_GE(r.accuracy_interval.upper, r.accuracy);
+  EXPECT_LE(r.overlap_frames_interval.lower, r.mean_overlap_frames);
+  EXPECT_GE(r.overlap_frames_interval.upper, r.mean_overlap_frames);
+  // A bad bootstrap is refused, as for Experiment 1.
+  options.bootstrap.resamples = 0;
+  EXPECT_FALSE(CompositeExperiment(Measure::kAltk, motions, composites, options).ok());
+}
+
 TEST(CompositeTest, PlantedExactCopyIsFound) {
   // Motion 6 is an exact copy of motion 2, which sits in the middle of composite 1.
   std::vector<LabelledMotion> motions;
