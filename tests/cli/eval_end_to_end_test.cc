@@ -315,6 +315,15 @@ TEST_F(BandaiEvalTest, CompositeOverlapIsReported) {
   EXPECT_GT(m["mean_overlap_fraction"].get<double>(), 0.3);
   EXPECT_LE(m["mean_overlap_fraction"].get<double>(), 1.0);
   EXPECT_GT(m["mean_overlap_frames"].get<double>(), 10.0);
+  // Issue 21: bootstrap intervals over the queries hold each figure (seed 1: accuracy 92.6 %,
+  // 86.4-97.5, docs/accuracy.md).
+  for (const char* key :
+       {"accuracy", "strict_accuracy", "mean_overlap_frames", "mean_overlap_fraction"}) {
+    const nlohmann::json& i = m["intervals"][key];
+    EXPECT_LE(i["lower"].get<double>(), m[key].get<double>()) << key;
+    EXPECT_GE(i["upper"].get<double>(), m[key].get<double>()) << key;
+    EXPECT_LT(i["lower"].get<double>(), i["upper"].get<double>()) << key;
+  }
   auto t = RunCommand(kMocapdb + " eval " + Q(db_) +
                       " -q --label content --measure altk --experiment composite");
   ASSERT_EQ(t.exit_code, 0) << t.err;
