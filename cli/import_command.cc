@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <map>
 #include <nlohmann/json.hpp>
+#include <set>
 #include <thread>
 
 #include "cli/commands.h"
@@ -65,6 +66,7 @@ int RunImport(const ImportOptions& options) {
 
   int counts[3] = {0, 0, 0};
   std::map<std::string, int> formats;  // what the files' contents said they are
+  std::set<size_t> counted;            // files whose format is counted
   nlohmann::json files = nlohmann::json::array();
   nlohmann::json failures = nlohmann::json::array();
   ProgressBar progress("import", static_cast<int64_t>(found->motions.size()),
@@ -79,7 +81,10 @@ int RunImport(const ImportOptions& options) {
                       [&](size_t i, const search::ImportedFile& file) {
                         const std::string path = file.path.string();
                         for (const std::string& w : file.warnings) warnings.push_back(w);
-                        if (!file.format.empty()) formats[file.format]++;
+                        // Once per file: a file of several animations gives several outcomes.
+                        if (!file.format.empty() && counted.insert(i).second) {
+                          formats[file.format]++;
+                        }
                         if (file.status.ok()) {
                           counts[static_cast<int>(file.kind)]++;
                           nlohmann::json entry = {{"path", path},

@@ -5,6 +5,7 @@
 
 #include <exception>
 #include <optional>
+#include <set>
 #include <utility>
 
 #include "engine/parallel.h"
@@ -30,76 +31,168 @@ Status Unexpected(const fs::path& path, std::exception_ptr error) {
   return Status::Internal(path.string(), "unexpected error: " + CleanName(what));
 }
 
-// PrepareFileBytes into `out` (whose outcome.path is set).
+// The labels of the file at `path` (pattern, sidecar, tags; sidecar warnings into `warnings`).
+Result<Labels> FileLabels(const fs::path& path, const ImportBatchOptions& options,
+                          std::vector<std::string>* warnings) {
+  Labels labels;
+  if (!options.labels_pattern.empty()) {
+    Result<Labels> from_name = LabelsFromPattern(options.labels_pattern, path.stem().string());
+    if (!from_name.ok()) return from_name.status().WithContext(path.string());
+    labels = std::move(from_name).value();
+  }
+  if (options.sidecars) {
+    MOCAPDB_ASSIGN_OR_RETURN(std::optional<SidecarLabels> sidecar, ReadSidecarLabels(path, labels));
+    if (sidecar.has_value()) {
+      for (const auto& [key, value] : sidecar->labels) labels[key] = value;
+      for (const std::string& w : sidecar->warnings) warnings->push_back(path.string() + ": " + w);
+    }
+  }
+  for (const auto& [key, value] : options.tags) labels[key] = value;
+  return labels;
+}
+
+// PrepareFileMotions into `out` (which holds one element whose outcome.path and file are set).
 void PrepareInto(std::string_view bytes, const ImportBatchOptions& options,
-                 const CurrentConfig& config, PreparedFile* out) {
-  const fs::path& path = out->outcome.path;
-  ImportedFile& outcome = out->outcome;
-  out->hash = ContentHash(bytes);
+                 const CurrentConfig& config, std::vector<PreparedFile>* out) {
+  PreparedFile& head = out->front();
+  const fs::path path = head.outcome.path;
+  ImportedFile& outcome = head.outcome;
+  const std::string file_hash = ContentHash(bytes);
   const MotionFormat format = DetectFormat(bytes, path);
   outcome.format = std::string(MotionFormatName(format));
   if (format == MotionFormat::kAsfAmc) {
     Result<fs::path> asf = FindAsfForAmc(path, options.parse);
     if (asf.ok()) outcome.skeleton = asf->string();
   }
-  Result<Motion> motion = ParseMotion(bytes, path, options.parse);
-  if (!motion.ok()) {
-    outcome.status = motion.status();
+  Result<std::vector<Motion>> motions = ParseMotions(bytes, path, options.parse);
+  if (!motions.ok()) {
+    outcome.status = motions.status();
     return;
   }
-  out->motion = std::move(motion).value();
+  std::vector<std::string> warnings;
+  Result<Labels> file_labels = FileLabels(path, options, &warnings);
+  if (!file_labels.ok()) {
+    outcome.status = file_labels.status();
+    return;
+  }
   std::error_code ec;
   const fs::path absolute = fs::weakly_canonical(path, ec);
-  out->motion.source = ec ? path.string() : absolute.string();
-  outcome.name = out->motion.name;
-  outcome.frames = out->motion.frame_count;
+  const std::string source = ec ? path.string() : absolute.string();
+  const bool several = motions->size() > 1;
+  const std::string stem = path.stem().string();
+  const ImportedFile file_outcome = outcome;  // path, file, format, skeleton
+  std::vector<PreparedFile> prepared_motions;
+  std::set<std::string> keys;  // the animations' names, made unique for sources and hashes
+  for (size_t k = 0; k < motions->size(); ++k) {
+    PreparedFile& item = prepared_motions.emplace_back();
+    item.outcome = file_outcome;
+    item.motion = std::move((*motions)[k]);
+    std::string place = path.string();
+    if (several) {
+      // ParseMotions names them "<stem>#<animation>".
+      const std::string& name = item.motion.name;
+      item.outcome.animation =
+          name.size() > stem.size() + 1 && name.compare(0, stem.size(), stem) == 0
+              ? name.substr(stem.size() + 1)
+              : std::to_string(k);
+      std::string key = item.outcome.animation;
+      if (!keys.insert(key).second) key += "#" + std::to_string(k);
+      keys.insert(key);
+      place += "#" + key;
+      item.motion.source = source + "#" + key;
+      item.hash = ContentHash(file_hash + "#" + key);
+    } else {
+      item.motion.source = source;
+      item.hash = file_hash;
+    }
+    item.outcome.name = item.motion.name;
+    item.outcome.frames = item.motion.frame_count;
+    if (k == 0) item.outcome.warnings = warnings;
 
-  Labels labels;
-  if (!options.labels_pattern.empty()) {
-    Result<Labels> from_name = LabelsFromPattern(options.labels_pattern, path.stem().string());
-    if (!from_name.ok()) {
-      outcome.status = from_name.status().WithContext(path.string());
-      return;
+    Labels labels = *file_labels;
+    for (const auto& [key, value] : item.motion.labels) labels.emplace(key, value);
+    item.motion.labels.clear();
+    for (const auto& [key, value] : labels) item.motion.labels[CleanName(key)] = CleanName(value);
+
+    Result<PreparedForStorage> prepared =
+        PrepareForStorage(item.motion, config.config, config.stored.id);
+    if (!prepared.ok()) {
+      outcome.status = prepared.status().WithContext(place);
+      outcome.name = item.outcome.name;
+      outcome.frames = item.outcome.frames;
+      return;  // nothing of the file is stored
     }
-    labels = std::move(from_name).value();
+    const std::string left_out = LeftOutWarning(prepared->prepared, item.motion.joint_count());
+    if (!left_out.empty()) item.outcome.warnings.push_back(place + ": " + left_out);
+    item.preparation = std::move(prepared->row);
   }
-  if (options.sidecars) {
-    Result<std::optional<SidecarLabels>> sidecar = ReadSidecarLabels(path, labels);
-    if (!sidecar.ok()) {
-      outcome.status = sidecar.status();
-      return;
+  *out = std::move(prepared_motions);
+}
+
+// Stores the motions of one file (all OK) in order; on a failure of motion k, removes the motions
+// the file inserted before it and collapses `motions` to one failed outcome.
+void StoreAll(Archive* archive, const ImportBatchOptions& options,
+              std::vector<PreparedFile>* motions) {
+  std::vector<int64_t> inserted;
+  std::vector<int64_t> updated;
+  for (size_t k = 0; k < motions->size(); ++k) {
+    PreparedFile& item = (*motions)[k];
+    try {
+      if (options.before_store) options.before_store(item.outcome.file, k);
+      StorePreparedFile(archive, &item);
+    } catch (...) {
+      item.outcome.status = Unexpected(item.outcome.path, std::current_exception());
     }
-    if (sidecar->has_value()) {
-      for (const auto& [key, value] : (*sidecar)->labels) labels[key] = value;
-      for (const std::string& w : (*sidecar)->warnings) {
-        outcome.warnings.push_back(path.string() + ": " + w);
+    if (item.outcome.status.ok()) {
+      if (item.outcome.kind == PutKind::kInserted) inserted.push_back(item.outcome.motion_id);
+      if (item.outcome.kind == PutKind::kUpdated) updated.push_back(item.outcome.motion_id);
+      continue;
+    }
+    if (motions->size() == 1) return;
+    Status failed = item.outcome.status;
+    std::string undo;
+    if (!inserted.empty()) {
+      const Status removed = archive->Remove(inserted);
+      undo = removed.ok() ? "; the file's " + std::to_string(inserted.size()) +
+                                " motions stored before it were removed again"
+                          : "; removing the motions stored before it failed: " +
+                                std::string(removed.message());
+    }
+    if (!updated.empty()) {
+      undo += "; motion";
+      for (size_t u = 0; u < updated.size(); ++u) {
+        undo += (u == 0 ? " " : ", ") + std::to_string(updated[u]);
       }
+      undo += " had been updated before it and keep their new frames";
     }
-  }
-  for (const auto& [key, value] : options.tags) labels[key] = value;
-  for (const auto& [key, value] : out->motion.labels) labels.emplace(key, value);
-  out->motion.labels.clear();
-  for (const auto& [key, value] : labels) out->motion.labels[CleanName(key)] = CleanName(value);
-
-  Result<PreparedForStorage> prepared =
-      PrepareForStorage(out->motion, config.config, config.stored.id);
-  if (!prepared.ok()) {
-    outcome.status = prepared.status().WithContext(path.string());
+    // "<path>: <fault>" becomes "<path>#<animation>: <fault>; <what was undone>".
+    const std::string path = item.outcome.path.string();
+    std::string fault(failed.message());
+    if (fault.compare(0, path.size() + 2, path + ": ") == 0) fault.erase(0, path.size() + 2);
+    ImportedFile outcome = std::move(motions->front().outcome);
+    outcome.status = Status(failed.code(), path + "#" + item.outcome.animation, fault + undo);
+    outcome.animation.clear();
+    outcome.motion_id = 0;
+    motions->clear();
+    motions->emplace_back().outcome = std::move(outcome);
     return;
   }
-  const std::string left_out = LeftOutWarning(prepared->prepared, out->motion.joint_count());
-  if (!left_out.empty()) outcome.warnings.push_back(path.string() + ": " + left_out);
-  out->preparation = std::move(prepared->row);
 }
 
 }  // namespace
 
+std::vector<PreparedFile> PrepareFileMotions(std::string_view bytes, const fs::path& path,
+                                             const ImportBatchOptions& options,
+                                             const CurrentConfig& config) {
+  std::vector<PreparedFile> motions(1);
+  motions.front().outcome.path = path;
+  PrepareInto(bytes, options, config, &motions);
+  return motions;
+}
+
 PreparedFile PrepareFileBytes(std::string_view bytes, const fs::path& path,
                               const ImportBatchOptions& options, const CurrentConfig& config) {
-  PreparedFile file;
-  file.outcome.path = path;
-  PrepareInto(bytes, options, config, &file);
-  return file;
+  return std::move(PrepareFileMotions(bytes, path, options, config).front());
 }
 
 void StorePreparedFile(Archive* archive, PreparedFile* parsed) {
@@ -131,9 +224,9 @@ std::vector<ImportedFile> ImportFiles(
     const ImportBatchOptions& options,
     const std::function<void(size_t, const ImportedFile&)>& on_file) {
   MOCAPDB_DCHECK(options.jobs >= 1, "ImportFiles: jobs must be at least 1");
-  std::vector<ImportedFile> outcomes(files.size());
+  std::vector<std::vector<ImportedFile>> outcomes(files.size());
   // slots[i] lives from its parse to its store; at most `window` are filled at once.
-  std::vector<std::optional<PreparedFile>> slots(files.size());
+  std::vector<std::vector<PreparedFile>> slots(files.size());
   const size_t window = 2 * static_cast<size_t>(options.jobs);
   size_t next = 0;
   engine::RunInArena(options.jobs, [&] {
@@ -150,37 +243,41 @@ std::vector<ImportedFile> ImportFiles(
             oneapi::tbb::make_filter<size_t, size_t>(
                 oneapi::tbb::filter_mode::parallel,
                 [&](size_t i) {
-                  PreparedFile& file = slots[i].emplace();
-                  file.outcome.path = files[i];
+                  std::vector<PreparedFile>& motions = slots[i];
+                  motions.resize(1);
+                  motions.front().outcome.path = files[i];
+                  motions.front().outcome.file = i;
                   try {
                     if (options.before_parse) options.before_parse(i);
                     Result<std::string> bytes = ReadFileBytes(files[i]);
                     if (bytes.ok()) {
-                      PrepareInto(*bytes, options, config, &file);
+                      PrepareInto(*bytes, options, config, &motions);
                     } else {
-                      file.outcome.status = bytes.status();
+                      motions.front().outcome.status = bytes.status();
                     }
                   } catch (...) {
-                    file.outcome.status = Unexpected(files[i], std::current_exception());
+                    motions.resize(1);
+                    motions.front().outcome.status = Unexpected(files[i], std::current_exception());
                   }
                   return i;
                 }) &
             oneapi::tbb::make_filter<size_t, void>(
                 oneapi::tbb::filter_mode::serial_in_order, [&](size_t i) {
-                  PreparedFile& file = *slots[i];
-                  if (file.outcome.status.ok()) {
-                    try {
-                      StorePreparedFile(archive, &file);
-                    } catch (...) {
-                      file.outcome.status = Unexpected(files[i], std::current_exception());
-                    }
+                  std::vector<PreparedFile>& motions = slots[i];
+                  if (motions.front().outcome.status.ok()) StoreAll(archive, options, &motions);
+                  for (PreparedFile& motion : motions) {
+                    outcomes[i].push_back(std::move(motion.outcome));
+                    if (on_file) on_file(i, outcomes[i].back());
                   }
-                  outcomes[i] = std::move(file.outcome);
-                  slots[i].reset();
-                  if (on_file) on_file(i, outcomes[i]);
+                  std::vector<PreparedFile>().swap(slots[i]);
                 }));
   });
-  return outcomes;
+  std::vector<ImportedFile> all;
+  all.reserve(files.size());
+  for (std::vector<ImportedFile>& file : outcomes) {
+    for (ImportedFile& outcome : file) all.push_back(std::move(outcome));
+  }
+  return all;
 }
 
 }  // namespace mocapdb::search

@@ -3,8 +3,18 @@
 // Importing a batch of motion files into an archive: each file is read, hashed, parsed
 // (importers/motion_files.h), labelled (file name pattern, sidecar, tags) and prepared for the
 // archive's current configuration (PrepareForStorage) on worker threads, then stored by one
-// thread in input order (SQLite has one writer), each file in one transaction holding the motion
-// and its prepared row. Shared by `mocapdb import`; `serve`'s upload stores one file the same way.
+// thread in input order (SQLite has one writer), each motion in one transaction holding the motion
+// and its prepared row. Shared by `mocapdb import` and Python's Archive.import_files; `serve`'s
+// upload parses one motion itself (ParseMotion) and stores it the same way.
+//
+// A scene file holding several animations (FBX takes, glTF animations; ParseMotions) gives one
+// motion per animation, named "<stem>#<animation>", each stored as its own motion: its source is
+// "<path>#<animation>" (so that a re-import updates each in place), its content hash the hash of
+// "<file's hash>#<animation>" (so that the same file again is skipped motion by motion), and the
+// labels of the file (pattern, sidecar, tags) apply to each. None-or-all per file: a file whose
+// parse or any animation's preparation fails stores nothing; when a later animation's Put fails,
+// the motions the file inserted before it are removed again (Archive has no transaction over
+// several Puts; a motion the file updated before it keeps its new frames, and the message says so).
 //
 // Decisions (issue 24: one bad file must never end a batch):
 // - Whatever a file holds, its outcome is a value: a Status naming the file, never an exception
@@ -13,7 +23,8 @@
 // - The workers are oneTBB's parallel_pipeline (parse stage parallel, store stage serial in
 //   order, at most 2 x jobs files in flight), so every worker has finished when ImportFiles
 //   returns, on every path.
-// - A file that fails leaves nothing of itself in the archive (Archive::Put is one transaction).
+// - A file that fails leaves nothing of itself in the archive (Archive::Put is one transaction;
+//   for several animations, see above).
 //
 // Thread safety: ImportFiles uses `archive` from one pipeline thread at a time; the caller must
 // not use it concurrently. `on_file` runs on that thread, in input order.
@@ -44,11 +55,16 @@ struct ImportBatchOptions {
   // Test hook (tests/search/import_batch_test.cc): called on the worker before file i is read; an
   // exception it throws stands for a defect in that file's parse. Empty in production.
   std::function<void(size_t)> before_parse;
+  // Test hook: called on the store thread before motion k (0-based, per file) of file i is
+  // stored; an exception it throws stands for a failed store. Empty in production.
+  std::function<void(size_t i, size_t k)> before_store;
 };
 
-// What became of one file.
+// What became of one motion of a file (of the file, when it failed).
 struct ImportedFile {
   std::filesystem::path path;
+  size_t file = 0;                    // index of `path` in ImportFiles' input
+  std::string animation;              // when the file holds several: this motion's animation
   Status status;                      // OK, or why nothing of the file was stored (names the file)
   PutKind kind = PutKind::kInserted;  // when status is OK
   int64_t motion_id = 0;              // when status is OK
@@ -72,16 +88,26 @@ struct PreparedFile {
 };
 PreparedFile PrepareFileBytes(std::string_view bytes, const std::filesystem::path& path,
                               const ImportBatchOptions& options, const CurrentConfig& config);
+// The same for every motion of the file (ParseMotions): one PreparedFile per animation of a
+// scene file holding several, in file order (outcome.animation set, source, hash and messages as
+// the header comment says), else one. When the file or any of its animations fails: exactly one
+// element, whose outcome.status says why ("<path>#<animation>: ..." for an animation), and
+// nothing to store. PrepareFileBytes is its first element. Thread-safe.
+std::vector<PreparedFile> PrepareFileMotions(std::string_view bytes,
+                                             const std::filesystem::path& path,
+                                             const ImportBatchOptions& options,
+                                             const CurrentConfig& config);
 
 // Stores a prepared file (one transaction: Archive::Put) and fills outcome's kind, motion_id and
 // note, or its status with Put's error naming the file. REQUIRES file->outcome.status.ok().
 void StorePreparedFile(Archive* archive, PreparedFile* file);
 
-// Imports `files` into `archive` prepared for `config`, calling `on_file` with each outcome in
-// input order as soon as it is stored (may be empty). Every file gets an outcome; the returned
-// vector holds them all in input order. Never fails as a whole: per-file errors are in the
-// outcomes. REQUIRES options.jobs >= 1. Cost: parse and prepare on `jobs` threads, one write
-// transaction per file.
+// Imports `files` into `archive` prepared for `config`, calling `on_file(i, outcome)` with each
+// outcome and the index i of its file, in input order, as soon as it is stored (may be empty).
+// A file gets one outcome per stored motion (several for a scene file holding several
+// animations, in file order), or one failed outcome; the returned vector holds them all in input
+// order. Never fails as a whole: per-file errors are in the outcomes. REQUIRES options.jobs >= 1.
+// Cost: parse and prepare on `jobs` threads, one write transaction per motion.
 std::vector<ImportedFile> ImportFiles(
     Archive* archive, const CurrentConfig& config, const std::vector<std::filesystem::path>& files,
     const ImportBatchOptions& options,

@@ -12,6 +12,7 @@
 #include <chrono>
 #include <map>
 #include <optional>
+#include <set>
 #include <thread>
 
 #include "importers/motion_files.h"
@@ -68,10 +69,12 @@ ImportReport Import(ArchiveHandle& h, const std::vector<std::filesystem::path>& 
 py::dict ReportDict(const ImportReport& r) {
   int counts[3] = {0, 0, 0};
   std::map<std::string, int> formats;
+  std::set<size_t> counted;  // files whose format is counted
   py::list results;
   py::list failures;
   for (const search::ImportedFile& file : r.outcomes) {
-    if (!file.format.empty()) formats[file.format]++;
+    // Once per file: a file of several animations gives several outcomes.
+    if (!file.format.empty() && counted.insert(file.file).second) formats[file.format]++;
     py::dict entry;
     entry["path"] = file.path.string();
     if (file.status.ok()) {

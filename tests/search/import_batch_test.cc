@@ -2,12 +2,15 @@
 // seeded mutants of the real C3D, TRC and BVH files of ../shared/data with good files between
 // them imports every good file and names every bad one (on both backends), and no file fails by an
 // exception (that would be a defect the catch-all hid); a worker that throws mid-batch fails its
-// file alone; Gait.trc is stored without its dead markers.
+// file alone; Gait.trc is stored without its dead markers; a file of several animations is stored
+// as several motions, none of them when one fails (issue 19).
 #include "search/import_batch.h"
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <set>
@@ -18,6 +21,7 @@
 #include "fuzz/mutations.h"
 #include "importers/motion_files.h"
 #include "search/search_session.h"
+#include "tests/testing/multi_animation.h"
 #include "tests/testing/run_command.h"
 #include "tests/testing/shared_data.h"
 #include "tests/testing/status_matchers.h"
@@ -208,6 +212,130 @@ TEST_P(ImportBatchTest, GaitTrcIsStoredWithoutItsDeadMarkers) {
   MOCAPDB_ASSERT_OK_AND_ASSIGN(auto prepared, session.StoredSequences(outcomes[0].motion_id));
   EXPECT_EQ(prepared->joints.size(), 92u);
   EXPECT_EQ(prepared->poses.dims(), 3 * 92);
+}
+
+// Frames [first, first + got.frame_count) of `bvh` against `got` joint by joint (same names): the
+// largest coordinate difference over the body height of the first frame.
+double WorstOverHeight(const Motion& got, const Motion& bvh, int first) {
+  double lo = 1e30, hi = -1e30, worst = 0;
+  for (int j = 0; j < bvh.joint_count(); ++j) {
+    lo = std::min<double>(lo, bvh.positions(0, 3 * j + 1));
+    hi = std::max<double>(hi, bvh.positions(0, 3 * j + 1));
+  }
+  int matched = 0;
+  for (int j = 0; j < got.joint_count(); ++j) {
+    const int b = bvh.skeleton.FindJoint(got.skeleton.joints[j].name);
+    if (b < 0) continue;
+    ++matched;
+    for (int f = 0; f < got.frame_count; ++f) {
+      for (int a = 0; a < 3; ++a) {
+        worst = std::max<double>(
+            worst, std::abs(got.positions(f, 3 * j + a) - bvh.positions(first + f, 3 * b + a)));
+      }
+    }
+  }
+  return matched >= 20 ? worst / (hi - lo) : 1e30;
+}
+
+// A glTF of two animations (frames 0-69 and 70-145 of a real clip, written by assimp and
+// merged: tests/testing/multi_animation.h) is stored as two motions named "<stem>#<animation>",
+// each with the labels of the file name and the tags, at the clip's positions within 1e-4 of
+// the body height; the same file again is skipped motion by motion.
+TEST_P(ImportBatchTest, SeveralAnimationsOfOneFileAreStoredAsSeveralMotions) {
+  const fs::path clip = kData / "bandai-namco-1/data/dataset-1_walk_active_001.bvh";
+  MOCAPDB_REQUIRE_SHARED_DATA(clip);
+  MOCAPDB_ASSERT_OK_AND_ASSIGN(Motion bvh, ReadMotionFile(clip));
+  TempDir dir;
+  const fs::path file = dir.path() / "dataset-1_walk_active_001.gltf";
+  ASSERT_THAT(
+      ::mocapdb::testing::WriteMultiAnimationGltf(bvh, {{"Start", 0, 69}, {"End", 70, 145}}, file),
+      ::mocapdb::testing::IsOk());
+  const fs::path bow = kData / "bandai-namco-1/data/dataset-1_bow_active_001.bvh";
+  Batch batch = OpenBatch(store_.location());
+  ImportBatchOptions options;
+  options.jobs = 2;
+  options.labels_pattern = "{dataset}_{content}_{style}_{take}";
+  options.tags = {{"session", "s1"}};
+  std::vector<size_t> calls;
+  const std::vector<ImportedFile> outcomes =
+      ImportFiles(&batch.archive, batch.config, {file, bow}, options,
+                  [&](size_t i, const ImportedFile&) { calls.push_back(i); });
+  EXPECT_EQ(calls, (std::vector<size_t>{0, 0, 1}));
+  ASSERT_EQ(outcomes.size(), 3u);
+  const char* animations[] = {"Start", "End"};
+  const int firsts[] = {0, 70}, frames[] = {70, 76};
+  for (int k = 0; k < 2; ++k) {
+    const ImportedFile& got = outcomes[k];
+    SCOPED_TRACE(animations[k]);
+    ASSERT_TRUE(got.status.ok()) << got.status.message();
+    EXPECT_EQ(got.kind, PutKind::kInserted);
+    EXPECT_EQ(got.path, file);
+    EXPECT_EQ(got.file, 0u);
+    EXPECT_EQ(got.animation, animations[k]);
+    EXPECT_EQ(got.name, std::string("dataset-1_walk_active_001#") + animations[k]);
+    EXPECT_EQ(got.format, "gltf");
+    EXPECT_EQ(got.frames, frames[k]);
+    MOCAPDB_ASSERT_OK_AND_ASSIGN(Motion stored, batch.archive.Load(got.motion_id));
+    EXPECT_EQ(stored.name, got.name);
+    EXPECT_EQ(stored.source, fs::weakly_canonical(file).string() + "#" + animations[k]);
+    EXPECT_EQ(stored.frame_count, frames[k]);
+    EXPECT_EQ(stored.frame_rate_hz, bvh.frame_rate_hz);
+    EXPECT_EQ(stored.labels, (Labels{{"dataset", "dataset-1"},
+                                     {"content", "walk"},
+                                     {"style", "active"},
+                                     {"take", "001"},
+                                     {"session", "s1"}}));
+    EXPECT_LT(WorstOverHeight(stored, bvh, firsts[k]), 1e-4);
+  }
+  EXPECT_NE(outcomes[0].motion_id, outcomes[1].motion_id);
+  EXPECT_TRUE(outcomes[2].status.ok()) << outcomes[2].status.message();
+  EXPECT_EQ(outcomes[2].animation, "");
+  EXPECT_EQ(outcomes[2].file, 1u);
+  MOCAPDB_ASSERT_OK_AND_ASSIGN(int64_t count, batch.archive.MotionCount());
+  EXPECT_EQ(count, 3);
+
+  const std::vector<ImportedFile> again =
+      ImportFiles(&batch.archive, batch.config, {file}, options, {});
+  ASSERT_EQ(again.size(), 2u);
+  for (int k = 0; k < 2; ++k) {
+    EXPECT_EQ(again[k].kind, PutKind::kSkipped);
+    EXPECT_EQ(again[k].motion_id, outcomes[k].motion_id);
+  }
+  MOCAPDB_ASSERT_OK_AND_ASSIGN(count, batch.archive.MotionCount());
+  EXPECT_EQ(count, 3);
+}
+
+// None or all: when the second animation's store fails, the first, already inserted, is removed
+// again, and the file has one failed outcome naming "<path>#<animation>"; the next file is stored.
+TEST_P(ImportBatchTest, AFailedAnimationStoresNoneOfItsFile) {
+  const fs::path clip = kData / "bandai-namco-1/data/dataset-1_walk_active_001.bvh";
+  MOCAPDB_REQUIRE_SHARED_DATA(clip);
+  MOCAPDB_ASSERT_OK_AND_ASSIGN(Motion bvh, ReadMotionFile(clip));
+  TempDir dir;
+  const fs::path file = dir.path() / "two.gltf";
+  ASSERT_THAT(
+      ::mocapdb::testing::WriteMultiAnimationGltf(bvh, {{"Start", 0, 49}, {"End", 50, 99}}, file),
+      ::mocapdb::testing::IsOk());
+  Batch batch = OpenBatch(store_.location());
+  ImportBatchOptions options;
+  options.before_store = [](size_t i, size_t k) {
+    if (i == 0 && k == 1) throw std::runtime_error("injected store fault");
+  };
+  const std::vector<ImportedFile> outcomes =
+      ImportFiles(&batch.archive, batch.config, {file, clip}, options, {});
+  ASSERT_EQ(outcomes.size(), 2u);
+  EXPECT_THAT(
+      outcomes[0].status,
+      StatusIs(StatusCode::kInternal,
+               file.string() + "#End: unexpected error: injected store fault; the file's 1 motions "
+                               "stored before it were removed again"));
+  EXPECT_EQ(outcomes[0].animation, "");
+  EXPECT_TRUE(outcomes[1].status.ok()) << outcomes[1].status.message();
+  MOCAPDB_ASSERT_OK_AND_ASSIGN(int64_t count, batch.archive.MotionCount());
+  EXPECT_EQ(count, 1);
+  MOCAPDB_ASSERT_OK_AND_ASSIGN(auto listed, batch.archive.List());
+  ASSERT_EQ(listed.size(), 1u);
+  EXPECT_EQ(listed[0].name, "dataset-1_walk_active_001");
 }
 
 }  // namespace
