@@ -129,10 +129,11 @@ int RunRemove(const RemoveOptions& options) {
 }
 
 int RunExport(const ExportOptions& options) {
-  const bool scene = options.format == "fbx" || options.format == "gltf" || options.format == "glb";
+  const bool scene = options.format == "fbx" || options.format == "fbx-ascii" ||
+                     options.format == "gltf" || options.format == "glb";
   if (options.format != "bvh" && options.format != "csv" && options.format != "json" && !scene) {
     return Fail(Status::InvalidArgument("--format " + options.format,
-                                        "expected bvh, csv, json, fbx, gltf or glb"));
+                                        "expected bvh, csv, json, fbx, fbx-ascii, gltf or glb"));
   }
   if (scene && options.out.empty()) {
     // assimp writes files (a .gltf also writes its .bin beside it), never standard output.

@@ -161,9 +161,9 @@ int Main(int argc, char** argv) {
   exp->add_option("DB", export_opts.archive, "Archive file")->required();
   exp->add_option("MOTION", export_opts.motion, "Motion id or name")->required();
   exp->add_option("--format", export_opts.format,
-                  "bvh (default), csv (world positions), json, fbx (ASCII FBX), gltf or glb "
-                  "(an animated skeleton; need -o)")
-      ->check(CLI::IsMember({"bvh", "csv", "json", "fbx", "gltf", "glb"}));
+                  "bvh (default), csv (world positions), json, fbx (binary FBX 7.5), fbx-ascii, "
+                  "gltf or glb (an animated skeleton; need -o)")
+      ->check(CLI::IsMember({"bvh", "csv", "json", "fbx", "fbx-ascii", "gltf", "glb"}));
   exp->add_option("--frames", export_opts.frames, "Frames A:B, 0-based, inclusive");
   exp->add_option("-o,--out", export_opts.out, "Output file (default: standard output)");
 

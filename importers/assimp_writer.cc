@@ -6,10 +6,15 @@
 #include <assimp/scene.h>
 
 #include <assimp/Exporter.hpp>
+#include <cerrno>
 #include <cmath>
+#include <cstring>
+#include <fstream>
 #include <memory>
 #include <string>
 #include <vector>
+
+#include "importers/fbx_binary.h"
 
 namespace mocapdb {
 namespace {
@@ -208,20 +213,38 @@ std::unique_ptr<aiScene> BuildScene(const Motion& motion, int first, int last, b
 
 Status WriteScene(const Motion& motion, int first, int last, std::string_view format,
                   const std::filesystem::path& path) {
-  if (format != "glb" && format != "gltf" && format != "fbx") {
-    return Status::InvalidArgument("--format " + std::string(format), "expected fbx, gltf or glb");
+  if (format != "glb" && format != "gltf" && format != "fbx" && format != "fbx-ascii") {
+    return Status::InvalidArgument("--format " + std::string(format),
+                                   "expected fbx, fbx-ascii, gltf or glb");
   }
   if (motion.joint_count() == 0 || first < 0 || last < first || last >= motion.frame_count) {
     return Status::InvalidArgument(motion.name, "frames " + std::to_string(first) + ":" +
                                                     std::to_string(last) + " of " +
                                                     std::to_string(motion.frame_count));
   }
-  const bool fbx = format == "fbx";
+  const bool fbx = format == "fbx" || format == "fbx-ascii";
   const std::unique_ptr<aiScene> scene = BuildScene(motion, first, last, fbx);
   Assimp::Exporter exporter;
-  const char* id = format == "glb"    ? "glb2"
-                   : format == "gltf" ? "gltf2"
-                                      : "fbxa";  // binary "fbx" is corrupt: see the header
+  if (format == "fbx") {
+    // assimp's binary FBX lacks its nested-block sentinels: completed by fbx_binary.h.
+    const aiExportDataBlob* blob = exporter.ExportToBlob(scene.get(), "fbx");
+    if (blob == nullptr) {
+      return Status::IOError(path.string(), "assimp: " + std::string(exporter.GetErrorString()));
+    }
+    MOCAPDB_ASSIGN_OR_RETURN(
+        const std::string bytes,
+        CompleteAssimpBinaryFbx(std::string_view(static_cast<const char*>(blob->data), blob->size),
+                                motion.frame_rate_hz));
+    std::ofstream out(path, std::ios::binary | std::ios::trunc);
+    out.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
+    out.close();
+    if (!out) {
+      return Status::IOError(path.string(),
+                             "could not be written: " + std::string(std::strerror(errno)));
+    }
+    return Status::Ok();
+  }
+  const char* id = format == "glb" ? "glb2" : format == "gltf" ? "gltf2" : "fbxa";
   if (exporter.Export(scene.get(), id, path.string()) != aiReturn_SUCCESS) {
     return Status::IOError(path.string(), "assimp: " + std::string(exporter.GetErrorString()));
   }

@@ -2,6 +2,7 @@
 // limits: see isolated_parse.h.
 #include "importers/isolated_parse.h"
 
+#include <dlfcn.h>
 #include <fcntl.h>
 #include <poll.h>
 #include <signal.h>
@@ -201,6 +202,14 @@ Result<fs::path> FindSceneParseHelper() {
   std::error_code ec;
   const fs::path self = fs::read_symlink("/proc/self/exe", ec);
   if (!ec) tried.push_back(self.parent_path() / kHelperName);
+  // The binary holding this code when it is a shared object (the Python extension module, which
+  // the package installs beside the helper): the folder dladdr names for this function.
+  Dl_info info{};
+  if (::dladdr(reinterpret_cast<const void*>(&FindSceneParseHelper), &info) != 0 &&
+      info.dli_fname != nullptr && *info.dli_fname != '\0') {
+    const fs::path module = fs::weakly_canonical(info.dli_fname, ec);
+    if (!ec && module != self) tried.push_back(module.parent_path() / kHelperName);
+  }
 #ifdef MOCAPDB_SCENE_PARSE_INSTALLED
   tried.emplace_back(MOCAPDB_SCENE_PARSE_INSTALLED);
 #endif

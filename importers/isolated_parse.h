@@ -14,9 +14,10 @@
 //
 // Finding the helper (FindSceneParseHelper): $MOCAPDB_SCENE_PARSE_HELPER when set; else
 // mocapdb-scene-parse in the folder of the running executable (/proc/self/exe: an installed
-// mocapdb, or a build tree's cli/); else the installed one (<prefix>/bin); else the one of the
-// build tree this library was built in (the tests, benchmarks, fuzz replays and the Python
-// module). The first that exists is taken.
+// mocapdb, or a build tree's cli/); else in the folder of the shared object holding this code
+// (dladdr: the Python extension module, beside which python/setup.py installs the helper); else
+// the installed one (<prefix>/bin); else the one of the build tree this library was built in
+// (the tests, benchmarks and fuzz replays). The first that exists is taken.
 //
 // Under AddressSanitizer the memory limit is not set (its shadow memory is terabytes of address
 // space); the time limit and the crash isolation still hold.

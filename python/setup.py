@@ -2,7 +2,9 @@
 
 The extension module mocapdb._mocapdb is the CMake target mocapdb_python (python/CMakeLists.txt),
 built in Release into MOCAPDB_BUILD_DIR (default: <repository>/build-python) with MOCAPDB_JOBS
-parallel jobs (default 2), then copied into the package. Only Debian's packages are needed
+parallel jobs (default 2), then copied into the package, with the helper program
+mocapdb-scene-parse (target of the same name) beside it: the module starts it to parse FBX, glTF
+and Collada in a child process, and looks for it there first (importers/isolated_parse.h). Only Debian's packages are needed
 (python3-setuptools, python3-numpy, pybind11-dev): install with
 
     pip install --no-build-isolation --no-index ./python
@@ -39,13 +41,20 @@ class CMakeBuild(build_ext):
                  "-DMOCAPDB_BUILD_WEB=OFF", f"-DPython_EXECUTABLE={sys.executable}"],
                 check=True, env=env)
         subprocess.run(["cmake", "--build", str(build_dir), "--target", "mocapdb_python",
-                        "-j", jobs], check=True, env=env)
+                        "mocapdb-scene-parse", "-j", jobs], check=True, env=env)
         built = sorted((build_dir / "python").glob("_mocapdb*.so"))
         if not built:
             raise RuntimeError(f"{build_dir}/python: no _mocapdb*.so after the build")
         target = pathlib.Path(self.get_ext_fullpath(ext.name))
         target.parent.mkdir(parents=True, exist_ok=True)
         shutil.copyfile(built[-1], target)
+        # The helper program that parses FBX, glTF and Collada in a child process
+        # (importers/isolated_parse.h) goes beside the module, where the module looks first.
+        helper = build_dir / "cli" / "mocapdb-scene-parse"
+        if not helper.exists():
+            raise RuntimeError(f"{helper}: missing after the build")
+        shutil.copyfile(helper, target.parent / helper.name)
+        os.chmod(target.parent / helper.name, 0o755)
 
 
 setup(

@@ -5,7 +5,8 @@
 // export (ASCII, importers/assimp_writer.h) imported again gives the same joint positions, and
 // Blender refuses it as ASCII, the documented limit; a marker capture exports as animated
 // nodes; a batch where the parsing child of one file crashes (the test hook of
-// importers/isolated_parse.h) fails that file alone.
+// importers/isolated_parse.h) fails that file alone; a file of two animations imports as two
+// motions.
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 #include <unistd.h>
@@ -16,7 +17,9 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
+#include "importers/motion_files.h"
 #include "tests/testing/blender.h"
+#include "tests/testing/multi_animation.h"
 #include "tests/testing/run_command.h"
 #include "tests/testing/shared_data.h"
 
@@ -185,6 +188,53 @@ TEST_F(SceneExportTest, AChildCrashFailsItsFileAloneInABatch) {
   ASSERT_EQ(motions.size(), 3u) << list.out;  // the BVH, first and good
   EXPECT_EQ(motions[1]["name"], "first");
   EXPECT_EQ(motions[2]["name"], "good");
+}
+
+// A glTF of two animations of the clip (frames 0-69 and 70-145, written by assimp and merged:
+// tests/testing/multi_animation.h) imports as two motions "<stem>#<animation>" with the labels of
+// the file name, counted as motions in the summary, and again as two skips.
+TEST_F(SceneExportTest, SeveralAnimationsOfOneFileImportAsSeveralMotions) {
+  const mocapdb::Result<mocapdb::Motion> bvh = mocapdb::ReadMotionFile(clip_);
+  ASSERT_TRUE(bvh.ok()) << bvh.status().message();
+  const fs::path file = dir_ / "dataset-1_walk_active_001.gltf";
+  const mocapdb::Status written =
+      mocapdb::testing::WriteMultiAnimationGltf(*bvh, {{"Start", 0, 69}, {"End", 70, 145}}, file);
+  ASSERT_TRUE(written.ok()) << written.message();
+  auto r = RunCommand(kMocapdb + " import " + Q(db_) + " " + Q(file.string()) +
+                      " --labels '{dataset}_{content}_{style}_{take}' --json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const json summary = json::parse(r.out);
+  EXPECT_EQ(summary["files"], 1);
+  EXPECT_EQ(summary["inserted"], 2);
+  EXPECT_EQ(summary["failed"], 0);
+  EXPECT_EQ(summary["formats"], json({{"gltf", 1}}));
+  ASSERT_EQ(summary["results"].size(), 2u) << r.out;
+  EXPECT_EQ(summary["results"][0]["name"], "dataset-1_walk_active_001#Start");
+  EXPECT_EQ(summary["results"][0]["frames"], 70);
+  EXPECT_EQ(summary["results"][1]["name"], "dataset-1_walk_active_001#End");
+  EXPECT_EQ(summary["results"][1]["frames"], 76);
+  const json listed = json::parse(RunCommand(kMocapdb + " list " + Q(db_) + " --json").out);
+  ASSERT_EQ(listed.size(), 3u);
+  for (int k : {1, 2}) {
+    EXPECT_EQ(listed[k]["labels"]["content"], "walk");
+    EXPECT_EQ(listed[k]["labels"]["take"], "001");
+  }
+  // The positions are the clip's (the first one's frames 70-145 for "#End").
+  const json whole = Positions("1"), end = Positions("dataset-1_walk_active_001#End");
+  ASSERT_EQ(end["joint_names"], whole["joint_names"]);
+  double worst = 0;
+  for (size_t f = 0; f < end["positions"].size(); ++f) {
+    for (size_t c = 0; c < end["positions"][f].size(); ++c) {
+      worst = std::max(worst, std::abs(end["positions"][f][c].get<double>() -
+                                       whole["positions"][f + 70][c].get<double>()));
+    }
+  }
+  EXPECT_LT(worst, 1e-4 * BodyHeight(whole));
+  r = RunCommand(kMocapdb + " import " + Q(db_) + " " + Q(file.string()));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("1 files (1 gltf): 0 inserted, 0 updated, 2 skipped, 0 failed"),
+            std::string::npos)
+      << r.out;
 }
 
 }  // namespace
