@@ -1,10 +1,10 @@
-// `mocapdb export --format glb|gltf|fbx` and `import` of scene files end to end (issue 19):
-// the glb export opened by a real client, Debian's blender 3.4 headless
-// (tests/cli/blender/bone_positions.py): one armature, one action, and the bone positions
-// Blender computes at several frames equal mocapdb's within 1e-3 of the body height; the FBX
-// export (ASCII, importers/assimp_writer.h) imported again gives the same joint positions, and
-// Blender refuses it as ASCII, the documented limit; a marker capture exports as animated
-// nodes; a batch where the parsing child of one file crashes (the test hook of
+// `mocapdb export --format glb|gltf|fbx|fbx-ascii` and `import` of scene files end to end
+// (issue 19): the glb and the binary FBX exports opened by a real client, Debian's blender 3.4
+// headless (tests/cli/blender/bone_positions.py): one armature, one action, and the bone
+// positions Blender computes at several frames equal mocapdb's within 1e-3 of the body height;
+// the binary FBX export (importers/fbx_binary.h) and the ASCII one imported again give the same
+// joint positions, and Blender refuses the ASCII one, the documented limit; a marker capture
+// exports as animated nodes; a batch where the parsing child of one file crashes (the test hook of
 // importers/isolated_parse.h) fails that file alone; a file of two animations imports as two
 // motions.
 #include <gmock/gmock.h>
@@ -63,18 +63,24 @@ class SceneExportTest : public ::testing::Test {
     return hi - lo;
   }
 
+  void ExpectBlenderSeesMocapdbsPositions(const std::string& format);
+  double WorstAgainstFirst(const std::string& id);
+
   fs::path dir_;
   std::string db_, clip_;
 };
 
-TEST_F(SceneExportTest, GlbOpensInBlenderAsAnArmatureWithOneActionAtMocapdbsPositions) {
-  MOCAPDB_REQUIRE_BLENDER();
-  const std::string glb = (dir_ / "walk.glb").string();
-  auto r = RunCommand(kMocapdb + " export " + Q(db_) + " 1 --format glb -o " + Q(glb));
+// Exports motion 1 as `format` and opens it in Blender: one armature, one action, and at
+// frames 0, 37, 90 and 145 every joint's bone where mocapdb has it, within 1e-3 of the body
+// height (Blender is Z up in metres; the file's Y-up (x, y, z) is Blender's (x, -z, y)).
+void SceneExportTest::ExpectBlenderSeesMocapdbsPositions(const std::string& format) {
+  const std::string file =
+      (dir_ / ("walk." + std::string(format == "glb" ? "glb" : "fbx"))).string();
+  auto r = RunCommand(kMocapdb + " export " + Q(db_) + " 1 --format " + format + " -o " + Q(file));
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const std::string seen = (dir_ / "seen.json").string();
   r = mocapdb::testing::RunBlender("tests/cli/blender/bone_positions.py",
-                                   Q(glb) + " " + Q(seen) + " 30 0 37 90 145");
+                                   Q(file) + " " + Q(seen) + " 30 0 37 90 145");
   ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
   const json blender = json::parse(mocapdb::testing::ReadWholeFile(seen));
   EXPECT_EQ(blender["armatures"].size(), 1u) << blender["armatures"];
@@ -91,7 +97,6 @@ TEST_F(SceneExportTest, GlbOpensInBlenderAsAnArmatureWithOneActionAtMocapdbsPosi
       const std::string name = ours["joint_names"][j];
       ASSERT_TRUE(bones.contains(name)) << name;
       const json& b = bones[name];
-      // Blender is Z up in metres; glTF's (x, y, z) is Blender's (x, -z, y).
       const double x = 100 * b[0].get<double>(), y = 100 * b[2].get<double>(),
                    z = -100 * b[1].get<double>();
       const json& row = ours["positions"][f];
@@ -101,23 +106,28 @@ TEST_F(SceneExportTest, GlbOpensInBlenderAsAnArmatureWithOneActionAtMocapdbsPosi
       ++compared;
     }
   }
-  std::cout << "[ figures ] Blender vs mocapdb over " << compared << " bone positions: worst "
-            << worst << " cm of " << height << "\n";
+  std::cout << "[ figures ] " << format << ": Blender vs mocapdb over " << compared
+            << " bone positions: worst " << worst << " cm of " << height << "\n";
   EXPECT_LT(worst, 1e-3 * height);
 }
 
-TEST_F(SceneExportTest, FbxIsAsciiAndImportsBackToTheSamePositions) {
-  const std::string fbx = (dir_ / "walk_out.fbx").string();
-  auto r = RunCommand(kMocapdb + " export " + Q(db_) + " 1 --format fbx -o " + Q(fbx));
-  ASSERT_EQ(r.exit_code, 0) << r.err;
-  EXPECT_EQ(mocapdb::testing::ReadWholeFile(fbx).substr(0, 5), "; FBX");
-  r = RunCommand(kMocapdb + " import " + Q(db_) + " " + Q(fbx) + " --json");
-  ASSERT_EQ(r.exit_code, 0) << r.err;
-  const json a = Positions("1"), b = Positions("2");
-  EXPECT_EQ(b["format"], "fbx");
+TEST_F(SceneExportTest, GlbOpensInBlenderAsAnArmatureWithOneActionAtMocapdbsPositions) {
+  MOCAPDB_REQUIRE_BLENDER();
+  ExpectBlenderSeesMocapdbsPositions("glb");
+}
+
+TEST_F(SceneExportTest, BinaryFbxOpensInBlenderAsAnArmatureWithOneActionAtMocapdbsPositions) {
+  MOCAPDB_REQUIRE_BLENDER();
+  ExpectBlenderSeesMocapdbsPositions("fbx");
+}
+
+// The positions of motion `id` against motion 1's: the largest coordinate difference.
+double SceneExportTest::WorstAgainstFirst(const std::string& id) {
+  const json a = Positions("1"), b = Positions(id);
   EXPECT_EQ(b["frames"], a["frames"]);
   EXPECT_EQ(b["fps"], a["fps"]);
-  ASSERT_EQ(b["joint_names"], a["joint_names"]);
+  EXPECT_EQ(b["joint_names"], a["joint_names"]);
+  if (b["joint_names"] != a["joint_names"] || b["frames"] != a["frames"]) return 1e30;
   double worst = 0;
   for (size_t f = 0; f < a["positions"].size(); ++f) {
     for (size_t c = 0; c < a["positions"][f].size(); ++c) {
@@ -125,7 +135,32 @@ TEST_F(SceneExportTest, FbxIsAsciiAndImportsBackToTheSamePositions) {
           worst, std::abs(a["positions"][f][c].get<double>() - b["positions"][f][c].get<double>()));
     }
   }
-  EXPECT_LT(worst, 1e-4 * BodyHeight(a)) << worst;
+  return worst;
+}
+
+TEST_F(SceneExportTest, FbxIsBinaryAndImportsBackToTheSamePositions) {
+  const std::string fbx = (dir_ / "walk_out.fbx").string();
+  auto r = RunCommand(kMocapdb + " export " + Q(db_) + " 1 --format fbx -o " + Q(fbx));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const std::string bytes = mocapdb::testing::ReadWholeFile(fbx);
+  EXPECT_EQ(bytes.substr(0, 23), std::string("Kaydara FBX Binary  \0\x1a\0", 23));
+  EXPECT_EQ(bytes.substr(23, 4), std::string("\x4c\x1d\0\0", 4));  // version 7500
+  r = RunCommand(kMocapdb + " import " + Q(db_) + " " + Q(fbx) + " --json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(Positions("2")["format"], "fbx");
+  const double worst = WorstAgainstFirst("2");
+  EXPECT_LT(worst, 1e-4 * BodyHeight(Positions("1"))) << worst;
+}
+
+TEST_F(SceneExportTest, FbxAsciiImportsBackAndBlenderRefusesIt) {
+  const std::string fbx = (dir_ / "walk_ascii.fbx").string();
+  auto r = RunCommand(kMocapdb + " export " + Q(db_) + " 1 --format fbx-ascii -o " + Q(fbx));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(mocapdb::testing::ReadWholeFile(fbx).substr(0, 5), "; FBX");
+  r = RunCommand(kMocapdb + " import " + Q(db_) + " " + Q(fbx) + " --json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const double worst = WorstAgainstFirst("2");
+  EXPECT_LT(worst, 1e-4 * BodyHeight(Positions("1"))) << worst;
   if (!mocapdb::testing::BlenderPath().empty()) {
     r = mocapdb::testing::RunBlender("tests/cli/blender/bone_positions.py",
                                      Q(fbx) + " " + Q((dir_ / "x.json").string()) + " 30 0");
