@@ -6,8 +6,9 @@
 // TRC T.trc. Counters: bytes_per_second (MB/s of file) and frames_per_second; the README gives
 // each format's MB/s as a ratio to the BVH run of the same invocation. Figures, never pass/fail.
 // Issue 19, FBX, glTF and Collada through assimp: the shared data holds none, so the program
-// first writes 131_01 (the BVH baseline's clip) as glb, gltf (+ .bin) and ASCII FBX with
-// WriteScene (assimp's writer) and, when Debian's blender is installed, as binary FBX 7.4 with
+// first writes 131_01 (the BVH baseline's clip) as glb, gltf (+ .bin), binary FBX 7.5 and ASCII
+// FBX with WriteScene (what `mocapdb export` writes: assimp's writers, the binary FBX completed
+// by importers/fbx_binary.h) and, when Debian's blender is installed, as binary FBX 7.4 with
 // Blender's exporter (tests/importers/blender/bvh_export.py), into a temporary folder. Runs
 // BM_Parse/<n> (ParseMotion: the helper process, what `mocapdb import` does) for each, and
 // BM_ParseScene/<n> (ParseScene in this process: assimp and the sampling alone), so that the
@@ -43,7 +44,8 @@ constexpr Sample kSamples[] = {
     {"trc", "c3d/TRCSamples/MOTEK/T.trc"},
     {"glb (assimp)", "131_01.glb", true},
     {"gltf + bin (assimp)", "131_01.gltf", true},
-    {"fbx ascii (assimp)", "131_01.fbx", true},
+    {"fbx binary (mocapdb export)", "131_01.fbx", true},
+    {"fbx ascii (assimp)", "131_01_ascii.fbx", true},
     {"fbx binary (blender)", "131_01_blender.fbx", true},
 };
 
@@ -57,9 +59,9 @@ const std::filesystem::path& SceneFolder() {
     std::filesystem::create_directories(dir);
     Result<Motion> motion = ReadMotionFile(kBvhClip);
     if (!motion.ok()) return dir;
-    for (const char* format : {"glb", "gltf", "fbx"}) {
-      const Status s = WriteScene(*motion, 0, motion->frame_count - 1, format,
-                                  dir / (std::string("131_01.") + format));
+    for (const std::string format : {"glb", "gltf", "fbx", "fbx-ascii"}) {
+      const std::string name = format == "fbx-ascii" ? "131_01_ascii.fbx" : "131_01." + format;
+      const Status s = WriteScene(*motion, 0, motion->frame_count - 1, format, dir / name);
       if (!s.ok()) std::cerr << s.ToString() << "\n";
     }
     const std::string script =
