@@ -1,9 +1,10 @@
 // FBX and glTF fixtures made here from a real Bandai Namco clip (issue 19), never stored in the
 // repository: a binary FBX 7.4 and a Collada file written by Debian's blender 3.4 headless (its
-// own BVH importer and exporters: tests/importers/blender/bvh_export.py), and an ASCII FBX, a glb
-// and a gltf written by assimp (WriteScene). Each is imported and compared with the BVH import of
-// the same clip: every joint of the file matches the BVH joint of its name within 1e-4 of the body
-// height, the frame count and rate are equal.
+// own BVH importer and exporters: tests/importers/blender/bvh_export.py), and a binary FBX 7.5
+// (assimp's writer completed by importers/fbx_binary.h), an ASCII FBX, a glb and a gltf written by
+// assimp (WriteScene). Each is imported and compared with the BVH import of the same clip: every
+// joint of the file matches the BVH joint of its name within 1e-4 of the body height, the frame
+// count and rate are equal.
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 #include <unistd.h>
@@ -126,16 +127,21 @@ TEST_F(SceneRealDataTest, BlenderColladaMatchesTheBvh) {
   ExpectSameAsBvh(got, 21);
 }
 
-TEST_F(SceneRealDataTest, AssimpAsciiFbxAndGlbMatchTheBvh) {
-  for (const std::string format : {"fbx", "glb", "gltf"}) {
-    const fs::path file = dir_ / ("walk." + format);
+TEST_F(SceneRealDataTest, WrittenFbxBinaryAndAsciiAndGlbMatchTheBvh) {
+  for (const std::string format : {"fbx", "fbx-ascii", "glb", "gltf"}) {
+    SCOPED_TRACE(format);
+    const fs::path file = dir_ / ("walk." + std::string(format == "fbx-ascii" ? "a.fbx" : format));
     ASSERT_THAT(WriteScene(bvh_, 0, bvh_.frame_count - 1, format, file), IsOk());
     MOCAPDB_ASSERT_OK_AND_ASSIGN(std::string bytes, ReadFileBytes(file));
-    if (format == "fbx") {
-      EXPECT_EQ(bytes.substr(0, 5), "; FBX");  // ASCII: see assimp_writer.h
+    if (format == "fbx") {  // binary FBX 7.5 (fbx_binary.h)
+      EXPECT_EQ(bytes.substr(0, 27), std::string("Kaydara FBX Binary  \0\x1a\0\x4c\x1d\0\0", 27));
+    }
+    if (format == "fbx-ascii") {
+      EXPECT_EQ(bytes.substr(0, 5), "; FBX");
     }
     MOCAPDB_ASSERT_OK_AND_ASSIGN(Motion got, ParseMotion(bytes, file));
-    EXPECT_EQ(got.format, format == "fbx" ? "fbx" : "gltf");
+    EXPECT_EQ(got.format, format.substr(0, 3) == "fbx" ? "fbx" : "gltf");
+    EXPECT_EQ(got.frame_rate_hz, bvh_.frame_rate_hz);
     ExpectSameAsBvh(got, bvh_.joint_count());  // End Sites included
   }
 }
