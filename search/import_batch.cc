@@ -64,7 +64,19 @@ void PrepareInto(std::string_view bytes, const ImportBatchOptions& options,
     Result<fs::path> asf = FindAsfForAmc(path, options.parse);
     if (asf.ok()) outcome.skeleton = asf->string();
   }
-  Result<std::vector<Motion>> motions = ParseMotions(bytes, path, options.parse);
+  // Every animation, or the one options.parse.animation names (`import --animation`).
+  Result<std::vector<Motion>> motions = options.parse.animation.empty()
+                                            ? ParseMotions(bytes, path, options.parse)
+                                            : Result<std::vector<Motion>>(Status::Ok());
+  if (!options.parse.animation.empty()) {
+    Result<Motion> one = ParseMotion(bytes, path, options.parse);
+    if (one.ok()) {
+      motions = std::vector<Motion>{};
+      motions->push_back(std::move(one).value());
+    } else {
+      motions = one.status();
+    }
+  }
   if (!motions.ok()) {
     outcome.status = motions.status();
     return;
@@ -78,7 +90,6 @@ void PrepareInto(std::string_view bytes, const ImportBatchOptions& options,
   std::error_code ec;
   const fs::path absolute = fs::weakly_canonical(path, ec);
   const std::string source = ec ? path.string() : absolute.string();
-  const bool several = motions->size() > 1;
   const std::string stem = path.stem().string();
   const ImportedFile file_outcome = outcome;  // path, file, format, skeleton
   std::vector<PreparedFile> prepared_motions;
@@ -88,13 +99,12 @@ void PrepareInto(std::string_view bytes, const ImportBatchOptions& options,
     item.outcome = file_outcome;
     item.motion = std::move((*motions)[k]);
     std::string place = path.string();
-    if (several) {
-      // ParseMotions names them "<stem>#<animation>".
-      const std::string& name = item.motion.name;
-      item.outcome.animation =
-          name.size() > stem.size() + 1 && name.compare(0, stem.size(), stem) == 0
-              ? name.substr(stem.size() + 1)
-              : std::to_string(k);
+    // An animation of a file holding several is named "<stem>#<animation>" (ParseMotions, and
+    // ParseMotion's choice with --animation): the same source and hash whether all are imported
+    // or one.
+    const std::string& name = item.motion.name;
+    if (name.size() > stem.size() + 1 && name.compare(0, stem.size() + 1, stem + "#") == 0) {
+      item.outcome.animation = name.substr(stem.size() + 1);
       std::string key = item.outcome.animation;
       if (!keys.insert(key).second) key += "#" + std::to_string(k);
       keys.insert(key);

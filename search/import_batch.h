@@ -11,10 +11,12 @@
 // motion per animation, named "<stem>#<animation>", each stored as its own motion: its source is
 // "<path>#<animation>" (so that a re-import updates each in place), its content hash the hash of
 // "<file's hash>#<animation>" (so that the same file again is skipped motion by motion), and the
-// labels of the file (pattern, sidecar, tags) apply to each. None-or-all per file: a file whose
-// parse or any animation's preparation fails stores nothing; when a later animation's Put fails,
-// the motions the file inserted before it are removed again (Archive has no transaction over
-// several Puts; a motion the file updated before it keeps its new frames, and the message says so).
+// labels of the file (pattern, sidecar, tags) apply to each. ParseOptions::animation (`import
+// --animation NAME`) imports that one animation alone, under the same source and hash. None-or-all
+// per file: a file whose parse or any animation's preparation fails stores nothing; when a later
+// animation's Put fails, the motions the file inserted before it are removed again (Archive has no
+// transaction over several Puts; a motion the file updated before it keeps its new frames, and the
+// message says so).
 //
 // Decisions (issue 24: one bad file must never end a batch):
 // - Whatever a file holds, its outcome is a value: a Status naming the file, never an exception

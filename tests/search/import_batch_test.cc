@@ -301,6 +301,14 @@ TEST_P(ImportBatchTest, SeveralAnimationsOfOneFileAreStoredAsSeveralMotions) {
     EXPECT_EQ(again[k].kind, PutKind::kSkipped);
     EXPECT_EQ(again[k].motion_id, outcomes[k].motion_id);
   }
+  // One animation chosen (`import --animation End`) is the same motion: skipped.
+  options.parse.animation = "End";
+  const std::vector<ImportedFile> one =
+      ImportFiles(&batch.archive, batch.config, {file}, options, {});
+  ASSERT_EQ(one.size(), 1u);
+  EXPECT_EQ(one[0].animation, "End");
+  EXPECT_EQ(one[0].kind, PutKind::kSkipped);
+  EXPECT_EQ(one[0].motion_id, outcomes[1].motion_id);
   MOCAPDB_ASSERT_OK_AND_ASSIGN(count, batch.archive.MotionCount());
   EXPECT_EQ(count, 3);
 }
