@@ -181,7 +181,9 @@ int RunEval(const EvalOptions& options);
 
 // `mocapdb serve DB`: the browser view (cli/web_server.h, cli/web_api.h) on
 // http://HOST:PORT/ until SIGINT or SIGTERM. Prints "mocapdb: serving DB on URL" to standard
-// error once it listens. Read-only unless --write (then uploads may be imported).
+// error once it listens. Read-only unless --write (then uploads may be imported). A host other
+// than the loopback needs --tokens FILE (cli/tokens.h), reloaded on SIGHUP; --tls-cert and
+// --tls-key serve HTTPS. One request log line per request on standard error.
 struct ServeOptions {
   std::string archive;
   std::string host = "127.0.0.1";
@@ -189,6 +191,15 @@ struct ServeOptions {
   std::string web_dir;
   bool write = false;
   double max_upload_mb = 16;
+  std::string tokens;             // --tokens FILE; empty: no authentication (loopback only)
+  std::string tls_cert, tls_key;  // --tls-cert, --tls-key
+  std::string cors_origin;        // --cors-origin: the one other origin allowed
+  int query_sessions = 2;         // --query-sessions: queries at once
+  int browse_sessions = 2;        // --browse-sessions: listings at once
+  double max_query_seconds = 30;  // --max-query-seconds
+  int max_k = 1000;               // --max-k
+  int max_query_frames = 20000;   // --max-query-frames
+  bool quiet = false;             // --no-request-log
 };
 int RunServe(const ServeOptions& options);
 

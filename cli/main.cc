@@ -315,6 +315,24 @@ int Main(int argc, char** argv) {
                   "Open the archive writable (uploads may be imported)");
   serve->add_option("--max-upload-mb", serve_opts.max_upload_mb,
                     "Largest accepted upload in MB (default 16)");
+  serve->add_option("--tokens", serve_opts.tokens,
+                    "File of `TOKEN ROLE` lines (role read or write; token clear or "
+                    "sha256:HEX); needed off the loopback; reloaded on SIGHUP");
+  serve->add_option("--tls-cert", serve_opts.tls_cert, "PEM certificate: serve HTTPS");
+  serve->add_option("--tls-key", serve_opts.tls_key, "PEM key of --tls-cert");
+  serve->add_option("--cors-origin", serve_opts.cors_origin,
+                    "One other origin whose pages may call the API (default: none)");
+  serve->add_option("--query-sessions", serve_opts.query_sessions,
+                    "Queries and comparisons run at once (default 2)");
+  serve->add_option("--browse-sessions", serve_opts.browse_sessions,
+                    "Listings and poses served at once (default 2)");
+  serve->add_option("--max-query-seconds", serve_opts.max_query_seconds,
+                    "A query running longer is cancelled with 503 (default 30)");
+  serve->add_option("--max-k", serve_opts.max_k, "Largest k of a query (default 1000)");
+  serve->add_option("--max-query-frames", serve_opts.max_query_frames,
+                    "Longest query clip in frames (default 20000)");
+  serve->add_flag("--no-request-log", serve_opts.quiet,
+                  "Do not log each request on standard error");
 
   mocapdb::cli::RenderOptions render_opts;
   CLI::App* render = app.add_subcommand(

@@ -2,7 +2,10 @@
 #include "cli/web_api.h"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <utility>
 
@@ -142,46 +145,70 @@ int HttpStatusFor(StatusCode code) {
   return 500;
 }
 
+ApiResponse TooManyFrames(int frames, const WebApiOptions& options) {
+  return Error(400, "query: " + std::to_string(frames) + " frames; this server takes queries of " +
+                        "at most " + std::to_string(options.max_query_frames) +
+                        " frames (--max-query-frames): pick a range with \"frames\"");
+}
+
 }  // namespace
 
 ApiResponse ErrorResponse(const Status& status) {
   return Error(HttpStatusFor(status.code()), std::string(status.message()));
 }
 
-WebApi::WebApi(std::string path, WebApiOptions options, search::SearchSession session)
-    : path_(std::move(path)), options_(options), session_(std::move(session)) {}
+namespace {
 
-Result<search::SearchSession> WebApi::OpenSession(const std::string& path, bool writable) {
-  MOCAPDB_ASSIGN_OR_RETURN(mocapdb::Archive archive, OpenArchiveForCommand(path, writable));
-  search::SessionOptions session_options;
-  session_options.writable = writable;
-  return search::SearchSession::Open(std::move(archive), session_options);
+// A query's error; its cancellation is the time limit's (the only canceller here): 503.
+ApiResponse TimedErrorResponse(const Status& status, const WebApiOptions& options) {
+  if (!status.IsCancelled()) return ErrorResponse(status);
+  char seconds[32];
+  std::snprintf(seconds, sizeof seconds, "%g", options.max_request_seconds);
+  return Error(503, std::string("query: cancelled after this server's limit of ") + seconds +
+                        " s per request (--max-query-seconds); narrow it with \"where\", a " +
+                        "smaller \"frames\" range or fewer \"candidates\"");
 }
+
+}  // namespace
+
+// A session of `lane` for this call, or the error response of waiting for one.
+#define MOCAPDB_API_LEASE(lease, lane)                                      \
+  Result<SessionPool::Lease> lease##_or = pool_->Acquire(lane, Deadline()); \
+  if (!lease##_or.ok()) return ErrorResponse(lease##_or.status());          \
+  SessionPool::Lease& lease = *lease##_or
+
+WebApi::WebApi(std::string path, WebApiOptions options, std::unique_ptr<SessionPool> pool)
+    : path_(std::move(path)), options_(options), pool_(std::move(pool)) {}
 
 Result<std::unique_ptr<WebApi>> WebApi::Open(const std::string& path,
                                              const WebApiOptions& options) {
-  MOCAPDB_ASSIGN_OR_RETURN(search::SearchSession session, OpenSession(path, options.writable));
-  return std::unique_ptr<WebApi>(new WebApi(path, options, std::move(session)));
+  SessionPoolOptions pool_options = options.sessions;
+  pool_options.writable = options.writable;
+  MOCAPDB_ASSIGN_OR_RETURN(std::unique_ptr<SessionPool> pool,
+                           SessionPool::Open(path, pool_options));
+  return std::unique_ptr<WebApi>(new WebApi(path, options, std::move(pool)));
 }
 
-Status WebApi::Reopen() {
-  MOCAPDB_ASSIGN_OR_RETURN(search::SearchSession session, OpenSession(path_, options_.writable));
-  session_ = std::move(session);
-  return Status::Ok();
+SessionPool::Clock::time_point WebApi::Deadline() const {
+  return SessionPool::Clock::now() +
+         std::chrono::duration_cast<SessionPool::Clock::duration>(
+             std::chrono::duration<double>(options_.max_request_seconds));
 }
 
-const WebApi::UploadEntry* WebApi::FindUpload(std::string_view id) const {
-  for (const UploadEntry& entry : uploads_) {
-    if (entry.id == id) return &entry;
+std::shared_ptr<const WebApi::UploadEntry> WebApi::FindUpload(std::string_view id) const {
+  std::lock_guard<std::mutex> lock(uploads_mu_);
+  for (const auto& entry : uploads_) {
+    if (entry->id == id) return entry;
   }
   return nullptr;
 }
 
 ApiResponse WebApi::Archive() {
-  std::lock_guard<std::mutex> lock(mu_);
-  Result<int64_t> count = session_.archive().MotionCount();
+  MOCAPDB_API_LEASE(lease, SessionPool::Lane::kBrowse);
+  search::SearchSession& session = lease.session();
+  Result<int64_t> count = session.archive().MotionCount();
   if (!count.ok()) return ErrorResponse(count.status());
-  Result<std::map<std::string, std::vector<std::string>>> values = session_.archive().LabelValues();
+  Result<std::map<std::string, std::vector<std::string>>> values = session.archive().LabelValues();
   if (!values.ok()) return ErrorResponse(values.status());
   json labels = json::object();
   for (const auto& [key, list] : *values) labels[key] = list;
@@ -189,16 +216,17 @@ ApiResponse WebApi::Archive() {
       {{"path", ArchiveDisplayName(path_)},  // a server's URI without its password
        {"motions", *count},
        {"read_only", !options_.writable},
-       {"ready", session_.missing() == 0},
+       {"ready", session.missing() == 0},
        {"configuration",
-        {{"id", session_.stored_configuration().id}, {"key", session_.stored_configuration().key}}},
+        {{"id", session.stored_configuration().id}, {"key", session.stored_configuration().key}}},
        {"labels", std::move(labels)}});
 }
 
 ApiResponse WebApi::Motions(std::string_view where, int64_t limit, int64_t offset) {
-  std::lock_guard<std::mutex> lock(mu_);
   if (offset < 0) return Error(400, "offset must be >= 0");
-  Result<std::vector<MotionInfo>> motions = session_.archive().List(where);
+  MOCAPDB_API_LEASE(lease, SessionPool::Lane::kBrowse);
+  search::SearchSession& session = lease.session();
+  Result<std::vector<MotionInfo>> motions = session.archive().List(where);
   if (!motions.ok()) return ErrorResponse(motions.status());
   json list = json::array();
   const int64_t count = static_cast<int64_t>(motions->size());
@@ -208,22 +236,23 @@ ApiResponse WebApi::Motions(std::string_view where, int64_t limit, int64_t offse
 }
 
 ApiResponse WebApi::Motion(int64_t id) {
-  std::lock_guard<std::mutex> lock(mu_);
-  Result<MotionInfo> info = session_.archive().Info(id);
+  MOCAPDB_API_LEASE(lease, SessionPool::Lane::kBrowse);
+  search::SearchSession& session = lease.session();
+  Result<MotionInfo> info = session.archive().Info(id);
   if (!info.ok()) return ErrorResponse(info.status());
   return Ok(MotionInfoJson(*info));
 }
 
 ApiResponse WebApi::StoredPoses(int64_t id) {
-  std::lock_guard<std::mutex> lock(mu_);
-  Result<mocapdb::Motion> motion = session_.archive().Load(id);
+  MOCAPDB_API_LEASE(lease, SessionPool::Lane::kBrowse);
+  search::SearchSession& session = lease.session();
+  Result<mocapdb::Motion> motion = session.archive().Load(id);
   if (!motion.ok()) return ErrorResponse(motion.status());
   return Ok(PosesJson(*motion));
 }
 
 ApiResponse WebApi::UploadPoses(std::string_view upload) {
-  std::lock_guard<std::mutex> lock(mu_);
-  const UploadEntry* entry = FindUpload(upload);
+  const std::shared_ptr<const UploadEntry> entry = FindUpload(upload);
   if (entry == nullptr) return Error(404, "upload " + std::string(upload) + ": no such upload");
   return Ok(PosesJson(entry->motion));
 }
@@ -249,34 +278,35 @@ ApiResponse WebApi::Upload(std::string_view bytes, std::string_view name) {
   parse.scene_external_files = false;
   Result<mocapdb::Motion> motion = ParseMotion(bytes, file, parse);
   if (!motion.ok()) return ErrorResponse(motion.status());
-  std::lock_guard<std::mutex> lock(mu_);
-  UploadEntry entry;
-  entry.id = "u" + std::to_string(next_upload_++);
-  entry.motion = std::move(motion).value();
-  entry.content_hash = ContentHash(bytes);
-  json out = {{"upload", entry.id},
-              {"name", entry.motion.name},
-              {"format", entry.motion.format},
-              {"frames", entry.motion.frame_count},
-              {"fps", entry.motion.frame_rate_hz},
-              {"joints", entry.motion.joint_count()}};
+  auto entry = std::make_shared<UploadEntry>();
+  entry->motion = std::move(motion).value();
+  entry->content_hash = ContentHash(bytes);
+  std::lock_guard<std::mutex> lock(uploads_mu_);
+  entry->id = "u" + std::to_string(next_upload_++);
+  json out = {{"upload", entry->id},
+              {"name", entry->motion.name},
+              {"format", entry->motion.format},
+              {"frames", entry->motion.frame_count},
+              {"fps", entry->motion.frame_rate_hz},
+              {"joints", entry->motion.joint_count()}};
   uploads_.push_back(std::move(entry));
   while (static_cast<int>(uploads_.size()) > options_.max_uploads) uploads_.pop_front();
   return Ok(std::move(out));
 }
 
 ApiResponse WebApi::ImportUpload(std::string_view upload, std::string_view body) {
-  std::lock_guard<std::mutex> lock(mu_);
   if (!options_.writable) {
     return Error(403, ArchiveDisplayName(path_) +
                           ": the archive is served read-only; start `mocapdb serve` with "
                           "--write to import uploads");
   }
-  const UploadEntry* entry = FindUpload(upload);
+  const std::shared_ptr<const UploadEntry> entry = FindUpload(upload);
   if (entry == nullptr) return Error(404, "upload " + std::string(upload) + ": no such upload");
   Result<json> request = body.empty() ? Result<json>(json::object()) : ParseBody(body);
   if (!request.ok()) return ErrorResponse(request.status());
   mocapdb::Motion motion = entry->motion;
+  MOCAPDB_API_LEASE(lease, SessionPool::Lane::kWrite);
+  search::SearchSession& session = lease.session();
   if (const json* labels = Fields(*request).Find("labels")) {
     if (!labels->is_object()) return Error(400, "\"labels\" must be an object of strings");
     for (const auto& [key, value] : labels->items()) {
@@ -286,15 +316,15 @@ ApiResponse WebApi::ImportUpload(std::string_view upload, std::string_view body)
       motion.labels[key] = value.get<std::string>();
     }
   }
-  Result<search::PreparedForStorage> prepared = search::PrepareForStorage(
-      motion, session_.search_config(), session_.stored_configuration().id);
+  Result<search::PreparedForStorage> prepared =
+      search::PrepareForStorage(motion, session.search_config(), session.stored_configuration().id);
   if (!prepared.ok()) return ErrorResponse(prepared.status());
-  Result<PutResult> put = session_.archive().Put(motion, entry->content_hash, prepared->row);
+  Result<PutResult> put = session.archive().Put(motion, entry->content_hash, prepared->row);
   if (!put.ok()) return ErrorResponse(put.status());
   const char* kind = put->kind == PutKind::kInserted  ? "inserted"
                      : put->kind == PutKind::kSkipped ? "skipped"
                                                       : "updated";
-  Status reopened = Reopen();
+  Status reopened = lease.Written();
   if (!reopened.ok()) return ErrorResponse(reopened);
   json out = {{"id", put->id}, {"status", kind}, {"note", put->note}};
   const std::string left_out = search::LeftOutWarning(prepared->prepared, motion.joint_count());
@@ -303,7 +333,7 @@ ApiResponse WebApi::ImportUpload(std::string_view upload, std::string_view body)
 }
 
 ApiResponse WebApi::Query(std::string_view body) {
-  std::lock_guard<std::mutex> lock(mu_);
+  const SessionPool::Clock::time_point deadline = Deadline();
   Result<json> request = ParseBody(body);
   if (!request.ok()) return ErrorResponse(request.status());
   const Fields fields(*request);
@@ -344,11 +374,15 @@ ApiResponse WebApi::Query(std::string_view body) {
   if (!ref_fields.Int("id", &id, &error) || !ref_fields.String("upload", &upload, &error)) {
     return Error(400, "query: " + error);
   }
+  q.cancelled = [deadline] { return SessionPool::Clock::now() > deadline; };
+  Result<SessionPool::Lease> lease = pool_->Acquire(SessionPool::Lane::kQuery, deadline);
+  if (!lease.ok()) return ErrorResponse(lease.status());
+  search::SearchSession& session = lease->session();
   Result<search::SearchResult> result = Status::Internal("query");
   json query_json;
   int first_frame = 0;
   if (id != 0) {
-    Result<MotionInfo> info = session_.archive().Info(id);
+    Result<MotionInfo> info = session.archive().Info(id);
     if (!info.ok()) return ErrorResponse(info.status());
     int first = -1, last = -1;
     if (!frames.empty()) {
@@ -356,32 +390,37 @@ ApiResponse WebApi::Query(std::string_view body) {
       if (!range.ok()) return ErrorResponse(range.status());
       std::tie(first, last) = *range;
     }
-    result = session_.QueryStored(id, first, last, q);
+    const int frame_count = first < 0 ? info->frame_count : last - first + 1;
+    if (frame_count > options_.max_query_frames) return TooManyFrames(frame_count, options_);
+    result = session.QueryStored(id, first, last, q);
     first_frame = std::max(first, 0);
     query_json = {{"motion_id", id},
                   {"name", info->name},
                   {"first_frame", first_frame},
                   {"frames", first < 0 ? info->frame_count : last - first + 1}};
   } else if (!upload.empty()) {
-    const UploadEntry* entry = FindUpload(upload);
+    const std::shared_ptr<const UploadEntry> entry = FindUpload(upload);
     if (entry == nullptr) return Error(404, "upload " + upload + ": no such upload");
     Result<mocapdb::Motion> cut = CutFrames(entry->motion, frames, &first_frame);
     if (!cut.ok()) return ErrorResponse(cut.status());
     const mocapdb::Motion& clip = *cut;
+    if (clip.frame_count > options_.max_query_frames) {
+      return TooManyFrames(clip.frame_count, options_);
+    }
     query_json = {{"upload", upload},
                   {"name", clip.name},
                   {"first_frame", first_frame},
                   {"frames", clip.frame_count}};
-    result = session_.Query(clip, q);
+    result = session.Query(clip, q);
   } else {
     return Error(400, "\"query\" must be {\"id\": N} or {\"upload\": \"u1\"}");
   }
-  if (!result.ok()) return ErrorResponse(result.status());
-  return Ok(QueryResultJson(session_, q, *result, std::move(query_json), first_frame));
+  if (!result.ok()) return TimedErrorResponse(result.status(), options_);
+  return Ok(QueryResultJson(session, q, *result, std::move(query_json), first_frame));
 }
 
 ApiResponse WebApi::Compare(std::string_view body) {
-  std::lock_guard<std::mutex> lock(mu_);
+  const SessionPool::Clock::time_point deadline = Deadline();
   Result<json> request = ParseBody(body);
   if (!request.ok()) return ErrorResponse(request.status());
   const Fields fields(*request);
@@ -416,22 +455,25 @@ ApiResponse WebApi::Compare(std::string_view body) {
     return Error(400, error);
   }
   if (match_id == 0) return Error(400, "\"match\" must be {\"id\": N}");
+  Result<SessionPool::Lease> lease = pool_->Acquire(SessionPool::Lane::kQuery, deadline);
+  if (!lease.ok()) return ErrorResponse(lease.status());
+  search::SearchSession& session = lease->session();
   // The query's prepared sequences: stored ones for a whole stored motion (what a query
   // compares), else prepared now from the (cut) clip.
   std::shared_ptr<const engine::Prepared> query;
   int first_frame = 0;
   mocapdb::Motion clip;
   if (query_id != 0 && frames.empty()) {
-    Result<std::shared_ptr<const engine::Prepared>> stored = session_.StoredSequences(query_id);
+    Result<std::shared_ptr<const engine::Prepared>> stored = session.StoredSequences(query_id);
     if (!stored.ok()) return ErrorResponse(stored.status());
     query = *stored;
   } else {
     if (query_id != 0) {
-      Result<mocapdb::Motion> loaded = session_.archive().Load(query_id);
+      Result<mocapdb::Motion> loaded = session.archive().Load(query_id);
       if (!loaded.ok()) return ErrorResponse(loaded.status());
       clip = std::move(loaded).value();
     } else if (!upload.empty()) {
-      const UploadEntry* entry = FindUpload(upload);
+      const std::shared_ptr<const UploadEntry> entry = FindUpload(upload);
       if (entry == nullptr) return Error(404, "upload " + upload + ": no such upload");
       clip = entry->motion;
     } else {
@@ -439,7 +481,10 @@ ApiResponse WebApi::Compare(std::string_view body) {
     }
     Result<mocapdb::Motion> cut = CutFrames(clip, frames, &first_frame);
     if (!cut.ok()) return ErrorResponse(cut.status());
-    Result<engine::Prepared> prepared = session_.PrepareClip(*cut);
+    if (cut->frame_count > options_.max_query_frames) {
+      return TooManyFrames(cut->frame_count, options_);
+    }
+    Result<engine::Prepared> prepared = session.PrepareClip(*cut);
     if (!prepared.ok()) return ErrorResponse(prepared.status());
     query = std::make_shared<const engine::Prepared>(std::move(prepared).value());
   }
@@ -449,7 +494,7 @@ ApiResponse WebApi::Compare(std::string_view body) {
     partial_options.slide = static_cast<int>(slide);
   }
   Result<PairComparison> pair =
-      ComparePair(session_, *query, first_frame, match_id, *measure,
+      ComparePair(session, *query, first_frame, match_id, *measure,
                   partial ? &partial_options : nullptr, static_cast<int>(max_cells));
   if (!pair.ok()) return ErrorResponse(pair.status());
   const engine::MatchScore& score = pair->score;
@@ -474,6 +519,44 @@ ApiResponse WebApi::Compare(std::string_view body) {
                {"min", matrix.min},
                {"max", matrix.max},
                {"values", matrix.values}}}});
+}
+
+namespace {
+
+int64_t ToInt(const std::string& text, int64_t fallback) {
+  if (text.empty()) return fallback;
+  char* end = nullptr;
+  const long long v = std::strtoll(text.c_str(), &end, 10);
+  return end != nullptr && *end == '\0' ? v : fallback;
+}
+
+}  // namespace
+
+std::vector<ApiRoute> ApiRoutes() {
+  using R = const ApiRequest&;
+  std::vector<ApiRoute> routes = {
+      {"GET", "/api/archive", Role::kRead, [](WebApi& api, R) { return api.Archive(); }},
+      {"GET", "/api/motions", Role::kRead,
+       [](WebApi& api, R r) {
+         return api.Motions(r.param("where"), ToInt(r.param("limit"), 0),
+                            ToInt(r.param("offset"), 0));
+       }},
+      {"GET", R"(/api/motions/(\d+))", Role::kRead,
+       [](WebApi& api, R r) { return api.Motion(ToInt(r.captures.at(0), 0)); }},
+      {"GET", R"(/api/motions/(\d+)/poses)", Role::kRead,
+       [](WebApi& api, R r) { return api.StoredPoses(ToInt(r.captures.at(0), 0)); }},
+      {"GET", R"(/api/uploads/(u\d+)/poses)", Role::kRead,
+       [](WebApi& api, R r) { return api.UploadPoses(r.captures.at(0)); }},
+      // An upload is searched, not stored: a read. Storing it is the write below.
+      {"POST", "/api/uploads", Role::kRead,
+       [](WebApi& api, R r) { return api.Upload(r.body, r.param("name")); }},
+      {"POST", R"(/api/uploads/(u\d+)/import)", Role::kWrite,
+       [](WebApi& api, R r) { return api.ImportUpload(r.captures.at(0), r.body); }},
+      {"POST", "/api/query", Role::kRead, [](WebApi& api, R r) { return api.Query(r.body); }},
+      {"POST", "/api/compare", Role::kRead, [](WebApi& api, R r) { return api.Compare(r.body); }},
+  };
+  // Endpoints defined in other files append theirs here.
+  return routes;
 }
 
 }  // namespace mocapdb::cli

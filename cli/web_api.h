@@ -12,22 +12,38 @@
 //
 // Endpoints and shapes: README.md "Browser view". Errors are {"error": "<message>"} with 400
 // (bad input), 403 (a write on a read-only server), 404 (unknown motion, upload or route), 409
-// (the archive needs `mocapdb reindex`), 413 (upload too large), 503 (busy), 500 (damage, I/O).
+// (the archive needs `mocapdb reindex`), 413 (upload too large), 503 (busy, or over the time
+// limit), 500 (damage, I/O).
 //
-// Thread safety: every call takes one mutex (a SearchSession and its SQLite connection serve one
-// request at a time; a query's rerank uses all cores itself).
+// Many users at once (issue 22): every call leases a session of cli/session_pool.h for its
+// duration (queries and comparisons from the query lane, the rest from the browse lane, imports
+// from the one writable session), so requests run concurrently and writes one at a time. Limits
+// per request (WebApiOptions): k, the cells of a matrix, the query's frames, the upload's bytes,
+// and the time: a query still running at max_request_seconds is cancelled (its rerank asks
+// QueryOptions::cancelled) and answered 503 with a message, as is a request that waited that
+// long for a session.
+//
+// Routes (ApiRoutes): each endpoint as (method, path pattern, least role, handler), so the HTTP
+// layer registers and authorises them all the same way and a new file adds its endpoints with
+// a line in ApiRoutes.
+//
+// Thread safety: every method is thread-safe.
 #ifndef MOCAPDB_CLI_WEB_API_H_
 #define MOCAPDB_CLI_WEB_API_H_
 
 #include <cstddef>
 #include <cstdint>
+#include <functional>
 #include <list>
 #include <memory>
 #include <mutex>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <string_view>
+#include <vector>
 
+#include "cli/session_pool.h"
+#include "cli/tokens.h"
 #include "engine/prepare.h"
 #include "model/motion.h"
 #include "search/search_session.h"
@@ -40,6 +56,9 @@ struct WebApiOptions {
   int max_uploads = 16;                         // kept in memory; the oldest is dropped
   int max_k = 1000;                             // a query's k above this is refused
   int max_cells = 1000;                         // a matrix side above this is refused
+  int max_query_frames = 20000;                 // a query clip (after "frames") above: 400
+  double max_request_seconds = 30;              // a query running longer is cancelled: 503
+  SessionPoolOptions sessions;                  // its `writable` is set from `writable`
 };
 
 struct ApiResponse {
@@ -47,17 +66,45 @@ struct ApiResponse {
   nlohmann::json body;
 };
 
+class WebApi;
+
+// One HTTP request as a route's handler sees it.
+struct ApiRequest {
+  std::string_view body;
+  // A query-string parameter's value; empty when absent.
+  std::function<std::string(const std::string&)> param;
+  std::vector<std::string> captures;  // the path pattern's groups, in order
+  Role role = Role::kWrite;           // what the request's token (or the open server) allows
+};
+
+// One endpoint: `pattern` is a regular expression matched against the whole path (httplib's
+// syntax); a request whose role is below `role` gets 403 before `handle` runs.
+struct ApiRoute {
+  std::string method;  // "GET" or "POST"
+  std::string pattern;
+  Role role = Role::kRead;
+  std::function<ApiResponse(WebApi& api, const ApiRequest& request)> handle;
+};
+
+// Every endpoint of the API (README.md "Browser view"), in registration order.
+std::vector<ApiRoute> ApiRoutes();
+
 // The HTTP status for a failed Status (see the file comment) and the body {"error": message}.
 ApiResponse ErrorResponse(const Status& status);
 
 class WebApi {
  public:
-  // Opens the archive at `path` (read-only unless options.writable) and a search session on it.
-  // The errors of Archive::Open and SearchSession::Open.
+  // Opens the session pool on the archive at `path` (its read sessions read-only; one writable
+  // session when options.writable). The errors of SessionPool::Open.
   static Result<std::unique_ptr<WebApi>> Open(const std::string& path,
                                               const WebApiOptions& options);
 
   size_t max_upload_bytes() const { return options_.max_upload_bytes; }
+  const WebApiOptions& options() const { return options_; }
+  // The sessions, for endpoints defined in other files (ApiRoutes).
+  SessionPool& pool() { return *pool_; }
+  // The deadline of a request starting now (max_request_seconds).
+  SessionPool::Clock::time_point Deadline() const;
 
   // GET /api/archive: {path, motions, read_only, configuration {id, key}, ready (no reindex
   // needed), labels {key: [distinct values, sorted]}}.
@@ -92,17 +139,15 @@ class WebApi {
     mocapdb::Motion motion;
     std::string content_hash;  // of the uploaded bytes, as `import` hashes a file
   };
-  WebApi(std::string path, WebApiOptions options, search::SearchSession session);
-  // The archive at `path` and a search session on it (the errors of both Opens).
-  static Result<search::SearchSession> OpenSession(const std::string& path, bool writable);
-  Status Reopen();
-  const UploadEntry* FindUpload(std::string_view id) const;
+  WebApi(std::string path, WebApiOptions options, std::unique_ptr<SessionPool> pool);
+  // A copy of upload `id` (so that no lock is held while it is searched); null when unknown.
+  std::shared_ptr<const UploadEntry> FindUpload(std::string_view id) const;
 
-  std::mutex mu_;
   std::string path_;
   WebApiOptions options_;
-  search::SearchSession session_;
-  std::list<UploadEntry> uploads_;  // newest last
+  std::unique_ptr<SessionPool> pool_;
+  mutable std::mutex uploads_mu_;                          // guards uploads_ and next_upload_
+  std::list<std::shared_ptr<const UploadEntry>> uploads_;  // newest last
   int64_t next_upload_ = 1;
 };
 

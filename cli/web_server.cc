@@ -1,13 +1,17 @@
 // The HTTP layer of `mocapdb serve`: see web_server.h.
 #include "cli/web_server.h"
 
+#include <arpa/inet.h>
 #include <httplib.h>
+#include <netinet/in.h>
 #include <sys/socket.h>
 #include <unistd.h>
 
 #include <atomic>
 #include <chrono>
+#include <cstdio>
 #include <cstdlib>
+#include <ctime>
 #include <thread>
 #include <utility>
 
@@ -21,30 +25,64 @@ void Send(const ApiResponse& response, httplib::Response& res) {
                   "application/json");
 }
 
-int64_t ToInt(const std::string& text, int64_t fallback) {
-  if (text.empty()) return fallback;
-  char* end = nullptr;
-  const long long v = std::strtoll(text.c_str(), &end, 10);
-  return end != nullptr && *end == '\0' ? v : fallback;
-}
-
-bool IsLoopbackHost(const std::string& host) {
-  return host == "127.0.0.1" || host == "localhost" || host == "::1" || host == "[::1]";
-}
-
 // The Host header without its port.
 std::string HostName(const std::string& header) {
   if (!header.empty() && header.front() == '[') return header.substr(0, header.find(']') + 1);
   return header.substr(0, header.find(':'));
 }
 
+// What the pre-routing handler learnt about the request this thread serves (httplib runs the
+// pre-routing handler, the route's handler and the logger of one request on one thread).
+struct RequestState {
+  bool started = false;
+  std::chrono::steady_clock::time_point start;
+  Role role = Role::kNone;
+};
+thread_local RequestState current_request;
+
+constexpr const char* kContentSecurityPolicy =
+    "default-src 'none'; script-src 'self'; style-src 'self'; img-src 'self' data:; "
+    "connect-src 'self'; base-uri 'none'; form-action 'none'; frame-ancestors 'none'";
+
+std::string LogLine(const httplib::Request& req, const httplib::Response& res) {
+  const RequestState& state = current_request;
+  const double ms = state.started ? std::chrono::duration<double, std::milli>(
+                                        std::chrono::steady_clock::now() - state.start)
+                                        .count()
+                                  : 0.0;
+  char when[64];
+  const std::time_t now = std::time(nullptr);
+  std::tm utc{};
+  gmtime_r(&now, &utc);
+  std::strftime(when, sizeof when, "%d/%b/%Y:%H:%M:%S +0000", &utc);
+  const std::string role =
+      state.role == Role::kNone ? std::string("-") : std::string(RoleName(state.role));
+  char tail[96];
+  std::snprintf(tail, sizeof tail, " %d %zu %.1fms", res.status, res.body.size(), ms);
+  // The path only: no query string (filters are the user's data), never a header.
+  std::string path = req.path;
+  for (char& c : path) {
+    if (c == '"' || c < 0x20) c = '_';
+  }
+  return req.remote_addr + " - " + role + " [" + when + "] \"" + req.method + " " + path + " " +
+         req.version + "\"" + tail;
+}
+
 }  // namespace
 
+bool IsLoopbackAddress(const std::string& host) {
+  if (host == "localhost" || host == "::1" || host == "[::1]") return true;
+  // An IPv4 address in 127.0.0.0/8, parsed strictly: a name such as "127.example.com" is not one.
+  in_addr address{};
+  return inet_pton(AF_INET, host.c_str(), &address) == 1 && (ntohl(address.s_addr) >> 24) == 127;
+}
+
 struct WebServer::Impl {
-  httplib::Server server;
+  std::unique_ptr<httplib::Server> server;
   std::thread thread;
   std::atomic<bool> listener_done{false};
   std::string host;
+  bool tls = false;
   int port = 0;
 };
 
@@ -55,11 +93,12 @@ WebServer::~WebServer() { Stop(); }
 int WebServer::port() const { return impl_->port; }
 
 std::string WebServer::url() const {
-  return "http://" + impl_->host + ":" + std::to_string(impl_->port) + "/";
+  return std::string(impl_->tls ? "https://" : "http://") + impl_->host + ":" +
+         std::to_string(impl_->port) + "/";
 }
 
 void WebServer::Stop() {
-  impl_->server.stop();
+  impl_->server->stop();
   Wait();
 }
 
@@ -69,16 +108,37 @@ void WebServer::Wait() {
 
 Result<std::unique_ptr<WebServer>> WebServer::Start(WebApi* api, const WebServerOptions& options) {
   auto impl = std::make_unique<Impl>();
-  httplib::Server& s = impl->server;
-  const bool loopback = IsLoopbackHost(options.host);
+  if (options.tls_cert.empty() != options.tls_key.empty()) {
+    return Status::InvalidArgument("--tls-cert", "HTTPS needs both --tls-cert and --tls-key");
+  }
+  if (!options.tls_cert.empty()) {
+    auto ssl =
+        std::make_unique<httplib::SSLServer>(options.tls_cert.c_str(), options.tls_key.c_str());
+    if (!ssl->is_valid()) {
+      return Status::IOError(options.tls_cert + ", " + options.tls_key,
+                             "cannot load the certificate or its key (PEM files that match?)");
+    }
+    impl->server = std::move(ssl);
+    impl->tls = true;
+  } else {
+    impl->server = std::make_unique<httplib::Server>();
+  }
+  httplib::Server& s = *impl->server;
+  const bool loopback = IsLoopbackAddress(options.host);
   // SO_REUSEADDR only: httplib's default adds SO_REUSEPORT, which would let a second server
   // (or another program) bind the same port instead of failing with "address in use".
   s.set_socket_options([](socket_t sock) {
     int yes = 1;
     setsockopt(sock, SOL_SOCKET, SO_REUSEADDR, &yes, sizeof yes);
   });
+  const int threads = std::max(1, options.threads);
+  s.new_task_queue = [threads] { return new httplib::ThreadPool(threads); };
   s.set_payload_max_length(api->max_upload_bytes() + 1);
-  s.set_default_headers({{"X-Content-Type-Options", "nosniff"}, {"Cache-Control", "no-store"}});
+  s.set_default_headers({{"X-Content-Type-Options", "nosniff"},
+                         {"Cache-Control", "no-store"},
+                         {"Content-Security-Policy", kContentSecurityPolicy},
+                         {"Referrer-Policy", "no-referrer"},
+                         {"X-Frame-Options", "DENY"}});
   for (const auto& [ext, mime] : std::initializer_list<std::pair<const char*, const char*>>{
            {"js", "text/javascript"},
            {"mjs", "text/javascript"},
@@ -89,43 +149,84 @@ Result<std::unique_ptr<WebServer>> WebServer::Start(WebApi* api, const WebServer
            {"png", "image/png"}}) {
     s.set_file_extension_and_mimetype_mapping(ext, mime);
   }
-  s.set_pre_routing_handler([loopback](const httplib::Request& req, httplib::Response& res) {
-    if (loopback && !IsLoopbackHost(HostName(req.get_header_value("Host")))) {
+  Authenticator* auth = options.auth;
+  const std::string cors = options.cors_origin;
+  const auto log = options.log;
+  s.set_pre_routing_handler([loopback, auth, cors, log](const httplib::Request& req,
+                                                        httplib::Response& res) {
+    current_request = RequestState{true, std::chrono::steady_clock::now(), Role::kNone};
+    if (loopback && !IsLoopbackAddress(HostName(req.get_header_value("Host")))) {
       Send({403, {{"error", "this server answers only requests addressed to the loopback"}}}, res);
       return httplib::Server::HandlerResponse::Handled;
     }
-    return httplib::Server::HandlerResponse::Unhandled;
+    const bool cross_origin = !cors.empty() && req.get_header_value("Origin") == cors;
+    if (cross_origin) {
+      res.set_header("Access-Control-Allow-Origin", cors);
+      res.set_header("Vary", "Origin");
+      if (req.method == "OPTIONS") {
+        res.set_header("Access-Control-Allow-Methods", "GET, POST");
+        res.set_header("Access-Control-Allow-Headers", "Authorization, Content-Type");
+        res.set_header("Access-Control-Max-Age", "600");
+        res.status = 204;
+        return httplib::Server::HandlerResponse::Handled;
+      }
+    }
+    if (req.path.rfind("/api/", 0) != 0) return httplib::Server::HandlerResponse::Unhandled;
+    if (auth == nullptr) {
+      current_request.role = Role::kWrite;
+      return httplib::Server::HandlerResponse::Unhandled;
+    }
+    const AuthDecision decision =
+        auth->Check(req.get_header_value("Authorization"), req.remote_addr);
+    if (decision.status == 200) {
+      current_request.role = decision.role;
+      return httplib::Server::HandlerResponse::Unhandled;
+    }
+    if (decision.failed_attempt && log) {
+      log("mocapdb: auth: " + req.remote_addr + ": " + decision.error);
+    }
+    if (decision.status == 401) res.set_header("WWW-Authenticate", "Bearer realm=\"mocapdb\"");
+    if (decision.status == 429) {
+      res.set_header("Retry-After", std::to_string(decision.retry_after_seconds));
+    }
+    Send({decision.status, {{"error", decision.error}}}, res);
+    return httplib::Server::HandlerResponse::Handled;
   });
+  if (log) {
+    s.set_logger([log](const httplib::Request& req, const httplib::Response& res) {
+      log(LogLine(req, res));
+      current_request = RequestState{};
+    });
+  } else {
+    s.set_logger([](const httplib::Request&, const httplib::Response&) {
+      current_request = RequestState{};
+    });
+  }
 
-  s.Get("/api/archive",
-        [api](const httplib::Request&, httplib::Response& res) { Send(api->Archive(), res); });
-  s.Get("/api/motions", [api](const httplib::Request& req, httplib::Response& res) {
-    Send(api->Motions(req.get_param_value("where"), ToInt(req.get_param_value("limit"), 0),
-                      ToInt(req.get_param_value("offset"), 0)),
-         res);
-  });
-  s.Get(R"(/api/motions/(\d+))", [api](const httplib::Request& req, httplib::Response& res) {
-    Send(api->Motion(ToInt(req.matches[1], 0)), res);
-  });
-  s.Get(R"(/api/motions/(\d+)/poses)", [api](const httplib::Request& req, httplib::Response& res) {
-    Send(api->StoredPoses(ToInt(req.matches[1], 0)), res);
-  });
-  s.Get(R"(/api/uploads/(u\d+)/poses)", [api](const httplib::Request& req, httplib::Response& res) {
-    Send(api->UploadPoses(req.matches[1].str()), res);
-  });
-  s.Post("/api/uploads", [api](const httplib::Request& req, httplib::Response& res) {
-    Send(api->Upload(req.body, req.get_param_value("name")), res);
-  });
-  s.Post(R"(/api/uploads/(u\d+)/import)",
-         [api](const httplib::Request& req, httplib::Response& res) {
-           Send(api->ImportUpload(req.matches[1].str(), req.body), res);
-         });
-  s.Post("/api/query", [api](const httplib::Request& req, httplib::Response& res) {
-    Send(api->Query(req.body), res);
-  });
-  s.Post("/api/compare", [api](const httplib::Request& req, httplib::Response& res) {
-    Send(api->Compare(req.body), res);
-  });
+  for (ApiRoute& route : ApiRoutes()) {
+    auto handler = [api, route](const httplib::Request& req, httplib::Response& res) {
+      const Role role = current_request.role;
+      if (static_cast<int>(role) < static_cast<int>(route.role)) {
+        Send({403,
+              {{"error", req.method + " " + req.path + " needs the " +
+                             std::string(RoleName(route.role)) + " role; this request has " +
+                             std::string(RoleName(role))}}},
+             res);
+        return;
+      }
+      ApiRequest request;
+      request.body = req.body;
+      request.param = [&req](const std::string& name) { return req.get_param_value(name.c_str()); };
+      for (size_t i = 1; i < req.matches.size(); ++i) request.captures.push_back(req.matches[i]);
+      request.role = role;
+      Send(route.handle(*api, request), res);
+    };
+    if (route.method == "GET") {
+      s.Get(route.pattern, handler);
+    } else {
+      s.Post(route.pattern, handler);
+    }
+  }
   const std::filesystem::path web_dir = options.web_dir;
   s.set_error_handler([web_dir](const httplib::Request& req, httplib::Response& res) {
     // Only rewrite httplib's bare errors; API answers already carry their JSON.
@@ -164,12 +265,12 @@ Result<std::unique_ptr<WebServer>> WebServer::Start(WebApi* api, const WebServer
   }
   Impl* raw = impl.get();
   impl->thread = std::thread([raw] {
-    raw->server.listen_after_bind();
+    raw->server->listen_after_bind();
     raw->listener_done = true;
   });
   // httplib's stop() does nothing before the listener runs: wait for it, so that a Stop right
   // after Start cannot leave the thread blocked in accept().
-  while (!raw->server.is_running() && !raw->listener_done)
+  while (!raw->server->is_running() && !raw->listener_done)
     std::this_thread::sleep_for(std::chrono::milliseconds(1));
   return std::unique_ptr<WebServer>(new WebServer(std::move(impl)));
 }

@@ -9,6 +9,7 @@ packages=(
   libsqlite3-dev libeigen3-dev libflann-dev liblz4-dev nlohmann-json3-dev
   libgtest-dev libgmock-dev libbenchmark-dev libcli11-dev libtbb-dev libxxhash-dev
   pkg-config libcpp-httplib-dev libcairo2-dev libfontconfig-dev
+  libssl-dev openssl
   libassimp-dev assimp-utils
   libpq-dev postgresql-15 postgresql-server-dev-15
   python3-dev python3-venv python3-setuptools python3-numpy python3-pytest pybind11-dev
