@@ -239,7 +239,12 @@ Result<std::unique_ptr<WebServer>> WebServer::Start(WebApi* api, const WebServer
                               "application/octet-stream"
                             : "request body larger than the upload limit"}}},
            res);
-    } else if (req.path.rfind("/api/", 0) == 0 || res.status != 404) {
+    } else if (res.status != 404) {
+      Send({res.status,
+            {{"error", req.method + " " + req.path + ": bad request (HTTP " +
+                           std::to_string(res.status) + ")"}}},
+           res);
+    } else if (req.path.rfind("/api/", 0) == 0) {
       Send({res.status, {{"error", req.method + " " + req.path + ": no such endpoint"}}}, res);
     } else if (web_dir.empty()) {
       res.status = 503;
