@@ -25,3 +25,7 @@ foreach(part model importers engine storage search sql cli)
     endif()
   endforeach()
 endforeach()
+# The serve load run talks HTTP to `mocapdb serve` with cpp-httplib's client.
+if(TARGET serve_load_bench)
+  target_link_libraries(serve_load_bench PRIVATE PkgConfig::HTTPLIB nlohmann_json::nlohmann_json)
+endif()

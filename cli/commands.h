@@ -196,6 +196,7 @@ struct ServeOptions {
   std::string cors_origin;        // --cors-origin: the one other origin allowed
   int query_sessions = 2;         // --query-sessions: queries at once
   int browse_sessions = 2;        // --browse-sessions: listings at once
+  int query_threads = 1;          // --query-threads: threads of one query (0 = all cores)
   double max_query_seconds = 30;  // --max-query-seconds
   int max_k = 1000;               // --max-k
   int max_query_frames = 20000;   // --max-query-frames

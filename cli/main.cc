@@ -326,6 +326,9 @@ int Main(int argc, char** argv) {
                     "Queries and comparisons run at once (default 2)");
   serve->add_option("--browse-sessions", serve_opts.browse_sessions,
                     "Listings and poses served at once (default 2)");
+  serve->add_option("--query-threads", serve_opts.query_threads,
+                    "Threads of one query (default 1: queries side by side, each on a "
+                    "lower-priority thread; 0 = all cores)");
   serve->add_option("--max-query-seconds", serve_opts.max_query_seconds,
                     "A query running longer is cancelled with 503 (default 30)");
   serve->add_option("--max-k", serve_opts.max_k, "Largest k of a query (default 1000)");

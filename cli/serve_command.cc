@@ -45,8 +45,11 @@ int RunServe(const ServeOptions& options) {
     PrintError("--query-sessions and --browse-sessions: must be 1..64");
     return kExitInvalidArgument;
   }
-  if (!(options.max_query_seconds > 0) || options.max_k < 1 || options.max_query_frames < 2) {
-    PrintError("--max-query-seconds must be > 0, --max-k >= 1, --max-query-frames >= 2");
+  if (!(options.max_query_seconds > 0) || options.max_k < 1 || options.max_query_frames < 2 ||
+      options.query_threads < 0) {
+    PrintError(
+        "--max-query-seconds must be > 0, --max-k >= 1, --max-query-frames >= 2, "
+        "--query-threads >= 0");
     return kExitInvalidArgument;
   }
   if (options.tokens.empty() && !IsLoopbackAddress(options.host)) {
@@ -77,6 +80,7 @@ int RunServe(const ServeOptions& options) {
   api_options.max_request_seconds = options.max_query_seconds;
   api_options.sessions.query_sessions = options.query_sessions;
   api_options.sessions.browse_sessions = options.browse_sessions;
+  api_options.query_threads = options.query_threads;
   Result<std::unique_ptr<WebApi>> api = WebApi::Open(options.archive, api_options);
   if (!api.ok()) return Fail(api.status());
   const size_t token_count = tokens ? tokens->size() : 0;

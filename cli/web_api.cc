@@ -14,6 +14,7 @@
 #include "cli/pair_comparison.h"
 #include "cli/pictures.h"
 #include "cli/query_json.h"
+#include "cli/query_workers.h"
 #include "engine/local_matrix.h"
 #include "engine/partial.h"
 #include "engine/scorer.h"
@@ -178,7 +179,21 @@ ApiResponse TimedErrorResponse(const Status& status, const WebApiOptions& option
   SessionPool::Lease& lease = *lease##_or
 
 WebApi::WebApi(std::string path, WebApiOptions options, std::unique_ptr<SessionPool> pool)
-    : path_(std::move(path)), options_(options), pool_(std::move(pool)) {}
+    : path_(std::move(path)),
+      options_(options),
+      pool_(std::move(pool)),
+      workers_(std::make_unique<QueryWorkers>(pool_->sessions(SessionPool::Lane::kQuery),
+                                              options.query_nice)) {}
+
+WebApi::~WebApi() = default;
+
+ApiResponse WebApi::Query(std::string_view body) {
+  return workers_->Run([this, body] { return QueryNow(body); });
+}
+
+ApiResponse WebApi::Compare(std::string_view body) {
+  return workers_->Run([this, body] { return CompareNow(body); });
+}
 
 Result<std::unique_ptr<WebApi>> WebApi::Open(const std::string& path,
                                              const WebApiOptions& options) {
@@ -332,7 +347,7 @@ ApiResponse WebApi::ImportUpload(std::string_view upload, std::string_view body)
   return Ok(std::move(out));
 }
 
-ApiResponse WebApi::Query(std::string_view body) {
+ApiResponse WebApi::QueryNow(std::string_view body) {
   const SessionPool::Clock::time_point deadline = Deadline();
   Result<json> request = ParseBody(body);
   if (!request.ok()) return ErrorResponse(request.status());
@@ -359,6 +374,7 @@ ApiResponse WebApi::Query(std::string_view body) {
   q.k = static_cast<int>(k);
   q.candidates = static_cast<int>(candidates);
   q.want_path = true;
+  q.threads = options_.query_threads;
   if (slide > 0) {
     if (!q.partial) return Error(400, "\"slide\" needs \"partial\": true");
     q.partial_options.mode = engine::PartialMode::kSlidingWindow;
@@ -419,7 +435,7 @@ ApiResponse WebApi::Query(std::string_view body) {
   return Ok(QueryResultJson(session, q, *result, std::move(query_json), first_frame));
 }
 
-ApiResponse WebApi::Compare(std::string_view body) {
+ApiResponse WebApi::CompareNow(std::string_view body) {
   const SessionPool::Clock::time_point deadline = Deadline();
   Result<json> request = ParseBody(body);
   if (!request.ok()) return ErrorResponse(request.status());

@@ -59,6 +59,10 @@ struct WebApiOptions {
   int max_query_frames = 20000;                 // a query clip (after "frames") above: 400
   double max_request_seconds = 30;              // a query running longer is cancelled: 503
   SessionPoolOptions sessions;                  // its `writable` is set from `writable`
+  // Threads of one query's rerank (QueryOptions::threads; 0 = all cores). 1: each query on its
+  // own lower-priority worker (cli/query_workers.h), the query sessions side by side.
+  int query_threads = 1;
+  int query_nice = 10;  // how much lower the workers' CPU priority is (nice), 0..19
 };
 
 struct ApiResponse {
@@ -67,6 +71,7 @@ struct ApiResponse {
 };
 
 class WebApi;
+class QueryWorkers;
 
 // One HTTP request as a route's handler sees it.
 struct ApiRequest {
@@ -98,6 +103,7 @@ class WebApi {
   // session when options.writable). The errors of SessionPool::Open.
   static Result<std::unique_ptr<WebApi>> Open(const std::string& path,
                                               const WebApiOptions& options);
+  ~WebApi();
 
   size_t max_upload_bytes() const { return options_.max_upload_bytes; }
   const WebApiOptions& options() const { return options_; }
@@ -140,12 +146,15 @@ class WebApi {
     std::string content_hash;  // of the uploaded bytes, as `import` hashes a file
   };
   WebApi(std::string path, WebApiOptions options, std::unique_ptr<SessionPool> pool);
+  ApiResponse QueryNow(std::string_view body);
+  ApiResponse CompareNow(std::string_view body);
   // A copy of upload `id` (so that no lock is held while it is searched); null when unknown.
   std::shared_ptr<const UploadEntry> FindUpload(std::string_view id) const;
 
   std::string path_;
   WebApiOptions options_;
   std::unique_ptr<SessionPool> pool_;
+  std::unique_ptr<QueryWorkers> workers_;                  // runs QueryNow and CompareNow
   mutable std::mutex uploads_mu_;                          // guards uploads_ and next_upload_
   std::list<std::shared_ptr<const UploadEntry>> uploads_;  // newest last
   int64_t next_upload_ = 1;

@@ -131,6 +131,8 @@ Result<std::unique_ptr<WebServer>> WebServer::Start(WebApi* api, const WebServer
     int yes = 1;
     setsockopt(sock, SOL_SOCKET, SO_REUSEADDR, &yes, sizeof yes);
   });
+  // Small JSON answers leave at once (no 40 ms wait for Nagle's algorithm and delayed ACKs).
+  s.set_tcp_nodelay(true);
   const int threads = std::max(1, options.threads);
   s.new_task_queue = [threads] { return new httplib::ThreadPool(threads); };
   s.set_payload_max_length(api->max_upload_bytes() + 1);

@@ -1,8 +1,10 @@
 #!/usr/bin/env bash
 # End-to-end test of the browser view (issue 8): builds the demo archive in a temporary folder
 # exactly as scripts/demo.sh does, starts `mocapdb serve` on it (any free port, the built front
-# end from <build>/web), runs tests/web/e2e.mjs in Debian's headless Chromium through
-# playwright-core, stops the server and exits with the test's status.
+# end from <build>/web) as a team would (issue 22): HTTPS with a certificate made here by
+# openssl, a tokens file with one read token; runs tests/web/e2e.mjs in Debian's headless
+# Chromium through playwright-core (it signs in with the token through the page), stops the
+# server and exits with the test's status.
 #
 #   scripts/web_test.sh MOCAPDB_BINARY [SCREENSHOT.png]
 #
@@ -76,12 +78,20 @@ trap cleanup EXIT
 "$mocapdb" demo-data "$tmp/bvh" >/dev/null
 "$mocapdb" import "$tmp/demo.db" "$tmp/bvh" --labels '{dataset}_{content}_{style}_{take}' >/dev/null
 
+# A certificate for the loopback and a token, made for this run only.
+openssl req -x509 -newkey rsa:2048 -nodes -days 1 -subj /CN=localhost \
+  -addext "subjectAltName=IP:127.0.0.1,DNS:localhost" -keyout "$tmp/key.pem" -out "$tmp/cert.pem" \
+  2>/dev/null || die "openssl could not make a test certificate"
+token="$(openssl rand -hex 24)"
+echo "$token read" >"$tmp/tokens.txt"
+
 # Started in the archive's folder, so the page names it "demo.db" (as in the README screenshot).
-(cd "$tmp" && exec "$mocapdb" serve demo.db --port 0 --web "$web") 2>"$tmp/serve.log" &
+(cd "$tmp" && exec "$mocapdb" serve demo.db --port 0 --web "$web" --tokens tokens.txt \
+  --tls-cert cert.pem --tls-key key.pem) 2>"$tmp/serve.log" &
 server=$!
 url=""
 for _ in $(seq 1 150); do
-  url="$(grep -o 'http://127\.0\.0\.1:[0-9]*/' "$tmp/serve.log" | head -n 1 || true)"
+  url="$(grep -o 'https://127\.0\.0\.1:[0-9]*/' "$tmp/serve.log" | head -n 1 || true)"
   [ -n "$url" ] && break
   kill -0 "$server" 2>/dev/null || { cat "$tmp/serve.log" >&2; die "mocapdb serve exited early"; }
   sleep 0.1
@@ -90,7 +100,8 @@ done
 echo "web_test: server on $url, front end from $web"
 
 status=0
-node "$work/e2e.mjs" --url "$url" --bvh "$tmp/bvh" --chromium "$chromium" \
+NODE_EXTRA_CA_CERTS="$tmp/cert.pem" node "$work/e2e.mjs" --url "$url" --bvh "$tmp/bvh" \
+  --chromium "$chromium" --token "$token" \
   ${screenshot:+--screenshot "$screenshot"} || status=$?
 if [ "$status" -ne 0 ]; then
   echo "web_test: server log:" >&2

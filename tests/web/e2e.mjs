@@ -3,6 +3,12 @@
 // runs this file; it can also be run by hand against any server on the demo archive:
 //
 //   node e2e.mjs --url http://127.0.0.1:PORT/ --bvh DEMO/bvh [--screenshot page.png]
+//     [--token TOKEN]
+//
+// With --token (MOCAPDB_TOKEN) the server is one started with --tokens (scripts/web_test.sh
+// serves HTTPS with a certificate it makes, trusted by node through NODE_EXTRA_CA_CERTS): the
+// test checks the API refuses a request without the token, then signs in through the page's
+// token prompt, and that a reload of the tab keeps the token (sessionStorage).
 //
 // (or MOCAPDB_URL, MOCAPDB_DEMO_BVH, MOCAPDB_SCREENSHOT). It checks, through the page's own
 // controls: the archive list; a whole A-LTK query of demo_walk_normal_001 with k 5 (5 rows,
@@ -29,6 +35,7 @@ const baseUrl = option('url', 'MOCAPDB_URL').replace(/\/?$/, '/');
 const bvhDir = option('bvh', 'MOCAPDB_DEMO_BVH');
 const screenshotPath = option('screenshot', 'MOCAPDB_SCREENSHOT');
 const chromiumPath = option('chromium', 'MOCAPDB_CHROMIUM') || '/usr/bin/chromium';
+const token = option('token', 'MOCAPDB_TOKEN');
 const kTimeoutMs = 20000;
 
 if (baseUrl === '/' || !bvhDir) {
@@ -46,9 +53,11 @@ function check(condition, message) {
 }
 
 async function api(method, urlPath, body) {
+  const headers = body === undefined ? {} : { 'Content-Type': 'application/json' };
+  if (token) headers.Authorization = `Bearer ${token}`;
   const response = await fetch(new URL(urlPath, baseUrl), {
     method,
-    headers: body === undefined ? {} : { 'Content-Type': 'application/json' },
+    headers,
     body: body === undefined ? undefined : JSON.stringify(body),
   });
   const text = await response.text();
@@ -200,6 +209,8 @@ async function main() {
       '--disable-background-networking', '--disable-component-update', '--disable-sync'],
     viewport: { width: 1440, height: 900 },
     deviceScaleFactor: 1,
+    // The test's own certificate (scripts/web_test.sh): Chromium is not told to trust it.
+    ignoreHTTPSErrors: true,
   });
   const pageErrors = [];
   try {
@@ -209,8 +220,26 @@ async function main() {
       if (msg.type() === 'error') pageErrors.push(`console: ${msg.text()}`);
     });
 
-    // Archive list.
+    // Archive list (after signing in, on a server with tokens).
     await page.goto(baseUrl, { waitUntil: 'load' });
+    if (token) {
+      const refused = await fetch(new URL('api/archive', baseUrl));
+      check(refused.status === 401, `the API refuses a request without a token (${refused.status})`);
+      const errorsBefore = pageErrors.length; // the page's own 401 before it asks
+      await waitView(page, `!document.querySelector('[data-testid="login"]').hidden`,
+        'the page asks for a token');
+      check(true, 'the page asks for a token');
+      await page.fill('[data-testid="token"]', token);
+      await page.click('[data-testid="login-submit"]');
+      await waitView(page, `document.querySelectorAll('[data-testid="motion-row"]').length === ` +
+        `${listing.motions.length}`, 'after signing in the archive list loads');
+      pageErrors.splice(errorsBefore);
+      await page.reload({ waitUntil: 'load' });
+      await waitView(page, `document.querySelectorAll('[data-testid="motion-row"]').length === ` +
+        `${listing.motions.length}`, 'a reload of the tab keeps the token');
+      const stillHidden = await page.$eval('[data-testid="login"]', (el) => el.hidden);
+      check(stillHidden, 'a reload of the tab keeps the token (no prompt, the list loads)');
+    }
     await waitView(page, `document.querySelectorAll('[data-testid="motion-row"]').length === ` +
       `${listing.motions.length}`, `the archive list shows all ${listing.motions.length} motions`);
     check(true, `the archive list shows all ${listing.motions.length} motions`);

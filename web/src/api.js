@@ -1,6 +1,32 @@
 // Client for the `mocapdb serve` JSON API (/work/notes/api.md is the contract). Every call
 // returns the parsed JSON or throws an ApiError carrying the server's {"error": ...} message and
 // the HTTP status, so the page can show what went wrong without guessing.
+//
+// A server with --tokens answers 401 without a token: the page asks for one once (main.js) and
+// keeps it for the tab in sessionStorage (gone when the tab closes; never in localStorage or a
+// cookie), and every request sends it as `Authorization: Bearer`.
+
+const kTokenKey = 'mocapdb.token';
+
+export function token() {
+  try {
+    return sessionStorage.getItem(kTokenKey) || '';
+  } catch {
+    return ''; // storage disabled: the user is asked again
+  }
+}
+
+export function setToken(value) {
+  try {
+    if (value) sessionStorage.setItem(kTokenKey, value);
+    else sessionStorage.removeItem(kTokenKey);
+  } catch {
+    // storage disabled: the token lives until the page reloads
+  }
+  memoryToken = value || '';
+}
+
+let memoryToken = '';
 
 export class ApiError extends Error {
   constructor(message, status) {
@@ -12,6 +38,8 @@ export class ApiError extends Error {
 
 async function request(method, path, { json, body, contentType } = {}) {
   const init = { method, headers: {} };
+  const bearer = token() || memoryToken;
+  if (bearer) init.headers.Authorization = `Bearer ${bearer}`;
   if (json !== undefined) {
     init.body = JSON.stringify(json);
     init.headers['Content-Type'] = 'application/json';

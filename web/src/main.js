@@ -47,6 +47,10 @@ function setStatus(message, kind = 'info') {
 
 function showError(err) {
   console.error(err);
+  if (err.status === 401) {
+    askForToken('the server no longer accepts the token: enter it again');
+    return;
+  }
   setStatus(err.message || String(err), 'error');
 }
 
@@ -440,10 +444,41 @@ window.mocapdbView = {
   seek: (index) => seek(index),
 };
 
-archive.load().then(
-  () => setStatus('ready'),
-  (err) => {
-    $('archive-info').textContent = 'archive unavailable';
-    showError(err);
-  },
-);
+// ---- token ------------------------------------------------------------------------------
+// A server with --tokens answers 401 without a token (or with a revoked one): the page asks
+// once, keeps the token for the tab (api.js) and loads the archive again.
+
+function askForToken(message) {
+  api.setToken('');
+  $('login').hidden = false;
+  $('archive-info').textContent = 'signed out';
+  setStatus(message, 'error');
+  $('token').focus();
+}
+
+$('login').addEventListener('submit', (event) => {
+  event.preventDefault();
+  const value = $('token').value.trim();
+  if (!value) return;
+  api.setToken(value);
+  $('token').value = '';
+  $('login').hidden = true;
+  loadArchive();
+});
+
+function loadArchive() {
+  setStatus('connecting…');
+  archive.load().then(
+    () => setStatus('ready'),
+    (err) => {
+      if (err.status === 401) {
+        askForToken(api.token() ? 'the token was refused: enter another' : 'enter your token');
+        return;
+      }
+      $('archive-info').textContent = 'archive unavailable';
+      showError(err);
+    },
+  );
+}
+
+loadArchive();
