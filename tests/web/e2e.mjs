@@ -98,11 +98,17 @@ const view = (page, name, ...args) =>
   page.evaluate(([n, a]) => window.mocapdbView[n](...a), [name, args]);
 
 async function waitView(page, expression, what) {
+  // Polled from here: page.waitForFunction with a string evaluates it with eval inside the
+  // page, which the server's Content-Security-Policy (script-src 'self') rightly forbids.
   try {
-    await page.waitForFunction(expression, null, { timeout: kTimeoutMs });
-  } catch {
+    const deadline = Date.now() + kTimeoutMs;
+    while (!(await page.evaluate(expression))) {
+      if (Date.now() > deadline) throw new Error('timed out');
+      await page.waitForTimeout(50);
+    }
+  } catch (err) {
     const status = await page.textContent('[data-testid="status"]').catch(() => '');
-    throw new CheckFailed(`${what} (timed out; page status: "${status}")`);
+    throw new CheckFailed(`${what} (${err.message.split('\n')[0]}; page status: "${status}")`);
   }
 }
 
@@ -221,11 +227,11 @@ async function main() {
     });
 
     // Archive list (after signing in, on a server with tokens).
+    const errorsAtStart = pageErrors.length; // the page's own 401 before it asks for the token
     await page.goto(baseUrl, { waitUntil: 'load' });
     if (token) {
       const refused = await fetch(new URL('api/archive', baseUrl));
       check(refused.status === 401, `the API refuses a request without a token (${refused.status})`);
-      const errorsBefore = pageErrors.length; // the page's own 401 before it asks
       await waitView(page, `!document.querySelector('[data-testid="login"]').hidden`,
         'the page asks for a token');
       check(true, 'the page asks for a token');
@@ -233,7 +239,7 @@ async function main() {
       await page.click('[data-testid="login-submit"]');
       await waitView(page, `document.querySelectorAll('[data-testid="motion-row"]').length === ` +
         `${listing.motions.length}`, 'after signing in the archive list loads');
-      pageErrors.splice(errorsBefore);
+      pageErrors.splice(errorsAtStart);
       await page.reload({ waitUntil: 'load' });
       await waitView(page, `document.querySelectorAll('[data-testid="motion-row"]').length === ` +
         `${listing.motions.length}`, 'a reload of the tab keeps the token');
