@@ -62,7 +62,7 @@ struct WebApiOptions {
   // Threads of one query's rerank (QueryOptions::threads; 0 = all cores). 1: each query on its
   // own lower-priority worker (cli/query_workers.h), the query sessions side by side.
   int query_threads = 1;
-  int query_nice = 10;  // how much lower the workers' CPU priority is (nice), 0..19
+  int query_nice = 19;  // how much lower the workers' CPU priority is (nice), 0..19
 };
 
 struct ApiResponse {

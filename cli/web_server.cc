@@ -133,6 +133,9 @@ Result<std::unique_ptr<WebServer>> WebServer::Start(WebApi* api, const WebServer
   });
   // Small JSON answers leave at once (no 40 ms wait for Nagle's algorithm and delayed ACKs).
   s.set_tcp_nodelay(true);
+  // A page or a script sends many requests on one connection (httplib's default closes it after
+  // 5, and a request sent as it closes finds no answer).
+  s.set_keep_alive_max_count(1000);
   const int threads = std::max(1, options.threads);
   s.new_task_queue = [threads] { return new httplib::ThreadPool(threads); };
   s.set_payload_max_length(api->max_upload_bytes() + 1);

@@ -17,10 +17,11 @@ export CCACHE_BASEDIR="$root" CCACHE_NOHASHDIR=1
 # The plain (not sanitized) Release build: the Python package and the PostgreSQL extension run
 # inside a plain python3 and a plain server, which cannot load sanitized code. The Python step
 # builds the module and the CLI there and runs its suite; the extension is built from the same
-# objects, and the tests install it from there (tests/CMakeLists.txt).
+# objects, and the tests install it from there (tests/CMakeLists.txt); the serve load run
+# (serve_load_bench) runs there too.
 plain="$root/build-python"
 bash "$root/scripts/python_test.sh" "$plain"
-cmake --build "$plain" -j2 --target mocapdb_postgres
+cmake --build "$plain" -j2 --target mocapdb_postgres serve_load_bench
 bash "$root/scripts/build.sh" "$build" -DCMAKE_BUILD_TYPE=Release -DMOCAPDB_SANITIZE=ON \
   -DMOCAPDB_WERROR=ON -DMOCAPDB_BUILD_BENCH=ON -DMOCAPDB_BUILD_PYTHON=OFF \
   -DMOCAPDB_POSTGRES_EXTENSION_FROM="$plain"

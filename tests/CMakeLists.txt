@@ -94,3 +94,20 @@ foreach(part model importers engine storage search sql cli)
     endif()
   endif()
 endforeach()
+
+# `mocapdb serve` under load (issue 22; bench/cli/serve_load_bench.cc --check): 32 clients for
+# 60 s on the Bandai archive, run on a plain build (timings under sanitizers mean nothing): the
+# tree of MOCAPDB_POSTGRES_EXTENSION_FROM in a sanitizer build (scripts/test.sh builds
+# serve_load_bench there), else this one. Serial, so that no other test shares the cores.
+set(serve_load_build "")
+if(MOCAPDB_SANITIZE)
+  set(serve_load_build "${MOCAPDB_POSTGRES_EXTENSION_FROM}")
+elseif(TARGET serve_load_bench AND TARGET mocapdb)
+  set(serve_load_build "${CMAKE_BINARY_DIR}")
+endif()
+if(serve_load_build)
+  add_test(NAME serve_load_bandai
+           COMMAND ${serve_load_build}/bench/serve_load_bench
+                   --mocapdb ${serve_load_build}/cli/mocapdb --check)
+  set_tests_properties(serve_load_bandai PROPERTIES RUN_SERIAL TRUE TIMEOUT 600)
+endif()

@@ -1,7 +1,7 @@
 // serve_load_bench: `mocapdb serve` under many users at once (issue 22), on the loopback, on an
 // archive of the 174 Bandai clips imported into a temporary folder (MOCAPDB_SHARED_DATA).
 //
-// Runs, in one process and one server, three phases:
+// Runs, in one process and one server, three phases (idle and slow alternating in 5 rounds):
 //   idle     1 client listing (GET /api/motions?limit=50) for --idle-seconds: the baseline;
 //   slow     the same listing client while 2 clients run slow partial DTW queries (every motion
 //            scored, exact) for --slow-seconds: the listings' p95 over the idle p95 is the
@@ -55,6 +55,7 @@ struct Samples {
   std::vector<double> ms;
   int failures = 0;
   int limited = 0;
+  int retried = 0;  // sent again after a closed keep-alive connection (then answered or failed)
   std::vector<std::string> failure_examples;
 };
 
@@ -136,6 +137,8 @@ class Load {
     const Motion& m = pick[rng() % pick.size()];
     const auto start = Clock::now();
     httplib::Result r(nullptr, httplib::Error::Unknown);
+    bool retried = false;
+  again:
     if (kind == "listing") {
       r = client.Get("/api/motions?limit=50&offset=" + std::to_string(rng() % 100));
     } else if (kind == "top-10") {
@@ -172,9 +175,16 @@ class Load {
                         "application/json");
       }
     }
+    // A keep-alive connection the server closed as the next request left (no HTTP answer at
+    // all): sent once more on a new connection, as browsers do; counted.
+    if (!r && !retried) {
+      retried = true;
+      goto again;
+    }
     const double ms = std::chrono::duration<double, std::milli>(Clock::now() - start).count();
     std::lock_guard<std::mutex> lock(mu_);
     samples->ms.push_back(ms);
+    samples->retried += retried ? 1 : 0;
     if (r && r->status == 200) return;
     if (AtLimit(r)) {
       ++samples->limited;
@@ -216,13 +226,23 @@ class Load {
   std::mutex mu_;
 };
 
+void Merge(Samples* into, const Samples& from) {
+  into->ms.insert(into->ms.end(), from.ms.begin(), from.ms.end());
+  into->failures += from.failures;
+  into->limited += from.limited;
+  into->retried += from.retried;
+  for (const std::string& e : from.failure_examples) {
+    if (into->failure_examples.size() < 3) into->failure_examples.push_back(e);
+  }
+}
+
 void Print(const char* phase, const std::map<std::string, Samples>& samples, double seconds) {
   size_t total = 0;
   for (const auto& [kind, s] : samples) {
     std::printf(
-        "%-7s %-13s %6zu requests %4d failed %4d at a limit   p50 %8.1f  p95 %8.1f  "
-        "p99 %8.1f ms\n",
-        phase, kind.c_str(), s.ms.size(), s.failures, s.limited, Percentile(s.ms, 0.5),
+        "%-7s %-12s %6zu requests %3d failed %3d at a limit %3d resent  p50 %7.1f  p95 %7.1f  "
+        "p99 %7.1f ms\n",
+        phase, kind.c_str(), s.ms.size(), s.failures, s.limited, s.retried, Percentile(s.ms, 0.5),
         Percentile(s.ms, 0.95), Percentile(s.ms, 0.99));
     for (const std::string& e : s.failure_examples) std::printf("        failure: %s\n", e.c_str());
     total += s.ms.size();
@@ -315,10 +335,17 @@ int main(int argc, char** argv) {
       "builds (ratios are from this run)\n",
       pid, port, motions.size(), clients);
 
-  const auto idle = load.Phase({"listing"}, idle_seconds);
+  // Idle and slow alternate in 5 rounds, so that the machine's other load weighs on both alike.
+  std::map<std::string, Samples> idle, slow;
+  long rss_idle = 0;
+  for (int round = 0; round < 5; ++round) {
+    for (auto& [kind, s] : load.Phase({"listing"}, idle_seconds / 5)) Merge(&idle[kind], s);
+    if (round == 0) rss_idle = RssKb(pid);
+    for (auto& [kind, s] :
+         load.Phase({"listing", "slow-partial", "slow-partial"}, slow_seconds / 5))
+      Merge(&slow[kind], s);
+  }
   Print("idle", idle, idle_seconds);
-  const long rss_idle = RssKb(pid);
-  const auto slow = load.Phase({"listing", "slow-partial", "slow-partial"}, slow_seconds);
   Print("slow", slow, slow_seconds);
   const double idle_p95 = Percentile(idle.at("listing").ms, 0.95);
   const double slow_p95 = Percentile(slow.at("listing").ms, 0.95);
@@ -351,7 +378,8 @@ int main(int argc, char** argv) {
   waitpid(pid, &status, 0);
   std::filesystem::remove_all(dir);
   int failures = 0;
-  for (const auto* phase : {&idle, &slow, &mixed}) {
+  const std::map<std::string, Samples>* phases[] = {&idle, &slow, &mixed};
+  for (const std::map<std::string, Samples>* phase : phases) {
     for (const auto& [kind, s] : *phase) failures += s.failures;
   }
   if (!check) return 0;
