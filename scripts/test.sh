@@ -21,6 +21,8 @@ export CCACHE_BASEDIR="$root" CCACHE_NOHASHDIR=1
 # (serve_load_bench) runs there too.
 plain="$root/build-python"
 bash "$root/scripts/python_test.sh" "$plain"
+# python_test.sh configures the tree without benchmarks; the load run needs its one bench.
+cmake -S "$root" -B "$plain" -DMOCAPDB_BUILD_BENCH=ON >/dev/null
 cmake --build "$plain" -j2 --target mocapdb_postgres serve_load_bench
 bash "$root/scripts/build.sh" "$build" -DCMAKE_BUILD_TYPE=Release -DMOCAPDB_SANITIZE=ON \
   -DMOCAPDB_WERROR=ON -DMOCAPDB_BUILD_BENCH=ON -DMOCAPDB_BUILD_PYTHON=OFF \
