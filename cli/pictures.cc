@@ -333,6 +333,29 @@ bool IsStageRoot(const Motion& motion) {
   return false;
 }
 
+cairo_surface_t* CreatePictureSurface(const std::filesystem::path& out, double width,
+                                      double height) {
+  if (out.extension() == ".svg") return cairo_svg_surface_create(out.c_str(), width, height);
+  return cairo_image_surface_create(CAIRO_FORMAT_ARGB32, static_cast<int>(width),
+                                    static_cast<int>(height));
+}
+
+Status FinishPictureFile(cairo_surface_t* surface, const std::filesystem::path& out) {
+  cairo_status_t status = CAIRO_STATUS_SUCCESS;
+  if (out.extension() == ".svg") {
+    cairo_surface_finish(surface);
+    status = cairo_surface_status(surface);
+  } else {
+    status = cairo_surface_write_to_png(surface, out.c_str());
+  }
+  cairo_surface_destroy(surface);
+  if (status != CAIRO_STATUS_SUCCESS) {
+    return Status::IOError(out.string(),
+                           std::string("cannot write: ") + cairo_status_to_string(status));
+  }
+  return Status::Ok();
+}
+
 Status WritePicture(const PictureInput& in, const PictureOptions& o,
                     const std::filesystem::path& out) {
   const std::string ext = out.extension().string();
@@ -343,26 +366,11 @@ Status WritePicture(const PictureInput& in, const PictureOptions& o,
   if (o.poses) height += PoseSectionHeight(o);
   if (o.matrix) height += MatrixSectionHeight(in, o);
   height = std::ceil(height);
-  cairo_surface_t* surface =
-      ext == ".svg"
-          ? cairo_svg_surface_create(out.c_str(), o.width, height)
-          : cairo_image_surface_create(CAIRO_FORMAT_ARGB32, o.width, static_cast<int>(height));
+  cairo_surface_t* surface = CreatePictureSurface(out, o.width, height);
   cairo_t* cr = cairo_create(surface);
   DrawScene(cr, in, o, height);
   cairo_destroy(cr);
-  cairo_status_t status = CAIRO_STATUS_SUCCESS;
-  if (ext == ".png") {
-    status = cairo_surface_write_to_png(surface, out.c_str());
-  } else {
-    cairo_surface_finish(surface);
-    status = cairo_surface_status(surface);
-  }
-  cairo_surface_destroy(surface);
-  if (status != CAIRO_STATUS_SUCCESS) {
-    return Status::IOError(out.string(),
-                           std::string("cannot write: ") + cairo_status_to_string(status));
-  }
-  return Status::Ok();
+  return FinishPictureFile(surface, out);
 }
 
 }  // namespace mocapdb::cli

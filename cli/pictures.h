@@ -13,6 +13,8 @@
 #ifndef MOCAPDB_CLI_PICTURES_H_
 #define MOCAPDB_CLI_PICTURES_H_
 
+#include <cairo.h>
+
 #include <filesystem>
 #include <string>
 
@@ -40,6 +42,14 @@ struct PictureOptions {
 // input (a test compares them).
 Status WritePicture(const PictureInput& input, const PictureOptions& options,
                     const std::filesystem::path& out);
+
+// A cairo surface for a picture file: SVG when `out` ends in .svg (drawn into the file), else
+// an ARGB image for FinishPictureFile to write as PNG. Sizes in pixels (SVG: points).
+cairo_surface_t* CreatePictureSurface(const std::filesystem::path& out, double width,
+                                      double height);
+// Writes the PNG (an SVG is complete once finished) and destroys `surface`. IOError
+// "<out>: cannot write: <cairo's reason>" when cairo could not write the file.
+Status FinishPictureFile(cairo_surface_t* surface, const std::filesystem::path& out);
 
 // Frees cairo's and fontconfig's process-wide caches (fonts loaded for the pictures' text), so
 // that a leak checker sees a clean exit. Call once no picture is being drawn on any thread.

@@ -1,7 +1,6 @@
 // `mocapdb suggest DB --label KEY`: labels suggested for unlabelled motions by a weighted vote
 // of their nearest labelled motions (search/label_vote.h), printed, stored as suggested labels
 // (--apply, one transaction), or calibrated by leave-one-out (--calibrate [--folds KEY2]).
-#include <cairo-svg.h>
 #include <cairo.h>
 
 #include <cmath>
@@ -85,9 +84,7 @@ Status WriteCalibrationPlot(const std::vector<search::CalibrationRow>& rows, dou
   }
   constexpr int kWidth = 720, kHeight = 420;
   constexpr double kLeft = 60, kRight = 20, kTop = 40, kBottom = 50;
-  cairo_surface_t* surface = ext == ".svg"
-                                 ? cairo_svg_surface_create(out.c_str(), kWidth, kHeight)
-                                 : cairo_image_surface_create(CAIRO_FORMAT_ARGB32, kWidth, kHeight);
+  cairo_surface_t* surface = CreatePictureSurface(out, kWidth, kHeight);
   cairo_t* cr = cairo_create(surface);
   cairo_set_source_rgb(cr, 1, 1, 1);
   cairo_paint(cr);
@@ -178,19 +175,7 @@ Status WriteCalibrationPlot(const std::vector<search::CalibrationRow>& rows, dou
     lx += 30 + extents.x_advance;
   }
   cairo_destroy(cr);
-  cairo_status_t status = CAIRO_STATUS_SUCCESS;
-  if (ext == ".png") {
-    status = cairo_surface_write_to_png(surface, out.c_str());
-  } else {
-    cairo_surface_finish(surface);
-    status = cairo_surface_status(surface);
-  }
-  cairo_surface_destroy(surface);
-  if (status != CAIRO_STATUS_SUCCESS) {
-    return Status::IOError(out.string(),
-                           std::string("cannot write: ") + cairo_status_to_string(status));
-  }
-  return Status::Ok();
+  return FinishPictureFile(surface, out);
 }
 
 int Calibrate(const SuggestOptions& options, search::SearchSession& session,
