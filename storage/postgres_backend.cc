@@ -898,21 +898,27 @@ Status NoSuggestion(std::string_view place, int64_t id, std::string_view key) {
                                      std::string(key) + "\"");
 }
 
+// Deletes motion `id`'s suggestion of `key` in the caller's transaction: its value, or NotFound.
+Result<std::string> TakeSuggestion(const PgConnection& conn, const std::string& place, int64_t id,
+                                   std::string_view key) {
+  PgParams which;
+  which.Int64(id).Text(key);
+  MOCAPDB_ASSIGN_OR_RETURN(
+      const PgResult taken,
+      conn.Exec("DELETE FROM mocapdb.suggested_labels WHERE motion_id = $1 AND key = $2 "
+                "RETURNING value",
+                which, place));
+  if (taken.rows() == 0) return NoSuggestion(place, id, key);
+  return std::string(taken.Text(0, 0));
+}
+
 }  // namespace
 
 Result<std::string> PostgresBackend::AcceptSuggestedLabel(int64_t id, std::string_view key) {
   MOCAPDB_RETURN_IF_ERROR(CheckWritable());
   MOCAPDB_ASSIGN_OR_RETURN(PgTransaction txn,
                            PgTransaction::Begin(conn_, PgTransaction::Kind::kWrite, place_));
-  PgParams which;
-  which.Int64(id).Text(key);
-  MOCAPDB_ASSIGN_OR_RETURN(
-      const PgResult taken,
-      conn_.Exec("DELETE FROM mocapdb.suggested_labels WHERE motion_id = $1 AND key = $2 "
-                 "RETURNING value",
-                 which, place_));
-  if (taken.rows() == 0) return NoSuggestion(place_, id, key);
-  std::string value(taken.Text(0, 0));
+  MOCAPDB_ASSIGN_OR_RETURN(std::string value, TakeSuggestion(conn_, place_, id, key));
   PgParams label;
   label.Int64(id).Text(key).Text(value);
   MOCAPDB_RETURN_IF_ERROR(conn_
@@ -929,14 +935,7 @@ Status PostgresBackend::RejectSuggestedLabel(int64_t id, std::string_view key) {
   MOCAPDB_RETURN_IF_ERROR(CheckWritable());
   MOCAPDB_ASSIGN_OR_RETURN(PgTransaction txn,
                            PgTransaction::Begin(conn_, PgTransaction::Kind::kWrite, place_));
-  PgParams which;
-  which.Int64(id).Text(key);
-  MOCAPDB_ASSIGN_OR_RETURN(
-      const PgResult dropped,
-      conn_.Exec("DELETE FROM mocapdb.suggested_labels WHERE motion_id = $1 AND key = $2 "
-                 "RETURNING 1",
-                 which, place_));
-  if (dropped.rows() == 0) return NoSuggestion(place_, id, key);
+  MOCAPDB_RETURN_IF_ERROR(TakeSuggestion(conn_, place_, id, key).status());
   return txn.Commit();
 }
 

@@ -664,14 +664,9 @@ Status NoSuggestion(std::string_view place, int64_t id, std::string_view key) {
                                      std::string(key) + "\"");
 }
 
-}  // namespace
-
-Result<std::string> SqliteBackend::AcceptSuggestedLabel(int64_t id, std::string_view key) {
-  MOCAPDB_RETURN_IF_ERROR(CheckWritable());
-  const std::string place = Place();
-  sqlite3* db = db_.get();
-  MOCAPDB_ASSIGN_OR_RETURN(Transaction txn,
-                           Transaction::Begin(db, Transaction::Kind::kWrite, place));
+// Deletes motion `id`'s suggestion of `key` in the caller's transaction: its value, or NotFound.
+Result<std::string> TakeSuggestion(sqlite3* db, const std::string& place, int64_t id,
+                                   std::string_view key) {
   MOCAPDB_ASSIGN_OR_RETURN(
       Statement take,
       Statement::Prepare(db,
@@ -684,6 +679,18 @@ Result<std::string> SqliteBackend::AcceptSuggestedLabel(int64_t id, std::string_
   if (!found) return NoSuggestion(place, id, key);
   std::string value = take.ColumnText(0);
   MOCAPDB_RETURN_IF_ERROR(take.Run());
+  return value;
+}
+
+}  // namespace
+
+Result<std::string> SqliteBackend::AcceptSuggestedLabel(int64_t id, std::string_view key) {
+  MOCAPDB_RETURN_IF_ERROR(CheckWritable());
+  const std::string place = Place();
+  sqlite3* db = db_.get();
+  MOCAPDB_ASSIGN_OR_RETURN(Transaction txn,
+                           Transaction::Begin(db, Transaction::Kind::kWrite, place));
+  MOCAPDB_ASSIGN_OR_RETURN(std::string value, TakeSuggestion(db, place, id, key));
   MOCAPDB_ASSIGN_OR_RETURN(
       Statement upsert,
       Statement::Prepare(db,
@@ -704,17 +711,7 @@ Status SqliteBackend::RejectSuggestedLabel(int64_t id, std::string_view key) {
   sqlite3* db = db_.get();
   MOCAPDB_ASSIGN_OR_RETURN(Transaction txn,
                            Transaction::Begin(db, Transaction::Kind::kWrite, place));
-  MOCAPDB_ASSIGN_OR_RETURN(
-      Statement drop,
-      Statement::Prepare(db,
-                         "DELETE FROM suggested_labels WHERE motion_id = ?1 AND key = ?2 "
-                         "RETURNING 1",
-                         place));
-  MOCAPDB_RETURN_IF_ERROR(drop.BindInt64(1, id));
-  MOCAPDB_RETURN_IF_ERROR(drop.BindText(2, key));
-  MOCAPDB_ASSIGN_OR_RETURN(const bool found, drop.Step());
-  if (!found) return NoSuggestion(place, id, key);
-  MOCAPDB_RETURN_IF_ERROR(drop.Run());
+  MOCAPDB_RETURN_IF_ERROR(TakeSuggestion(db, place, id, key).status());
   return txn.Commit();
 }
 
