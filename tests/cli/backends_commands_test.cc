@@ -27,7 +27,7 @@
 // clang-format off
 // After the headers that bring in Eigen: included before them, httplib.h's own includes break
 // Eigen's product kernels.
-#include <httplib.h>
+#include "tests/testing/local_client.h"
 // clang-format on
 
 extern char** environ;
@@ -176,7 +176,7 @@ json ServedAnswers(const TestArchive& store, const std::string& log) {
     if (pid > 0) Stop(pid);
     return out;
   }
-  httplib::Client client("127.0.0.1", port);
+  httplib::Client client = mocapdb::testing::LocalClient(port);
   const auto get = [&](const std::string& path) {
     auto r = client.Get(path);
     EXPECT_TRUE(r) << path;
@@ -264,7 +264,7 @@ TEST_F(BackendsCommandsTest, ServeAnswersTheSameOnBothBackends) {
     int port = 0;
     const pid_t pid = Serve({store->location(), "--port", "0", "--write"}, log + ".log", &port);
     ASSERT_GT(port, 0) << mocapdb::testing::ReadWholeFile(log + ".log");
-    httplib::Client client("127.0.0.1", port);
+    httplib::Client client = mocapdb::testing::LocalClient(port);
     auto upload = client.Post("/api/uploads?name=renamed.bvh", bytes, "application/octet-stream");
     ASSERT_TRUE(upload);
     EXPECT_EQ(upload->status, 200) << upload->body;

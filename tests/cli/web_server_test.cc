@@ -7,7 +7,6 @@
 #include <fcntl.h>
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
-#include <httplib.h>
 #include <signal.h>
 #include <spawn.h>
 #include <sys/wait.h>
@@ -19,6 +18,7 @@
 #include "cli/demo_motions.h"
 #include "importers/bvh_writer.h"
 #include "tests/testing/demo_archive.h"
+#include "tests/testing/local_client.h"
 #include "tests/testing/run_command.h"
 
 extern char** environ;
@@ -60,7 +60,7 @@ TEST_F(WebServerTest, RoutesTheApiAndServesTheFrontEnd) {
   MOCAPDB_ASSERT_OK_AND_ASSIGN(std::unique_ptr<cli::WebServer> server,
                                cli::WebServer::Start(api.get(), options));
   ASSERT_GT(server->port(), 0);
-  httplib::Client client("127.0.0.1", server->port());
+  httplib::Client client = mocapdb::testing::LocalClient(server->port());
 
   auto page = client.Get("/");
   ASSERT_TRUE(page);
@@ -179,7 +179,7 @@ TEST_F(WebServerTest, TheExecutableServesUntilSigterm) {
   }
   ASSERT_GT(port, 0) << testing::ReadWholeFile(log);
   EXPECT_THAT(testing::ReadWholeFile(log), HasSubstr("(read-only)"));
-  httplib::Client client("127.0.0.1", port);
+  httplib::Client client = mocapdb::testing::LocalClient(port);
   auto archive = client.Get("/api/archive");
   ASSERT_TRUE(archive);
   EXPECT_EQ(json::parse(archive->body)["read_only"], true);

@@ -16,7 +16,6 @@
 #include <fcntl.h>
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
-#include <httplib.h>
 #include <signal.h>
 #include <spawn.h>
 #include <sys/wait.h>
@@ -31,6 +30,7 @@
 #include "cli/web_api.h"
 #include "importers/bvh_writer.h"
 #include "tests/testing/demo_archive.h"
+#include "tests/testing/local_client.h"
 #include "tests/testing/run_command.h"
 #include "tests/testing/test_archive.h"
 
@@ -225,7 +225,7 @@ TEST_F(WebTeamTest, TokensRolesAndRefusalsLeaveTheArchiveAlone) {
   };
   MOCAPDB_ASSERT_OK_AND_ASSIGN(std::unique_ptr<cli::WebServer> server,
                                cli::WebServer::Start(api.get(), options));
-  httplib::Client client("127.0.0.1", server->port());
+  httplib::Client client = mocapdb::testing::LocalClient(server->port());
   const std::vector<int64_t> before = StoredIds();
 
   // The page itself needs no token (it asks for one), and carries the browser headers.
@@ -306,7 +306,7 @@ TEST_F(WebTeamTest, CorsOnlyForTheConfiguredOrigin) {
   options.port = 0;
   MOCAPDB_ASSERT_OK_AND_ASSIGN(std::unique_ptr<cli::WebServer> plain,
                                cli::WebServer::Start(api.get(), options));
-  httplib::Client client("127.0.0.1", plain->port());
+  httplib::Client client = mocapdb::testing::LocalClient(plain->port());
   auto r = client.Get("/api/archive", {{"Origin", "https://tools.example"}});
   ASSERT_TRUE(r);
   EXPECT_EQ(r->status, 200);
@@ -316,7 +316,7 @@ TEST_F(WebTeamTest, CorsOnlyForTheConfiguredOrigin) {
   options.cors_origin = "https://tools.example";
   MOCAPDB_ASSERT_OK_AND_ASSIGN(std::unique_ptr<cli::WebServer> cors,
                                cli::WebServer::Start(api.get(), options));
-  httplib::Client cors_client("127.0.0.1", cors->port());
+  httplib::Client cors_client = mocapdb::testing::LocalClient(cors->port());
   r = cors_client.Get("/api/archive", {{"Origin", "https://tools.example"}});
   ASSERT_TRUE(r);
   EXPECT_EQ(r->get_header_value("Access-Control-Allow-Origin"), "https://tools.example");
@@ -486,7 +486,7 @@ TEST_F(WebTeamTest, SighupRevokesAToken) {
   const int port = AnnouncedPort(log);
   ASSERT_GT(port, 0) << testing::ReadWholeFile(log);
   EXPECT_THAT(testing::ReadWholeFile(log), HasSubstr("(read-only, 2 tokens)"));
-  httplib::Client client("127.0.0.1", port);
+  httplib::Client client = mocapdb::testing::LocalClient(port);
   auto before = client.Get("/api/archive", Bearer(kReadToken));
   ASSERT_TRUE(before);
   EXPECT_EQ(before->status, 200);
