@@ -44,8 +44,27 @@ std::string ArchiveDisplayName(std::string_view location) {
     if (key == "dbname") db = o->val;
   }
   PQconninfoFree(options);
-  return "postgresql://" + (user.empty() ? "" : user + "@") + (host.empty() ? "localhost" : host) +
-         (port.empty() ? "" : ":" + port) + (db.empty() ? "" : "/" + db);
+  // Several hosts ("a,b" with ports "5432,5433", or one port for all) are written as libpq's
+  // URI writes them, each host with its port: "a:5432,b:5433".
+  const auto split = [](const std::string& list) {
+    std::vector<std::string> parts;
+    for (size_t start = 0;;) {
+      const size_t comma = list.find(',', start);
+      parts.push_back(list.substr(start, comma - start));
+      if (comma == std::string::npos) return parts;
+      start = comma + 1;
+    }
+  };
+  const std::vector<std::string> hosts = split(host.empty() ? "localhost" : host);
+  const std::vector<std::string> ports = split(port);
+  const bool paired = ports.size() == hosts.size() || ports.size() == 1;
+  std::string name = "postgresql://" + (user.empty() ? "" : user + "@");
+  for (size_t i = 0; i < hosts.size(); ++i) {
+    const std::string& p = ports.size() == hosts.size() ? ports[i] : ports[0];
+    name += (i > 0 ? "," : "") + hosts[i] + (paired && !p.empty() ? ":" + p : "");
+  }
+  if (!paired) name += ":" + port;  // a count libpq refuses: shown as given
+  return name + (db.empty() ? "" : "/" + db);
 }
 
 std::string ImmutableArchiveUri(const std::filesystem::path& path) {

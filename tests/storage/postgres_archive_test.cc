@@ -61,6 +61,13 @@ TEST(PostgresLocationTest, DisplayNamesNeverShowThePassword) {
             "postgresql://bob@db/mocap");
   EXPECT_EQ(ArchiveDisplayName("postgresql:///mocap?host=/run/pg&password=s3cret"),
             "postgresql:///run/pg/mocap");
+  // Several hosts: each with its own port, or the one port given for all.
+  EXPECT_EQ(ArchiveDisplayName("postgresql://u:pw@127.0.0.1:5441,127.0.0.1:5442/mocap"
+                               "?target_session_attrs=prefer-standby"),
+            "postgresql://u@127.0.0.1:5441,127.0.0.1:5442/mocap");
+  EXPECT_EQ(ArchiveDisplayName("host=standby,primary port=5433 dbname=mocap password=pw"),
+            "postgresql://standby:5433,primary:5433/mocap");
+  EXPECT_EQ(ArchiveDisplayName("host=a,b dbname=mocap"), "postgresql://a,b/mocap");
 }
 
 TEST(PostgresOpenTest, ServerThatIsDownIsAnIOErrorNamingItAndNeverThePassword) {
