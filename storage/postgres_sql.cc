@@ -111,6 +111,8 @@ Status StatementError(PGconn* conn, const PGresult* result, int number, std::str
   if (sqlstate == "40001" || sqlstate == "40P01" || sqlstate == "55P03") {
     return Status::Busy(archive, message);
   }
+  // A role that may not write: the status every other command gives it (pg_connection.h).
+  if (sqlstate == "42501") return Status::NotSupported("sql", message);
   return Status::InvalidArgument("sql", message);
 }
 

@@ -2,8 +2,8 @@
 // SELECT (the README's grants) lists, reads, queries and exports the archive, and every command
 // that writes (import, rm, config with new settings and --default, reindex) fails with "role
 // NAME may only read this archive (permission denied ...)", exit 8, and sql --write with the
-// server's "permission denied", leaving every row of the archive as it was; a writer role (no
-// superuser) imports, reconfigures, reindexes and removes. Real server: the tests' cluster
+// server's "permission denied", exit 8 too, leaving every row of the archive as it was; a writer
+// role (no superuser) imports, reconfigures, reindexes and removes. Real server: the tests' cluster
 // (tests/testing/test_archive.h).
 #include <gtest/gtest.h>
 #include <unistd.h>
@@ -115,7 +115,7 @@ TEST_F(PostgresRolesTest, AReaderReadsButEveryWriteCommandIsRefusedAndWritesNoth
   // The user's own SQL meets the server's refusal, in one transaction.
   const auto sql =
       RunCommand(kMocapdb + " sql " + db + " --write 'DELETE FROM frames; DELETE FROM labels'");
-  EXPECT_NE(sql.exit_code, 0) << sql.out;  // 3: the sql command's status for a failed statement
+  EXPECT_EQ(sql.exit_code, kExitNotSupported) << sql.out;  // as every other refused write
   EXPECT_NE(sql.err.find("permission denied for table frames: nothing was changed"),
             std::string::npos)
       << sql.err;
