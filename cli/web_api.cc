@@ -15,6 +15,7 @@
 #include "cli/pictures.h"
 #include "cli/query_json.h"
 #include "cli/query_workers.h"
+#include "cli/web_labels_api.h"
 #include "engine/local_matrix.h"
 #include "engine/partial.h"
 #include "engine/scorer.h"
@@ -572,6 +573,7 @@ std::vector<ApiRoute> ApiRoutes() {
       {"POST", "/api/compare", Role::kRead, [](WebApi& api, R r) { return api.Compare(r.body); }},
   };
   // Endpoints defined in other files append theirs here.
+  for (ApiRoute& route : SuggestedLabelRoutes()) routes.push_back(std::move(route));
   return routes;
 }
 

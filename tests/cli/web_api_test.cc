@@ -9,8 +9,10 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <regex>
 
 #include "cli/demo_motions.h"
+#include "cli/web_labels_api.h"
 #include "engine/local_matrix.h"
 #include "engine/scorer.h"
 #include "importers/bvh_writer.h"
@@ -296,6 +298,108 @@ TEST_F(WebApiTest, ImportNeedsWriteAndStoresTheUpload) {
   ASSERT_EQ(r.status, 200) << r.body.dump();
   EXPECT_EQ(r.body["results"][0]["motion_id"], Id("demo_walk_big_002"));
   EXPECT_EQ(api->ImportUpload(u, "{}").body["status"], "skipped");
+}
+
+// Runs `method path` through ApiRoutes() as the HTTP layer does (the whole path matched against
+// each pattern, its groups as captures); 404 when no route matches.
+cli::ApiResponse Route(cli::WebApi& api, const std::string& method, const std::string& path,
+                       cli::Role role = cli::Role::kWrite, cli::Role* needed = nullptr) {
+  for (const cli::ApiRoute& route : cli::ApiRoutes()) {
+    std::smatch m;
+    if (route.method != method || !std::regex_match(path, m, std::regex(route.pattern))) continue;
+    cli::ApiRequest request;
+    request.param = [](const std::string&) { return std::string(); };
+    for (size_t i = 1; i < m.size(); ++i) request.captures.push_back(m[i]);
+    request.role = role;
+    if (needed != nullptr) *needed = route.role;
+    return route.handle(api, request);
+  }
+  return {404, json{{"error", "no route"}}};
+}
+
+// Stores suggestions on the demo archive as `mocapdb suggest --apply` would (keys the demo
+// motions lack, so the archive takes them).
+void Suggest(const std::filesystem::path& path, const std::vector<LabelSuggestion>& rows) {
+  MOCAPDB_ASSERT_OK_AND_ASSIGN(Archive archive, Archive::Open(path, OpenOptions{}));
+  MOCAPDB_ASSERT_OK_AND_ASSIGN(const int64_t stored, archive.PutSuggestedLabels(rows));
+  ASSERT_EQ(stored, static_cast<int64_t>(rows.size()));
+}
+
+TEST_F(WebApiTest, SuggestedLabelsAreAcceptedOrRejectedOnAWriteServer) {
+  const int64_t id = Id("demo_walk_fast_001");
+  ASSERT_NO_FATAL_FAILURE(Suggest(path_, {{id, "mood", {"calm", 0.75, "knn altk k=10", ""}},
+                                          {id, "camera/angle", {"low", 0.5, "knn altk k=10", ""}},
+                                          {id, "tempo", {"brisk", 0.25, "knn altk k=10", ""}}}));
+  // The motion before: given labels and the three suggestions apart.
+  auto api = Api();
+  const json before = api->Motion(id).body;
+  ASSERT_EQ(before["suggested_labels"].size(), 3u) << before.dump();
+  EXPECT_EQ(before["suggested_labels"]["mood"]["value"], "calm");
+  EXPECT_EQ(before["suggested_labels"]["mood"]["confidence"], 0.75);
+  EXPECT_EQ(before["labels"].count("mood"), 0u);
+
+  // Read-only server: 403, nothing changed.
+  const json listing = api->Motions("", 0, 0).body;
+  const std::string accept = "/api/motions/" + std::to_string(id) + "/suggested_labels/";
+  cli::Role needed = cli::Role::kNone;
+  cli::ApiResponse r = Route(*api, "POST", accept + "mood/accept", cli::Role::kWrite, &needed);
+  EXPECT_EQ(needed, cli::Role::kWrite);
+  EXPECT_EQ(r.status, 403);
+  EXPECT_THAT(r.body["error"].get<std::string>(), HasSubstr("--write"));
+  r = Route(*api, "POST", accept + "mood/reject", cli::Role::kWrite, &needed);
+  EXPECT_EQ(needed, cli::Role::kWrite);
+  EXPECT_EQ(r.status, 403);
+  EXPECT_EQ(api->Motions("", 0, 0).body, listing);
+  api.reset();
+
+  cli::WebApiOptions writable;
+  writable.writable = true;
+  api = Api(writable);
+  // Accept: the value becomes a given label, the suggestion is gone, the others stay.
+  r = Route(*api, "POST", accept + "mood/accept");
+  ASSERT_EQ(r.status, 200) << r.body.dump();
+  json expected = before;
+  expected["labels"]["mood"] = "calm";
+  expected["suggested_labels"].erase("mood");
+  EXPECT_EQ(
+      r.body,
+      json({{"action", "accepted"}, {"key", "mood"}, {"value", "calm"}, {"motion", expected}}));
+  EXPECT_EQ(api->Motion(id).body, expected);
+  // The read sessions see it: --where on the given label finds the motion.
+  r = api->Motions("mood = 'calm'", 0, 0);
+  ASSERT_EQ(r.body["count"], 1) << r.body.dump();
+  EXPECT_EQ(r.body["motions"][0]["id"], id);
+
+  // Reject, with a key holding a "/" (the HTTP layer hands the decoded path over).
+  r = Route(*api, "POST", accept + "camera/angle/reject");
+  ASSERT_EQ(r.status, 200) << r.body.dump();
+  expected["suggested_labels"].erase("camera/angle");
+  EXPECT_EQ(r.body, json({{"action", "rejected"},
+                          {"key", "camera/angle"},
+                          {"value", "low"},
+                          {"motion", expected}}));
+  EXPECT_EQ(expected["labels"].count("camera/angle"), 0u);
+  EXPECT_EQ(api->Motion(id).body, expected);
+
+  // Errors leave the archive as it is.
+  const json kept = api->Motions("", 0, 0).body;
+  r = Route(*api, "POST", "/api/motions/9999/suggested_labels/tempo/accept");
+  EXPECT_EQ(r.status, 404);
+  EXPECT_EQ(r.body["error"], "motion 9999: no such motion");
+  r = Route(*api, "POST", accept + "mood/accept");  // accepted already
+  EXPECT_EQ(r.status, 404);
+  EXPECT_THAT(r.body["error"].get<std::string>(),
+              HasSubstr("motion " + std::to_string(id) + " has no suggested label \"mood\""));
+  r = Route(*api, "POST", accept + "content/reject");  // a given label is no suggestion
+  EXPECT_EQ(r.status, 404);
+  EXPECT_THAT(r.body["error"].get<std::string>(),
+              HasSubstr("motion " + std::to_string(id) + " has no suggested label \"content\""));
+  EXPECT_EQ(Route(*api, "POST", accept + "tempo/delete").status, 404);  // no such route
+  EXPECT_EQ(api->Motions("", 0, 0).body, kept);
+  // The last suggestion rejected: the motion's JSON has no suggested_labels at all.
+  r = Route(*api, "POST", accept + "tempo/reject");
+  ASSERT_EQ(r.status, 200) << r.body.dump();
+  EXPECT_EQ(r.body["motion"].count("suggested_labels"), 0u) << r.body.dump();
 }
 
 TEST_F(WebApiTest, BadRequestsSayWhatIsWrong) {

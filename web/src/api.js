@@ -110,3 +110,10 @@ export function runQuery(params) {
 export function compare(params) {
   return request('POST', '/api/compare', { json: params });
 }
+
+// POST /api/motions/ID/suggested_labels/KEY/accept or .../reject (a --write server): {action,
+// key, value, motion} with the motion as it is afterwards.
+export function decideSuggestion(id, key, action) {
+  return request('POST', `/api/motions/${encodeURIComponent(id)}/suggested_labels/` +
+    `${encodeURIComponent(key)}/${action === 'accept' ? 'accept' : 'reject'}`);
+}

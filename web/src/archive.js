@@ -4,6 +4,7 @@
 // quotes doubled; keys that are not plain identifiers are double-quoted the same way.
 
 import { getArchive, listMotions } from './api.js';
+import { suggestionText } from './labels.js';
 
 // How many motions the list shows at most; the count line says when more matched.
 const kListLimit = 500;
@@ -132,8 +133,18 @@ export class ArchiveBrowser {
         cell.textContent = text;
         row.append(cell);
       }
+      // Suggested values apart from the given ones, marked as such (labels.js).
+      const suggested = Object.values(motion.suggested_labels || {});
+      if (suggested.length) {
+        const mark = document.createElement('span');
+        mark.className = 'suggested';
+        mark.dataset.testid = 'row-suggested';
+        mark.textContent = suggested.map((s) => `${s.value}?`).join(' · ');
+        row.lastChild.append(values ? ' ' : '', mark);
+      }
       row.title = `${motion.name}: ${motion.frames} frames at ${motion.fps} Hz, ` +
-        `${motion.joints} joints; ${labelText(motion.labels)}`;
+        `${motion.joints} joints; ${labelText(motion.labels)}` +
+        (suggested.length ? `; suggested ${suggestionText(motion.suggested_labels)}` : '');
       const pick = () => {
         this.select(motion.id);
         this.onPick(motion);

@@ -9,6 +9,7 @@ import { ArchiveBrowser, labelText } from './archive.js';
 import { SkeletonPlayer } from './player.js';
 import { Timeline } from './timeline.js';
 import { HeatMap } from './heatmap.js';
+import { LabelPanel } from './labels.js';
 
 const $ = (id) => document.getElementById(id);
 
@@ -85,6 +86,7 @@ async function setQuery(query) {
   renderResults();
   clearMatch();
   $('query-name').textContent = query.name;
+  labelPanel.show(query.motion || null);
   $('query-meta').textContent = `${query.ref.upload !== undefined ? 'uploaded · ' : ''}` +
     `${query.frames} frames · ${query.fps} Hz · ${query.joints} joints`;
   $('run').disabled = false;
@@ -395,6 +397,7 @@ const archive = new ArchiveBrowser(
   {
     onPick: (motion) => setQuery({
       ref: { id: motion.id },
+      motion,
       name: motion.name,
       frames: motion.frames,
       fps: motion.fps,
@@ -406,6 +409,14 @@ const archive = new ArchiveBrowser(
     },
   },
 );
+
+// The query motion's given and suggested labels; decisions only on a --write server.
+const labelPanel = new LabelPanel($('query-labels'), {
+  writable: () => archive.archive?.read_only === false,
+  onChange: () => archive.refresh(),
+  onStatus: (message) => setStatus(message),
+  onError: showError,
+});
 
 $('upload').addEventListener('change', onUpload);
 $('run').addEventListener('click', runQuery);
