@@ -134,6 +134,17 @@ class Archive:
         """Sets label `key` of a motion to `value` (replacing any previous value)."""
         self._h.set_label(id_or_name, key, value)
 
+    def accept_suggested_label(self, id_or_name, key):
+        """Accepts a motion's suggested label `key` (stored by `mocapdb suggest --apply`): it
+        becomes a given label with the same value, which is returned. NotFound when the motion
+        has no suggestion of that key; NotSupported when read-only."""
+        return self._h.accept_suggested_label(id_or_name, key)
+
+    def reject_suggested_label(self, id_or_name, key):
+        """Rejects (removes) a motion's suggested label `key`; its given labels are untouched.
+        Errors as accept_suggested_label."""
+        self._h.reject_suggested_label(id_or_name, key)
+
     def config(self, preset=None, key=None, summary=None, segments=None, default=False):
         """Shows (no arguments) or changes the archive's search configuration, as `mocapdb
         config --json`: preparation `preset` ("default", "paper", "positions") or a
@@ -174,15 +185,18 @@ class Archive:
         return Rows(self._h.sql(statement, write))
 
     def eval(self, label, experiment="loo", measures=("altk", "dtw", "amss"), preset="default",
-             key=None, composites=30, seed=1, slide=20):
+             key=None, composites=30, seed=1, slide=20, bootstrap_seed=1):
         """The paper's experiments as `mocapdb eval --json`: "loo" (Experiment 1, leave-one-out
         1-NN) or "composite" (Experiment 2: `composites` composites drawn with `seed`, sliding
         windows every `slide` frames, 0 = subsequence) on every motion with label `label`,
         prepared with `preset` or `key`. Returns experiment, label, configuration, motions,
         skipped and measures (accuracy, queries, correct, pairs, us_per_pair, confusions,
-        per_label, and for composites the strict and chance accuracies)."""
+        per_label, and for composites the strict and chance accuracies; Experiment 1 adds
+        `ranking`: mAP, P@k and R@k for k = 1, 5, 10 and NDCG@10 as {value, lower, upper,
+        chance}, the 95 % bootstrap interval over queries seeded with `bootstrap_seed`, and
+        per_label)."""
         return self._h.eval(label, experiment, list(measures), preset, key, composites, seed,
-                            slide)
+                            slide, bootstrap_seed)
 
 
 def open(path, create=False, read_only=False):  # noqa: A001  (the package's verb)

@@ -67,6 +67,10 @@ class Archive:
         """Removes motions in one transaction."""
     def set_label(self, id_or_name: _MotionRef, key: str, value: str) -> None:
         """Sets one label."""
+    def accept_suggested_label(self, id_or_name: _MotionRef, key: str) -> str:
+        """A suggested label becomes a given one; returns its value."""
+    def reject_suggested_label(self, id_or_name: _MotionRef, key: str) -> None:
+        """Removes a suggested label."""
     def config(self, preset: Optional[str] = None, key: Optional[str] = None,
                summary: Optional[str] = None, segments: Optional[int] = None,
                default: bool = False) -> Dict[str, Any]:
@@ -85,7 +89,7 @@ class Archive:
     def eval(self, label: str, experiment: str = "loo",
              measures: Sequence[str] = ("altk", "dtw", "amss"), preset: str = "default",
              key: Optional[str] = None, composites: int = 30, seed: int = 1,
-             slide: int = 20) -> Dict[str, Any]:
+             slide: int = 20, bootstrap_seed: int = 1) -> Dict[str, Any]:
         """The paper's experiments, as `mocapdb eval --json`."""
 
 def open(path: _Path, create: bool = False, read_only: bool = False) -> Archive:

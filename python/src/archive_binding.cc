@@ -187,6 +187,29 @@ void RegisterArchive(py::module_& m) {
           },
           py::arg("id_or_name"), py::arg("key"), py::arg("value"))
       .def(
+          "accept_suggested_label",
+          [](const Handle& h, const MotionRef& ref, const std::string& key) {
+            return RunWithoutGil([&] {
+              std::lock_guard<std::mutex> lock(h->mutex());
+              const int64_t id = ResolveMotion(h->archive(), ref).id;
+              std::string value = ValueOrThrow(h->archive().AcceptSuggestedLabel(id, key));
+              h->Changed();
+              return value;
+            });
+          },
+          py::arg("id_or_name"), py::arg("key"))
+      .def(
+          "reject_suggested_label",
+          [](const Handle& h, const MotionRef& ref, const std::string& key) {
+            RunWithoutGil([&] {
+              std::lock_guard<std::mutex> lock(h->mutex());
+              const int64_t id = ResolveMotion(h->archive(), ref).id;
+              ThrowIfError(h->archive().RejectSuggestedLabel(id, key));
+              h->Changed();
+            });
+          },
+          py::arg("id_or_name"), py::arg("key"))
+      .def(
           "config",
           [](const Handle& h, std::optional<std::string> preset, std::optional<std::string> key,
              std::optional<std::string> summary, std::optional<int> segments, bool reset) {

@@ -26,6 +26,19 @@ py::dict MotionInfoDict(const MotionInfo& info) {
   d["source"] = info.source;
   d["content_hash"] = info.content_hash;
   d["imported_at"] = info.imported_at;
+  // Suggested labels apart from the given ones, only when there are any (as `list --json`).
+  if (!info.suggested.empty()) {
+    py::dict suggested;
+    for (const auto& [key, s] : info.suggested) {
+      py::dict e;
+      e["value"] = s.value;
+      e["confidence"] = s.confidence;
+      e["method"] = s.method;
+      e["suggested_at"] = s.suggested_at;
+      suggested[py::str(key)] = e;
+    }
+    d["suggested_labels"] = suggested;
+  }
   return d;
 }
 

@@ -5,7 +5,9 @@
 // experiment, label, configuration, motions, skipped, measures (measure, accuracy, queries,
 // correct, pairs, us_per_pair, confusions, per_label; composite adds strict_accuracy,
 // strict_correct, chance_accuracy, strict_chance_accuracy) and for composites composites, seed,
-// mode, slide. Not here: --seeds repetitions and --mistakes.
+// mode, slide; Experiment 1 adds per measure `ranking` (mAP, P@k and R@k for k = 1, 5, 10,
+// NDCG@10, each {value, lower, upper, chance}, the 95 % bootstrap interval over queries seeded
+// with bootstrap_seed, and per_label). Not here: --seeds repetitions and --mistakes.
 #include <pybind11/stl.h>
 
 #include <set>
@@ -30,6 +32,7 @@ struct EvalRequest {
   int composites = 30;
   uint64_t seed = 1;
   int slide = 20;
+  engine::BootstrapOptions bootstrap;
 };
 
 struct EvalAnswer {
@@ -68,6 +71,7 @@ EvalAnswer Evaluate(ArchiveHandle& h, const EvalRequest& r) {
   }
   engine::ExperimentOptions experiment;
   experiment.max_confusions = 5;
+  experiment.bootstrap = r.bootstrap;
   experiment.partial = r.slide > 0
                            ? engine::PartialOptions{engine::PartialMode::kSlidingWindow, r.slide}
                            : engine::PartialOptions{engine::PartialMode::kSubsequence, 20};
@@ -86,7 +90,41 @@ EvalAnswer Evaluate(ArchiveHandle& h, const EvalRequest& r) {
   return a;
 }
 
-py::dict ResultDict(const engine::ExperimentResult& r, bool composite) {
+// Experiment 1's ranked-list figures (engine/ranking.h), as `mocapdb eval --json` gives them.
+py::dict RankingDict(const engine::RankingSummary& s, const engine::BootstrapOptions& b) {
+  py::dict out;
+  out["queries"] = s.queries;
+  out["resamples"] = b.resamples;
+  out["bootstrap_seed"] = b.seed;
+  out["level"] = b.level;
+  for (int m = 0; m < engine::kRankingMeasures; ++m) {
+    py::dict d;
+    d["value"] = s.mean[m];
+    d["lower"] = s.interval[m].lower;
+    d["upper"] = s.interval[m].upper;
+    d["chance"] = s.chance[m];
+    out[py::str(std::string(engine::RankingMeasureKey(m)))] = d;
+  }
+  py::list per_label;
+  for (const engine::LabelRanking& l : s.per_label) {
+    py::dict e;
+    e["label"] = l.label;
+    e["queries"] = l.queries;
+    e["mean_relevant"] = l.mean_relevant;
+    for (int m = 0; m < engine::kRankingMeasures; ++m) {
+      py::dict d;
+      d["value"] = l.mean.values[m];
+      d["chance"] = l.chance.values[m];
+      e[py::str(std::string(engine::RankingMeasureKey(m)))] = d;
+    }
+    per_label.append(e);
+  }
+  out["per_label"] = per_label;
+  return out;
+}
+
+py::dict ResultDict(const engine::ExperimentResult& r, bool composite,
+                    const engine::BootstrapOptions& bootstrap) {
   py::list confusions;
   for (const engine::Confusion& c : r.confusions) {
     py::dict d;
@@ -118,6 +156,8 @@ py::dict ResultDict(const engine::ExperimentResult& r, bool composite) {
     out["strict_correct"] = r.strict_correct;
     out["chance_accuracy"] = r.chance_accuracy;
     out["strict_chance_accuracy"] = r.strict_chance_accuracy;
+  } else {
+    out["ranking"] = RankingDict(r.ranking, bootstrap);
   }
   return out;
 }
@@ -130,7 +170,7 @@ void AddEvalMethods(ArchiveClass& c) {
       [](const std::shared_ptr<ArchiveHandle>& h, const std::string& label,
          const std::string& experiment, const std::vector<std::string>& measures,
          const std::string& preset, std::optional<std::string> key, int composites, uint64_t seed,
-         int slide) {
+         int slide, uint64_t bootstrap_seed) {
         EvalRequest r;
         r.label = label;
         if (label.empty()) ThrowInvalid("eval(): label", "give a label key");
@@ -150,12 +190,14 @@ void AddEvalMethods(ArchiveClass& c) {
         r.composites = composites;
         r.seed = seed;
         r.slide = slide;
+        r.bootstrap.seed = bootstrap_seed;
         EvalAnswer a = RunInterruptible([h, r] {
           std::lock_guard<std::mutex> lock(h->mutex());
           return Evaluate(*h, r);
         });
         py::list list;
-        for (const auto& result : a.results) list.append(ResultDict(result, r.composite));
+        for (const auto& result : a.results)
+          list.append(ResultDict(result, r.composite, r.bootstrap));
         py::dict out;
         out["experiment"] = experiment;
         out["label"] = label;
@@ -174,7 +216,7 @@ void AddEvalMethods(ArchiveClass& c) {
       py::arg("label"), py::arg("experiment") = "loo",
       py::arg("measures") = std::vector<std::string>{"altk", "dtw", "amss"},
       py::arg("preset") = "default", py::arg("key") = py::none(), py::arg("composites") = 30,
-      py::arg("seed") = 1, py::arg("slide") = 20);
+      py::arg("seed") = 1, py::arg("slide") = 20, py::arg("bootstrap_seed") = 1);
 }
 
 }  // namespace mocapdb::python

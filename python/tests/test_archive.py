@@ -87,6 +87,46 @@ def test_eval_equals_the_cli_eval(three_contents, cli):
         assert (got["motions"], got["configuration"]) == (want["motions"], want["configuration"])
         for g, w in zip(got["measures"], want["measures"]):
             assert {k: g[k] for k in keys} == {k: w[k] for k in keys}
+            # Experiment 1's ranked-list figures with their bootstrap intervals, as the CLI's.
+            assert ("ranking" in g) == (experiment == "loo") == ("ranking" in w)
+            if experiment == "loo":
+                assert g["ranking"] == w["ranking"]
+                assert g["ranking"]["p_at_1"]["value"] == g["accuracy"]
+                for m in ("map", "p_at_10", "r_at_10", "ndcg_at_10"):
+                    r = g["ranking"][m]
+                    assert r["lower"] <= r["value"] <= r["upper"], (m, r)
+    other = three_contents.eval("content", measures=("dtw",), bootstrap_seed=7)["measures"][0]
+    want = cli("eval", path, "--label", "content", "--measure", "dtw", "--bootstrap-seed", "7",
+               "--json")["measures"][0]
+    assert other["ranking"] == want["ranking"] and other["ranking"]["bootstrap_seed"] == 7
+
+
+def test_suggested_labels_are_listed_accepted_and_rejected(small_archive, bandai, cli):
+    db, path = small_archive, small_archive.path
+    runs = sorted(bandai.glob("dataset-1_run_*_001.bvh"))[:3]
+    assert db.import_files(runs)["inserted"] == 3  # no labels: suggest votes for them
+    new = [m["id"] for m in db.list() if "content" not in m["labels"]]
+    assert len(new) == 3
+    applied = cli("suggest", path, "--label", "content", "--apply", "--min-confidence", "0",
+                  "--json")
+    assert len(applied["suggestions"]) == 3
+    assert db.list() == cli("list", path, "--json")  # suggested_labels apart, as the CLI's
+    first, second = (db.info(i) for i in new[:2])
+    assert "content" not in first["labels"] and first["suggested_labels"]["content"]["value"]
+    value = first["suggested_labels"]["content"]["value"]
+    assert db.accept_suggested_label(new[0], "content") == value
+    after = db.info(new[0])
+    assert after["labels"]["content"] == value and "suggested_labels" not in after
+    db.reject_suggested_label(new[1], "content")
+    after = db.info(new[1])
+    assert "content" not in after["labels"] and "suggested_labels" not in after
+    assert cli("info", path, new[1], "--json") == after
+    with pytest.raises(mocapdb.NotFound, match=f'motion {new[1]} has no suggested label "content"'):
+        db.reject_suggested_label(new[1], "content")
+    before = db.list()
+    with pytest.raises(mocapdb.NotFound, match='no suggested label "style"'):
+        db.accept_suggested_label(new[2], "style")
+    assert db.list() == before
 
 
 def test_writes_are_seen_by_the_cli(small_archive, cli):
