@@ -308,11 +308,15 @@ Result<StoredIndex> SpiReader::LoadWindowIndexPart(int64_t configuration_id, int
 
 Result<std::vector<int64_t>> SpiReader::ListIds(std::string_view where_sql) const {
   std::vector<std::string> keys;
+  bool suggestions = false;
   if (where_sql.find_first_not_of(" \t\r\n") != std::string_view::npos) {
     MOCAPDB_ASSIGN_OR_RETURN(const SpiRows key_rows, Query(queries::kLabelKeys, {}, "mocapdb"));
     for (int i = 0; i < key_rows.rows(); ++i) keys.push_back(key_rows.at(i, 0).bytes);
+    // A schema-v5 archive offers the filter the relation suggested_labels, as the CLI's --where
+    // does (storage/postgres_backend.cc); the label columns stay the given labels only.
+    suggestions = schema_version() >= 5;
   }
-  Result<SpiRows> r = Query(queries::MotionFilter(keys, where_sql), {}, "--where");
+  Result<SpiRows> r = Query(queries::MotionFilter(keys, where_sql, suggestions), {}, "--where");
   if (!r.ok()) return r.status();
   std::vector<int64_t> ids(r->rows());
   for (int i = 0; i < r->rows(); ++i) ids[i] = r->at(i, 0).integer;
