@@ -2,9 +2,11 @@
 # End-to-end test of the browser view (issue 8): builds the demo archive in a temporary folder
 # exactly as scripts/demo.sh does, starts `mocapdb serve` on it (any free port, the built front
 # end from <build>/web) as a team would (issue 22): HTTPS with a certificate made here by
-# openssl, a tokens file with one read token; runs tests/web/e2e.mjs in Debian's headless
-# Chromium through playwright-core (it signs in with the token through the page), stops the
-# server and exits with the test's status.
+# openssl, a tokens file with one read token; and, for the suggested labels (issue 21), a copy of
+# the archive with two unlabelled clips and their suggestions served once with --write and once
+# read-only (a write token); runs tests/web/e2e.mjs in Debian's headless Chromium through
+# playwright-core (it signs in with the tokens through the page), stops the servers and exits
+# with the test's status.
 #
 #   scripts/web_test.sh MOCAPDB_BINARY [SCREENSHOT.png]
 #
@@ -65,11 +67,14 @@ fi
 
 tmp="$(mktemp -d "${TMPDIR:-/tmp}/mocapdb-web-demo.XXXXXX")"
 server=""
+more_servers=()
 cleanup() {
-  if [ -n "$server" ] && kill -0 "$server" 2>/dev/null; then
-    kill "$server" 2>/dev/null || true
-    wait "$server" 2>/dev/null || true
-  fi
+  for pid in "$server" "${more_servers[@]}"; do
+    if [ -n "$pid" ] && kill -0 "$pid" 2>/dev/null; then
+      kill "$pid" 2>/dev/null || true
+      wait "$pid" 2>/dev/null || true
+    fi
+  done
   rm -rf "$tmp"
 }
 trap cleanup EXIT
@@ -99,9 +104,43 @@ done
 [ -n "$url" ] || { cat "$tmp/serve.log" >&2; die "mocapdb serve printed no address in 15 s"; }
 echo "web_test: server on $url, front end from $web"
 
+# Suggested labels (issue 21): a copy of the archive with two unlabelled clips of another seed
+# and their suggested contents, served with --write (a write token) and read-only.
+"$mocapdb" demo-data "$tmp/seed7" --seed 7 --takes 1 >/dev/null
+mkdir "$tmp/unlabelled"
+cp "$tmp/seed7/demo_walk_normal_001.bvh" "$tmp/seed7/demo_squat_big_001.bvh" "$tmp/unlabelled/"
+cp "$tmp/demo.db" "$tmp/labels.db"
+"$mocapdb" import "$tmp/labels.db" "$tmp/unlabelled" >/dev/null
+"$mocapdb" suggest "$tmp/labels.db" --label content --apply --min-confidence 0 >/dev/null
+write_token="$(openssl rand -hex 24)"
+echo "$write_token write" >"$tmp/write-tokens.txt"
+# Starts `mocapdb serve labels.db FLAGS...` logging to $tmp/$1 and sets served_url.
+serve_labels() {
+  local log="$tmp/$1"
+  shift
+  (cd "$tmp" && exec "$mocapdb" serve labels.db --port 0 --web "$web" --tokens write-tokens.txt \
+    --tls-cert cert.pem --tls-key key.pem "$@") 2>"$log" &
+  local pid=$!
+  more_servers+=("$pid")
+  served_url=""
+  for _ in $(seq 1 150); do
+    served_url="$(grep -o 'https://127\.0\.0\.1:[0-9]*/' "$log" | head -n 1 || true)"
+    [ -n "$served_url" ] && return 0
+    kill -0 "$pid" 2>/dev/null || { cat "$log" >&2; die "mocapdb serve $* exited early"; }
+    sleep 0.1
+  done
+  cat "$log" >&2
+  die "mocapdb serve $* printed no address in 15 s"
+}
+serve_labels serve-write.log --write
+write_url="$served_url"
+serve_labels serve-read.log
+read_url="$served_url"
+
 status=0
 NODE_EXTRA_CA_CERTS="$tmp/cert.pem" node "$work/e2e.mjs" --url "$url" --bvh "$tmp/bvh" \
   --chromium "$chromium" --token "$token" \
+  --write-url "$write_url" --read-url "$read_url" --write-token "$write_token" \
   ${screenshot:+--screenshot "$screenshot"} || status=$?
 if [ "$status" -ne 0 ]; then
   echo "web_test: server log:" >&2

@@ -263,6 +263,13 @@ TEST_F(WebTeamTest, TokensRolesAndRefusalsLeaveTheArchiveAlone) {
   EXPECT_EQ(read_only->status, 403);
   EXPECT_EQ(ErrorOf(read_only->body),
             "POST " + import_path + " needs the write role; this request has read");
+  // Accepting a suggested label is a write too (cli/web_labels_api.h).
+  const std::string accept_path = "/api/motions/1/suggested_labels/mood/accept";
+  auto accept = client.Post(accept_path, Bearer(kReadToken), "", "application/json");
+  ASSERT_TRUE(accept);
+  EXPECT_EQ(accept->status, 403);
+  EXPECT_EQ(ErrorOf(accept->body),
+            "POST " + accept_path + " needs the write role; this request has read");
   auto listing = client.Get("/api/motions", Bearer("not-a-token-of-this-server"));
   ASSERT_TRUE(listing);
   EXPECT_EQ(listing->status, 401);

@@ -2,10 +2,12 @@
 // Bandai clips imported by `mocapdb import` into a PostgreSQL database and into a SQLite file;
 // similar() in psql's SQL gives the same ranks and scores as the SQLite similar() on the same
 // clips, similarity() equals the score similar() ranks by, label() and labels() read the labels,
-// similar() joins users' own tables, bad arguments are PostgreSQL errors with clear messages,
-// statement_timeout and a cancel from another session (pg_cancel_backend) end a long query
-// promptly with PostgreSQL's own error, the session usable after, and the memory of each call
-// comes back (the backend's resident size stops growing over hundreds of calls).
+// suggested labels (schema v5) stay apart from them and reach the filter as the relation
+// suggested_labels as in the CLI's --where, similar() joins users' own tables, bad arguments are
+// PostgreSQL errors with clear messages, statement_timeout and a cancel from another session
+// (pg_cancel_backend) end a long query promptly with PostgreSQL's own error, the session usable
+// after, and the memory of each call comes back (the backend's resident size stops growing over
+// hundreds of calls).
 #include <gtest/gtest.h>
 #include <libpq-fe.h>
 
@@ -200,6 +202,43 @@ TEST_F(PostgresExtensionTest, BadArgumentsArePostgresErrorsNamingThem) {
   EXPECT_NE(session_->error().find("no motion 99999"), std::string::npos) << session_->error();
   // The session goes on after each error.
   EXPECT_EQ(session_->Rows("SELECT count(*) FROM similar(2, k => 2)").at(0).at(0), "2");
+}
+
+TEST_F(PostgresExtensionTest, SuggestedLabelsAreApartFromLabelsAsInTheCliWhere) {
+  // Suggestions as `mocapdb suggest --apply` stores them (schema v5), of a key no clip has given.
+  session_->Rows(
+      "INSERT INTO mocapdb.suggested_labels (motion_id, key, value, confidence, method, "
+      "suggested_at) VALUES (2, 'mood', 'calm', 0.8, 'test', '2026-01-01T00:00:00Z'), "
+      "(3, 'mood', 'tense', 0.6, 'test', '2026-01-01T00:00:00Z')");
+  ASSERT_EQ(session_->error(), "");
+  // label() and labels() read the given labels only.
+  const auto label = session_->Rows("SELECT label(2, 'mood') IS NULL, labels(2) ? 'mood'");
+  ASSERT_EQ(label.size(), 1u) << session_->error();
+  EXPECT_EQ(label[0], (std::vector<std::string>{"t", "f"}));
+  // The filter offers the relation suggested_labels, and its ids are those of the CLI's --where.
+  const std::string where = "id IN (SELECT motion_id FROM suggested_labels WHERE key = 'mood')";
+  const auto found = session_->Rows(
+      "SELECT motion_id FROM similar(1, k => 1000, filter => 'id IN (SELECT motion_id FROM "
+      "suggested_labels WHERE key = ''mood'')') ORDER BY motion_id");
+  EXPECT_EQ(session_->error(), "");
+  EXPECT_EQ(found, (std::vector<std::vector<std::string>>{{"2"}, {"3"}}));
+  const auto listed = RunCommand(kMocapdb + " list " + Q(postgres_->location()) + " --where " +
+                                 Q(where) + " --json");
+  ASSERT_EQ(listed.exit_code, 0) << listed.err;
+  std::vector<std::vector<std::string>> cli_ids;
+  for (const auto& m : nlohmann::json::parse(listed.out)) {
+    cli_ids.push_back({std::to_string(m["id"].get<int64_t>())});
+  }
+  EXPECT_EQ(found, cli_ids);
+  // A suggested key is no label column, in the extension as in the CLI.
+  session_->Rows("SELECT * FROM similar(1, filter => 'mood = ''calm''')");
+  EXPECT_EQ(session_->error(), "column \"mood\" does not exist");
+  const auto refused =
+      RunCommand(kMocapdb + " list " + Q(postgres_->location()) + " --where \"mood = 'calm'\"");
+  EXPECT_NE(refused.exit_code, 0);
+  EXPECT_NE(refused.err.find("column \"mood\" does not exist"), std::string::npos) << refused.err;
+  session_->Rows("DELETE FROM mocapdb.suggested_labels WHERE key = 'mood'");
+  EXPECT_EQ(session_->error(), "");
 }
 
 TEST_F(PostgresExtensionTest, StatementTimeoutEndsALongQueryAndTheSessionGoesOn) {

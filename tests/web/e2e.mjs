@@ -36,6 +36,11 @@ const bvhDir = option('bvh', 'MOCAPDB_DEMO_BVH');
 const screenshotPath = option('screenshot', 'MOCAPDB_SCREENSHOT');
 const chromiumPath = option('chromium', 'MOCAPDB_CHROMIUM') || '/usr/bin/chromium';
 const token = option('token', 'MOCAPDB_TOKEN');
+// Suggested labels (issue 21): a server with --write and one read-only on an archive with
+// suggestions (scripts/web_test.sh), both taking the write token; checked only when given.
+const writeUrl = option('write-url', 'MOCAPDB_WRITE_URL');
+const readUrl = option('read-url', 'MOCAPDB_READ_URL');
+const writeToken = option('write-token', 'MOCAPDB_WRITE_TOKEN');
 const kTimeoutMs = 20000;
 
 if (baseUrl === '/' || !bvhDir) {
@@ -193,6 +198,90 @@ async function checkSync(page, what) {
 }
 
 const fmt = (x) => (x === undefined ? '?' : `${(x * 100).toFixed(1)}%`);
+
+async function apiAt(base, bearer, method, urlPath) {
+  const response = await fetch(new URL(urlPath, base), {
+    method,
+    headers: bearer ? { Authorization: `Bearer ${bearer}` } : {},
+  });
+  const text = await response.text();
+  if (!response.ok) throw new CheckFailed(`${method} ${base}${urlPath}: ${response.status} ${text}`);
+  return JSON.parse(text);
+}
+
+const count = (page, selector) => page.$$eval(selector, (els) => els.length);
+
+// The suggested labels of the archive at `base`, in a page of its own (its own origin, so the
+// page asks for the token again): shown apart from the given labels with their confidence; on a
+// --write server Accept makes one a given label and Reject removes another, the API agreeing;
+// on a read-only server there are no buttons.
+async function checkSuggestions(context, base, writable, pageErrors) {
+  const what = writable ? '--write server' : 'read-only server';
+  const listing = await apiAt(base, writeToken, 'GET', 'api/motions');
+  const suggested = listing.motions.filter((m) => m.suggested_labels?.content);
+  check(suggested.length === 2 && suggested.every((m) => !m.labels.content),
+    `${what}: the archive has 2 motions with a suggested content and no given one`);
+  const page = await context.newPage();
+  page.on('pageerror', (err) => pageErrors.push(err.message));
+  page.on('console', (msg) => {
+    if (msg.type() === 'error') pageErrors.push(`console (${what}): ${msg.text()}`);
+  });
+  const errorsAtStart = pageErrors.length; // the page's own 401 before it asks for the token
+  await page.goto(base, { waitUntil: 'load' });
+  await waitView(page, `!document.querySelector('[data-testid="login"]').hidden`,
+    `${what}: the page asks for a token`);
+  await page.fill('[data-testid="token"]', writeToken);
+  await page.click('[data-testid="login-submit"]');
+  await waitView(page, `document.querySelectorAll('[data-testid="motion-row"]').length === ` +
+    `${listing.motions.length}`, `${what}: the archive list loads`);
+  pageErrors.splice(errorsAtStart);
+  const marks = await page.$$eval('[data-testid="row-suggested"]',
+    (els) => els.map((el) => [Number(el.closest('tr').dataset.motionId), el.textContent]));
+  check(marks.length === 2 && suggested.every((m) =>
+    marks.some(([id, text]) => id === m.id && text === `${m.suggested_labels.content.value}?`)),
+  `${what}: the list marks the suggested values apart (${marks.map((m) => m[1]).join(', ')})`);
+
+  const [first, second] = suggested;
+  const s = first.suggested_labels.content;
+  await page.click(`[data-testid="motion-row"][data-motion-id="${first.id}"]`);
+  const chip = `[data-testid="suggested-label"][data-key="content"]`;
+  await waitView(page, `document.querySelector('${chip}') !== null`,
+    `${what}: the query's suggested content is shown`);
+  const shown = await page.$eval(chip,
+    (el) => ({ value: el.dataset.value, text: el.querySelector('.text').textContent }));
+  check(shown.value === s.value && shown.text.includes(`${Math.round(s.confidence * 100)} %`) &&
+    await count(page, '[data-testid="given-label"][data-key="content"]') === 0,
+  `${what}: the suggestion content≈${s.value} is shown apart from the given labels with its ` +
+    `confidence ("${shown.text}")`);
+  const buttons = await count(page, '[data-testid="accept-suggestion"], [data-testid="reject-suggestion"]');
+  if (!writable) {
+    check(buttons === 0, `${what}: no accept or reject buttons`);
+    await page.close();
+    return;
+  }
+  check(buttons === 2, `${what}: the suggestion has accept and reject buttons`);
+  await page.click('[data-testid="accept-suggestion"][data-key="content"]');
+  await waitView(page, `document.querySelector('${chip}') === null && document.querySelector(` +
+    `'[data-testid="given-label"][data-key="content"]')?.dataset.value === '${s.value}'`,
+  `${what}: after Accept content=${s.value} is a given label`);
+  const accepted = await apiAt(base, writeToken, 'GET', `api/motions/${first.id}`);
+  check(accepted.labels.content === s.value && !accepted.suggested_labels,
+    `${what}: Accept stored content=${s.value} as a given label (the API agrees)`);
+  await waitView(page, `document.querySelectorAll('[data-testid="row-suggested"]').length === 1`,
+    `${what}: the list keeps one suggestion mark after Accept`);
+
+  await page.click(`[data-testid="motion-row"][data-motion-id="${second.id}"]`);
+  await waitView(page, `document.querySelector('${chip}')?.dataset.value === ` +
+    `'${second.suggested_labels.content.value}'`, `${what}: the second suggestion is shown`);
+  await page.click('[data-testid="reject-suggestion"][data-key="content"]');
+  await waitView(page, `document.querySelector('${chip}') === null`,
+    `${what}: after Reject the suggestion is gone`);
+  const rejected = await apiAt(base, writeToken, 'GET', `api/motions/${second.id}`);
+  check(!rejected.labels.content && !rejected.suggested_labels &&
+    await count(page, '[data-testid="given-label"][data-key="content"]') === 0,
+  `${what}: Reject removed the suggestion and gave no label (the API agrees)`);
+  await page.close();
+}
 
 async function main() {
   const archive = await api('GET', 'api/archive');
@@ -365,6 +454,11 @@ async function main() {
       `score ${uploadRows[0].score.toFixed(4)})`);
     await chooseFirstResult(page, 'upload query');
     await checkPlayers(page, 'upload query');
+
+    if (readUrl && writeUrl && writeToken) {
+      await checkSuggestions(context, readUrl, false, pageErrors);
+      await checkSuggestions(context, writeUrl, true, pageErrors);
+    }
 
     check(pageErrors.length === 0, `no errors in the page${pageErrors.length ? ': ' +
       pageErrors.join(' | ') : ''}`);

@@ -69,7 +69,10 @@ export class LabelPanel {
       item.dataset.value = s.value;
       item.dataset.confidence = String(s.confidence);
       item.title = `${s.method || 'suggested'}, ${s.suggested_at || ''}`;
-      item.textContent = `${key}≈${s.value} ${confidenceText(s.confidence)}`;
+      const text = document.createElement('span');
+      text.className = 'text';
+      text.textContent = `${key}≈${s.value} ${confidenceText(s.confidence)}`;
+      item.append(text);
       if (canDecide) {
         item.append(this.button('Accept', 'accept', key), this.button('Reject', 'reject', key));
       }
