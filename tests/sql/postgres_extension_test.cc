@@ -212,9 +212,10 @@ TEST_F(PostgresExtensionTest, SuggestedLabelsAreApartFromLabelsAsInTheCliWhere) 
       "(3, 'mood', 'tense', 0.6, 'test', '2026-01-01T00:00:00Z')");
   ASSERT_EQ(session_->error(), "");
   // label() and labels() read the given labels only.
-  const auto label = session_->Rows("SELECT label(2, 'mood') IS NULL, labels(2) ? 'mood'");
+  const auto label =
+      session_->Rows("SELECT label(2, 'mood') IS NULL, (labels(2)->>'mood') IS NULL");
   ASSERT_EQ(label.size(), 1u) << session_->error();
-  EXPECT_EQ(label[0], (std::vector<std::string>{"t", "f"}));
+  EXPECT_EQ(label[0], (std::vector<std::string>{"t", "t"}));
   // The filter offers the relation suggested_labels, and its ids are those of the CLI's --where.
   const std::string where = "id IN (SELECT motion_id FROM suggested_labels WHERE key = 'mood')";
   const auto found = session_->Rows(
