@@ -7,12 +7,14 @@
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
+#include <httplib.h>
 
 #include <cmath>
 #include <regex>
 
 #include "cli/demo_motions.h"
 #include "cli/web_labels_api.h"
+#include "cli/web_server.h"
 #include "engine/local_matrix.h"
 #include "engine/scorer.h"
 #include "importers/bvh_writer.h"
@@ -400,6 +402,35 @@ TEST_F(WebApiTest, SuggestedLabelsAreAcceptedOrRejectedOnAWriteServer) {
   r = Route(*api, "POST", accept + "tempo/reject");
   ASSERT_EQ(r.status, 200) << r.body.dump();
   EXPECT_EQ(r.body["motion"].count("suggested_labels"), 0u) << r.body.dump();
+}
+
+TEST_F(WebApiTest, SuggestedLabelKeysArePercentEncodedOverHttp) {
+  const int64_t id = Id("demo_squat_big_001");
+  ASSERT_NO_FATAL_FAILURE(Suggest(path_, {{id, "camera/angle x", {"low", 0.5, "knn", ""}}}));
+  cli::WebApiOptions writable;
+  writable.writable = true;
+  auto api = Api(writable);
+  cli::WebServerOptions options;
+  options.port = 0;
+  options.web_dir = dir_ / "web";  // an empty front end: only the API is asked for
+  std::filesystem::create_directories(options.web_dir);
+  MOCAPDB_ASSERT_OK_AND_ASSIGN(std::unique_ptr<cli::WebServer> server,
+                               cli::WebServer::Start(api.get(), options));
+  httplib::Client client("127.0.0.1", server->port());
+  const std::string base = "/api/motions/" + std::to_string(id) + "/suggested_labels/";
+  auto accepted = client.Post(base + "camera%2Fangle%20x/accept", "", "application/json");
+  ASSERT_TRUE(accepted);
+  ASSERT_EQ(accepted->status, 200) << accepted->body;
+  const json body = json::parse(accepted->body);
+  EXPECT_EQ(body["key"], "camera/angle x");
+  EXPECT_EQ(body["motion"]["labels"]["camera/angle x"], "low");
+  auto again = client.Post(base + "camera%2Fangle%20x/reject", "", "application/json");
+  ASSERT_TRUE(again);
+  EXPECT_EQ(again->status, 404);
+  EXPECT_THAT(
+      json::parse(again->body)["error"].get<std::string>(),
+      HasSubstr("motion " + std::to_string(id) + " has no suggested label \"camera/angle x\""));
+  server->Stop();
 }
 
 TEST_F(WebApiTest, BadRequestsSayWhatIsWrong) {
