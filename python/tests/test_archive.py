@@ -104,7 +104,7 @@ def test_eval_equals_the_cli_eval(three_contents, cli):
 def test_suggested_labels_are_listed_accepted_and_rejected(small_archive, bandai, cli):
     db, path = small_archive, small_archive.path
     runs = sorted(bandai.glob("dataset-1_run_*_001.bvh"))[:3]
-    assert db.import_files(runs)["inserted"] == 3  # no labels: suggest votes for them
+    assert db.import_files(runs, sidecars=False)["inserted"] == 3  # no labels: suggest votes
     new = [m["id"] for m in db.list() if "content" not in m["labels"]]
     assert len(new) == 3
     applied = cli("suggest", path, "--label", "content", "--apply", "--min-confidence", "0",
@@ -120,7 +120,7 @@ def test_suggested_labels_are_listed_accepted_and_rejected(small_archive, bandai
     db.reject_suggested_label(new[1], "content")
     after = db.info(new[1])
     assert "content" not in after["labels"] and "suggested_labels" not in after
-    assert cli("info", path, new[1], "--json") == after
+    assert cli("list", path, "--where", f"id = {new[1]}", "--json") == [after]
     with pytest.raises(mocapdb.NotFound, match=f'motion {new[1]} has no suggested label "content"'):
         db.reject_suggested_label(new[1], "content")
     before = db.list()
