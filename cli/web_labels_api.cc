@@ -40,10 +40,9 @@ ApiResponse DecideSuggestedLabel(WebApi& api, int64_t id, std::string_view key, 
     Status rejected = archive.RejectSuggestedLabel(id, key);
     if (!rejected.ok()) return ErrorResponse(rejected);
   }
-  // Labels feed --where filters of every session: the read sessions reopen before their next use.
-  Status reopened = lease->Written();
-  if (!reopened.ok()) return ErrorResponse(reopened);
-  Result<MotionInfo> after = lease->session().archive().Info(id);
+  // No session reopens (SessionPool::Lease::Written): labels are no part of what a session
+  // loads at its start (summaries, index); every listing and --where reads them afresh.
+  Result<MotionInfo> after = archive.Info(id);
   if (!after.ok()) return ErrorResponse(after.status());
   return {200, json{{"action", accept ? "accepted" : "rejected"},
                     {"key", std::string(key)},
