@@ -10,7 +10,6 @@
 #include <httplib.h>
 
 #include <cmath>
-#include <regex>
 
 #include "cli/demo_motions.h"
 #include "cli/web_labels_api.h"
@@ -59,6 +58,7 @@ class WebApiTest : public ::testing::Test {
   static std::vector<cli::DemoMotion>* demo_;
   mocapdb::testing::TempDir dir_;
   std::filesystem::path path_;
+  std::filesystem::path web_ = dir_ / "web";  // an empty front end for the HTTP tests
   testing::DemoArchive archive_;
 };
 std::vector<cli::DemoMotion>* WebApiTest::demo_ = nullptr;
@@ -302,21 +302,22 @@ TEST_F(WebApiTest, ImportNeedsWriteAndStoresTheUpload) {
   EXPECT_EQ(api->ImportUpload(u, "{}").body["status"], "skipped");
 }
 
-// Runs `method path` through ApiRoutes() as the HTTP layer does (the whole path matched against
-// each pattern, its groups as captures); 404 when no route matches.
-cli::ApiResponse Route(cli::WebApi& api, const std::string& method, const std::string& path,
-                       cli::Role role = cli::Role::kWrite, cli::Role* needed = nullptr) {
-  for (const cli::ApiRoute& route : cli::ApiRoutes()) {
-    std::smatch m;
-    if (route.method != method || !std::regex_match(path, m, std::regex(route.pattern))) continue;
-    cli::ApiRequest request;
-    request.param = [](const std::string&) { return std::string(); };
-    for (size_t i = 1; i < m.size(); ++i) request.captures.push_back(m[i]);
-    request.role = role;
-    if (needed != nullptr) *needed = route.role;
-    return route.handle(api, request);
-  }
-  return {404, json{{"error", "no route"}}};
+// POSTs an empty body to `path` on a WebServer over `api` (routing, percent-decoding and the
+// role check as in `serve`; an open server's requests have the write role), serving an empty
+// front end from `web_dir`.
+cli::ApiResponse Post(cli::WebApi& api, const std::string& path,
+                      const std::filesystem::path& web_dir) {
+  std::filesystem::create_directories(web_dir);
+  cli::WebServerOptions options;
+  options.port = 0;
+  options.web_dir = web_dir;
+  Result<std::unique_ptr<cli::WebServer>> server = cli::WebServer::Start(&api, options);
+  if (!server.ok()) return {0, json{{"error", server.status().ToString()}}};
+  httplib::Client client("127.0.0.1", (*server)->port());
+  auto r = client.Post(path, "", "application/json");
+  (*server)->Stop();
+  if (!r) return {0, json{{"error", "no answer"}}};
+  return {r->status, json::parse(r->body, nullptr, false)};
 }
 
 // Stores suggestions on the demo archive as `mocapdb suggest --apply` would (keys the demo
@@ -343,13 +344,18 @@ TEST_F(WebApiTest, SuggestedLabelsAreAcceptedOrRejectedOnAWriteServer) {
   // Read-only server: 403, nothing changed.
   const json listing = api->Motions("", 0, 0).body;
   const std::string accept = "/api/motions/" + std::to_string(id) + "/suggested_labels/";
-  cli::Role needed = cli::Role::kNone;
-  cli::ApiResponse r = Route(*api, "POST", accept + "mood/accept", cli::Role::kWrite, &needed);
-  EXPECT_EQ(needed, cli::Role::kWrite);
+  int routes = 0;  // both need the write role (a read token gets 403: web_team_test.cc)
+  for (const cli::ApiRoute& route : cli::ApiRoutes()) {
+    if (route.pattern.find("suggested_labels") == std::string::npos) continue;
+    ++routes;
+    EXPECT_EQ(route.method, "POST");
+    EXPECT_EQ(route.role, cli::Role::kWrite) << route.pattern;
+  }
+  EXPECT_EQ(routes, 2);
+  cli::ApiResponse r = Post(*api, accept + "mood/accept", web_);
   EXPECT_EQ(r.status, 403);
   EXPECT_THAT(r.body["error"].get<std::string>(), HasSubstr("--write"));
-  r = Route(*api, "POST", accept + "mood/reject", cli::Role::kWrite, &needed);
-  EXPECT_EQ(needed, cli::Role::kWrite);
+  r = Post(*api, accept + "mood/reject", web_);
   EXPECT_EQ(r.status, 403);
   EXPECT_EQ(api->Motions("", 0, 0).body, listing);
   api.reset();
@@ -358,7 +364,7 @@ TEST_F(WebApiTest, SuggestedLabelsAreAcceptedOrRejectedOnAWriteServer) {
   writable.writable = true;
   api = Api(writable);
   // Accept: the value becomes a given label, the suggestion is gone, the others stay.
-  r = Route(*api, "POST", accept + "mood/accept");
+  r = Post(*api, accept + "mood/accept", web_);
   ASSERT_EQ(r.status, 200) << r.body.dump();
   json expected = before;
   expected["labels"]["mood"] = "calm";
@@ -373,7 +379,7 @@ TEST_F(WebApiTest, SuggestedLabelsAreAcceptedOrRejectedOnAWriteServer) {
   EXPECT_EQ(r.body["motions"][0]["id"], id);
 
   // Reject, with a key holding a "/" (the HTTP layer hands the decoded path over).
-  r = Route(*api, "POST", accept + "camera/angle/reject");
+  r = Post(*api, accept + "camera/angle/reject", web_);
   ASSERT_EQ(r.status, 200) << r.body.dump();
   expected["suggested_labels"].erase("camera/angle");
   EXPECT_EQ(r.body, json({{"action", "rejected"},
@@ -385,21 +391,21 @@ TEST_F(WebApiTest, SuggestedLabelsAreAcceptedOrRejectedOnAWriteServer) {
 
   // Errors leave the archive as it is.
   const json kept = api->Motions("", 0, 0).body;
-  r = Route(*api, "POST", "/api/motions/9999/suggested_labels/tempo/accept");
+  r = Post(*api, "/api/motions/9999/suggested_labels/tempo/accept", web_);
   EXPECT_EQ(r.status, 404);
   EXPECT_EQ(r.body["error"], "motion 9999: no such motion");
-  r = Route(*api, "POST", accept + "mood/accept");  // accepted already
+  r = Post(*api, accept + "mood/accept", web_);  // accepted already
   EXPECT_EQ(r.status, 404);
   EXPECT_THAT(r.body["error"].get<std::string>(),
               HasSubstr("motion " + std::to_string(id) + " has no suggested label \"mood\""));
-  r = Route(*api, "POST", accept + "content/reject");  // a given label is no suggestion
+  r = Post(*api, accept + "content/reject", web_);  // a given label is no suggestion
   EXPECT_EQ(r.status, 404);
   EXPECT_THAT(r.body["error"].get<std::string>(),
               HasSubstr("motion " + std::to_string(id) + " has no suggested label \"content\""));
-  EXPECT_EQ(Route(*api, "POST", accept + "tempo/delete").status, 404);  // no such route
+  EXPECT_EQ(Post(*api, accept + "tempo/delete", web_).status, 404);  // no such route
   EXPECT_EQ(api->Motions("", 0, 0).body, kept);
   // The last suggestion rejected: the motion's JSON has no suggested_labels at all.
-  r = Route(*api, "POST", accept + "tempo/reject");
+  r = Post(*api, accept + "tempo/reject", web_);
   ASSERT_EQ(r.status, 200) << r.body.dump();
   EXPECT_EQ(r.body["motion"].count("suggested_labels"), 0u) << r.body.dump();
 }
@@ -412,8 +418,8 @@ TEST_F(WebApiTest, SuggestedLabelKeysArePercentEncodedOverHttp) {
   auto api = Api(writable);
   cli::WebServerOptions options;
   options.port = 0;
-  options.web_dir = dir_ / "web";  // an empty front end: only the API is asked for
-  std::filesystem::create_directories(options.web_dir);
+  options.web_dir = web_;
+  std::filesystem::create_directories(web_);
   MOCAPDB_ASSERT_OK_AND_ASSIGN(std::unique_ptr<cli::WebServer> server,
                                cli::WebServer::Start(api.get(), options));
   httplib::Client client("127.0.0.1", server->port());
