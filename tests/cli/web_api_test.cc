@@ -7,10 +7,13 @@
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
+#include <httplib.h>
 
 #include <cmath>
 
 #include "cli/demo_motions.h"
+#include "cli/web_labels_api.h"
+#include "cli/web_server.h"
 #include "engine/local_matrix.h"
 #include "engine/scorer.h"
 #include "importers/bvh_writer.h"
@@ -55,6 +58,7 @@ class WebApiTest : public ::testing::Test {
   static std::vector<cli::DemoMotion>* demo_;
   mocapdb::testing::TempDir dir_;
   std::filesystem::path path_;
+  std::filesystem::path web_ = dir_ / "web";  // an empty front end for the HTTP tests
   testing::DemoArchive archive_;
 };
 std::vector<cli::DemoMotion>* WebApiTest::demo_ = nullptr;
@@ -296,6 +300,143 @@ TEST_F(WebApiTest, ImportNeedsWriteAndStoresTheUpload) {
   ASSERT_EQ(r.status, 200) << r.body.dump();
   EXPECT_EQ(r.body["results"][0]["motion_id"], Id("demo_walk_big_002"));
   EXPECT_EQ(api->ImportUpload(u, "{}").body["status"], "skipped");
+}
+
+// POSTs an empty body to `path` on a WebServer over `api` (routing, percent-decoding and the
+// role check as in `serve`; an open server's requests have the write role), serving an empty
+// front end from `web_dir`.
+cli::ApiResponse Post(cli::WebApi& api, const std::string& path,
+                      const std::filesystem::path& web_dir) {
+  std::filesystem::create_directories(web_dir);
+  cli::WebServerOptions options;
+  options.port = 0;
+  options.web_dir = web_dir;
+  Result<std::unique_ptr<cli::WebServer>> server = cli::WebServer::Start(&api, options);
+  if (!server.ok()) return {0, json{{"error", server.status().ToString()}}};
+  httplib::Client client("127.0.0.1", (*server)->port());
+  auto r = client.Post(path, "", "application/json");
+  (*server)->Stop();
+  if (!r) return {0, json{{"error", "no answer"}}};
+  return {r->status, json::parse(r->body, nullptr, false)};
+}
+
+// Stores suggestions on the demo archive as `mocapdb suggest --apply` would (keys the demo
+// motions lack, so the archive takes them).
+void Suggest(const std::filesystem::path& path, const std::vector<LabelSuggestion>& rows) {
+  MOCAPDB_ASSERT_OK_AND_ASSIGN(Archive archive, Archive::Open(path, OpenOptions{}));
+  MOCAPDB_ASSERT_OK_AND_ASSIGN(const int64_t stored, archive.PutSuggestedLabels(rows));
+  ASSERT_EQ(stored, static_cast<int64_t>(rows.size()));
+}
+
+TEST_F(WebApiTest, SuggestedLabelsAreAcceptedOrRejectedOnAWriteServer) {
+  const int64_t id = Id("demo_walk_fast_001");
+  ASSERT_NO_FATAL_FAILURE(Suggest(path_, {{id, "mood", {"calm", 0.75, "knn altk k=10", ""}},
+                                          {id, "camera/angle", {"low", 0.5, "knn altk k=10", ""}},
+                                          {id, "tempo", {"brisk", 0.25, "knn altk k=10", ""}}}));
+  // The motion before: given labels and the three suggestions apart.
+  auto api = Api();
+  const json before = api->Motion(id).body;
+  ASSERT_EQ(before["suggested_labels"].size(), 3u) << before.dump();
+  EXPECT_EQ(before["suggested_labels"]["mood"]["value"], "calm");
+  EXPECT_EQ(before["suggested_labels"]["mood"]["confidence"], 0.75);
+  EXPECT_EQ(before["labels"].count("mood"), 0u);
+
+  // Read-only server: 403, nothing changed.
+  const json listing = api->Motions("", 0, 0).body;
+  const std::string accept = "/api/motions/" + std::to_string(id) + "/suggested_labels/";
+  int routes = 0;  // both need the write role (a read token gets 403: web_team_test.cc)
+  for (const cli::ApiRoute& route : cli::ApiRoutes()) {
+    if (route.pattern.find("suggested_labels") == std::string::npos) continue;
+    ++routes;
+    EXPECT_EQ(route.method, "POST");
+    EXPECT_EQ(route.role, cli::Role::kWrite) << route.pattern;
+  }
+  EXPECT_EQ(routes, 2);
+  cli::ApiResponse r = Post(*api, accept + "mood/accept", web_);
+  EXPECT_EQ(r.status, 403);
+  EXPECT_THAT(r.body["error"].get<std::string>(), HasSubstr("--write"));
+  r = Post(*api, accept + "mood/reject", web_);
+  EXPECT_EQ(r.status, 403);
+  EXPECT_EQ(api->Motions("", 0, 0).body, listing);
+  api.reset();
+
+  cli::WebApiOptions writable;
+  writable.writable = true;
+  api = Api(writable);
+  // Accept: the value becomes a given label, the suggestion is gone, the others stay.
+  r = Post(*api, accept + "mood/accept", web_);
+  ASSERT_EQ(r.status, 200) << r.body.dump();
+  json expected = before;
+  expected["labels"]["mood"] = "calm";
+  expected["suggested_labels"].erase("mood");
+  EXPECT_EQ(
+      r.body,
+      json({{"action", "accepted"}, {"key", "mood"}, {"value", "calm"}, {"motion", expected}}));
+  EXPECT_EQ(api->Motion(id).body, expected);
+  // The read sessions see it: --where on the given label finds the motion.
+  r = api->Motions("mood = 'calm'", 0, 0);
+  ASSERT_EQ(r.body["count"], 1) << r.body.dump();
+  EXPECT_EQ(r.body["motions"][0]["id"], id);
+
+  // Reject, with a key holding a "/" (the HTTP layer hands the decoded path over).
+  r = Post(*api, accept + "camera/angle/reject", web_);
+  ASSERT_EQ(r.status, 200) << r.body.dump();
+  expected["suggested_labels"].erase("camera/angle");
+  EXPECT_EQ(r.body, json({{"action", "rejected"},
+                          {"key", "camera/angle"},
+                          {"value", "low"},
+                          {"motion", expected}}));
+  EXPECT_EQ(expected["labels"].count("camera/angle"), 0u);
+  EXPECT_EQ(api->Motion(id).body, expected);
+
+  // Errors leave the archive as it is.
+  const json kept = api->Motions("", 0, 0).body;
+  r = Post(*api, "/api/motions/9999/suggested_labels/tempo/accept", web_);
+  EXPECT_EQ(r.status, 404);
+  EXPECT_EQ(r.body["error"], "motion 9999: no such motion");
+  r = Post(*api, accept + "mood/accept", web_);  // accepted already
+  EXPECT_EQ(r.status, 404);
+  EXPECT_THAT(r.body["error"].get<std::string>(),
+              HasSubstr("motion " + std::to_string(id) + " has no suggested label \"mood\""));
+  r = Post(*api, accept + "content/reject", web_);  // a given label is no suggestion
+  EXPECT_EQ(r.status, 404);
+  EXPECT_THAT(r.body["error"].get<std::string>(),
+              HasSubstr("motion " + std::to_string(id) + " has no suggested label \"content\""));
+  EXPECT_EQ(Post(*api, accept + "tempo/delete", web_).status, 404);  // no such route
+  EXPECT_EQ(api->Motions("", 0, 0).body, kept);
+  // The last suggestion rejected: the motion's JSON has no suggested_labels at all.
+  r = Post(*api, accept + "tempo/reject", web_);
+  ASSERT_EQ(r.status, 200) << r.body.dump();
+  EXPECT_EQ(r.body["motion"].count("suggested_labels"), 0u) << r.body.dump();
+}
+
+TEST_F(WebApiTest, SuggestedLabelKeysArePercentEncodedOverHttp) {
+  const int64_t id = Id("demo_squat_big_001");
+  ASSERT_NO_FATAL_FAILURE(Suggest(path_, {{id, "camera/angle x", {"low", 0.5, "knn", ""}}}));
+  cli::WebApiOptions writable;
+  writable.writable = true;
+  auto api = Api(writable);
+  cli::WebServerOptions options;
+  options.port = 0;
+  options.web_dir = web_;
+  std::filesystem::create_directories(web_);
+  MOCAPDB_ASSERT_OK_AND_ASSIGN(std::unique_ptr<cli::WebServer> server,
+                               cli::WebServer::Start(api.get(), options));
+  httplib::Client client("127.0.0.1", server->port());
+  const std::string base = "/api/motions/" + std::to_string(id) + "/suggested_labels/";
+  auto accepted = client.Post(base + "camera%2Fangle%20x/accept", "", "application/json");
+  ASSERT_TRUE(accepted);
+  ASSERT_EQ(accepted->status, 200) << accepted->body;
+  const json body = json::parse(accepted->body);
+  EXPECT_EQ(body["key"], "camera/angle x");
+  EXPECT_EQ(body["motion"]["labels"]["camera/angle x"], "low");
+  auto again = client.Post(base + "camera%2Fangle%20x/reject", "", "application/json");
+  ASSERT_TRUE(again);
+  EXPECT_EQ(again->status, 404);
+  EXPECT_THAT(
+      json::parse(again->body)["error"].get<std::string>(),
+      HasSubstr("motion " + std::to_string(id) + " has no suggested label \"camera/angle x\""));
+  server->Stop();
 }
 
 TEST_F(WebApiTest, BadRequestsSayWhatIsWrong) {
