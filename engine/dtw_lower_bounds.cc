@@ -65,6 +65,36 @@ double LbKeogh(const DtwEnvelope& envelope, const FeatureSequence& candidate) no
   return sum;
 }
 
+DtwQueryBounds::DtwQueryBounds(const FeatureSequence& query, int band)
+    : query_(query), band_(band) {
+  if (query.empty()) return;
+  lower_ = query.features.colwise().minCoeff();
+  upper_ = query.features.colwise().maxCoeff();
+}
+
+double DtwQueryBounds::LowerBound(const FeatureSequence& candidate) const {
+  if (query_.empty() || candidate.empty()) return 0.0;
+  const int n = query_.length(), m = candidate.length();
+  const int w = EffectiveDtwBand(band_, n, m);
+  double keogh = 0;
+  if (w < 0 || (w >= n - 1 && w >= m - 1)) {
+    // Every window [j - w, j + w] clipped to the query is the whole query: one box for all j.
+    for (int j = 0; j < m; ++j) {
+      double sq = 0;
+      for (int d = 0; d < candidate.dims(); ++d) {
+        const double c = candidate.features(j, d);
+        const double over = c - upper_(d), under = lower_(d) - c;
+        const double gap = over > 0 ? over : (under > 0 ? under : 0.0);
+        sq += gap * gap;
+      }
+      keogh += std::sqrt(sq);
+    }
+  } else {
+    keogh = LbKeogh(BuildEnvelope(query_, m, band_), candidate);
+  }
+  return std::max(LbKim(query_, candidate), keogh) / (n + m - 1);
+}
+
 MatchScore DtwScoreAbandoning(const FeatureSequence& a, const FeatureSequence& b,
                               const DtwOptions& options, double abandon_above,
                               bool* abandoned) noexcept {
@@ -88,7 +118,8 @@ MatchScore DtwScoreAbandoning(const FeatureSequence& a, const FeatureSequence& b
   result.raw_score = dp.value;
   result.path_cells = dp.cells;
   result.score = -(dp.value / dp.cells);
-  for (const auto& [i, j] : dp.path) result.path.emplace_back(a.frames[i], b.frames[j]);
+  const SequenceView va(a), vb(b);
+  for (const auto& [i, j] : dp.path) result.path.emplace_back(va.Frame(i), vb.Frame(j));
   return result;
 }
 

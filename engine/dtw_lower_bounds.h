@@ -18,6 +18,7 @@
 #ifndef MOCAPDB_ENGINE_DTW_LOWER_BOUNDS_H_
 #define MOCAPDB_ENGINE_DTW_LOWER_BOUNDS_H_
 
+#include <Eigen/Core>
 #include <limits>
 #include <utility>
 #include <vector>
@@ -51,6 +52,24 @@ double LbKeogh(const DtwEnvelope& envelope, const FeatureSequence& candidate) no
 MatchScore DtwScoreAbandoning(const FeatureSequence& a, const FeatureSequence& b,
                               const DtwOptions& options, double abandon_above,
                               bool* abandoned) noexcept;
+
+// LB_Kim and LB_Keogh of one query against many candidates, as a lower bound of the mean
+// distance -score (the file comment): max(LbKim, LbKeogh) / (n + m - 1). Without a band (or
+// one at least max(n, m) - 1 wide) every envelope row is the query's per-dimension box, kept once,
+// so a candidate costs O(m D); a narrower band builds the candidate length's envelope, O(m w D).
+// Keeps a reference to `query`, which must outlive it. Immutable after construction;
+// LowerBound is thread-safe.
+class DtwQueryBounds {
+ public:
+  DtwQueryBounds(const FeatureSequence& query, int band);
+  // 0 when either is empty (DtwScore's score is -inf there). Cost as above.
+  double LowerBound(const FeatureSequence& candidate) const;
+
+ private:
+  const FeatureSequence& query_;
+  int band_;
+  Eigen::RowVectorXf lower_, upper_;  // the query's per-dimension min and max
+};
 
 struct KnnStats {
   int candidates = 0;       // candidates looked at
