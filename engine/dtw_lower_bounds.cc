@@ -79,15 +79,11 @@ double DtwQueryBounds::LowerBound(const FeatureSequence& candidate) const {
   double keogh = 0;
   if (w < 0 || (w >= n - 1 && w >= m - 1)) {
     // Every window [j - w, j + w] clipped to the query is the whole query: one box for all j.
+    // In float, vectorised (the callers' relative slack covers the rounding).
     for (int j = 0; j < m; ++j) {
-      double sq = 0;
-      for (int d = 0; d < candidate.dims(); ++d) {
-        const double c = candidate.features(j, d);
-        const double over = c - upper_(d), under = lower_(d) - c;
-        const double gap = over > 0 ? over : (under > 0 ? under : 0.0);
-        sq += gap * gap;
-      }
-      keogh += std::sqrt(sq);
+      const auto c = candidate.features.row(j);
+      const float sq = ((c - upper_).cwiseMax(0.0f) + (lower_ - c).cwiseMax(0.0f)).squaredNorm();
+      keogh += std::sqrt(static_cast<double>(sq));
     }
   } else {
     keogh = LbKeogh(BuildEnvelope(query_, m, band_), candidate);

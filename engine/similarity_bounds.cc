@@ -4,58 +4,75 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <vector>
 
 #include "engine/internal/local_cost.h"
 
 namespace mocapdb::engine {
+namespace {
+
+// What x and c (the header) are rounded by: float dot products of unit rows of up to a few
+// hundred dimensions are within about 1e-5 of exact.
+constexpr double kCosineRounding = 2e-5;
+
+}  // namespace
 
 SimilarityBounds::SimilarityBounds(Measure measure, const FeatureSequence& query,
                                    AmssForm amss_form)
     : measure_(measure), amss_form_(amss_form) {
   if (measure_ == Measure::kDtw) return;
-  query_unit_ = UnitRows(query);
-  query_cap_ = CapOf(query_unit_);
+  // The rows the scorers take their cosines of (internal/local_cost.h): A-LTK normalises the
+  // features, AMSS the differences; a cosine does not depend on the norms, so A-LTK's rows are
+  // used as they are, divided by their norms where it matters.
+  query_rows_ = measure_ == Measure::kAltk ? Rows(query.features)
+                                           : internal::NormalizedDifferences(query.features);
+  query_inverse_norms_ = InverseNorms(query_rows_);
+  query_cap_ = CapOf(query_rows_, query_inverse_norms_);
 }
 
-Eigen::MatrixXd SimilarityBounds::UnitRows(const FeatureSequence& s) const {
-  // The same unit rows the scorers take their cosines of (internal/local_cost.h).
-  if (measure_ == Measure::kAltk) {
-    if (s.empty()) return {};
-    return internal::NormalizedRows(s.features, s.norms).cast<double>();
-  }
-  return internal::NormalizedDifferences(s.features).cast<double>();
+Eigen::VectorXf SimilarityBounds::InverseNorms(const RowsRef& rows) {
+  Eigen::VectorXf out = rows.rowwise().norm();
+  for (Eigen::Index i = 0; i < out.size(); ++i) out(i) = out(i) > 0 ? 1 / out(i) : 0.0f;
+  return out;
 }
 
-SimilarityBounds::Cap SimilarityBounds::CapOf(const Eigen::MatrixXd& unit) {
+SimilarityBounds::Cap SimilarityBounds::CapOf(const RowsRef& rows,
+                                              const Eigen::VectorXf& inverse_norms) {
   Cap cap;
-  Eigen::VectorXd sum = Eigen::VectorXd::Zero(unit.cols());
-  for (Eigen::Index i = 0; i < unit.rows(); ++i) {
-    if (unit.row(i).squaredNorm() > 0) sum += unit.row(i).transpose();
+  if (rows.rows() == 0) return cap;
+  const Eigen::VectorXf sum = rows.transpose() * inverse_norms;  // the sum of the unit rows
+  const float norm = sum.norm();
+  if (!(norm > 0)) {
+    cap.cos_radius = -1;  // no direction: a cap of radius pi, every bound is 1
+    cap.sin_radius = 0;
+    cap.centre = Eigen::VectorXf::Zero(rows.cols());
+    return cap;
   }
-  const double norm = sum.norm();
-  if (!(norm > 0)) return cap;  // no direction: no cap, every bound is 1
   cap.centre = sum / norm;
+  const Eigen::VectorXf dots = rows * cap.centre;
   double min_cos = 1.0;
-  for (Eigen::Index i = 0; i < unit.rows(); ++i) {
-    const double sq = unit.row(i).squaredNorm();
-    if (!(sq > 0)) continue;
-    min_cos = std::min(min_cos, unit.row(i).dot(cap.centre) / std::sqrt(sq));
+  for (Eigen::Index i = 0; i < rows.rows(); ++i) {
+    if (inverse_norms(i) > 0) {
+      min_cos = std::min(min_cos, static_cast<double>(dots(i)) * inverse_norms(i));
+    }
   }
-  cap.radius = std::acos(std::clamp(min_cos, -1.0, 1.0));
+  cap.cos_radius = std::max(-1.0, min_cos - kCosineRounding);
+  cap.sin_radius = std::sqrt(std::max(0.0, 1 - cap.cos_radius * cap.cos_radius));
   return cap;
 }
 
-Eigen::VectorXd SimilarityBounds::RowBounds(const Eigen::MatrixXd& unit, const Cap& cap) {
-  Eigen::VectorXd out(unit.rows());
-  for (Eigen::Index i = 0; i < unit.rows(); ++i) {
-    const double sq = unit.row(i).squaredNorm();
-    double bound = 1.0;
-    if (!(sq > 0)) {
-      bound = 0.0;  // a zero row has similarity 0 with every row
-    } else if (cap.centre.size() > 0) {
-      const double angle =
-          std::acos(std::clamp(unit.row(i).dot(cap.centre) / std::sqrt(sq), -1.0, 1.0));
-      bound = std::cos(std::max(0.0, angle - cap.radius));
+Eigen::VectorXd SimilarityBounds::RowBounds(const RowsRef& rows,
+                                            const Eigen::VectorXf& inverse_norms, const Cap& cap) {
+  Eigen::VectorXd out(rows.rows());
+  const Eigen::VectorXf dots = rows * cap.centre;
+  for (Eigen::Index i = 0; i < rows.rows(); ++i) {
+    double bound = 0.0;  // a zero row has similarity 0 with every row
+    if (inverse_norms(i) > 0) {
+      const double x =
+          std::min(1.0, static_cast<double>(dots(i)) * inverse_norms(i) + kCosineRounding);
+      bound = x >= cap.cos_radius
+                  ? 1.0
+                  : x * cap.cos_radius + std::sqrt(std::max(0.0, 1 - x * x)) * cap.sin_radius;
     }
     out(i) = std::clamp(bound, 0.0, 1.0);  // floored at 0: see the header
   }
@@ -72,15 +89,27 @@ double SimilarityBounds::Aggregate(const Eigen::VectorXd& rows, int other_length
   return max;
 }
 
+double SimilarityBounds::Bound(const RowsRef& rows, const Eigen::VectorXf& inverse_norms) const {
+  if (query_rows_.rows() == 0 || rows.rows() == 0) return 0.0;
+  const Cap cap = CapOf(rows, inverse_norms);
+  const int n = static_cast<int>(query_rows_.rows()), m = static_cast<int>(rows.rows());
+  const double by_rows = Aggregate(RowBounds(query_rows_, query_inverse_norms_, cap), m);
+  const double by_cols = Aggregate(RowBounds(rows, inverse_norms, query_cap_), n);
+  return std::min(by_rows, by_cols);
+}
+
 double SimilarityBounds::UpperBound(const FeatureSequence& candidate) const {
   if (measure_ == Measure::kDtw) return std::numeric_limits<double>::infinity();
-  const Eigen::MatrixXd unit = UnitRows(candidate);
-  if (query_unit_.rows() == 0 || unit.rows() == 0) return 0.0;
-  const Cap cap = CapOf(unit);
-  const int n = static_cast<int>(query_unit_.rows()), m = static_cast<int>(unit.rows());
-  const double by_rows = Aggregate(RowBounds(query_unit_, cap), m);
-  const double by_cols = Aggregate(RowBounds(unit, query_cap_), n);
-  return std::min(by_rows, by_cols);
+  if (measure_ == Measure::kAltk) {
+    // The scorer's zero rows are those of norm not > 0 (NormalizedRows).
+    Eigen::VectorXf inverse(candidate.length());
+    for (int i = 0; i < candidate.length(); ++i) {
+      inverse(i) = candidate.norms(i) > 0 ? 1 / candidate.norms(i) : 0.0f;
+    }
+    return Bound(candidate.features, inverse);
+  }
+  const Rows differences = internal::NormalizedDifferences(candidate.features);
+  return Bound(differences, InverseNorms(differences));
 }
 
 }  // namespace mocapdb::engine

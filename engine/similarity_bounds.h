@@ -21,8 +21,11 @@
 //   score <= (sum_i k_i U_i) / L <= (sum_i U_i + (L - N') U_max) / L
 //          <= (sum_i U_i + (M' - 1) U_max) / (N' + M' - 1),
 // the last step because (A + (L - N') U) / L = U - (N' U - A) / L grows with L (A <= N' U).
-// Rounding: the scorers compute cosines in float, so callers prune only below the bound minus
-// a slack (kSimilarityBoundSlack).
+// Without trigonometry: with x = cos a(x, u) and c = cos t, the bound is 1 when x >= c, else
+// cos(a - t) = x c + sqrt(1 - x^2) sqrt(1 - c^2); it grows with x and falls with c, so x is
+// rounded up and c down by kCosineRounding (far above the float rounding of the dot products).
+// The scorers' own cosines are float dot products of the same unit rows, so callers prune only
+// below the bound minus a slack (kSimilarityBoundSlack).
 // Thread safety: a SimilarityBounds is immutable after construction; UpperBound is const and
 // may be called from several threads at once.
 #ifndef MOCAPDB_ENGINE_SIMILARITY_BOUNDS_H_
@@ -55,18 +58,26 @@ class SimilarityBounds {
 
  private:
   struct Cap {
-    Eigen::VectorXd centre;  // unit, or empty when no row is non-zero
-    double radius = 0;       // radians
+    Eigen::VectorXf centre;  // unit, or empty when no row is non-zero
+    double cos_radius = 1;   // the cosine of the radius, rounded down
+    double sin_radius = 0;
   };
-  Eigen::MatrixXd UnitRows(const FeatureSequence& s) const;
-  static Cap CapOf(const Eigen::MatrixXd& unit);
-  // Per row of `unit`, the bound of its similarity to any row of the cap's sequence.
-  static Eigen::VectorXd RowBounds(const Eigen::MatrixXd& unit, const Cap& cap);
+  using Rows = Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+  using RowsRef = Eigen::Ref<const Rows>;
+  // One side's rows (A-LTK: the features as they are; AMSS: the normalised differences) and
+  // the inverse of each row's norm (0 for a zero row).
+  static Eigen::VectorXf InverseNorms(const RowsRef& rows);
+  static Cap CapOf(const RowsRef& rows, const Eigen::VectorXf& inverse_norms);
+  // Per row, the bound of its similarity to any row inside `cap`.
+  static Eigen::VectorXd RowBounds(const RowsRef& rows, const Eigen::VectorXf& inverse_norms,
+                                   const Cap& cap);
   double Aggregate(const Eigen::VectorXd& rows, int other_length) const;
+  double Bound(const RowsRef& rows, const Eigen::VectorXf& inverse_norms) const;
 
   Measure measure_;
   AmssForm amss_form_;
-  Eigen::MatrixXd query_unit_;  // n' x D, row-normalised (zero rows stay zero)
+  Rows query_rows_;  // n' x D: the query's side as above
+  Eigen::VectorXf query_inverse_norms_;
   Cap query_cap_;
 };
 

@@ -155,8 +155,10 @@ Result<Reranked> RerankTopK(const engine::Prepared& query, const std::vector<int
       if (!errors[i].ok()) return errors[i].WithContext("motion " + std::to_string(candidates[i]));
     }
     for (char s : scored) out.skipped_short += s ? 0 : 1;
-  } else if (pruning == Pruning::kBounds && options.k > 0 &&
-             candidates.size() > static_cast<size_t>(options.k)) {
+  } else if (pruning == Pruning::kBounds && options.measure != engine::Measure::kAmss &&
+             options.k > 0 && candidates.size() > static_cast<size_t>(options.k)) {
+    // AMSS is not pruned: its cap bound pruned no Bandai pair and costs a fifth of a pair
+    // (bench/search/rerank_bench, docs/speed.md).
     scores.resize(candidates.size());
     std::fill(scored.begin(), scored.end(), 0);
     MOCAPDB_RETURN_IF_ERROR(

@@ -4,14 +4,15 @@
 // the query's measure (engine::ScoreSequences for whole motions, engine::PartialMatch for the
 // best segment of each), best first by score, ties by motion id. Stateless; thread-safe.
 //
-// Whole-motion pruning (Pruning::kBounds, the default): every candidate first gets a cheap bound
-// of its score (DTW: LB_Kim / LB_Keogh, engine/dtw_lower_bounds.h; A-LTK and AMSS: the cap bound
-// of engine/similarity_bounds.h, proved there). Candidates are then scored in that order, best
-// bound first, in batches; once k are scored, a candidate whose bound is below the k-th best
-// score so far (minus a rounding slack) cannot enter the top k, and neither can any after it, so
-// the rerank stops; DTW candidates are scored with early abandoning at the k-th best mean
-// distance. Pruned and abandoned candidates score strictly below the final k-th, so the top k,
-// its order and its scores are exactly those of scoring every candidate (Pruning::kNone).
+// Whole-motion pruning (Pruning::kBounds, the default; DTW and A-LTK): every candidate first gets
+// a cheap bound of its score (DTW: LB_Kim / LB_Keogh, engine/dtw_lower_bounds.h; A-LTK: the cap
+// bound of engine/similarity_bounds.h, proved there). AMSS candidates are all scored: the same
+// cap bound on its differences is sound but too loose to pay (docs/speed.md). Candidates are then
+// scored in that order, best bound first, in batches; once k are scored, a candidate whose bound is
+// below the k-th best score so far (minus a rounding slack) cannot enter the top k, and neither can
+// any after it, so the rerank stops; DTW candidates are scored with early abandoning at the k-th
+// best mean distance. Pruned and abandoned candidates score strictly below the final k-th, so the
+// top k, its order and its scores are exactly those of scoring every candidate (Pruning::kNone).
 #ifndef MOCAPDB_SEARCH_RERANK_H_
 #define MOCAPDB_SEARCH_RERANK_H_
 

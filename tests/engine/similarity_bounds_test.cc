@@ -29,16 +29,24 @@ FeatureSequence Clustered(std::mt19937& rng, int n, const Eigen::RowVectorXf& ce
   return MakeSequence(std::move(rows), 30.0);
 }
 
+// A bound at `exact` up to its rounding margin: the cosines are rounded up and the caps' radii
+// widened by 2e-5 (similarity_bounds.cc), which near a radius of 0 widens it by
+// sqrt(2 * 2e-5) = 0.0063 rad.
+void ExpectTight(double bound, double exact) {
+  EXPECT_GE(bound, exact - 1e-7);
+  EXPECT_LE(bound, exact + 0.0075);
+}
+
 TEST(SimilarityBoundsTest, HandCheckedAltkIsTightOnConstantRows) {
   // Query rows all (1, 0), candidate rows all (1, 1): every cosine is 1/sqrt(2), and the caps
   // have radius 0, so the bound is exactly the score.
   FeatureSequence q = ref::SequenceOf({{1, 0}, {2, 0}, {3, 0}});
   FeatureSequence c = ref::SequenceOf({{1, 1}, {2, 2}});
   const SimilarityBounds bounds(Measure::kAltk, q, AmssForm::kUnconstrained);
-  EXPECT_NEAR(bounds.UpperBound(c), 1 / std::sqrt(2.0), 1e-7);
+  ExpectTight(bounds.UpperBound(c), 1 / std::sqrt(2.0));
   EXPECT_NEAR(ScoreSequences(Measure::kAltk, q, c, {}).score, 1 / std::sqrt(2.0), 1e-6);
   // Orthogonal rows: cosine 0 everywhere, bound 0; opposite rows: cosine -1, bound floored at 0.
-  EXPECT_NEAR(bounds.UpperBound(ref::SequenceOf({{0, 1}, {0, 2}})), 0.0, 1e-7);
+  ExpectTight(bounds.UpperBound(ref::SequenceOf({{0, 1}, {0, 2}})), 0.0);
   EXPECT_EQ(bounds.UpperBound(ref::SequenceOf({{-1, 0}})), 0.0);
   EXPECT_EQ(bounds.UpperBound(FeatureSequence{}), 0.0);  // empty: the score is exactly 0
 }
@@ -51,7 +59,7 @@ TEST(SimilarityBoundsTest, HandCheckedAltkCap) {
   FeatureSequence c = ref::SequenceOf({{co, s}, {co, -s}});
   FeatureSequence q = ref::SequenceOf({{0, 1}});
   const SimilarityBounds bounds(Measure::kAltk, q, AmssForm::kUnconstrained);
-  EXPECT_NEAR(bounds.UpperBound(c), 0.5, 1e-6);
+  ExpectTight(bounds.UpperBound(c), 0.5);
   EXPECT_NEAR(ScoreSequences(Measure::kAltk, q, c, {}).score, 0.5, 1e-6);
 }
 
@@ -63,11 +71,11 @@ TEST(SimilarityBoundsTest, HandCheckedAmssUnconstrainedAverage) {
   FeatureSequence q = ref::SequenceOf({{0, 0}, {1, 0}, {1, 1}});
   FeatureSequence c = ref::SequenceOf({{0, 0}, {1, 0}, {2, 0}, {3, 0}});
   const SimilarityBounds bounds(Measure::kAmss, q, AmssForm::kUnconstrained);
-  EXPECT_NEAR(bounds.UpperBound(c), 0.75, 1e-7);
+  ExpectTight(bounds.UpperBound(c), 0.75);
   EXPECT_NEAR(ScoreSequences(Measure::kAmss, q, c, {}).score, 0.75, 1e-6);
   // The slope-limited form takes the maximum only.
   const SimilarityBounds slope(Measure::kAmss, q, AmssForm::kSlopeLimited);
-  EXPECT_NEAR(slope.UpperBound(c), 1.0, 1e-7);
+  EXPECT_EQ(slope.UpperBound(c), 1.0);
   // One row: no differences, the score is exactly 0 and so is the bound.
   EXPECT_EQ(bounds.UpperBound(ref::SequenceOf({{1, 2}})), 0.0);
 }
@@ -114,8 +122,8 @@ TEST(SimilarityBoundsTest, DtwQueryBoundsIsKimOrKeoghOverTheLongestPath) {
     const double expected =
         std::max(LbKim(q, c), LbKeogh(BuildEnvelope(q, c.length(), o.band), c)) / cells;
     const double lb = DtwQueryBounds(q, o.band).LowerBound(c);
-    ASSERT_NEAR(lb, expected, 1e-9 * (1 + expected)) << t;
-    ASSERT_LE(lb, -DtwScore(q, c, o).score * (1 + 1e-6) + 1e-6) << t;
+    ASSERT_NEAR(lb, expected, 1e-5 * (1 + expected)) << t;  // the box in float
+    ASSERT_LE(lb, -DtwScore(q, c, o).score * (1 + 1e-5) + 1e-6) << t;
   }
   EXPECT_EQ(DtwQueryBounds(FeatureSequence{}, -1).LowerBound(ref::SequenceOf({{1}})), 0.0);
 }
