@@ -31,9 +31,12 @@ fi
 work="$(mktemp -d /tmp/mocapdb-import-bench.XXXXXX)"
 trap 'rm -rf "$work"' EXIT
 mkdir "$work/in"
+# Copy c ends in c extra newlines, so every copy has its own bytes and content hash (identical
+# copies would be skipped as already stored, and the run would measure hashing, not importing);
+# the motions parse the same.
 for ((c = 0; c < copies; ++c)); do
   for f in "$data"/*.bvh; do
-    cp "$f" "$work/in/copy${c}_$(basename "$f")"
+    { cat "$f"; for ((i = 0; i < c; ++i)); do echo; done; } > "$work/in/copy${c}_$(basename "$f")"
   done
 done
 files=$(find "$work/in" -name '*.bvh' | wc -l)
