@@ -3,7 +3,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <map>
 
 #include "engine/internal/dp.h"
 #include "engine/internal/local_cost.h"
@@ -75,6 +74,12 @@ DtwQueryBounds::DtwQueryBounds(const FeatureSequence& query, int band)
 double DtwQueryBounds::LowerBound(const FeatureSequence& candidate) const {
   if (query_.empty() || candidate.empty()) return 0.0;
   const int n = query_.length(), m = candidate.length();
+  return std::max(LbKim(query_, candidate), Keogh(candidate)) / (n + m - 1);
+}
+
+double DtwQueryBounds::Keogh(const FeatureSequence& candidate) const {
+  if (query_.empty() || candidate.empty()) return 0.0;
+  const int n = query_.length(), m = candidate.length();
   const int w = EffectiveDtwBand(band_, n, m);
   double keogh = 0;
   if (w < 0 || (w >= n - 1 && w >= m - 1)) {
@@ -88,7 +93,7 @@ double DtwQueryBounds::LowerBound(const FeatureSequence& candidate) const {
   } else {
     keogh = LbKeogh(BuildEnvelope(query_, m, band_), candidate);
   }
-  return std::max(LbKim(query_, candidate), keogh) / (n + m - 1);
+  return keogh;
 }
 
 MatchScore DtwScoreAbandoning(const FeatureSequence& a, const FeatureSequence& b,
@@ -127,7 +132,7 @@ std::vector<std::pair<int, MatchScore>> DtwKnn(
   st = KnnStats{};
   std::vector<std::pair<int, MatchScore>> top;  // best first
   if (k <= 0) return top;
-  std::map<int, DtwEnvelope> envelopes;  // by candidate length
+  const DtwQueryBounds bounds(query, options.band);  // LB_Keogh: the box without a band
   for (int index = 0; index < static_cast<int>(candidates.size()); ++index) {
     const FeatureSequence* c = candidates[index];
     if (c == nullptr) continue;
@@ -142,11 +147,7 @@ std::vector<std::pair<int, MatchScore>> DtwKnn(
         ++st.pruned_by_kim;
         continue;
       }
-      auto it = envelopes.find(c->length());
-      if (it == envelopes.end()) {
-        it = envelopes.emplace(c->length(), BuildEnvelope(query, c->length(), options.band)).first;
-      }
-      if (LbKeogh(it->second, *c) / cells > limit) {
+      if (bounds.Keogh(*c) / cells > limit) {
         ++st.pruned_by_keogh;
         continue;
       }

@@ -64,6 +64,9 @@ class DtwQueryBounds {
   DtwQueryBounds(const FeatureSequence& query, int band);
   // 0 when either is empty (DtwScore's score is -inf there). Cost as above.
   double LowerBound(const FeatureSequence& candidate) const;
+  // LB_Keogh of the raw summed distance (LbKeogh of the candidate length's envelope), the box
+  // where it applies; 0 when either is empty. Cost as above.
+  double Keogh(const FeatureSequence& candidate) const;
 
  private:
   const FeatureSequence& query_;
