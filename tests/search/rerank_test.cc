@@ -112,10 +112,55 @@ TEST(RerankPruningTest, SameTopKOnGeneratedClusters) {
       ids.push_back(1000 + (i * 7919) % 500);  // ids not in candidate order
       candidates.push_back(all[i]);
     }
+    // Near copies of the query, so that the top k scores lie close to the best possible and a
+    // bound even a few per cent too tight would drop one of them.
+    for (int c = 0; c < 16; ++c) {
+      std::normal_distribution<float> jitter(0.0f, 0.01f * (c + 1));
+      auto copy = std::make_shared<engine::Prepared>(*all[q]);
+      for (int r = 0; r < copy->poses.length(); ++r) {
+        for (int d = 0; d < copy->poses.dims(); ++d) copy->poses.features(r, d) += jitter(rng);
+      }
+      copy->poses = engine::MakeSequence(copy->poses.features, 30.0);
+      copy->features = copy->poses;
+      ids.push_back(2000 + c);
+      candidates.push_back(std::move(copy));
+    }
     ExpectSameTopK(*all[q], ids, candidates, &counts);
   }
   // The bounds must actually prune here (six well separated clusters).
   EXPECT_GT(counts.pruned + counts.abandoned, counts.ranked / 3);
+}
+
+TEST(RerankPruningTest, SameTopKWhenTheDtwBoundsAreNearlyTight) {
+  // A 40-row query, three base rows stretched, against 3-row copies of the base rows: DTW
+  // pairs each query row with one candidate row, so a path has about 40 cells, close to the
+  // n + m - 1 = 42 that early abandoning divides by; a threshold even somewhat too tight would
+  // abandon one of the top k.
+  std::mt19937 rng(99);
+  engine::FeatureMatrix base(3, 4);
+  base << 0, 0, 0, 0, 5, 1, 0, 2, 9, 3, 1, 4;
+  engine::FeatureMatrix stretched(40, 4);
+  for (int r = 0; r < 40; ++r) stretched.row(r) = base.row(r * 3 / 40);
+  engine::Prepared query;
+  query.poses = engine::MakeSequence(std::move(stretched), 30.0);
+  query.features = query.poses;
+  Sequences candidates;
+  std::vector<int64_t> ids;
+  for (int c = 0; c < 240; ++c) {
+    std::normal_distribution<float> jitter(0.0f, 0.05f * (1 + c % 12));
+    // Noise on the middle row only: LB_Kim (first and last rows) is 0 for all, so the bounds
+    // do not order the candidates and the top k is spread over the whole scan.
+    engine::FeatureMatrix rows = base;
+    for (int d = 0; d < 4; ++d) rows(1, d) += jitter(rng);
+    auto p = std::make_shared<engine::Prepared>();
+    p->poses = engine::MakeSequence(std::move(rows), 30.0);
+    p->features = p->poses;
+    candidates.push_back(std::move(p));
+    ids.push_back(c);
+  }
+  Counts counts;
+  ExpectSameTopK(query, ids, candidates, &counts);
+  EXPECT_GT(counts.abandoned, 0);
 }
 
 TEST(RerankPruningTest, EmptyAndTinyCandidates) {
