@@ -3,7 +3,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <map>
 
 #include "engine/internal/dp.h"
 #include "engine/internal/local_cost.h"
@@ -65,6 +64,38 @@ double LbKeogh(const DtwEnvelope& envelope, const FeatureSequence& candidate) no
   return sum;
 }
 
+DtwQueryBounds::DtwQueryBounds(const FeatureSequence& query, int band)
+    : query_(query), band_(band) {
+  if (query.empty()) return;
+  lower_ = query.features.colwise().minCoeff();
+  upper_ = query.features.colwise().maxCoeff();
+}
+
+double DtwQueryBounds::LowerBound(const FeatureSequence& candidate) const {
+  if (query_.empty() || candidate.empty()) return 0.0;
+  const int n = query_.length(), m = candidate.length();
+  return std::max(LbKim(query_, candidate), Keogh(candidate)) / (n + m - 1);
+}
+
+double DtwQueryBounds::Keogh(const FeatureSequence& candidate) const {
+  if (query_.empty() || candidate.empty()) return 0.0;
+  const int n = query_.length(), m = candidate.length();
+  const int w = EffectiveDtwBand(band_, n, m);
+  double keogh = 0;
+  if (w < 0 || (w >= n - 1 && w >= m - 1)) {
+    // Every window [j - w, j + w] clipped to the query is the whole query: one box for all j.
+    // In float, vectorised (the callers' relative slack covers the rounding).
+    for (int j = 0; j < m; ++j) {
+      const auto c = candidate.features.row(j);
+      const float sq = ((c - upper_).cwiseMax(0.0f) + (lower_ - c).cwiseMax(0.0f)).squaredNorm();
+      keogh += std::sqrt(static_cast<double>(sq));
+    }
+  } else {
+    keogh = LbKeogh(BuildEnvelope(query_, m, band_), candidate);
+  }
+  return keogh;
+}
+
 MatchScore DtwScoreAbandoning(const FeatureSequence& a, const FeatureSequence& b,
                               const DtwOptions& options, double abandon_above,
                               bool* abandoned) noexcept {
@@ -88,7 +119,8 @@ MatchScore DtwScoreAbandoning(const FeatureSequence& a, const FeatureSequence& b
   result.raw_score = dp.value;
   result.path_cells = dp.cells;
   result.score = -(dp.value / dp.cells);
-  for (const auto& [i, j] : dp.path) result.path.emplace_back(a.frames[i], b.frames[j]);
+  const SequenceView va(a), vb(b);
+  for (const auto& [i, j] : dp.path) result.path.emplace_back(va.Frame(i), vb.Frame(j));
   return result;
 }
 
@@ -100,7 +132,7 @@ std::vector<std::pair<int, MatchScore>> DtwKnn(
   st = KnnStats{};
   std::vector<std::pair<int, MatchScore>> top;  // best first
   if (k <= 0) return top;
-  std::map<int, DtwEnvelope> envelopes;  // by candidate length
+  const DtwQueryBounds bounds(query, options.band);  // LB_Keogh: the box without a band
   for (int index = 0; index < static_cast<int>(candidates.size()); ++index) {
     const FeatureSequence* c = candidates[index];
     if (c == nullptr) continue;
@@ -115,11 +147,7 @@ std::vector<std::pair<int, MatchScore>> DtwKnn(
         ++st.pruned_by_kim;
         continue;
       }
-      auto it = envelopes.find(c->length());
-      if (it == envelopes.end()) {
-        it = envelopes.emplace(c->length(), BuildEnvelope(query, c->length(), options.band)).first;
-      }
-      if (LbKeogh(it->second, *c) / cells > limit) {
+      if (bounds.Keogh(*c) / cells > limit) {
         ++st.pruned_by_keogh;
         continue;
       }
