@@ -62,8 +62,8 @@ struct QueryTiming {
 struct SearchResult {
   std::vector<SearchHit> hits;  // best first (score descending, ties by id), at most k
   int passed_filter = 0;        // motions passing --where (the query motion excluded)
-  int candidates = 0;           // motions scored exactly
-  int skipped_short = 0;        // partial: motions shorter than the query
+  int candidates = 0;     // motions reranked: scored exactly, or proven out of the top k by a bound
+  int skipped_short = 0;  // partial: motions shorter than the query
   // Motions not compared because their joint layout (values per pose row: another rig, another
   // joint count) differs from the query's. Counted among those passing the filter when one is
   // given, else among all.
