@@ -103,8 +103,14 @@ struct QueryOptions {
   bool path = false;     // include alignment paths
   bool reindex = false;  // reindex first when the archive lacks current sequences
   OutputOptions output;
+  int shard = -1;               // a sharded archive (NAME.shards): --id's shard (0-based)
+  bool partial_shards = false;  // a sharded archive: answer from the shards that answer
 };
 int RunQuery(const QueryOptions& options);
+// The sharded path of query and import (cli/sharded_commands.cc; storage/shard_set.h): DB names
+// a shard list.
+int RunShardedQuery(const QueryOptions& options);
+int RunShardedImport(const ImportOptions& options);
 
 // `mocapdb suggest DB --label KEY [--where SQL] [-k 10] [--apply [--min-confidence C]]`: the
 // value of KEY the k nearest motions with a given KEY vote for (search/label_vote.h), for each

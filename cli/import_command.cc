@@ -21,6 +21,7 @@
 #include "search/search_session.h"
 #include "storage/archive.h"
 #include "storage/put_kind_name.h"
+#include "storage/shard_set.h"
 
 namespace mocapdb::cli {
 namespace {
@@ -42,6 +43,7 @@ Result<Labels> ParseTags(const std::vector<std::string>& tags) {
 }  // namespace
 
 int RunImport(const ImportOptions& options) {
+  if (storage::IsShardSetLocation(options.archive)) return RunShardedImport(options);
   const auto start = std::chrono::steady_clock::now();
   Result<Labels> tags = ParseTags(options.tags);
   if (!tags.ok()) return Fail(tags.status());

@@ -291,6 +291,10 @@ int Main(int argc, char** argv) {
   query->add_flag("--path", query_opts.path, "Include alignment paths");
   query->add_flag("--reindex", query_opts.reindex,
                   "Reindex first if motions lack the current configuration's sequences");
+  query->add_option("--shard", query_opts.shard,
+                    "A sharded archive (DB ends in .shards): the shard of --id (0 = first listed)");
+  query->add_flag("--partial-shards", query_opts.partial_shards,
+                  "A sharded archive: answer from the shards that answer, marked partial");
   AddOutputFlags(query, &query_opts.output);
 
   mocapdb::cli::ConfigOptions config_opts;

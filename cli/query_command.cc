@@ -14,9 +14,11 @@
 #include "cli/query_json.h"
 #include "importers/motion_files.h"
 #include "search/search_session.h"
+#include "storage/shard_set.h"
 
 namespace mocapdb::cli {
 int RunQuery(const QueryOptions& options) {
+  if (storage::IsShardSetLocation(options.archive)) return RunShardedQuery(options);
   if (options.k < 1) {
     return Fail(Status::InvalidArgument("-k " + std::to_string(options.k), "must be at least 1"));
   }

@@ -117,6 +117,19 @@ Result<SearchResult> SearchSession::QueryStored(int64_t id, int first_frame, int
   return Query(motion, options, id);
 }
 
+Result<SearchResult> SearchSession::QueryPrepared(const engine::Prepared& query,
+                                                  const QueryOptions& options, int64_t exclude_id) {
+  const int rows = static_cast<int>(query.poses.length());
+  if (rows < 2) {
+    return Status::InvalidArgument(
+        "query", "the query has " + std::to_string(rows) + " frame" + (rows == 1 ? "" : "s") +
+                     ": " + std::string(engine::MeasureName(options.measure)) +
+                     " needs at least 2 (AMSS compares frame differences; a single pose gives "
+                     "A-LTK and DTW no motion to compare)");
+  }
+  return Run(query, options, exclude_id, 0);
+}
+
 Status SearchSession::CheckCurrent() const {
   if (missing() == 0) return Status::Ok();
   const std::string path = store_->archive().path().string();

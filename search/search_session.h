@@ -131,6 +131,13 @@ class SearchSession {
   // [first_frame, last_frame] of the stored motion, prepared now. NotFound "<path>: motion 99".
   Result<SearchResult> QueryStored(int64_t id, int first_frame, int last_frame,
                                    const QueryOptions& options);
+  // Searches with a query prepared elsewhere (engine::DecodePrepared of a stored row of this
+  // configuration, or PrepareClip on another archive of the same configuration: a shard's
+  // similar(bytea), issue 18), exactly as Query and QueryStored search with the same sequences.
+  // `exclude_id` (0 = none) is left out of the results. Errors: Query's, with "the query has 1
+  // frame" counting the prepared pose rows. Cost: as Query without the preparation.
+  Result<SearchResult> QueryPrepared(const engine::Prepared& query, const QueryOptions& options,
+                                     int64_t exclude_id = 0);
 
   // Scores stored motion `b` for stored motion `a` as a query with `a` would (a is the query,
   // b the candidate), on their stored sequences: whole motions, or the best segment of b when

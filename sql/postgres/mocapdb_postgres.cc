@@ -1,4 +1,4 @@
-// The PostgreSQL extension (`CREATE EXTENSION mocapdb`, mocapdb--0.1.0.sql): similar() and
+// The PostgreSQL extension (`CREATE EXTENSION mocapdb`, mocapdb--0.2.0.sql): similar() and
 // similarity() run the search pipeline of `mocapdb query` inside the server, over the archive of
 // the calling database read in the calling transaction (spi_reader.h).
 //
@@ -23,6 +23,7 @@
 #include <vector>
 
 #include "engine/parallel.h"
+#include "engine/prepared_codec.h"
 #include "engine/scorer.h"
 #include "search/search_session.h"
 #include "sql/postgres/spi_reader.h"
@@ -49,6 +50,7 @@ extern "C" {
 PG_MODULE_MAGIC;
 void _PG_init(void);
 PG_FUNCTION_INFO_V1(mocapdb_similar);
+PG_FUNCTION_INFO_V1(mocapdb_similar_prepared);
 PG_FUNCTION_INFO_V1(mocapdb_similarity);
 }
 #pragma GCC visibility pop
@@ -85,6 +87,12 @@ struct Outcome {
 // The arguments of similar(), read by the C frame.
 struct SimilarArgs {
   const char* query = nullptr;  // a motion id or name
+  // similar(bytea, ...): the query's engine::EncodePrepared bytes (then `query` is unused), the
+  // configuration key they were prepared with, and the motion left out (0 = none).
+  const char* prepared = nullptr;
+  size_t prepared_size = 0;
+  const char* configuration = nullptr;
+  int64_t exclude_id = 0;
   const char* measure = "altk";
   int k = 10;
   const char* mode = "whole";
@@ -176,9 +184,27 @@ Status RunSimilar(const SimilarArgs& args, Outcome* out) {
   // work (sinval catch-up, notifications) that CHECK_FOR_INTERRUPTS does and returns from.
   options.cancelled = [] { return QueryCancelPending != 0 || ProcDiePending != 0; };
   MOCAPDB_ASSIGN_OR_RETURN(search::SearchSession session, OpenSession());
-  MOCAPDB_ASSIGN_OR_RETURN(mocapdb::MotionInfo stored, session.archive().Resolve(args.query));
-  MOCAPDB_ASSIGN_OR_RETURN(search::SearchResult result,
-                           session.QueryStored(stored.id, -1, -1, options));
+  search::SearchResult result;
+  if (args.prepared != nullptr) {
+    // The query prepared by the caller: only meaningful for the configuration it was prepared
+    // with, which must be this archive's current one (the shards of one archive share it).
+    const std::string& current = session.stored_configuration().key;
+    if (args.configuration == nullptr || current != args.configuration) {
+      return Status::InvalidArgument(
+          "similar(): configuration",
+          "the query was prepared with configuration '" +
+              std::string(args.configuration == nullptr ? "" : args.configuration) +
+              "', this archive's current configuration is '" + current +
+              "' (every shard of an archive must have the same configuration)");
+    }
+    Result<mocapdb::engine::Prepared> query =
+        mocapdb::engine::DecodePrepared(std::string_view(args.prepared, args.prepared_size));
+    if (!query.ok()) return query.status().WithContext("similar(): query");
+    MOCAPDB_ASSIGN_OR_RETURN(result, session.QueryPrepared(*query, options, args.exclude_id));
+  } else {
+    MOCAPDB_ASSIGN_OR_RETURN(mocapdb::MotionInfo stored, session.archive().Resolve(args.query));
+    MOCAPDB_ASSIGN_OR_RETURN(result, session.QueryStored(stored.id, -1, -1, options));
+  }
   for (const search::SearchHit& hit : result.hits) {
     Hit row;
     row.motion_id = hit.motion_id;
@@ -377,6 +403,38 @@ Datum mocapdb_similar(PG_FUNCTION_ARGS) {
   args.candidates = PG_ARGISNULL(6) ? 0 : PG_GETARG_INT32(6);
   args.exact = PG_ARGISNULL(7) ? false : PG_GETARG_BOOL(7);
   args.with_path = PG_ARGISNULL(8) ? false : PG_GETARG_BOOL(8);
+  InitMaterializedSRF(fcinfo, 0);
+  Connect();
+  Outcome* out = ComputeSimilar(args);
+  RaiseIfFailed(out);
+  EmitRows(fcinfo, out);
+  Delete(out);
+  SPI_finish();
+  return (Datum)0;
+}
+
+// similar(query bytea, configuration text, exclude_id bigint, measure, k, mode, slide, filter,
+// candidates, exact, with_path)
+Datum mocapdb_similar_prepared(PG_FUNCTION_ARGS) {
+  if (PG_ARGISNULL(0) || PG_ARGISNULL(1)) {
+    ereport(ERROR, (errcode(ERRCODE_NULL_VALUE_NOT_ALLOWED),
+                    errmsg("similar(): the prepared query (bytea) and its configuration (text) "
+                           "are required")));
+  }
+  SimilarArgs args;
+  bytea* prepared = PG_GETARG_BYTEA_PP(0);
+  args.prepared = VARDATA_ANY(prepared);
+  args.prepared_size = VARSIZE_ANY_EXHDR(prepared);
+  args.configuration = text_to_cstring(PG_GETARG_TEXT_PP(1));
+  args.exclude_id = PG_ARGISNULL(2) ? 0 : PG_GETARG_INT64(2);
+  args.measure = TextArgOr(fcinfo, 3, "altk");
+  args.k = PG_ARGISNULL(4) ? 10 : PG_GETARG_INT32(4);
+  args.mode = TextArgOr(fcinfo, 5, "whole");
+  args.slide = PG_ARGISNULL(6) ? 0 : PG_GETARG_INT32(6);
+  args.filter = TextArgOr(fcinfo, 7, nullptr);
+  args.candidates = PG_ARGISNULL(8) ? 0 : PG_GETARG_INT32(8);
+  args.exact = PG_ARGISNULL(9) ? false : PG_GETARG_BOOL(9);
+  args.with_path = PG_ARGISNULL(10) ? false : PG_GETARG_BOOL(10);
   InitMaterializedSRF(fcinfo, 0);
   Connect();
   Outcome* out = ComputeSimilar(args);
