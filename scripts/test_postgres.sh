@@ -17,6 +17,14 @@
 #   test_postgres.sh promote DIR promote the standby to a primary (waits until it is one)
 #   test_postgres.sh stop-replicas DIR
 #                                stop both (immediate) and remove DIR
+# Shards (tests/cli/postgres_shards_test.cc), on 127.0.0.1 (TCP) and DIR/socket:
+#   test_postgres.sh start-shards DIR PORT...
+#                                one cluster per port (DIR/shardN, N = 0, 1, ...); prints the
+#                                shard list (one URI a line, as NAME.shards holds it)
+#   test_postgres.sh stop-shard DIR N
+#                                stop shard N (immediate), keeping its data
+#   test_postgres.sh stop-shards DIR
+#                                stop every shard (immediate) and remove DIR
 # As root the server runs as the `postgres` user (it refuses root); DIR is created for it.
 set -euo pipefail
 action="${1:?usage: test_postgres.sh start|stop DIR}"
@@ -107,6 +115,44 @@ case "$action" in
     ;;
   stop-replicas)
     for data in "$dir/data" "$dir/standby"; do
+      if [ -f "$data/postmaster.pid" ]; then
+        run "$bin/pg_ctl" -D "$data" -m immediate stop >/dev/null 2>&1 || true
+      fi
+    done
+    rm -rf "$dir"
+    ;;
+  start-shards)
+    shift 2
+    [ "$#" -ge 1 ] || { echo "usage: test_postgres.sh start-shards DIR PORT..." >&2; exit 2; }
+    for data in "$dir"/shard*; do
+      if [ -f "$data/postmaster.pid" ]; then
+        run "$bin/pg_ctl" -D "$data" -m immediate stop >/dev/null 2>&1 || true
+      fi
+    done
+    rm -rf "$dir"
+    mkdir -p "$dir/socket"
+    if [ "$(id -u)" -eq 0 ]; then chown -R postgres: "$dir"; fi
+    shard_settings="-c listen_addresses=127.0.0.1 -k $dir/socket -c max_connections=50"
+    if [ "${MOCAPDB_PG_DURABLE:-0}" != 1 ]; then
+      shard_settings="$shard_settings -c fsync=off -c synchronous_commit=off \
+        -c full_page_writes=off"
+    fi
+    n=0
+    for port in "$@"; do
+      run "$bin/initdb" -D "$dir/shard$n" -A trust -U postgres --no-sync -E UTF8 \
+        --locale=C.UTF-8 >"$dir/initdb$n.log" 2>&1 || { cat "$dir/initdb$n.log" >&2; exit 1; }
+      run "$bin/pg_ctl" -D "$dir/shard$n" -l "$dir/shard$n.log" -w -t 60 \
+        -o "-p $port $shard_settings" start >/dev/null || { cat "$dir/shard$n.log" >&2; exit 1; }
+      n=$((n + 1))
+    done
+    for port in "$@"; do echo "postgresql://postgres@127.0.0.1:$port/postgres"; done
+    ;;
+  stop-shard)
+    n="${3:?usage: test_postgres.sh stop-shard DIR N}"
+    run "$bin/pg_ctl" -D "$dir/shard$n" -m immediate stop >/dev/null
+    ;;
+  stop-shards)
+    for data in "$dir"/shard*; do
       if [ -f "$data/postmaster.pid" ]; then
         run "$bin/pg_ctl" -D "$data" -m immediate stop >/dev/null 2>&1 || true
       fi

@@ -5,7 +5,8 @@
 // similar() joins users' own tables, bad arguments are PostgreSQL errors with clear messages,
 // statement_timeout and a cancel from another session (pg_cancel_backend) end a long query
 // promptly with PostgreSQL's own error, the session usable after, and the memory of each call
-// comes back (the backend's resident size stops growing over hundreds of calls).
+// comes back (the backend's resident size stops growing over hundreds of calls); similar(bytea)
+// of a stored motion's prepared row equals similar(id).
 #include <gtest/gtest.h>
 #include <libpq-fe.h>
 
@@ -161,6 +162,63 @@ TEST_F(PostgresExtensionTest, SimilarEqualsTheSqliteSimilarOnTheSameClips) {
       "WHERE id = 1), k => 3)");
   ASSERT_EQ(by_name.size(), 3u) << session_->error();
   EXPECT_EQ(by_name[0][1], "173");
+}
+
+// similar(bytea): the query as its prepared sequences (what a sharded archive sends each shard)
+// gives exactly the rows of similar(id) for a stored motion's own row and id: ranks, ids,
+// names, scores, segments and counts, for every measure, with a filter, partial queries of both
+// modes, and with and without the coarse filter.
+TEST_F(PostgresExtensionTest, SimilarOfAPreparedQueryEqualsSimilarOfTheStoredMotion) {
+  const std::string columns =
+      "rank, motion_id, name, score, raw_score, start_frame, end_frame, passed_filter, scored, "
+      "skipped_short, coarse_filter";
+  // (the motion, the arguments after the query)
+  const std::vector<std::pair<int, std::string>> queries = {
+      {1, "'altk', 10"},
+      {25, "'dtw', 7"},
+      {100, "'amss', 5"},
+      {40, "'dtw', 5, exact => true"},
+      {7, "'altk', 6, filter => 'style = ''sad'''"},
+      {12, "'amss', 4, filter => 'content <> ''walk''', exact => true"},
+      {30, "'dtw', 5, 'subsequence'"},
+      {31, "'altk', 5, 'window', 8"},
+      {32, "'amss', 3, 'subsequence', exact => true"},
+  };
+  // The current configuration's id and key.
+  const std::string current =
+      "(SELECT value::bigint FROM mocapdb.meta WHERE key = 'current_configuration')";
+  const std::string key = "(SELECT key FROM mocapdb.configurations WHERE id = " + current + ")";
+  for (const auto& [id, args] : queries) {
+    SCOPED_TRACE(std::to_string(id) + ", " + args);
+    const std::string sid = std::to_string(id);
+    const auto by_id =
+        session_->Rows("SELECT " + columns + " FROM similar(" + sid + "::bigint, " + args + ")");
+    ASSERT_EQ(session_->error(), "");
+    ASSERT_FALSE(by_id.empty());
+    const std::string row = "(SELECT sequences FROM mocapdb.prepared WHERE motion_id = " + sid +
+                            " AND configuration_id = " + current + ")";
+    const auto by_bytes = session_->Rows("SELECT " + columns + " FROM similar(" + row + ", " + key +
+                                         ", " + sid + ", " + args + ")");
+    ASSERT_EQ(session_->error(), "");
+    EXPECT_EQ(by_bytes, by_id);
+  }
+  // Without the motion left out, it is its own best match.
+  const auto own = session_->Rows(
+      "SELECT motion_id FROM similar((SELECT sequences FROM mocapdb.prepared WHERE motion_id = 3 "
+      "AND configuration_id = " +
+      current + "), " + key + ", NULL, 'dtw', 1)");
+  ASSERT_EQ(own.size(), 1u) << session_->error();
+  EXPECT_EQ(own[0][0], "3");
+  // Another configuration's query, and bytes that are no prepared query: errors naming them.
+  session_->Rows(
+      "SELECT * FROM similar((SELECT sequences FROM mocapdb.prepared LIMIT 1), 'other')");
+  EXPECT_NE(session_->error().find("the query was prepared with configuration 'other'"),
+            std::string::npos)
+      << session_->error();
+  EXPECT_EQ(session_->sqlstate(), "22023");
+  session_->Rows("SELECT * FROM similar('\\x0102'::bytea, " + key + ")");
+  EXPECT_NE(session_->error().find("similar(): query: prepared blob"), std::string::npos)
+      << session_->error();
 }
 
 TEST_F(PostgresExtensionTest, SimilarityLabelsAndJoinsWithUsersTables) {

@@ -1,0 +1,255 @@
+// A sharded archive (storage/shard_set.h, search/sharded_search.h, docs/scale.md "Shards") on
+// real servers: 3 shard clusters on distinct ports of 127.0.0.1, started and stopped by the test
+// (scripts/test_postgres.sh start-shards / stop-shards, whatever happens), listed in a NAME.shards
+// file, and one single server (the tests' own cluster) holding the same clips:
+// - import places every clip on exactly one shard (by its content hash; none lost, none twice);
+// - 20 queries per measure (--exact) give the same ranks, names and scores on the shards as on
+//   the single server, and so do --where, partial queries (subsequence and sliding window) and a
+//   query by file; each hit names its shard and its id there;
+// - one shard stopped: a query fails (exit 6, as for any unreachable server) naming its host and
+//   port; with --partial-shards the others answer, marked partial (exit 1), never silently.
+#include <arpa/inet.h>
+#include <gtest/gtest.h>
+#include <netinet/in.h>
+#include <sys/socket.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "tests/testing/run_command.h"
+#include "tests/testing/shared_data.h"
+#include "tests/testing/test_archive.h"
+
+namespace mocapdb::cli {
+namespace {
+
+namespace fs = std::filesystem;
+using mocapdb::testing::CommandResult;
+using mocapdb::testing::kBandai;
+using mocapdb::testing::kMocapdb;
+using mocapdb::testing::PgQuery;
+using mocapdb::testing::RunCommand;
+using mocapdb::testing::ShellQuote;
+using mocapdb::testing::TestArchive;
+
+const std::string kScript = std::string(MOCAPDB_SOURCE_DIR) + "/scripts/test_postgres.sh";
+constexpr int kShards = 3;
+
+int FreePort() {
+  const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
+  sockaddr_in address{};
+  address.sin_family = AF_INET;
+  address.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  address.sin_port = 0;
+  socklen_t length = sizeof(address);
+  int port = 0;
+  if (::bind(fd, reinterpret_cast<sockaddr*>(&address), sizeof(address)) == 0 &&
+      ::getsockname(fd, reinterpret_cast<sockaddr*>(&address), &length) == 0) {
+    port = ntohs(address.sin_port);
+  }
+  ::close(fd);
+  return port;
+}
+
+// The shard servers and their list, stopped and removed when the test ends however it ends.
+class Shards {
+ public:
+  Shards() : dir_("/tmp/mocapdb-pg-shards-" + std::to_string(::getpid())) {
+    std::string ports;
+    while (static_cast<int>(ports_.size()) < kShards) {
+      const int p = FreePort();
+      if (std::find(ports_.begin(), ports_.end(), p) == ports_.end()) ports_.push_back(p);
+    }
+    for (int p : ports_) ports += " " + std::to_string(p);
+    const CommandResult r =
+        RunCommand("bash " + ShellQuote(kScript) + " start-shards " + dir_ + ports);
+    started_ = r.exit_code == 0;
+    error_ = r.err;
+    list_ = dir_ + "-list/bandai.shards";
+    fs::create_directories(fs::path(list_).parent_path());
+    std::ofstream(list_) << "# the test's shards\n" << r.out;
+  }
+  ~Shards() {
+    (void)RunCommand("bash " + ShellQuote(kScript) + " stop-shards " + dir_);
+    fs::remove_all(fs::path(list_).parent_path());
+  }
+  Shards(const Shards&) = delete;
+  Shards& operator=(const Shards&) = delete;
+
+  bool started() const { return started_; }
+  const std::string& error() const { return error_; }
+  const std::string& list() const { return list_; }
+  std::string location(int i) const {
+    return "postgresql://postgres@127.0.0.1:" + std::to_string(ports_[i]) + "/postgres";
+  }
+  int port(int i) const { return ports_[i]; }
+  bool Stop(int i) const {
+    return RunCommand("bash " + ShellQuote(kScript) + " stop-shard " + dir_ + " " +
+                      std::to_string(i))
+               .exit_code == 0;
+  }
+
+ private:
+  std::string dir_, list_;
+  std::vector<int> ports_;
+  bool started_ = false;
+  std::string error_;
+};
+
+std::string Q(const std::string& s) { return ShellQuote(s); }
+
+// (rank, name, score, segment) of each hit of a `query --json` output, the same on both sides.
+std::vector<std::string> Ranked(const nlohmann::json& out) {
+  std::vector<std::string> rows;
+  for (const auto& hit : out["hits"]) {
+    char score[64];
+    std::snprintf(score, sizeof score, "%.17g", hit["score"].get<double>());
+    std::string row = std::to_string(hit["rank"].get<int>()) + " " +
+                      hit["name"].get<std::string>() + " " + score;
+    if (hit.contains("start_frame")) {
+      row += " " + std::to_string(hit["start_frame"].get<int>()) + ":" +
+             std::to_string(hit["end_frame"].get<int>());
+    }
+    rows.push_back(std::move(row));
+  }
+  return rows;
+}
+
+nlohmann::json Query(const std::string& db, const std::string& args, CommandResult* r = nullptr) {
+  CommandResult run = RunCommand(kMocapdb + " query " + Q(db) + " " + args + " --json");
+  if (r != nullptr) *r = run;
+  EXPECT_EQ(run.exit_code, 0) << args << ": " << run.err;
+  if (run.exit_code != 0) return nlohmann::json::object({{"hits", nlohmann::json::array()}});
+  return nlohmann::json::parse(run.out);
+}
+
+TEST(PostgresShardsTest, ShardsAnswerAsOneServerAndAShardDownIsAnErrorNamingIt) {
+  MOCAPDB_REQUIRE_SHARED_DATA(kBandai);
+  TestArchive single(ArchiveKind::kPostgres);
+  MOCAPDB_REQUIRE_TEST_ARCHIVE(single);
+  Shards shards;
+  ASSERT_TRUE(shards.started()) << shards.error();
+
+  const std::string labels = " --labels '{dataset}_{content}_{style}_{take}' -q";
+  const CommandResult sharded_import =
+      RunCommand(kMocapdb + " import " + Q(shards.list()) + " " + Q(kBandai) + labels);
+  ASSERT_EQ(sharded_import.exit_code, 0) << sharded_import.err;
+  const CommandResult single_import =
+      RunCommand(kMocapdb + " import " + Q(single.location()) + " " + Q(kBandai) + labels);
+  ASSERT_EQ(single_import.exit_code, 0) << single_import.err;
+  // The extension reads the archive's tables, so it is created after the first import.
+  for (int i = 0; i < kShards; ++i) PgQuery(shards.location(i), "CREATE EXTENSION mocapdb");
+  PgQuery(single.location(), "CREATE EXTENSION IF NOT EXISTS mocapdb");
+
+  // Every clip on exactly one shard; every shard holds some.
+  std::map<std::string, std::pair<int, std::string>> where_is;  // name -> (shard, id)
+  for (int i = 0; i < kShards; ++i) {
+    const auto rows = PgQuery(shards.location(i), "SELECT name || '|' || id FROM mocapdb.motions");
+    EXPECT_GT(rows.size(), 20u) << "shard " << i;
+    for (const std::string& row : rows) {
+      const std::string name = row.substr(0, row.find('|'));
+      EXPECT_EQ(where_is.count(name), 0u) << name << " on two shards";
+      where_is[name] = {i, row.substr(row.find('|') + 1)};
+    }
+  }
+  const auto single_rows = PgQuery(single.location(), "SELECT name || '|' || id FROM "
+                                                      "mocapdb.motions ORDER BY id");
+  ASSERT_EQ(where_is.size(), single_rows.size());
+  ASSERT_EQ(single_rows.size(), 174u);
+  std::vector<std::pair<std::string, std::string>> motions;  // (single id, name)
+  for (const std::string& row : single_rows) {
+    motions.emplace_back(row.substr(row.find('|') + 1), row.substr(0, row.find('|')));
+  }
+  // `--id --shard` of a motion on the shards.
+  const auto on_shards = [&](const std::string& name) {
+    const auto& [shard, id] = where_is.at(name);
+    return "--id " + id + " --shard " + std::to_string(shard);
+  };
+
+  // 20 queries per measure, spread over the archive.
+  for (const std::string measure : {"altk", "dtw", "amss"}) {
+    for (int q = 0; q < 20; ++q) {
+      const auto& [id, name] = motions[(q * 37 + 3) % motions.size()];
+      SCOPED_TRACE(measure + " " + name);
+      const std::string args = " --measure " + measure + " -k 10 --exact";
+      const nlohmann::json expected = Query(single.location(), "--id " + id + args);
+      const nlohmann::json got = Query(shards.list(), on_shards(name) + args);
+      ASSERT_EQ(expected["hits"].size(), 10u);
+      EXPECT_EQ(Ranked(got), Ranked(expected));
+      EXPECT_FALSE(got["partial"].get<bool>());
+      EXPECT_EQ(got["passed_filter"], 173);
+      // Each hit names its shard and its id there.
+      for (const auto& hit : got["hits"]) {
+        const auto& [shard, shard_id] = where_is.at(hit["name"].get<std::string>());
+        EXPECT_EQ(hit["shard"].get<int>(), shard);
+        EXPECT_EQ(std::to_string(hit["motion_id"].get<int64_t>()), shard_id);
+      }
+    }
+  }
+
+  // --where, partial queries of both modes, a query by file.
+  const std::string name = motions[40].second;
+  const std::string file = Q(kBandai + "/" + motions[77].second + ".bvh");
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {"--where \"style = 'sad'\" --measure dtw -k 5 --exact", ""},
+      {"--where \"content = 'walk' OR style = 'happy'\" -k 7 --exact", ""},
+      {"--partial --frames 10:70 -k 6 --exact", ""},
+      {"--partial --slide 8 --frames 20:60 --measure dtw -k 4 --exact", ""},
+      {"--partial --frames 5:50 --measure amss -k 4 --exact", ""},
+      {"-k 5 --measure dtw --exact", file},
+      {"-k 5 --partial --frames 0:40 --exact", file},
+  };
+  for (const auto& [args, clip] : cases) {
+    SCOPED_TRACE(args + " " + clip);
+    const nlohmann::json expected =
+        Query(single.location(), (clip.empty() ? "--id " + motions[40].first : clip) + " " + args);
+    const nlohmann::json got = Query(shards.list(), (clip.empty() ? on_shards(name) : clip) + " " +
+                                                        args);
+    ASSERT_FALSE(expected["hits"].empty());
+    EXPECT_EQ(Ranked(got), Ranked(expected));
+  }
+
+  // --id without --shard, and a shard the list lacks: errors saying what to give.
+  CommandResult bad = RunCommand(kMocapdb + " query " + Q(shards.list()) + " --id 3");
+  EXPECT_EQ(bad.exit_code, 3);
+  EXPECT_NE(bad.err.find("ids are per shard: give the motion's shard with --shard S"),
+            std::string::npos)
+      << bad.err;
+  bad = RunCommand(kMocapdb + " query " + Q(shards.list()) + " --id 3 --shard 7");
+  EXPECT_EQ(bad.exit_code, 3);
+  EXPECT_NE(bad.err.find("lists 3 shards"), std::string::npos) << bad.err;
+
+  // One shard down: the query fails naming it; with --partial-shards the others answer, marked.
+  ASSERT_TRUE(shards.Stop(1));
+  const std::string host = "127.0.0.1:" + std::to_string(shards.port(1));
+  const std::string query_args = " " + file + " -k 10 --exact --json";
+  CommandResult down = RunCommand(kMocapdb + " query " + Q(shards.list()) + query_args);
+  EXPECT_EQ(down.exit_code, 6) << down.err;
+  EXPECT_NE(down.err.find(host), std::string::npos) << down.err;
+  EXPECT_TRUE(down.out.empty());
+  CommandResult partial =
+      RunCommand(kMocapdb + " query " + Q(shards.list()) + query_args + " --partial-shards");
+  EXPECT_EQ(partial.exit_code, 1) << partial.err;
+  EXPECT_NE(partial.err.find("partial answer, without shard 1"), std::string::npos)
+      << partial.err;
+  EXPECT_NE(partial.err.find(host), std::string::npos) << partial.err;
+  const nlohmann::json answer = nlohmann::json::parse(partial.out);
+  EXPECT_TRUE(answer["partial"].get<bool>());
+  EXPECT_FALSE(answer["shards"][1]["answered"].get<bool>());
+  ASSERT_EQ(answer["hits"].size(), 10u);
+  for (const auto& hit : answer["hits"]) EXPECT_NE(hit["shard"].get<int>(), 1);
+  const CommandResult table =
+      RunCommand(kMocapdb + " query " + Q(shards.list()) + " " + file + " -k 3 --partial-shards");
+  EXPECT_EQ(table.exit_code, 1);
+  EXPECT_NE(table.out.find("PARTIAL: 1 of 3 shards did not answer"), std::string::npos)
+      << table.out;
+}
+
+}  // namespace
+}  // namespace mocapdb::cli
