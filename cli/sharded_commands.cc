@@ -207,11 +207,12 @@ int RunShardedQuery(const QueryOptions& options) {
     nlohmann::json out = {{"query", query_json},
                           {"measure", engine::MeasureName(q.measure)},
                           {"k", q.k},
-                          {"partial", r.partial},
+                          {"partial", q.partial},
+                          {"partial_shards", r.partial},
                           {"passed_filter", passed},
                           {"candidates", scored},
                           {"shards", shards},
-                          {"hits", hits},
+                          {"results", hits},
                           {"ms", ms}};
     written = WriteJson(out, options.output.out);
   } else {

@@ -137,10 +137,12 @@ case "$action" in
       shard_settings="$shard_settings -c fsync=off -c synchronous_commit=off \
         -c full_page_writes=off"
     fi
+    # One initdb, copied for the other shards (a cluster's files name no port).
+    run "$bin/initdb" -D "$dir/template" -A trust -U postgres --no-sync -E UTF8 \
+      --locale=C.UTF-8 >"$dir/initdb.log" 2>&1 || { cat "$dir/initdb.log" >&2; exit 1; }
     n=0
     for port in "$@"; do
-      run "$bin/initdb" -D "$dir/shard$n" -A trust -U postgres --no-sync -E UTF8 \
-        --locale=C.UTF-8 >"$dir/initdb$n.log" 2>&1 || { cat "$dir/initdb$n.log" >&2; exit 1; }
+      run cp -a "$dir/template" "$dir/shard$n"
       run "$bin/pg_ctl" -D "$dir/shard$n" -l "$dir/shard$n.log" -w -t 60 \
         -o "-p $port $shard_settings" start >/dev/null || { cat "$dir/shard$n.log" >&2; exit 1; }
       n=$((n + 1))

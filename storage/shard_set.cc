@@ -5,6 +5,7 @@
 #include <chrono>
 #include <fstream>
 #include <map>
+#include <thread>
 
 #include "storage/internal/pg_connection.h"
 
@@ -107,9 +108,22 @@ std::vector<Result<ShardAnswer>> QueryShards(const std::vector<std::string>& loc
   std::vector<Clock::time_point> sent(n);
   std::vector<ShardAnswer> answers(n);
   const std::string statement(sql);
-  // Connect to and send to every shard before reading any answer: the shards work at once.
+  // Connect to every shard at once (a thread per connection: libpq's connection start is
+  // blocking), then send to every shard before reading any answer: the shards work at once.
+  std::vector<Result<PgConnection>> connected;
+  connected.reserve(n);
+  for (size_t i = 0; i < n; ++i)
+    connected.emplace_back(Status::Internal("shards", "no connection"));
+  {
+    std::vector<std::thread> threads;
+    for (size_t i = 0; i < n; ++i) {
+      threads.emplace_back(
+          [&, i] { connected[i] = PgConnection::Connect(locations[i], &names[i]); });
+    }
+    for (std::thread& t : threads) t.join();
+  }
   for (size_t i = 0; i < n; ++i) {
-    Result<PgConnection> conn = PgConnection::Connect(locations[i], &names[i]);
+    Result<PgConnection>& conn = connected[i];
     if (!conn.ok()) {
       out[i] = conn.status();
       continue;

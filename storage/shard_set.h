@@ -11,8 +11,9 @@
 // same shard, and appending shard N+1 to the list moves only the motions that now map to it
 // (about 1/(N+1) of them, all onto the new shard).
 //
-// Fan-out: QueryShards sends one statement to every shard at once (libpq's asynchronous API:
-// connect to each, send to each, then read each result), so the shards compute in parallel.
+// Fan-out: QueryShards sends one statement to every shard at once (connect to each at once, send
+// to each with libpq's asynchronous API, then read each result), so the shards compute in
+// parallel.
 // Not thread-safe; no state is kept between calls.
 #ifndef MOCAPDB_STORAGE_SHARD_SET_H_
 #define MOCAPDB_STORAGE_SHARD_SET_H_
@@ -69,8 +70,8 @@ struct ShardAnswer {
 // One result per shard, in order: its rows, or IOError "<location as libpq names it, no
 // password>: could not connect: ..." for a shard that does not answer, or the statement's error
 // (PgStatus: "<location>: <server's message>"). REQUIRES params.size() == locations.size().
-// Cost: one connection per shard (made one after another; connect_timeout 10 s unless the
-// location names one), the statements in parallel.
+// Cost: one connection per shard (made in parallel, a thread each; connect_timeout 10 s unless
+// the location names one), the statements in parallel.
 std::vector<Result<ShardAnswer>> QueryShards(const std::vector<std::string>& locations,
                                              std::string_view sql,
                                              const std::vector<std::vector<ShardParam>>& params);

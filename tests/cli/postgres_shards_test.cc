@@ -1,7 +1,8 @@
 // A sharded archive (storage/shard_set.h, search/sharded_search.h, docs/scale.md "Shards") on
 // real servers: 3 shard clusters on distinct ports of 127.0.0.1, started and stopped by the test
 // (scripts/test_postgres.sh start-shards / stop-shards, whatever happens), listed in a NAME.shards
-// file, and one single server (the tests' own cluster) holding the same clips:
+// file, and one single server (the tests' own cluster) holding the same clips (every other
+// Bandai clip):
 // - import places every clip on exactly one shard (by its content hash; none lost, none twice);
 // - 20 queries per measure (--exact) give the same ranks, names and scores on the shards as on
 //   the single server, and so do --where, partial queries (subsequence and sliding window) and a
@@ -107,11 +108,11 @@ std::string Q(const std::string& s) { return ShellQuote(s); }
 // (rank, name, score, segment) of each hit of a `query --json` output, the same on both sides.
 std::vector<std::string> Ranked(const nlohmann::json& out) {
   std::vector<std::string> rows;
-  for (const auto& hit : out["hits"]) {
+  for (const auto& hit : out["results"]) {
     char score[64];
     std::snprintf(score, sizeof score, "%.17g", hit["score"].get<double>());
-    std::string row = std::to_string(hit["rank"].get<int>()) + " " +
-                      hit["name"].get<std::string>() + " " + score;
+    std::string row =
+        std::to_string(hit["rank"].get<int>()) + " " + hit["name"].get<std::string>() + " " + score;
     if (hit.contains("start_frame")) {
       row += " " + std::to_string(hit["start_frame"].get<int>()) + ":" +
              std::to_string(hit["end_frame"].get<int>());
@@ -121,11 +122,27 @@ std::vector<std::string> Ranked(const nlohmann::json& out) {
   return rows;
 }
 
+// Ranked's rows of the extension's similar(id) on the single server (the same answer as its
+// `mocapdb query --id`: tests/sql/postgres_extension_test.cc), without a process per query.
+std::vector<std::string> SqlRanked(const std::string& db, const std::string& id,
+                                   const std::string& measure) {
+  std::vector<std::string> rows;
+  for (const std::string& row :
+       PgQuery(db, "SELECT rank || '|' || name || '|' || score::text FROM similar(" + id +
+                       "::bigint, '" + measure + "', 10, exact => true)")) {
+    const size_t a = row.find('|'), b = row.rfind('|');
+    char score[64];
+    std::snprintf(score, sizeof score, "%.17g", std::stod(row.substr(b + 1)));
+    rows.push_back(row.substr(0, a) + " " + row.substr(a + 1, b - a - 1) + " " + score);
+  }
+  return rows;
+}
+
 nlohmann::json Query(const std::string& db, const std::string& args, CommandResult* r = nullptr) {
   CommandResult run = RunCommand(kMocapdb + " query " + Q(db) + " " + args + " --json");
   if (r != nullptr) *r = run;
   EXPECT_EQ(run.exit_code, 0) << args << ": " << run.err;
-  if (run.exit_code != 0) return nlohmann::json::object({{"hits", nlohmann::json::array()}});
+  if (run.exit_code != 0) return nlohmann::json::object({{"results", nlohmann::json::array()}});
   return nlohmann::json::parse(run.out);
 }
 
@@ -136,12 +153,20 @@ TEST(PostgresShardsTest, ShardsAnswerAsOneServerAndAShardDownIsAnErrorNamingIt) 
   Shards shards;
   ASSERT_TRUE(shards.started()) << shards.error();
 
+  // Every other Bandai clip (87 of 174), to keep the test's time down.
+  std::vector<std::string> files;
+  for (const auto& e : fs::directory_iterator(kBandai)) {
+    if (e.path().extension() == ".bvh") files.push_back(e.path().string());
+  }
+  std::sort(files.begin(), files.end());
+  std::string clips;
+  for (size_t i = 0; i < files.size(); i += 2) clips += " " + Q(files[i]);
   const std::string labels = " --labels '{dataset}_{content}_{style}_{take}' -q";
   const CommandResult sharded_import =
-      RunCommand(kMocapdb + " import " + Q(shards.list()) + " " + Q(kBandai) + labels);
+      RunCommand(kMocapdb + " import " + Q(shards.list()) + clips + labels);
   ASSERT_EQ(sharded_import.exit_code, 0) << sharded_import.err;
   const CommandResult single_import =
-      RunCommand(kMocapdb + " import " + Q(single.location()) + " " + Q(kBandai) + labels);
+      RunCommand(kMocapdb + " import " + Q(single.location()) + clips + labels);
   ASSERT_EQ(single_import.exit_code, 0) << single_import.err;
   // The extension reads the archive's tables, so it is created after the first import.
   for (int i = 0; i < kShards; ++i) PgQuery(shards.location(i), "CREATE EXTENSION mocapdb");
@@ -151,17 +176,18 @@ TEST(PostgresShardsTest, ShardsAnswerAsOneServerAndAShardDownIsAnErrorNamingIt) 
   std::map<std::string, std::pair<int, std::string>> where_is;  // name -> (shard, id)
   for (int i = 0; i < kShards; ++i) {
     const auto rows = PgQuery(shards.location(i), "SELECT name || '|' || id FROM mocapdb.motions");
-    EXPECT_GT(rows.size(), 20u) << "shard " << i;
+    EXPECT_GT(rows.size(), 10u) << "shard " << i;
     for (const std::string& row : rows) {
       const std::string name = row.substr(0, row.find('|'));
       EXPECT_EQ(where_is.count(name), 0u) << name << " on two shards";
       where_is[name] = {i, row.substr(row.find('|') + 1)};
     }
   }
-  const auto single_rows = PgQuery(single.location(), "SELECT name || '|' || id FROM "
-                                                      "mocapdb.motions ORDER BY id");
+  const auto single_rows = PgQuery(single.location(),
+                                   "SELECT name || '|' || id FROM "
+                                   "mocapdb.motions ORDER BY id");
   ASSERT_EQ(where_is.size(), single_rows.size());
-  ASSERT_EQ(single_rows.size(), 174u);
+  ASSERT_EQ(single_rows.size(), (files.size() + 1) / 2);
   std::vector<std::pair<std::string, std::string>> motions;  // (single id, name)
   for (const std::string& row : single_rows) {
     motions.emplace_back(row.substr(row.find('|') + 1), row.substr(0, row.find('|')));
@@ -172,20 +198,24 @@ TEST(PostgresShardsTest, ShardsAnswerAsOneServerAndAShardDownIsAnErrorNamingIt) 
     return "--id " + id + " --shard " + std::to_string(shard);
   };
 
-  // 20 queries per measure, spread over the archive.
+  // 20 queries per measure, spread over the archive; the first also by `mocapdb query` on the
+  // single server.
+  const nlohmann::json cli_single =
+      Query(single.location(), "--id " + motions[3].first + " --measure altk -k 10 --exact");
+  EXPECT_EQ(Ranked(cli_single), SqlRanked(single.location(), motions[3].first, "altk"));
   for (const std::string measure : {"altk", "dtw", "amss"}) {
     for (int q = 0; q < 20; ++q) {
       const auto& [id, name] = motions[(q * 37 + 3) % motions.size()];
       SCOPED_TRACE(measure + " " + name);
       const std::string args = " --measure " + measure + " -k 10 --exact";
-      const nlohmann::json expected = Query(single.location(), "--id " + id + args);
+      const std::vector<std::string> expected = SqlRanked(single.location(), id, measure);
       const nlohmann::json got = Query(shards.list(), on_shards(name) + args);
-      ASSERT_EQ(expected["hits"].size(), 10u);
-      EXPECT_EQ(Ranked(got), Ranked(expected));
-      EXPECT_FALSE(got["partial"].get<bool>());
-      EXPECT_EQ(got["passed_filter"], 173);
+      ASSERT_EQ(expected.size(), 10u);
+      EXPECT_EQ(Ranked(got), expected);
+      EXPECT_FALSE(got["partial_shards"].get<bool>());
+      EXPECT_EQ(got["passed_filter"].get<size_t>(), motions.size() - 1);
       // Each hit names its shard and its id there.
-      for (const auto& hit : got["hits"]) {
+      for (const auto& hit : got["results"]) {
         const auto& [shard, shard_id] = where_is.at(hit["name"].get<std::string>());
         EXPECT_EQ(hit["shard"].get<int>(), shard);
         EXPECT_EQ(std::to_string(hit["motion_id"].get<int64_t>()), shard_id);
@@ -196,6 +226,7 @@ TEST(PostgresShardsTest, ShardsAnswerAsOneServerAndAShardDownIsAnErrorNamingIt) 
   // --where, partial queries of both modes, a query by file.
   const std::string name = motions[40].second;
   const std::string file = Q(kBandai + "/" + motions[77].second + ".bvh");
+  ASSERT_TRUE(fs::exists(kBandai + "/" + motions[77].second + ".bvh"));
   const std::vector<std::pair<std::string, std::string>> cases = {
       {"--where \"style = 'sad'\" --measure dtw -k 5 --exact", ""},
       {"--where \"content = 'walk' OR style = 'happy'\" -k 7 --exact", ""},
@@ -209,9 +240,9 @@ TEST(PostgresShardsTest, ShardsAnswerAsOneServerAndAShardDownIsAnErrorNamingIt) 
     SCOPED_TRACE(args + " " + clip);
     const nlohmann::json expected =
         Query(single.location(), (clip.empty() ? "--id " + motions[40].first : clip) + " " + args);
-    const nlohmann::json got = Query(shards.list(), (clip.empty() ? on_shards(name) : clip) + " " +
-                                                        args);
-    ASSERT_FALSE(expected["hits"].empty());
+    const nlohmann::json got =
+        Query(shards.list(), (clip.empty() ? on_shards(name) : clip) + " " + args);
+    ASSERT_FALSE(expected["results"].empty());
     EXPECT_EQ(Ranked(got), Ranked(expected));
   }
 
@@ -236,14 +267,13 @@ TEST(PostgresShardsTest, ShardsAnswerAsOneServerAndAShardDownIsAnErrorNamingIt) 
   CommandResult partial =
       RunCommand(kMocapdb + " query " + Q(shards.list()) + query_args + " --partial-shards");
   EXPECT_EQ(partial.exit_code, 1) << partial.err;
-  EXPECT_NE(partial.err.find("partial answer, without shard 1"), std::string::npos)
-      << partial.err;
+  EXPECT_NE(partial.err.find("partial answer, without shard 1"), std::string::npos) << partial.err;
   EXPECT_NE(partial.err.find(host), std::string::npos) << partial.err;
   const nlohmann::json answer = nlohmann::json::parse(partial.out);
-  EXPECT_TRUE(answer["partial"].get<bool>());
+  EXPECT_TRUE(answer["partial_shards"].get<bool>());
   EXPECT_FALSE(answer["shards"][1]["answered"].get<bool>());
-  ASSERT_EQ(answer["hits"].size(), 10u);
-  for (const auto& hit : answer["hits"]) EXPECT_NE(hit["shard"].get<int>(), 1);
+  ASSERT_EQ(answer["results"].size(), 10u);
+  for (const auto& hit : answer["results"]) EXPECT_NE(hit["shard"].get<int>(), 1);
   const CommandResult table =
       RunCommand(kMocapdb + " query " + Q(shards.list()) + " " + file + " -k 3 --partial-shards");
   EXPECT_EQ(table.exit_code, 1);
