@@ -10,7 +10,7 @@
 namespace mocapdb::search {
 namespace {
 
-// similar(bytea) of the extension (sql/postgres/mocapdb--0.2.0.sql), its columns in order.
+// similar(bytea) of the extension (sql/postgres/mocapdb--0.1.0--0.2.0.sql), its columns in order.
 constexpr const char* kSimilarSql =
     "SELECT rank, motion_id, name, score, raw_score, start_frame, end_frame, path, passed_filter, "
     "scored, skipped_short, other_layouts, coarse_filter FROM similar($1::bytea, $2::text, "

@@ -39,19 +39,20 @@ if(MOCAPDB_PG_CONFIG AND EXISTS "${pg_server_include}/postgres.h")
     LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/postgres
     CXX_VISIBILITY_PRESET hidden
     VISIBILITY_INLINES_HIDDEN ON)
-  foreach(file mocapdb.control mocapdb--0.1.0.sql mocapdb--0.2.0.sql mocapdb--0.1.0--0.2.0.sql)
+  # 0.2.0 has no script of its own: CREATE EXTENSION runs 0.1.0's, then the update to 0.2.0.
+  foreach(file mocapdb.control mocapdb--0.1.0.sql mocapdb--0.1.0--0.2.0.sql)
     configure_file(postgres/${file} ${CMAKE_BINARY_DIR}/postgres/${file} COPYONLY)
   endforeach()
   set(MOCAPDB_POSTGRES_EXTENSION_DIR ${CMAKE_BINARY_DIR}/postgres CACHE INTERNAL "")
   add_custom_target(install_postgres_extension
     COMMAND ${CMAKE_COMMAND} -E copy $<TARGET_FILE:mocapdb_postgres> ${pg_pkglibdir}/
     COMMAND ${CMAKE_COMMAND} -E copy ${CMAKE_BINARY_DIR}/postgres/mocapdb.control
-            ${CMAKE_BINARY_DIR}/postgres/mocapdb--0.1.0.sql ${CMAKE_BINARY_DIR}/postgres/mocapdb--0.2.0.sql
+            ${CMAKE_BINARY_DIR}/postgres/mocapdb--0.1.0.sql
             ${CMAKE_BINARY_DIR}/postgres/mocapdb--0.1.0--0.2.0.sql ${pg_sharedir}/extension/
     DEPENDS mocapdb_postgres
     COMMENT "Installing the mocapdb PostgreSQL extension into ${pg_pkglibdir}")
   install(TARGETS mocapdb_postgres LIBRARY DESTINATION ${pg_pkglibdir})
-  install(FILES postgres/mocapdb.control postgres/mocapdb--0.1.0.sql postgres/mocapdb--0.2.0.sql
+  install(FILES postgres/mocapdb.control postgres/mocapdb--0.1.0.sql
                 postgres/mocapdb--0.1.0--0.2.0.sql
           DESTINATION ${pg_sharedir}/extension)
 endif()

@@ -1,6 +1,7 @@
-// The PostgreSQL extension (`CREATE EXTENSION mocapdb`, mocapdb--0.2.0.sql): similar() and
-// similarity() run the search pipeline of `mocapdb query` inside the server, over the archive of
-// the calling database read in the calling transaction (spi_reader.h).
+// The PostgreSQL extension (`CREATE EXTENSION mocapdb`: mocapdb--0.1.0.sql, then its update
+// to 0.2.0): similar() and similarity() run the search pipeline of `mocapdb query` inside the
+// server, over the archive of the calling database read in the calling transaction
+// (spi_reader.h).
 //
 // Frames: each SQL function is a thin C frame that reads its arguments (PostgreSQL calls, no
 // C++ objects alive), calls one C++ function that owns every C++ object and catches every
@@ -367,6 +368,27 @@ const char* TextArgOr(FunctionCallInfo fcinfo, int n, const char* fallback) {
   return PG_ARGISNULL(n) ? fallback : text_to_cstring(PG_GETARG_TEXT_PP(n));
 }
 
+// The arguments both similar() overloads share, from argument `first` on (measure, k, mode,
+// slide, filter, candidates, exact, with_path), then the search and its rows.
+Datum SimilarRows(FunctionCallInfo fcinfo, int first, SimilarArgs* args) {
+  args->measure = TextArgOr(fcinfo, first, "altk");
+  args->k = PG_ARGISNULL(first + 1) ? 10 : PG_GETARG_INT32(first + 1);
+  args->mode = TextArgOr(fcinfo, first + 2, "whole");
+  args->slide = PG_ARGISNULL(first + 3) ? 0 : PG_GETARG_INT32(first + 3);
+  args->filter = TextArgOr(fcinfo, first + 4, nullptr);
+  args->candidates = PG_ARGISNULL(first + 5) ? 0 : PG_GETARG_INT32(first + 5);
+  args->exact = PG_ARGISNULL(first + 6) ? false : PG_GETARG_BOOL(first + 6);
+  args->with_path = PG_ARGISNULL(first + 7) ? false : PG_GETARG_BOOL(first + 7);
+  InitMaterializedSRF(fcinfo, 0);
+  Connect();
+  Outcome* out = ComputeSimilar(*args);
+  RaiseIfFailed(out);
+  EmitRows(fcinfo, out);
+  Delete(out);
+  SPI_finish();
+  return (Datum)0;
+}
+
 }  // namespace
 
 // oneTBB starts its workers on first use; start them here with every signal blocked, so that
@@ -395,22 +417,7 @@ Datum mocapdb_similar(PG_FUNCTION_ARGS) {
   } else {
     args.query = text_to_cstring(PG_GETARG_TEXT_PP(0));
   }
-  args.measure = TextArgOr(fcinfo, 1, "altk");
-  args.k = PG_ARGISNULL(2) ? 10 : PG_GETARG_INT32(2);
-  args.mode = TextArgOr(fcinfo, 3, "whole");
-  args.slide = PG_ARGISNULL(4) ? 0 : PG_GETARG_INT32(4);
-  args.filter = TextArgOr(fcinfo, 5, nullptr);
-  args.candidates = PG_ARGISNULL(6) ? 0 : PG_GETARG_INT32(6);
-  args.exact = PG_ARGISNULL(7) ? false : PG_GETARG_BOOL(7);
-  args.with_path = PG_ARGISNULL(8) ? false : PG_GETARG_BOOL(8);
-  InitMaterializedSRF(fcinfo, 0);
-  Connect();
-  Outcome* out = ComputeSimilar(args);
-  RaiseIfFailed(out);
-  EmitRows(fcinfo, out);
-  Delete(out);
-  SPI_finish();
-  return (Datum)0;
+  return SimilarRows(fcinfo, 1, &args);
 }
 
 // similar(query bytea, configuration text, exclude_id bigint, measure, k, mode, slide, filter,
@@ -427,22 +434,7 @@ Datum mocapdb_similar_prepared(PG_FUNCTION_ARGS) {
   args.prepared_size = VARSIZE_ANY_EXHDR(prepared);
   args.configuration = text_to_cstring(PG_GETARG_TEXT_PP(1));
   args.exclude_id = PG_ARGISNULL(2) ? 0 : PG_GETARG_INT64(2);
-  args.measure = TextArgOr(fcinfo, 3, "altk");
-  args.k = PG_ARGISNULL(4) ? 10 : PG_GETARG_INT32(4);
-  args.mode = TextArgOr(fcinfo, 5, "whole");
-  args.slide = PG_ARGISNULL(6) ? 0 : PG_GETARG_INT32(6);
-  args.filter = TextArgOr(fcinfo, 7, nullptr);
-  args.candidates = PG_ARGISNULL(8) ? 0 : PG_GETARG_INT32(8);
-  args.exact = PG_ARGISNULL(9) ? false : PG_GETARG_BOOL(9);
-  args.with_path = PG_ARGISNULL(10) ? false : PG_GETARG_BOOL(10);
-  InitMaterializedSRF(fcinfo, 0);
-  Connect();
-  Outcome* out = ComputeSimilar(args);
-  RaiseIfFailed(out);
-  EmitRows(fcinfo, out);
-  Delete(out);
-  SPI_finish();
-  return (Datum)0;
+  return SimilarRows(fcinfo, 3, &args);
 }
 
 // similarity(a bigint, b bigint, measure, mode, slide)

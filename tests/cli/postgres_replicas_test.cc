@@ -13,10 +13,7 @@
 //   standby never shows a motion without its frames and prepared row;
 // - the primary stopped: imports fail naming both hosts, queries go on from the standby; the
 //   standby promoted: imports go on there through the same URI.
-#include <arpa/inet.h>
 #include <gtest/gtest.h>
-#include <netinet/in.h>
-#include <sys/socket.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -28,6 +25,7 @@
 #include <thread>
 #include <vector>
 
+#include "tests/testing/free_port.h"
 #include "tests/testing/run_command.h"
 #include "tests/testing/shared_data.h"
 #include "tests/testing/test_archive.h"
@@ -37,6 +35,7 @@ namespace {
 
 namespace fs = std::filesystem;
 using mocapdb::testing::CommandResult;
+using mocapdb::testing::FreePort;
 using mocapdb::testing::kBandai;
 using mocapdb::testing::kMocapdb;
 using mocapdb::testing::PgQuery;
@@ -45,23 +44,6 @@ using mocapdb::testing::ShellQuote;
 using mocapdb::testing::TestArchive;
 
 const std::string kScript = std::string(MOCAPDB_SOURCE_DIR) + "/scripts/test_postgres.sh";
-
-// A TCP port of 127.0.0.1 free at the time of the call (the kernel's pick).
-int FreePort() {
-  const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
-  sockaddr_in address{};
-  address.sin_family = AF_INET;
-  address.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-  address.sin_port = 0;
-  socklen_t length = sizeof(address);
-  int port = 0;
-  if (::bind(fd, reinterpret_cast<sockaddr*>(&address), sizeof(address)) == 0 &&
-      ::getsockname(fd, reinterpret_cast<sockaddr*>(&address), &length) == 0) {
-    port = ntohs(address.sin_port);
-  }
-  ::close(fd);
-  return port;
-}
 
 // The primary and the standby, stopped and removed when the test ends however it ends.
 class Replicas {

@@ -9,10 +9,7 @@
 //   query by file; each hit names its shard and its id there;
 // - one shard stopped: a query fails (exit 6, as for any unreachable server) naming its host and
 //   port; with --partial-shards the others answer, marked partial (exit 1), never silently.
-#include <arpa/inet.h>
 #include <gtest/gtest.h>
-#include <netinet/in.h>
-#include <sys/socket.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -23,6 +20,7 @@
 #include <string>
 #include <vector>
 
+#include "tests/testing/free_port.h"
 #include "tests/testing/run_command.h"
 #include "tests/testing/shared_data.h"
 #include "tests/testing/test_archive.h"
@@ -32,6 +30,7 @@ namespace {
 
 namespace fs = std::filesystem;
 using mocapdb::testing::CommandResult;
+using mocapdb::testing::FreePort;
 using mocapdb::testing::kBandai;
 using mocapdb::testing::kMocapdb;
 using mocapdb::testing::PgQuery;
@@ -41,22 +40,6 @@ using mocapdb::testing::TestArchive;
 
 const std::string kScript = std::string(MOCAPDB_SOURCE_DIR) + "/scripts/test_postgres.sh";
 constexpr int kShards = 3;
-
-int FreePort() {
-  const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
-  sockaddr_in address{};
-  address.sin_family = AF_INET;
-  address.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-  address.sin_port = 0;
-  socklen_t length = sizeof(address);
-  int port = 0;
-  if (::bind(fd, reinterpret_cast<sockaddr*>(&address), sizeof(address)) == 0 &&
-      ::getsockname(fd, reinterpret_cast<sockaddr*>(&address), &length) == 0) {
-    port = ntohs(address.sin_port);
-  }
-  ::close(fd);
-  return port;
-}
 
 // The shard servers and their list, stopped and removed when the test ends however it ends.
 class Shards {
