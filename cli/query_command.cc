@@ -12,6 +12,7 @@
 #include "cli/motion_json.h"
 #include "cli/output.h"
 #include "cli/query_json.h"
+#include "cli/query_options.h"
 #include "importers/motion_files.h"
 #include "search/search_session.h"
 #include "storage/shard_set.h"
@@ -19,18 +20,11 @@
 namespace mocapdb::cli {
 int RunQuery(const QueryOptions& options) {
   if (storage::IsShardSetLocation(options.archive)) return RunShardedQuery(options);
-  if (options.k < 1) {
-    return Fail(Status::InvalidArgument("-k " + std::to_string(options.k), "must be at least 1"));
-  }
-  if (options.candidates < 0) {
-    return Fail(Status::InvalidArgument("--candidates " + std::to_string(options.candidates),
-                                        "must be 0 (the default count) or more"));
-  }
+  Result<search::QueryOptions> search_options = SearchOptionsOf(options);
+  if (!search_options.ok()) return Fail(search_options.status());
   if (options.clip.empty() == (options.id == 0)) {
     return Fail(Status::InvalidArgument("query", "give either a CLIP file or --id ID"));
   }
-  Result<engine::Measure> measure = engine::ParseMeasure(options.measure);
-  if (!measure.ok()) return Fail(measure.status().WithContext("--measure"));
 
   bool writable = true;
   Result<Archive> archive = OpenArchiveForCommand(options.archive, /*writable=*/true);
@@ -63,18 +57,7 @@ int RunQuery(const QueryOptions& options) {
     }
   }
 
-  search::QueryOptions q;
-  q.measure = *measure;
-  q.k = options.k;
-  q.where = options.where;
-  q.partial = options.partial;
-  if (options.slide > 0) {
-    q.partial_options.mode = engine::PartialMode::kSlidingWindow;
-    q.partial_options.slide = options.slide;
-  }
-  q.candidates = options.candidates;
-  q.exact = options.exact;
-  q.want_path = options.path;
+  const search::QueryOptions& q = *search_options;
 
   nlohmann::json query_json;
   Result<search::SearchResult> result = Status::Internal("query");
@@ -137,7 +120,7 @@ int RunQuery(const QueryOptions& options) {
     }
     std::string line = std::string(engine::MeasureName(q.measure)) +
                        ", k = " + std::to_string(q.k) + ": " + std::to_string(r.passed_filter) +
-                       " passed the filter, " + std::to_string(r.candidates) + " scored exactly (" +
+                       " passed the filter, " + std::to_string(r.candidates) + " reranked (" +
                        (r.coarse_used() ? r.coarse_filter : std::string("all")) + ")";
     if (!r.comparison.empty() && r.comparison != "rig-only") line += ", " + r.comparison;
     if (r.other_layouts > 0) {

@@ -15,6 +15,7 @@
 #include "cli/exit_codes.h"
 #include "cli/frame_range.h"
 #include "cli/output.h"
+#include "cli/query_options.h"
 #include "importers/motion_files.h"
 #include "search/sharded_search.h"
 #include "storage/archive.h"
@@ -81,20 +82,9 @@ int RunShardedQuery(const QueryOptions& options) {
     return Fail(Status::NotSupported("--reindex",
                                      "run `mocapdb reindex` on each shard of " + options.archive));
   }
-  Result<engine::Measure> measure = engine::ParseMeasure(options.measure);
-  if (!measure.ok()) return Fail(measure.status().WithContext("--measure"));
-  search::QueryOptions q;
-  q.measure = *measure;
-  q.k = options.k;
-  q.where = options.where;
-  q.partial = options.partial;
-  if (options.slide > 0) {
-    q.partial_options.mode = engine::PartialMode::kSlidingWindow;
-    q.partial_options.slide = options.slide;
-  }
-  q.candidates = options.candidates;
-  q.exact = options.exact;
-  q.want_path = options.path;
+  Result<search::QueryOptions> search_options = SearchOptionsOf(options);
+  if (!search_options.ok()) return Fail(search_options.status());
+  const search::QueryOptions& q = *search_options;
 
   search::ShardedQuery query;
   Motion clip;
@@ -232,7 +222,7 @@ int RunShardedQuery(const QueryOptions& options) {
     std::string line = std::string(engine::MeasureName(q.measure)) +
                        ", k = " + std::to_string(q.k) + ", " + std::to_string(r.shards.size()) +
                        " shards: " + std::to_string(passed) + " passed the filter, " +
-                       std::to_string(scored) + " scored exactly";
+                       std::to_string(scored) + " reranked";
     if (other > 0) line += ", " + std::to_string(other) + " of other rigs not compared";
     if (skipped > 0) line += ", " + std::to_string(skipped) + " shorter than the query skipped";
     if (r.partial) {
