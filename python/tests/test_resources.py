@@ -57,7 +57,9 @@ def test_ctrl_c_interrupts_a_long_call():
 
 def test_a_long_call_releases_the_gil():
     # While the main thread is in the engine, another Python thread keeps counting; had the call
-    # kept the GIL, the count could not move during it (it would change by one at most).
+    # kept the GIL, the count could not move during it (it would change by one at most). On a
+    # loaded machine the counting thread may get no core during one call of a few ms, so each
+    # shape has up to 20 calls to show it: a held GIL would keep every one of them under 10.
     a = np.random.default_rng(2).random((3000, 3), dtype=np.float32)  # 9e6 cells, a worker call
     b = a[:1800].copy()  # with b[:1500]: 2.7e6 cells, on the calling thread
     count = [0]
@@ -72,9 +74,12 @@ def test_a_long_call_releases_the_gil():
     thread.start()
     try:
         for x, y in ((a, a), (b, b[:1500].copy())):
-            before = count[0]
-            mocapdb.dtw(x, y)
-            assert count[0] - before >= 10, (len(x), len(y), count[0] - before)
+            moved = []
+            while len(moved) < 20 and max(moved, default=0) < 10:
+                before = count[0]
+                mocapdb.dtw(x, y)
+                moved.append(count[0] - before)
+            assert max(moved) >= 10, (len(x), len(y), moved)
     finally:
         stop.set()
         thread.join()
