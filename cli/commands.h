@@ -112,6 +112,19 @@ int RunQuery(const QueryOptions& options);
 int RunShardedQuery(const QueryOptions& options);
 int RunShardedImport(const ImportOptions& options);
 
+// `mocapdb rebalance NAME.shards` (cli/sharded_commands.cc; docs/scale.md "Rebalancing"): moves
+// every motion of the listed shards that is not on the shard its content hash maps to (after a
+// shard was appended to the list) onto that shard, one motion at a time: a copy on the target
+// (Archive::Put of the loaded motion with its content hash, labels and prepared row, then its
+// suggested labels), then its removal from the old shard. A motion already on the target (a pass
+// stopped between the two) is only removed from the old one. --dry-run counts without writing.
+struct RebalanceOptions {
+  std::string shards;    // NAME.shards
+  bool dry_run = false;  // --dry-run
+  OutputOptions output;
+};
+int RunRebalance(const RebalanceOptions& options);
+
 // `mocapdb suggest DB --label KEY [--where SQL] [-k 10] [--apply [--min-confidence C]]`: the
 // value of KEY the k nearest motions with a given KEY vote for (search/label_vote.h), for each
 // motion lacking it (or passing --where); --apply stores those with confidence >= C as

@@ -297,6 +297,13 @@ int Main(int argc, char** argv) {
                   "A sharded archive: answer from the shards that answer, marked partial");
   AddOutputFlags(query, &query_opts.output);
 
+  mocapdb::cli::RebalanceOptions rebalance_opts;
+  CLI::App* rebalance = app.add_subcommand(
+      "rebalance", "Move each motion of a shard list to the shard its content hash maps to");
+  rebalance->add_option("SHARDS", rebalance_opts.shards, "Shard list (NAME.shards)")->required();
+  rebalance->add_flag("--dry-run", rebalance_opts.dry_run, "Count what would move; write nothing");
+  AddOutputFlags(rebalance, &rebalance_opts.output);
+
   mocapdb::cli::ConfigOptions config_opts;
   CLI::App* config =
       app.add_subcommand("config", "Show the search configuration, or set a new one with flags");
@@ -445,6 +452,7 @@ int Main(int argc, char** argv) {
     return mocapdb::cli::RunSql(sql_opts);
   }
   if (eval->parsed()) return mocapdb::cli::RunEval(eval_opts);
+  if (rebalance->parsed()) return mocapdb::cli::RunRebalance(rebalance_opts);
   if (suggest->parsed()) return mocapdb::cli::RunSuggest(suggest_opts);
   if (serve->parsed()) return mocapdb::cli::RunServe(serve_opts);
   if (render->parsed()) {

@@ -9,7 +9,10 @@
 #include <cstdio>
 #include <fstream>
 #include <iterator>
+#include <map>
 #include <nlohmann/json.hpp>
+#include <optional>
+#include <set>
 
 #include "cli/commands.h"
 #include "cli/exit_codes.h"
@@ -244,6 +247,229 @@ int RunShardedQuery(const QueryOptions& options) {
   }
   if (!written.ok()) return Fail(written);
   return r.partial ? kExitSomeFailed : kExitOk;
+}
+
+}  // namespace mocapdb::cli
+
+namespace mocapdb::cli {
+namespace {
+
+// A motion of a scene file holding several animations (search/import_batch.h): named
+// "<stem>#<animation>" from the source "<path>#<animation>". Its content hash is that of
+// "<file's hash>#<animation>", while import places it by the file's hash, which is not stored.
+bool IsSceneAnimation(const MotionInfo& info) {
+  const size_t hash = info.name.rfind('#');
+  if (hash == std::string::npos || hash + 1 == info.name.size()) return false;
+  const std::string suffix = info.name.substr(hash);
+  return info.source.size() > suffix.size() &&
+         info.source.compare(info.source.size() - suffix.size(), suffix.size(), suffix) == 0;
+}
+
+struct ShardState {
+  std::string location;
+  Archive archive;
+  std::optional<Configuration> config;             // its current configuration, when it has one
+  std::vector<MotionInfo> motions;                 // as listed before the pass
+  std::set<std::string> hashes;                    // content hashes held now
+  std::map<std::string, std::string> source_hash;  // a source it holds -> that motion's hash
+  int64_t before = 0, kept = 0, moved_out = 0, moved_in = 0, duplicates = 0, unplaced = 0;
+};
+
+// Moves `info` from shard `from` to shard `to`: the copy (or nothing when `to` holds its hash),
+// its suggestions there, then its removal from `from`. Counts it on both.
+Status MoveMotion(const MotionInfo& info, ShardState* from, ShardState* to,
+                  const std::string& config_key) {
+  const bool there = to->hashes.count(info.content_hash) > 0;
+  if (!there) {
+    // A motion of the same source and other content on the target would be replaced in place
+    // by Put (archive.h): refuse rather than lose it.
+    const auto same_source = to->source_hash.find(info.source);
+    if (!info.source.empty() && same_source != to->source_hash.end()) {
+      return Status::InvalidArgument(ArchiveDisplayName(from->location) + ": motion " +
+                                         std::to_string(info.id) + " (" + info.name + ")",
+                                     "the target shard " + ArchiveDisplayName(to->location) +
+                                         " holds other content of the same source " + info.source +
+                                         " (content hash " + same_source->second +
+                                         "); left where it is");
+    }
+  }
+  MOCAPDB_ASSIGN_OR_RETURN(Motion motion, from->archive.Load(info.id));
+  std::optional<StoredPreparation> row;
+  if (from->config.has_value()) {
+    const std::vector<int64_t> ids = {info.id};
+    MOCAPDB_ASSIGN_OR_RETURN(std::vector<StoredPreparation> rows,
+                             from->archive.LoadPreparations(from->config->id, &ids, true));
+    if (!rows.empty()) row = std::move(rows.front());
+    if (!to->config.has_value()) {
+      MOCAPDB_ASSIGN_OR_RETURN(Configuration made, to->archive.SetCurrentConfiguration(config_key));
+      to->config = made;
+    }
+  }
+  PutResult put;
+  if (row.has_value()) {
+    row->configuration_id = to->config->id;
+    MOCAPDB_ASSIGN_OR_RETURN(put, to->archive.Put(motion, info.content_hash, *row));
+  } else {
+    MOCAPDB_ASSIGN_OR_RETURN(put, to->archive.Put(motion, info.content_hash));
+  }
+  // Again on a motion already there: a pass that stopped after the copy may not have stored
+  // them (PutSuggestedLabels replaces a suggestion of the same key, never a given label).
+  std::vector<LabelSuggestion> suggestions;
+  for (const auto& [key, label] : info.suggested) {
+    suggestions.push_back(LabelSuggestion{put.id, key, label});
+  }
+  if (!suggestions.empty()) {
+    MOCAPDB_ASSIGN_OR_RETURN(int64_t stored, to->archive.PutSuggestedLabels(suggestions));
+    (void)stored;
+  }
+  to->hashes.insert(info.content_hash);
+  if (!info.source.empty()) to->source_hash.emplace(info.source, info.content_hash);
+  // Only after the copy's commit: a stop before this line leaves a duplicate the next pass
+  // removes here, never a loss.
+  MOCAPDB_RETURN_IF_ERROR(from->archive.Remove({info.id}));
+  from->hashes.erase(info.content_hash);
+  const auto held = from->source_hash.find(info.source);
+  if (held != from->source_hash.end() && held->second == info.content_hash) {
+    from->source_hash.erase(held);
+  }
+  ++from->moved_out;
+  if (there || put.kind == PutKind::kSkipped) {
+    ++from->duplicates;
+  } else {
+    ++to->moved_in;
+  }
+  return Status::Ok();
+}
+
+}  // namespace
+
+int RunRebalance(const RebalanceOptions& options) {
+  const auto start = std::chrono::steady_clock::now();
+  Result<storage::ShardSet> set = storage::ReadShardSet(options.shards);
+  if (!set.ok()) return Fail(set.status());
+  const int n = static_cast<int>(set->locations.size());
+  // Every shard opened (a new one's schema created) and listed before anything moves, so a
+  // shard that is down stops the pass before its first write.
+  std::vector<ShardState> shards;
+  for (const std::string& location : set->locations) {
+    OpenOptions open;
+    open.create_if_missing = true;  // a new shard's empty database gets its schema
+    Result<Archive> archive = Archive::Open(location, open);
+    if (!archive.ok()) return Fail(archive.status());
+    if (!options.dry_run) {
+      const Status writable = archive->CheckWritable();
+      if (!writable.ok()) return Fail(writable);
+    }
+    ShardState s{location, std::move(archive).value(), {}, {}, {}, {}};
+    Result<Configuration> config = s.archive.CurrentConfiguration();
+    if (config.ok()) {
+      s.config = *config;
+    } else if (config.status().code() != StatusCode::kNotFound) {
+      return Fail(config.status());
+    }
+    Result<std::vector<MotionInfo>> motions = s.archive.List();
+    if (!motions.ok()) return Fail(motions.status());
+    s.motions = std::move(motions).value();
+    s.before = static_cast<int64_t>(s.motions.size());
+    for (const MotionInfo& m : s.motions) {
+      s.hashes.insert(m.content_hash);
+      if (!m.source.empty()) s.source_hash.emplace(m.source, m.content_hash);
+    }
+    shards.push_back(std::move(s));
+  }
+  // One configuration on every shard that has one (the sharded query needs it too).
+  std::string config_key;
+  for (int i = 0; i < n; ++i) {
+    if (!shards[i].config.has_value()) continue;
+    if (config_key.empty()) {
+      config_key = shards[i].config->key;
+    } else if (shards[i].config->key != config_key) {
+      return Fail(Status::InvalidArgument(
+          ArchiveDisplayName(shards[i].location),
+          "its current configuration differs from the first shard's that has one; set one "
+          "configuration on every shard (`mocapdb config`) before rebalancing"));
+    }
+  }
+
+  int64_t moved = 0, kept = 0, duplicates = 0, unplaced = 0;
+  for (int i = 0; i < n; ++i) {
+    for (const MotionInfo& info : shards[i].motions) {
+      if (IsSceneAnimation(info)) {
+        ++shards[i].unplaced;
+        continue;
+      }
+      const int target = storage::ShardOf(info.content_hash, n);
+      if (target == i) {
+        ++shards[i].kept;
+        continue;
+      }
+      if (options.dry_run) {
+        ++shards[i].moved_out;
+        if (shards[target].hashes.count(info.content_hash) > 0) {
+          ++shards[i].duplicates;
+        } else {
+          ++shards[target].moved_in;
+        }
+        continue;
+      }
+      const Status s = MoveMotion(info, &shards[i], &shards[target], config_key);
+      if (!s.ok()) {
+        return Fail(s.WithContext("rebalance: moving motion " + std::to_string(info.id) + " (" +
+                                  info.name + ") of shard " + std::to_string(i) + " to shard " +
+                                  std::to_string(target)));
+      }
+    }
+  }
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  nlohmann::json per_shard = nlohmann::json::array();
+  std::vector<std::string> header = {"shard", "location", "before", "kept", "out", "in", "after"};
+  Table table(header, {0, 2, 3, 4, 5, 6});
+  for (int i = 0; i < n; ++i) {
+    const ShardState& s = shards[i];
+    moved += s.moved_in;
+    kept += s.kept;
+    duplicates += s.duplicates;
+    unplaced += s.unplaced;
+    const int64_t after = s.before - s.moved_out + s.moved_in;
+    per_shard.push_back({{"location", ArchiveDisplayName(s.location)},
+                         {"before", s.before},
+                         {"kept", s.kept},
+                         {"moved_out", s.moved_out},
+                         {"moved_in", s.moved_in},
+                         {"duplicates_removed", s.duplicates},
+                         {"scene_animations_kept", s.unplaced},
+                         {"after", after}});
+    table.AddRow({std::to_string(i), ArchiveDisplayName(s.location), std::to_string(s.before),
+                  std::to_string(s.kept), std::to_string(s.moved_out), std::to_string(s.moved_in),
+                  std::to_string(after)});
+  }
+  Status written;
+  if (options.output.json) {
+    written = WriteJson({{"shards", per_shard},
+                         {"dry_run", options.dry_run},
+                         {"moved", moved},
+                         {"kept", kept},
+                         {"duplicates_removed", duplicates},
+                         {"scene_animations_kept", unplaced},
+                         {"seconds", seconds}},
+                        options.output.out);
+  } else {
+    std::string line = std::string(options.dry_run ? "would move " : "moved ") +
+                       std::to_string(moved) + ", kept " + std::to_string(kept);
+    if (duplicates > 0) {
+      line += ", " + std::string(options.dry_run ? "would remove " : "removed ") +
+              std::to_string(duplicates) + " duplicates";
+    }
+    if (unplaced > 0) {
+      line += "; " + std::to_string(unplaced) +
+              " motions of scene files kept where they are (placed by their file's hash)";
+    }
+    line += "; " + FormatNumber(seconds, 1) + " s\n";
+    written = WriteOutput(table.Render() + line, options.output.out);
+  }
+  if (!written.ok()) return Fail(written);
+  return kExitOk;
 }
 
 }  // namespace mocapdb::cli
