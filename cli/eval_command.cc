@@ -3,6 +3,7 @@
 // prepared with the shared preparation flags, for each measure asked. The experiments themselves
 // are engine/evaluation.h; this file loads, prepares and prints (table or JSON).
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <set>
 #include <sstream>
 
@@ -16,6 +17,7 @@
 #include "engine/ranking.h"
 #include "engine/scorer.h"
 #include "storage/archive.h"
+#include "storage/shard_set.h"
 
 namespace mocapdb::cli {
 namespace {
@@ -324,16 +326,27 @@ int RunEval(const EvalOptions& options) {
     configurations.push_back(Configuration{"", "", std::move(prepare_options).value()});
   }
 
-  Result<Archive> archive = OpenArchiveForCommand(options.archive, /*writable=*/false);
-  if (!archive.ok()) return Fail(archive.status());
-  Result<std::vector<MotionInfo>> infos = archive->List();
+  // An archive's motions by id, or a shard list's (ListShardedMotions: every shard's, loaded).
+  const bool sharded = storage::IsShardSetLocation(options.archive);
+  std::optional<Archive> archive;
+  std::vector<Motion> sharded_motions;  // a shard list's, in the order of infos
+  Result<std::vector<MotionInfo>> infos = std::vector<MotionInfo>{};
+  if (sharded) {
+    infos = storage::ListShardedMotions(options.archive, &sharded_motions);
+  } else {
+    Result<Archive> opened = OpenArchiveForCommand(options.archive, /*writable=*/false);
+    if (!opened.ok()) return Fail(opened.status());
+    archive.emplace(std::move(opened).value());
+    infos = archive->List();
+  }
   if (!infos.ok()) return Fail(infos.status());
   std::set<std::string> keys;
   std::vector<Motion> parsed;  // parsed once, prepared per configuration
   std::vector<std::string> labels, fold_values;
   MotionNames who;
   int skipped = 0;
-  for (const MotionInfo& info : *infos) {
+  for (size_t at = 0; at < infos->size(); ++at) {
+    const MotionInfo& info = (*infos)[at];
     for (const auto& [key, value] : info.labels) keys.insert(key);
     const auto label = info.labels.find(options.label);
     if (label == info.labels.end()) {
@@ -350,7 +363,8 @@ int RunEval(const EvalOptions& options) {
       }
       fold_values.push_back(fold->second);
     }
-    Result<Motion> motion = archive->Load(info.id);
+    Result<Motion> motion =
+        sharded ? Result<Motion>(std::move(sharded_motions[at])) : archive->Load(info.id);
     if (!motion.ok()) return Fail(motion.status());
     parsed.push_back(std::move(motion).value());
     labels.push_back(label->second);

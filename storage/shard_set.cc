@@ -2,10 +2,12 @@
 
 #include <libpq-fe.h>
 
+#include <algorithm>
 #include <chrono>
 #include <fstream>
 #include <map>
 #include <thread>
+#include <tuple>
 
 #include "storage/internal/pg_connection.h"
 
@@ -193,6 +195,43 @@ std::vector<Result<ShardAnswer>> QueryShards(const std::vector<std::string>& loc
     }
   }
   return out;
+}
+
+}  // namespace mocapdb::storage
+
+namespace mocapdb::storage {
+
+Result<std::vector<MotionInfo>> ListShardedMotions(const std::filesystem::path& shards,
+                                                   std::vector<Motion>* motions) {
+  MOCAPDB_ASSIGN_OR_RETURN(ShardSet set, ReadShardSet(shards));
+  std::vector<std::pair<MotionInfo, Motion>> all;
+  for (const std::string& location : set.locations) {
+    OpenOptions open;
+    open.read_only = true;
+    MOCAPDB_ASSIGN_OR_RETURN(Archive archive, Archive::Open(location, open));
+    MOCAPDB_ASSIGN_OR_RETURN(std::vector<MotionInfo> infos, archive.List());
+    for (MotionInfo& info : infos) {
+      MOCAPDB_ASSIGN_OR_RETURN(Motion motion, archive.Load(info.id));
+      all.emplace_back(std::move(info), std::move(motion));
+    }
+  }
+  std::sort(all.begin(), all.end(), [](const auto& a, const auto& b) {
+    return std::tie(a.first.source, a.first.name, a.first.content_hash) <
+           std::tie(b.first.source, b.first.name, b.first.content_hash);
+  });
+  // A motion on two shards (a rebalance stopped between a copy and its removal) counts once.
+  all.erase(std::unique(all.begin(), all.end(),
+                        [](const auto& a, const auto& b) {
+                          return a.first.content_hash == b.first.content_hash;
+                        }),
+            all.end());
+  std::vector<MotionInfo> infos;
+  motions->clear();
+  for (auto& [info, motion] : all) {
+    infos.push_back(std::move(info));
+    motions->push_back(std::move(motion));
+  }
+  return infos;
 }
 
 }  // namespace mocapdb::storage

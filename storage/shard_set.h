@@ -25,7 +25,9 @@
 #include <string_view>
 #include <vector>
 
+#include "model/motion.h"
 #include "model/status.h"
+#include "storage/archive.h"
 
 namespace mocapdb::storage {
 
@@ -75,6 +77,15 @@ struct ShardAnswer {
 std::vector<Result<ShardAnswer>> QueryShards(const std::vector<std::string>& locations,
                                              std::string_view sql,
                                              const std::vector<std::vector<ShardParam>>& params);
+
+// Every motion of every shard of `shards` (for `eval`): List's rows (ids per shard) and, in
+// `motions`, each one loaded, ordered by source, then name, then content hash (the order of ids
+// in one archive imported from a sorted folder), a motion on two shards once (a stopped
+// rebalance's copy), so a computation over them equals one over one archive holding them. Each
+// shard is opened read-only; the first shard's error stops it (IOError naming a shard that is
+// down). Cost: every motion of every shard read once, all held in memory.
+Result<std::vector<MotionInfo>> ListShardedMotions(const std::filesystem::path& shards,
+                                                   std::vector<Motion>* motions);
 
 }  // namespace mocapdb::storage
 

@@ -7,6 +7,12 @@
 // - 20 queries per measure (--exact) give the same ranks, names and scores on the shards as on
 //   the single server, and so do --where, partial queries (subsequence and sliding window) and a
 //   query by file; each hit names its shard and its id there;
+// - rebalancing (`mocapdb rebalance`): the clips imported on the first 2 shards, the third
+//   appended to the list and the motions moved: every content hash exactly once, each on the shard
+//   ShardOf names, its labels, prepared row and suggestions with it; 20 queries before (on 2
+//   shards) and after (on 3) give the single server's names and scores; a pass stopped between
+//   a copy and its removal (the copies made beforehand on the new shard) is mended by the next;
+//   a second pass moves nothing; a shard down fails the pass naming it, with nothing lost;
 // - one shard stopped: a query fails (exit 6, as for any unreachable server) naming its host and
 //   port; with --partial-shards the others answer, marked partial (exit 1), never silently.
 #include <gtest/gtest.h>
@@ -20,6 +26,7 @@
 #include <string>
 #include <vector>
 
+#include "storage/shard_set.h"
 #include "tests/testing/free_port.h"
 #include "tests/testing/run_command.h"
 #include "tests/testing/shared_data.h"
@@ -56,8 +63,10 @@ class Shards {
     started_ = r.exit_code == 0;
     error_ = r.err;
     list_ = dir_ + "-list/bandai.shards";
+    first_two_ = dir_ + "-list/two.shards";
     fs::create_directories(fs::path(list_).parent_path());
     std::ofstream(list_) << "# the test's shards\n" << r.out;
+    std::ofstream(first_two_) << r.out.substr(0, r.out.find('\n', r.out.find('\n') + 1) + 1);
   }
   ~Shards() {
     (void)RunCommand("bash " + ShellQuote(kScript) + " stop-shards " + dir_);
@@ -69,6 +78,7 @@ class Shards {
   bool started() const { return started_; }
   const std::string& error() const { return error_; }
   const std::string& list() const { return list_; }
+  const std::string& first_two() const { return first_two_; }  // the list before the third
   std::string location(int i) const {
     return "postgresql://postgres@127.0.0.1:" + std::to_string(ports_[i]) + "/postgres";
   }
@@ -80,7 +90,7 @@ class Shards {
   }
 
  private:
-  std::string dir_, list_;
+  std::string dir_, list_, first_two_;
   std::vector<int> ports_;
   bool started_ = false;
   std::string error_;
@@ -121,6 +131,23 @@ std::vector<std::string> SqlRanked(const std::string& db, const std::string& id,
   return rows;
 }
 
+// `eval --json` without the keys that differ between equal runs on other archives: the motion
+// ids (*_id) and the time per pair.
+nlohmann::json WithoutIdsAndTimes(const nlohmann::json& j) {
+  if (j.is_array()) {
+    nlohmann::json out = nlohmann::json::array();
+    for (const auto& e : j) out.push_back(WithoutIdsAndTimes(e));
+    return out;
+  }
+  if (!j.is_object()) return j;
+  nlohmann::json out = nlohmann::json::object();
+  for (const auto& [key, value] : j.items()) {
+    if (key == "us_per_pair" || (key.size() > 3 && key.substr(key.size() - 3) == "_id")) continue;
+    out[key] = WithoutIdsAndTimes(value);
+  }
+  return out;
+}
+
 nlohmann::json Query(const std::string& db, const std::string& args, CommandResult* r = nullptr) {
   CommandResult run = RunCommand(kMocapdb + " query " + Q(db) + " " + args + " --json");
   if (r != nullptr) *r = run;
@@ -129,7 +156,7 @@ nlohmann::json Query(const std::string& db, const std::string& args, CommandResu
   return nlohmann::json::parse(run.out);
 }
 
-TEST(PostgresShardsTest, ShardsAnswerAsOneServerAndAShardDownIsAnErrorNamingIt) {
+TEST(PostgresShardsTest, ShardsRebalanceWithoutLossAnswerAsOneServerAndAShardDownIsAnError) {
   MOCAPDB_REQUIRE_SHARED_DATA(kBandai);
   TestArchive single(ArchiveKind::kPostgres);
   MOCAPDB_REQUIRE_TEST_ARCHIVE(single);
@@ -145,41 +172,132 @@ TEST(PostgresShardsTest, ShardsAnswerAsOneServerAndAShardDownIsAnErrorNamingIt) 
   std::string clips;
   for (size_t i = 0; i < files.size(); i += 2) clips += " " + Q(files[i]);
   const std::string labels = " --labels '{dataset}_{content}_{style}_{take}' -q";
+  // The clips on the first two shards; the third is appended to the list and rebalanced below.
   const CommandResult sharded_import =
-      RunCommand(kMocapdb + " import " + Q(shards.list()) + clips + labels);
+      RunCommand(kMocapdb + " import " + Q(shards.first_two()) + clips + labels);
   ASSERT_EQ(sharded_import.exit_code, 0) << sharded_import.err;
   const CommandResult single_import =
       RunCommand(kMocapdb + " import " + Q(single.location()) + clips + labels);
   ASSERT_EQ(single_import.exit_code, 0) << single_import.err;
   // The extension reads the archive's tables, so it is created after the first import.
-  for (int i = 0; i < kShards; ++i) PgQuery(shards.location(i), "CREATE EXTENSION mocapdb");
+  for (int i = 0; i < 2; ++i) PgQuery(shards.location(i), "CREATE EXTENSION mocapdb");
   PgQuery(single.location(), "CREATE EXTENSION IF NOT EXISTS mocapdb");
 
-  // Every clip on exactly one shard; every shard holds some.
-  std::map<std::string, std::pair<int, std::string>> where_is;  // name -> (shard, id)
-  for (int i = 0; i < kShards; ++i) {
-    const auto rows = PgQuery(shards.location(i), "SELECT name || '|' || id FROM mocapdb.motions");
-    EXPECT_GT(rows.size(), 10u) << "shard " << i;
-    for (const std::string& row : rows) {
-      const std::string name = row.substr(0, row.find('|'));
-      EXPECT_EQ(where_is.count(name), 0u) << name << " on two shards";
-      where_is[name] = {i, row.substr(row.find('|') + 1)};
-    }
-  }
   const auto single_rows = PgQuery(single.location(),
-                                   "SELECT name || '|' || id FROM "
+                                   "SELECT name || '|' || id || '|' || content_hash FROM "
                                    "mocapdb.motions ORDER BY id");
-  ASSERT_EQ(where_is.size(), single_rows.size());
   ASSERT_EQ(single_rows.size(), (files.size() + 1) / 2);
   std::vector<std::pair<std::string, std::string>> motions;  // (single id, name)
+  std::map<std::string, std::string> hash_of;                // name -> content hash
   for (const std::string& row : single_rows) {
-    motions.emplace_back(row.substr(row.find('|') + 1), row.substr(0, row.find('|')));
+    const size_t a = row.find('|'), b = row.rfind('|');
+    motions.emplace_back(row.substr(a + 1, b - a - 1), row.substr(0, a));
+    hash_of[row.substr(0, a)] = row.substr(b + 1);
   }
-  // `--id --shard` of a motion on the shards.
-  const auto on_shards = [&](const std::string& name) {
+  // Where each clip is on the first n shards: exactly one shard, the one ShardOf names (so the
+  // counts per shard are the placement function's), with its 4 labels and its prepared row.
+  const auto placement = [&](int n) {
+    std::map<std::string, std::pair<int, std::string>> where;  // name -> (shard, id)
+    for (int i = 0; i < n; ++i) {
+      const auto rows = PgQuery(shards.location(i),
+                                "SELECT m.name || '|' || m.id || '|' || m.content_hash || '|' || "
+                                "(SELECT count(*) FROM mocapdb.labels l WHERE l.motion_id = m.id) "
+                                "|| '|' || (SELECT count(*) FROM mocapdb.prepared p WHERE "
+                                "p.motion_id = m.id) FROM mocapdb.motions m");
+      EXPECT_GT(rows.size(), 10u) << "shard " << i;
+      for (const std::string& row : rows) {
+        std::vector<std::string> f;
+        for (size_t at = 0;;) {
+          const size_t bar = row.find('|', at);
+          f.push_back(row.substr(at, bar == std::string::npos ? bar : bar - at));
+          if (bar == std::string::npos) break;
+          at = bar + 1;
+        }
+        EXPECT_EQ(where.count(f[0]), 0u) << f[0] << " on two shards";
+        EXPECT_EQ(f[2], hash_of.at(f[0])) << f[0];
+        EXPECT_EQ(storage::ShardOf(f[2], n), i) << f[0] << " on the wrong shard";
+        EXPECT_EQ(f[3], "4") << f[0] << ": labels";
+        EXPECT_EQ(f[4], "1") << f[0] << ": prepared rows";
+        where[f[0]] = {i, f[1]};
+      }
+    }
+    EXPECT_EQ(where.size(), motions.size());
+    return where;
+  };
+  std::map<std::string, std::pair<int, std::string>> where_is = placement(2);
+  const auto on_shards = [&](const std::string& name) {  // `--id --shard` of a motion there
     const auto& [shard, id] = where_is.at(name);
     return "--id " + id + " --shard " + std::to_string(shard);
   };
+
+  // Before: 20 queries on the 2 shards give the single server's names and scores.
+  const auto twenty_queries = [&](const std::string& list) {
+    for (int q = 0; q < 20; ++q) {
+      const auto& [id, name] = motions[(q * 37 + 3) % motions.size()];
+      SCOPED_TRACE(list + " altk " + name);
+      const std::vector<std::string> expected = SqlRanked(single.location(), id, "altk");
+      ASSERT_EQ(expected.size(), 10u);
+      EXPECT_EQ(Ranked(Query(list, on_shards(name) + " --measure altk -k 10 --exact")), expected);
+    }
+  };
+  twenty_queries(shards.first_two());
+
+  // A pass stopped between copies and removals, simulated: 3 of the motions the third shard will
+  // take are on it already (imported there directly: the same content hash and labels), and
+  // still on their old shards. Two moving motions carry a suggested label.
+  std::vector<std::string> to_third;
+  for (const auto& [id, name] : motions) {
+    if (storage::ShardOf(hash_of.at(name), 3) == 2) to_third.push_back(name);
+  }
+  ASSERT_GT(to_third.size(), 10u);
+  std::string copied;
+  for (int i = 0; i < 3; ++i) copied += " " + Q(kBandai + "/" + to_third[i] + ".bvh");
+  const CommandResult copy =
+      RunCommand(kMocapdb + " import " + Q(shards.location(2)) + copied + labels);
+  ASSERT_EQ(copy.exit_code, 0) << copy.err;
+  for (const std::string& name : {to_third[0], to_third[5]}) {
+    const auto& [shard, id] = where_is.at(name);
+    PgQuery(shards.location(shard), "INSERT INTO mocapdb.suggested_labels VALUES (" + id +
+                                        ", 'mood', 'calm', 0.75, 'test', '2026-01-01T00:00:00Z')");
+  }
+  // Kept: the motions on their shard already, the 3 copies among them.
+  const int kept_expected = static_cast<int>(motions.size() - to_third.size()) + 3;
+  const auto rebalance = [&](const std::string& flags) {
+    const CommandResult r =
+        RunCommand(kMocapdb + " rebalance " + Q(shards.list()) + " --json" + flags);
+    EXPECT_EQ(r.exit_code, 0) << r.err;
+    return r.exit_code == 0 ? nlohmann::json::parse(r.out) : nlohmann::json::object();
+  };
+  // --dry-run counts and writes nothing.
+  nlohmann::json pass = rebalance(" --dry-run");
+  EXPECT_EQ(pass.value("moved", -1), static_cast<int>(to_third.size()) - 3);
+  EXPECT_EQ(pass.value("duplicates_removed", -1), 3);
+  EXPECT_EQ(pass.value("kept", -1), kept_expected);
+  EXPECT_EQ(PgQuery(shards.location(2), "SELECT count(*) FROM mocapdb.motions"),
+            std::vector<std::string>{"3"});
+  // The pass: the rest copied, the 3 copies' originals removed.
+  pass = rebalance("");
+  EXPECT_EQ(pass.value("moved", -1), static_cast<int>(to_third.size()) - 3);
+  EXPECT_EQ(pass.value("duplicates_removed", -1), 3);
+  EXPECT_EQ(pass.value("kept", -1), kept_expected);
+  ASSERT_EQ(pass["shards"].size(), 3u);
+  EXPECT_EQ(pass["shards"][2].value("after", -1), static_cast<int>(to_third.size()));
+  where_is = placement(3);
+  for (const std::string& name : {to_third[0], to_third[5]}) {
+    EXPECT_EQ(PgQuery(shards.location(2),
+                      "SELECT s.value || ' ' || s.confidence FROM mocapdb.suggested_labels s "
+                      "JOIN mocapdb.motions m ON m.id = s.motion_id WHERE m.name = '" +
+                          name + "'"),
+              std::vector<std::string>{"calm 0.75"})
+        << name;
+  }
+  // A second pass moves nothing.
+  pass = rebalance("");
+  EXPECT_EQ(pass.value("moved", -1), 0);
+  EXPECT_EQ(pass.value("duplicates_removed", -1), 0);
+  EXPECT_EQ(pass.value("kept", -1), static_cast<int>(motions.size()));
+  PgQuery(shards.location(2), "CREATE EXTENSION mocapdb");
+  // After: the same 20 queries on the 3 shards are the first 20 of the 60 below.
 
   // 20 queries per measure, spread over the archive; the first also by `mocapdb query` on the
   // single server.
@@ -229,6 +347,19 @@ TEST(PostgresShardsTest, ShardsAnswerAsOneServerAndAShardDownIsAnErrorNamingIt) 
     EXPECT_EQ(Ranked(got), Ranked(expected));
   }
 
+  // eval (Experiment 1, every measure) on the shards is eval on the single server: every figure
+  // the same, but the motion ids (per shard there) and the time per pair.
+  const auto eval = [&](const std::string& db) {
+    const CommandResult r = RunCommand(kMocapdb + " eval " + Q(db) +
+                                       " --label content --measure altk,dtw,amss --json -q");
+    EXPECT_EQ(r.exit_code, 0) << db << ": " << r.err;
+    return r.exit_code == 0 ? WithoutIdsAndTimes(nlohmann::json::parse(r.out)) : nlohmann::json();
+  };
+  const nlohmann::json eval_single = eval(single.location());
+  ASSERT_TRUE(eval_single.contains("measures")) << eval_single.dump();
+  EXPECT_EQ(eval_single["motions"].get<int>(), static_cast<int>(motions.size()));
+  EXPECT_EQ(eval(shards.list()), eval_single);
+
   // --id without --shard, and a shard the list lacks: errors saying what to give.
   CommandResult bad = RunCommand(kMocapdb + " query " + Q(shards.list()) + " --id 3");
   EXPECT_EQ(bad.exit_code, 3);
@@ -262,6 +393,15 @@ TEST(PostgresShardsTest, ShardsAnswerAsOneServerAndAShardDownIsAnErrorNamingIt) 
   EXPECT_EQ(table.exit_code, 1);
   EXPECT_NE(table.out.find("PARTIAL: 1 of 3 shards did not answer"), std::string::npos)
       << table.out;
+
+  // A rebalance with a shard down fails naming it, before anything moves.
+  const std::string count = "SELECT count(*) FROM mocapdb.motions";
+  const auto on_0 = PgQuery(shards.location(0), count), on_2 = PgQuery(shards.location(2), count);
+  const CommandResult down_pass = RunCommand(kMocapdb + " rebalance " + Q(shards.list()));
+  EXPECT_EQ(down_pass.exit_code, 6) << down_pass.err;
+  EXPECT_NE(down_pass.err.find(host), std::string::npos) << down_pass.err;
+  EXPECT_EQ(PgQuery(shards.location(0), count), on_0);
+  EXPECT_EQ(PgQuery(shards.location(2), count), on_2);
 }
 
 }  // namespace
