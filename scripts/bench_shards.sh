@@ -4,7 +4,9 @@
 # default candidates, and again with --exact), interleaved over the shard counts' rounds.
 # Reports per shard count: import rate, query wall time (median, p95), each shard's CPU per
 # query (the shard's postmaster's reaped children: its backends), candidates each shard
-# reranked, and the bytes moved between the client and the shards per query.
+# reranked, and the bytes moved between the client and the shards per query. Then rebalancing:
+# the clips imported on 2 shards, a third appended, `mocapdb rebalance` timed (motions moved a
+# second, against that import's motions a second in the same run).
 # Usage: scripts/bench_shards.sh BUILD_DIR [QUERIES]   (e.g. build-rel 20)
 # Needs root or the postgres user (as scripts/test_postgres.sh) and the extension installed
 # (cmake --build BUILD_DIR --target install_postgres_extension).
@@ -18,7 +20,7 @@ work="$(mktemp -d /tmp/mocapdb-bench-shards.XXXXXX)"
 chmod 755 "$work"  # the servers run as postgres
 base_port="${MOCAPDB_BENCH_PORT:-25431}"
 cleanup() {
-  for n in 1 2 3; do bash "$root/scripts/test_postgres.sh" stop-shards "$work/s$n" || true; done
+  for n in 1 2 3 r; do bash "$root/scripts/test_postgres.sh" stop-shards "$work/s$n" || true; done
   rm -rf "$work"
 }
 trap cleanup EXIT
@@ -107,3 +109,23 @@ for mode in ("default", "exact"):
               f"{' / '.join(cpus)} | {cands} | {sent / len(files):.0f} / "
               f"{received / len(files):.0f} |")
 EOF
+
+# Rebalancing: 174 clips on 2 shards, a third appended.
+bash "$root/scripts/test_postgres.sh" start-shards "$work/sr" $((base_port + 40)) \
+  $((base_port + 41)) $((base_port + 42)) >"$work/listr3.shards"
+head -2 "$work/listr3.shards" >"$work/listr2.shards"
+start=$(date +%s.%N)
+"$mocapdb" import "$work/listr2.shards" "$data" --labels '{dataset}_{content}_{style}_{take}' \
+  -q >/dev/null
+end=$(date +%s.%N)
+import_s="$(echo "$end - $start" | bc)"
+"$mocapdb" rebalance "$work/listr3.shards" --json >"$work/rebalance.json"
+python3 - "$work/rebalance.json" "$import_s" <<'EOF2'
+import json, sys
+r, import_s = json.load(open(sys.argv[1])), float(sys.argv[2])
+moved_rate = r["moved"] / r["seconds"]
+print()
+print(f"rebalance 2 -> 3 shards: moved {r['moved']}, kept {r['kept']} in {r['seconds']:.2f} s: "
+      f"{moved_rate:.0f} motions/s moved; the import onto 2 shards: {174 / import_s:.0f} "
+      f"motions/s (ratio {moved_rate / (174 / import_s):.2f})")
+EOF2
