@@ -1,11 +1,11 @@
 // `mocapdb import NAME.shards PATH...`, `mocapdb query NAME.shards ...` and `mocapdb rebalance
-// NAME.shards` on a sharded archive
-// (storage/shard_set.h, search/sharded_search.h; docs/scale.md "Shards"). Import places each
-// file on the shard ShardOf(ContentHash(its bytes)) names and imports it there as into any
-// archive (one transaction per motion on its shard); query sends the prepared query to every
-// shard's similar(bytea) at once and merges the shards' top k. Results name the shard of each
-// motion (its index in the list) and its id there. Rebalance moves each motion not on the shard
-// its stored content hash maps to (cli/commands.h RunRebalance; docs/scale.md).
+// NAME.shards` on a sharded archive (storage/shard_set.h, search/sharded_search.h; docs/scale.md
+// "Shards"). Import places each file on the shard ShardOf(ContentHash(its bytes)) names and
+// imports it there as into any archive (one transaction per motion on its shard); query sends
+// the prepared query to every shard's similar(bytea) at once and merges the shards' top k.
+// Results name the shard of each motion (its index in the list) and its id there. Rebalance
+// moves each motion not on the shard its stored content hash maps to (cli/commands.h
+// RunRebalance; docs/scale.md).
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
