@@ -270,7 +270,7 @@ bool IsSceneAnimation(const MotionInfo& info) {
 
 struct ShardState {
   std::string location;
-  Archive archive;
+  std::optional<Archive> archive;                  // none for a new shard's database in a dry run
   std::optional<Configuration> config;             // its current configuration, when it has one
   std::vector<MotionInfo> motions;                 // as listed before the pass
   std::set<std::string> hashes;                    // content hashes held now
@@ -296,24 +296,25 @@ Status MoveMotion(const MotionInfo& info, ShardState* from, ShardState* to,
                                          "); left where it is");
     }
   }
-  MOCAPDB_ASSIGN_OR_RETURN(Motion motion, from->archive.Load(info.id));
+  MOCAPDB_ASSIGN_OR_RETURN(Motion motion, from->archive->Load(info.id));
   std::optional<StoredPreparation> row;
   if (from->config.has_value()) {
     const std::vector<int64_t> ids = {info.id};
     MOCAPDB_ASSIGN_OR_RETURN(std::vector<StoredPreparation> rows,
-                             from->archive.LoadPreparations(from->config->id, &ids, true));
+                             from->archive->LoadPreparations(from->config->id, &ids, true));
     if (!rows.empty()) row = std::move(rows.front());
     if (!to->config.has_value()) {
-      MOCAPDB_ASSIGN_OR_RETURN(Configuration made, to->archive.SetCurrentConfiguration(config_key));
+      MOCAPDB_ASSIGN_OR_RETURN(Configuration made,
+                               to->archive->SetCurrentConfiguration(config_key));
       to->config = made;
     }
   }
   PutResult put;
   if (row.has_value()) {
     row->configuration_id = to->config->id;
-    MOCAPDB_ASSIGN_OR_RETURN(put, to->archive.Put(motion, info.content_hash, *row));
+    MOCAPDB_ASSIGN_OR_RETURN(put, to->archive->Put(motion, info.content_hash, *row));
   } else {
-    MOCAPDB_ASSIGN_OR_RETURN(put, to->archive.Put(motion, info.content_hash));
+    MOCAPDB_ASSIGN_OR_RETURN(put, to->archive->Put(motion, info.content_hash));
   }
   // Again on a motion already there: a pass that stopped after the copy may not have stored
   // them (PutSuggestedLabels replaces a suggestion of the same key, never a given label).
@@ -322,14 +323,14 @@ Status MoveMotion(const MotionInfo& info, ShardState* from, ShardState* to,
     suggestions.push_back(LabelSuggestion{put.id, key, label});
   }
   if (!suggestions.empty()) {
-    MOCAPDB_ASSIGN_OR_RETURN(int64_t stored, to->archive.PutSuggestedLabels(suggestions));
+    MOCAPDB_ASSIGN_OR_RETURN(int64_t stored, to->archive->PutSuggestedLabels(suggestions));
     (void)stored;
   }
   to->hashes.insert(info.content_hash);
   if (!info.source.empty()) to->source_hash.emplace(info.source, info.content_hash);
   // Only after the copy's commit: a stop before this line leaves a duplicate the next pass
   // removes here, never a loss.
-  MOCAPDB_RETURN_IF_ERROR(from->archive.Remove({info.id}));
+  MOCAPDB_RETURN_IF_ERROR(from->archive->Remove({info.id}));
   from->hashes.erase(info.content_hash);
   const auto held = from->source_hash.find(info.source);
   if (held != from->source_hash.end() && held->second == info.content_hash) {
@@ -351,26 +352,30 @@ int RunRebalance(const RebalanceOptions& options) {
   Result<storage::ShardSet> set = storage::ReadShardSet(options.shards);
   if (!set.ok()) return Fail(set.status());
   const int n = static_cast<int>(set->locations.size());
-  // Every shard opened (a new one's schema created) and listed before anything moves, so a
-  // shard that is down stops the pass before its first write.
+  // Every shard opened (a new one's schema created, but in a dry run) and listed before anything
+  // moves, so a shard that is down stops the pass before its first write.
   std::vector<ShardState> shards;
   for (const std::string& location : set->locations) {
     OpenOptions open;
-    open.create_if_missing = true;  // a new shard's empty database gets its schema
+    open.create_if_missing = !options.dry_run;  // a new shard's empty database gets its schema
     Result<Archive> archive = Archive::Open(location, open);
+    if (options.dry_run && !archive.ok() && archive.status().code() == StatusCode::kNotFound) {
+      shards.push_back(ShardState{location, std::nullopt, {}, {}, {}, {}});  // empty: no schema
+      continue;
+    }
     if (!archive.ok()) return Fail(archive.status());
     if (!options.dry_run) {
       const Status writable = archive->CheckWritable();
       if (!writable.ok()) return Fail(writable);
     }
     ShardState s{location, std::move(archive).value(), {}, {}, {}, {}};
-    Result<Configuration> config = s.archive.CurrentConfiguration();
+    Result<Configuration> config = s.archive->CurrentConfiguration();
     if (config.ok()) {
       s.config = *config;
     } else if (config.status().code() != StatusCode::kNotFound) {
       return Fail(config.status());
     }
-    Result<std::vector<MotionInfo>> motions = s.archive.List();
+    Result<std::vector<MotionInfo>> motions = s.archive->List();
     if (!motions.ok()) return Fail(motions.status());
     s.motions = std::move(motions).value();
     s.before = static_cast<int64_t>(s.motions.size());
