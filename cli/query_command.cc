@@ -80,16 +80,8 @@ int RunQuery(const QueryOptions& options) {
                   {"frames", first_frame < 0 ? info->frame_count : last_frame - first_frame + 1}};
     first_frame = std::max(0, first_frame);
   } else {
-    Result<Motion> motion = ReadMotionFile(options.clip);
+    Result<Motion> motion = ReadQueryClip(options, &first_frame);
     if (!motion.ok()) return Fail(motion.status());
-    if (!options.frames.empty()) {
-      Result<std::pair<int, int>> range = ParseFrameRange(options.frames, motion->frame_count);
-      if (!range.ok()) return Fail(range.status());
-      first_frame = range->first;
-      Result<Motion> cut = SliceFrames(*motion, range->first, range->second);
-      if (!cut.ok()) return Fail(cut.status());
-      motion = std::move(cut);
-    }
     query_json = {{"source", options.clip},
                   {"name", motion->name},
                   {"first_frame", first_frame},

@@ -2,7 +2,9 @@
 
 #include <string>
 
+#include "cli/frame_range.h"
 #include "engine/scorer.h"
+#include "importers/motion_files.h"
 
 namespace mocapdb::cli {
 
@@ -29,6 +31,15 @@ Result<search::QueryOptions> SearchOptionsOf(const QueryOptions& options) {
   q.exact = options.exact;
   q.want_path = options.path;
   return q;
+}
+
+Result<Motion> ReadQueryClip(const QueryOptions& options, int* first_frame) {
+  *first_frame = 0;
+  MOCAPDB_ASSIGN_OR_RETURN(Motion motion, ReadMotionFile(options.clip));
+  if (options.frames.empty()) return motion;
+  MOCAPDB_ASSIGN_OR_RETURN(auto range, ParseFrameRange(options.frames, motion.frame_count));
+  *first_frame = range.first;
+  return SliceFrames(motion, range.first, range.second);
 }
 
 }  // namespace mocapdb::cli

@@ -124,16 +124,8 @@ int RunShardedQuery(const QueryOptions& options) {
       first_frame = range->first;
     }
   } else {
-    Result<Motion> motion = ReadMotionFile(options.clip);
+    Result<Motion> motion = ReadQueryClip(options, &first_frame);
     if (!motion.ok()) return Fail(motion.status());
-    if (!options.frames.empty()) {
-      Result<std::pair<int, int>> range = ParseFrameRange(options.frames, motion->frame_count);
-      if (!range.ok()) return Fail(range.status());
-      first_frame = range->first;
-      Result<Motion> cut = SliceFrames(*motion, range->first, range->second);
-      if (!cut.ok()) return Fail(cut.status());
-      motion = std::move(cut);
-    }
     clip = std::move(*motion);
     query.clip = &clip;
   }

@@ -96,7 +96,7 @@ struct Interval {
 struct BootstrapOptions {
   int resamples = 1000;  // B, >= 1
   uint64_t seed = 1;
-  double level = 0.95;  // in (0, 1)
+  double level = 0.95;  // the intervals' coverage (a setting, not a measurement), in (0, 1)
 };
 
 // InvalidArgument "bootstrap: ..." for resamples < 1 or a level outside (0, 1).
