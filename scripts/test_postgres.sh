@@ -33,6 +33,15 @@ bin="$(ls -d /usr/lib/postgresql/15/bin 2>/dev/null || dirname "$(command -v pg_
 run() {
   if [ "$(id -u)" -eq 0 ]; then runuser -u postgres -- "$@"; else "$@"; fi
 }
+# Stops (immediately) each cluster data folder given that has a running server.
+stop_clusters() {
+  local data
+  for data in "$@"; do
+    if [ -f "$data/postmaster.pid" ]; then
+      run "$bin/pg_ctl" -D "$data" -m immediate stop >/dev/null 2>&1 || true
+    fi
+  done
+}
 start_server() {
   # fsync off and no full-page writes: a test cluster keeps nothing worth the disk time (a crash
   # of the server process, which the tests make, still replays the WAL; only a power cut could
@@ -45,9 +54,7 @@ start_server() {
 }
 case "$action" in
   start)
-    if [ -f "$dir/data/postmaster.pid" ]; then
-      run "$bin/pg_ctl" -D "$dir/data" -m immediate stop >/dev/null 2>&1 || true
-    fi
+    stop_clusters "$dir/data"
     rm -rf "$dir"
     mkdir -p "$dir/socket"
     if [ "$(id -u)" -eq 0 ]; then chown -R postgres: "$dir"; fi
@@ -69,11 +76,7 @@ case "$action" in
   start-replicas)
     port1="${3:?usage: test_postgres.sh start-replicas DIR PORT1 PORT2}"
     port2="${4:?usage: test_postgres.sh start-replicas DIR PORT1 PORT2}"
-    for data in "$dir/data" "$dir/standby"; do
-      if [ -f "$data/postmaster.pid" ]; then
-        run "$bin/pg_ctl" -D "$data" -m immediate stop >/dev/null 2>&1 || true
-      fi
-    done
+    stop_clusters "$dir/data" "$dir/standby"
     rm -rf "$dir"
     mkdir -p "$dir/socket"
     if [ "$(id -u)" -eq 0 ]; then chown -R postgres: "$dir"; fi
@@ -114,21 +117,13 @@ case "$action" in
     run "$bin/pg_ctl" -D "$dir/standby" -w -t 60 promote >/dev/null
     ;;
   stop-replicas)
-    for data in "$dir/data" "$dir/standby"; do
-      if [ -f "$data/postmaster.pid" ]; then
-        run "$bin/pg_ctl" -D "$data" -m immediate stop >/dev/null 2>&1 || true
-      fi
-    done
+    stop_clusters "$dir/data" "$dir/standby"
     rm -rf "$dir"
     ;;
   start-shards)
     shift 2
     [ "$#" -ge 1 ] || { echo "usage: test_postgres.sh start-shards DIR PORT..." >&2; exit 2; }
-    for data in "$dir"/shard*; do
-      if [ -f "$data/postmaster.pid" ]; then
-        run "$bin/pg_ctl" -D "$data" -m immediate stop >/dev/null 2>&1 || true
-      fi
-    done
+    stop_clusters "$dir"/shard*
     rm -rf "$dir"
     mkdir -p "$dir/socket"
     if [ "$(id -u)" -eq 0 ]; then chown -R postgres: "$dir"; fi
@@ -154,11 +149,7 @@ case "$action" in
     run "$bin/pg_ctl" -D "$dir/shard$n" -m immediate stop >/dev/null
     ;;
   stop-shards)
-    for data in "$dir"/shard*; do
-      if [ -f "$data/postmaster.pid" ]; then
-        run "$bin/pg_ctl" -D "$data" -m immediate stop >/dev/null 2>&1 || true
-      fi
-    done
+    stop_clusters "$dir"/shard*
     rm -rf "$dir"
     ;;
   *)
