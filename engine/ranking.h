@@ -15,7 +15,7 @@
 // - average precision AP = (1/R) * sum over the ranks r of relevant candidates of hits(r) / r;
 //   the mean over queries is mAP.
 // - precision@k P@k = hits(k) / k (k = 1, 5, 10; also when N < k).
-// - recall@k R@k = hits(k) / R.
+// - recall at k R@k = hits(k) / R.
 // - NDCG@10 = DCG / IDCG, DCG = sum over r = 1..min(10, N) of rel(r) / log2(r + 1), IDCG the
 //   same sum for the ideal ranking: r = 1..min(R, 10).
 // Chance levels are the exact expected values under a uniformly random ranking of the same N
