@@ -2,13 +2,13 @@
 //
 // The whole import path for the per-format fuzz targets (issue 24): what `mocapdb import` does
 // with one file, on arbitrary bytes, then a query. For each of the default and the canonical
-// configuration: search::PrepareFileBytes (parse, labels, prepare) -> search::StorePreparedFile into
-// an in-memory archive, with a second motion made of the first half of the frames so that a
-// query has a candidate -> a search session -> a top-3 query with the stored motion under every
-// measure, and a partial query with the half. Any input must end in an OK result or an error
-// Status whose message names the file; a crash, a sanitizer report, an exception (libFuzzer
-// reports it as a deadly signal) or an error without the file's name is a finding.
-// Header-only; each target includes it once.
+// configuration: search::PrepareFileBytes (parse, labels, prepare) -> Archive::PutGroups (as
+// search::ImportFiles stores a file) into an in-memory archive, with a second motion made of the
+// first half of the frames so that a query has a candidate -> a search session -> a top-3 query
+// with the stored motion under every measure, and a partial query with the half. Any input must end
+// in an OK result or an error Status whose message names the file; a crash, a sanitizer report, an
+// exception (libFuzzer reports it as a deadly signal) or an error without the file's name is a
+// finding. Header-only; each target includes it once.
 #ifndef MOCAPDB_FUZZ_IMPORT_PATH_H_
 #define MOCAPDB_FUZZ_IMPORT_PATH_H_
 
@@ -50,10 +50,13 @@ inline void RunImportPath(const uint8_t* data, size_t size, const char* file_nam
     search::PreparedFile file = search::PrepareFileBytes(bytes, file_name, options, *current);
     CheckNamed(file.outcome.status, file_name);
     if (!file.outcome.status.ok()) continue;
-    search::StorePreparedFile(&*archive, &file);
-    CheckNamed(file.outcome.status, file_name);
-    if (!file.outcome.status.ok()) continue;
-    const int64_t id = file.outcome.motion_id;
+    Result<std::vector<PutGroupResult>> stored =
+        archive->PutGroups({{PutRequest{&file.motion, file.hash, &file.preparation}}});
+    if (!stored.ok()) std::abort();  // one group: its own error, never the whole call's
+    const PutGroupResult& group = stored->front();
+    if (!group.status.ok()) CheckNamed(group.status.WithContext(file_name), file_name);
+    if (!group.status.ok()) continue;
+    const int64_t id = group.puts.front().id;
     int64_t half_id = 0;
     if (file.motion.frame_count >= 4) {
       Result<Motion> half = SliceFrames(file.motion, 0, file.motion.frame_count / 2 - 1);

@@ -3,6 +3,7 @@
 
 #include <oneapi/tbb/parallel_pipeline.h>
 
+#include <chrono>
 #include <exception>
 #include <optional>
 #include <set>
@@ -139,55 +140,123 @@ void PrepareInto(std::string_view bytes, const ImportBatchOptions& options,
   *out = std::move(prepared_motions);
 }
 
-// Stores the motions of one file (all OK) in order; on a failure of motion k, removes the motions
-// the file inserted before it and collapses `motions` to one failed outcome.
-void StoreAll(Archive* archive, const ImportBatchOptions& options,
-              std::vector<PreparedFile>* motions) {
-  std::vector<int64_t> inserted;
-  std::vector<int64_t> updated;
-  for (size_t k = 0; k < motions->size(); ++k) {
-    PreparedFile& item = (*motions)[k];
-    try {
-      if (options.before_store) options.before_store(item.outcome.file, k);
-      StorePreparedFile(archive, &item);
-    } catch (...) {
-      item.outcome.status = Unexpected(item.outcome.path, std::current_exception());
-    }
-    if (item.outcome.status.ok()) {
-      if (item.outcome.kind == PutKind::kInserted) inserted.push_back(item.outcome.motion_id);
-      if (item.outcome.kind == PutKind::kUpdated) updated.push_back(item.outcome.motion_id);
-      continue;
-    }
-    if (motions->size() == 1) return;
-    Status failed = item.outcome.status;
-    std::string undo;
-    if (!inserted.empty()) {
-      const Status removed = archive->Remove(inserted);
-      undo = removed.ok() ? "; the file's " + std::to_string(inserted.size()) +
-                                " motions stored before it were removed again"
-                          : "; removing the motions stored before it failed: " +
-                                std::string(removed.message());
-    }
-    if (!updated.empty()) {
-      undo += "; motion";
-      for (size_t u = 0; u < updated.size(); ++u) {
-        undo += (u == 0 ? " " : ", ") + std::to_string(updated[u]);
-      }
-      undo += " had been updated before it and keep their new frames";
-    }
-    // "<path>: <fault>" becomes "<path>#<animation>: <fault>; <what was undone>".
-    const std::string path = item.outcome.path.string();
-    std::string fault(failed.message());
-    if (fault.compare(0, path.size() + 2, path + ": ") == 0) fault.erase(0, path.size() + 2);
-    ImportedFile outcome = std::move(motions->front().outcome);
-    outcome.status = Status(failed.code(), path + "#" + item.outcome.animation, fault + undo);
-    outcome.animation.clear();
-    outcome.motion_id = 0;
-    motions->clear();
-    motions->emplace_back().outcome = std::move(outcome);
-    return;
-  }
+// Collapses the motions of a file to one failed outcome: motion k failed with `failed` (a
+// message that does not name the file). A file of one motion says "<path>: <fault>", one of
+// several "<path>#<animation>: <fault>".
+void FailFile(std::vector<PreparedFile>* motions, size_t k, const Status& failed) {
+  ImportedFile outcome = std::move(motions->front().outcome);
+  const std::string place = motions->size() == 1
+                                ? outcome.path.string()
+                                : outcome.path.string() + "#" + (*motions)[k].outcome.animation;
+  outcome.status = Status(failed.code(), place, failed.message());
+  outcome.animation.clear();
+  outcome.motion_id = 0;
+  motions->clear();
+  motions->emplace_back().outcome = std::move(outcome);
 }
+
+// The files the store stage has taken and not yet stored: they go to the archive together, in
+// one Archive::PutGroups call (one transaction on SQLite), then are reported in input order.
+class StoreBatch {
+ public:
+  // At most this many files or bytes of frames and sequences wait, and none longer than kWait:
+  // one commit (and WAL checkpoint) for many files, without holding an hour's import in memory.
+  static constexpr size_t kFiles = 32;
+  static constexpr size_t kBytes = size_t{32} << 20;
+  static constexpr std::chrono::milliseconds kWait{1000};
+
+  StoreBatch(Archive* archive, std::vector<std::vector<ImportedFile>>* outcomes,
+             const std::function<void(size_t, const ImportedFile&)>& on_file)
+      : archive_(archive), outcomes_(outcomes), on_file_(on_file) {}
+
+  // Takes file i's motions (failed or not); stores the batch when it is full.
+  void Add(size_t i, std::vector<PreparedFile> motions) {
+    if (files_.empty()) first_ = std::chrono::steady_clock::now();
+    for (const PreparedFile& m : motions) {
+      bytes_ += sizeof(float) *
+                    (static_cast<size_t>(m.motion.positions.size()) + m.motion.channels.size()) +
+                m.preparation.sequences.size();
+    }
+    files_.emplace_back(i, std::move(motions));
+    if (files_.size() >= kFiles || bytes_ >= kBytes ||
+        std::chrono::steady_clock::now() - first_ >= kWait) {
+      Flush();
+    }
+  }
+
+  // Stores the files taken so far and reports them.
+  void Flush() {
+    std::vector<size_t> stored;  // files_ indexes of the files to store
+    for (size_t f = 0; f < files_.size(); ++f) {
+      if (files_[f].second.front().outcome.status.ok()) stored.push_back(f);
+    }
+    std::vector<PutGroupResult> results = Store(stored);
+    if (results.size() != stored.size()) {
+      // The transaction failed as a whole: store each file alone, so that only a file that
+      // cannot be stored fails, with its own error.
+      results.clear();
+      for (size_t f : stored) {
+        std::vector<PutGroupResult> one = Store({f});
+        results.push_back(std::move(one.front()));
+      }
+    }
+    for (size_t r = 0; r < stored.size(); ++r) {
+      std::vector<PreparedFile>& motions = files_[stored[r]].second;
+      PutGroupResult& result = results[r];
+      if (!result.status.ok()) {
+        FailFile(&motions, result.failed_motion, result.status);
+        continue;
+      }
+      for (size_t k = 0; k < motions.size(); ++k) {
+        ImportedFile& outcome = motions[k].outcome;
+        outcome.kind = result.puts[k].kind;
+        outcome.motion_id = result.puts[k].id;
+        outcome.note = std::move(result.puts[k].note);
+      }
+    }
+    for (auto& [i, motions] : files_) {
+      for (PreparedFile& motion : motions) {
+        (*outcomes_)[i].push_back(std::move(motion.outcome));
+        if (on_file_) on_file_(i, (*outcomes_)[i].back());
+      }
+    }
+    files_.clear();
+    bytes_ = 0;
+  }
+
+ private:
+  // Archive::PutGroups of the files at `indexes` of files_: a result per file, or one failed
+  // result per file when the call failed as a whole (an exception of a defect included).
+  std::vector<PutGroupResult> Store(const std::vector<size_t>& indexes) {
+    std::vector<std::vector<PutRequest>> groups;
+    for (size_t f : indexes) {
+      std::vector<PutRequest>& group = groups.emplace_back();
+      for (const PreparedFile& m : files_[f].second) {
+        group.push_back(PutRequest{&m.motion, m.hash, &m.preparation});
+      }
+    }
+    if (groups.empty()) return {};
+    Status failed;
+    try {
+      Result<std::vector<PutGroupResult>> put = archive_->PutGroups(groups);
+      if (put.ok()) return std::move(put).value();
+      failed = std::move(put).status();
+    } catch (...) {
+      failed = Unexpected("", std::current_exception());
+    }
+    if (indexes.size() > 1) return {};  // the caller retries file by file
+    std::vector<PutGroupResult> one(1);
+    one.front().status = std::move(failed);
+    return one;
+  }
+
+  Archive* archive_;
+  std::vector<std::vector<ImportedFile>>* outcomes_;
+  const std::function<void(size_t, const ImportedFile&)>& on_file_;
+  std::vector<std::pair<size_t, std::vector<PreparedFile>>> files_;
+  size_t bytes_ = 0;
+  std::chrono::steady_clock::time_point first_;
+};
 
 }  // namespace
 
@@ -203,19 +272,6 @@ std::vector<PreparedFile> PrepareFileMotions(std::string_view bytes, const fs::p
 PreparedFile PrepareFileBytes(std::string_view bytes, const fs::path& path,
                               const ImportBatchOptions& options, const CurrentConfig& config) {
   return std::move(PrepareFileMotions(bytes, path, options, config).front());
-}
-
-void StorePreparedFile(Archive* archive, PreparedFile* parsed) {
-  MOCAPDB_DCHECK(parsed->outcome.status.ok(), "StorePreparedFile: the file did not prepare");
-  ImportedFile& outcome = parsed->outcome;
-  Result<PutResult> put = archive->Put(parsed->motion, parsed->hash, parsed->preparation);
-  if (!put.ok()) {
-    outcome.status = put.status().WithContext(outcome.path.string());
-    return;
-  }
-  outcome.kind = put->kind;
-  outcome.motion_id = put->id;
-  outcome.note = put->note;
 }
 
 std::string LeftOutWarning(const engine::Prepared& prepared, int joint_count) {
@@ -237,7 +293,9 @@ std::vector<ImportedFile> ImportFiles(
   std::vector<std::vector<ImportedFile>> outcomes(files.size());
   // slots[i] lives from its parse to its store; at most `window` are filled at once.
   std::vector<std::vector<PreparedFile>> slots(files.size());
-  const size_t window = 2 * static_cast<size_t>(options.jobs);
+  // Parsing goes on while a batch is stored: room for a batch beyond the workers' files.
+  const size_t window = 2 * static_cast<size_t>(options.jobs) + 2 * StoreBatch::kFiles;
+  StoreBatch batch(archive, &outcomes, on_file);
   size_t next = 0;
   engine::RunInArena(options.jobs, [&] {
     oneapi::tbb::parallel_pipeline(
@@ -273,15 +331,20 @@ std::vector<ImportedFile> ImportFiles(
                 }) &
             oneapi::tbb::make_filter<size_t, void>(
                 oneapi::tbb::filter_mode::serial_in_order, [&](size_t i) {
-                  std::vector<PreparedFile>& motions = slots[i];
-                  if (motions.front().outcome.status.ok()) StoreAll(archive, options, &motions);
-                  for (PreparedFile& motion : motions) {
-                    outcomes[i].push_back(std::move(motion.outcome));
-                    if (on_file) on_file(i, outcomes[i].back());
+                  std::vector<PreparedFile> motions = std::move(slots[i]);
+                  for (size_t k = 0;
+                       k < motions.size() && motions[k].outcome.status.ok() && options.before_store;
+                       ++k) {
+                    try {
+                      options.before_store(i, k);
+                    } catch (...) {
+                      FailFile(&motions, k, Unexpected("", std::current_exception()));
+                    }
                   }
-                  std::vector<PreparedFile>().swap(slots[i]);
+                  batch.Add(i, std::move(motions));
                 }));
   });
+  batch.Flush();
   std::vector<ImportedFile> all;
   all.reserve(files.size());
   for (std::vector<ImportedFile>& file : outcomes) {

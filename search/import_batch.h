@@ -3,8 +3,10 @@
 // Importing a batch of motion files into an archive: each file is read, hashed, parsed
 // (importers/motion_files.h), labelled (file name pattern, sidecar, tags) and prepared for the
 // archive's current configuration (PrepareForStorage) on worker threads, then stored by one
-// thread in input order (SQLite has one writer), each motion in one transaction holding the motion
-// and its prepared row. Shared by `mocapdb import` and Python's Archive.import_files; `serve`'s
+// thread in input order (SQLite has one writer), up to 32 files (32 MiB, or what a second
+// brought) at a time in one Archive::PutGroups call: on SQLite one transaction for the batch
+// and a savepoint per file, so a batch pays one commit and the files are still stored or not
+// one by one. Shared by `mocapdb import` and Python's Archive.import_files; `serve`'s
 // upload parses one motion itself (ParseMotion) and stores it the same way.
 //
 // A scene file holding several animations (FBX takes, glTF animations; ParseMotions) gives one
@@ -13,10 +15,9 @@
 // "<file's hash>#<animation>" (so that the same file again is skipped motion by motion), and the
 // labels of the file (pattern, sidecar, tags) apply to each. ParseOptions::animation (`import
 // --animation NAME`) imports that one animation alone, under the same source and hash. None-or-all
-// per file: a file whose parse or any animation's preparation fails stores nothing; when a later
-// animation's Put fails, the motions the file inserted before it are removed again (Archive has no
-// transaction over several Puts; a motion the file updated before it keeps its new frames, and the
-// message says so).
+// per file: a file whose parse, any animation's preparation or any animation's store fails stores
+// nothing (Archive::PutGroups; on PostgreSQL a motion the file updated before a later one failed
+// keeps its new frames, and the message says so).
 //
 // Decisions (issue 24: one bad file must never end a batch):
 // - Whatever a file holds, its outcome is a value: a Status naming the file, never an exception
@@ -25,8 +26,9 @@
 // - The workers are oneTBB's parallel_pipeline (parse stage parallel, store stage serial in
 //   order, at most 2 x jobs files in flight), so every worker has finished when ImportFiles
 //   returns, on every path.
-// - A file that fails leaves nothing of itself in the archive (Archive::Put is one transaction;
-//   for several animations, see above).
+// - A file that fails leaves nothing of itself in the archive (see above). A batch whose
+//   transaction fails as a whole is stored again file by file, so only a file that cannot be
+//   stored fails. A file is reported (on_file) once its batch is committed.
 //
 // Thread safety: ImportFiles uses `archive` from one pipeline thread at a time; the caller must
 // not use it concurrently. `on_file` runs on that thread, in input order.
@@ -100,16 +102,12 @@ std::vector<PreparedFile> PrepareFileMotions(std::string_view bytes,
                                              const ImportBatchOptions& options,
                                              const CurrentConfig& config);
 
-// Stores a prepared file (one transaction: Archive::Put) and fills outcome's kind, motion_id and
-// note, or its status with Put's error naming the file. REQUIRES file->outcome.status.ok().
-void StorePreparedFile(Archive* archive, PreparedFile* file);
-
 // Imports `files` into `archive` prepared for `config`, calling `on_file(i, outcome)` with each
-// outcome and the index i of its file, in input order, as soon as it is stored (may be empty).
+// outcome and the index i of its file, in input order, once its batch is stored (may be empty).
 // A file gets one outcome per stored motion (several for a scene file holding several
 // animations, in file order), or one failed outcome; the returned vector holds them all in input
 // order. Never fails as a whole: per-file errors are in the outcomes. REQUIRES options.jobs >= 1.
-// Cost: parse and prepare on `jobs` threads, one write transaction per motion.
+// Cost: parse and prepare on `jobs` threads, one write transaction per batch of files.
 std::vector<ImportedFile> ImportFiles(
     Archive* archive, const CurrentConfig& config, const std::vector<std::filesystem::path>& files,
     const ImportBatchOptions& options,

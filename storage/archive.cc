@@ -144,6 +144,47 @@ Status ValidateSuggestion(const LabelSuggestion& row, std::string_view place) {
   return Status::Ok();
 }
 
+Result<std::vector<PutGroupResult>> Backend::PutGroups(
+    const std::vector<std::vector<PutRequest>>& groups) {
+  MOCAPDB_RETURN_IF_ERROR(CheckWritable());
+  std::vector<PutGroupResult> results(groups.size());
+  for (size_t g = 0; g < groups.size(); ++g) {
+    PutGroupResult& result = results[g];
+    std::vector<int64_t> inserted;
+    std::vector<int64_t> updated;
+    for (size_t k = 0; k < groups[g].size(); ++k) {
+      const PutRequest& request = groups[g][k];
+      Result<PutResult> put = Put(*request.motion, request.content_hash, request.preparation);
+      if (put.ok()) {
+        if (put->kind == PutKind::kInserted) inserted.push_back(put->id);
+        if (put->kind == PutKind::kUpdated) updated.push_back(put->id);
+        result.puts.push_back(std::move(put).value());
+        continue;
+      }
+      std::string undo;
+      if (!inserted.empty()) {
+        const Status removed = Remove(inserted);
+        undo = removed.ok() ? "; the " + std::to_string(inserted.size()) +
+                                  " motions stored before it were removed again"
+                            : "; removing the motions stored before it failed: " +
+                                  std::string(removed.message());
+      }
+      if (!updated.empty()) {
+        undo += "; motion";
+        for (size_t u = 0; u < updated.size(); ++u) {
+          undo += (u == 0 ? " " : ", ") + std::to_string(updated[u]);
+        }
+        undo += " had been updated before it and keep their new frames";
+      }
+      result.status = Status(put.status().code(), std::string(put.status().message()) + undo, "");
+      result.failed_motion = k;
+      result.puts.clear();
+      break;
+    }
+  }
+  return results;
+}
+
 Result<int64_t> Backend::PutSuggestedLabels(const std::vector<LabelSuggestion>& /*rows*/) {
   return Status::NotSupported("suggested labels", "read-only archive");
 }
@@ -192,6 +233,10 @@ Result<PutResult> Archive::Put(const Motion& motion, std::string_view content_ha
 Result<PutResult> Archive::Put(const Motion& motion, std::string_view content_hash,
                                const StoredPreparation& preparation) {
   return backend_->Put(motion, content_hash, &preparation);
+}
+Result<std::vector<PutGroupResult>> Archive::PutGroups(
+    const std::vector<std::vector<PutRequest>>& groups) {
+  return backend_->PutGroups(groups);
 }
 Result<Configuration> Archive::SetCurrentConfiguration(std::string_view key) {
   return backend_->SetCurrentConfiguration(key);

@@ -153,6 +153,21 @@ struct PutResult {
   std::string note;  // for kSkipped: "same content as motion 12 (name)"
 };
 
+// One motion for Archive::PutGroups: what Put takes. Plain data; the pointed-to motion and
+// preparation (null for none) must outlive the call.
+struct PutRequest {
+  const Motion* motion = nullptr;
+  std::string_view content_hash;
+  const StoredPreparation* preparation = nullptr;
+};
+
+// What Archive::PutGroups did with one group. Plain data.
+struct PutGroupResult {
+  Status status;                // OK, or why nothing of the group is stored
+  size_t failed_motion = 0;     // when !status.ok(): the index in the group of the failed motion
+  std::vector<PutResult> puts;  // when status.ok(): one per motion, in order
+};
+
 // A handle on one archive. Move-only RAII: the connection closes with the handle.
 class Archive {
  public:
@@ -214,6 +229,17 @@ class Archive {
   // configuration id, an empty summary) the whole Put rolls back: no motion row either.
   Result<PutResult> Put(const Motion& motion, std::string_view content_hash,
                         const StoredPreparation& preparation);
+  // Stores groups of motions (a group: the motions of one file), each group all or none. Every
+  // motion is stored as Put stores it (skipped, updated in place or inserted; a later motion
+  // sees the earlier ones), and a group one of whose motions fails leaves nothing of itself:
+  // its status is that motion's error, the other groups are stored. Returns one PutGroupResult
+  // per group, in order. An error of the whole call (NotSupported
+  // when read-only, Busy, IOError, a failed commit) means no group was stored.
+  // SQLite: ONE write transaction, a savepoint per group; its commit and the WAL checkpoint it
+  // may run are paid once for all groups (what makes `import` fast). PostgreSQL: each motion in
+  // its own transaction as Put; a failed group's inserted motions are removed again, and a
+  // motion it updated before the failure keeps its new frames (the error says so).
+  Result<std::vector<PutGroupResult>> PutGroups(const std::vector<std::vector<PutRequest>>& groups);
 
   // --- Configurations (see Configuration) ---
   // Finds or inserts the configuration with this exact `key` and makes it current, in one

@@ -35,6 +35,10 @@ class Backend {
   // `preparation` may be null (Archive::Put without one).
   virtual Result<PutResult> Put(const Motion& motion, std::string_view content_hash,
                                 const StoredPreparation* preparation) = 0;
+  // The default stores each motion by Put and undoes a failed group by Remove (PostgreSQL's
+  // behaviour as Archive::PutGroups documents it); SqliteBackend overrides it.
+  virtual Result<std::vector<PutGroupResult>> PutGroups(
+      const std::vector<std::vector<PutRequest>>& groups);
 
   virtual Result<Configuration> SetCurrentConfiguration(std::string_view key) = 0;
   virtual Result<Configuration> CurrentConfiguration() const = 0;

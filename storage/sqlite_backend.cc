@@ -290,6 +290,10 @@ Result<std::unique_ptr<Backend>> SqliteBackend::Open(const std::filesystem::path
     // the archive can never be corrupted; a power loss may lose the last commits before the next
     // checkpoint. Every motion can be imported again from its source (content hashes make that
     // idempotent), so the several-fold faster commits are worth it over FULL.
+    // A new archive gets 16 KiB pages (set before its first write; an existing one keeps its
+    // size): a motion's blobs span a quarter as many pages, so an import makes a quarter of the
+    // page writes and system calls, for about 2 % more bytes on disk (docs/speed.md).
+    if (objects == 0) MOCAPDB_RETURN_IF_ERROR(Exec(raw, "PRAGMA page_size = 16384", place));
     MOCAPDB_ASSIGN_OR_RETURN(Statement wal,
                              Statement::Prepare(raw, "PRAGMA journal_mode = WAL", place));
     MOCAPDB_RETURN_IF_ERROR(wal.Run());
@@ -305,14 +309,115 @@ Result<PutResult> SqliteBackend::Put(const Motion& motion, std::string_view cont
                                      const StoredPreparation* preparation) {
   MOCAPDB_RETURN_IF_ERROR(CheckWritable());
   MOCAPDB_RETURN_IF_ERROR(ValidateForPut(motion, content_hash));
-  sqlite3* db = db_.get();
-  const std::string place = Place() + ": put " + motion.name;
   // Encode before taking the write lock: the lock is held only for SQLite's work.
   const std::string positions = EncodePositions(motion.positions);
   const std::string channels = EncodeChannels(motion.channels);
+  MOCAPDB_ASSIGN_OR_RETURN(Transaction txn, Transaction::Begin(db_.get(), Transaction::Kind::kWrite,
+                                                               Place() + ": put " + motion.name));
+  MOCAPDB_ASSIGN_OR_RETURN(
+      PutResult result, PutInTransaction(motion, content_hash, preparation, positions, channels));
+  // A skip wrote nothing: the guard ends the transaction.
+  if (result.kind != PutKind::kSkipped) MOCAPDB_RETURN_IF_ERROR(txn.Commit());
+  return result;
+}
 
+namespace {
+
+// SQLite's automatic checkpoint threshold (its default), and the WAL size beyond which PutGroups
+// waits for the checkpointer so that the WAL can start again from its beginning.
+constexpr int kAutoCheckpointFrames = 1000;
+constexpr int kWalFramesBound = 4 * kAutoCheckpointFrames;
+
+int RecordWalFrames(void* frames, sqlite3* /*db*/, const char* /*schema*/, int count) {
+  *static_cast<int*>(frames) = count;
+  return SQLITE_OK;
+}
+
+// While alive, the connection's commits record the WAL's size instead of checkpointing.
+class WalHookScope {
+ public:
+  WalHookScope(sqlite3* db, int* frames) : db_(db) {
+    sqlite3_wal_hook(db, &RecordWalFrames, frames);
+  }
+  ~WalHookScope() { sqlite3_wal_autocheckpoint(db_, kAutoCheckpointFrames); }
+  WalHookScope(const WalHookScope&) = delete;
+  WalHookScope& operator=(const WalHookScope&) = delete;
+
+ private:
+  sqlite3* db_;
+};
+
+}  // namespace
+
+Result<std::vector<PutGroupResult>> SqliteBackend::PutGroups(
+    const std::vector<std::vector<PutRequest>>& groups) {
+  MOCAPDB_RETURN_IF_ERROR(CheckWritable());
+  sqlite3* db = db_.get();
+  const std::string place = Place();
+  // The commit's checkpoint runs on the checkpointer's thread (internal/wal_checkpointer.h);
+  // when it cannot start, this connection checkpoints as usual.
+  if (checkpointer_ == nullptr && place != ":memory:") {
+    Result<std::unique_ptr<WalCheckpointer>> started = WalCheckpointer::Start(place);
+    if (started.ok()) checkpointer_ = std::move(started).value();
+  }
+  std::optional<WalHookScope> hook;
+  if (checkpointer_ != nullptr) {
+    if (wal_frames_ >= kWalFramesBound) checkpointer_->WaitForCheckpoint();
+    hook.emplace(db, &wal_frames_);
+  }
+  std::vector<PutGroupResult> results(groups.size());
+  // Validation and encoding first: the lock is held only for SQLite's work.
+  std::vector<std::vector<std::pair<std::string, std::string>>> blobs(groups.size());
+  for (size_t g = 0; g < groups.size(); ++g) {
+    for (size_t k = 0; k < groups[g].size() && results[g].status.ok(); ++k) {
+      const PutRequest& request = groups[g][k];
+      results[g].status = ValidateForPut(*request.motion, request.content_hash);
+      if (!results[g].status.ok()) results[g].failed_motion = k;
+      blobs[g].emplace_back(EncodePositions(request.motion->positions),
+                            EncodeChannels(request.motion->channels));
+    }
+  }
   MOCAPDB_ASSIGN_OR_RETURN(Transaction txn,
                            Transaction::Begin(db, Transaction::Kind::kWrite, place));
+  for (size_t g = 0; g < groups.size(); ++g) {
+    PutGroupResult& result = results[g];
+    if (!result.status.ok()) continue;
+    MOCAPDB_RETURN_IF_ERROR(Exec(db, "SAVEPOINT put_group", place));
+    for (size_t k = 0; k < groups[g].size(); ++k) {
+      const PutRequest& request = groups[g][k];
+      Result<PutResult> put =
+          PutInTransaction(*request.motion, request.content_hash, request.preparation,
+                           blobs[g][k].first, blobs[g][k].second);
+      if (!put.ok()) {
+        result.status = std::move(put).status();
+        result.failed_motion = k;
+        result.puts.clear();
+        break;
+      }
+      result.puts.push_back(std::move(put).value());
+    }
+    // SQLite may have rolled the whole transaction back on an error (a full disk, an I/O
+    // error): then no group is stored, and the call fails with that error.
+    if (sqlite3_get_autocommit(db)) {
+      return result.status.ok() ? Status::IOError(place, "the transaction was rolled back")
+                                : result.status;
+    }
+    MOCAPDB_RETURN_IF_ERROR(Exec(
+        db, result.status.ok() ? "RELEASE put_group" : "ROLLBACK TO put_group; RELEASE put_group",
+        place));
+  }
+  MOCAPDB_RETURN_IF_ERROR(txn.Commit());
+  if (checkpointer_ != nullptr && wal_frames_ >= kAutoCheckpointFrames) checkpointer_->Request();
+  return results;
+}
+
+Result<PutResult> SqliteBackend::PutInTransaction(const Motion& motion,
+                                                  std::string_view content_hash,
+                                                  const StoredPreparation* preparation,
+                                                  std::string_view positions,
+                                                  std::string_view channels) {
+  sqlite3* db = db_.get();
+  const std::string place = Place() + ": put " + motion.name;
   {
     MOCAPDB_ASSIGN_OR_RETURN(
         Statement same,
@@ -325,7 +430,7 @@ Result<PutResult> SqliteBackend::Put(const Motion& motion, std::string_view cont
       result.kind = PutKind::kSkipped;
       result.note =
           "same content as motion " + std::to_string(result.id) + " (" + same.ColumnText(1) + ")";
-      return result;  // nothing written; the guard ends the transaction
+      return result;  // nothing written
     }
   }
   int64_t id = 0;
@@ -419,7 +524,6 @@ Result<PutResult> SqliteBackend::Put(const Motion& motion, std::string_view cont
     MOCAPDB_RETURN_IF_ERROR(WritePreparation(db, row, place));
   }
   if (update) MOCAPDB_RETURN_IF_ERROR(DeleteOrphanSkeletons(db, place));
-  MOCAPDB_RETURN_IF_ERROR(txn.Commit());
   PutResult result;
   result.id = id;
   result.kind = update ? PutKind::kUpdated : PutKind::kInserted;

@@ -13,6 +13,7 @@
 #include <string>
 
 #include "storage/backend.h"
+#include "storage/internal/wal_checkpointer.h"
 
 namespace mocapdb::storage::internal {
 
@@ -25,6 +26,8 @@ class SqliteBackend final : public Backend {
 
   Result<PutResult> Put(const Motion& motion, std::string_view content_hash,
                         const StoredPreparation* preparation) override;
+  Result<std::vector<PutGroupResult>> PutGroups(
+      const std::vector<std::vector<PutRequest>>& groups) override;
   Result<Configuration> SetCurrentConfiguration(std::string_view key) override;
   Result<Configuration> CurrentConfiguration() const override;
   Result<std::vector<Configuration>> Configurations() const override;
@@ -62,11 +65,20 @@ class SqliteBackend final : public Backend {
 
   Status CheckWritable() const override;
   std::string Place() const;
+  // Put's writes inside an open write transaction, `positions` and `channels` encoded; writes
+  // nothing for a skip. The caller commits or rolls back.
+  Result<PutResult> PutInTransaction(const Motion& motion, std::string_view content_hash,
+                                     const StoredPreparation* preparation,
+                                     std::string_view positions, std::string_view channels);
 
   std::filesystem::path path_;
   std::unique_ptr<sqlite3, Closer> db_;
   bool read_only_ = false;
   int schema_version_ = 0;
+  // PutGroups' checkpoints, started by its first call; after db_ so that it closes first and the
+  // writer's close is the last (which copies what is left of the WAL and removes it).
+  std::unique_ptr<WalCheckpointer> checkpointer_;
+  int wal_frames_ = 0;  // the WAL's frames after PutGroups' last commit
 };
 
 }  // namespace mocapdb::storage::internal

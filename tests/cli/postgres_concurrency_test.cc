@@ -2,8 +2,9 @@
 // - four `mocapdb import` processes import the same 174 Bandai clips (each in another order)
 //   while four `mocapdb query` processes query it, all at once: every command succeeds, no
 //   motion is lost or stored twice, and `check` is healthy after;
-// - imports killed with SIGKILL at random moments (fixed seed), and the server stopped as by a
-//   power cut (pg_ctl stop -m immediate) in the middle of one: nothing is half-stored (`check`
+// - imports of 696 files (four copies of the clips) killed with SIGKILL at random moments (fixed
+//   seed), and the server stopped as by a power cut (pg_ctl stop -m immediate) in the middle of
+//   one: nothing is half-stored (`check`
 //   finds every motion whole, with its frames and prepared row), and the next import completes.
 // The kill test runs its own cluster (scripts/test_postgres.sh), so that its crash touches no
 // other test.
@@ -17,6 +18,7 @@
 #include <atomic>
 #include <chrono>
 #include <filesystem>
+#include <fstream>
 #include <mutex>
 #include <nlohmann/json.hpp>
 #include <random>
@@ -147,13 +149,31 @@ TEST(PostgresConcurrencyTest, FourImportersAndFourQueriersLoseNothing) {
 }
 
 // Starts `mocapdb import` without a shell (the pid is mocapdb's own), output discarded.
-pid_t StartImport(const std::string& location) {
+// `copies` copies of the Bandai clips in `folder`, copy c ending in c extra newlines: each has
+// its own bytes (nothing is skipped as already stored) and parses as its clip. Returns the count.
+int WriteCopies(const fs::path& folder, int copies) {
+  fs::create_directories(folder);
+  int written = 0;
+  for (const auto& e : fs::directory_iterator(kBandai)) {
+    if (e.path().extension() != ".bvh") continue;
+    const std::string bytes = ReadWholeFile(e.path());
+    for (int c = 0; c < copies; ++c) {
+      std::ofstream out(folder / ("copy" + std::to_string(c) + "_" + e.path().filename().string()),
+                        std::ios::binary);
+      out << bytes << std::string(static_cast<size_t>(c), '\n');
+      ++written;
+    }
+  }
+  return written;
+}
+
+pid_t StartImport(const std::string& location, const fs::path& folder) {
   const pid_t pid = ::fork();
   if (pid == 0) {
     const int null = ::open("/dev/null", O_RDWR);
     ::dup2(null, 1);
     ::dup2(null, 2);
-    ::execl(kMocapdb.c_str(), kMocapdb.c_str(), "import", location.c_str(), kBandai.c_str(), "-q",
+    ::execl(kMocapdb.c_str(), kMocapdb.c_str(), "import", location.c_str(), folder.c_str(), "-q",
             static_cast<char*>(nullptr));
     ::_exit(127);
   }
@@ -173,6 +193,11 @@ TEST(PostgresConcurrencyTest, KilledImportsAndAServerCrashLeaveNothingHalfStored
   testing::PgQuery(admin, "CREATE DATABASE killed");
   const std::string location = testing::WithDatabase(admin, "killed");
   const std::string db = ShellQuote(location);
+  // Four copies of the clips (696 files, several seconds of import): a kill or the crash finds
+  // an import still storing, however fast the machine.
+  const fs::path folder = dir + "-in";
+  const int files = WriteCopies(folder, 4);
+  ASSERT_EQ(files, 4 * 174);
   const auto healthy = [&](const std::string& when) {
     const Ran check = RunTagged(kMocapdb + " check " + db + " --json", "check");
     // Exit 0: no error; warnings (a stale coarse index after a kill) are allowed.
@@ -182,7 +207,7 @@ TEST(PostgresConcurrencyTest, KilledImportsAndAServerCrashLeaveNothingHalfStored
   std::mt19937 random(20261220);
   std::uniform_int_distribution<int> delay_ms(50, 900);
   for (int kill = 0; kill < 6; ++kill) {
-    const pid_t pid = StartImport(location);
+    const pid_t pid = StartImport(location, folder);
     std::this_thread::sleep_for(std::chrono::milliseconds(delay_ms(random)));
     ::kill(pid, SIGKILL);
     int status = 0;
@@ -190,7 +215,7 @@ TEST(PostgresConcurrencyTest, KilledImportsAndAServerCrashLeaveNothingHalfStored
     healthy("after kill " + std::to_string(kill));
   }
   // The server goes down mid-import, as by a power cut, and comes back.
-  const pid_t pid = StartImport(location);
+  const pid_t pid = StartImport(location, folder);
   std::this_thread::sleep_for(std::chrono::milliseconds(600));
   const Ran crashed = RunTagged("bash " + ShellQuote(script) + " crash " + dir, "crash");
   ASSERT_EQ(crashed.exit_code, 0) << crashed.err;
@@ -199,13 +224,14 @@ TEST(PostgresConcurrencyTest, KilledImportsAndAServerCrashLeaveNothingHalfStored
   EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) != 0)
       << "the import whose server went away must fail";
   healthy("after the server crash");
-  const Ran finished =
-      RunTagged(kMocapdb + " import " + db + " " + ShellQuote(kBandai) + " --json -q", "finish");
+  const Ran finished = RunTagged(
+      kMocapdb + " import " + db + " " + ShellQuote(folder.string()) + " --json -q", "finish");
   EXPECT_EQ(finished.exit_code, 0) << finished.err;
-  EXPECT_EQ(CountOf(location, "SELECT count(*) FROM motions"), 174);
-  EXPECT_EQ(CountOf(location, "SELECT count(*) FROM frames"), 174);
+  EXPECT_EQ(CountOf(location, "SELECT count(*) FROM motions"), files);
+  EXPECT_EQ(CountOf(location, "SELECT count(*) FROM frames"), files);
   healthy("after the last import");
   RunTagged("bash " + ShellQuote(script) + " stop " + dir, "stop");
+  fs::remove_all(folder);
 }
 
 }  // namespace

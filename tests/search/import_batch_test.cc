@@ -313,8 +313,9 @@ TEST_P(ImportBatchTest, SeveralAnimationsOfOneFileAreStoredAsSeveralMotions) {
   EXPECT_EQ(count, 3);
 }
 
-// None or all: when the second animation's store fails, the first, already inserted, is removed
-// again, and the file has one failed outcome naming "<path>#<animation>"; the next file is stored.
+// None or all: when the second animation's store fails, nothing of the file is stored (the first
+// animation was not stored either), and the file has one failed outcome naming
+// "<path>#<animation>"; the next file is stored.
 TEST_P(ImportBatchTest, AFailedAnimationStoresNoneOfItsFile) {
   const fs::path clip = kData / "bandai-namco-1/data/dataset-1_walk_active_001.bvh";
   MOCAPDB_REQUIRE_SHARED_DATA(clip);
@@ -332,11 +333,9 @@ TEST_P(ImportBatchTest, AFailedAnimationStoresNoneOfItsFile) {
   const std::vector<ImportedFile> outcomes =
       ImportFiles(&batch.archive, batch.config, {file, clip}, options, {});
   ASSERT_EQ(outcomes.size(), 2u);
-  EXPECT_THAT(
-      outcomes[0].status,
-      StatusIs(StatusCode::kInternal,
-               file.string() + "#End: unexpected error: injected store fault; the file's 1 motions "
-                               "stored before it were removed again"));
+  EXPECT_THAT(outcomes[0].status,
+              StatusIs(StatusCode::kInternal,
+                       file.string() + "#End: unexpected error: injected store fault"));
   EXPECT_EQ(outcomes[0].animation, "");
   EXPECT_TRUE(outcomes[1].status.ok()) << outcomes[1].status.message();
   MOCAPDB_ASSERT_OK_AND_ASSIGN(int64_t count, batch.archive.MotionCount());
