@@ -159,8 +159,9 @@ void FailFile(std::vector<PreparedFile>* motions, size_t k, const Status& failed
 // one Archive::PutGroups call (one transaction on SQLite), then are reported in input order.
 class StoreBatch {
  public:
-  // At most this many files or bytes of frames and sequences wait, and none longer than kWait:
-  // one commit (and WAL checkpoint) for many files, without holding an hour's import in memory.
+  // A batch is stored once it holds this many files or bytes of frames and sequences, or when a
+  // file arrives kWait after its first: one commit for many files, without holding much in
+  // memory or keeping a slow import's stored files unreported for long.
   static constexpr size_t kFiles = 32;
   static constexpr size_t kBytes = size_t{32} << 20;
   static constexpr std::chrono::milliseconds kWait{1000};

@@ -7,7 +7,7 @@
 // brought) at a time in one Archive::PutGroups call: on SQLite one transaction for the batch
 // and a savepoint per file, so a batch pays one commit and the files are still stored or not
 // one by one. Shared by `mocapdb import` and Python's Archive.import_files; `serve`'s
-// upload parses one motion itself (ParseMotion) and stores it the same way.
+// upload parses one motion itself (ParseMotion) and stores it with Archive::Put.
 //
 // A scene file holding several animations (FBX takes, glTF animations; ParseMotions) gives one
 // motion per animation, named "<stem>#<animation>", each stored as its own motion: its source is
