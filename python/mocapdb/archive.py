@@ -98,7 +98,8 @@ class Archive:
         """Imports motion files and folders (searched recursively) as `mocapdb import` does:
         labels from the file name pattern `labels` ('{dataset}_{content}_{style}_{take}'), from
         sidecar NAME.json files (sidecars=True) and from `tags` (dict); parsing on `jobs`
-        threads (0 = all cores); each file one transaction. AMC files: `fps` (default 120) and
+        threads (0 = all cores); each file stored all or nothing (on SQLite up to 32 files in
+        one transaction, a savepoint each). AMC files: `fps` (default 120) and
         the `asf` skeleton. Returns the import summary (files, inserted, updated, skipped,
         failed, formats, warnings, failures, seconds, jobs, results: one dict per file with
         path, status and motion_id, name, frames, format, note or error). A bad file fails
