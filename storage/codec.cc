@@ -7,6 +7,8 @@
 #include <cstring>
 #include <nlohmann/json.hpp>
 
+#include "storage/backend.h"
+
 namespace mocapdb::storage::internal {
 namespace {
 
@@ -64,6 +66,11 @@ std::string EncodeChannels(const std::vector<double>& channels) {
   std::string out;
   AppendFloats(narrowed.data(), narrowed.size(), &out);
   return out;
+}
+
+Result<MotionBlobs> ValidatedBlobs(const Motion& motion, std::string_view content_hash) {
+  MOCAPDB_RETURN_IF_ERROR(ValidateForPut(motion, content_hash));
+  return MotionBlobs{EncodePositions(motion.positions), EncodeChannels(motion.channels)};
 }
 
 Result<PoseMatrix> DecodePositions(std::string_view blob, int rows, int cols,

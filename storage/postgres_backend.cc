@@ -231,10 +231,8 @@ Result<PutResult> PostgresBackend::Put(const Motion& motion, std::string_view co
                                        const StoredPreparation* preparation) {
   MOCAPDB_RETURN_IF_ERROR(CheckWritable());
   wrote_ = true;
-  MOCAPDB_RETURN_IF_ERROR(ValidateForPut(motion, content_hash));
+  MOCAPDB_ASSIGN_OR_RETURN(const MotionBlobs blobs, ValidatedBlobs(motion, content_hash));
   const std::string place = place_ + ": put " + motion.name;
-  const std::string positions = EncodePositions(motion.positions);
-  const std::string channels = EncodeChannels(motion.channels);
   const std::string skeleton_text = EncodeSkeleton(motion.skeleton);
 
   // What is stored under this hash: kSkipped with its note.
@@ -327,7 +325,7 @@ Result<PutResult> PostgresBackend::Put(const Motion& motion, std::string_view co
     if (!conflict) {
       id = written->Int64(0, 0);
       PgParams frames;
-      frames.Int64(id).Bytes(positions).Bytes(channels);
+      frames.Int64(id).Bytes(blobs.positions).Bytes(blobs.channels);
       MOCAPDB_RETURN_IF_ERROR(
           conn_
               .Exec("INSERT INTO mocapdb.frames (motion_id, positions, channels) VALUES ($1, $2, "

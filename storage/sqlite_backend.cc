@@ -308,14 +308,12 @@ Result<std::unique_ptr<Backend>> SqliteBackend::Open(const std::filesystem::path
 Result<PutResult> SqliteBackend::Put(const Motion& motion, std::string_view content_hash,
                                      const StoredPreparation* preparation) {
   MOCAPDB_RETURN_IF_ERROR(CheckWritable());
-  MOCAPDB_RETURN_IF_ERROR(ValidateForPut(motion, content_hash));
-  // Encode before taking the write lock: the lock is held only for SQLite's work.
-  const std::string positions = EncodePositions(motion.positions);
-  const std::string channels = EncodeChannels(motion.channels);
+  // Encoded before the write lock is taken: the lock is held only for SQLite's work.
+  MOCAPDB_ASSIGN_OR_RETURN(const MotionBlobs blobs, ValidatedBlobs(motion, content_hash));
   MOCAPDB_ASSIGN_OR_RETURN(Transaction txn, Transaction::Begin(db_.get(), Transaction::Kind::kWrite,
                                                                Place() + ": put " + motion.name));
-  MOCAPDB_ASSIGN_OR_RETURN(
-      PutResult result, PutInTransaction(motion, content_hash, preparation, positions, channels));
+  MOCAPDB_ASSIGN_OR_RETURN(PutResult result,
+                           PutInTransaction(motion, content_hash, preparation, blobs));
   // A skip wrote nothing: the guard ends the transaction.
   if (result.kind != PutKind::kSkipped) MOCAPDB_RETURN_IF_ERROR(txn.Commit());
   return result;
@@ -367,14 +365,16 @@ Result<std::vector<PutGroupResult>> SqliteBackend::PutGroups(
   }
   std::vector<PutGroupResult> results(groups.size());
   // Validation and encoding first: the lock is held only for SQLite's work.
-  std::vector<std::vector<std::pair<std::string, std::string>>> blobs(groups.size());
+  std::vector<std::vector<MotionBlobs>> blobs(groups.size());
   for (size_t g = 0; g < groups.size(); ++g) {
-    for (size_t k = 0; k < groups[g].size() && results[g].status.ok(); ++k) {
-      const PutRequest& request = groups[g][k];
-      results[g].status = ValidateForPut(*request.motion, request.content_hash);
-      if (!results[g].status.ok()) results[g].failed_motion = k;
-      blobs[g].emplace_back(EncodePositions(request.motion->positions),
-                            EncodeChannels(request.motion->channels));
+    for (size_t k = 0; k < groups[g].size(); ++k) {
+      Result<MotionBlobs> encoded = ValidatedBlobs(*groups[g][k].motion, groups[g][k].content_hash);
+      if (!encoded.ok()) {
+        results[g].status = std::move(encoded).status();
+        results[g].failed_motion = k;
+        break;
+      }
+      blobs[g].push_back(std::move(encoded).value());
     }
   }
   MOCAPDB_ASSIGN_OR_RETURN(Transaction txn,
@@ -386,8 +386,7 @@ Result<std::vector<PutGroupResult>> SqliteBackend::PutGroups(
     for (size_t k = 0; k < groups[g].size(); ++k) {
       const PutRequest& request = groups[g][k];
       Result<PutResult> put =
-          PutInTransaction(*request.motion, request.content_hash, request.preparation,
-                           blobs[g][k].first, blobs[g][k].second);
+          PutInTransaction(*request.motion, request.content_hash, request.preparation, blobs[g][k]);
       if (!put.ok()) {
         result.status = std::move(put).status();
         result.failed_motion = k;
@@ -414,8 +413,7 @@ Result<std::vector<PutGroupResult>> SqliteBackend::PutGroups(
 Result<PutResult> SqliteBackend::PutInTransaction(const Motion& motion,
                                                   std::string_view content_hash,
                                                   const StoredPreparation* preparation,
-                                                  std::string_view positions,
-                                                  std::string_view channels) {
+                                                  const MotionBlobs& blobs) {
   sqlite3* db = db_.get();
   const std::string place = Place() + ": put " + motion.name;
   {
@@ -482,8 +480,8 @@ Result<PutResult> SqliteBackend::PutInTransaction(const Motion& motion,
                            "excluded.positions, channels = excluded.channels",
                            place));
     MOCAPDB_RETURN_IF_ERROR(frames.BindInt64(1, id));
-    MOCAPDB_RETURN_IF_ERROR(frames.BindBlobStatic(2, positions));
-    MOCAPDB_RETURN_IF_ERROR(frames.BindBlobStatic(3, channels));
+    MOCAPDB_RETURN_IF_ERROR(frames.BindBlobStatic(2, blobs.positions));
+    MOCAPDB_RETURN_IF_ERROR(frames.BindBlobStatic(3, blobs.channels));
     MOCAPDB_RETURN_IF_ERROR(frames.Run());
   }
   if (update) {

@@ -37,6 +37,7 @@
 #include <thread>
 #include <vector>
 
+#include "bench/search/bandai_clips.h"
 #include "bench/search/perturb.h"
 #include "engine/amss_band.h"
 #include "engine/batch.h"
@@ -154,17 +155,10 @@ int main(int argc, char** argv) {
     if (a.rfind("--queries=", 0) == 0) n_queries = std::atoi(a.c_str() + 10);
     if (a.rfind("--seed=", 0) == 0) seed = std::strtoull(a.c_str() + 7, nullptr, 10);
   }
-  const fs::path data = fs::path(MOCAPDB_SHARED_DATA) / "bandai-namco-1" / "data";
-  auto found = FindMotionFiles({data});
-  if (!found.ok()) {
-    std::printf("skipped: %s not found\n", data.c_str());
-    return 0;
-  }
+  const auto bandai = bench::ReadBandaiClips();
+  if (!bandai) return 0;
   std::vector<Motion> clips;
-  for (const auto& file : found->motions) {
-    auto m = ReadMotionFile(file);
-    if (m.ok()) clips.push_back(std::move(m).value());
-  }
+  for (const bench::BandaiClip& clip : *bandai) clips.push_back(clip.motion);
   const search::SearchConfig config = search::DefaultSearchConfig();
   const int n_clips = static_cast<int>(clips.size());
   const bench::PerturbOptions perturb;

@@ -30,6 +30,7 @@
 #include <unordered_set>
 #include <vector>
 
+#include "bench/search/bandai_clips.h"
 #include "engine/batch.h"
 #include "engine/coarse_index.h"
 #include "engine/prepare.h"
@@ -290,20 +291,14 @@ void Pipeline(const std::vector<Motion>& motions, const std::filesystem::path& f
 
 int main(int argc, char** argv) {
   const bool quick = argc > 1 && std::strcmp(argv[1], "--quick") == 0;
-  const std::filesystem::path data =
-      std::filesystem::path(MOCAPDB_SHARED_DATA) / "bandai-namco-1" / "data";
-  if (!std::filesystem::is_directory(data)) {
-    std::printf("skipped: %s not found\n", data.c_str());
-    return 0;
-  }
-  auto found = FindMotionFiles({data});
+  auto clips = bench::ReadBandaiClips();
+  if (!clips) return 0;
   std::vector<Motion> motions;
-  for (const auto& file : found->motions) {
-    auto m = ReadMotionFile(file);
-    if (!m.ok()) continue;
-    auto labels = LabelsFromPattern("{dataset}_{content}_{style}_{take}", file.stem().string());
-    if (labels.ok()) m->labels = *labels;
-    motions.push_back(std::move(m).value());
+  for (bench::BandaiClip& clip : *clips) {
+    auto labels =
+        LabelsFromPattern("{dataset}_{content}_{style}_{take}", clip.file.stem().string());
+    if (labels.ok()) clip.motion.labels = *labels;
+    motions.push_back(std::move(clip.motion));
   }
   std::printf("%zu Bandai Namco motions\n", motions.size());
   Designs(motions, quick);

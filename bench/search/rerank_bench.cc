@@ -23,6 +23,7 @@
 #include <string>
 #include <vector>
 
+#include "bench/search/bandai_clips.h"
 #include "engine/dtw_lower_bounds.h"
 #include "engine/similarity_bounds.h"
 #include "importers/motion_files.h"
@@ -68,18 +69,11 @@ int main(int argc, char** argv) {
     if (std::strcmp(argv[i], "--quick") == 0) quick = true;
     if (std::strcmp(argv[i], "--threads") == 0 && i + 1 < argc) threads = std::atoi(argv[++i]);
   }
-  const std::filesystem::path data =
-      std::filesystem::path(MOCAPDB_SHARED_DATA) / "bandai-namco-1" / "data";
-  if (!std::filesystem::is_directory(data)) {
-    std::printf("skipped: %s not found\n", data.c_str());
-    return 0;
-  }
-  auto found = FindMotionFiles({data});
+  const auto clips = bench::ReadBandaiClips();
+  if (!clips) return 0;
   std::vector<std::shared_ptr<const engine::Prepared>> prepared;
-  for (const auto& file : found->motions) {
-    auto m = ReadMotionFile(file);
-    if (!m.ok()) continue;
-    auto p = search::PrepareForStorage(*m, search::DefaultSearchConfig(), 1);
+  for (const bench::BandaiClip& clip : *clips) {
+    auto p = search::PrepareForStorage(clip.motion, search::DefaultSearchConfig(), 1);
     if (!p.ok()) continue;
     prepared.push_back(std::make_shared<engine::Prepared>(std::move(p->prepared)));
   }

@@ -27,6 +27,15 @@ std::string EncodePositions(const PoseMatrix& positions);
 // Doubles narrowed to float32 (round to nearest), little-endian. O(n).
 std::string EncodeChannels(const std::vector<double>& channels);
 
+// A motion's two frame blobs as every backend stores them.
+struct MotionBlobs {
+  std::string positions;  // EncodePositions
+  std::string channels;   // EncodeChannels
+};
+// What every backend's Put does before it takes the write lock: ValidateForPut (backend.h; its
+// InvalidArgument), then the blobs. O(frames x values).
+Result<MotionBlobs> ValidatedBlobs(const Motion& motion, std::string_view content_hash);
+
 // Decodes a positions blob into rows x cols. Corruption "place: <what> blob has N bytes,
 // expected M" when the size does not match.
 Result<PoseMatrix> DecodePositions(std::string_view blob, int rows, int cols,

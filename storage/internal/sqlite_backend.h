@@ -13,6 +13,7 @@
 #include <string>
 
 #include "storage/backend.h"
+#include "storage/internal/codec.h"
 #include "storage/internal/wal_checkpointer.h"
 
 namespace mocapdb::storage::internal {
@@ -65,11 +66,11 @@ class SqliteBackend final : public Backend {
 
   Status CheckWritable() const override;
   std::string Place() const;
-  // Put's writes inside an open write transaction, `positions` and `channels` encoded; writes
+  // Put's writes inside an open write transaction, the frames encoded in `blobs`; writes
   // nothing for a skip. The caller commits or rolls back.
   Result<PutResult> PutInTransaction(const Motion& motion, std::string_view content_hash,
                                      const StoredPreparation* preparation,
-                                     std::string_view positions, std::string_view channels);
+                                     const MotionBlobs& blobs);
 
   std::filesystem::path path_;
   std::unique_ptr<sqlite3, Closer> db_;
