@@ -16,11 +16,8 @@ MatchScore AltkScore(const SequenceView& a, const SequenceView& b,
   MOCAPDB_DCHECK(a.norms.size() == a.length() && b.norms.size() == b.length(),
                  "AltkScore: norms not computed");
   const int n = a.length(), m = b.length();
-  const internal::RowMatrixF a_unit =
-      internal::NormalizedRows(a.features, a.norms, /*reversed=*/true);
-  const internal::RowMatrixF b_unit =
-      internal::NormalizedRows(b.features, b.norms, /*reversed=*/true);
-  internal::CosineRows cost(a_unit, b_unit, /*clamp_at_zero=*/false);
+  internal::CosineRows cost(internal::CosineRows::kRows, a, b, /*reversed=*/true,
+                            /*clamp_at_zero=*/false);
   internal::DpSpec spec;
   spec.maximize = true;
   spec.border = internal::Border::kZeroAll;

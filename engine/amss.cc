@@ -89,9 +89,8 @@ MatchScore AmssScore(const SequenceView& a, const SequenceView& b,
   if (a.length() < 2 || b.length() < 2) return result;
   MOCAPDB_DCHECK(a.dims() == b.dims(), "AmssScore: sequences of different dimensions");
   const int n = a.length() - 1, m = b.length() - 1;
-  const internal::RowMatrixF qa = internal::NormalizedDifferences(a.features);
-  const internal::RowMatrixF qb = internal::NormalizedDifferences(b.features);
-  internal::CosineRows cost(qa, qb, /*clamp_at_zero=*/true);
+  internal::CosineRows cost(internal::CosineRows::kDifferences, a.features, b.features,
+                            /*clamp_at_zero=*/true);
   internal::DpResult dp;
   if (options.form == AmssForm::kSlopeLimited) {
     dp = SlopeLimited(n, m, cost, options.want_path);

@@ -73,9 +73,8 @@ LocalMatrix ComputeLocalMatrix(Measure measure, const FeatureSequence& a, const 
   for (int j : cols.first) out.col_frames.push_back(b.frames[j]);
   switch (measure) {
     case Measure::kAltk: {
-      const internal::RowMatrixF qa = internal::NormalizedRows(a.features, a.norms);
-      const internal::RowMatrixF qb = internal::NormalizedRows(b.features, b.norms);
-      internal::CosineRows cost(qa, qb, /*clamp_at_zero=*/false);
+      internal::CosineRows cost(internal::CosineRows::kRows, a, b, /*reversed=*/false,
+                                /*clamp_at_zero=*/false);
       Accumulate(cost, rows, cols, m, &out);
       break;
     }
@@ -85,9 +84,8 @@ LocalMatrix ComputeLocalMatrix(Measure measure, const FeatureSequence& a, const 
       break;
     }
     case Measure::kAmss: {
-      const internal::RowMatrixF qa = internal::NormalizedDifferences(a.features);
-      const internal::RowMatrixF qb = internal::NormalizedDifferences(b.features);
-      internal::CosineRows cost(qa, qb, /*clamp_at_zero=*/true);
+      internal::CosineRows cost(internal::CosineRows::kDifferences, a.features, b.features,
+                                /*clamp_at_zero=*/true);
       Accumulate(cost, rows, cols, m, &out);
       break;
     }

@@ -111,16 +111,14 @@ Result<MatchScore> PartialMatch(Measure measure, const FeatureSequence& query,
     internal::EuclideanRows rows(query.features, motion.features);
     cost = internal::FullCost(query.length(), motion.length(), rows);
   } else if (measure == Measure::kAltk) {
-    const internal::RowMatrixF q = internal::NormalizedRows(query.features, query.norms);
-    const internal::RowMatrixF c = internal::NormalizedRows(motion.features, motion.norms);
-    internal::CosineRows rows(q, c, /*clamp_at_zero=*/false);
+    internal::CosineRows rows(internal::CosineRows::kRows, query, motion, /*reversed=*/false,
+                              /*clamp_at_zero=*/false);
     cost = internal::FullCost(query.length(), motion.length(), rows);
   } else {
     MatchScore none;
     if (query.length() < 2 || motion.length() < 2) return none;  // no differences: score 0
-    const internal::RowMatrixF q = internal::NormalizedDifferences(query.features);
-    const internal::RowMatrixF c = internal::NormalizedDifferences(motion.features);
-    internal::CosineRows rows(q, c, /*clamp_at_zero=*/true);
+    internal::CosineRows rows(internal::CosineRows::kDifferences, query.features, motion.features,
+                              /*clamp_at_zero=*/true);
     cost = internal::FullCost(query.length() - 1, motion.length() - 1, rows);
   }
   double mean = 0;

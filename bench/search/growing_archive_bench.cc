@@ -55,6 +55,8 @@
 //          [--amss-strides=1]
 //          [--partial-measures=altk,dtw,amss]
 //          [--reuse-partial]   (with --keep: reuse the partial archive of an earlier run)
+//          [--reuse]   (with --keep and one size: reuse that archive of an earlier run, same
+//                       --seed; its import columns are then zero: for iterating on queries)
 // --candidates-sweep reruns each measure's top-10 queries with each candidate count and prints its
 // recall@10 and latency (how the default should grow with the archive).
 // --budget-min caps the wall time of one size's import: the archive stops growing there and the
@@ -125,6 +127,7 @@ struct Args {
   std::vector<int> candidates_sweep;
   bool keep = false;
   bool reuse_partial = false;  // --reuse-partial: keep an existing partial archive of that size
+  bool reuse = false;          // --reuse: keep an existing archive of the (single) size
   // The partial run's AMSS coarse filters: the subsequence estimate with each pass count at
   // each candidate count (0 = DefaultPartialAmssCandidates), beside the window index.
   std::vector<int> amss_passes = {1, 2, 3};
@@ -913,6 +916,8 @@ Args ParseArgs(int argc, char** argv) {
       args.keep = true;
     } else if (a == "--reuse-partial") {
       args.reuse_partial = true;
+    } else if (a == "--reuse") {
+      args.reuse = true;
     } else if (auto v = value("--amss-passes")) {
       args.amss_passes = ParseIntList(*v);
     } else if (auto v = value("--amss-strides")) {
@@ -982,14 +987,22 @@ int main(int argc, char** argv) {
   std::vector<SizeRow> rows;
   if (!args.sizes.empty() && args.sizes.back() > 0) {
     const fs::path path = args.dir / "growing.mocapdb";
-    for (const char* s : {"", "-wal", "-shm"}) fs::remove(path.string() + s);
+    int64_t have = 0;
+    if (args.reuse && args.sizes.size() == 1 && fs::exists(path)) {
+      have = std::move(Archive::Open(path, {})).value().motion_count();
+      std::printf("reusing %s: %lld motions%s\n", path.c_str(), static_cast<long long>(have),
+                  have == args.sizes[0] ? "" : " (wrong size: rebuilt)");
+      if (have != args.sizes[0]) have = 0;
+    }
+    if (have == 0) {
+      for (const char* s : {"", "-wal", "-shm"}) fs::remove(path.string() + s);
+    }
     OpenOptions create;
     create.create_if_missing = true;
-    int64_t have = 0;
     for (int size : args.sizes) {
       std::printf("\n== %d motions\n", size);
       ImportStats import;
-      {
+      if (have < size) {
         Archive archive = std::move(Archive::Open(path, create)).value();
         const search::CurrentConfig config = *search::EnsureCurrentConfiguration(&archive, true);
         import = ImportRange(&archive, config, have, size, args.budget_min * 60,

@@ -1,9 +1,10 @@
 // File: engine/internal/cost_kernels.h
 //
 // The inner products behind every local cost (internal/local_cost.h), private to engine/.
-// A block of rows of `a` times all rows of `b`, with the epilogue (cosine clamp, or Euclidean
-// distance from ||a||^2 + ||b||^2 - 2ab and a square root) applied in registers before the
-// store, so the cost block is written once.
+// A block of rows of `a` times all rows of `b`, with the epilogue (the cosine: the product
+// scaled by both rows' inverse norms and clamped, so rows need not be normalised first; or the
+// Euclidean distance from ||a||^2 + ||b||^2 - 2ab and a square root) applied in registers before
+// the store, so the cost block is written once.
 //
 // Three paths, chosen once per process (IsaInUse):
 // - kAvx512: 4 rows x 32 columns per step (8 zmm accumulators, fused multiply-add with the row
@@ -50,8 +51,8 @@ inline constexpr int kPanelCols = 16;
 inline constexpr float kRecomputeRatio = 1e-3f;
 
 enum class Epilogue : int {
-  kCosine = 0,        // clamp the product to [-1, 1]
-  kCosineAtZero = 1,  // clamp to [0, 1] (AMSS: angles over 90 degrees score 0)
+  kCosine = 0,        // the product times both rows' scales, clamped to [-1, 1]
+  kCosineAtZero = 1,  // the same clamped to [0, 1] (AMSS: angles over 90 degrees score 0)
   kDistance = 2,      // sqrt(max(na + nb - 2ab, 0)); -1 where cancellation needs a recompute
 };
 
@@ -104,8 +105,9 @@ inline bool IsaUsesPanels(Isa isa) { return isa != Isa::kPortable; }
 
 inline int RoundUpToPanel(int m) { return (m + kPanelCols - 1) / kPanelCols * kPanelCols; }
 
-// Packs the m rows of b (row stride ldb, d values each) as RoundUpToPanel(m) / 16 panels of
-// d x 16 floats: out[p * d * 16 + k * 16 + c] = b[p * 16 + c][k], zero past row m-1.
+// Packs the m rows of b (row stride ldb, d values each; a negative ldb walks rows backwards) as
+// RoundUpToPanel(m) / 16 panels of d x 16 floats: out[p * d * 16 + k * 16 + c] = b[p * 16 +
+// c][k], zero past row m-1.
 // REQUIRES out to hold RoundUpToPanel(m) * d floats.
 inline void PackPanels(const float* b, int m, int d, int ldb, float* out) {
   const int panels = RoundUpToPanel(m) / kPanelCols;
@@ -126,9 +128,11 @@ inline void PackPanels(const float* b, int m, int d, int ldb, float* out) {
 #if MOCAPDB_HAVE_AVX2_KERNEL
 
 // R rows of a (pointers rows[r], d values each) against every panel; writes R rows of
-// `padded_m` floats at out + r * ldo. a_sq[r] and b_sq[j] (padded with zeros) are used by
-// kDistance only. Returns a bit per row: set when some cell of that row was marked -1 for a
-// recompute (kDistance), else 0.
+// `padded_m` floats at out + r * ldo. a_sq[r] and b_sq[j] (padded_m entries): for kDistance the
+// squared norms of the rows; for the cosines the scales of the rows (1 / norm, 0 for a zero
+// row, 1 for rows already unit), applied as (a.b * a_sq[r]) * b_sq[j] before the clamp. Returns
+// a bit per row: set when some cell of that row was marked -1 for a recompute (kDistance),
+// else 0.
 template <int R, Epilogue E>
 __attribute__((target("avx2,fma"))) inline unsigned RowsTimesPanelsAvx2(
     const float* const* rows, int d, const float* panels, int padded_m, const float* a_sq,
@@ -174,8 +178,11 @@ __attribute__((target("avx2,fma"))) inline unsigned RowsTimesPanelsAvx2(
         const int bad = (~_mm256_movemask_ps(ok0) & 0xff) | (~_mm256_movemask_ps(ok1) & 0xff);
         flagged |= (bad != 0 ? 1u : 0u) << r;
       } else {
-        _mm256_storeu_ps(dst, _mm256_min_ps(_mm256_max_ps(acc0[r], lo), one));
-        _mm256_storeu_ps(dst + 8, _mm256_min_ps(_mm256_max_ps(acc1[r], lo), one));
+        const __m256 sa = _mm256_set1_ps(a_sq[r]);
+        const __m256 c0 = _mm256_mul_ps(_mm256_mul_ps(acc0[r], sa), _mm256_loadu_ps(b_sq + j0));
+        const __m256 c1 = _mm256_mul_ps(_mm256_mul_ps(acc1[r], sa), _mm256_loadu_ps(b_sq + j0 + 8));
+        _mm256_storeu_ps(dst, _mm256_min_ps(_mm256_max_ps(c0, lo), one));
+        _mm256_storeu_ps(dst + 8, _mm256_min_ps(_mm256_max_ps(c1, lo), one));
       }
     }
   }
@@ -257,8 +264,9 @@ __attribute__((target("avx512f"))) inline void PanelsAvx512(const float* const* 
         _mm512_storeu_ps(dst, _mm512_mask_blend_ps(ok, _mm512_set1_ps(-1.0f), dist));
         flagged |= (ok != 0xffff ? 1u : 0u) << r;
       } else {
-        _mm512_storeu_ps(dst,
-                         _mm512_maskz_min_ps(kAll, _mm512_maskz_max_ps(kAll, acc[r][p], lo), one));
+        const __m512 c = _mm512_mul_ps(_mm512_mul_ps(acc[r][p], _mm512_set1_ps(a_sq[r])),
+                                       _mm512_loadu_ps(b_sq + p * kPanelCols));
+        _mm512_storeu_ps(dst, _mm512_maskz_min_ps(kAll, _mm512_maskz_max_ps(kAll, c, lo), one));
       }
     }
   }

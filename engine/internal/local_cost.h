@@ -136,26 +136,76 @@ inline RowMatrixF ReversedRows(const Eigen::Ref<const RowMatrixF>& x) {
 
 // ---- providers ----
 
+// Cosines of the rows of a with the rows of b. Three ways to say what the rows are:
+// - unit rows (row-normalised or zero) as they are;
+// - rows with their norms (FeatureSequence's), optionally both sides reversed (row i of a side
+//   is its row n-1-i): the SIMD kernels scale each product by both inverse norms, so no
+//   normalised copy is made (a row whose norm is not > 0 has cosine 0 with everything);
+// - the differences of consecutive rows (AMSS: row k is x(k+1) - x(k)), scaled likewise.
+// The portable path normalises copies first (NormalizedRows, NormalizedDifferences) and takes
+// one Eigen product of them. The inputs must outlive the provider.
 class CosineRows {
  public:
-  // a_unit, b_unit: row-normalised (or zero) rows; both must outlive the provider.
+  struct RowsTag {};
+  struct DifferencesTag {};
+  static constexpr RowsTag kRows{};
+  static constexpr DifferencesTag kDifferences{};
+
   CosineRows(const RowMatrixF& a_unit, const RowMatrixF& b_unit, bool clamp_at_zero)
-      : a_(a_unit),
-        b_(b_unit),
-        clamp_(clamp_at_zero),
-        isa_(IsaInUse()),
-        m_(static_cast<int>(b_unit.rows())),
-        d_(static_cast<int>(b_unit.cols())),
-        stride_(IsaUsesPanels(isa_) ? RoundUpToPanel(m_) : m_),
-        scratch_(static_cast<size_t>(kBlockRows) * stride_ +
-                 (IsaUsesPanels(isa_) ? static_cast<size_t>(stride_) * (d_ + 1) : 0)) {
-    block_ = scratch_.data();
-    if (IsaUsesPanels(isa_)) {
-      panels_ = block_ + static_cast<size_t>(kBlockRows) * stride_;
-      zeros_ = panels_ + static_cast<size_t>(stride_) * d_;
-      std::fill(zeros_, zeros_ + stride_, 0.0f);
-      PackPanels(b_.data(), m_, d_, d_, panels_);
+      : CosineRows(static_cast<int>(a_unit.rows()), static_cast<int>(b_unit.rows()),
+                   static_cast<int>(b_unit.cols()), clamp_at_zero, 0) {
+    SetA(a_unit.data(), d_, false);
+    if (simd_) {
+      std::fill(a_scale_, a_scale_ + n_, 1.0f);
+      std::fill(b_scale_, b_scale_ + stride_, 1.0f);
+      PackPanels(b_unit.data(), m_, d_, d_, panels_);
+    } else {
+      b_unit_ = b_unit.data();
     }
+  }
+
+  CosineRows(RowsTag, const SequenceView& a, const SequenceView& b, bool reversed,
+             bool clamp_at_zero)
+      : CosineRows(a.length(), b.length(), b.dims(), clamp_at_zero, 0) {
+    if (!simd_) {
+      own_a_ = NormalizedRows(a.features, a.norms, reversed);
+      own_b_ = NormalizedRows(b.features, b.norms, reversed);
+      SetA(own_a_.data(), d_, false);
+      b_unit_ = own_b_.data();
+      return;
+    }
+    SetA(a.features.data(), d_, reversed);
+    for (int i = 0; i < n_; ++i) a_scale_[i] = InverseNorm(a.norms(reversed ? n_ - 1 - i : i));
+    for (int j = 0; j < m_; ++j) b_scale_[j] = InverseNorm(b.norms(reversed ? m_ - 1 - j : j));
+    std::fill(b_scale_ + m_, b_scale_ + stride_, 0.0f);
+    const float* b_first = reversed && m_ > 0
+                               ? b.features.data() + static_cast<std::ptrdiff_t>(m_ - 1) * d_
+                               : b.features.data();
+    PackPanels(b_first, m_, d_, reversed ? -d_ : d_, panels_);
+  }
+
+  CosineRows(DifferencesTag, const Eigen::Ref<const RowMatrixF>& a,
+             const Eigen::Ref<const RowMatrixF>& b, bool clamp_at_zero)
+      : CosineRows(std::max<int>(static_cast<int>(a.rows()) - 1, 0),
+                   std::max<int>(static_cast<int>(b.rows()) - 1, 0), static_cast<int>(b.cols()),
+                   clamp_at_zero,
+                   static_cast<size_t>(std::max<Eigen::Index>(a.rows() - 1, 0) +
+                                       std::max<Eigen::Index>(b.rows() - 1, 0)) *
+                       b.cols()) {
+    if (!simd_) {
+      own_a_ = NormalizedDifferences(a);
+      own_b_ = NormalizedDifferences(b);
+      SetA(own_a_.data(), d_, false);
+      b_unit_ = own_b_.data();
+      return;
+    }
+    float* a_diff = extra_;
+    float* b_diff = extra_ + static_cast<std::ptrdiff_t>(n_) * d_;
+    Differences(a, a_diff, a_scale_);
+    Differences(b, b_diff, b_scale_);
+    std::fill(b_scale_ + m_, b_scale_ + stride_, 0.0f);
+    SetA(a_diff, d_, false);
+    PackPanels(b_diff, m_, d_, d_, panels_);
   }
 
   const float* Row(int i) {
@@ -164,25 +214,69 @@ class CosineRows {
   }
 
  private:
+  // The common part: sizes and scratch (`extra` floats more for the differences).
+  CosineRows(int n, int m, int d, bool clamp_at_zero, size_t extra)
+      : clamp_(clamp_at_zero),
+        isa_(IsaInUse()),
+        simd_(IsaUsesPanels(isa_)),
+        n_(n),
+        m_(m),
+        d_(d),
+        stride_(simd_ ? RoundUpToPanel(m_) : m_),
+        scratch_(static_cast<size_t>(kBlockRows) * stride_ +
+                 (simd_ ? static_cast<size_t>(stride_) * (d_ + 1) + n_ + extra : 0)) {
+    block_ = scratch_.data();
+    if (simd_) {
+      panels_ = block_ + static_cast<size_t>(kBlockRows) * stride_;
+      b_scale_ = panels_ + static_cast<size_t>(stride_) * d_;
+      a_scale_ = b_scale_ + stride_;
+      extra_ = a_scale_ + n_;
+    }
+  }
+
+  static float InverseNorm(float norm) { return norm > 0.0f ? 1.0f / norm : 0.0f; }
+
+  // Row k of `out` = x(k+1) - x(k), scale[k] = the inverse of its norm.
+  static void Differences(const Eigen::Ref<const RowMatrixF>& x, float* out, float* scale) {
+    const Eigen::Index rows = std::max<Eigen::Index>(x.rows() - 1, 0);
+    for (Eigen::Index k = 0; k < rows; ++k) {
+      Eigen::Map<Eigen::RowVectorXf> row(out + k * x.cols(), x.cols());
+      row = x.row(k + 1) - x.row(k);
+      scale[k] = InverseNorm(row.norm());
+    }
+  }
+
+  void SetA(const float* rows, int ld, bool reversed) {
+    a_rows_ = rows;
+    a_ld_ = ld;
+    a_reversed_ = reversed;
+  }
+
   void Fill(int i) {
     first_ = i;
-    rows_ = std::min<int>(kBlockRows, static_cast<int>(a_.rows()) - i);
+    rows_ = std::min<int>(kBlockRows, n_ - i);
 #if MOCAPDB_HAVE_AVX2_KERNEL
-    if (IsaUsesPanels(isa_)) {
+    if (simd_) {
       const float* rows[kBlockRows];
-      for (int r = 0; r < rows_; ++r) rows[r] = a_.data() + static_cast<std::ptrdiff_t>(i + r) * d_;
+      for (int r = 0; r < rows_; ++r) {
+        const int row = a_reversed_ ? n_ - 1 - (i + r) : i + r;
+        rows[r] = a_rows_ + static_cast<std::ptrdiff_t>(row) * a_ld_;
+      }
       if (clamp_) {
-        BlockSimd<Epilogue::kCosineAtZero>(isa_, rows, rows_, d_, panels_, stride_, zeros_, zeros_,
-                                           block_, stride_);
+        BlockSimd<Epilogue::kCosineAtZero>(isa_, rows, rows_, d_, panels_, stride_, a_scale_ + i,
+                                           b_scale_, block_, stride_);
       } else {
-        BlockSimd<Epilogue::kCosine>(isa_, rows, rows_, d_, panels_, stride_, zeros_, zeros_,
-                                     block_, stride_);
+        BlockSimd<Epilogue::kCosine>(isa_, rows, rows_, d_, panels_, stride_, a_scale_ + i,
+                                     b_scale_, block_, stride_);
       }
       return;
     }
 #endif
+    const Eigen::Map<const RowMatrixF> a(a_rows_ + static_cast<std::ptrdiff_t>(i) * a_ld_, rows_,
+                                         d_);
+    const Eigen::Map<const RowMatrixF> b(b_unit_, m_, d_);
     Eigen::Map<RowMatrixF> block(block_, rows_, m_);
-    block.noalias() = a_.middleRows(i, rows_) * b_.transpose();
+    block.noalias() = a * b.transpose();
     if (clamp_) {
       block = block.cwiseMax(0.0f).cwiseMin(1.0f);
     } else {
@@ -190,15 +284,21 @@ class CosineRows {
     }
   }
 
-  const RowMatrixF& a_;
-  const RowMatrixF& b_;
   bool clamp_;
   Isa isa_;
-  int m_, d_, stride_;
+  bool simd_;
+  int n_, m_, d_, stride_;
   ScratchFloats scratch_;
   float* block_ = nullptr;
-  float* panels_ = nullptr;
-  float* zeros_ = nullptr;
+  float* panels_ = nullptr;   // SIMD: b packed (PackPanels)
+  float* b_scale_ = nullptr;  // SIMD: stride_ scales of b's rows, zero past m_
+  float* a_scale_ = nullptr;  // SIMD: n_ scales of a's rows, in the provider's order
+  float* extra_ = nullptr;    // SIMD, differences: a's then b's differences
+  const float* a_rows_ = nullptr;
+  int a_ld_ = 0;
+  bool a_reversed_ = false;
+  const float* b_unit_ = nullptr;  // portable: m_ x d_ unit rows
+  RowMatrixF own_a_, own_b_;       // portable, rows or differences: the normalised copies
   int first_ = 0;
   int rows_ = 0;
 };

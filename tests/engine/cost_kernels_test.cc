@@ -22,7 +22,7 @@ namespace {
 
 struct Inputs {
   int n = 0, m = 0, d = 0;
-  std::vector<float> a, b, a_sq, b_sq, panels;
+  std::vector<float> a, b, a_sq, b_sq, a_inv, b_inv, panels;
 };
 
 Inputs Random(int n, int m, int d, std::mt19937& rng) {
@@ -41,6 +41,11 @@ Inputs Random(int n, int m, int d, std::mt19937& rng) {
     for (int k = 0; k < d; ++k) in.a_sq[i] += in.a[i * d + k] * in.a[i * d + k];
   for (int j = 0; j < m; ++j)
     for (int k = 0; k < d; ++k) in.b_sq[j] += in.b[j * d + k] * in.b[j * d + k];
+  // The cosine epilogue's scales: inverse norms, and 0 for the last row of b (a zero row).
+  in.a_inv.resize(n);
+  in.b_inv.assign(RoundUpToPanel(m), 0.0f);
+  for (int i = 0; i < n; ++i) in.a_inv[i] = 1.0f / std::sqrt(in.a_sq[i]);
+  for (int j = 0; j + 1 < m; ++j) in.b_inv[j] = 1.0f / std::sqrt(in.b_sq[j]);
   in.panels.resize(static_cast<size_t>(RoundUpToPanel(m)) * d);
   PackPanels(in.b.data(), m, d, d, in.panels.data());
   return in;
@@ -54,8 +59,10 @@ std::vector<float> Block(Isa isa, const Inputs& in, unsigned* flagged) {
   std::vector<float> out(static_cast<size_t>(in.n) * stride, 7.0f);
   std::vector<const float*> rows(in.n);
   for (int i = 0; i < in.n; ++i) rows[i] = in.a.data() + static_cast<size_t>(i) * in.d;
-  *flagged = BlockSimd<E>(isa, rows.data(), in.n, in.d, in.panels.data(), stride, in.a_sq.data(),
-                          in.b_sq.data(), out.data(), stride);
+  const bool cosine = E != Epilogue::kDistance;
+  *flagged = BlockSimd<E>(isa, rows.data(), in.n, in.d, in.panels.data(), stride,
+                          cosine ? in.a_inv.data() : in.a_sq.data(),
+                          cosine ? in.b_inv.data() : in.b_sq.data(), out.data(), stride);
   return out;
 }
 
@@ -105,8 +112,13 @@ TEST(CostKernelsTest, SimdPathsAgreeBitwiseAndWithAReference) {
     for (int i = 0; i < n; ++i) {
       for (int j = 0; j < m; ++j) {
         const double dot = Dot(in, i, j);
-        const double scale = std::sqrt(double(in.a_sq[i]) * in.b_sq[j]) + 1.0;
-        EXPECT_NEAR(cos[0][i * stride + j], std::clamp(dot, -1.0, 1.0), 1e-5 * scale);
+        // The cosine: the product scaled by both inverse norms (0 for the zero row), clamped.
+        EXPECT_NEAR(cos[0][i * stride + j], std::clamp(dot * in.a_inv[i] * in.b_inv[j], -1.0, 1.0),
+                    1e-5)
+            << i << "," << j;
+        if (j == m - 1) {
+          EXPECT_EQ(cos[0][i * stride + j], 0.0f);
+        }
         const float got = dist[0][i * stride + j];
         const double sum = double(in.a_sq[i]) + in.b_sq[j];
         const double sq = sum - 2 * dot;
