@@ -127,6 +127,172 @@ inline void PackPanels(const float* b, int m, int d, int ldb, float* out) {
 
 #if MOCAPDB_HAVE_AVX2_KERNEL
 
+// ---- row transforms of the SIMD paths (AVX2: both SIMD paths use these, so their inputs to
+// the kernels are bitwise equal) ----
+
+// Where row j of a transformed side comes from, for rows of x at stride ldx (negative: rows
+// backwards): kRows x_j; kCentred x_j - mean; kDifferences x_{j+1} - x_j.
+enum class RowSource : int { kRows, kCentred, kDifferences };
+
+// Lanes [0, width) set, for the masked loads and stores of a row's last partial chunk.
+__attribute__((target("avx2,fma"))) inline __m256i FirstLanesAvx2(int width) {
+  return _mm256_cmpgt_epi32(_mm256_set1_epi32(width), _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7));
+}
+
+// Up to 8 floats at p: `width` of them, the other lanes 0.
+__attribute__((target("avx2,fma"))) inline __m256 LoadFirstAvx2(const float* p, int width,
+                                                                __m256i mask) {
+  return width == 8 ? _mm256_loadu_ps(p) : _mm256_maskload_ps(p, mask);
+}
+
+// Values k0 .. k0+7 of row j of the source (lanes past width are 0).
+__attribute__((target("avx2,fma"))) inline __m256 SourceChunkAvx2(RowSource source, const float* x,
+                                                                  long ldx, const float* mean,
+                                                                  int j, int k0, int width,
+                                                                  __m256i mask) {
+  const float* row = x + static_cast<long>(j) * ldx + k0;
+  const __m256 v = LoadFirstAvx2(row, width, mask);
+  if (source == RowSource::kCentred) {
+    return _mm256_sub_ps(v, LoadFirstAvx2(mean + k0, width, mask));
+  }
+  if (source == RowSource::kDifferences) {
+    return _mm256_sub_ps(LoadFirstAvx2(row + ldx, width, mask), v);
+  }
+  return v;
+}
+
+// In place: r[k] becomes the column k of the 8 x 8 block whose rows were r[0..7].
+__attribute__((target("avx2,fma"))) inline void Transpose8x8Avx2(__m256 r[8]) {
+  const __m256 t0 = _mm256_unpacklo_ps(r[0], r[1]), t1 = _mm256_unpackhi_ps(r[0], r[1]);
+  const __m256 t2 = _mm256_unpacklo_ps(r[2], r[3]), t3 = _mm256_unpackhi_ps(r[2], r[3]);
+  const __m256 t4 = _mm256_unpacklo_ps(r[4], r[5]), t5 = _mm256_unpackhi_ps(r[4], r[5]);
+  const __m256 t6 = _mm256_unpacklo_ps(r[6], r[7]), t7 = _mm256_unpackhi_ps(r[6], r[7]);
+  const __m256 s0 = _mm256_shuffle_ps(t0, t2, _MM_SHUFFLE(1, 0, 1, 0));
+  const __m256 s1 = _mm256_shuffle_ps(t0, t2, _MM_SHUFFLE(3, 2, 3, 2));
+  const __m256 s2 = _mm256_shuffle_ps(t1, t3, _MM_SHUFFLE(1, 0, 1, 0));
+  const __m256 s3 = _mm256_shuffle_ps(t1, t3, _MM_SHUFFLE(3, 2, 3, 2));
+  const __m256 s4 = _mm256_shuffle_ps(t4, t6, _MM_SHUFFLE(1, 0, 1, 0));
+  const __m256 s5 = _mm256_shuffle_ps(t4, t6, _MM_SHUFFLE(3, 2, 3, 2));
+  const __m256 s6 = _mm256_shuffle_ps(t5, t7, _MM_SHUFFLE(1, 0, 1, 0));
+  const __m256 s7 = _mm256_shuffle_ps(t5, t7, _MM_SHUFFLE(3, 2, 3, 2));
+  r[0] = _mm256_permute2f128_ps(s0, s4, 0x20);
+  r[1] = _mm256_permute2f128_ps(s1, s5, 0x20);
+  r[2] = _mm256_permute2f128_ps(s2, s6, 0x20);
+  r[3] = _mm256_permute2f128_ps(s3, s7, 0x20);
+  r[4] = _mm256_permute2f128_ps(s0, s4, 0x31);
+  r[5] = _mm256_permute2f128_ps(s1, s5, 0x31);
+  r[6] = _mm256_permute2f128_ps(s2, s6, 0x31);
+  r[7] = _mm256_permute2f128_ps(s3, s7, 0x31);
+}
+
+// PackPanels of the m rows `source` derives from x (d values each), 8 rows by 8 values at a
+// time through an 8 x 8 transpose; with `sq` not null also sq[j] = the squared norm of row j
+// (j < m; summed over k in order with fused multiply-adds). `mean`: d values, for kCentred.
+__attribute__((target("avx2,fma"))) inline void PackRowsAvx2(RowSource source, const float* x,
+                                                             int m, int d, long ldx,
+                                                             const float* mean, float* out,
+                                                             float* sq) {
+  const int panels = RoundUpToPanel(m) / kPanelCols;
+  for (int p = 0; p < panels; ++p) {
+    float* panel = out + static_cast<long>(p) * d * kPanelCols;
+    for (int c0 = 0; c0 < kPanelCols; c0 += 8) {
+      const int j0 = p * kPanelCols + c0;
+      __m256 acc = _mm256_setzero_ps();
+      for (int k0 = 0; k0 < d; k0 += 8) {
+        const int width = std::min(8, d - k0);
+        const __m256i mask = FirstLanesAvx2(width);
+        __m256 v[8];
+#pragma GCC unroll 8
+        for (int r = 0; r < 8; ++r) {
+          v[r] = j0 + r < m ? SourceChunkAvx2(source, x, ldx, mean, j0 + r, k0, width, mask)
+                            : _mm256_setzero_ps();
+        }
+        Transpose8x8Avx2(v);
+        for (int k = 0; k < width; ++k) {
+          _mm256_storeu_ps(panel + static_cast<long>(k0 + k) * kPanelCols + c0, v[k]);
+          acc = _mm256_fmadd_ps(v[k], v[k], acc);
+        }
+      }
+      if (sq != nullptr) {
+        alignas(32) float sums[8];
+        _mm256_store_ps(sums, acc);
+        for (int r = 0; r < 8 && j0 + r < m; ++r) sq[j0 + r] = sums[r];
+      }
+    }
+  }
+}
+
+// The n rows `source` derives from x written row-major to out (d values each, stride d), and
+// sq[i] = the squared norm of row i (summed in 8 lanes with fused multiply-adds, then across
+// the lanes in a fixed order).
+__attribute__((target("avx2,fma"))) inline void TransformRowsAvx2(RowSource source, const float* x,
+                                                                  int n, int d, long ldx,
+                                                                  const float* mean, float* out,
+                                                                  float* sq) {
+  for (int i = 0; i < n; ++i) {
+    float* dst = out + static_cast<long>(i) * d;
+    __m256 acc = _mm256_setzero_ps();
+    for (int k0 = 0; k0 < d; k0 += 8) {
+      const int width = std::min(8, d - k0);
+      const __m256i mask = FirstLanesAvx2(width);
+      const __m256 v = SourceChunkAvx2(source, x, ldx, mean, i, k0, width, mask);
+      if (width == 8) {
+        _mm256_storeu_ps(dst + k0, v);
+      } else {
+        _mm256_maskstore_ps(dst + k0, mask, v);
+      }
+      acc = _mm256_fmadd_ps(v, v, acc);
+    }
+    const __m128 half = _mm_add_ps(_mm256_castps256_ps128(acc), _mm256_extractf128_ps(acc, 1));
+    const __m128 pair = _mm_add_ps(half, _mm_movehl_ps(half, half));
+    sq[i] = _mm_cvtss_f32(_mm_add_ss(pair, _mm_movehdup_ps(pair)));
+  }
+}
+
+// In place: v[i] = 1 / sqrt(v[i]) where v[i] > 0, else 0 (the cosine scale of a row from its
+// squared norm; correctly rounded square root and division, as the scalar expression).
+__attribute__((target("avx2,fma"))) inline void InverseNormsAvx2(float* v, int count) {
+  const __m256 one = _mm256_set1_ps(1.0f), zero = _mm256_setzero_ps();
+  for (int i = 0; i < count; i += 8) {
+    const int width = std::min(8, count - i);
+    const __m256i mask = FirstLanesAvx2(width);
+    const __m256 sq = _mm256_maskload_ps(v + i, mask);
+    const __m256 positive = _mm256_cmp_ps(sq, zero, _CMP_GT_OQ);
+    const __m256 inv = _mm256_div_ps(one, _mm256_sqrt_ps(_mm256_max_ps(sq, zero)));
+    _mm256_maskstore_ps(v + i, mask, _mm256_and_ps(inv, positive));
+  }
+}
+
+// Column sums of the rows of x (rows x d at stride ldx) added to sums (d values): four
+// accumulators per chunk of 8 columns (rows i mod 4), so the adds do not wait on each other.
+__attribute__((target("avx2,fma"))) inline void AddColumnSumsAvx2(const float* x, int rows, int d,
+                                                                  long ldx, float* sums) {
+  for (int k0 = 0; k0 < d; k0 += 8) {
+    const int width = std::min(8, d - k0);
+    const __m256i mask = FirstLanesAvx2(width);
+    __m256 acc[4] = {_mm256_setzero_ps(), _mm256_setzero_ps(), _mm256_setzero_ps(),
+                     _mm256_setzero_ps()};
+    const float* column = x + k0;
+    int i = 0;
+    for (; i + 4 <= rows; i += 4) {
+#pragma GCC unroll 4
+      for (int r = 0; r < 4; ++r) {
+        acc[r] = _mm256_add_ps(acc[r], LoadFirstAvx2(column + (i + r) * ldx, width, mask));
+      }
+    }
+    for (; i < rows; ++i) {
+      acc[0] = _mm256_add_ps(acc[0], LoadFirstAvx2(column + i * ldx, width, mask));
+    }
+    const __m256 total =
+        _mm256_add_ps(_mm256_add_ps(acc[0], acc[1]), _mm256_add_ps(acc[2], acc[3]));
+    _mm256_maskstore_ps(sums + k0, mask, _mm256_add_ps(_mm256_maskload_ps(sums + k0, mask), total));
+  }
+}
+
+#endif  // MOCAPDB_HAVE_AVX2_KERNEL
+
+#if MOCAPDB_HAVE_AVX2_KERNEL
+
 // R rows of a (pointers rows[r], d values each) against every panel; writes R rows of
 // `padded_m` floats at out + r * ldo. a_sq[r] and b_sq[j] (padded_m entries): for kDistance the
 // squared norms of the rows; for the cosines the scales of the rows (1 / norm, 0 for a zero

@@ -155,13 +155,14 @@ class CosineRows {
       : CosineRows(static_cast<int>(a_unit.rows()), static_cast<int>(b_unit.rows()),
                    static_cast<int>(b_unit.cols()), clamp_at_zero, 0) {
     SetA(a_unit.data(), d_, false);
+    b_unit_ = b_unit.data();
+#if MOCAPDB_HAVE_AVX2_KERNEL
     if (simd_) {
       std::fill(a_scale_, a_scale_ + n_, 1.0f);
       std::fill(b_scale_, b_scale_ + stride_, 1.0f);
-      PackPanels(b_unit.data(), m_, d_, d_, panels_);
-    } else {
-      b_unit_ = b_unit.data();
+      PackRowsAvx2(RowSource::kRows, b_unit.data(), m_, d_, d_, nullptr, panels_, nullptr);
     }
+#endif
   }
 
   CosineRows(RowsTag, const SequenceView& a, const SequenceView& b, bool reversed,
@@ -181,7 +182,9 @@ class CosineRows {
     const float* b_first = reversed && m_ > 0
                                ? b.features.data() + static_cast<std::ptrdiff_t>(m_ - 1) * d_
                                : b.features.data();
-    PackPanels(b_first, m_, d_, reversed ? -d_ : d_, panels_);
+#if MOCAPDB_HAVE_AVX2_KERNEL
+    PackRowsAvx2(RowSource::kRows, b_first, m_, d_, reversed ? -d_ : d_, nullptr, panels_, nullptr);
+#endif
   }
 
   CosineRows(DifferencesTag, const Eigen::Ref<const RowMatrixF>& a,
@@ -189,9 +192,7 @@ class CosineRows {
       : CosineRows(std::max<int>(static_cast<int>(a.rows()) - 1, 0),
                    std::max<int>(static_cast<int>(b.rows()) - 1, 0), static_cast<int>(b.cols()),
                    clamp_at_zero,
-                   static_cast<size_t>(std::max<Eigen::Index>(a.rows() - 1, 0) +
-                                       std::max<Eigen::Index>(b.rows() - 1, 0)) *
-                       b.cols()) {
+                   static_cast<size_t>(std::max<Eigen::Index>(a.rows() - 1, 0)) * b.cols()) {
     if (!simd_) {
       own_a_ = NormalizedDifferences(a);
       own_b_ = NormalizedDifferences(b);
@@ -199,13 +200,18 @@ class CosineRows {
       b_unit_ = own_b_.data();
       return;
     }
-    float* a_diff = extra_;
-    float* b_diff = extra_ + static_cast<std::ptrdiff_t>(n_) * d_;
-    Differences(a, a_diff, a_scale_);
-    Differences(b, b_diff, b_scale_);
+#if MOCAPDB_HAVE_AVX2_KERNEL
+    // The differences of a written out (the kernel broadcasts from its rows), b's packed as they
+    // are made; the squared norms land in the scales and become their inverse square roots.
+    TransformRowsAvx2(RowSource::kDifferences, a.data(), n_, d_, a.outerStride(), nullptr, extra_,
+                      a_scale_);
+    PackRowsAvx2(RowSource::kDifferences, b.data(), m_, d_, b.outerStride(), nullptr, panels_,
+                 b_scale_);
+    InverseNormsAvx2(a_scale_, n_);
+    InverseNormsAvx2(b_scale_, m_);
     std::fill(b_scale_ + m_, b_scale_ + stride_, 0.0f);
-    SetA(a_diff, d_, false);
-    PackPanels(b_diff, m_, d_, d_, panels_);
+    SetA(extra_, d_, false);
+#endif
   }
 
   const float* Row(int i) {
@@ -235,16 +241,6 @@ class CosineRows {
   }
 
   static float InverseNorm(float norm) { return norm > 0.0f ? 1.0f / norm : 0.0f; }
-
-  // Row k of `out` = x(k+1) - x(k), scale[k] = the inverse of its norm.
-  static void Differences(const Eigen::Ref<const RowMatrixF>& x, float* out, float* scale) {
-    const Eigen::Index rows = std::max<Eigen::Index>(x.rows() - 1, 0);
-    for (Eigen::Index k = 0; k < rows; ++k) {
-      Eigen::Map<Eigen::RowVectorXf> row(out + k * x.cols(), x.cols());
-      row = x.row(k + 1) - x.row(k);
-      scale[k] = InverseNorm(row.norm());
-    }
-  }
 
   void SetA(const float* rows, int ld, bool reversed) {
     a_rows_ = rows;
@@ -293,7 +289,7 @@ class CosineRows {
   float* panels_ = nullptr;   // SIMD: b packed (PackPanels)
   float* b_scale_ = nullptr;  // SIMD: stride_ scales of b's rows, zero past m_
   float* a_scale_ = nullptr;  // SIMD: n_ scales of a's rows, in the provider's order
-  float* extra_ = nullptr;    // SIMD, differences: a's then b's differences
+  float* extra_ = nullptr;    // SIMD, differences: a's differences, n_ x d_
   const float* a_rows_ = nullptr;
   int a_ld_ = 0;
   bool a_reversed_ = false;
@@ -305,24 +301,47 @@ class CosineRows {
 
 class EuclideanRows {
  public:
+  // a and b must outlive the provider (recomputed cells read their rows).
   EuclideanRows(const Eigen::Ref<const RowMatrixF>& a, const Eigen::Ref<const RowMatrixF>& b)
       : isa_(IsaInUse()),
+        simd_(IsaUsesPanels(isa_)),
         n_(static_cast<int>(a.rows())),
         m_(static_cast<int>(b.rows())),
         d_(static_cast<int>(a.cols())),
-        stride_(IsaUsesPanels(isa_) ? RoundUpToPanel(m_) : m_),
-        scratch_(static_cast<size_t>(n_ + m_) * d_ + n_ + stride_ +
-                 static_cast<size_t>(kBlockRows) * stride_ +
-                 (IsaUsesPanels(isa_) ? static_cast<size_t>(stride_) * d_ : 0)) {
+        stride_(simd_ ? RoundUpToPanel(m_) : m_),
+        a_rows_(a.data()),
+        b_rows_(b.data()),
+        lda_(a.outerStride()),
+        ldb_(b.outerStride()),
+        scratch_(static_cast<size_t>(n_) * d_ + n_ + stride_ + d_ +
+                 static_cast<size_t>(kBlockRows) * stride_ + static_cast<size_t>(stride_) * d_) {
     float* p = scratch_.data();
     a_ = p, p += static_cast<size_t>(n_) * d_;
-    b_ = p, p += static_cast<size_t>(m_) * d_;
     a_sq_ = p, p += n_;
     b_sq_ = p, p += stride_;
+    mean_ = p, p += d_;
     block_ = p, p += static_cast<size_t>(kBlockRows) * stride_;
-    if (IsaUsesPanels(isa_)) panels_ = p;
+    // The SIMD paths keep b packed only; the portable one a centred copy (stride_ == m_ there).
+    (simd_ ? panels_ : b_) = p;
+    std::fill(b_sq_ + m_, b_sq_ + stride_, 0.0f);
+#if MOCAPDB_HAVE_AVX2_KERNEL
+    if (simd_) {
+      // The common mean, then each side centred with its squared norms in one pass; b is
+      // packed as it is centred.
+      std::fill(mean_, mean_ + d_, 0.0f);
+      AddColumnSumsAvx2(a_rows_, n_, d_, lda_, mean_);
+      AddColumnSumsAvx2(b_rows_, m_, d_, ldb_, mean_);
+      if (n_ + m_ > 0) {
+        for (int k = 0; k < d_; ++k) mean_[k] /= static_cast<float>(n_ + m_);
+      }
+      TransformRowsAvx2(RowSource::kCentred, a_rows_, n_, d_, lda_, mean_, a_, a_sq_);
+      PackRowsAvx2(RowSource::kCentred, b_rows_, m_, d_, ldb_, mean_, panels_, b_sq_);
+      return;
+    }
+#endif
     // Row by row: contiguous in row-major storage (a colwise() reduction walks columns).
-    Eigen::RowVectorXf mean = Eigen::RowVectorXf::Zero(d_);
+    Eigen::Map<Eigen::RowVectorXf> mean(mean_, d_);
+    mean.setZero();
     for (int i = 0; i < n_; ++i) mean += a.row(i);
     for (int j = 0; j < m_; ++j) mean += b.row(j);
     mean /= static_cast<float>(n_ + m_);
@@ -336,8 +355,6 @@ class EuclideanRows {
       row = b.row(j) - mean;
       b_sq_[j] = row.squaredNorm();
     }
-    std::fill(b_sq_ + m_, b_sq_ + stride_, 0.0f);
-    if (panels_ != nullptr) PackPanels(b_, m_, d_, d_, panels_);
   }
 
   const float* Row(int i) {
@@ -350,7 +367,7 @@ class EuclideanRows {
     first_ = i;
     rows_ = std::min<int>(kBlockRows, n_ - i);
 #if MOCAPDB_HAVE_AVX2_KERNEL
-    if (IsaUsesPanels(isa_)) {
+    if (simd_) {
       const float* rows[kBlockRows];
       for (int r = 0; r < rows_; ++r) rows[r] = a_ + static_cast<std::ptrdiff_t>(i + r) * d_;
       const unsigned flagged = BlockSimd<Epilogue::kDistance>(
@@ -380,26 +397,32 @@ class EuclideanRows {
     }
   }
 
-  // Row i of the block: every cell marked -1 gets its distance computed directly.
+  // Row i of the block: every cell marked -1 gets its distance computed directly from the
+  // rows as given (identical rows give exactly 0).
   void Recompute(int i) {
     float* out = block_ + static_cast<std::ptrdiff_t>(i - first_) * stride_;
-    const Eigen::Map<const Eigen::RowVectorXf> ai(a_ + static_cast<std::ptrdiff_t>(i) * d_, d_);
+    const Eigen::Map<const Eigen::RowVectorXf> ai(a_rows_ + i * lda_, d_);
     for (int j = 0; j < m_; ++j) {
       if (out[j] >= 0.0f) continue;
-      const Eigen::Map<const Eigen::RowVectorXf> bj(b_ + static_cast<std::ptrdiff_t>(j) * d_, d_);
+      const Eigen::Map<const Eigen::RowVectorXf> bj(b_rows_ + j * ldb_, d_);
       out[j] = (ai - bj).norm();
     }
   }
 
   Isa isa_;
+  bool simd_;
   int n_, m_, d_, stride_;
+  const float* a_rows_;  // a and b as given
+  const float* b_rows_;
+  Eigen::Index lda_, ldb_;
   ScratchFloats scratch_;
   float* a_ = nullptr;  // centred a, n x d
-  float* b_ = nullptr;  // centred b, m x d
+  float* b_ = nullptr;  // portable: centred b, m x d
   float* a_sq_ = nullptr;
   float* b_sq_ = nullptr;  // stride_ entries, zero past m
+  float* mean_ = nullptr;
   float* block_ = nullptr;
-  float* panels_ = nullptr;
+  float* panels_ = nullptr;  // SIMD: centred b packed
   int first_ = 0;
   int rows_ = 0;
 };

@@ -15,6 +15,7 @@
 #include <random>
 #include <string_view>
 #include <tuple>
+#include <utility>
 #include <vector>
 
 namespace mocapdb::engine::internal {
@@ -133,6 +134,73 @@ TEST(CostKernelsTest, SimdPathsAgreeBitwiseAndWithAReference) {
     }
   }
   EXPECT_GT(compared, 1000);
+}
+// The SIMD paths' row transforms: PackRowsAvx2 packs exactly what PackPanels packs of the rows
+// derived in plain scalar code (x, x - mean, consecutive differences; rows forwards and
+// backwards), with squared norms within float rounding; TransformRowsAvx2 writes the same rows
+// row-major; InverseNormsAvx2 is the scalar 1 / sqrt bit for bit, 0 for a zero row.
+TEST(CostKernelsTest, RowTransformsPackWhatPackPanelsPacks) {
+  if (!IsaSupported(Isa::kAvx2Fma)) GTEST_SKIP() << "no AVX2 on this CPU";
+  std::mt19937 rng(5);
+  std::normal_distribution<float> value(0.0f, 3.0f);
+  for (const auto& [rows, d] : {std::pair{2, 1}, {9, 7}, {17, 8}, {33, 69}, {183, 66}, {40, 13}}) {
+    std::vector<float> x(static_cast<size_t>(rows) * d), mean(d);
+    for (float& v : x) v = value(rng);
+    for (float& v : mean) v = value(rng);
+    for (const RowSource source :
+         {RowSource::kRows, RowSource::kCentred, RowSource::kDifferences}) {
+      for (const bool backwards : {false, true}) {
+        if (backwards && source != RowSource::kRows) continue;
+        SCOPED_TRACE(std::to_string(rows) + "x" + std::to_string(d) + " source " +
+                     std::to_string(static_cast<int>(source)) + (backwards ? " backwards" : ""));
+        const int m = source == RowSource::kDifferences ? rows - 1 : rows;
+        // The rows in plain code.
+        std::vector<float> plain(static_cast<size_t>(m) * d);
+        std::vector<double> sq(m, 0.0);
+        for (int j = 0; j < m; ++j) {
+          const int src = backwards ? rows - 1 - j : j;
+          for (int k = 0; k < d; ++k) {
+            float v = x[static_cast<size_t>(src) * d + k];
+            if (source == RowSource::kCentred) v = v - mean[k];
+            if (source == RowSource::kDifferences) v = x[static_cast<size_t>(src + 1) * d + k] - v;
+            plain[static_cast<size_t>(j) * d + k] = v;
+            sq[j] += double(v) * v;
+          }
+        }
+        const int stride = RoundUpToPanel(m);
+        std::vector<float> want(static_cast<size_t>(stride) * d, 7.0f);
+        PackPanels(plain.data(), m, d, d, want.data());
+        std::vector<float> got(want.size(), -7.0f), got_sq(stride, -1.0f);
+        const float* first = x.data() + (backwards ? static_cast<size_t>(rows - 1) * d : 0);
+        PackRowsAvx2(source, first, m, d, backwards ? -d : d, mean.data(), got.data(),
+                     got_sq.data());
+        EXPECT_EQ(std::memcmp(got.data(), want.data(), want.size() * sizeof(float)), 0);
+        for (int j = 0; j < m; ++j) EXPECT_NEAR(got_sq[j], sq[j], 1e-5 * sq[j] + 1e-6) << j;
+        for (int j = m; j < stride; ++j) EXPECT_EQ(got_sq[j], -1.0f);  // untouched
+        if (backwards) continue;
+        std::vector<float> out(plain.size(), 9.0f), out_sq(m, -1.0f);
+        TransformRowsAvx2(source, x.data(), m, d, d, mean.data(), out.data(), out_sq.data());
+        EXPECT_EQ(out, plain);
+        for (int j = 0; j < m; ++j) EXPECT_NEAR(out_sq[j], sq[j], 1e-5 * sq[j] + 1e-6) << j;
+        // Column sums added to what is there.
+        std::vector<float> sums(d, 1.0f);
+        AddColumnSumsAvx2(x.data(), rows, d, d, sums.data());
+        for (int k = 0; k < d; ++k) {
+          double total = 1.0;
+          for (int i = 0; i < rows; ++i) total += x[static_cast<size_t>(i) * d + k];
+          EXPECT_NEAR(sums[k], total, 1e-4 * (std::abs(total) + rows)) << k;
+        }
+      }
+    }
+  }
+  std::vector<float> v = {4.0f, 0.0f, 2.0f, -0.0f, 1e-30f, 9.0f, 0.5f, 3.0f, 16.0f, 7.0f, 0.0f};
+  const std::vector<float> before = v;
+  InverseNormsAvx2(v.data(), static_cast<int>(v.size()) - 1);  // the last one left alone
+  for (size_t i = 0; i + 1 < v.size(); ++i) {
+    const float want = before[i] > 0.0f ? 1.0f / std::sqrt(before[i]) : 0.0f;
+    EXPECT_EQ(std::memcmp(&v[i], &want, sizeof(float)), 0) << i;
+  }
+  EXPECT_EQ(v.back(), before.back());
 }
 #endif  // MOCAPDB_HAVE_AVX2_KERNEL
 
