@@ -1,6 +1,7 @@
 // Binary form of Prepared: see prepared_codec.h for the layout.
 #include "engine/prepared_codec.h"
 
+#include <algorithm>
 #include <bit>
 #include <cmath>
 #include <cstring>
@@ -91,6 +92,7 @@ class Reader {
       for (size_t i = 0; i < count; ++i) data[i] = Get<T>();
     }
   }
+  void Skip(std::uint64_t count) { pos_ += count; }  // REQUIRES Need(count) checked
   size_t remaining() const { return bytes_.size() - pos_; }
 
  private:
@@ -98,6 +100,8 @@ class Reader {
   size_t pos_ = 0;
 };
 
+// A sequence at `in`: decoded into `seq`, or with `seq` null only its header and size checked
+// and its body skipped.
 Status GetSequence(Reader* in, std::string_view name, FeatureSequence* seq) {
   const std::string header = std::string(name) + " header";
   MOCAPDB_RETURN_IF_ERROR(in->Need(20, header));
@@ -124,6 +128,10 @@ Status GetSequence(Reader* in, std::string_view name, FeatureSequence* seq) {
   const std::uint64_t body = 4ull * rows + 4ull * rows * cols;
   MOCAPDB_RETURN_IF_ERROR(in->Need(
       body, std::string(name) + " (" + std::to_string(rows) + " x " + std::to_string(cols) + ")"));
+  if (seq == nullptr) {
+    in->Skip(body);
+    return Status::Ok();
+  }
   seq->frames.resize(rows);
   in->GetArray(seq->frames.data(), rows);
   seq->features.resize(rows, cols);
@@ -150,22 +158,43 @@ Status GetSequence(Reader* in, std::string_view name, FeatureSequence* seq) {
 
 }  // namespace
 
-std::string EncodePrepared(const Prepared& prepared) {
+std::string EncodePrepared(const Prepared& prepared, std::uint32_t version) {
+  MOCAPDB_DCHECK(version == 1 || version == 2, "EncodePrepared: version is 1 or 2");
   std::string out;
   out.reserve(12 + 4 * prepared.joints.size() + 40 +
               4 * static_cast<size_t>(prepared.poses.features.size() + prepared.poses.length() +
                                       prepared.features.features.size() +
                                       prepared.features.length()));
   out.append(kMagic, sizeof(kMagic));
-  Put(&out, kPreparedCodecVersion);
+  Put(&out, version);
   Put(&out, Checked32(static_cast<Eigen::Index>(prepared.joints.size())));
   PutArray(&out, prepared.joints.data(), prepared.joints.size());
-  PutSequence(&out, prepared.poses);
-  PutSequence(&out, prepared.features);
+  const bool features_first = version >= 2;
+  PutSequence(&out, features_first ? prepared.features : prepared.poses);
+  PutSequence(&out, features_first ? prepared.poses : prepared.features);
   return out;
 }
 
-Result<Prepared> DecodePrepared(std::string_view bytes) {
+size_t PreparedPrefixBytes(std::string_view head, size_t size, PreparedParts parts) {
+  if (parts == PreparedParts::kAll || head.size() < 12 ||
+      std::memcmp(head.data(), kMagic, 4) != 0) {
+    return size;
+  }
+  Reader in(head);
+  in.Skip(4);
+  if (in.Get<std::uint32_t>() != 2) return size;
+  const std::uint64_t joints = in.Get<std::uint32_t>();
+  if (in.Need(4 * joints + 8, "features header").ok()) {
+    in.Skip(4 * joints);
+    const std::uint64_t rows = in.Get<std::uint32_t>();
+    const std::uint64_t cols = in.Get<std::uint32_t>();
+    const std::uint64_t end = 12 + 4 * joints + 20 + 4 * rows + 4 * rows * cols;
+    return static_cast<size_t>(std::min<std::uint64_t>(end, size));
+  }
+  return size;
+}
+
+Result<Prepared> DecodePrepared(std::string_view bytes, PreparedParts parts) {
   Reader in(bytes);
   MOCAPDB_RETURN_IF_ERROR(in.Need(12, "header"));
   char magic[4];
@@ -174,10 +203,9 @@ Result<Prepared> DecodePrepared(std::string_view bytes) {
     return Status::Corruption(kPlace, "bad magic (not a prepared motion)");
   }
   const std::uint32_t version = in.Get<std::uint32_t>();
-  if (version != kPreparedCodecVersion) {
-    return Status::Corruption(kPlace, "unsupported version " + std::to_string(version) +
-                                          " (this build reads " +
-                                          std::to_string(kPreparedCodecVersion) + ")");
+  if (version != 1 && version != 2) {
+    return Status::Corruption(
+        kPlace, "unsupported version " + std::to_string(version) + " (this build reads 1 and 2)");
   }
   const std::uint32_t joints = in.Get<std::uint32_t>();
   MOCAPDB_RETURN_IF_ERROR(in.Need(4ull * joints, std::to_string(joints) + " joints"));
@@ -190,8 +218,16 @@ Result<Prepared> DecodePrepared(std::string_view bytes) {
                                             std::to_string(k) + " is not ascending");
     }
   }
-  MOCAPDB_RETURN_IF_ERROR(GetSequence(&in, "poses", &out.poses));
-  MOCAPDB_RETURN_IF_ERROR(GetSequence(&in, "features", &out.features));
+  const bool all = parts == PreparedParts::kAll;
+  if (version == 1) {
+    MOCAPDB_RETURN_IF_ERROR(GetSequence(&in, "poses", all ? &out.poses : nullptr));
+    MOCAPDB_RETURN_IF_ERROR(GetSequence(&in, "features", &out.features));
+  } else {
+    MOCAPDB_RETURN_IF_ERROR(GetSequence(&in, "features", &out.features));
+    if (!all) return out;
+    MOCAPDB_RETURN_IF_ERROR(GetSequence(&in, "poses", &out.poses));
+  }
+  if (!all) return out;
   // 3J position columns, then any extension columns (PrepareOptions: velocities, trajectory).
   if (out.poses.dims() < 3 * static_cast<int>(joints)) {
     return Status::Corruption(kPlace, "poses have " + std::to_string(out.poses.dims()) +

@@ -285,7 +285,11 @@ Result<SearchResult> SearchSession::Run(const engine::Prepared& query, const Que
 
   // 3. The exact rerank and top k.
   t = Clock::now();
-  MOCAPDB_ASSIGN_OR_RETURN(auto sequences, store_->Get(candidates.ids));
+  // A-LTK compares keypoint features only: its candidates are read and cached without poses.
+  const engine::PreparedParts parts = options.measure == engine::Measure::kAltk
+                                          ? engine::PreparedParts::kFeatures
+                                          : engine::PreparedParts::kAll;
+  MOCAPDB_ASSIGN_OR_RETURN(auto sequences, store_->Get(candidates.ids, parts));
   MOCAPDB_ASSIGN_OR_RETURN(Reranked ranked, RerankTopK(query, candidates.ids, sequences, options));
   result.candidates = ranked.scored;
   result.skipped_short = ranked.skipped_short + candidates.shorter_left_out;

@@ -26,12 +26,22 @@ SequenceStore::SequenceStore(Archive archive, int64_t configuration_id, size_t c
       configuration_id_(configuration_id),
       cache_bytes_(cache_bytes) {}
 
-Result<SequenceStore::Decoded> SequenceStore::Decode(const std::vector<int64_t>& ids) const {
-  MOCAPDB_ASSIGN_OR_RETURN(std::vector<StoredPreparation> rows,
-                           archive_.LoadPreparations(configuration_id_, &ids, true));
+Result<SequenceStore::Decoded> SequenceStore::Decode(const std::vector<int64_t>& ids,
+                                                     engine::PreparedParts parts) const {
+  std::vector<StoredPreparation> rows;
+  if (parts == engine::PreparedParts::kAll) {
+    MOCAPDB_ASSIGN_OR_RETURN(rows, archive_.LoadPreparations(configuration_id_, &ids, true));
+  } else {
+    MOCAPDB_ASSIGN_OR_RETURN(
+        rows, archive_.LoadSequencePrefixes(configuration_id_, ids, engine::kPreparedHeadBytes,
+                                            [parts](std::string_view head, size_t size) {
+                                              return engine::PreparedPrefixBytes(head, size, parts);
+                                            }));
+  }
   std::vector<Result<engine::Prepared>> decoded(rows.size(), Status::Internal("decode"));
-  engine::ParallelFor(rows.size(), 0,
-                      [&](size_t i) { decoded[i] = engine::DecodePrepared(rows[i].sequences); });
+  engine::ParallelFor(rows.size(), 0, [&](size_t i) {
+    decoded[i] = engine::DecodePrepared(rows[i].sequences, parts);
+  });
   std::vector<std::pair<int64_t, engine::Prepared>> out;
   out.reserve(rows.size());
   for (size_t i = 0; i < rows.size(); ++i) {
@@ -90,20 +100,24 @@ Result<engine::FeatureMatrix> SequenceStore::SampleRows(
 }
 
 Result<std::vector<std::shared_ptr<const engine::Prepared>>> SequenceStore::Get(
-    const std::vector<int64_t>& ids) {
+    const std::vector<int64_t>& ids, engine::PreparedParts parts) {
   const uint64_t tick = ++tick_;
   std::vector<int64_t> load;
   std::unordered_map<int64_t, std::shared_ptr<const engine::Prepared>> loaded;
+  // A cached entry serves when it holds what is asked for (a whole motion serves either).
+  auto serves = [parts](const Entry& entry) {
+    return entry.parts == engine::PreparedParts::kAll || parts == engine::PreparedParts::kFeatures;
+  };
   for (int64_t id : ids) {
     auto it = cache_.find(id);
-    if (it == cache_.end()) {
+    if (it == cache_.end() || !serves(it->second)) {
       load.push_back(id);
     } else {
       it->second.last_use = tick;
     }
   }
   if (!load.empty()) {
-    MOCAPDB_ASSIGN_OR_RETURN(auto decoded, Decode(load));
+    MOCAPDB_ASSIGN_OR_RETURN(auto decoded, Decode(load, parts));
     for (auto& [id, prepared] : decoded) {
       loaded[id] = std::make_shared<const engine::Prepared>(std::move(prepared));
     }
@@ -111,24 +125,25 @@ Result<std::vector<std::shared_ptr<const engine::Prepared>>> SequenceStore::Get(
   std::vector<std::shared_ptr<const engine::Prepared>> out;
   out.reserve(ids.size());
   for (int64_t id : ids) {
-    auto hit = cache_.find(id);
-    if (hit != cache_.end()) {
-      out.push_back(hit->second.prepared);
+    auto fresh = loaded.find(id);
+    if (fresh != loaded.end()) {
+      out.push_back(fresh->second);
       continue;
     }
-    auto fresh = loaded.find(id);
-    if (fresh == loaded.end()) {
+    auto hit = cache_.find(id);
+    if (hit == cache_.end() || !serves(hit->second)) {
       return Status::Internal(archive_.path().string(),
                               "motion " + std::to_string(id) + " has no prepared row");
     }
-    out.push_back(fresh->second);
+    out.push_back(hit->second.prepared);
   }
   // Keep what fits the budget: the new rows, then drop the least recently used. The caller's
   // `out` holds its own references, so dropping entries it uses is safe.
   for (auto& [id, prepared] : loaded) {
     const size_t bytes = PreparedBytes(*prepared);
-    cache_[id] = Entry{std::move(prepared), bytes, tick};
-    cache_total_ += bytes;
+    Entry& entry = cache_[id];  // a features-only entry is replaced by the whole motion
+    cache_total_ = cache_total_ - entry.bytes + bytes;
+    entry = Entry{std::move(prepared), bytes, tick, parts};
   }
   if (cache_total_ > cache_bytes_) {
     std::vector<std::pair<uint64_t, int64_t>> by_age;
@@ -147,7 +162,9 @@ Result<std::vector<std::shared_ptr<const engine::Prepared>>> SequenceStore::Get(
 
 const engine::Prepared* SequenceStore::Cached(int64_t id) const {
   const auto it = cache_.find(id);
-  return it == cache_.end() ? nullptr : it->second.prepared.get();
+  return it == cache_.end() || it->second.parts != engine::PreparedParts::kAll
+             ? nullptr
+             : it->second.prepared.get();
 }
 
 void SequenceStore::Clear() {

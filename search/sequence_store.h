@@ -2,9 +2,10 @@
 //
 // The stored sequences of a search session's configuration, decoded (engine/prepared_codec.h):
 // by id through a cache bounded in bytes (least recently used dropped first), so that repeated
-// queries do not decode the same rows again; in chunks without caching, for scans of the whole
-// archive (building the window index, making AMSS sketches) that would only flush the cache;
-// and samples of their rows, for the PCA fits of the window index and the AMSS sketch axes.
+// queries do not decode the same rows again, whole or the features alone (what an A-LTK rerank
+// needs: a third of the bytes read, decoded and cached); in chunks without caching, for scans of
+// the whole archive (building the window index, making AMSS sketches) that would only flush the
+// cache; and samples of their rows, for the PCA fits of the window index and the AMSS sketch axes.
 // It owns the session's Archive. Not thread-safe (one session, one thread); decoding runs on
 // all cores.
 #ifndef MOCAPDB_SEARCH_SEQUENCE_STORE_H_
@@ -20,6 +21,7 @@
 
 #include "engine/feature_sequence.h"
 #include "engine/prepare.h"
+#include "engine/prepared_codec.h"
 #include "model/status.h"
 #include "storage/archive.h"
 
@@ -39,15 +41,20 @@ class SequenceStore {
   int64_t configuration_id() const { return configuration_id_; }
 
   // The decoded sequences of `ids`, in their order: cached ones, the others decoded now and
-  // kept within the budget. Internal "<path>: motion 12 has no prepared row" for an id without
+  // kept within the budget. With PreparedParts::kFeatures the poses may be empty (a cached whole
+  // motion serves too; the others are read as a prefix of their blob, Archive::
+  // LoadSequencePrefixes). Internal "<path>: motion 12 has no prepared row" for an id without
   // a row of the configuration; Corruption naming a damaged one.
-  Result<std::vector<std::shared_ptr<const engine::Prepared>>> Get(const std::vector<int64_t>& ids);
-  // The cached sequences of `id`, or null. Not a use (the cache order does not change).
+  Result<std::vector<std::shared_ptr<const engine::Prepared>>> Get(
+      const std::vector<int64_t>& ids, engine::PreparedParts parts = engine::PreparedParts::kAll);
+  // The cached whole sequences of `id` (not the features alone), or null. Not a use (the cache
+  // order does not change).
   const engine::Prepared* Cached(int64_t id) const;
 
-  // The rows of `ids` decoded without caching (ids without a row left out). Corruption naming
-  // a motion.
-  Result<Decoded> Decode(const std::vector<int64_t>& ids) const;
+  // The rows of `ids` decoded without caching (ids without a row left out), whole or the
+  // features alone. Corruption naming a motion.
+  Result<Decoded> Decode(const std::vector<int64_t>& ids,
+                         engine::PreparedParts parts = engine::PreparedParts::kAll) const;
   // Decode in chunks of kChunk ids, each handed to `each`; stops at the first error.
   Status DecodeChunks(const std::vector<int64_t>& ids,
                       const std::function<Status(const Decoded&)>& each) const;
@@ -74,6 +81,7 @@ class SequenceStore {
     std::shared_ptr<const engine::Prepared> prepared;
     size_t bytes = 0;
     uint64_t last_use = 0;  // tick_ of the last Get that used it
+    engine::PreparedParts parts = engine::PreparedParts::kAll;  // what `prepared` holds
   };
   Archive archive_;
   int64_t configuration_id_;

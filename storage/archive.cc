@@ -4,6 +4,7 @@
 
 #include <libpq-fe.h>
 
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <cstdio>
@@ -144,6 +145,21 @@ Status ValidateSuggestion(const LabelSuggestion& row, std::string_view place) {
   return Status::Ok();
 }
 
+Result<std::vector<StoredPreparation>> Backend::LoadSequencePrefixes(
+    int64_t configuration_id, const std::vector<int64_t>& ids, size_t head_bytes,
+    const Archive::PrefixLength& prefix_length) const {
+  MOCAPDB_ASSIGN_OR_RETURN(std::vector<StoredPreparation> rows,
+                           LoadPreparations(configuration_id, &ids, true));
+  for (StoredPreparation& row : rows) {
+    const std::string_view blob = row.sequences;
+    const size_t keep =
+        std::min(blob.size(), prefix_length(blob.substr(0, head_bytes), blob.size()));
+    row.sequences.resize(keep);
+    row.summary.clear();
+  }
+  return rows;
+}
+
 Result<std::vector<PutGroupResult>> Backend::PutGroups(
     const std::vector<std::vector<PutRequest>>& groups) {
   MOCAPDB_RETURN_IF_ERROR(CheckWritable());
@@ -257,6 +273,11 @@ Result<std::vector<StoredPreparation>> Archive::LoadPreparations(int64_t configu
                                                                  const std::vector<int64_t>* ids,
                                                                  bool with_sequences) const {
   return backend_->LoadPreparations(configuration_id, ids, with_sequences);
+}
+Result<std::vector<StoredPreparation>> Archive::LoadSequencePrefixes(
+    int64_t configuration_id, const std::vector<int64_t>& ids, size_t head_bytes,
+    const PrefixLength& prefix_length) const {
+  return backend_->LoadSequencePrefixes(configuration_id, ids, head_bytes, prefix_length);
 }
 Status Archive::SaveIndex(const StoredIndex& index) { return backend_->SaveIndex(index); }
 Result<StoredIndex> Archive::LoadIndex(int64_t configuration_id) const {

@@ -28,6 +28,7 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <functional>
 #include <map>
 #include <memory>
 #include <string>
@@ -266,6 +267,17 @@ class Archive {
   Result<std::vector<StoredPreparation>> LoadPreparations(int64_t configuration_id,
                                                           const std::vector<int64_t>* ids,
                                                           bool with_sequences) const;
+  // How many leading bytes of a `size`-byte sequences blob a reader needs, from its first
+  // min(size, head_bytes) bytes (`head`); at most `size`.
+  using PrefixLength = std::function<size_t(std::string_view head, size_t size)>;
+  // The rows of `configuration_id` for `ids` (in their order; ids without a row left out) with
+  // only the first prefix_length(head, size) bytes of each `sequences` blob read, and no summary:
+  // what a reader of one section of the blob needs (engine::PreparedPrefixBytes: an A-LTK rerank
+  // reads the features alone). SQLite reads the blob incrementally and leaves the pages past the
+  // prefix unread; PostgreSQL reads the whole value and cuts it. One read snapshot.
+  Result<std::vector<StoredPreparation>> LoadSequencePrefixes(
+      int64_t configuration_id, const std::vector<int64_t>& ids, size_t head_bytes,
+      const PrefixLength& prefix_length) const;
 
   // --- The persisted coarse index (one per configuration) ---
   // Replaces the stored index of index.configuration_id. NotSupported when read-only;

@@ -49,6 +49,10 @@ class Backend {
   virtual Result<std::vector<StoredPreparation>> LoadPreparations(int64_t configuration_id,
                                                                   const std::vector<int64_t>* ids,
                                                                   bool with_sequences) const = 0;
+  // Default: LoadPreparations of the whole rows, each blob then cut to its prefix.
+  virtual Result<std::vector<StoredPreparation>> LoadSequencePrefixes(
+      int64_t configuration_id, const std::vector<int64_t>& ids, size_t head_bytes,
+      const Archive::PrefixLength& prefix_length) const;
 
   virtual Status SaveIndex(const StoredIndex& index) = 0;
   virtual Result<StoredIndex> LoadIndex(int64_t configuration_id) const = 0;

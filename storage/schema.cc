@@ -108,7 +108,8 @@ Status ToV2(sqlite3* db, std::string_view place) {
 //               behind a ~90 KB blob means reading its whole overflow chain. Measured at 10,000
 //               motions: opening a search session read summaries in 1.6 s that way (3,000 rows
 //               in the sqlite3 shell: 0.9 s behind the blob, 0.023 s in front of it).
-//   sequences   engine::EncodePrepared bytes (poses of every frame, A-LTK features)
+//   sequences   engine::EncodePrepared bytes (A-LTK features, then the poses of every frame: an
+//               A-LTK rerank reads a prefix, Archive::LoadSequencePrefixes)
 // coarse_index: the serialised FLANN index of one configuration.
 //   fingerprint  CoarseIndex::FingerprintOf the (motion id, summary) pairs it was built over,
 //                16 lower-case hex digits: compared with the stored summaries on open

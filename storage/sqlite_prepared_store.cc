@@ -3,11 +3,13 @@
 // schema v3 in schema.cc). Storage keeps these bytes opaque: what they mean is the sql/ layer's.
 #include <sqlite3.h>
 
+#include <algorithm>
 #include <bit>
 #include <cinttypes>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <memory>
 
 #include "storage/internal/prepared_rows.h"
 #include "storage/internal/sqlite_backend.h"
@@ -270,6 +272,61 @@ Result<std::vector<StoredPreparation>> SqliteBackend::LoadPreparations(
     MOCAPDB_RETURN_IF_ERROR(stmt.BindInt64(2, id));
     MOCAPDB_ASSIGN_OR_RETURN(const bool row, stmt.Step());
     if (row) MOCAPDB_RETURN_IF_ERROR(read_row(stmt));
+  }
+  return out;
+}
+
+Result<std::vector<StoredPreparation>> SqliteBackend::LoadSequencePrefixes(
+    int64_t configuration_id, const std::vector<int64_t>& ids, size_t head_bytes,
+    const Archive::PrefixLength& prefix_length) const {
+  sqlite3* db = db_.get();
+  const std::string place = Place();
+  MOCAPDB_ASSIGN_OR_RETURN(Transaction txn,
+                           Transaction::Begin(db, Transaction::Kind::kRead, place));
+  MOCAPDB_ASSIGN_OR_RETURN(
+      Statement stmt,
+      Statement::Prepare(
+          db, "SELECT id FROM prepared WHERE configuration_id = ?1 AND motion_id = ?2", place));
+  MOCAPDB_RETURN_IF_ERROR(stmt.BindInt64(1, configuration_id));
+  // One incremental-blob handle moved from row to row (sqlite3_blob_reopen): reading a prefix
+  // walks the row's overflow chain only as far as the prefix reaches.
+  std::unique_ptr<sqlite3_blob, int (*)(sqlite3_blob*)> blob(nullptr, sqlite3_blob_close);
+  std::vector<StoredPreparation> out;
+  out.reserve(ids.size());
+  for (int64_t id : ids) {
+    stmt.Reset();
+    MOCAPDB_RETURN_IF_ERROR(stmt.BindInt64(2, id));
+    MOCAPDB_ASSIGN_OR_RETURN(const bool row, stmt.Step());
+    if (!row) continue;
+    const sqlite3_int64 rowid = stmt.ColumnInt64(0);
+    const std::string where = place + ": motion " + std::to_string(id);
+    int rc;
+    if (blob == nullptr) {
+      sqlite3_blob* opened = nullptr;
+      rc = sqlite3_blob_open(db, "main", "prepared", "sequences", rowid, 0, &opened);
+      blob.reset(opened);
+    } else {
+      rc = sqlite3_blob_reopen(blob.get(), rowid);
+    }
+    if (rc != SQLITE_OK) return SqliteStatus(db, rc, where);
+    const size_t size = static_cast<size_t>(sqlite3_blob_bytes(blob.get()));
+    StoredPreparation prepared;
+    prepared.motion_id = id;
+    prepared.configuration_id = configuration_id;
+    const size_t head = std::min(size, head_bytes);
+    prepared.sequences.resize(head);
+    rc = sqlite3_blob_read(blob.get(), prepared.sequences.data(), static_cast<int>(head), 0);
+    if (rc != SQLITE_OK) return SqliteStatus(db, rc, where);
+    const size_t want = std::min(size, prefix_length(prepared.sequences, size));
+    if (want > head) {
+      prepared.sequences.resize(want);
+      rc = sqlite3_blob_read(blob.get(), prepared.sequences.data() + head,
+                             static_cast<int>(want - head), static_cast<int>(head));
+      if (rc != SQLITE_OK) return SqliteStatus(db, rc, where);
+    } else {
+      prepared.sequences.resize(want);
+    }
+    out.push_back(std::move(prepared));
   }
   return out;
 }

@@ -34,6 +34,9 @@ class SqliteBackend final : public Backend {
   Result<std::vector<Configuration>> Configurations() const override;
   Status PutPreparations(const std::vector<StoredPreparation>& rows) override;
   Result<std::vector<int64_t>> MissingPreparations(int64_t configuration_id) const override;
+  Result<std::vector<StoredPreparation>> LoadSequencePrefixes(
+      int64_t configuration_id, const std::vector<int64_t>& ids, size_t head_bytes,
+      const Archive::PrefixLength& prefix_length) const override;
   Result<std::vector<StoredPreparation>> LoadPreparations(int64_t configuration_id,
                                                           const std::vector<int64_t>* ids,
                                                           bool with_sequences) const override;

@@ -38,7 +38,7 @@ void PutEmptySequence(std::string* out, std::uint32_t cols) {
 // sanitizer build before the fix. It is a valid (empty) encoding, and must decode at once.
 TEST(PreparedCodecFuzzTest, EmptySequenceWithHugeColumnCountDecodesAtOnce) {
   std::string blob = "MCPR";
-  PutU32(&blob, kPreparedCodecVersion);
+  PutU32(&blob, 1);  // version 1 (poses first), the layout of the fuzzer's inputs
   PutU32(&blob, 0);  // no joints
   PutEmptySequence(&blob, 2147483647u);
   PutEmptySequence(&blob, 2147483647u);
@@ -47,12 +47,12 @@ TEST(PreparedCodecFuzzTest, EmptySequenceWithHugeColumnCountDecodesAtOnce) {
   EXPECT_EQ(prepared.poses.length(), 0);
   EXPECT_EQ(prepared.poses.dims(), 2147483647);
   EXPECT_EQ(prepared.features.length(), 0);
-  EXPECT_EQ(EncodePrepared(prepared), blob);  // the one encoding of this value
+  EXPECT_EQ(EncodePrepared(prepared, 1), blob);  // the one encoding of this value
 }
 
 TEST(PreparedCodecFuzzTest, ColumnCountBeyondInt32IsRefused) {
   std::string blob = "MCPR";
-  PutU32(&blob, kPreparedCodecVersion);
+  PutU32(&blob, 1);  // version 1 (poses first), the layout of the fuzzer's inputs
   PutU32(&blob, 0);
   PutEmptySequence(&blob, 2147483648u);
   PutEmptySequence(&blob, 3);
@@ -65,7 +65,7 @@ TEST(PreparedCodecFuzzTest, ColumnCountBeyondInt32IsRefused) {
 // source_frames - 1, a signed overflow (UBSan). Now refused before the frames are read.
 TEST(PreparedCodecFuzzTest, MostNegativeSourceFrameCountIsRefused) {
   std::string blob = "MCPR";
-  PutU32(&blob, kPreparedCodecVersion);
+  PutU32(&blob, 1);  // version 1 (poses first), the layout of the fuzzer's inputs
   PutU32(&blob, 1);  // joint 0
   PutU32(&blob, 0);
   PutU32(&blob, 1);  // poses: 1 x 3 of 1 source frame

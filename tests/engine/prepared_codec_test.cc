@@ -69,6 +69,65 @@ TEST(PreparedCodecTest, RoundTripIsExact) {
   EXPECT_EQ(EncodePrepared(back), bytes);
 }
 
+// Version 2 (written now) keeps the features first; version 1 (archives written before) the
+// poses first. Both decode to the same Prepared.
+TEST(PreparedCodecTest, BothVersionsDecodeToTheSame) {
+  const Prepared p = SmallPrepared();
+  const std::string v2 = EncodePrepared(p), v1 = EncodePrepared(p, 1);
+  ASSERT_EQ(v1.size(), v2.size());
+  EXPECT_EQ(v2[4], 2);
+  EXPECT_EQ(v1[4], 1);
+  std::uint32_t first_rows = 0;
+  std::memcpy(&first_rows, v2.data() + 24, 4);
+  EXPECT_EQ(first_rows, 5u);  // the 5 keypoint rows come first in version 2
+  std::memcpy(&first_rows, v1.data() + 24, 4);
+  EXPECT_EQ(first_rows, 9u);  // the 9 poses in version 1
+  MOCAPDB_ASSERT_OK_AND_ASSIGN(Prepared from_v1, DecodePrepared(v1));
+  MOCAPDB_ASSERT_OK_AND_ASSIGN(Prepared from_v2, DecodePrepared(v2));
+  ExpectSame(p, from_v1);
+  ExpectSame(p, from_v2);
+  EXPECT_EQ(EncodePrepared(from_v1, 1), v1);
+}
+
+// The features alone: from the prefix PreparedPrefixBytes names (version 2: the header, the
+// joints and the features, nothing of the poses), or from a whole version 1 blob.
+TEST(PreparedCodecTest, FeaturesAloneFromAPrefix) {
+  const Prepared p = SmallPrepared();
+  const std::string v2 = EncodePrepared(p), v1 = EncodePrepared(p, 1);
+  const size_t prefix = PreparedPrefixBytes(v2, v2.size(), PreparedParts::kFeatures);
+  EXPECT_EQ(prefix, 12u + 12u + 20u + 4u * 5 * 46);
+  EXPECT_EQ(PreparedPrefixBytes(v2.substr(0, 40), v2.size(), PreparedParts::kFeatures), prefix);
+  EXPECT_EQ(PreparedPrefixBytes(v2, v2.size(), PreparedParts::kAll), v2.size());
+  EXPECT_EQ(PreparedPrefixBytes(v1, v1.size(), PreparedParts::kFeatures), v1.size());
+  // A head too short to place the features, or not a version 2 blob: all of it.
+  EXPECT_EQ(PreparedPrefixBytes(v2.substr(0, 30), v2.size(), PreparedParts::kFeatures), v2.size());
+  EXPECT_EQ(PreparedPrefixBytes("junk", 4, PreparedParts::kFeatures), 4u);
+  // A header claiming more rows than the blob holds: never more than the blob.
+  std::string big = v2;
+  Poke<std::uint32_t>(&big, 24, 1000000);
+  EXPECT_EQ(PreparedPrefixBytes(big, big.size(), PreparedParts::kFeatures), big.size());
+  for (const std::string_view bytes :
+       {std::string_view(v2).substr(0, prefix), std::string_view(v2), std::string_view(v1)}) {
+    MOCAPDB_ASSERT_OK_AND_ASSIGN(Prepared back, DecodePrepared(bytes, PreparedParts::kFeatures));
+    ExpectSame(p.features, back.features);
+    EXPECT_EQ(back.joints, p.joints);
+    EXPECT_TRUE(back.poses.empty());
+  }
+  // The prefix is not a whole blob, and every shorter prefix fails for the features too.
+  EXPECT_THAT(DecodePrepared(v2.substr(0, prefix)),
+              StatusIs(StatusCode::kCorruption, "truncated: poses header"));
+  for (size_t n = 0; n < prefix; ++n) {
+    EXPECT_THAT(DecodePrepared(v2.substr(0, n), PreparedParts::kFeatures),
+                StatusIs(StatusCode::kCorruption, "prepared blob: truncated"))
+        << n;
+  }
+  // The features are checked as in a whole decode.
+  std::string bad = v2;
+  Poke<float>(&bad, 44 + 4 * 5 + 8, NAN);
+  EXPECT_THAT(DecodePrepared(bad, PreparedParts::kFeatures),
+              StatusIs(StatusCode::kCorruption, "features: a feature value is NaN"));
+}
+
 TEST(PreparedCodecTest, RoundTripOfEmptyFeatures) {
   Prepared p;
   p.joints = {0};
@@ -95,7 +154,16 @@ TEST(PreparedCodecTest, RealWalkRoundTrip) {
 }
 
 TEST(PreparedCodecTest, EveryTruncationIsRejected) {
-  const std::string bytes = EncodePrepared(SmallPrepared());
+  // Every truncation of either version; then the messages at version 1's offsets.
+  for (const std::uint32_t version : {1u, 2u}) {
+    const std::string bytes = EncodePrepared(SmallPrepared(), version);
+    for (size_t n = 0; n < bytes.size(); ++n) {
+      EXPECT_THAT(DecodePrepared(std::string_view(bytes).substr(0, n)),
+                  StatusIs(StatusCode::kCorruption, "prepared blob: truncated"))
+          << n;
+    }
+  }
+  const std::string bytes = EncodePrepared(SmallPrepared(), 1);
   for (size_t n = 0; n < bytes.size(); ++n) {
     EXPECT_THAT(DecodePrepared(std::string_view(bytes).substr(0, n)),
                 StatusIs(StatusCode::kCorruption, "prepared blob: truncated"))
@@ -108,13 +176,14 @@ TEST(PreparedCodecTest, EveryTruncationIsRejected) {
 }
 
 TEST(PreparedCodecTest, BadHeaderAndSizes) {
-  const std::string good = EncodePrepared(SmallPrepared());
+  // Offsets of version 1 (poses first), which archives written before still hold.
+  const std::string good = EncodePrepared(SmallPrepared(), 1);
   std::string bad = good;
   bad[0] = 'X';
   EXPECT_THAT(DecodePrepared(bad), StatusIs(StatusCode::kCorruption, "bad magic"));
   bad = good;
-  Poke<std::uint32_t>(&bad, 4, 2);
-  EXPECT_THAT(DecodePrepared(bad), StatusIs(StatusCode::kCorruption, "unsupported version 2"));
+  Poke<std::uint32_t>(&bad, 4, 3);
+  EXPECT_THAT(DecodePrepared(bad), StatusIs(StatusCode::kCorruption, "unsupported version 3"));
   bad = good;
   Poke<std::uint32_t>(&bad, 8, 1000000);  // joint count
   EXPECT_THAT(DecodePrepared(bad), StatusIs(StatusCode::kCorruption, "1000000 joints needs"));

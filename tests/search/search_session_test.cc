@@ -21,6 +21,7 @@
 #include "engine/prepared_codec.h"
 #include "engine/scorer.h"
 #include "search/configuration.h"
+#include "search/sequence_store.h"
 #include "storage/archive.h"
 #include "tests/testing/demo_archive.h"
 #include "tests/testing/run_command.h"
@@ -51,6 +52,7 @@ class QuerySessionTest : public ::testing::TestWithParam<ArchiveKind> {
     ASSERT_NO_FATAL_FAILURE(testing::WriteDemoArchive(path_, *demo_, /*with_take=*/true, &archive));
     EXPECT_EQ(archive.config.config, search::DefaultSearchConfig());
     ids_ = archive.ids;
+    config_id_ = archive.config.stored.id;
     prepared_ = std::move(archive.prepared);
   }
 
@@ -87,6 +89,7 @@ class QuerySessionTest : public ::testing::TestWithParam<ArchiveKind> {
   mocapdb::testing::TestArchive store_{GetParam()};
   std::string path_;
   std::map<std::string, int64_t> ids_;
+  int64_t config_id_ = 0;
   std::map<int64_t, engine::Prepared> prepared_;
 };
 
@@ -122,6 +125,65 @@ TEST_P(QuerySessionTest, ExactRanksAndScoresEqualTheEngineScorer) {
     }
     // Known nearest neighbours: the other walks.
     for (size_t i = 0; i < 3; ++i) EXPECT_EQ(r.hits[i].labels.at("content"), "walk");
+  }
+}
+
+// The sequence store reads A-LTK's features alone (a prefix of each version 2 blob): the same
+// features as the whole decode and no poses, cached apart from whole motions (a whole Get
+// replaces a features entry and serves later features Gets; Cached shows whole ones only). Rows
+// rewritten as version 1 blobs (archives written before) give the same features.
+TEST_P(QuerySessionTest, SequenceStoreReadsTheFeaturesAlone) {
+  using engine::PreparedParts;
+  std::vector<int64_t> ids;
+  for (const auto& [name, id] : ids_) ids.push_back(id);
+  for (const std::uint32_t version : {2u, 1u}) {
+    SCOPED_TRACE("version " + std::to_string(version));
+    MOCAPDB_ASSERT_OK_AND_ASSIGN(Archive archive, Archive::Open(path_, {}));
+    if (version == 1) {
+      std::vector<StoredPreparation> rows;
+      MOCAPDB_ASSERT_OK_AND_ASSIGN(rows, archive.LoadPreparations(config_id_, nullptr, true));
+      for (StoredPreparation& row : rows) {
+        row.sequences = engine::EncodePrepared(prepared_.at(row.motion_id), 1);
+      }
+      ASSERT_THAT(archive.PutPreparations(rows), IsOk());
+    }
+    search::SequenceStore store(std::move(archive), config_id_, size_t{64} << 20);
+    MOCAPDB_ASSERT_OK_AND_ASSIGN(auto features, store.Get(ids, PreparedParts::kFeatures));
+    ASSERT_EQ(features.size(), ids.size());
+    for (size_t i = 0; i < ids.size(); ++i) {
+      const engine::Prepared& want = prepared_.at(ids[i]);
+      EXPECT_EQ(features[i]->features.features, want.features.features);
+      EXPECT_EQ(features[i]->features.frames, want.features.frames);
+      EXPECT_EQ(features[i]->features.norms, want.features.norms);
+      EXPECT_EQ(features[i]->joints, want.joints);
+      EXPECT_TRUE(features[i]->poses.empty());
+    }
+    EXPECT_EQ(store.Cached(ids[0]), nullptr);
+    EXPECT_EQ(store.cached_motions(), ids.size());
+    const size_t features_bytes = store.cached_bytes();
+    MOCAPDB_ASSERT_OK_AND_ASSIGN(auto whole, store.Get({ids[0], ids[1]}));
+    EXPECT_EQ(whole[0]->poses.features, prepared_.at(ids[0]).poses.features);
+    EXPECT_EQ(whole[1]->features.features, prepared_.at(ids[1]).features.features);
+    EXPECT_EQ(store.Cached(ids[0]), whole[0].get());
+    EXPECT_EQ(store.cached_motions(), ids.size());
+    EXPECT_GT(store.cached_bytes(), features_bytes);
+    // Served from the cache: the whole entry for a features Get, a features entry again.
+    MOCAPDB_ASSERT_OK_AND_ASSIGN(auto again, store.Get({ids[0], ids[2]}, PreparedParts::kFeatures));
+    EXPECT_EQ(again[0].get(), whole[0].get());
+    EXPECT_EQ(again[1].get(), features[2].get());
+  }
+  // Queries on the version 1 rows: A-LTK's exact answer is the engine's.
+  MOCAPDB_ASSERT_OK_AND_ASSIGN(search::SearchSession session, Open());
+  search::QueryOptions options;
+  options.k = 5;
+  options.exact = true;
+  const int64_t query = ids_.at("demo_walk_normal_001");
+  MOCAPDB_ASSERT_OK_AND_ASSIGN(search::SearchResult r, session.QueryStored(query, -1, -1, options));
+  const auto expected = Expected(engine::Measure::kAltk, query, 5);
+  ASSERT_EQ(r.hits.size(), expected.size());
+  for (size_t i = 0; i < expected.size(); ++i) {
+    EXPECT_EQ(r.hits[i].motion_id, expected[i].first);
+    EXPECT_EQ(r.hits[i].score.score, expected[i].second);
   }
 }
 

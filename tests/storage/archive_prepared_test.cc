@@ -5,6 +5,11 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <string>
+#include <utility>
+#include <vector>
+
 #include "storage/archive.h"
 #include "tests/storage/archive_test_util.h"
 #include "tests/testing/status_matchers.h"
@@ -143,6 +148,64 @@ TEST_P(ArchivePreparedTest, BatchWritesMissingRowsAndLoadingByIds) {
   MOCAPDB_ASSERT_OK_AND_ASSIGN(rows, archive.LoadPreparations(config.id, nullptr, false));
   ASSERT_EQ(rows.size(), 1u);
   EXPECT_EQ(rows[0].motion_id, ids[2]);
+}
+
+// LoadSequencePrefixes: each row's blob cut where prefix_length says, from a head of the asked
+// size, for blobs shorter than the head, within it, and spanning many pages; rows in the order
+// of the ids, an id without a row left out, no summaries.
+TEST_P(ArchivePreparedTest, SequencePrefixesAreTheBlobsCutWherePrefixLengthSays) {
+  Archive archive = OpenNew();
+  std::vector<int64_t> ids;
+  for (int i = 0; i < 4; ++i) {
+    Motion m = testing::MakeMotion("m" + std::to_string(i), 3 + i, static_cast<float>(i));
+    MOCAPDB_ASSERT_OK_AND_ASSIGN(PutResult put, archive.Put(m, "h" + std::to_string(i)));
+    ids.push_back(put.id);
+  }
+  MOCAPDB_ASSERT_OK_AND_ASSIGN(Configuration config, archive.SetCurrentConfiguration("k"));
+  // Blob i: its first 8 bytes the decimal prefix length wanted, then a byte pattern.
+  auto blob = [](size_t size, size_t want) {
+    std::string out(size, '\0');
+    for (size_t k = 0; k < size; ++k) out[k] = static_cast<char>('a' + (k * 7 + size) % 26);
+    const std::string head = std::to_string(want) + std::string(8, ' ');
+    out.replace(0, std::min<size_t>(8, size), head.substr(0, std::min<size_t>(8, size)));
+    return out;
+  };
+  const std::vector<std::string> blobs = {blob(300000, 150000), blob(5, 3), blob(5000, 70),
+                                          blob(90000, 999999)};
+  std::vector<StoredPreparation> rows;
+  for (int i = 0; i < 3; ++i) rows.push_back(Row(config.id, blobs[i], {1, 2}, ids[i]));
+  ASSERT_THAT(archive.PutPreparations(rows), IsOk());
+  std::vector<std::pair<size_t, size_t>> seen;  // (head size, blob size) per call
+  const Archive::PrefixLength prefix = [&](std::string_view head, size_t size) -> size_t {
+    seen.emplace_back(head.size(), size);
+    size_t want = 0;
+    for (char c : head.substr(0, std::min<size_t>(8, head.size()))) {
+      if (c >= '0' && c <= '9') want = want * 10 + static_cast<size_t>(c - '0');
+    }
+    return want;
+  };
+  const std::vector<int64_t> want = {ids[2], ids[3], ids[0], ids[1]};
+  MOCAPDB_ASSERT_OK_AND_ASSIGN(auto got,
+                               archive.LoadSequencePrefixes(config.id, want, 1024, prefix));
+  ASSERT_EQ(got.size(), 3u);  // ids[3] has no row
+  EXPECT_EQ(got[0].motion_id, ids[2]);
+  EXPECT_EQ(got[0].sequences, blobs[2].substr(0, 70));  // within the head
+  EXPECT_EQ(got[1].motion_id, ids[0]);
+  EXPECT_EQ(got[1].sequences, blobs[0].substr(0, 150000));  // past the head, many pages
+  EXPECT_EQ(got[2].motion_id, ids[1]);
+  EXPECT_EQ(got[2].sequences, blobs[1].substr(0, 3));  // a blob shorter than the head
+  for (const StoredPreparation& row : got) {
+    EXPECT_TRUE(row.summary.empty());
+    EXPECT_EQ(row.configuration_id, config.id);
+  }
+  EXPECT_THAT(
+      seen, ElementsAre(std::pair<size_t, size_t>(1024, 5000),
+                        std::pair<size_t, size_t>(1024, 300000), std::pair<size_t, size_t>(5, 5)));
+  // A length past the end is cut to the blob.
+  ASSERT_THAT(archive.PutPreparations({Row(config.id, blobs[3], {1}, ids[3])}), IsOk());
+  MOCAPDB_ASSERT_OK_AND_ASSIGN(got, archive.LoadSequencePrefixes(config.id, {ids[3]}, 16, prefix));
+  ASSERT_EQ(got.size(), 1u);
+  EXPECT_EQ(got[0].sequences, blobs[3]);
 }
 
 TEST_P(ArchivePreparedTest, IndexBlobRoundTripsPerConfiguration) {
