@@ -152,6 +152,7 @@ TEST_P(QuerySessionTest, SequenceStoreReadsTheFeaturesAlone) {
     ASSERT_EQ(features.size(), ids.size());
     for (size_t i = 0; i < ids.size(); ++i) {
       const engine::Prepared& want = prepared_.at(ids[i]);
+      ASSERT_EQ(features[i]->features.length(), want.features.length());
       EXPECT_EQ(features[i]->features.features, want.features.features);
       EXPECT_EQ(features[i]->features.frames, want.features.frames);
       EXPECT_EQ(features[i]->features.norms, want.features.norms);
@@ -162,6 +163,7 @@ TEST_P(QuerySessionTest, SequenceStoreReadsTheFeaturesAlone) {
     EXPECT_EQ(store.cached_motions(), ids.size());
     const size_t features_bytes = store.cached_bytes();
     MOCAPDB_ASSERT_OK_AND_ASSIGN(auto whole, store.Get({ids[0], ids[1]}));
+    ASSERT_EQ(whole[0]->poses.length(), prepared_.at(ids[0]).poses.length());
     EXPECT_EQ(whole[0]->poses.features, prepared_.at(ids[0]).poses.features);
     EXPECT_EQ(whole[1]->features.features, prepared_.at(ids[1]).features.features);
     EXPECT_EQ(store.Cached(ids[0]), whole[0].get());
