@@ -336,26 +336,6 @@ struct WaveScratch {
 inline thread_local WaveScratch tl_wave_scratch;
 
 #if MOCAPDB_HAVE_AVX2_KERNEL
-// 8 x 8 floats transposed: out[s] lane t = in[t] lane s.
-__attribute__((target("avx512f,avx512vl"))) inline void Transpose8x8(__m256* r) {
-  const __m256 t0 = _mm256_unpacklo_ps(r[0], r[1]), t1 = _mm256_unpackhi_ps(r[0], r[1]);
-  const __m256 t2 = _mm256_unpacklo_ps(r[2], r[3]), t3 = _mm256_unpackhi_ps(r[2], r[3]);
-  const __m256 t4 = _mm256_unpacklo_ps(r[4], r[5]), t5 = _mm256_unpackhi_ps(r[4], r[5]);
-  const __m256 t6 = _mm256_unpacklo_ps(r[6], r[7]), t7 = _mm256_unpackhi_ps(r[6], r[7]);
-  const __m256 u0 = _mm256_shuffle_ps(t0, t2, 0x44), u1 = _mm256_shuffle_ps(t0, t2, 0xEE);
-  const __m256 u2 = _mm256_shuffle_ps(t1, t3, 0x44), u3 = _mm256_shuffle_ps(t1, t3, 0xEE);
-  const __m256 u4 = _mm256_shuffle_ps(t4, t6, 0x44), u5 = _mm256_shuffle_ps(t4, t6, 0xEE);
-  const __m256 u6 = _mm256_shuffle_ps(t5, t7, 0x44), u7 = _mm256_shuffle_ps(t5, t7, 0xEE);
-  r[0] = _mm256_permute2f128_ps(u0, u4, 0x20);
-  r[1] = _mm256_permute2f128_ps(u1, u5, 0x20);
-  r[2] = _mm256_permute2f128_ps(u2, u6, 0x20);
-  r[3] = _mm256_permute2f128_ps(u3, u7, 0x20);
-  r[4] = _mm256_permute2f128_ps(u0, u4, 0x31);
-  r[5] = _mm256_permute2f128_ps(u1, u5, 0x31);
-  r[6] = _mm256_permute2f128_ps(u2, u6, 0x31);
-  r[7] = _mm256_permute2f128_ps(u3, u7, 0x31);
-}
-
 template <bool kMaximize, class CostRows>
 __attribute__((target("avx512f,avx512vl"))) DpResult RunDpWave(int n, int m, const DpSpec& spec,
                                                                CostRows& cost) {
@@ -430,7 +410,7 @@ __attribute__((target("avx512f,avx512vl"))) DpResult RunDpWave(int n, int m, con
               valid, reinterpret_cast<const float*>(reinterpret_cast<std::uintptr_t>(rows[r]) +
                                                     static_cast<std::intptr_t>(first) * 4));
         }
-        Transpose8x8(block);
+        Transpose8x8Avx2(block);  // internal/cost_kernels.h
         for (int t = 0; t < 8; ++t) {
           _mm512_store_pd(costs[t][v],
                           _mm512_maskz_cvtps_pd(kAll8, _mm256_sub_ps(block[t], offset_v)));
