@@ -18,6 +18,10 @@
 //   the CPU has both. Measured in bench/engine/scorers_bench.cc (engine/README.md, Decisions).
 // - kPortable: one Eigen product per block (SSE2 on x86-64), then the epilogue with Eigen array
 //   operations. Always compiled; the only path on other CPUs and compilers.
+// - bf16 cosines, an explicit option of the AVX-512 path (MOCAPDB_SCORER_BF16=1 on a CPU with
+//   AVX512_BF16; BfloatCosinesInUse): the cosine products from bf16 pairs with fp32 sums, 1.1-1.2x
+//   faster A-LTK and AMSS pairs, each cosine within 1e-2 (docs/speed.md: its effect on the
+//   experiments and on coarse recall). Distances (DTW) always stay fp32.
 // The best path the CPU supports is used unless the environment variable MOCAPDB_SCORER_ISA
 // names another one before the first score: "avx512", "avx2" or "portable" (a path the CPU
 // lacks falls back to the next one down; the test suite is run on every path the machine has,
@@ -494,6 +498,166 @@ inline unsigned BlockSimd(Isa isa, const float* const* rows, int count, int d, c
   return BlockAvx2<E>(rows, count, d, panels, padded_m, a_sq, b_sq, out, ldo);
 }
 
+// ---- bf16 cosine products (an explicit option: BfloatCosinesInUse) ----
+// The rows of a and the panels of b rounded to bfloat16 (8 significant bits, round to nearest
+// even) and multiplied in pairs by AVX-512 BF16's dot-product instruction with fp32
+// accumulation: acc += a[2q] b[2q] + a[2q+1] b[2q+1]. The scales and the clamp of the cosine
+// epilogue stay fp32. Only the cosines (A-LTK, AMSS) take this path: a Euclidean distance from
+// ||a||^2 + ||b||^2 - 2ab would lose most of its digits to the rounded product.
+
+// Whether this process multiplies cosines in bf16: MOCAPDB_SCORER_BF16=1 before the first score,
+// on the AVX-512 path of a CPU with AVX512_BF16; never by default. Cost: one check, once.
+inline bool BfloatCosinesInUse() {
+  static const bool on = [] {
+    const char* env = std::getenv("MOCAPDB_SCORER_BF16");
+    if (env == nullptr || std::string_view(env) != "1" || IsaInUse() != Isa::kAvx512) return false;
+    __builtin_cpu_init();
+    return __builtin_cpu_supports("avx512bf16") != 0;
+  }();
+  return on;
+}
+
+// The bf16 bits of 16 floats (finite), rounded to nearest even, in the low half of each lane.
+__attribute__((target("avx512f"))) inline __m512i BfloatBitsAvx512(__m512 v) {
+  const __m512i bits = _mm512_castps_si512(v);
+  const __m512i odd =
+      _mm512_and_si512(_mm512_maskz_srli_epi32(0xffff, bits, 16), _mm512_set1_epi32(1));
+  // Zero-masked shifts with every lane set: GCC 12's unmasked ones pass an undefined vector
+  // that -Werror=maybe-uninitialized rejects (as for the min and max above).
+  return _mm512_maskz_srli_epi32(
+      0xffff, _mm512_add_epi32(bits, _mm512_add_epi32(odd, _mm512_set1_epi32(0x7fff))), 16);
+}
+
+// Values per pair row: (d + 1) / 2 pairs, each bf16(x[2q]) | bf16(x[2q+1]) << 16 (0 past d).
+inline int BfloatPairs(int d) { return (d + 1) / 2; }
+
+// The n rows of x (stride ldx, d values each; with `reversed` row i of the result is row n-1-i)
+// as pair rows, BfloatPairs(d) 32-bit values each, at out (stride BfloatPairs(d)).
+__attribute__((target("avx512f"))) inline void PairRowsAvx512(const float* x, int n, int d,
+                                                              long ldx, bool reversed, float* out) {
+  const int pairs = BfloatPairs(d);
+  const __m512i even = _mm512_setr_epi32(0, 2, 4, 6, 8, 10, 12, 14, 16, 18, 20, 22, 24, 26, 28, 30);
+  const __m512i odd = _mm512_add_epi32(even, _mm512_set1_epi32(1));
+  for (int i = 0; i < n; ++i) {
+    const float* row = x + static_cast<long>(reversed ? n - 1 - i : i) * ldx;
+    float* dst = out + static_cast<long>(i) * pairs;
+    for (int k0 = 0; k0 < d; k0 += 32) {
+      const int left = d - k0;
+      const __mmask16 m0 = left >= 16 ? 0xffff : static_cast<__mmask16>((1u << left) - 1);
+      const __mmask16 m1 = left >= 32  ? 0xffff
+                           : left > 16 ? static_cast<__mmask16>((1u << (left - 16)) - 1)
+                                       : 0;
+      const __m512 v0 = _mm512_maskz_loadu_ps(m0, row + k0);
+      const __m512 v1 = _mm512_maskz_loadu_ps(m1, row + k0 + 16);
+      const __m512i lo = BfloatBitsAvx512(_mm512_permutex2var_ps(v0, even, v1));
+      const __m512i hi = BfloatBitsAvx512(_mm512_permutex2var_ps(v0, odd, v1));
+      const int count = std::min(16, pairs - k0 / 2);
+      _mm512_mask_storeu_epi32(dst + k0 / 2, static_cast<__mmask16>((1u << count) - 1),
+                               _mm512_or_si512(lo, _mm512_maskz_slli_epi32(0xffff, hi, 16)));
+    }
+  }
+}
+
+// The fp32 panels (PackPanels' layout, padded_m columns) as pair panels: panel p holds, for
+// pair q, 16 lanes bf16(panel[2q][c]) | bf16(panel[2q+1][c]) << 16 at out + (p * pairs + q) *
+// 16.
+__attribute__((target("avx512f"))) inline void PairPanelsAvx512(const float* panels, int padded_m,
+                                                                int d, float* out) {
+  const int pairs = BfloatPairs(d);
+  for (int p = 0; p < padded_m / kPanelCols; ++p) {
+    const float* panel = panels + static_cast<long>(p) * d * kPanelCols;
+    float* dst = out + static_cast<long>(p) * pairs * kPanelCols;
+    for (int q = 0; q < pairs; ++q) {
+      const __m512i lo = BfloatBitsAvx512(_mm512_loadu_ps(panel + 2 * q * kPanelCols));
+      const __m512i hi = 2 * q + 1 < d
+                             ? BfloatBitsAvx512(_mm512_loadu_ps(panel + (2 * q + 1) * kPanelCols))
+                             : _mm512_setzero_si512();
+      _mm512_storeu_si512(dst + q * kPanelCols,
+                          _mm512_or_si512(lo, _mm512_maskz_slli_epi32(0xffff, hi, 16)));
+    }
+  }
+}
+
+// PanelsAvx512's cosine epilogues over pair rows and pair panels.
+template <int R, int P, Epilogue E>
+__attribute__((target("avx512f,avx512bf16"))) inline void PanelsBf16Avx512(
+    const float* const* rows, int pairs, const float* panel, const float* a_scale,
+    const float* b_scale, float* out, long ldo) {
+  static_assert(E != Epilogue::kDistance, "bf16 products serve the cosines only");
+  __m512 acc[R][P];
+#pragma GCC unroll 8
+  for (int r = 0; r < R; ++r) {
+#pragma GCC unroll 4
+    for (int p = 0; p < P; ++p) acc[r][p] = _mm512_setzero_ps();
+  }
+  const long panel_floats = static_cast<long>(pairs) * kPanelCols;
+  for (int q = 0; q < pairs; ++q) {
+    __m512i bv[P];
+#pragma GCC unroll 4
+    for (int p = 0; p < P; ++p) {
+      bv[p] = _mm512_loadu_si512(panel + p * panel_floats + q * kPanelCols);
+    }
+#pragma GCC unroll 8
+    for (int r = 0; r < R; ++r) {
+      const __m512i av = _mm512_set1_epi32(*reinterpret_cast<const int*>(rows[r] + q));
+#pragma GCC unroll 4
+      for (int p = 0; p < P; ++p) {
+        acc[r][p] = _mm512_dpbf16_ps(acc[r][p], (__m512bh)av, (__m512bh)bv[p]);
+      }
+    }
+  }
+  const __m512 lo = _mm512_set1_ps(E == Epilogue::kCosineAtZero ? 0.0f : -1.0f);
+  const __m512 one = _mm512_set1_ps(1.0f);
+  constexpr __mmask16 kAll = 0xffff;
+#pragma GCC unroll 8
+  for (int r = 0; r < R; ++r) {
+#pragma GCC unroll 4
+    for (int p = 0; p < P; ++p) {
+      const __m512 c = _mm512_mul_ps(_mm512_mul_ps(acc[r][p], _mm512_set1_ps(a_scale[r])),
+                                     _mm512_loadu_ps(b_scale + p * kPanelCols));
+      _mm512_storeu_ps(out + r * ldo + p * kPanelCols,
+                       _mm512_maskz_min_ps(kAll, _mm512_maskz_max_ps(kAll, c, lo), one));
+    }
+  }
+}
+
+// R pair rows against every pair panel (two panels at a time, then one).
+template <int R, Epilogue E>
+__attribute__((target("avx512f,avx512bf16"))) inline void RowsTimesPairPanelsAvx512(
+    const float* const* rows, int pairs, const float* pair_panels, int padded_m,
+    const float* a_scale, const float* b_scale, float* out, long ldo) {
+  const long pair_panel = static_cast<long>(pairs) * kPanelCols;
+  int j0 = 0;
+  for (; j0 + 2 * kPanelCols <= padded_m; j0 += 2 * kPanelCols) {
+    PanelsBf16Avx512<R, 2, E>(rows, pairs, pair_panels + (j0 / kPanelCols) * pair_panel, a_scale,
+                              b_scale + j0, out + j0, ldo);
+  }
+  for (; j0 < padded_m; j0 += kPanelCols) {
+    PanelsBf16Avx512<R, 1, E>(rows, pairs, pair_panels + (j0 / kPanelCols) * pair_panel, a_scale,
+                              b_scale + j0, out + j0, ldo);
+  }
+}
+
+// BlockSimd's cosine contract on pair rows (rows[r]: BfloatPairs(d) values) and pair panels.
+template <Epilogue E>
+__attribute__((target("avx512f,avx512bf16"))) inline void BlockBf16Avx512(
+    const float* const* rows, int count, int d, const float* pair_panels, int padded_m,
+    const float* a_scale, const float* b_scale, float* out, long ldo) {
+  const int pairs = BfloatPairs(d);
+  int r = 0;
+  for (; r + 4 <= count; r += 4) {
+    RowsTimesPairPanelsAvx512<4, E>(rows + r, pairs, pair_panels, padded_m, a_scale + r, b_scale,
+                                    out + r * ldo, ldo);
+  }
+  for (; r + 2 <= count; r += 2) {
+    RowsTimesPairPanelsAvx512<2, E>(rows + r, pairs, pair_panels, padded_m, a_scale + r, b_scale,
+                                    out + r * ldo, ldo);
+  }
+  for (; r < count; ++r) {
+    RowsTimesPairPanelsAvx512<1, E>(rows + r, pairs, pair_panels, padded_m, a_scale + r, b_scale,
+                                    out + r * ldo, ldo);
+  }
+}
 #endif  // MOCAPDB_HAVE_AVX2_KERNEL
 
 }  // namespace mocapdb::engine::internal

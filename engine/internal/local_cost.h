@@ -143,7 +143,9 @@ inline RowMatrixF ReversedRows(const Eigen::Ref<const RowMatrixF>& x) {
 //   normalised copy is made (a row whose norm is not > 0 has cosine 0 with everything);
 // - the differences of consecutive rows (AMSS: row k is x(k+1) - x(k)), scaled likewise.
 // The portable path normalises copies first (NormalizedRows, NormalizedDifferences) and takes
-// one Eigen product of them. The inputs must outlive the provider.
+// one Eigen product of them; with bf16 cosines (internal/cost_kernels.h, BfloatCosinesInUse)
+// the products come from bf16 pairs of the same rows and panels. The inputs must outlive the
+// provider.
 class CosineRows {
  public:
   struct RowsTag {};
@@ -161,6 +163,7 @@ class CosineRows {
       std::fill(a_scale_, a_scale_ + n_, 1.0f);
       std::fill(b_scale_, b_scale_ + stride_, 1.0f);
       PackRowsAvx2(RowSource::kRows, b_unit.data(), m_, d_, d_, nullptr, panels_, nullptr);
+      PairForBfloat();
     }
 #endif
   }
@@ -184,6 +187,7 @@ class CosineRows {
                                : b.features.data();
 #if MOCAPDB_HAVE_AVX2_KERNEL
     PackRowsAvx2(RowSource::kRows, b_first, m_, d_, reversed ? -d_ : d_, nullptr, panels_, nullptr);
+    PairForBfloat();
 #endif
   }
 
@@ -211,6 +215,7 @@ class CosineRows {
     InverseNormsAvx2(b_scale_, m_);
     std::fill(b_scale_ + m_, b_scale_ + stride_, 0.0f);
     SetA(extra_, d_, false);
+    PairForBfloat();
 #endif
   }
 
@@ -229,8 +234,12 @@ class CosineRows {
         m_(m),
         d_(d),
         stride_(simd_ ? RoundUpToPanel(m_) : m_),
+#if MOCAPDB_HAVE_AVX2_KERNEL
+        bfloat_(simd_ && BfloatCosinesInUse()),
+#endif
         scratch_(static_cast<size_t>(kBlockRows) * stride_ +
-                 (simd_ ? static_cast<size_t>(stride_) * (d_ + 1) + n_ + extra : 0)) {
+                 (simd_ ? static_cast<size_t>(stride_) * (d_ + 1) + n_ + extra : 0) +
+                 (bfloat_ ? static_cast<size_t>(stride_ + n_) * ((d_ + 1) / 2) : 0)) {
     block_ = scratch_.data();
     if (simd_) {
       panels_ = block_ + static_cast<size_t>(kBlockRows) * stride_;
@@ -238,7 +247,21 @@ class CosineRows {
       a_scale_ = b_scale_ + stride_;
       extra_ = a_scale_ + n_;
     }
+    if (bfloat_) {
+      pair_panels_ = extra_ + extra;
+      a_pairs_ = pair_panels_ + static_cast<size_t>(stride_) * ((d_ + 1) / 2);
+    }
   }
+
+#if MOCAPDB_HAVE_AVX2_KERNEL
+  // With bf16 products (BfloatCosinesInUse): the packed panels and a's rows (in the provider's
+  // order) as bf16 pairs.
+  void PairForBfloat() {
+    if (!bfloat_) return;
+    PairPanelsAvx512(panels_, stride_, d_, pair_panels_);
+    PairRowsAvx512(a_rows_, n_, d_, a_ld_, a_reversed_, a_pairs_);
+  }
+#endif
 
   static float InverseNorm(float norm) { return norm > 0.0f ? 1.0f / norm : 0.0f; }
 
@@ -252,6 +275,20 @@ class CosineRows {
     first_ = i;
     rows_ = std::min<int>(kBlockRows, n_ - i);
 #if MOCAPDB_HAVE_AVX2_KERNEL
+    if (bfloat_) {
+      const int pairs = BfloatPairs(d_);
+      const float* rows[kBlockRows];
+      for (int r = 0; r < rows_; ++r)
+        rows[r] = a_pairs_ + static_cast<std::ptrdiff_t>(i + r) * pairs;
+      if (clamp_) {
+        BlockBf16Avx512<Epilogue::kCosineAtZero>(rows, rows_, d_, pair_panels_, stride_,
+                                                 a_scale_ + i, b_scale_, block_, stride_);
+      } else {
+        BlockBf16Avx512<Epilogue::kCosine>(rows, rows_, d_, pair_panels_, stride_, a_scale_ + i,
+                                           b_scale_, block_, stride_);
+      }
+      return;
+    }
     if (simd_) {
       const float* rows[kBlockRows];
       for (int r = 0; r < rows_; ++r) {
@@ -284,12 +321,15 @@ class CosineRows {
   Isa isa_;
   bool simd_;
   int n_, m_, d_, stride_;
+  bool bfloat_ = false;  // bf16 products (BfloatCosinesInUse)
   ScratchFloats scratch_;
   float* block_ = nullptr;
-  float* panels_ = nullptr;   // SIMD: b packed (PackPanels)
-  float* b_scale_ = nullptr;  // SIMD: stride_ scales of b's rows, zero past m_
-  float* a_scale_ = nullptr;  // SIMD: n_ scales of a's rows, in the provider's order
-  float* extra_ = nullptr;    // SIMD, differences: a's differences, n_ x d_
+  float* pair_panels_ = nullptr;  // bf16: the panels as pairs (PairPanelsAvx512)
+  float* a_pairs_ = nullptr;      // bf16: a's rows as pairs, n_ x BfloatPairs(d_)
+  float* panels_ = nullptr;       // SIMD: b packed (PackPanels)
+  float* b_scale_ = nullptr;      // SIMD: stride_ scales of b's rows, zero past m_
+  float* a_scale_ = nullptr;      // SIMD: n_ scales of a's rows, in the provider's order
+  float* extra_ = nullptr;        // SIMD, differences: a's differences, n_ x d_
   const float* a_rows_ = nullptr;
   int a_ld_ = 0;
   bool a_reversed_ = false;

@@ -233,5 +233,41 @@ TEST(BandaiArchiveTest, ImportsAllWithLabelCounts) {
   EXPECT_EQ(ListJson(db, "content = 'walk' AND style = 'sad'").size(), 2u);
 }
 
+// MOCAPDB_SCORER_BF16=1 (an explicit option) multiplies the cosines of A-LTK and AMSS in bf16
+// where the CPU has AVX512_BF16: their scores move within bf16 rounding, DTW's do not move.
+// Without the instruction (or on another path) every score is the fp32 one.
+TEST(ScorerOptionsTest, BfloatCosinesMoveTheCosineScoresOnlyAndLittle) {
+  const std::string a = kBandai + "/dataset-1_walk_normal_001.bvh";
+  const std::string b = kBandai + "/dataset-1_walk_happy_001.bvh";
+  MOCAPDB_REQUIRE_SHARED_DATA(a);
+  const std::string command = kMocapdb + " compare " + Q(a) + " " + Q(b) + " --json";
+  auto fp32 = RunCommand("MOCAPDB_SCORER_BF16=0 MOCAPDB_SCORER_ISA=avx512 " + command);
+  auto bf16 = RunCommand("MOCAPDB_SCORER_BF16=1 MOCAPDB_SCORER_ISA=avx512 " + command);
+  ASSERT_EQ(fp32.exit_code, 0) << fp32.err;
+  ASSERT_EQ(bf16.exit_code, 0) << bf16.err;
+  const auto x = nlohmann::json::parse(fp32.out)["results"];
+  const auto y = nlohmann::json::parse(bf16.out)["results"];
+  ASSERT_EQ(x.size(), 3u);
+  ASSERT_EQ(y.size(), 3u);
+#if defined(__x86_64__) && defined(__GNUC__)
+  __builtin_cpu_init();
+  const bool has_bf16 = __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512vl") &&
+                        __builtin_cpu_supports("avx512bf16");
+#else
+  const bool has_bf16 = false;
+#endif
+  for (size_t i = 0; i < 3; ++i) {
+    const std::string measure = x[i]["measure"];
+    SCOPED_TRACE(measure);
+    const double s = x[i]["score"], t = y[i]["score"];
+    if (measure == "dtw" || !has_bf16) {
+      EXPECT_EQ(s, t);
+    } else {
+      EXPECT_NE(s, t);
+      EXPECT_NEAR(s, t, 5e-3);
+    }
+  }
+}
+
 }  // namespace
 }  // namespace mocapdb::cli

@@ -135,6 +135,69 @@ TEST(CostKernelsTest, SimdPathsAgreeBitwiseAndWithAReference) {
   }
   EXPECT_GT(compared, 1000);
 }
+// The bf16 products (an explicit option, MOCAPDB_SCORER_BF16=1): values rounded to bfloat16 to
+// nearest even (bit for bit as a scalar reference), pair rows forwards and backwards, and the
+// cosines within bf16 rounding of the fp32 kernel's (8 significant bits: at most 1e-2 a cell,
+// 3e-3 on average) but not equal to them (the rounding is really there).
+TEST(CostKernelsTest, BfloatCosinesAreTheCosinesToBfloatRounding) {
+  __builtin_cpu_init();
+  if (!IsaSupported(Isa::kAvx512) || !__builtin_cpu_supports("avx512bf16")) {
+    GTEST_SKIP() << "no AVX512_BF16 on this CPU";
+  }
+  std::mt19937 rng(31);
+  for (const auto& [n, m, d] :
+       {std::tuple{3, 15, 1}, {5, 17, 7}, {32, 48, 66}, {13, 183, 69}, {9, 32, 33}}) {
+    SCOPED_TRACE(std::to_string(n) + "x" + std::to_string(m) + "x" + std::to_string(d));
+    const Inputs in = Random(n, m, d, rng);
+    unsigned flags = 0;
+    const std::vector<float> fp32 = Block<Epilogue::kCosine>(Isa::kAvx512, in, &flags);
+    const int stride = RoundUpToPanel(m), pairs = BfloatPairs(d);
+    std::vector<float> pair_panels(static_cast<size_t>(stride) * pairs), a_pairs(n * pairs);
+    std::vector<float> reversed_pairs(n * pairs);
+    PairPanelsAvx512(in.panels.data(), stride, d, pair_panels.data());
+    PairRowsAvx512(in.a.data(), n, d, d, false, a_pairs.data());
+    PairRowsAvx512(in.a.data(), n, d, d, true, reversed_pairs.data());
+    // Each pair is bf16(x[2q]) | bf16(x[2q+1]) << 16, rounded as the scalar reference rounds.
+    auto bf16 = [](float v) {
+      std::uint32_t bits;
+      std::memcpy(&bits, &v, 4);
+      return (bits + 0x7fffu + ((bits >> 16) & 1u)) >> 16;
+    };
+    for (int i = 0; i < n; ++i) {
+      for (int q = 0; q < pairs; ++q) {
+        const float* row = in.a.data() + static_cast<size_t>(i) * d;
+        const std::uint32_t want =
+            bf16(row[2 * q]) | (2 * q + 1 < d ? bf16(row[2 * q + 1]) << 16 : 0u);
+        std::uint32_t got, back;
+        std::memcpy(&got, &a_pairs[static_cast<size_t>(i) * pairs + q], 4);
+        std::memcpy(&back, &reversed_pairs[static_cast<size_t>(n - 1 - i) * pairs + q], 4);
+        ASSERT_EQ(got, want) << i << "," << q;
+        ASSERT_EQ(back, want) << i << "," << q;
+      }
+    }
+    std::vector<const float*> rows(n);
+    for (int i = 0; i < n; ++i) rows[i] = a_pairs.data() + static_cast<size_t>(i) * pairs;
+    std::vector<float> out(static_cast<size_t>(n) * stride, 7.0f);
+    BlockBf16Avx512<Epilogue::kCosine>(rows.data(), n, d, pair_panels.data(), stride,
+                                       in.a_inv.data(), in.b_inv.data(), out.data(), stride);
+    double total = 0;
+    int differ = 0;
+    for (int i = 0; i < n; ++i) {
+      for (int j = 0; j < m; ++j) {
+        const float a = out[static_cast<size_t>(i) * stride + j];
+        const float b = fp32[static_cast<size_t>(i) * stride + j];
+        EXPECT_NEAR(a, b, 1e-2) << i << "," << j;
+        total += std::abs(a - b);
+        differ += a != b;
+      }
+    }
+    EXPECT_LT(total / (n * m), 3e-3);
+    if (d > 1) {
+      EXPECT_GT(differ, 0);
+    }
+  }
+}
+
 // The SIMD paths' row transforms: PackRowsAvx2 packs exactly what PackPanels packs of the rows
 // derived in plain scalar code (x, x - mean, consecutive differences; rows forwards and
 // backwards), with squared norms within float rounding; TransformRowsAvx2 writes the same rows
