@@ -390,6 +390,30 @@ __attribute__((target("avx2,fma"))) inline unsigned BlockAvx2(const float* const
 // The AVX-512 form of RowsTimesPanelsAvx2: R rows of a against P panels at a time (R x 16P
 // cells in R * P zmm accumulators), then single panels for the rest. Same contract and, cell
 // by cell, the same operations in the same order (so the same bits).
+// The cosine epilogue of R x P zmm accumulators: (acc * a_scale[r]) * b_scale[16p + c],
+// clamped as E says, stored at out + r * ldo + 16p.
+template <int R, int P, Epilogue E>
+__attribute__((target("avx512f"))) inline void StoreCosinesAvx512(const __m512 (&acc)[R][P],
+                                                                  const float* a_scale,
+                                                                  const float* b_scale, float* out,
+                                                                  long ldo) {
+  const __m512 lo = _mm512_set1_ps(E == Epilogue::kCosineAtZero ? 0.0f : -1.0f);
+  const __m512 one = _mm512_set1_ps(1.0f);
+  // Zero-masked forms with every lane set (the same instructions): GCC 12's unmasked max, min
+  // and sqrt pass _mm512_undefined_ps, which -Werror=uninitialized rejects.
+  constexpr __mmask16 kAll = 0xffff;
+#pragma GCC unroll 8
+  for (int r = 0; r < R; ++r) {
+#pragma GCC unroll 4
+    for (int p = 0; p < P; ++p) {
+      const __m512 c = _mm512_mul_ps(_mm512_mul_ps(acc[r][p], _mm512_set1_ps(a_scale[r])),
+                                     _mm512_loadu_ps(b_scale + p * kPanelCols));
+      _mm512_storeu_ps(out + r * ldo + p * kPanelCols,
+                       _mm512_maskz_min_ps(kAll, _mm512_maskz_max_ps(kAll, c, lo), one));
+    }
+  }
+}
+
 template <int R, int P, Epilogue E>
 __attribute__((target("avx512f"))) inline void PanelsAvx512(const float* const* rows, int d,
                                                             const float* panel, const float* a_sq,
@@ -413,31 +437,25 @@ __attribute__((target("avx512f"))) inline void PanelsAvx512(const float* const* 
       for (int p = 0; p < P; ++p) acc[r][p] = _mm512_fmadd_ps(av, bv[p], acc[r][p]);
     }
   }
-  const __m512 lo = _mm512_set1_ps(E == Epilogue::kCosineAtZero ? 0.0f : -1.0f);
-  const __m512 one = _mm512_set1_ps(1.0f);
-  // Zero-masked forms with every lane set (the same instructions): GCC 12's unmasked max, min
-  // and sqrt pass _mm512_undefined_ps, which -Werror=uninitialized rejects.
-  constexpr __mmask16 kAll = 0xffff;
+  if constexpr (E != Epilogue::kDistance) {
+    StoreCosinesAvx512<R, P, E>(acc, a_sq, b_sq, out, ldo);
+    return;
+  }
+  constexpr __mmask16 kAll = 0xffff;  // zero-masked forms, as in StoreCosinesAvx512
 #pragma GCC unroll 8
   for (int r = 0; r < R; ++r) {
 #pragma GCC unroll 4
     for (int p = 0; p < P; ++p) {
       float* dst = out + r * ldo + p * kPanelCols;
-      if constexpr (E == Epilogue::kDistance) {
-        const __m512 na = _mm512_set1_ps(a_sq[r]);
-        const __m512 sum = _mm512_add_ps(na, _mm512_loadu_ps(b_sq + p * kPanelCols));
-        const __m512 sq = _mm512_sub_ps(sum, _mm512_mul_ps(_mm512_set1_ps(2.0f), acc[r][p]));
-        const __mmask16 ok =
-            _mm512_cmp_ps_mask(sq, _mm512_mul_ps(_mm512_set1_ps(kRecomputeRatio), sum), _CMP_GT_OQ);
-        const __m512 dist =
-            _mm512_maskz_sqrt_ps(kAll, _mm512_maskz_max_ps(kAll, sq, _mm512_setzero_ps()));
-        _mm512_storeu_ps(dst, _mm512_mask_blend_ps(ok, _mm512_set1_ps(-1.0f), dist));
-        flagged |= (ok != 0xffff ? 1u : 0u) << r;
-      } else {
-        const __m512 c = _mm512_mul_ps(_mm512_mul_ps(acc[r][p], _mm512_set1_ps(a_sq[r])),
-                                       _mm512_loadu_ps(b_sq + p * kPanelCols));
-        _mm512_storeu_ps(dst, _mm512_maskz_min_ps(kAll, _mm512_maskz_max_ps(kAll, c, lo), one));
-      }
+      const __m512 na = _mm512_set1_ps(a_sq[r]);
+      const __m512 sum = _mm512_add_ps(na, _mm512_loadu_ps(b_sq + p * kPanelCols));
+      const __m512 sq = _mm512_sub_ps(sum, _mm512_mul_ps(_mm512_set1_ps(2.0f), acc[r][p]));
+      const __mmask16 ok =
+          _mm512_cmp_ps_mask(sq, _mm512_mul_ps(_mm512_set1_ps(kRecomputeRatio), sum), _CMP_GT_OQ);
+      const __m512 dist =
+          _mm512_maskz_sqrt_ps(kAll, _mm512_maskz_max_ps(kAll, sq, _mm512_setzero_ps()));
+      _mm512_storeu_ps(dst, _mm512_mask_blend_ps(ok, _mm512_set1_ps(-1.0f), dist));
+      flagged |= (ok != 0xffff ? 1u : 0u) << r;
     }
   }
 }
@@ -606,19 +624,7 @@ __attribute__((target("avx512f,avx512bf16"))) inline void PanelsBf16Avx512(
       }
     }
   }
-  const __m512 lo = _mm512_set1_ps(E == Epilogue::kCosineAtZero ? 0.0f : -1.0f);
-  const __m512 one = _mm512_set1_ps(1.0f);
-  constexpr __mmask16 kAll = 0xffff;
-#pragma GCC unroll 8
-  for (int r = 0; r < R; ++r) {
-#pragma GCC unroll 4
-    for (int p = 0; p < P; ++p) {
-      const __m512 c = _mm512_mul_ps(_mm512_mul_ps(acc[r][p], _mm512_set1_ps(a_scale[r])),
-                                     _mm512_loadu_ps(b_scale + p * kPanelCols));
-      _mm512_storeu_ps(out + r * ldo + p * kPanelCols,
-                       _mm512_maskz_min_ps(kAll, _mm512_maskz_max_ps(kAll, c, lo), one));
-    }
-  }
+  StoreCosinesAvx512<R, P, E>(acc, a_scale, b_scale, out, ldo);
 }
 
 // R pair rows against every pair panel (two panels at a time, then one).
