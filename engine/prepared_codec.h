@@ -16,8 +16,8 @@
 //           4RC   f32 features, row-major
 //   version 2: the keypoint features first, then the poses; version 1: poses first.
 //
-// Features first so that an A-LTK query, which needs only the features (about a third of the
-// bytes), can read a prefix of the blob (PreparedPrefixBytes) and decode it alone
+// Features first so that an A-LTK query, which needs only the features (the keypoint rows, fewer
+// than the frames), can read a prefix of the blob (PreparedPrefixBytes) and decode it alone
 // (PreparedParts::kFeatures); SQLite then leaves the poses' overflow pages unread.
 //
 // Norms are not stored: decoding recomputes them (ComputeNorms), so a round trip of a sequence

@@ -2,12 +2,12 @@
 //
 // The stored sequences of a search session's configuration, decoded (engine/prepared_codec.h):
 // by id through a cache bounded in bytes (least recently used dropped first), so that repeated
-// queries do not decode the same rows again, whole or the features alone (what an A-LTK rerank
-// needs: a third of the bytes read, decoded and cached); in chunks without caching, for scans of
-// the whole archive (building the window index, making AMSS sketches) that would only flush the
-// cache; and samples of their rows, for the PCA fits of the window index and the AMSS sketch axes.
-// It owns the session's Archive. Not thread-safe (one session, one thread); decoding runs on
-// all cores.
+// queries do not decode the same rows again, whole or the features alone (all an A-LTK rerank
+// needs: fewer bytes read, decoded and cached; search/README.md); in chunks without caching, for
+// scans of the whole archive (building the window index, making AMSS sketches) that would only
+// flush the cache; and samples of their rows, for the PCA fits of the window index and the AMSS
+// sketch axes. It owns the session's Archive. Not thread-safe (one session, one thread); decoding
+// runs on all cores.
 #ifndef MOCAPDB_SEARCH_SEQUENCE_STORE_H_
 #define MOCAPDB_SEARCH_SEQUENCE_STORE_H_
 

@@ -19,9 +19,9 @@
 // - kPortable: one Eigen product per block (SSE2 on x86-64), then the epilogue with Eigen array
 //   operations. Always compiled; the only path on other CPUs and compilers.
 // - bf16 cosines, an explicit option of the AVX-512 path (MOCAPDB_SCORER_BF16=1 on a CPU with
-//   AVX512_BF16; BfloatCosinesInUse): the cosine products from bf16 pairs with fp32 sums, 1.1-1.2x
-//   faster A-LTK and AMSS pairs, each cosine within 1e-2 (docs/speed.md: its effect on the
-//   experiments and on coarse recall). Distances (DTW) always stay fp32.
+//   AVX512_BF16; BfloatCosinesInUse): the cosine products from bf16 pairs with fp32 sums, each
+//   cosine within 1e-2 of fp32 (docs/speed.md: its speed and its effect on the experiments and
+//   on coarse recall). Distances (DTW) always stay fp32.
 // The best path the CPU supports is used unless the environment variable MOCAPDB_SCORER_ISA
 // names another one before the first score: "avx512", "avx2" or "portable" (a path the CPU
 // lacks falls back to the next one down; the test suite is run on every path the machine has,
