@@ -43,6 +43,11 @@ inline constexpr std::uint32_t kPreparedCodecVersion = 2;
 // empty: what an A-LTK rerank needs).
 enum class PreparedParts { kAll, kFeatures };
 
+// The parts holding SequenceFor(prepared, measure): the features alone for kAltk, all else.
+inline PreparedParts PartsFor(Measure measure) {
+  return measure == Measure::kAltk ? PreparedParts::kFeatures : PreparedParts::kAll;
+}
+
 // The bytes of `prepared` as in the file comment: 12 + 4J + 2 * 20 + 4R(1 + C) per sequence, in
 // the layout of `version` (1 or 2; 1 for tests and archives written before). REQUIRES sizes
 // that fit 32 bits (asserted). Cost: O(size). Thread-safe.

@@ -285,11 +285,9 @@ Result<SearchResult> SearchSession::Run(const engine::Prepared& query, const Que
 
   // 3. The exact rerank and top k.
   t = Clock::now();
-  // A-LTK compares keypoint features only: its candidates are read and cached without poses.
-  const engine::PreparedParts parts = options.measure == engine::Measure::kAltk
-                                          ? engine::PreparedParts::kFeatures
-                                          : engine::PreparedParts::kAll;
-  MOCAPDB_ASSIGN_OR_RETURN(auto sequences, store_->Get(candidates.ids, parts));
+  // Only the sequence the measure compares (A-LTK: the features, read and cached without poses).
+  MOCAPDB_ASSIGN_OR_RETURN(auto sequences,
+                           store_->Get(candidates.ids, engine::PartsFor(options.measure)));
   MOCAPDB_ASSIGN_OR_RETURN(Reranked ranked, RerankTopK(query, candidates.ids, sequences, options));
   result.candidates = ranked.scored;
   result.skipped_short = ranked.skipped_short + candidates.shorter_left_out;

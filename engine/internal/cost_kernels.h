@@ -109,7 +109,9 @@ inline bool IsaUsesPanels(Isa isa) { return isa != Isa::kPortable; }
 
 inline int RoundUpToPanel(int m) { return (m + kPanelCols - 1) / kPanelCols * kPanelCols; }
 
-// Packs the m rows of b (row stride ldb, d values each; a negative ldb walks rows backwards) as
+// The panel layout's scalar definition (the SIMD paths pack with PackRowsAvx2, which the tests
+// hold to this bit for bit). Packs the m rows of b (row stride ldb, d values each; a negative
+// ldb walks rows backwards) as
 // RoundUpToPanel(m) / 16 panels of d x 16 floats: out[p * d * 16 + k * 16 + c] = b[p * 16 +
 // c][k], zero past row m-1.
 // REQUIRES out to hold RoundUpToPanel(m) * d floats.
