@@ -308,17 +308,22 @@ TEST_F(PostgresExtensionTest, StatementTimeoutEndsALongQueryAndTheSessionGoesOn)
   EXPECT_EQ(session_->Rows("SELECT count(*) FROM similar(5, k => 3)").at(0).at(0), "3");
 }
 
-// A long similar() (the exhaustive sliding-window AMSS that statement_timeout ends above) cancelled
-// from a second connection with pg_cancel_backend, once it runs inside the engine: the call ends
-// with SQLSTATE 57014 within a bound far below the query's own length, and the backend goes on.
+// Long similar() calls (the exhaustive sliding-window AMSS that statement_timeout ends above)
+// cancelled from a second connection with pg_cancel_backend, once it runs inside the engine: the
+// call ends with SQLSTATE 57014 within a bound far below the query's own length, and the backend
+// goes on.
 TEST_F(PostgresExtensionTest, CancelFromAnotherSessionEndsALongQueryPromptly) {
   const std::string pid = session_->Rows("SELECT pg_backend_pid()").at(0).at(0);
   Session other(postgres_->location());
   using Clock = std::chrono::steady_clock;
   std::atomic<bool> finished{false};
   Clock::time_point started = Clock::now(), ended = started;
+  // Twenty calls in one statement (k depends on g, so each row calls it again): one call alone
+  // now ends within the half second below on a fast machine, and there was nothing to cancel.
   std::thread runner([&] {
-    session_->Rows("SELECT count(*) FROM similar(5, 'amss', 10, 'window', 1, exact => true)");
+    session_->Rows(
+        "SELECT count(*) FROM generate_series(1, 20) AS g, "
+        "LATERAL similar(5, 'amss', 10 + 0 * g, 'window', 1, exact => true)");
     ended = Clock::now();
     finished = true;
   });
